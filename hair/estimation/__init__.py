@@ -1,0 +1,15 @@
+"""Intention estimation: numpy only, never imports the simulator."""
+
+from hair.estimation.estimator import GoalEstimator
+from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
+from hair.estimation.params import PRESETS, EstimatorParams, resolve_params
+
+__all__ = [
+    "GoalEstimator",
+    "EstimatorParams",
+    "PRESETS",
+    "resolve_params",
+    "Transition",
+    "ViterbiDecoder",
+    "ForwardFilter",
+]

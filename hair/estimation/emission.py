@@ -1,0 +1,97 @@
+"""Emission vectors B from validation vectors v, and the rationality indicator φ (DESIGN.md, steps 5-6).
+
+Batched forms take v of shape (n, g) and return shape (n, g + 2) in the state order goals, unknown,
+irrational; ``*_one`` forms do one update on Python floats, for the online path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+__all__ = ["emission", "emission_one", "margin", "window_means", "log_list"]
+
+_TANH_01 = math.tanh(0.1)
+_NEG_INF = -math.inf
+
+
+def margin(v: np.ndarray) -> np.ndarray:
+    """Δ: largest minus second-largest entry of each row of v (Δ = v_1 when g = 1). Shape (n,)."""
+    n, g = v.shape
+    if g == 0:
+        return np.zeros(n)
+    if g == 1:
+        return v[:, 0].copy()
+    top2 = np.partition(v, g - 2, axis=1)[:, g - 2 :]
+    return top2[:, 1] - top2[:, 0]
+
+
+def emission(v: np.ndarray, phi: np.ndarray, threshold: float = 0.5) -> np.ndarray:
+    """Normalised emission B for each update.
+
+    If φ > threshold: B = ζ[tanh(v), tanh(1 - Δ), 0]; else B = ζ[0, .., 0, tanh(0.1), tanh(1 - φ)].
+    ζ is never 0: in the first branch either some v_j > 0 or Δ = 0.
+
+    Args:
+        v: Validation vectors. Shape (n, g).
+        phi: Rationality indicator φ of each update. Shape (n,).
+        threshold: φ above which the worker counts as moving towards some goal (paper: 0.5).
+
+    Returns:
+        B, rows summing to 1. Shape (n, g + 2).
+    """
+    n, g = v.shape
+    rational = phi > threshold
+    b = np.zeros((n, g + 2))
+    b[:, :g] = np.where(rational[:, None], np.tanh(v), 0.0)
+    b[:, g] = np.where(rational, np.tanh(1.0 - margin(v)), _TANH_01)
+    b[:, g + 1] = np.where(rational, 0.0, np.tanh(1.0 - phi))
+    return b / b.sum(axis=1, keepdims=True)
+
+
+def emission_one(v: Sequence[float], phi: float, threshold: float = 0.5) -> list[float]:
+    """:func:`emission` for one update."""
+    g = len(v)
+    if phi > threshold:
+        if g >= 2:
+            a, b = sorted(v)[-2:]
+            delta = b - a
+        else:
+            delta = v[0] if g else 0.0
+        raw = [math.tanh(x) for x in v]
+        raw.append(math.tanh(1.0 - delta))
+        raw.append(0.0)
+    else:
+        raw = [0.0] * g
+        raw.append(_TANH_01)
+        raw.append(math.tanh(1.0 - phi))
+    total = sum(raw)  # ζ = 1 / total
+    return [x / total for x in raw]
+
+
+def log_list(p: Sequence[float]) -> list[float]:
+    """Element-wise log with log(0) = -inf."""
+    return [math.log(x) if x > 0.0 else _NEG_INF for x in p]
+
+
+def window_means(history: np.ndarray, counts: np.ndarray, v: np.ndarray, m: int) -> np.ndarray:
+    """Mean of v over the last m updates, for each new update, continuing a window already begun.
+
+    Args:
+        history: The window before the first new update, oldest first. Shape (m - 1, g); entries a goal
+            did not yet have (it was added later, or the run is young) are 0.
+        counts: How many updates each goal had before the first new one, capped at m - 1. Shape (g,).
+        v: The new validation vectors. Shape (n, g).
+        m: Window length (>= 1).
+
+    Returns:
+        Per-goal window means after each new update. Shape (n, g).
+    """
+    full = np.concatenate([history, v], axis=0)  # (m - 1 + n, g)
+    # Update k's window is full[k : k + m]; summing each window (not a running cumsum) keeps long runs
+    # free of drift.
+    sums = np.lib.stride_tricks.sliding_window_view(full, m, axis=0).sum(axis=-1)
+    seen = np.minimum(counts[None, :] + np.arange(1, v.shape[0] + 1)[:, None], m)
+    return sums / seen

@@ -1,0 +1,309 @@
+"""GoalEstimator: goals in, Observations in, Estimates out (DESIGN.md, "The estimator, exactly")."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+
+from hair.errors import InvalidInputError, UnknownNameError
+from hair.estimation.emission import emission, emission_one, log_list, window_means
+from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
+from hair.estimation.params import EstimatorParams, resolve_params
+from hair.estimation.validation import (
+    gaze_validation,
+    gaze_validation_one,
+    motion_validation,
+    motion_validation_one,
+)
+from hair.types import IRRATIONAL, UNKNOWN, Estimate, Goal, Observation
+
+__all__ = ["GoalEstimator"]
+
+SCALAR_GOALS = 12
+"""Up to this many goals, an online update computes validation on Python floats (numpy's per-call
+overhead dominates for a handful of goals); above it, with the batched numpy forms."""
+
+_NAN3 = (float("nan"),) * 3
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+class GoalEstimator:
+    """Online estimate of the worker's goal from hand, HMD position and HMD forward axis.
+
+    Args:
+        goals: The goal objects, in the order of :attr:`Estimate.probs`. May be empty.
+        preset: Name of a parameter preset (see :data:`~hair.estimation.params.PRESETS`).
+        **params: Overrides of single parameters (fields of :class:`EstimatorParams`).
+
+    Memory and time per :meth:`update` do not depend on how long the run has been going.
+    """
+
+    def __init__(self, goals: Iterable[Goal] = (), preset: str = "paper", **params: Any) -> None:
+        self.params: EstimatorParams = resolve_params(preset, **params)
+        self.preset = preset
+        goals = tuple(goals)
+        for goal in goals:
+            if not isinstance(goal, Goal):
+                raise InvalidInputError(f"goals must be Goal values, got {goal!r}")
+        ids = [goal.id for goal in goals]
+        dup = sorted({i for i in ids if ids.count(i) > 1})
+        if dup:
+            raise InvalidInputError(f"goal ids must be unique, got duplicates {dup} in {ids}")
+        self.params.transition.check(len(goals))
+        self._goals = goals
+        self._viterbi = ViterbiDecoder(self.params.transition, len(goals), self.params.lag)
+        self._forward = (
+            ForwardFilter(self.params.transition, len(goals)) if self.params.decoder == "forward" else None
+        )
+        self._refresh_goal_arrays()
+        self.reset()
+
+    # -- goals -----------------------------------------------------------------------------------
+    @property
+    def goals(self) -> tuple[Goal, ...]:
+        return self._goals
+
+    @property
+    def goal_ids(self) -> tuple[str, ...]:
+        return self._ids
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """State labels in probability order: goal ids, unknown, irrational."""
+        return self._labels
+
+    def _refresh_goal_arrays(self) -> None:
+        self._ids = tuple(goal.id for goal in self._goals)
+        self._labels = (*self._ids, UNKNOWN, IRRATIONAL)
+        self._positions = np.array([goal.position for goal in self._goals], dtype=float).reshape(-1, 3)
+        self._points = [tuple(p) for p in self._positions.tolist()]
+
+    def _change_goals(self, goals: tuple[Goal, ...], keep: list[int], added: int) -> None:
+        self._goals = goals
+        self._refresh_goal_arrays()
+        self._viterbi.resize(keep, added)
+        if self._forward is not None:
+            self._forward.resize(keep, added)
+        pad = [0.0] * added
+        self._window = deque(([row[k] for k in keep] + pad for row in self._window), maxlen=self._window.maxlen)
+        self._counts = [self._counts[k] for k in keep] + [0] * added
+        v = np.concatenate([self._last.validation[keep], np.full(added, np.nan)])
+        self._last = self._belief(self._last.t, False, v, self._last.phi)
+
+    def add_goal(self, goal: Goal) -> None:
+        """Add a goal between updates; it starts with probability 0 and gains mass through unknown."""
+        if not isinstance(goal, Goal):
+            raise InvalidInputError(f"add_goal expects a Goal, got {goal!r}")
+        if goal.id in self._ids:
+            raise InvalidInputError(f"goal id {goal.id!r} already exists; goals: {list(self._ids)}")
+        self.params.transition.check(len(self._goals) + 1)
+        self._change_goals((*self._goals, goal), list(range(len(self._goals))), 1)
+
+    def remove_goal(self, goal_id: str) -> None:
+        """Remove a goal between updates; mass only it held moves to unknown."""
+        if goal_id not in self._ids:
+            raise UnknownNameError(f"no goal {goal_id!r} to remove; goals: {list(self._ids)}")
+        i = self._ids.index(goal_id)
+        keep = [k for k in range(len(self._goals)) if k != i]
+        self._change_goals(tuple(self._goals[k] for k in keep), keep, 0)
+
+    # -- state -----------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Forget everything observed; keep the goals. The belief returns to Π (all unknown)."""
+        g = len(self._goals)
+        self._viterbi.reset()
+        if self._forward is not None:
+            self._forward.reset()
+        self._prev: tuple[float, float, float] | None = None  # l': hand position of the previous update
+        self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
+        self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
+        self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
+
+    def _belief(self, t: float, updated: bool, v: np.ndarray, phi: float) -> Estimate:
+        """An Estimate of the decoders' current belief."""
+        dec = self._forward if self._forward is not None else self._viterbi
+        probs = self._forward.belief if self._forward is not None else self._viterbi.probs()
+        return Estimate(t, _readonly(np.array(probs)), self._ids, self._labels[dec.map_state()], updated,
+                        _readonly(v), phi)
+
+    def _stand(self, t: float) -> Estimate:
+        last = self._last
+        return Estimate(t, last.probs, last.goal_ids, last.state, False, last.validation, last.phi)
+
+    @property
+    def estimate(self) -> Estimate:
+        """The latest estimate."""
+        return self._last
+
+    def path(self) -> list[str]:
+        """The most probable state sequence (Viterbi) over the last ``lag`` updates, oldest first.
+
+        It restarts when goals are added or removed."""
+        labels = self._labels
+        return [labels[i] for i in self._viterbi.path()]
+
+    # -- the recursion ---------------------------------------------------------------------------
+    def _step(self, b: Sequence[float], log_b: Sequence[float] | None = None) -> bool:
+        """Fold one emission (and its log, if already known) into the decoders; False if it zeroed
+        every state (nothing changes then)."""
+        ok = self._viterbi.step(log_list(b) if log_b is None else log_b)
+        if self._forward is not None:
+            ok = self._forward.step(b)
+        return ok
+
+    def _push(self, v: list[float]) -> float:
+        """Append v to the φ window and return φ (max over goals of the window mean)."""
+        g = len(v)
+        if g == 0:
+            return 0.0
+        m = self.params.m
+        sums = [sum(col) for col in zip(*self._window, v)] if self._window else list(v)
+        counts = self._counts
+        phi = max(s / min(c + 1, m) for s, c in zip(sums, counts))
+        if m > 1:
+            self._window.append(v)
+            self._counts = [min(c + 1, m - 1) for c in counts]
+        return phi
+
+    def update(self, obs: Observation) -> Estimate:
+        """Fold in one observation. Without a hand, or without hand motion, the estimate stands."""
+        if not isinstance(obs, Observation):
+            raise InvalidInputError(f"update expects an Observation, got {obs!r}")
+        if obs.hand is None:
+            return self._stand(obs.t)
+        hand = tuple(obs.hand.tolist())
+        prev = self._prev
+        if prev is None:
+            self._prev = hand
+            return self._stand(obs.t)
+        if math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) <= self.params.min_step:
+            return self._stand(obs.t)
+        self._prev = hand
+        head = None if obs.head is None else tuple(obs.head.tolist())
+        gaze = None if obs.gaze is None else tuple(obs.gaze.tolist())
+        if len(self._points) <= SCALAR_GOALS:
+            m = motion_validation_one(prev, hand, self._points, self.params.validation)
+            s = gaze_validation_one(head, gaze, self._points)
+            v = [a * b for a, b in zip(m, s)]
+        else:
+            v = self._validate([prev], [hand], [head or _NAN3], [gaze or _NAN3])[0].tolist()
+        phi = self._push(v)
+        varr = _readonly(np.array(v))
+        if self._step(emission_one(v, phi, self.params.phi_threshold)):
+            self._last = self._belief(obs.t, True, varr, phi)
+        else:
+            last = self._last
+            self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
+        return self._last
+
+    def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> np.ndarray:
+        """v = m ⊙ s for a batch of updates: points in as sequences of n (x, y, z), shape (n, g) out."""
+        goals = self._positions
+        m = motion_validation(np.asarray(prev, float), np.asarray(cur, float), goals, self.params.validation)
+        return m * gaze_validation(np.asarray(head, float), np.asarray(gaze, float), goals)
+
+    def run(self, observations: Sequence[Observation]) -> list[Estimate]:
+        """Fold in a whole trace; equal to ``[self.update(o) for o in observations]``, but vectorised
+        wherever the recursion allows (validation, φ, emissions, probabilities)."""
+        obs = list(observations)
+        for o in obs:
+            if not isinstance(o, Observation):
+                raise InvalidInputError(f"run expects Observations, got {o!r}")
+        upd, prevs, curs = self._select_updates(obs)
+        if not upd:
+            return [self._stand(o.t) for o in obs]
+        heads = [_NAN3 if obs[i].head is None else obs[i].head for i in upd]
+        gazes = [_NAN3 if obs[i].gaze is None else obs[i].gaze for i in upd]
+        v = _readonly(self._validate(prevs, curs, heads, gazes))
+        phi = self._push_batch(v)
+        b_arr = emission(v, phi, self.params.phi_threshold)
+        with np.errstate(divide="ignore"):
+            log_b = np.log(b_arr).tolist()
+        b = b_arr.tolist()
+        n, g = v.shape
+        ok = [False] * n
+        beliefs: list[list[float]] = [[]] * n
+        states = [0] * n
+        dec = self._forward if self._forward is not None else self._viterbi
+        for k in range(n):
+            ok[k] = self._step(b[k], log_b[k])
+            beliefs[k] = dec.belief if self._forward is not None else self._viterbi.log_delta
+            states[k] = dec.map_state()
+        arr = np.array(beliefs).reshape(n, g + 2)
+        if self._forward is None:
+            arr = np.exp(arr)  # log δ is normalised to max 0 after every update
+            arr /= arr.sum(axis=1, keepdims=True)
+        probs = _readonly(arr)
+        labels = self._labels
+        out: list[Estimate] = []
+        marks = dict(zip(upd, range(n)))
+        last = self._last
+        for i, o in enumerate(obs):
+            k = marks.get(i)
+            if k is None:
+                out.append(Estimate(o.t, last.probs, last.goal_ids, last.state, False, last.validation, last.phi))
+            elif ok[k]:
+                last = Estimate(o.t, probs[k], self._ids, labels[states[k]], True, v[k], float(phi[k]))
+                out.append(last)
+            else:
+                last = Estimate(o.t, last.probs, self._ids, last.state, False, v[k], float(phi[k]))
+                out.append(last)
+        self._last = last
+        return out
+
+    def _select_updates(self, obs: list[Observation]) -> tuple[list[int], np.ndarray, np.ndarray]:
+        """Indices of the samples that update, with l' and l for each (shapes (n, 3)); advances l'."""
+        hands = np.array([_NAN3 if o.hand is None else o.hand for o in obs], dtype=float).reshape(-1, 3)
+        valid = np.flatnonzero(~np.isnan(hands[:, 0]))
+        if valid.size == 0:
+            return [], hands[:0], hands[:0]
+        seq = hands[valid]
+        if self._prev is not None:
+            seq = np.concatenate([np.array([self._prev]), seq])
+            idx = valid
+        else:
+            idx = valid[1:]
+        min_step = self.params.min_step
+        if min_step == 0.0:
+            # l' only moves on an update, but a sample with r = 0 sits on l' anyway: l' is simply the
+            # previous valid sample, and the selection is vectorised.
+            moved = np.flatnonzero(np.linalg.norm(np.diff(seq, axis=0), axis=1) > 0.0)
+            self._prev = tuple(seq[-1].tolist())
+            return idx[moved].tolist(), seq[moved], seq[moved + 1]
+        rows = seq.tolist()
+        prev = rows[0]
+        picked: list[int] = []
+        for k, hand in enumerate(rows[1:]):
+            if math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > min_step:
+                picked.append(k)
+                prev = hand
+        self._prev = tuple(prev)
+        if not picked:
+            return [], seq[:0], seq[:0]
+        pk = np.array(picked, dtype=int)
+        # l' of each picked update is the previous picked hand (or the starting l').
+        starts = np.concatenate([[0], pk[:-1] + 1]).astype(int)
+        return idx[pk].tolist(), seq[starts], seq[pk + 1]
+
+    def _push_batch(self, v: np.ndarray) -> np.ndarray:
+        """:meth:`_push` for a batch of vectors v (n, g); returns φ for each, shape (n,)."""
+        n, g = v.shape
+        m = self.params.m
+        if g == 0:
+            return np.zeros(n)
+        history = np.zeros((m - 1, g))
+        if self._window:
+            history[m - 1 - len(self._window) :] = np.array(list(self._window))
+        phi = window_means(history, np.array(self._counts), v, m).max(axis=1)
+        if m > 1:
+            self._window.extend(v[-(m - 1) :].tolist())
+            self._counts = np.minimum(np.array(self._counts) + n, m - 1).tolist()
+        return phi

@@ -1,0 +1,141 @@
+"""Shared value types: goals, observations and estimates.
+
+All vectors are in the world frame [m], z up. Arrays held by these types are read-only copies, so a value
+can be shared between the estimator, the robot and the recorder without defensive copying.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+
+__all__ = ["Goal", "Observation", "Estimate", "UNKNOWN", "IRRATIONAL", "as_vector3"]
+
+UNKNOWN = "unknown"
+"""Label of the state G_?: the worker's goal is not known."""
+IRRATIONAL = "irrational"
+"""Label of the state G_x: the worker moves towards no goal."""
+
+
+def as_vector3(value: object, name: str) -> np.ndarray:
+    """Return ``value`` as a read-only float array of shape (3,), or raise naming ``name``."""
+    try:
+        vec = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a 3-vector of numbers, got {value!r}") from exc
+    if vec.shape != (3,):
+        raise InvalidInputError(f"{name} must have shape (3,), got shape {vec.shape}: {value!r}")
+    if not np.all(np.isfinite(vec)):
+        raise InvalidInputError(f"{name} must be finite, got {vec.tolist()}")
+    vec.setflags(write=False)
+    return vec
+
+
+@dataclass(frozen=True)
+class Goal:
+    """A goal object the worker may reach for.
+
+    Attributes:
+        id: Unique name, e.g. ``"cube"``. ``"unknown"`` and ``"irrational"`` are reserved.
+        position: Goal point in the world frame [m]. Shape (3,).
+    """
+
+    id: str
+    position: np.ndarray
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.id, str) or not self.id:
+            raise InvalidInputError(f"Goal.id must be a non-empty string, got {self.id!r}")
+        if self.id in (UNKNOWN, IRRATIONAL):
+            raise InvalidInputError(
+                f"Goal.id {self.id!r} is reserved for an estimator state; choose another name"
+            )
+        object.__setattr__(self, "position", as_vector3(self.position, f"Goal({self.id!r}).position"))
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One HMD sample: what the estimator sees at time ``t``.
+
+    Attributes:
+        t: Sample time [s].
+        hand: Hand point (wrist/palm keypoint) [m], shape (3,); None while hand tracking is lost.
+        head: HMD position [m], shape (3,); None when unavailable (then ``gaze`` is None too).
+        gaze: HMD forward axis, shape (3,), normalised here; None when unavailable.
+    """
+
+    t: float
+    hand: np.ndarray | None = None
+    head: np.ndarray | None = None
+    gaze: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        try:
+            t = float(self.t)
+        except (TypeError, ValueError) as exc:
+            raise InvalidInputError(f"Observation.t must be a number, got {self.t!r}") from exc
+        if not np.isfinite(t):
+            raise InvalidInputError(f"Observation.t must be finite, got {t}")
+        object.__setattr__(self, "t", t)
+        if self.hand is not None:
+            object.__setattr__(self, "hand", as_vector3(self.hand, "Observation.hand"))
+        if (self.head is None) != (self.gaze is None):
+            raise InvalidInputError(
+                "Observation.head and Observation.gaze must be given together or both be None, "
+                f"got head={self.head!r}, gaze={self.gaze!r}"
+            )
+        if self.head is not None:
+            object.__setattr__(self, "head", as_vector3(self.head, "Observation.head"))
+            gaze = as_vector3(self.gaze, "Observation.gaze")
+            norm = float(np.linalg.norm(gaze))
+            if norm < 1e-9:
+                raise InvalidInputError(
+                    f"Observation.gaze must be a non-zero direction, got {gaze.tolist()} (norm {norm:g})"
+                )
+            unit = gaze / norm
+            unit.setflags(write=False)
+            object.__setattr__(self, "gaze", unit)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The estimator's belief after one sample.
+
+    Attributes:
+        t: Time of the sample [s].
+        probs: P(state), one entry per goal in ``goal_ids`` order, then unknown, then irrational.
+            Shape (g + 2,), sums to 1.
+        goal_ids: The estimator's goals, in the order of ``probs``.
+        state: MAP state: a goal id, ``"unknown"`` or ``"irrational"``.
+        updated: False when the sample brought no update (hand lost or not moved); the belief stands.
+        validation: The validation vector v used by the last update, shape (g,).
+        phi: Max over goals of the mean of v over the last m updates (the rationality indicator).
+    """
+
+    t: float
+    probs: np.ndarray
+    goal_ids: tuple[str, ...]
+    state: str
+    updated: bool
+    validation: np.ndarray = field(repr=False)
+    phi: float = 0.0
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        """State labels in ``probs`` order."""
+        return (*self.goal_ids, UNKNOWN, IRRATIONAL)
+
+    def prob(self, state: str) -> float:
+        """Probability of one state by its label."""
+        labels = self.labels
+        if state not in labels:
+            raise InvalidInputError(f"state {state!r} is not one of {list(labels)}")
+        return float(self.probs[labels.index(state)])
+
+    @property
+    def goal(self) -> str | None:
+        """The estimated goal id, or None when the state is unknown or irrational."""
+        return self.state if self.state in self.goal_ids else None
