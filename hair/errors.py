@@ -17,7 +17,7 @@ class InvalidInputError(HairError, ValueError):
     """A caller passed a bad value: non-finite, wrongly shaped, out of range, inconsistent."""
 
 
-class UnknownNameError(HairError, KeyError):
+class UnknownNameError(InvalidInputError, KeyError):
     """A name (goal id, scenario, preset, parameter) that does not exist; the message lists those that do."""
 
     def __str__(self) -> str:  # KeyError would quote the message; show it as written.

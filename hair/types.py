@@ -6,7 +6,8 @@ can be shared between the estimator, the robot and the recorder without defensiv
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -100,18 +101,18 @@ class Observation:
             object.__setattr__(self, "gaze", unit)
 
 
-@dataclass(frozen=True)
-class Estimate:
-    """The estimator's belief after one sample.
+class Estimate(NamedTuple):
+    """The estimator's belief after one sample (a NamedTuple: one is made per HMD sample).
 
     Attributes:
         t: Time of the sample [s].
         probs: P(state), one entry per goal in ``goal_ids`` order, then unknown, then irrational.
-            Shape (g + 2,), sums to 1.
+            Shape (g + 2,), sums to 1, read-only.
         goal_ids: The estimator's goals, in the order of ``probs``.
         state: MAP state: a goal id, ``"unknown"`` or ``"irrational"``.
         updated: False when the sample brought no update (hand lost or not moved); the belief stands.
-        validation: The validation vector v used by the last update, shape (g,).
+        validation: The validation vector v of the last update, shape (g,); NaN for a goal added since
+            (and for every goal before the first update).
         phi: Max over goals of the mean of v over the last m updates (the rationality indicator).
     """
 
@@ -120,7 +121,7 @@ class Estimate:
     goal_ids: tuple[str, ...]
     state: str
     updated: bool
-    validation: np.ndarray = field(repr=False)
+    validation: np.ndarray
     phi: float = 0.0
 
     @property

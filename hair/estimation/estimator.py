@@ -151,10 +151,9 @@ class GoalEstimator:
         return [labels[i] for i in self._viterbi.path()]
 
     # -- the recursion ---------------------------------------------------------------------------
-    def _step(self, b: Sequence[float], log_b: Sequence[float] | None = None) -> bool:
-        """Fold one emission (and its log, if already known) into the decoders; False if it zeroed
-        every state (nothing changes then)."""
-        ok = self._viterbi.step(log_list(b) if log_b is None else log_b)
+    def _step(self, b: Sequence[float]) -> bool:
+        """Fold one emission into the decoders; False if it zeroed every state (nothing changes then)."""
+        ok = self._viterbi.step(log_list(b))
         if self._forward is not None:
             ok = self._forward.step(b)
         return ok
@@ -227,20 +226,19 @@ class GoalEstimator:
         b_arr = emission(v, phi, self.params.phi_threshold)
         with np.errstate(divide="ignore"):
             log_b = np.log(b_arr).tolist()
-        b = b_arr.tolist()
         n, g = v.shape
-        ok = [False] * n
-        beliefs: list[list[float]] = [[]] * n
-        states = [0] * n
-        dec = self._forward if self._forward is not None else self._viterbi
-        for k in range(n):
-            ok[k] = self._step(b[k], log_b[k])
-            beliefs[k] = dec.belief if self._forward is not None else self._viterbi.log_delta
-            states[k] = dec.map_state()
-        arr = np.array(beliefs).reshape(n, g + 2)
+        trace: list[list[float]] = []
+        ok = self._viterbi.steps(log_b, trace)
+        if self._forward is not None:
+            trace = []
+            for k, row in enumerate(b_arr.tolist()):
+                ok[k] = self._forward.step(row)
+                trace.append(self._forward.belief)
+        arr = np.array(trace).reshape(n, g + 2)
         if self._forward is None:
             arr = np.exp(arr)  # log δ is normalised to max 0 after every update
             arr /= arr.sum(axis=1, keepdims=True)
+        states = arr.argmax(axis=1).tolist()  # lowest index on ties, as map_state
         probs = _readonly(arr)
         labels = self._labels
         out: list[Estimate] = []

@@ -128,49 +128,66 @@ class ViterbiDecoder:
     def step(self, log_b: Sequence[float]) -> bool:
         """Fold in one log-emission vector (length g + 2). Returns False, changing nothing, if it gives
         every reachable state probability 0 (the caller's estimate then stands)."""
+        return self.steps([log_b])[0]
+
+    def steps(self, rows: Sequence[Sequence[float]], trace: list[list[float]] | None = None) -> list[bool]:
+        """:meth:`step` for each row in turn; appends log δ after each row to ``trace`` if given.
+
+        One loop with the terms in locals: the per-update cost of a whole-trace run."""
         tm = self._terms
         g = tm.g
-        ld = self.log_delta
-        if not self._started:
-            new = [a + b for a, b in zip(ld, log_b)]
-            bp = [g] * (g + 2)
-        else:
-            u, x = ld[g], ld[g + 1]
-            from_u = u + tm.l_u2g
-            l_stay = tm.l_stay
-            new = [0.0] * (g + 2)
-            bp = [0] * (g + 2)
-            best_k, best = 0, _NEG_INF
-            for i in range(g):
-                d = ld[i]
-                if d > best:
-                    best_k, best = i, d
-                stay = d + l_stay
-                if stay >= from_u:
-                    new[i], bp[i] = stay + log_b[i], i
+        l_stay, l_u2g, l_g2u, l_u2u = tm.l_stay, tm.l_u2g, tm.l_g2u, tm.l_u2u
+        l_x2u, l_u2x, l_x2x = tm.l_x2u, tm.l_u2x, tm.l_x2x
+        goal_range = range(g)
+        ring, lag = self._ring, self._lag
+        ld, started, head, count = self.log_delta, self._started, self._head, self._count
+        oks = []
+        for log_b in rows:
+            if not started:
+                new = [a + b for a, b in zip(ld, log_b)]
+                bp = [g] * (g + 2)
+            else:
+                u, x = ld[g], ld[g + 1]
+                from_u = u + l_u2g
+                new = [0.0] * (g + 2)
+                bp = [0] * (g + 2)
+                best_k, best = 0, _NEG_INF
+                for i in goal_range:
+                    d = ld[i]
+                    if d > best:
+                        best_k, best = i, d
+                    stay = d + l_stay
+                    if stay >= from_u:
+                        new[i], bp[i] = stay + log_b[i], i
+                    else:
+                        new[i], bp[i] = from_u + log_b[i], g
+                # Ties go to the lower index: goals, then unknown, then irrational.
+                c_goal, c_u, c_x = best + l_g2u, u + l_u2u, x + l_x2u
+                if g and c_goal >= c_u and c_goal >= c_x:
+                    new[g], bp[g] = c_goal + log_b[g], best_k
+                elif c_u >= c_x:
+                    new[g], bp[g] = c_u + log_b[g], g
                 else:
-                    new[i], bp[i] = from_u + log_b[i], g
-            c_goal, c_u, c_x = best + tm.l_g2u, u + tm.l_u2u, x + tm.l_x2u
-            if c_goal >= c_u and c_goal >= c_x and g:
-                new[g], bp[g] = c_goal + log_b[g], best_k
-            elif c_u >= c_x:
-                new[g], bp[g] = c_u + log_b[g], g
+                    new[g], bp[g] = c_x + log_b[g], g + 1
+                c_u, c_x = u + l_u2x, x + l_x2x
+                if c_u >= c_x:
+                    new[g + 1], bp[g + 1] = c_u + log_b[g + 1], g
+                else:
+                    new[g + 1], bp[g + 1] = c_x + log_b[g + 1], g + 1
+            top = max(new)
+            if top == _NEG_INF:
+                oks.append(False)
             else:
-                new[g], bp[g] = c_x + log_b[g], g + 1
-            c_u, c_x = u + tm.l_u2x, x + tm.l_x2x
-            if c_u >= c_x:
-                new[g + 1], bp[g + 1] = c_u + log_b[g + 1], g
-            else:
-                new[g + 1], bp[g + 1] = c_x + log_b[g + 1], g + 1
-        top = max(new)
-        if top == _NEG_INF:
-            return False
-        self.log_delta = [a - top for a in new]
-        self._started = True
-        self._ring[self._head] = bp
-        self._head = (self._head + 1) % self._lag
-        self._count = min(self._count + 1, self._lag)
-        return True
+                ld = [a - top for a in new]
+                started = True
+                ring[head] = bp
+                head = (head + 1) % lag
+                count = min(count + 1, lag)
+                oks.append(True)
+            if trace is not None:
+                trace.append(ld)
+        self.log_delta, self._started, self._head, self._count = ld, started, head, count
+        return oks
 
     def probs(self) -> list[float]:
         """δ_t(i) / Σ δ_t, the paper's per-step probabilities (length g + 2)."""

@@ -34,9 +34,6 @@ CIRCLE_POINTS = 32
 NEUTRAL = 0.5
 """Motion validation where the ratio carries no information (max distance equals min distance)."""
 
-_THETA = 2.0 * np.pi * np.arange(CIRCLE_POINTS) / CIRCLE_POINTS
-_COS = np.cos(_THETA)
-_SIN = np.sin(_THETA)
 
 
 def _ratio(d_max: np.ndarray, d_min: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -48,11 +45,27 @@ def _ratio(d_max: np.ndarray, d_min: np.ndarray, d: np.ndarray) -> np.ndarray:
     return np.where(flat, NEUTRAL, np.clip(m, 0.0, 1.0))
 
 
+def _circle_extremes(rx, ry, xp):
+    """Max and min over the 32 circle points of cos θ_i rx + sin θ_i ry = ρ cos(θ_i - φ).
+
+    The max is at the point nearest φ = atan2(ry, rx), the min at the point nearest φ + π: O(1) per
+    goal instead of 32 evaluations, and exactly the discrete extremes of the paper's 32 points.
+    ``xp`` is ``numpy`` or ``math`` so the batched and the single-update form share this formula.
+    """
+    rho = xp.hypot(rx, ry)
+    phi = xp.atan2(ry, rx) if xp is math else np.arctan2(ry, rx)
+    step = 2.0 * math.pi / CIRCLE_POINTS
+    near = (round if xp is math else np.rint)(phi / step) * step
+    far = (round if xp is math else np.rint)((phi + math.pi) / step) * step
+    return rho * xp.cos(near - phi), rho * xp.cos(far - phi)
+
+
 def circle_validation(prev: np.ndarray, cur: np.ndarray, goals: np.ndarray) -> np.ndarray:
     """The paper's motion validation on 32 points of a horizontal circle.
 
-    The circle has centre ``prev`` and radius r = |cur - prev| in the world's horizontal plane. The
-    ratio leaves [0, 1] when the hand moves vertically; it is clipped (DESIGN.md, step 2).
+    The circle has centre ``prev`` and radius r = |cur - prev| in the world's horizontal plane;
+    |p_i - o|^2 = |l' - o|^2 + r^2 + 2 r (cos θ_i (l' - o)_x + sin θ_i (l' - o)_y). The ratio leaves
+    [0, 1] when the hand moves vertically; it is clipped (DESIGN.md, step 2).
 
     Args:
         prev: Previous update's hand positions l' [m]. Shape (n, 3).
@@ -62,16 +75,12 @@ def circle_validation(prev: np.ndarray, cur: np.ndarray, goals: np.ndarray) -> n
     Returns:
         m in [0, 1]. Shape (n, g).
     """
-    r = np.linalg.norm(cur - prev, axis=1)  # (n,)
+    r = np.linalg.norm(cur - prev, axis=1)[:, None]  # (n, 1)
     rel = prev[:, None, :] - goals[None, :, :]  # (n, g, 3): l' - o
-    base = np.einsum("ngk,ngk->ng", rel, rel) + (r * r)[:, None]  # |l'-o|^2 + r^2
-    # |p_i - o|^2 = |l'-o|^2 + r^2 + 2 r (cos θ_i (l'-o)_x + sin θ_i (l'-o)_y)
-    cross = 2.0 * r[:, None, None] * (
-        _COS[None, None, :] * rel[:, :, 0:1] + _SIN[None, None, :] * rel[:, :, 1:2]
-    )  # (n, g, 32)
-    sq = base[:, :, None] + cross  # squared distances; sqrt is monotonic, so take extremes first
-    d_max = np.sqrt(np.maximum(sq.max(axis=2), 0.0))
-    d_min = np.sqrt(np.maximum(sq.min(axis=2), 0.0))
+    base = (rel * rel).sum(axis=2) + r * r
+    hi, lo = _circle_extremes(rel[:, :, 0], rel[:, :, 1], np)
+    d_max = np.sqrt(np.maximum(base + 2.0 * r * hi, 0.0))
+    d_min = np.sqrt(np.maximum(base + 2.0 * r * lo, 0.0))
     d = np.linalg.norm(cur[:, None, :] - goals[None, :, :], axis=2)
     return _ratio(d_max, d_min, d)
 
@@ -132,9 +141,6 @@ def _ratio_one(d_max: float, d_min: float, d: float) -> float:
     return 0.0 if m < 0.0 else 1.0 if m > 1.0 else m
 
 
-_CS = tuple(zip(_COS.tolist(), _SIN.tolist()))
-
-
 def circle_validation_one(prev: Point, cur: Point, goals: Sequence[Point]) -> list[float]:
     """:func:`circle_validation` for one update; goals as a sequence of (x, y, z)."""
     px, py, pz = prev
@@ -144,10 +150,9 @@ def circle_validation_one(prev: Point, cur: Point, goals: Sequence[Point]) -> li
     for ox, oy, oz in goals:
         rx, ry, rz = px - ox, py - oy, pz - oz
         base = rx * rx + ry * ry + rz * rz + r * r
-        two_r = 2.0 * r
-        sq = [base + two_r * (c * rx + s * ry) for c, s in _CS]
-        d_max = math.sqrt(max(max(sq), 0.0))
-        d_min = math.sqrt(max(min(sq), 0.0))
+        hi, lo = _circle_extremes(rx, ry, math)
+        d_max = math.sqrt(max(base + 2.0 * r * hi, 0.0))
+        d_min = math.sqrt(max(base + 2.0 * r * lo, 0.0))
         out.append(_ratio_one(d_max, d_min, math.hypot(cx - ox, cy - oy, cz - oz)))
     return out
 

@@ -1,0 +1,66 @@
+"""Timelines of estimates and the measures of DESIGN.md ("Measuring an estimator")."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+from hair.types import IRRATIONAL, UNKNOWN, Estimate
+
+__all__ = ["Segment", "state_segments", "estimate_segments", "remove_blips", "lock_fraction", "wrong_commit"]
+
+
+class Segment(NamedTuple):
+    """A run of samples with one state, from the first sample's time to the next segment's start."""
+
+    t_start: float
+    t_end: float
+    state: str
+
+
+def state_segments(times: Sequence[float], states: Sequence[str]) -> list[Segment]:
+    """Collapse a per-sample state sequence into segments; the last one ends at the last sample."""
+    out: list[Segment] = []
+    for t, s in zip(times, states):
+        if out and out[-1].state == s:
+            continue
+        if out:
+            out[-1] = out[-1]._replace(t_end=t)
+        out.append(Segment(t, t, s))
+    if out:
+        out[-1] = out[-1]._replace(t_end=times[-1])
+    return out
+
+
+def estimate_segments(estimates: Sequence[Estimate]) -> list[Segment]:
+    """:func:`state_segments` of a list of Estimates."""
+    return state_segments([e.t for e in estimates], [e.state for e in estimates])
+
+
+def remove_blips(segments: Sequence[Segment], min_duration: float) -> list[Segment]:
+    """Drop segments shorter than ``min_duration`` [s] (absorbed by their predecessor) and merge the
+    neighbours that become equal. The first segment always stays."""
+    out: list[Segment] = []
+    for seg in segments:
+        if out and (seg.t_end - seg.t_start < min_duration or seg.state == out[-1].state):
+            out[-1] = out[-1]._replace(t_end=seg.t_end)
+            continue
+        out.append(seg)
+    return out
+
+
+def lock_fraction(states: Sequence[str], truth: str) -> float:
+    """Earliest fraction of the reach from which the estimate stays on ``truth`` to the end (1.0 when
+    the last sample is not ``truth``)."""
+    n = len(states)
+    if n == 0 or states[-1] != truth:
+        return 1.0
+    k = n - 1
+    while k > 0 and states[k - 1] == truth:
+        k -= 1
+    return k / n
+
+
+def wrong_commit(states: Sequence[str], truth: str) -> bool:
+    """Whether any sample names a goal other than ``truth`` (unknown and irrational do not count)."""
+    return any(s not in (truth, UNKNOWN, IRRATIONAL) for s in states)

@@ -1,0 +1,41 @@
+"""Shared fixtures: the paper's three goals and scripted hand/head traces."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hair.types import Goal, Observation
+
+HEAD = np.array([0.0, 0.0, 1.5])
+
+
+def arc_goals(n: int = 3, radius: float = 0.5, spread_deg: float = 60.0, z: float = 0.85) -> list[Goal]:
+    """Goals on an arc in front of a worker at the origin facing +x, left (+y) to right."""
+    names = ["cylinder", "cube", "sphere"] if n == 3 else [f"g{i}" for i in range(n)]
+    angles = np.radians(np.linspace(spread_deg, -spread_deg, n)) if n > 1 else np.zeros(1)
+    return [Goal(name, [radius * np.cos(a), radius * np.sin(a), z]) for name, a in zip(names, angles)]
+
+
+def reach(start, end, duration: float, t0: float = 0.0, rate: float = 60.0, head=HEAD, look=None):
+    """Minimum-jerk straight reach, the gaze on ``look`` (default: the end point)."""
+    start, end = np.asarray(start, float), np.asarray(end, float)
+    look = end if look is None else np.asarray(look, float)
+    gaze = (look - head) / np.linalg.norm(look - head)
+    n = int(round(duration * rate))
+    out = []
+    for k in range(1, n + 1):
+        s = k / n
+        p = start + (end - start) * (10 * s**3 - 15 * s**4 + 6 * s**5)
+        out.append(Observation(t0 + k / rate, p, head, gaze))
+    return out
+
+
+@pytest.fixture
+def goals() -> list[Goal]:
+    return arc_goals()
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(12345)

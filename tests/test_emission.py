@@ -1,0 +1,57 @@
+import math
+
+import numpy as np
+import pytest
+
+from hair.estimation.emission import emission, emission_one, margin, window_means
+
+
+def test_goal_branch_hand_computed():
+    v = np.array([[0.9, 0.4, 0.1]])
+    b = emission(v, np.array([0.8]))[0]
+    raw = np.array([math.tanh(0.9), math.tanh(0.4), math.tanh(0.1), math.tanh(1 - 0.5), 0.0])
+    np.testing.assert_allclose(b, raw / raw.sum())
+    assert b[-1] == 0.0
+
+
+def test_irrational_branch_hand_computed():
+    v = np.array([[0.2, 0.1, 0.0]])
+    b = emission(v, np.array([0.3]))[0]
+    raw = np.array([0, 0, 0, math.tanh(0.1), math.tanh(0.7)])
+    np.testing.assert_allclose(b, raw / raw.sum())
+
+
+def test_branch_switches_strictly_above_threshold():
+    v = np.array([[0.5, 0.5]])
+    assert emission(v, np.array([0.5]))[0, 0] == 0.0  # φ = 0.5 is not > 0.5
+    assert emission(v, np.array([0.5000001]))[0, 0] > 0.0
+
+
+def test_margin_single_goal_is_its_value_and_zero_goals_is_zero():
+    assert margin(np.array([[0.7]]))[0] == 0.7
+    assert margin(np.zeros((2, 0))).tolist() == [0.0, 0.0]
+    assert margin(np.array([[0.2, 0.9, 0.5]]))[0] == pytest.approx(0.4)
+
+
+def test_zero_goals_emit_only_unknown_and_irrational():
+    b = emission(np.zeros((1, 0)), np.array([0.0]))[0]
+    assert b.shape == (2,)
+    assert b.sum() == pytest.approx(1.0)
+
+
+def test_single_form_equals_batched_form(rng):
+    v = rng.uniform(size=(300, 4))
+    phi = rng.uniform(size=300)
+    expect = emission(v, phi)
+    got = np.array([emission_one(row, p) for row, p in zip(v.tolist(), phi.tolist())])
+    np.testing.assert_allclose(got, expect, atol=1e-15)
+
+
+def test_window_means_continue_a_window_and_count_young_goals():
+    # m = 3; goal 0 has two past values, goal 1 was added after them (0 entries, count 0).
+    history = np.array([[1.0, 0.0], [0.5, 0.0]])
+    counts = np.array([2, 0])
+    v = np.array([[0.0, 0.6], [0.3, 0.2]])
+    means = window_means(history, counts, v, 3)
+    np.testing.assert_allclose(means[0], [(1.0 + 0.5 + 0.0) / 3, 0.6 / 1])
+    np.testing.assert_allclose(means[1], [(0.5 + 0.0 + 0.3) / 3, (0.6 + 0.2) / 2])

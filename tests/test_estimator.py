@@ -1,0 +1,260 @@
+import tracemalloc
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import HEAD, arc_goals, reach
+from hair.errors import InvalidInputError, UnknownNameError
+from hair.estimation import GoalEstimator
+from hair.estimation.emission import emission_one
+from hair.estimation.metrics import estimate_segments, remove_blips
+from hair.estimation.validation import circle_validation_one
+from hair.types import Goal, Observation
+
+REST = np.array([0.15, -0.2, 0.95])
+
+
+def _states(estimates, min_duration=0.0):
+    return [s.state for s in remove_blips(estimate_segments(estimates), min_duration)]
+
+
+def test_first_sample_only_sets_the_previous_hand_position(goals):
+    est = GoalEstimator(goals)
+    e = est.update(Observation(0.0, REST, HEAD, [1, 0, 0]))
+    assert not e.updated
+    assert e.state == "unknown"
+    assert e.probs.tolist() == [0, 0, 0, 1, 0]
+
+
+def test_first_update_from_the_initial_unknown_state(goals):
+    est = GoalEstimator(goals)
+    est.update(Observation(0.0, REST, HEAD, [1, 0, 0]))
+    e = est.update(Observation(1 / 60, REST + [0.01, 0, 0], HEAD, [1, 0, 0]))
+    assert e.updated
+    # δ_1 = Π ⊙ B_1: only unknown carries mass, whatever the emission says about goals.
+    assert e.probs.tolist() == [0, 0, 0, 1, 0]
+    positions = [tuple(g.position) for g in goals]
+    m = circle_validation_one(tuple(REST), tuple(REST + [0.01, 0, 0]), positions)
+    np.testing.assert_allclose(e.validation[0], m[0] * max(0.0, float(np.dot([1, 0, 0], (goals[0].position - HEAD) / np.linalg.norm(goals[0].position - HEAD)))))
+    # The second update already moves mass from unknown to the goals through beta.
+    e2 = est.update(Observation(2 / 60, REST + [0.02, 0, 0], HEAD, [1, 0, 0]))
+    b = emission_one(e2.validation.tolist(), e2.phi)
+    raw = np.array([0.05 * b[0], 0.05 * b[1], 0.05 * b[2], 0.8 * b[3], 0.05 * b[4]])  # 1 - 3 beta - gamma
+    np.testing.assert_allclose(e2.probs, raw / raw.sum())
+
+
+@pytest.mark.parametrize("validation", ["circle", "sphere"])
+@pytest.mark.parametrize("decoder", ["viterbi", "forward"])
+def test_moving_straight_at_a_goal_while_looking_at_it_names_that_goal(goals, validation, decoder):
+    est = GoalEstimator(goals, validation=validation, decoder=decoder)
+    for goal in goals:
+        est.reset()
+        estimates = est.run(reach(REST, goal.position, 1.2))
+        assert estimates[-1].state == goal.id
+        assert estimates[-1].prob(goal.id) > 0.5
+
+
+def test_facing_away_from_every_goal_drives_the_estimate_to_irrational(goals):
+    est = GoalEstimator(goals)
+    est.run(reach(REST, goals[1].position, 1.2))
+    assert est.estimate.state == "cube"
+    # Turn around: the hand moves behind the worker, the HMD faces -x; every goal is behind the gaze.
+    back = np.array([-0.4, 0.1, 1.1])
+    away = reach(goals[1].position, back, 1.5, t0=2.0, look=HEAD + [-1.0, 0.0, -0.3])
+    estimates = est.run(away)
+    assert estimates[-1].state == "irrational"
+    assert estimates[-1].prob("irrational") > 0.9
+    assert max(e.phi for e in estimates[-10:]) <= 0.5
+
+
+def test_a_change_of_goal_passes_through_unknown(goals):
+    est = GoalEstimator(goals)
+    trace = reach(REST, goals[0].position, 1.2)
+    trace += reach(goals[0].position, goals[1].position, 1.2, t0=trace[-1].t)
+    states = _states(est.run(trace), 0.05)
+    assert states == ["unknown", "cylinder", "unknown", "cube"]
+
+
+def test_run_equals_repeated_update(goals, rng):
+    trace = reach(REST, goals[0].position, 1.0) + reach(goals[0].position, goals[2].position, 1.0, t0=1.0)
+    noisy = [
+        Observation(o.t, None if 30 <= k < 40 else o.hand + rng.normal(0, 0.002, 3), None if k % 7 == 0 else o.head,
+                    None if k % 7 == 0 else o.gaze)
+        for k, o in enumerate(trace)
+    ]
+    for params in (dict(), dict(validation="sphere", min_step=0.003, decoder="forward", m=1)):
+        a = GoalEstimator(goals, **params).run(noisy)
+        online = GoalEstimator(goals, **params)
+        b = [online.update(o) for o in noisy]
+        assert [e.state for e in a] == [e.state for e in b]
+        assert [e.updated for e in a] == [e.updated for e in b]
+        np.testing.assert_allclose([e.probs for e in a], [e.probs for e in b], atol=1e-12)
+
+
+def test_run_continues_where_update_left_off(goals):
+    trace = reach(REST, goals[2].position, 1.2)
+    whole = GoalEstimator(goals).run(trace)
+    split = GoalEstimator(goals)
+    first = [split.update(o) for o in trace[:20]]
+    rest = split.run(trace[20:])
+    np.testing.assert_allclose([e.probs for e in first + rest], [e.probs for e in whole], atol=1e-12)
+
+
+def test_tracking_loss_keeps_the_estimate_standing(goals):
+    est = GoalEstimator(goals)
+    est.run(reach(REST, goals[1].position, 1.0))
+    before = est.estimate
+    lost = [est.update(Observation(2.0 + k / 60, None, HEAD, [1, 0, 0])) for k in range(30)]
+    assert all(not e.updated for e in lost)
+    assert all(e.state == before.state and np.array_equal(e.probs, before.probs) for e in lost)
+    assert lost[-1].t == pytest.approx(2.0 + 29 / 60)
+
+
+def test_a_hand_that_does_not_move_brings_no_update(goals):
+    est = GoalEstimator(goals, min_step=0.01)
+    est.update(Observation(0.0, REST))
+    assert not est.update(Observation(0.1, REST + [0.005, 0, 0])).updated
+    assert est.update(Observation(0.2, REST + [0.02, 0, 0])).updated
+
+
+def test_zero_goals_leave_only_unknown_and_irrational():
+    est = GoalEstimator([])
+    estimates = est.run(reach(REST, [0.5, 0, 0.9], 1.0))
+    assert estimates[-1].probs.shape == (2,)
+    assert {e.state for e in estimates} <= {"unknown", "irrational"}
+    assert estimates[-1].state == "irrational"  # φ = 0 with no goals: nothing to move towards
+
+
+def test_goals_added_and_removed_mid_run(goals):
+    est = GoalEstimator(goals[:2])
+    est.run(reach(REST, goals[1].position, 1.0))
+    assert est.estimate.state == "cube"
+    est.add_goal(goals[2])
+    assert est.goal_ids == ("cylinder", "cube", "sphere")
+    assert est.estimate.probs[2] == 0.0
+    assert est.estimate.probs.sum() == pytest.approx(1.0)
+    est.remove_goal("cube")
+    assert est.goal_ids == ("cylinder", "sphere")
+    assert est.estimate.state == "unknown"  # the mass only cube held moved to unknown
+    estimates = est.run(reach(goals[1].position, goals[2].position, 1.2, t0=2.0))
+    assert estimates[-1].state == "sphere"
+    assert estimates[-1].probs.shape == (4,)
+
+
+def test_path_follows_the_map_state_and_is_bounded(goals):
+    est = GoalEstimator(goals, lag=32)
+    est.run(reach(REST, goals[0].position, 1.5))
+    path = est.path()
+    assert len(path) == 32
+    assert path[-1] == est.estimate.state == "cylinder"
+
+
+def test_memory_stays_bounded_over_1e5_updates(goals, rng):
+    est = GoalEstimator(goals, lag=64)
+    hands = np.cumsum(rng.normal(0, 0.01, (100_000, 3)), axis=0)
+    obs = [Observation(k / 60, h, HEAD, [1, 0, 0]) for k, h in enumerate(hands)]
+    for o in obs[:20_000]:
+        est.update(o)
+    tracemalloc.start()
+    base, _ = tracemalloc.get_traced_memory()
+    for o in obs[20_000:]:
+        est.update(o)
+    grown = tracemalloc.get_traced_memory()[0] - base
+    tracemalloc.stop()
+    assert len(est._window) == est.params.m - 1
+    assert len(est._viterbi._ring) == 64
+    assert grown < 200_000  # bytes: a few estimates' worth, not 80,000 updates' worth
+
+
+# -- bad input ---------------------------------------------------------------------------------------
+
+
+def test_duplicate_goal_ids_are_rejected_naming_them():
+    with pytest.raises(InvalidInputError, match=r"duplicates \['a'\]"):
+        GoalEstimator([Goal("a", [0, 0, 0]), Goal("a", [1, 0, 0])])
+    est = GoalEstimator([Goal("a", [0, 0, 0])])
+    with pytest.raises(InvalidInputError, match="'a' already exists"):
+        est.add_goal(Goal("a", [1, 1, 1]))
+
+
+def test_removing_an_unknown_goal_lists_the_goals(goals):
+    with pytest.raises(ValueError, match=r"no goal 'box' to remove; goals: \['cylinder', 'cube', 'sphere'\]"):
+        GoalEstimator(goals).remove_goal("box")
+
+
+def test_too_many_goals_for_beta_and_gamma_say_how_many_are_allowed():
+    many = arc_goals(20)
+    with pytest.raises(InvalidInputError, match="at most 19 goals"):
+        GoalEstimator(many)
+    est = GoalEstimator(many[:19])
+    with pytest.raises(InvalidInputError, match="at most 19 goals"):
+        est.add_goal(many[19])
+    GoalEstimator(many, beta=0.04)  # 20 * 0.04 + 0.05 <= 1
+
+
+@pytest.mark.parametrize(
+    "params, fragment",
+    [
+        (dict(m=0), "m must be an integer >= 1, got 0"),
+        (dict(m=2.5), "m must be an integer"),
+        (dict(validation="square"), "validation must be 'circle' or 'sphere', got 'square'"),
+        (dict(decoder="smoother"), "decoder must be"),
+        (dict(min_step=-0.1), "min_step must be a finite length >= 0"),
+        (dict(phi_threshold=1.5), "phi_threshold must lie in"),
+        (dict(alpha=1.2), "alpha must be a probability"),
+        (dict(lag=0), "lag must be an integer"),
+    ],
+)
+def test_invalid_parameters_are_rejected_naming_field_and_value(goals, params, fragment):
+    with pytest.raises(InvalidInputError, match=fragment.replace("(", r"\(").replace("[", r"\[")):
+        GoalEstimator(goals, **params)
+
+
+def test_unknown_parameter_and_preset_list_what_exists(goals):
+    with pytest.raises(UnknownNameError, match=r"unknown estimator parameter\(s\) \['alhpa'\]; parameters: \['alpha'"):
+        GoalEstimator(goals, alhpa=0.2)
+    with pytest.raises(UnknownNameError, match=r"unknown preset 'fast'; presets: \['paper'"):
+        GoalEstimator(goals, preset="fast")
+
+
+def test_update_rejects_anything_but_an_observation(goals):
+    with pytest.raises(InvalidInputError, match="expects an Observation"):
+        GoalEstimator(goals).update((0.0, [0, 0, 0]))
+
+
+# -- properties --------------------------------------------------------------------------------------
+
+_coord = st.floats(-2.0, 2.0, allow_nan=False)
+_point = st.tuples(_coord, _coord, _coord)
+
+
+@st.composite
+def _observations(draw):
+    n = draw(st.integers(0, 40))
+    out = []
+    for k in range(n):
+        hand = draw(st.one_of(st.none(), _point))
+        head = draw(st.one_of(st.none(), _point))
+        gaze = draw(_point.filter(lambda p: sum(x * x for x in p) > 1e-6)) if head is not None else None
+        out.append(Observation(k / 60, hand, head, gaze))
+    return out
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    goal_points=st.lists(_point, max_size=6),
+    observations=_observations(),
+    validation=st.sampled_from(["circle", "sphere"]),
+    decoder=st.sampled_from(["viterbi", "forward"]),
+    min_step=st.sampled_from([0.0, 0.05]),
+)
+def test_probabilities_stay_finite_in_unit_interval_and_sum_to_one(goal_points, observations, validation, decoder, min_step):
+    goals = [Goal(f"g{i}", p) for i, p in enumerate(goal_points)]
+    est = GoalEstimator(goals, validation=validation, decoder=decoder, min_step=min_step)
+    for e in est.run(observations) + [est.update(o) for o in observations]:
+        assert np.all(np.isfinite(e.probs))
+        assert np.all((e.probs >= 0.0) & (e.probs <= 1.0))
+        assert e.probs.sum() == pytest.approx(1.0, abs=1e-9)
+        assert e.state in est.labels

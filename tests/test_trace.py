@@ -1,0 +1,103 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hair.cli import main
+from hair.errors import TraceFormatError
+from hair.trace import TRACE_COLUMNS, read_goals, read_trace, write_goals, write_trace
+from hair.types import Goal, Observation
+
+HEADER = ",".join(TRACE_COLUMNS)
+TRACES = Path(__file__).resolve().parents[1] / "scenarios" / "traces"
+SWEEP, SWEEP_GOALS = str(TRACES / "sweep.csv"), str(TRACES / "sweep_goals.json")
+
+
+def test_trace_round_trip_keeps_lost_hands_and_missing_gaze(tmp_path):
+    obs = [
+        Observation(0.0, [0.1, 0.2, 0.3], [0, 0, 1.5], [1, 0, 0]),
+        Observation(0.1, None, [0, 0, 1.5], [0, 1, 0]),
+        Observation(0.2, [0.1, 0.2, 0.4]),
+    ]
+    path = tmp_path / "t.csv"
+    write_trace(path, obs)
+    back = read_trace(path)
+    assert [o.t for o in back] == [0.0, 0.1, 0.2]
+    assert back[1].hand is None and back[2].head is None and back[2].gaze is None
+    np.testing.assert_allclose(back[0].hand, [0.1, 0.2, 0.3])
+
+
+@pytest.mark.parametrize(
+    "row, fragment",
+    [
+        ("0.1,0,0,1.5,1,0,0,0.1,,0.3", "hand cells must be all empty or all numbers"),
+        ("0.1,0,0,1.5,1,0,0,0.1,abc,0.3", "hand cells must be numbers"),
+        ("0.1,0,0,1.5,0,0,0,0.1,0.2,0.3", "gaze must be a non-zero direction"),
+        ("0.1,0,0,1.5,1,0,0", "expected 10 cells, got 7"),
+        ("x,0,0,1.5,1,0,0,0.1,0.2,0.3", "t must be a number"),
+        ("0.1,0,0,1.5,1,0,0,0.1,nan,0.3", "hand must be finite"),
+        ("0.1,0,0,1.5,,,,0.1,0.2,0.3", "given together"),
+    ],
+)
+def test_malformed_row_is_reported_with_its_line_number(tmp_path, row, fragment):
+    path = tmp_path / "bad.csv"
+    path.write_text(f"# comment\n{HEADER}\n0.0,0,0,1.5,1,0,0,0.1,0.2,0.3\n{row}\n")
+    with pytest.raises(TraceFormatError, match=f"bad.csv:4: .*{fragment}"):
+        read_trace(path)
+
+
+def test_missing_columns_and_time_going_backwards_are_errors(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("t,hand_x\n0,1\n")
+    with pytest.raises(TraceFormatError, match=r"header lacks columns \['head_x'"):
+        read_trace(path)
+    path.write_text(f"{HEADER}\n1.0,,,,,,,0,0,0\n0.5,,,,,,,0,0,0\n")
+    with pytest.raises(TraceFormatError, match="bad.csv:3: t must be finite and non-decreasing"):
+        read_trace(path)
+
+
+def test_goals_from_json_and_toml(tmp_path):
+    goals = [Goal("cube", [0.5, 0, 0.85]), Goal("sphere", [0.4, -0.3, 0.85])]
+    write_goals(tmp_path / "g.json", goals)
+    assert [g.id for g in read_goals(tmp_path / "g.json")] == ["cube", "sphere"]
+    (tmp_path / "g.toml").write_text('[[goals]]\nid = "cube"\nposition = [0.5, 0.0, 0.85]\n')
+    np.testing.assert_allclose(read_goals(tmp_path / "g.toml")[0].position, [0.5, 0, 0.85])
+
+
+@pytest.mark.parametrize(
+    "name, text, fragment",
+    [
+        ("g.json", "{not json", "not valid json"),
+        ("g.json", json.dumps({"goals": [{"id": "a"}]}), "entry 0 must have 'id' and 'position'"),
+        ("g.json", json.dumps({"goals": [{"id": "a", "position": [0, 0]}]}), r"entry 0: Goal\('a'\).position must have shape"),
+        ("g.yaml", "goals: []", "must end in .json or .toml"),
+    ],
+)
+def test_broken_goals_files_are_clear_errors(tmp_path, name, text, fragment):
+    (tmp_path / name).write_text(text)
+    with pytest.raises(TraceFormatError, match=fragment):
+        read_goals(tmp_path / name)
+
+
+def test_cli_estimate_replays_the_bundled_trace(tmp_path, capsys):
+    out = tmp_path / "est.csv"
+    code = main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "-o", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    for state in ("cylinder", "cube", "sphere", "unknown"):
+        assert state in printed
+    lines = out.read_text().splitlines()
+    assert lines[0] == "t,updated,state,phi,p_cylinder,p_cube,p_sphere,p_unknown,p_irrational"
+    assert len(lines) == 1 + len(read_trace(SWEEP))
+    probs = np.array([[float(x) for x in line.split(",")[4:]] for line in lines[1:]])
+    np.testing.assert_allclose(probs.sum(axis=1), 1.0, atol=1e-5)
+
+
+def test_cli_reports_bad_parameters_without_a_traceback(capsys):
+    code = main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "--param", "alpha=2"])
+    assert code == 2
+    assert "alpha must be a probability in [0, 1], got 2.0" in capsys.readouterr().err
+    code = main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "--param", "alpha"])
+    assert code == 2
+    assert "--param must look like key=value, got 'alpha'" in capsys.readouterr().err

@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError
+from hair.types import Estimate, Goal, Observation
+
+
+def test_goal_position_is_a_read_only_copy():
+    src = [0.1, 0.2, 0.3]
+    goal = Goal("cube", src)
+    src[0] = 9.0
+    assert goal.position.tolist() == [0.1, 0.2, 0.3]
+    with pytest.raises(ValueError):
+        goal.position[0] = 1.0
+
+
+@pytest.mark.parametrize(
+    "position, fragment",
+    [([0.0, np.nan, 0.0], "finite"), ([0.0, 0.0], "shape (3,)"), ("abc", "3-vector"), ([0, 0, np.inf], "finite")],
+)
+def test_goal_rejects_bad_position_naming_the_goal(position, fragment):
+    with pytest.raises(InvalidInputError, match=r"Goal\('cube'\)\.position") as info:
+        Goal("cube", position)
+    assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize("name", ["", "unknown", "irrational", 3])
+def test_goal_rejects_empty_reserved_or_non_string_id(name):
+    with pytest.raises(InvalidInputError, match="Goal.id"):
+        Goal(name, [0, 0, 0])
+
+
+def test_observation_normalises_gaze():
+    obs = Observation(0.0, [0, 0, 0], [0, 0, 1], [0, 0, -2])
+    assert obs.gaze.tolist() == [0.0, 0.0, -1.0]
+
+
+def test_observation_rejects_zero_gaze_with_its_value():
+    with pytest.raises(InvalidInputError, match=r"gaze must be a non-zero direction, got \[0.0, 0.0, 0.0\]"):
+        Observation(0.0, [0, 0, 0], [0, 0, 1], [0, 0, 0])
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(hand=[0, np.nan, 0]), "Observation.hand"),
+        (dict(hand=[[0, 0, 0]]), "Observation.hand"),
+        (dict(head=[0, 0, 1], gaze=[1, np.inf, 0]), "Observation.gaze"),
+        (dict(head=[0, 0], gaze=[1, 0, 0]), "Observation.head"),
+        (dict(head=[0, 0, 1]), "given together"),
+    ],
+)
+def test_observation_rejects_bad_vectors_naming_the_field(kwargs, field):
+    with pytest.raises(InvalidInputError, match=field):
+        Observation(0.0, **kwargs)
+
+
+def test_observation_rejects_non_finite_time():
+    with pytest.raises(InvalidInputError, match="Observation.t must be finite"):
+        Observation(float("nan"))
+
+
+def test_estimate_prob_by_label_and_goal_property():
+    e = Estimate(0.0, np.array([0.1, 0.6, 0.2, 0.1]), ("a", "b"), "b", True, np.zeros(2))
+    assert e.labels == ("a", "b", "unknown", "irrational")
+    assert e.prob("unknown") == pytest.approx(0.2)
+    assert e.goal == "b"
+    with pytest.raises(InvalidInputError, match="one of"):
+        e.prob("c")

@@ -1,0 +1,117 @@
+"""Benchmark of the goal estimator (issue 2): per-update cost, flatness in the run's length, the gain
+over re-decoding the whole sequence (the paper's expandable emission matrix), run() throughput, and
+scaling in the number of goals. Prints a Markdown table for the README.
+
+    python tools/bench_estimator.py
+"""
+
+from __future__ import annotations
+
+import platform
+import statistics
+import time
+
+import numpy as np
+from hmmlearn.base import BaseHMM
+
+from hair.estimation import GoalEstimator, Transition
+from hair.types import Goal, Observation
+
+
+class _LogEmissionHMM(BaseHMM):
+    def _compute_log_likelihood(self, X):
+        return X
+
+    def _get_n_fit_scalars_per_param(self):
+        return {}
+
+    def _init(self, X, lengths=None):
+        pass
+
+    def _check(self):
+        pass
+
+
+def _goals(g: int, rng: np.random.Generator) -> list[Goal]:
+    return [Goal(f"g{i}", rng.uniform([0.2, -0.6, 0.8], [0.8, 0.6, 0.9])) for i in range(g)]
+
+
+def _stream(n: int, rng: np.random.Generator) -> list[Observation]:
+    hands = np.array([0.3, 0.0, 0.95]) + np.cumsum(rng.normal(0, 0.005, (n, 3)), axis=0)
+    gaze = rng.normal(size=(n, 3)) + [1.0, 0.0, -0.5]
+    return [Observation(k / 60, h, [0.0, 0.0, 1.5], f) for k, (h, f) in enumerate(zip(hands, gaze))]
+
+
+def _update_times(est: GoalEstimator, obs: list[Observation]) -> np.ndarray:
+    out = np.empty(len(obs))
+    clock = time.perf_counter
+    for k, o in enumerate(obs):
+        t0 = clock()
+        est.update(o)
+        out[k] = clock() - t0
+    return out
+
+
+def _params_for(g: int) -> dict:
+    return {} if g <= 19 else {"beta": 0.9 / g}
+
+
+def main() -> None:
+    rng = np.random.default_rng(0)
+    rows: list[tuple[str, str]] = []
+    goals3 = _goals(3, rng)
+    obs = _stream(100_000, rng)
+
+    # Flatness: median update time in the 1,000 updates ending at each run length; the best of three
+    # passes, so that another process on this 2-core machine does not pass for a trend.
+    medians: dict[str, float] = {}
+    for validation in ("circle", "sphere"):
+        passes = [_update_times(GoalEstimator(goals3, validation=validation), obs) for _ in range(3)]
+        med = {n: min(statistics.median(t[max(1, n - 1000) : n]) for t in passes) for n in (100, 10_000, 100_000)}
+        for n, value in med.items():
+            rows.append((f"update, g=3, {validation}, at run length {n:.0e}", f"{value * 1e6:.1f} us"))
+        rows.append((f"update, g=3, {validation}: 1e5 / 1e2 ratio (flat: within 10%)", f"{med[100_000] / med[100]:.2f}"))
+        medians[validation] = min(statistics.median(t[1:]) for t in passes)
+    rows.append(("update, g=3, sphere, median over 1e5 updates (target <= 20 us)", f"{medians['sphere'] * 1e6:.1f} us"))
+
+    # The paper's expandable emission matrix: every sample re-decodes the whole sequence.
+    n = 10_000
+    log_b = np.log(rng.dirichlet(np.ones(5), size=n))
+    model = _LogEmissionHMM(n_components=5)
+    model.startprob_ = np.r_[0.0, 0.0, 0.0, 1.0, 0.0]
+    model.transmat_ = Transition(0.3, 0.05, 0.05, 0.1).matrix(3)
+    reps = []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        model.decode(log_b, algorithm="viterbi")
+        reps.append(time.perf_counter() - t0)
+    redecode = statistics.median(reps)
+    rows.append(("hmmlearn Viterbi re-decode of 1e4 samples (one paper-style update)", f"{redecode * 1e3:.2f} ms"))
+    for validation, value in medians.items():
+        rows.append((f"speed-up of one online update ({validation}) over re-decoding 1e4 samples (target >= 20x)",
+                     f"{redecode / value:.0f}x"))
+
+    # run() throughput.
+    for validation in ("circle", "sphere"):
+        best = 0.0
+        for _ in range(3):
+            est = GoalEstimator(goals3, validation=validation)
+            t0 = time.perf_counter()
+            est.run(obs)
+            best = max(best, len(obs) / (time.perf_counter() - t0))
+        rows.append((f"run() throughput, g=3, {validation} (target >= 100,000/s)", f"{best:,.0f} samples/s"))
+
+    # Scaling in g.
+    for g in (3, 30, 300):
+        est = GoalEstimator(_goals(g, rng), validation="sphere", **_params_for(g))
+        times = _update_times(est, obs[:5000])
+        rows.append((f"update, g={g}, sphere, median", f"{statistics.median(times[1:]) * 1e6:.1f} us"))
+
+    print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}\n")
+    print("| measure | value |\n| --- | --- |")
+    for name, value in rows:
+        print(f"| {name} | {value} |")
+
+
+if __name__ == "__main__":
+    main()
