@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 from hair.errors import HairError, InvalidInputError
 
@@ -47,6 +48,41 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from hair.estimation import resolve_params
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    params = parse_params(args.param)
+    resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
+    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}) -> {out}")
+    result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
+                          progress=not args.quiet and sys.stderr.isatty())
+    s = result.summary
+    print(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s ({s['real_time_factor']}x real time)")
+    for t0, t1, state in s["states"]:
+        if t1 - t0 >= args.min_segment:
+            print(f"  {t0:7.3f} - {t1:7.3f} s  {state}")
+    m = s["metrics"]
+    if s["reaches"]:
+        print(f"  reaches: final accuracy {m['final_accuracy']:.2f}, median lock fraction "
+              f"{m['median_lock_fraction']:.2f}, wrong commits {m['wrong_commits']:.2f}")
+    print(f"wrote {out / 'summary.json'}, {out / 'estimates.csv'}, {out / 'trace.csv'}")
+    return 0
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    from hair.scenario import load_scenario, scenario_names
+
+    names = scenario_names()
+    width = max((len(n) for n in names), default=0)
+    for name in names:
+        print(f"{name:<{width}}  {load_scenario(name).summary_line}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hair", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -57,6 +93,20 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
     est.set_defaults(func=_cmd_estimate)
+
+    run = sub.add_parser("run", help="run a scenario headless and write its summary")
+    run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
+    run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    run.add_argument("--out", help="output folder (default runs/SCENARIO)")
+    run.add_argument("--preset", default="paper", help="estimator preset (default: paper)")
+    run.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--min-segment", type=float, default=0.1, metavar="S",
+                     help="print state segments at least this long [s] (default 0.1; all are in summary.json)")
+    run.set_defaults(func=_cmd_run)
+
+    lst = sub.add_parser("list", help="list the scenarios")
+    lst.set_defaults(func=_cmd_list)
     return parser
 
 

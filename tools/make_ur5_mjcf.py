@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 from pathlib import Path
 
@@ -95,7 +96,9 @@ def build(out: Path) -> Path:
     spec.add_key(name="home", qpos=list(HOME_QPOS), ctrl=list(HOME_QPOS))
 
     path = out / "ur5.xml"
-    path.write_text(HEADER + spec.to_xml())
+    # MjSpec writes <size nkey="1"/>, which would clash with the size of any scene attaching the arm.
+    xml = re.sub(r'\n\s*<size nkey="\d+"/>\n', "\n", spec.to_xml())
+    path.write_text(HEADER + xml)
     return path
 
 

@@ -3,8 +3,6 @@
 <mujoco model="ur5">
   <compiler angle="radian" meshdir="assets"/>
 
-  <size nkey="1"/>
-
   <default>
     <default class="visual">
       <geom type="mesh" contype="0" conaffinity="0" group="2" rgba="0.72 0.74 0.77 1"/>

@@ -1,0 +1,178 @@
+"""The closed loop: scripted worker -> physics -> HMD sensors -> estimator, with a run summary.
+
+Physics steps at ``physics_dt`` (1 kHz by default); the worker is posed, the sensors read and the
+estimator updated at the HMD rate. Everything random is drawn from one generator seeded by ``seed``,
+so two runs with the same seed give identical estimates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import statistics
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hair.estimation import GoalEstimator
+from hair.estimation.metrics import lock_fraction, state_segments, wrong_commit
+from hair.scenario import Scenario
+from hair.sim.layout import load_layout
+from hair.sim.sensors import HmdSensors
+from hair.sim.workcell import Workcell
+from hair.trace import write_estimates, write_trace
+from hair.types import Estimate, Observation
+
+__all__ = ["RunResult", "run_scenario", "score_reaches"]
+
+
+@dataclasses.dataclass
+class RunResult:
+    """What a run produced: per-sample estimates and observations, ground truth, and the summary."""
+
+    estimates: list[Estimate]
+    observations: list[Observation]
+    truth: list[str | None]
+    summary: dict[str, Any]
+
+
+def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
+    """Per reach with a true goal: the final estimate, the lock fraction and whether it wrongly
+    committed, over the samples of the hand's motion (DESIGN.md, "Measuring an estimator")."""
+    out = []
+    t = np.asarray(times)
+    for reach in reaches:
+        if reach.goal is None:
+            continue
+        idx = np.flatnonzero((t >= reach.t_start - 1e-9) & (t <= reach.t_end + 1e-9))
+        seq = [states[i] for i in idx]
+        out.append({
+            "goal": reach.goal,
+            "t_start": round(reach.t_start, 6),
+            "t_end": round(reach.t_end, 6),
+            "final_estimate": seq[-1] if seq else None,
+            "lock_fraction": lock_fraction(seq, reach.goal),
+            "wrong_commit": wrong_commit(seq, reach.goal),
+        })
+    return out
+
+
+def _progress(k: int, n: int, start: float) -> None:
+    if k % 60 == 0 or k == n - 1:
+        width = 30
+        done = int(width * (k + 1) / n)
+        sys.stderr.write(f"\r  [{'#' * done}{'.' * (width - done)}] {k + 1}/{n} samples, {time.perf_counter() - start:.1f} s")
+        if k == n - 1:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def run_scenario(
+    scenario: Scenario,
+    seed: int = 0,
+    preset: str = "paper",
+    params: dict[str, Any] | None = None,
+    out: str | Path | None = None,
+    progress: bool = False,
+) -> RunResult:
+    """Run ``scenario`` headless; write summary.json, estimates.csv and trace.csv into ``out`` if given."""
+    wall0 = time.perf_counter()
+    layout = load_layout(scenario.layout)
+    motion = scenario.motion(layout)
+    estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
+    cell = Workcell(layout, scenario.physics_dt)
+    sensors = HmdSensors(scenario.sensors, np.random.default_rng(seed))
+    rate, dt = scenario.sensors.rate_hz, scenario.physics_dt
+    n = int(math.floor(motion.duration * rate + 1e-9)) + 1
+    step_at = [round(k / rate / dt) for k in range(n + 1)]  # physics step index of each HMD sample
+    timing = defaultdict(float)
+    clock = time.perf_counter
+    estimates, observations, truth = [], [], []
+    loop0 = clock()
+    # Sample k is read at physics step step_at[k]. The worker is posed for the next sample before the
+    # physics advances to it; the last substep's forward pass then leaves every site where the HMD reads
+    # it (the fingers' joint angles lag by one substep, 1 ms by default).
+    state = motion.state(0.0)
+    cell.pose_human(state, forward=True)
+    for k in range(n):
+        t = step_at[k] * dt
+        t1 = clock()
+        sample = sensors.read(t, cell, state.tracked)
+        t2 = clock()
+        estimates.append(estimator.update(sample.observation))
+        observations.append(sample.observation)
+        truth.append(state.truth)
+        t3 = clock()
+        if k + 1 < n:
+            state = motion.state(step_at[k + 1] * dt)
+            cell.pose_human(state)
+        t4 = clock()
+        cell.step(step_at[k + 1] - step_at[k])
+        t5 = clock()
+        timing["sensors"] += t2 - t1
+        timing["estimator"] += t3 - t2
+        timing["script"] += t4 - t3
+        timing["physics"] += t5 - t4
+        if progress:
+            _progress(k, n, loop0)
+    wall = clock() - wall0
+    timing["other"] = wall - sum(timing.values())
+    summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
+    result = RunResult(estimates, observations, truth, summary)
+    if out is not None:
+        write_run(result, out)
+    return result
+
+
+def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, timing) -> dict[str, Any]:
+    times = [e.t for e in estimates]
+    states = [e.state for e in estimates]
+    sim_time = cell.time
+    segments = state_segments(times, states)
+    per_state: dict[str, float] = defaultdict(float)
+    for seg in segments:
+        per_state[seg.state] += seg.t_end - seg.t_start
+    reaches = score_reaches(times, states, motion.reaches)
+    return {
+        "status": "ok",
+        "scenario": scenario.name,
+        "description": scenario.summary_line,
+        "layout": scenario.layout,
+        "seed": seed,
+        "preset": estimator.preset,
+        "estimator": dataclasses.asdict(estimator.params),
+        "goals": list(estimator.goal_ids),
+        "physics_dt_s": scenario.physics_dt,
+        "sensors": dataclasses.asdict(scenario.sensors),
+        "samples": len(estimates),
+        "sim_time_s": round(sim_time, 6),
+        "wall_time_s": round(wall, 6),
+        "real_time_factor": round(sim_time / wall, 2) if wall > 0 else None,
+        "timing_s": {k: round(v, 6) for k, v in timing.items()},
+        "time_in_state_s": {k: round(v, 6) for k, v in sorted(per_state.items())},
+        "states": [[round(s.t_start, 6), round(s.t_end, 6), s.state] for s in segments],
+        "ground_truth": [[round(a, 6), round(b, 6), g] for a, b, g in motion.truth_segments()],
+        "reaches": reaches,
+        "metrics": {
+            "final_accuracy": (sum(r["final_estimate"] == r["goal"] for r in reaches) / len(reaches)) if reaches else None,
+            "median_lock_fraction": statistics.median(r["lock_fraction"] for r in reaches) if reaches else None,
+            "wrong_commits": (sum(r["wrong_commit"] for r in reaches) / len(reaches)) if reaches else None,
+        },
+        "mujoco_warnings": cell.warnings(),
+    }
+
+
+def write_run(result: RunResult, out: str | Path) -> Path:
+    """Write summary.json, estimates.csv (per-sample probabilities) and trace.csv (what the HMD saw,
+    replayable with ``hair estimate``) into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+    write_estimates(out / "estimates.csv", result.estimates)
+    write_trace(out / "trace.csv", result.observations)
+    return out

@@ -1,0 +1,84 @@
+"""Scenarios: a layout, a scripted worker and sensor settings, defined by thin scripts in scenarios/.
+
+A scenario file ``scenarios/<name>.py`` defines ``SCENARIO = Scenario(...)``; its docstring's first line
+is what ``hair list`` shows.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hair.errors import HairError, InvalidInputError, UnknownNameError
+from hair.paths import data_dir
+from hair.sim.layout import Layout
+from hair.sim.script import Motion, Script
+from hair.sim.sensors import SensorConfig
+
+__all__ = ["Scenario", "scenario_dir", "scenario_names", "load_scenario"]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Everything that makes a run but the seed and the estimator.
+
+    Attributes:
+        name: The scenario's name (its file name).
+        description: One line for ``hair list``; more lines may follow.
+        layout: Name of a goal layout (scenes/layouts).
+        script: Writes the worker's actions on a :class:`~hair.sim.script.Script`.
+        sensors: HMD sample rate and noise.
+        physics_dt: Physics step [s].
+        gaze_lead: How long the gaze leads the hand [s].
+    """
+
+    name: str
+    description: str
+    layout: str
+    script: Callable[[Script], None]
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    physics_dt: float = 0.001
+    gaze_lead: float = 0.3
+
+    @property
+    def summary_line(self) -> str:
+        return (self.description or "").strip().splitlines()[0] if self.description else ""
+
+    def motion(self, layout: Layout) -> Motion:
+        s = Script(layout, gaze_lead=self.gaze_lead)
+        self.script(s)
+        return s.build()
+
+
+def scenario_dir() -> Path:
+    """``HAIR_SCENARIOS`` if set, else the checkout's scenarios/ folder."""
+    env = os.environ.get("HAIR_SCENARIOS")
+    return Path(env) if env else data_dir("scenarios")
+
+
+def scenario_names() -> list[str]:
+    return sorted(p.stem for p in scenario_dir().glob("*.py") if not p.stem.startswith("_"))
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """A scenario by name (scenarios/<name>.py) or by the path of a scenario file."""
+    path = Path(name_or_path)
+    if path.suffix != ".py":
+        path = scenario_dir() / f"{name_or_path}.py"
+        if not path.is_file():
+            raise UnknownNameError(f"unknown scenario {name_or_path!r}; scenarios: {scenario_names()}")
+    spec = importlib.util.spec_from_file_location(f"hair_scenario_{path.stem}", path)
+    if spec is None or spec.loader is None:
+        raise HairError(f"cannot import scenario file {path}")
+    module = importlib.util.module_from_spec(spec)
+    try:
+        spec.loader.exec_module(module)
+    except FileNotFoundError as exc:
+        raise UnknownNameError(f"no scenario file {path}; scenarios: {scenario_names()}") from exc
+    scenario = getattr(module, "SCENARIO", None)
+    if not isinstance(scenario, Scenario):
+        raise InvalidInputError(f"scenario file {path} must define SCENARIO = Scenario(...)")
+    return scenario

@@ -1,0 +1,33 @@
+"""Small frame helpers for the rig, built on MuJoCo's own quaternion routines (wxyz, MuJoCo order)."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+__all__ = ["quat_from_matrix", "yaw_pitch_matrix", "look_matrix"]
+
+
+def quat_from_matrix(rot: np.ndarray) -> np.ndarray:
+    """wxyz quaternion of a rotation matrix. Shape (3, 3) -> (4,)."""
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rot, dtype=float).ravel())
+    return quat
+
+
+def yaw_pitch_matrix(yaw: float, pitch: float) -> np.ndarray:
+    """Rz(yaw) @ Ry(pitch): x turned left by yaw, then tilted down by pitch [rad]."""
+    cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return rz @ ry
+
+
+def look_matrix(forward: np.ndarray) -> np.ndarray:
+    """Rotation whose x axis is ``forward`` and whose y axis stays horizontal (no roll)."""
+    x = np.asarray(forward, float) / np.linalg.norm(forward)
+    y = np.cross([0.0, 0.0, 1.0], x)
+    n = np.linalg.norm(y)
+    y = np.array([0.0, 1.0, 0.0]) if n < 1e-9 else y / n
+    z = np.cross(x, y)
+    return np.column_stack([x, y, z])

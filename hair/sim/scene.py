@@ -1,0 +1,85 @@
+"""Assemble the workcell from its parts with MuJoCo's MjSpec: the scene (scenes/workcell.xml), the arm
+(robots/ur5/ur5.xml, prefix ``ur5/``) on the table's mount site, the goal objects of a layout
+(``goal/<name>``) and the worker's rig (prefix ``human/``). Each part owns its model; attaching
+prefixes its names, so parts compose without clashes (and a ghost copy of the arm can join later).
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from hair.errors import HairError
+from hair.paths import data_dir
+from hair.sim.human import human_spec
+from hair.sim.layout import Layout
+
+__all__ = ["build_spec", "build_model", "SceneError", "ARM_PREFIX", "HUMAN_PREFIX", "GOAL_PREFIX"]
+
+ARM_PREFIX, HUMAN_PREFIX, GOAL_PREFIX = "ur5/", "human/", "goal/"
+_SHAPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+    "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+}
+
+
+class SceneError(HairError):
+    """The workcell cannot be assembled or compiled."""
+
+
+def _load(path) -> mujoco.MjSpec:
+    try:
+        return mujoco.MjSpec.from_file(str(path))
+    except ValueError as exc:
+        raise SceneError(f"cannot load {path}: {exc}") from exc
+
+
+def build_spec(layout: Layout) -> mujoco.MjSpec:
+    """The workcell's spec for ``layout`` (not yet compiled)."""
+    spec = _load(data_dir("scenes") / "workcell.xml")
+    arm = _load(data_dir("robots") / "ur5" / "ur5.xml")
+    spec.attach(arm, prefix=ARM_PREFIX, site=spec.site("arm_mount"))
+    for obj in layout.objects:
+        body = spec.worldbody.add_body(name=f"{GOAL_PREFIX}{obj.name}", pos=list(obj.position))
+        size = list(obj.size) + [0.0] * (3 - len(obj.size))
+        body.add_geom(name=f"{GOAL_PREFIX}{obj.name}", type=_SHAPES[obj.shape], size=size, rgba=list(obj.rgba))
+        body.add_site(name=f"{GOAL_PREFIX}{obj.name}", size=[0.005, 0, 0], group=4)
+    spec.attach(human_spec(), prefix=HUMAN_PREFIX, frame=spec.worldbody.add_frame())
+    _filter_contacts(spec)
+    return spec
+
+
+def _filter_contacts(spec: mujoco.MjSpec) -> None:
+    """Only the arm's collision geoms touch the environment (table, floor, goals); the arm does not
+    collide with itself (planning keeps it clear) and the worker collides with nothing. This keeps the
+    collision pass cheap at 1 kHz: MuJoCo then tests arm-vs-environment pairs only."""
+    for geom in spec.geoms:
+        if geom.contype == 0 and geom.conaffinity == 0:
+            continue  # visual-only
+        if geom.name.startswith(ARM_PREFIX):
+            geom.contype, geom.conaffinity = 1, 0
+        elif geom.name in _OUT_OF_REACH:
+            geom.contype, geom.conaffinity = 0, 0
+        else:
+            geom.contype, geom.conaffinity = 0, 1
+    # The base stands on the table and the shoulder turns just above it: never a contact to resolve.
+    for link in ("base_link", "shoulder_link"):
+        spec.add_exclude(bodyname1=f"{ARM_PREFIX}{link}", bodyname2="table")
+
+
+_OUT_OF_REACH = ("floor", "table_leg_1", "table_leg_2", "table_leg_3", "table_leg_4")
+"""Environment geoms below the table top, which the arm on top of it cannot reach."""
+
+
+def build_model(layout: Layout, timestep: float = 0.001) -> mujoco.MjModel:
+    """Compile the workcell; physics step ``timestep`` [s]."""
+    if not timestep > 0:
+        raise SceneError(f"timestep must be > 0 s, got {timestep}")
+    spec = build_spec(layout)
+    spec.option.timestep = timestep
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise SceneError(f"the workcell does not compile: {exc}") from exc

@@ -1,0 +1,296 @@
+"""The scenario API for the scripted worker, and the motion it compiles to.
+
+A :class:`Script` is written like a stage direction, one action after another on a running clock::
+
+    s = Script(layout)
+    s.hold(0.5)
+    s.reach("cylinder", duration=1.2)   # the gaze turns to the cylinder `gaze_lead` s earlier
+    s.hold(0.6)
+    s.turn_body(2 * math.pi, duration=4.0)
+    motion = s.build()
+    motion.state(t)                      # the worker at time t: HumanState
+
+The hand and the gaze are scripted in the body frame, so turning the body carries both (as a person
+turning on the spot does). Every action also keeps the ground truth: the goal the worker is heading
+for, or None while turning away or reaching for a point that is no goal.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.sim.frames import yaw_pitch_matrix
+from hair.sim.hand import HAND_POSES, HandPose, hand_pose
+from hair.sim.layout import Layout
+from hair.sim.trajectory import Track, min_jerk
+
+__all__ = ["Script", "Motion", "HumanState", "Reach", "HEAD_OFFSET", "REST_HAND"]
+
+HEAD_OFFSET = np.array([0.05, 0.0, 1.55])
+"""HMD position in the body frame [m] (body frame: on the floor, x forward, z up)."""
+SHOULDER = np.array([0.0, -0.18, 1.36])
+"""Right shoulder in the body frame [m]; the hand's yaw follows the shoulder-to-hand direction."""
+REST_HAND = np.array([0.22, -0.22, 0.95])
+"""Palm centre at rest, in the body frame [m]."""
+HAND_PITCH = 0.35
+"""Downward tilt of the fingers while reaching [rad]."""
+
+
+class Reach(NamedTuple):
+    """One scripted reach: the true goal (None for a point) and the hand motion's interval [s]."""
+
+    goal: str | None
+    t_start: float
+    t_end: float
+
+
+class HumanState(NamedTuple):
+    """The worker at one instant, in the world frame."""
+
+    t: float
+    body_pos: np.ndarray
+    body_yaw: float
+    head_pos: np.ndarray
+    head_rot: np.ndarray  # columns: forward (the HMD axis), left, up
+    hand_pos: np.ndarray  # palm centre
+    hand_rot: np.ndarray
+    pose: HandPose
+    tracked: bool
+    truth: str | None
+
+
+def _rz(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A compiled script: the worker's state as a function of time."""
+
+    duration: float
+    body_pos: np.ndarray
+    yaw: Track
+    hand: Track  # palm centre, body frame
+    gaze: Track  # HMD forward, body frame
+    poses: tuple[tuple[float, float, HandPose, HandPose], ...]
+    lost: tuple[tuple[float, float], ...]
+    truth_changes: tuple[tuple[float, str | None], ...]
+    reaches: tuple[Reach, ...]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_pose_starts", [p[0] for p in self.poses])
+        object.__setattr__(self, "_truth_starts", [c[0] for c in self.truth_changes])
+
+    def pose_at(self, t: float) -> HandPose:
+        k = bisect.bisect_right(self._pose_starts, t) - 1
+        if k < 0:
+            return HAND_POSES["open"]
+        t0, t1, a, b = self.poses[k]
+        return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
+
+    def truth_at(self, t: float) -> str | None:
+        k = bisect.bisect_right(self._truth_starts, t) - 1
+        return self.truth_changes[k][1] if k >= 0 else None
+
+    def tracked_at(self, t: float) -> bool:
+        return not any(t0 <= t < t1 for t0, t1 in self.lost)
+
+    def state(self, t: float) -> HumanState:
+        yaw = float(self.yaw(t)[0])
+        rz = _rz(yaw)
+        hand_b = self.hand(t)
+        pose = self.pose_at(t)
+        rel = hand_b - SHOULDER
+        hand_rot = rz @ yaw_pitch_matrix(math.atan2(rel[1], rel[0]), HAND_PITCH + pose.wrist_pitch)
+        fx, fy, fz = (rz @ self.gaze(t)).tolist()
+        h = math.hypot(fx, fy) or 1e-12  # left = z x forward, horizontal; up = forward x left
+        lx, ly = -fy / h, fx / h
+        head_rot = np.array([[fx, lx, -fz * ly], [fy, ly, fz * lx], [fz, 0.0, fx * ly - fy * lx]])
+        return HumanState(
+            t, self.body_pos, yaw, self.body_pos + rz @ HEAD_OFFSET, head_rot, self.body_pos + rz @ hand_b,
+            hand_rot, pose, self.tracked_at(t), self.truth_at(t),
+        )
+
+    def truth_segments(self) -> list[tuple[float, float, str | None]]:
+        """Ground truth as [t_start, t_end, goal or None] rows covering [0, duration]."""
+        rows = []
+        for k, (t0, goal) in enumerate(self.truth_changes):
+            t1 = self.truth_changes[k + 1][0] if k + 1 < len(self.truth_changes) else self.duration
+            if t1 > t0:
+                rows.append((t0, t1, goal))
+        return rows
+
+
+class Script:
+    """Builder of a scripted worker on a running clock (:attr:`now` [s]).
+
+    Args:
+        layout: The goal objects; reach and look targets may be their names.
+        gaze_lead: How long before the hand sets off the gaze turns to a reach's target [s].
+        gaze_shift: Duration of a gaze shift (eyes and head) [s].
+        body_pos: Where the worker stands, on the floor [m].
+    """
+
+    def __init__(self, layout: Layout, gaze_lead: float = 0.3, gaze_shift: float = 0.25,
+                 body_pos=(0.0, 0.0, 0.0)) -> None:
+        for name, value in (("gaze_lead", gaze_lead), ("gaze_shift", gaze_shift)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(f"{name} must be a finite duration >= 0 s, got {value!r}")
+        self.layout = layout
+        self.gaze_lead, self.gaze_shift = float(gaze_lead), max(float(gaze_shift), 1e-3)
+        self.now = 0.0
+        self._body_pos = np.asarray(body_pos, float)
+        self._yaw = Track(np.zeros(1))
+        self._hand = Track(REST_HAND)
+        start_look = np.array([0.55, 0.0, 0.78]) - HEAD_OFFSET
+        self._gaze = Track(start_look / np.linalg.norm(start_look), normalise=True)
+        self._pose_name = "open"
+        self._poses: list[tuple[float, float, HandPose, HandPose]] = []
+        self._lost: list[tuple[float, float]] = []
+        self._truth: list[tuple[float, str | None]] = [(0.0, None)]
+        self._reaches: list[Reach] = []
+
+    # -- helpers ---------------------------------------------------------------------------------
+    @staticmethod
+    def _duration(value: float, name: str = "duration") -> float:
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{name} must be a finite duration > 0 s, got {value!r}")
+        return float(value)
+
+    def _to_body(self, world) -> np.ndarray:
+        yaw = float(self._yaw.final()[0])
+        return _rz(yaw).T @ (np.asarray(world, float) - self._body_pos)
+
+    def _target(self, target) -> tuple[np.ndarray, str | None]:
+        """A world point for a goal name (its grasp point) or an explicit point."""
+        if isinstance(target, str):
+            return np.asarray(self.layout.object(target).grasp_point, float), target
+        try:
+            from hair.types import as_vector3
+
+            return np.array(as_vector3(target, "reach target")), None
+        except InvalidInputError:
+            raise InvalidInputError(f"a target must be a goal name or a 3-D point, got {target!r}") from None
+
+    def _set_truth(self, t: float, goal: str | None) -> None:
+        if self._truth[-1][1] != goal:
+            self._truth.append((t, goal))
+
+    def _look(self, t0: float, world_point) -> None:
+        head_b = HEAD_OFFSET
+        direction = self._to_body(world_point) - head_b
+        t0 = max(t0, self._gaze.end_time)
+        self._gaze.move(t0, t0 + self.gaze_shift, direction / np.linalg.norm(direction))
+
+    # -- actions ---------------------------------------------------------------------------------
+    def hold(self, duration: float) -> "Script":
+        """Stay still."""
+        self.now += self._duration(duration)
+        return self
+
+    def reach(self, target, duration: float = 1.2, via=None, lift: float = 0.0, pose: str = "pre_grasp",
+              look: bool = True) -> "Script":
+        """Move the palm onto a goal (by name: its grasp point) or to a point, on a minimum-jerk path.
+
+        The path curves through ``via`` (a goal name or point) if given, or, with ``lift`` > 0 [m],
+        through the point ``lift`` above the middle of the move (lifting over the table, as a hand moving
+        between objects does). The hand shapes ``pose`` on the way; the gaze leads by ``gaze_lead``."""
+        duration = self._duration(duration)
+        end, goal = self._target(target)
+        if not (math.isfinite(lift) and lift >= 0):
+            raise InvalidInputError(f"lift must be a finite height >= 0 m, got {lift!r}")
+        via_b = None
+        if via is not None:
+            via_b = self._to_body(self._target(via)[0])
+        elif lift > 0:
+            via_b = 0.5 * (self._hand.final() + self._to_body(end)) + np.array([0.0, 0.0, lift])
+        if look:
+            self._look(self.now - self.gaze_lead, end)
+        self._hand.move(self.now, self.now + duration, self._to_body(end), via_b)
+        self._shape(pose, self.now, self.now + 0.6 * duration)
+        self._set_truth(self.now, goal)
+        self._reaches.append(Reach(goal, self.now, self.now + duration))
+        self.now += duration
+        return self
+
+    def lift(self, height: float = 0.12, duration: float = 0.35) -> "Script":
+        """Lift the hand straight up by ``height`` [m], off the object it rests on; between goals, so
+        the worker heads for none."""
+        duration = self._duration(duration)
+        if not (math.isfinite(height) and height > 0):
+            raise InvalidInputError(f"height must be a finite height > 0 m, got {height!r}")
+        self._hand.move(self.now, self.now + duration, self._hand.final() + np.array([0.0, 0.0, height]))
+        self._set_truth(self.now, None)
+        self.now += duration
+        return self
+
+    def retract(self, duration: float = 1.0) -> "Script":
+        """Bring the hand back to rest (no goal)."""
+        duration = self._duration(duration)
+        self._hand.move(self.now, self.now + duration, REST_HAND)
+        self._shape("open", self.now, self.now + 0.6 * duration)
+        self._set_truth(self.now, None)
+        self.now += duration
+        return self
+
+    def look_at(self, target, duration: float | None = None) -> "Script":
+        """Turn the gaze to a goal or point now; takes ``duration`` (default: one gaze shift)."""
+        point, _ = self._target(target)
+        self._look(self.now, point)
+        self.now = max(self.now + (duration or 0.0), self._gaze.end_time)
+        return self
+
+    def turn_head(self, yaw: float, pitch: float = 0.5, duration: float = 0.6) -> "Script":
+        """Point the HMD at ``yaw`` left of the body's forward axis, ``pitch`` down [rad]."""
+        duration = self._duration(duration)
+        direction = yaw_pitch_matrix(yaw, pitch)[:, 0]
+        t0 = max(self.now, self._gaze.end_time)
+        self._gaze.move(t0, t0 + duration, direction)
+        self.now = t0 + duration
+        return self
+
+    def turn_body(self, angle: float, duration: float = 3.0) -> "Script":
+        """Turn on the spot by ``angle`` [rad] (positive: to the left), carrying hand and gaze; the worker
+        heads for no goal while turning."""
+        duration = self._duration(duration)
+        if not math.isfinite(angle):
+            raise InvalidInputError(f"angle must be finite, got {angle}")
+        yaw = float(self._yaw.final()[0])
+        self._yaw.move(self.now, self.now + duration, np.array([yaw + angle]))
+        self._set_truth(self.now, None)
+        self.now += duration
+        return self
+
+    def hand_pose(self, name: str, duration: float = 0.3) -> "Script":
+        """Change the hand's pose (open, pre_grasp, grasp, point, stop) over ``duration``."""
+        duration = self._duration(duration)
+        self._shape(name, self.now, self.now + duration)
+        self.now += duration
+        return self
+
+    def _shape(self, name: str, t0: float, t1: float) -> None:
+        new = hand_pose(name)
+        old = hand_pose(self._pose_name)
+        self._poses.append((t0, t1, old, new))
+        self._pose_name = name
+
+    def lose_tracking(self, duration: float, at: float | None = None) -> "Script":
+        """Hand tracking is lost for ``duration`` from ``at`` (default: now); the clock does not move,
+        so the next actions happen while the hand is unseen."""
+        duration = self._duration(duration)
+        start = self.now if at is None else float(at)
+        self._lost.append((start, start + duration))
+        return self
+
+    def build(self) -> Motion:
+        """The compiled motion, lasting until the last action ends."""
+        end = max(self.now, self._gaze.end_time, self._hand.end_time, self._yaw.end_time)
+        return Motion(end, self._body_pos.copy(), self._yaw, self._hand, self._gaze, tuple(self._poses),
+                      tuple(self._lost), tuple(self._truth), tuple(self._reaches))

@@ -1,0 +1,82 @@
+"""The HMD's sensors: HMD pose, gaze (the HMD's forward axis, as in the paper) and the 21 hand keypoints,
+sampled at the HMD rate with Gaussian noise and tracking dropouts, all drawn from one seeded generator."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.sim.hand import palm_point
+from hair.sim.workcell import Workcell
+from hair.types import Observation
+
+__all__ = ["SensorConfig", "SensorSample", "HmdSensors"]
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """Rates and noise of the HMD's sensors.
+
+    Attributes:
+        rate_hz: HMD sample rate [Hz].
+        hand_noise_m: Standard deviation of each keypoint coordinate [m].
+        head_noise_m: Standard deviation of each HMD position coordinate [m].
+        gaze_noise_rad: Standard deviation of the forward axis' direction [rad].
+        dropout: Probability that a sample's hand tracking is lost, on top of scripted losses.
+        gaze: Whether the estimator receives the HMD pose (False: head and gaze are None).
+    """
+
+    rate_hz: float = 60.0
+    hand_noise_m: float = 0.001
+    head_noise_m: float = 0.001
+    gaze_noise_rad: float = 0.005
+    dropout: float = 0.0
+    gaze: bool = True
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.rate_hz) and self.rate_hz > 0):
+            raise InvalidInputError(f"rate_hz must be > 0, got {self.rate_hz}")
+        for name in ("hand_noise_m", "head_noise_m", "gaze_noise_rad"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise InvalidInputError(f"{name} must be finite and >= 0, got {value}")
+        if not 0.0 <= self.dropout <= 1.0:
+            raise InvalidInputError(f"dropout must be a probability in [0, 1], got {self.dropout}")
+
+
+class SensorSample(NamedTuple):
+    """What the HMD measured at one sample; ``keypoints`` is None while the hand is not tracked."""
+
+    t: float
+    head: np.ndarray
+    forward: np.ndarray
+    keypoints: np.ndarray | None
+    observation: Observation
+
+
+class HmdSensors:
+    """Reads the workcell the way an HMD would."""
+
+    def __init__(self, config: SensorConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self._rng = rng
+
+    def read(self, t: float, cell: Workcell, tracked: bool) -> SensorSample:
+        cfg, rng = self.config, self._rng
+        head, rot = cell.hmd_pose()
+        # One draw per sample, the same count whether or not the hand is seen: the stream stays aligned.
+        z = rng.standard_normal(68)
+        u = rng.random()
+        head = head + cfg.head_noise_m * z[:3]
+        # Tilt the forward axis by a small random angle about the HMD's left and up axes.
+        forward = rot[:, 0] + cfg.gaze_noise_rad * (z[3] * rot[:, 1] + z[4] * rot[:, 2])
+        forward /= np.linalg.norm(forward)
+        lost = (not tracked) or u < cfg.dropout
+        keypoints = None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)
+        hand = None if keypoints is None else palm_point(keypoints)
+        obs = Observation(t, hand, head, forward) if cfg.gaze else Observation(t, hand)
+        return SensorSample(t, head, forward, keypoints, obs)

@@ -1,0 +1,25 @@
+"""Paper test 3: sphere, cube, cylinder, a full turn facing away from every goal, back to the sphere.
+
+Lifts between objects and a still-reporting hand tracker as in paper_test1; the hand is carried round
+with the body during the turn.
+"""
+
+import math
+
+from hair.scenario import Scenario
+from hair.sim.sensors import SensorConfig
+
+
+def script(s):
+    s.hold(0.5)
+    for k, goal in enumerate(("sphere", "cube", "cylinder")):
+        if k:
+            s.lift(0.05, duration=0.15)
+        s.reach(goal, duration=1.2).hold(0.8)
+    s.retract(1.0)
+    s.turn_body(2 * math.pi, duration=5.0)
+    s.hold(0.5)
+    s.reach("sphere", duration=1.2).hold(0.8)
+
+
+SCENARIO = Scenario("paper_test3", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))
