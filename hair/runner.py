@@ -138,6 +138,8 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
     for seg in segments:
         per_state[seg.state] += seg.t_end - seg.t_start
     reaches = score_reaches(times, states, motion.reaches)
+    g = len(estimator.goal_ids)
+    leading = np.array([e.probs[:g] for e in estimates]).argmax(axis=1) if g else np.zeros(len(estimates))
     return {
         "status": "ok",
         "scenario": scenario.name,
@@ -155,6 +157,9 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
         "real_time_factor": round(sim_time / wall, 2) if wall > 0 else None,
         "timing_s": {k: round(v, 6) for k, v in timing.items()},
         "time_in_state_s": {k: round(v, 6) for k, v in sorted(per_state.items())},
+        # How often the goal with the highest probability changes: the "jumping" of the paper's goal
+        # curves (Fig. alpha), whether or not that goal is the MAP state.
+        "leading_goal_switches": int((np.diff(leading) != 0).sum()),
         "states": [[round(s.t_start, 6), round(s.t_end, 6), s.state] for s in segments],
         "ground_truth": [[round(a, 6), round(b, 6), g] for a, b, g in motion.truth_segments()],
         "reaches": reaches,

@@ -79,6 +79,7 @@ def human_spec() -> mujoco.MjSpec:
     """A fresh spec of the worker's rig."""
     spec = mujoco.MjSpec()
     spec.modelname = "human"
+    spec.compiler.degree = False  # joint ranges below are in radians
     _body(spec)
     _head(spec)
     _hand(spec)

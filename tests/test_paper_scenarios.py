@@ -1,0 +1,96 @@
+"""Regression tests of the paper preset on the paper's experiments, written from the paper's text
+(Puljiz et al. 2021, "Experiments"): unknown between goals, goals in the scripted order, irrational
+when facing away, the effect of alpha and beta."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from hair.estimation.metrics import Segment, remove_blips
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+from hair.sim.layout import load_layout
+from hair.sim.sensors import SensorConfig
+
+BLIP_S = 0.2
+ORDER = {
+    "paper_test1": ["cylinder", "cube", "sphere"],
+    "paper_test2": ["cube", "cylinder", "cube", "sphere"],
+    "paper_test3": ["sphere", "cube", "cylinder"],
+}
+
+
+def _run(name, **params):
+    return run_scenario(load_scenario(name), seed=0, params=params)
+
+
+def _states(summary, until=math.inf):
+    segs = [Segment(*row) for row in summary["states"] if row[0] < until]
+    return [s.state for s in remove_blips(segs, BLIP_S)]
+
+
+def _expected(goals):
+    out = ["unknown"]
+    for k, goal in enumerate(goals):
+        out += ([] if k == 0 else ["unknown"]) + [goal]
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {name: _run(name) for name in ORDER}
+
+
+@pytest.mark.parametrize("name", ["paper_test1", "paper_test2"])
+def test_goals_follow_the_script_with_unknown_between_them(runs, name):
+    assert _states(runs[name].summary) == _expected(ORDER[name])
+    assert all(r["final_estimate"] == r["goal"] for r in runs[name].summary["reaches"])
+
+
+def test_paper_test3_is_irrational_while_facing_away_and_returns_to_the_sphere(runs):
+    result = runs["paper_test3"]
+    s = result.summary
+    # Before the worker withdraws the hand and turns (the first long spell heading for no goal):
+    withdraw = next(t0 for t0, t1, g in s["ground_truth"] if g is None and t0 > 1.0 and t1 - t0 > 0.5)
+    assert _states(s, until=withdraw) == _expected(ORDER["paper_test3"])
+    # Facing away: the body has turned more than 125 degrees from the goals, which lie behind the gaze.
+    motion = load_scenario("paper_test3").motion(load_layout("paper_arc"))
+    away = [e for e in result.estimates if abs(math.remainder(motion.state(e.t).body_yaw, 2 * math.pi)) > 2.2]
+    assert away, "the script never faces away"
+    assert sum(e.state == "irrational" for e in away) > 0.5 * len(away)
+    assert s["reaches"][-1]["goal"] == "sphere" and s["reaches"][-1]["final_estimate"] == "sphere"
+    assert result.estimates[-1].state == "sphere"
+
+
+def test_tracking_loss_leaves_the_estimate_standing_while_the_hand_is_lost():
+    result = _run("tracking_loss")
+    lost = [(e, o) for e, o in zip(result.estimates, result.observations) if o.hand is None]
+    assert len(lost) == pytest.approx(0.5 * 60, abs=1)
+    first = lost[0][0]
+    assert all(not e.updated and e.state == first.state and np.array_equal(e.probs, first.probs) for e, _ in lost)
+    assert result.summary["reaches"][0]["final_estimate"] == "cube"
+
+
+def _noisy(name, noise=0.001):
+    """The paper's parameter sweeps show jitter in real hand tracking: sweep on 1 mm keypoint noise."""
+    return dataclasses.replace(load_scenario(name), sensors=SensorConfig(hand_noise_m=noise))
+
+
+@pytest.mark.parametrize("name", list(ORDER))
+def test_time_in_unknown_and_goal_switches_grow_with_alpha(name):
+    sc = _noisy(name)
+    sums = [run_scenario(sc, seed=0, params={"alpha": a}).summary for a in (0.05, 0.3, 0.6)]
+    unknown = [s["time_in_state_s"].get("unknown", 0.0) for s in sums]
+    switches = [s["leading_goal_switches"] for s in sums]
+    assert unknown[0] < unknown[1] < unknown[2]
+    assert switches[0] < switches[1] < switches[2]
+
+
+@pytest.mark.parametrize("name", list(ORDER))
+def test_time_in_unknown_shrinks_as_beta_grows(name):
+    sc = _noisy(name)
+    unknown = [run_scenario(sc, seed=0, params={"beta": b}).summary["time_in_state_s"].get("unknown", 0.0)
+               for b in (0.01, 0.05, 0.2)]
+    assert unknown[0] > unknown[1] > unknown[2]

@@ -1,0 +1,68 @@
+"""The closed loop and its summary: deterministic for a seed, complete, and clear about bad input."""
+
+import json
+
+import numpy as np
+import pytest
+
+from hair.cli import main
+from hair.errors import UnknownNameError
+from hair.runner import run_scenario
+from hair.scenario import load_scenario, scenario_names
+from hair.trace import read_trace
+
+
+def test_two_runs_with_the_same_seed_give_identical_estimates():
+    sc = load_scenario("noisy_paper_test1")
+    a, b = run_scenario(sc, seed=3), run_scenario(sc, seed=3)
+    assert [e.state for e in a.estimates] == [e.state for e in b.estimates]
+    np.testing.assert_array_equal([e.probs for e in a.estimates], [e.probs for e in b.estimates])
+    c = run_scenario(sc, seed=4)
+    assert not np.array_equal([e.probs for e in a.estimates], [e.probs for e in c.estimates])
+
+
+def test_summary_holds_what_a_run_needs(tmp_path):
+    result = run_scenario(load_scenario("paper_test1"), out=tmp_path)
+    s = json.loads((tmp_path / "summary.json").read_text())
+    for key in ("estimator", "sensors", "sim_time_s", "wall_time_s", "time_in_state_s", "states",
+                "ground_truth", "reaches", "metrics", "timing_s", "physics_dt_s", "seed"):
+        assert key in s
+    assert s["sim_time_s"] == pytest.approx(result.estimates[-1].t, abs=0.02)
+    assert s["physics_dt_s"] == 0.001 and s["sensors"]["rate_hz"] == 60.0
+    assert sum(s["time_in_state_s"].values()) == pytest.approx(s["states"][-1][1])
+    assert [r["goal"] for r in s["reaches"]] == ["cylinder", "cube", "sphere"]
+    assert set(s["timing_s"]) == {"physics", "sensors", "estimator", "script", "other"}
+    # The trace the HMD saw replays offline to the same estimates.
+    from hair.estimation import GoalEstimator
+    from hair.sim.layout import load_layout
+
+    replay = GoalEstimator(load_layout("paper_arc").goals).run(read_trace(tmp_path / "trace.csv"))
+    assert [e.state for e in replay] == [e.state for e in result.estimates]
+
+
+def test_physics_runs_at_1khz_and_the_hmd_at_60hz():
+    result = run_scenario(load_scenario("tracking_loss"))
+    t = np.array([e.t for e in result.estimates])
+    np.testing.assert_allclose(np.diff(t), 1 / 60, atol=0.0011)  # HMD ticks land on 1 ms physics steps
+
+
+def test_unknown_scenario_lists_the_scenarios():
+    with pytest.raises(UnknownNameError, match=r"scenarios: \[.*'paper_test1'"):
+        load_scenario("paper_test9")
+    assert {"paper_test1", "paper_test2", "paper_test3", "tracking_loss", "table_six"} <= set(scenario_names())
+
+
+def test_cli_run_writes_the_summary_and_list_names_every_scenario(tmp_path, capsys):
+    assert main(["run", "tracking_loss", "--out", str(tmp_path / "r"), "--quiet"]) == 0
+    assert (tmp_path / "r" / "summary.json").is_file()
+    assert "final accuracy 1.00" in capsys.readouterr().out
+    assert main(["list"]) == 0
+    listed = capsys.readouterr().out
+    assert all(name in listed for name in scenario_names())
+
+
+def test_cli_run_rejects_unknown_parameters_before_running(tmp_path, capsys):
+    assert main(["run", "paper_test1", "--param", "gama=0.1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown estimator parameter(s) ['gama']" in err
+    assert not (tmp_path / "summary.json").exists()

@@ -1,0 +1,127 @@
+"""The scripted worker: minimum-jerk reaches, gaze lead, turns that carry the hand, ground truth."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError, UnknownNameError
+from hair.sim.layout import load_layout
+from hair.sim.script import REST_HAND, Script
+from hair.sim.trajectory import Track, min_jerk
+
+
+@pytest.fixture
+def layout():
+    return load_layout("paper_arc")
+
+
+def _speeds(motion, t0, t1, n=200):
+    ts = np.linspace(t0, t1, n)
+    pos = np.array([motion.state(t).hand_pos for t in ts])
+    return ts[1:], np.linalg.norm(np.diff(pos, axis=0), axis=1) / np.diff(ts)
+
+
+def test_min_jerk_profile_starts_and_ends_at_rest():
+    assert min_jerk(0.0) == 0.0 and min_jerk(1.0) == 1.0 and min_jerk(0.5) == pytest.approx(0.5)
+    assert min_jerk(-1.0) == 0.0 and min_jerk(2.0) == 1.0
+
+
+def test_a_reach_has_a_bell_shaped_speed_and_ends_on_the_grasp_point(layout):
+    s = Script(layout)
+    s.hold(0.5).reach("cube", duration=1.0)
+    motion = s.build()
+    ts, v = _speeds(motion, 0.5, 1.5)
+    peak = ts[np.argmax(v)]
+    assert peak == pytest.approx(1.0, abs=0.02)  # the speed peaks mid-reach
+    assert v[0] < 0.05 * v.max() and v[-1] < 0.05 * v.max()  # and vanishes at both ends
+    np.testing.assert_allclose(motion.state(1.5).hand_pos, layout.object("cube").grasp_point, atol=1e-12)
+
+
+def test_a_curved_reach_passes_through_its_via_point(layout):
+    via = np.array([0.3, -0.3, 1.1])
+    s = Script(layout)
+    s.reach("sphere", duration=1.0, via=via)
+    motion = s.build()
+    t_half = 0.5  # min_jerk(0.5) = 0.5: the Bezier midpoint
+    np.testing.assert_allclose(motion.state(t_half).hand_pos, via, atol=1e-12)
+    straight = Script(layout)
+    straight.reach("sphere", duration=1.0)
+    assert np.linalg.norm(straight.build().state(t_half).hand_pos - via) > 0.05
+
+
+def test_the_gaze_turns_to_the_goal_before_the_hand_sets_off(layout):
+    s = Script(layout, gaze_lead=0.3, gaze_shift=0.25)
+    s.hold(1.0).reach("cylinder", duration=1.0)
+    motion = s.build()
+    at_start = motion.state(1.0)
+    target = np.array(layout.object("cylinder").grasp_point) - at_start.head_pos
+    assert at_start.head_rot[:, 0] @ target / np.linalg.norm(target) > 0.99  # already looking at it
+    np.testing.assert_allclose(at_start.hand_pos, REST_HAND)  # while the hand has not moved yet
+    before = motion.state(0.65)  # before the gaze shift (1.0 - 0.3 - ...)
+    assert before.head_rot[:, 0] @ target / np.linalg.norm(target) < 0.95
+
+
+def test_turning_the_body_carries_hand_and_gaze_and_heads_for_no_goal(layout):
+    s = Script(layout)
+    s.reach("cube", duration=1.0).turn_body(math.pi, duration=2.0)
+    motion = s.build()
+    before, after = motion.state(1.0), motion.state(3.0)
+    np.testing.assert_allclose(after.hand_pos[:2], -before.hand_pos[:2], atol=1e-9)  # half a turn
+    np.testing.assert_allclose(after.head_rot[:2, 0], -before.head_rot[:2, 0], atol=1e-9)
+    assert motion.state(0.99).truth == "cube" and motion.state(2.0).truth is None
+
+
+def test_ground_truth_segments_and_reaches(layout):
+    s = Script(layout)
+    s.hold(0.5).reach("cylinder", 1.0).hold(0.5).lift(0.05, 0.15).reach("cube", 1.0).retract(1.0)
+    motion = s.build()
+    assert [r.goal for r in motion.reaches] == ["cylinder", "cube"]
+    rows = motion.truth_segments()
+    assert [g for _, _, g in rows] == [None, "cylinder", None, "cube", None]
+    assert rows[0][0] == 0.0 and rows[-1][1] == pytest.approx(motion.duration)
+
+
+def test_tracking_loss_runs_alongside_the_next_actions(layout):
+    s = Script(layout)
+    s.hold(0.5).lose_tracking(0.4, at=0.8).reach("cube", 1.0)
+    motion = s.build()
+    assert motion.state(0.7).tracked and not motion.state(1.0).tracked and motion.state(1.25).tracked
+    assert motion.duration == pytest.approx(1.5)
+
+
+def test_hand_poses_blend_over_their_duration(layout):
+    s = Script(layout)
+    s.hand_pose("grasp", duration=1.0)
+    motion = s.build()
+    open_, mid, grasp = (motion.state(t).pose.flexion for t in (0.0, 0.5, 1.0))
+    assert grasp[6] > mid[6] > open_[6]  # the middle finger's MCP curls
+
+
+@pytest.mark.parametrize(
+    "action, fragment",
+    [
+        (lambda s: s.hold(-1), "duration must be a finite duration > 0"),
+        (lambda s: s.reach("cube", duration=float("nan")), "duration must be"),
+        (lambda s: s.reach([0, 0]), "a target must be a goal name or a 3-D point"),
+        (lambda s: s.lift(-0.1), "height must be"),
+        (lambda s: s.turn_body(float("inf")), "angle must be finite"),
+    ],
+)
+def test_bad_script_actions_are_clear_errors(layout, action, fragment):
+    with pytest.raises(InvalidInputError, match=fragment):
+        action(Script(layout))
+
+
+def test_unknown_goal_and_pose_list_what_exists(layout):
+    with pytest.raises(UnknownNameError, match="goals: "):
+        Script(layout).reach("pyramid")
+    with pytest.raises(UnknownNameError, match=r"poses: \['grasp', 'open', 'point', 'pre_grasp', 'stop'\]"):
+        Script(layout).hand_pose("wave")
+
+
+def test_track_segments_may_not_overlap():
+    track = Track(np.zeros(3))
+    track.move(0.0, 1.0, np.ones(3))
+    with pytest.raises(ValueError, match="overlaps"):
+        track.move(0.5, 2.0, np.zeros(3))
