@@ -31,22 +31,24 @@ _CAPSULE = mujoco.mjtGeom.mjGEOM_CAPSULE
 
 def _body(spec: mujoco.MjSpec) -> None:
     body = spec.worldbody.add_body(name="body", mocap=True)
-    body.add_geom(name="torso", type=_CAPSULE, fromto=[0, 0, 1.0, 0, 0, 1.35], size=[0.15, 0, 0], rgba=SUIT, **_PASSIVE)
-    body.add_geom(name="hips", type=_CAPSULE, fromto=[0, -0.1, 0.92, 0, 0.1, 0.92], size=[0.12, 0, 0], rgba=SUIT, **_PASSIVE)
+    # Kept slim and a little behind the head, so the HMD looking down at the table does not see it.
+    body.add_geom(name="torso", type=_CAPSULE, fromto=[-0.05, 0, 1.0, -0.05, 0, 1.32], size=[0.12, 0, 0], rgba=SUIT, **_PASSIVE)
+    body.add_geom(name="hips", type=_CAPSULE, fromto=[-0.05, -0.1, 0.92, -0.05, 0.1, 0.92], size=[0.11, 0, 0], rgba=SUIT, **_PASSIVE)
     for side, y in (("left", 0.09), ("right", -0.09)):
         body.add_geom(name=f"leg_{side}", type=_CAPSULE, fromto=[0, y, 0.06, 0, y, 0.85], size=[0.07, 0, 0],
                       rgba=(0.2, 0.2, 0.25, 1), **_PASSIVE)
-    body.add_geom(name="shoulders", type=_CAPSULE, fromto=[0, -0.2, 1.36, 0, 0.2, 1.36], size=[0.06, 0, 0], rgba=SUIT, **_PASSIVE)
-    body.add_geom(name="neck", type=_CAPSULE, fromto=[0, 0, 1.36, 0, 0, 1.45], size=[0.05, 0, 0], rgba=SKIN, **_PASSIVE)
+    body.add_geom(name="shoulders", type=_CAPSULE, fromto=[-0.05, -0.19, 1.36, -0.05, 0.19, 1.36], size=[0.05, 0, 0], rgba=SUIT, **_PASSIVE)
+    body.add_geom(name="neck", type=_CAPSULE, fromto=[-0.05, 0, 1.36, -0.04, 0, 1.45], size=[0.045, 0, 0], rgba=SKIN, **_PASSIVE)
 
 
 def _head(spec: mujoco.MjSpec) -> None:
     head = spec.worldbody.add_body(name="head", mocap=True, pos=[0.05, 0, HEAD_HEIGHT])
-    head.add_geom(name="skull", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.095, 0, 0], pos=[-0.09, 0, 0.0], rgba=SKIN, **_PASSIVE)
-    head.add_geom(name="visor", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, 0.09, 0.035], pos=[-0.005, 0, 0.0],
+    head.add_geom(name="skull", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.095, 0, 0], pos=[-0.11, 0, 0.0], rgba=SKIN, **_PASSIVE)
+    head.add_geom(name="visor", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.02, 0.09, 0.035], pos=[-0.035, 0, 0.0],
                   rgba=(0.1, 0.1, 0.12, 0.85), **_PASSIVE)
     head.add_site(name="hmd", size=[0.01, 0, 0], group=4)
     # MuJoCo cameras look along their -z axis: x = -head y (right), y = head z (up) puts -z on head +x.
+    # The camera sits at the head frame's origin, 1.5 cm in front of the visor.
     head.add_camera(name="hmd", xyaxes=[0, -1, 0, 0, 0, 1], fovy=HMD_FOVY_DEG)
 
 
