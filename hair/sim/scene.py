@@ -13,9 +13,11 @@ from hair.paths import data_dir
 from hair.sim.human import human_spec
 from hair.sim.layout import Layout
 
-__all__ = ["build_spec", "build_model", "SceneError", "ARM_PREFIX", "HUMAN_PREFIX", "GOAL_PREFIX"]
+__all__ = ["build_spec", "build_model", "SceneError", "ARM_PREFIX", "HUMAN_PREFIX", "GOAL_PREFIX", "GHOST_PREFIX"]
 
-ARM_PREFIX, HUMAN_PREFIX, GOAL_PREFIX = "ur5/", "human/", "goal/"
+ARM_PREFIX, HUMAN_PREFIX, GOAL_PREFIX, GHOST_PREFIX = "ur5/", "human/", "goal/", "ghost/"
+GHOST_RGBA = (0.35, 0.8, 1.0, 0.3)
+HOLOGRAM_RGBA = (0.3, 0.95, 1.0, 0.35)
 _SHAPES = {
     "box": mujoco.mjtGeom.mjGEOM_BOX,
     "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -36,11 +38,34 @@ def _load(path) -> mujoco.MjSpec:
         raise SceneError(f"cannot load {path}: {exc}") from exc
 
 
-def build_spec(layout: Layout) -> mujoco.MjSpec:
-    """The workcell's spec for ``layout`` (not yet compiled)."""
+def _add_ghost(spec: mujoco.MjSpec, arm: mujoco.MjSpec) -> None:
+    """The ghost: one mocap body per arm link carrying that link's visual mesh, translucent and without
+    collisions. It is posed kinematically from the arm's forward kinematics (hair.sim.ghost), so it adds
+    no degrees of freedom to the physics."""
+    for body in arm.bodies:
+        visuals = [g for g in body.geoms if g.classname.name == "visual"]
+        if not visuals:
+            continue
+        ghost = spec.worldbody.add_body(name=f"{GHOST_PREFIX}{body.name}", mocap=True, pos=[0, 0, -2])
+        for geom in visuals:
+            ghost.add_geom(name=f"{GHOST_PREFIX}{geom.name}", type=mujoco.mjtGeom.mjGEOM_MESH,
+                           meshname=f"{ARM_PREFIX}{geom.meshname}", pos=geom.pos, quat=geom.quat,
+                           rgba=list(GHOST_RGBA), contype=0, conaffinity=0, group=1)
+
+
+def build_spec(layout: Layout, ghost: bool = True) -> mujoco.MjSpec:
+    """The workcell's spec for ``layout`` (not yet compiled); with the ghost arm and the goal hologram
+    unless ``ghost`` is False."""
     spec = _load(data_dir("scenes") / "workcell.xml")
     arm = _load(data_dir("robots") / "ur5" / "ur5.xml")
     spec.attach(arm, prefix=ARM_PREFIX, site=spec.site("arm_mount"))
+    if ghost:
+        _add_ghost(spec, _load(data_dir("robots") / "ur5" / "ur5.xml"))
+        holo = spec.worldbody.add_body(name="hologram", mocap=True, pos=[0, 0, -1])
+        holo.add_geom(name="hologram", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.045, 0, 0], rgba=list(HOLOGRAM_RGBA),
+                      contype=0, conaffinity=0, group=1)
+        holo.add_geom(name="hologram_ring", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[0.08, 0.002, 0],
+                      rgba=list(HOLOGRAM_RGBA), contype=0, conaffinity=0, group=1)
     for obj in layout.objects:
         body = spec.worldbody.add_body(name=f"{GOAL_PREFIX}{obj.name}", pos=list(obj.position))
         size = list(obj.size) + [0.0] * (3 - len(obj.size))
@@ -73,11 +98,11 @@ _OUT_OF_REACH = ("floor", "table_leg_1", "table_leg_2", "table_leg_3", "table_le
 """Environment geoms below the table top, which the arm on top of it cannot reach."""
 
 
-def build_model(layout: Layout, timestep: float = 0.001) -> mujoco.MjModel:
+def build_model(layout: Layout, timestep: float = 0.001, ghost: bool = True) -> mujoco.MjModel:
     """Compile the workcell; physics step ``timestep`` [s]."""
     if not timestep > 0:
         raise SceneError(f"timestep must be > 0 s, got {timestep}")
-    spec = build_spec(layout)
+    spec = build_spec(layout, ghost)
     spec.option.timestep = timestep
     try:
         return spec.compile()

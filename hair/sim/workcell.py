@@ -7,7 +7,8 @@ import numpy as np
 
 from hair.robot.ur5 import ARM_JOINTS, HOME_QPOS
 from hair.sim.frames import quat_from_matrix
-from hair.sim.hand import HAND_JOINTS, KEYPOINTS
+from hair.sim.ghost import GhostArm
+from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS
 from hair.sim.layout import Layout
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
 from hair.sim.script import HumanState
@@ -27,18 +28,39 @@ class Workcell:
         timestep: Physics step [s] (1 ms by default).
     """
 
-    def __init__(self, layout: Layout, timestep: float = 0.001) -> None:
+    def __init__(self, layout: Layout, timestep: float = 0.001, ghost: bool = True) -> None:
         self.layout = layout
-        self.model = build_model(layout, timestep)
+        self.model = build_model(layout, timestep, ghost)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self._mocap = {part: int(m.body_mocapid[self.id("body", HUMAN_PREFIX + part)]) for part in ("body", "head", "hand")}
         self._fingers = np.array([self.id("actuator", HUMAN_PREFIX + j) for j in HAND_JOINTS])
         self._keypoints = np.array([self.id("site", f"{HUMAN_PREFIX}kp_{k}") for k in KEYPOINTS])
         self._head = self.id("body", HUMAN_PREFIX + "head")
+        self._hand_body = self.id("body", HUMAN_PREFIX + "hand")
         self.arm_qpos = np.array([m.jnt_qposadr[self.id("joint", ARM_PREFIX + j)] for j in ARM_JOINTS])
         self.arm_actuators = np.array([self.id("actuator", ARM_PREFIX + j) for j in ARM_JOINTS])
+        self.arm_dofs = np.array([m.jnt_dofadr[self.id("joint", ARM_PREFIX + j)] for j in ARM_JOINTS])
+        # Position servos apply kp (ctrl - q) - kv dq; commanding q_ref + (kv / kp) dq_ref turns that into
+        # a PD on both position and velocity, so a moving reference is tracked without a velocity lag.
+        bias = m.actuator_biasprm[self.arm_actuators]
+        self._velocity_ff = bias[:, 2] / bias[:, 1]
+        self._tool = self.id("site", ARM_PREFIX + "tool0")
+        mount = self.id("site", "arm_mount")
         self.reset()
+        self.mount_pos = self.data.site_xpos[mount].copy()
+        self.mount_rot = self.data.site_xmat[mount].reshape(3, 3).copy()
+        self.ghost = GhostArm(m, self.mount_pos, self.mount_rot) if ghost else None
+        self._hologram = int(m.body_mocapid[self.id("body", "hologram")]) if ghost else -1
+        hand_bodies = {self._hand_body} | {
+            self.id("body", f"{HUMAN_PREFIX}{f.name}_{k}") for f in FINGERS for k in (1, 2, 3)}
+        self._hand_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in hand_bodies])
+        arm_bodies = {m.body_rootid[self.id("body", ARM_PREFIX + "base_link")]}
+        self._arm_geoms = np.array([g for g in range(m.ngeom) if m.geom_contype[g] and
+                                    m.body_rootid[m.geom_bodyid[g]] in arm_bodies])
+        self._fromto = np.zeros(6)
+        if ghost:
+            self.ghost.pose(self.data, HOME_QPOS)
 
     def id(self, kind: str, name: str) -> int:
         """MuJoCo id of a named element; an unknown name is an error listing the names of that kind."""
@@ -88,6 +110,36 @@ class Workcell:
     def hmd_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """HMD position [m] and rotation (columns: forward, left, up) in the world frame; copies."""
         return self.data.xpos[self._head].copy(), self.data.xmat[self._head].reshape(3, 3).copy()
+
+    # -- the arm ----------------------------------------------------------------------------------
+    def command_arm(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Reference joint angles [rad] and velocities [rad/s] for the arm's position servos."""
+        self.data.ctrl[self.arm_actuators] = q + self._velocity_ff * dq
+
+    def arm_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured joint angles and velocities of the real arm; copies."""
+        return self.data.qpos[self.arm_qpos].copy(), self.data.qvel[self.arm_dofs].copy()
+
+    def tool_position(self) -> np.ndarray:
+        """The real arm's tool0 site [m]; a copy."""
+        return self.data.site_xpos[self._tool].copy()
+
+    def place_hologram(self, position: np.ndarray | None) -> None:
+        """Show the goal hologram at ``position`` [m], or hide it (None)."""
+        if self._hologram >= 0:
+            self.data.mocap_pos[self._hologram] = (0.0, 0.0, -1.0) if position is None else position
+
+    def hand_robot_distance(self, reach: float = 0.25) -> float:
+        """Distance [m] from the worker's hand (palm and finger geoms) to the arm's links, exact when
+        below ``reach`` and a lower bound (bounding spheres) above it."""
+        m, d = self.model, self.data
+        palm = d.xpos[self._hand_body]
+        coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - palm, axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
+        near = self._arm_geoms[coarse < reach]
+        if near.size == 0:
+            return float(max(coarse.min(), reach))
+        return float(min(mujoco.mj_geomDistance(m, d, int(h), int(a), reach, self._fromto)
+                         for h in self._hand_geoms for a in near))
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""

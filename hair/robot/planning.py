@@ -1,0 +1,115 @@
+"""Jerk-limited joint trajectories with Ruckig: moves to a target, and stops (velocity to zero).
+
+Both start from a full state (position, velocity, acceleration), so a plan can replace another mid-motion
+without a jump in acceleration. Ruckig's error results become :class:`PlanningError` naming the result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, Trajectory
+
+from hair.errors import HairError, InvalidInputError
+from hair.robot.ur5 import ARM_JOINTS
+
+__all__ = ["JointLimits", "JointState", "JointTrajectory", "PlanningError", "plan_move", "plan_stop"]
+
+DOF = len(ARM_JOINTS)
+
+
+class PlanningError(HairError):
+    """Ruckig could not compute a trajectory."""
+
+
+def _vec(value, name: str) -> np.ndarray:
+    arr = np.broadcast_to(np.asarray(value, dtype=float), (DOF,)).copy()
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+        raise InvalidInputError(f"{name} must be {DOF} finite values > 0, got {value!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Per-joint velocity [rad/s], acceleration [rad/s^2] and jerk [rad/s^3] limits.
+
+    Defaults are a collaborative UR5 setting: a third of the UR5's 3.15 rad/s joint speed.
+    """
+
+    velocity: np.ndarray = field(default_factory=lambda: np.full(DOF, 1.0))
+    acceleration: np.ndarray = field(default_factory=lambda: np.full(DOF, 2.5))
+    jerk: np.ndarray = field(default_factory=lambda: np.full(DOF, 15.0))
+
+    def __post_init__(self) -> None:
+        for name in ("velocity", "acceleration", "jerk"):
+            object.__setattr__(self, name, _vec(getattr(self, name), f"JointLimits.{name}"))
+
+
+class JointState(NamedTuple):
+    """Joint positions [rad], velocities [rad/s] and accelerations [rad/s^2], each shape (6,)."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+    @classmethod
+    def at_rest(cls, q) -> "JointState":
+        q = np.asarray(q, float)
+        return cls(q.copy(), np.zeros(DOF), np.zeros(DOF))
+
+
+class JointTrajectory:
+    """A Ruckig trajectory: its state at any time from 0 (held at the end after ``duration``)."""
+
+    def __init__(self, trajectory: Trajectory, kind: str) -> None:
+        self._traj = trajectory
+        self.kind = kind
+        self.duration = float(trajectory.duration)
+        self.final = self.at(self.duration)
+
+    def at(self, t: float) -> JointState:
+        t = min(max(t, 0.0), self.duration)
+        q, dq, ddq = self._traj.at_time(t)
+        return JointState(np.asarray(q), np.asarray(dq), np.asarray(ddq))
+
+
+def _input(start: JointState, limits: JointLimits) -> InputParameter:
+    inp = InputParameter(DOF)
+    inp.current_position = np.asarray(start.q, float).tolist()
+    inp.current_velocity = np.asarray(start.dq, float).tolist()
+    inp.current_acceleration = np.asarray(start.ddq, float).tolist()
+    inp.max_velocity = limits.velocity.tolist()
+    inp.max_acceleration = limits.acceleration.tolist()
+    inp.max_jerk = limits.jerk.tolist()
+    return inp
+
+
+def _calculate(inp: InputParameter, kind: str) -> JointTrajectory:
+    traj = Trajectory(DOF)
+    result = Ruckig(DOF).calculate(inp, traj)
+    if result not in (Result.Working, Result.Finished):
+        raise PlanningError(f"Ruckig could not plan the {kind}: {result.name}")
+    return JointTrajectory(traj, kind)
+
+
+def plan_move(start: JointState, target_q, limits: JointLimits) -> JointTrajectory:
+    """Time-optimal jerk-limited move from ``start`` to rest at ``target_q`` (shape (6,))."""
+    target = np.asarray(target_q, float)
+    if target.shape != (DOF,) or not np.all(np.isfinite(target)):
+        raise InvalidInputError(f"target_q must be {DOF} finite joint angles, got {target_q!r}")
+    inp = _input(start, limits)
+    inp.target_position = target.tolist()
+    inp.target_velocity = [0.0] * DOF
+    inp.target_acceleration = [0.0] * DOF
+    return _calculate(inp, "move")
+
+
+def plan_stop(start: JointState, limits: JointLimits) -> JointTrajectory:
+    """Jerk-limited stop from ``start``: Ruckig's velocity interface to zero velocity and acceleration."""
+    inp = _input(start, limits)
+    inp.control_interface = ControlInterface.Velocity
+    inp.target_velocity = [0.0] * DOF
+    inp.target_acceleration = [0.0] * DOF
+    return _calculate(inp, "stop")

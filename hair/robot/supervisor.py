@@ -1,0 +1,220 @@
+"""The robot's behaviour at the HMD rate, fed by the estimator (the paper's interaction tests).
+
+- ``yield``: the arm visits goals in a seeded random order (dwelling briefly at each); when the estimate
+  says the worker heads for the arm's goal, the arm stops (jerk-limited) and picks another goal.
+- ``assist``: the arm moves to hover above the worker's estimated goal and holds where it is while the
+  estimate is unknown or irrational (the paper's teleoperation use).
+- ``ignore``: the same random goal sequence as ``yield``, blind to the worker: the baseline.
+
+Motions start ``preview_s`` after they are decided, so the ghost can show them first; safety motions
+(stops, leaving a goal the worker heads for) start at once. :meth:`Supervisor.stop` and
+:meth:`Supervisor.resume` are the hooks for a stop gesture or an operator.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.robot.planning import JointLimits, plan_move, plan_stop
+from hair.robot.schedule import ArmSchedule, Hold
+from hair.types import Estimate
+
+__all__ = ["BEHAVIOURS", "RobotConfig", "RobotEvent", "Supervisor"]
+
+BEHAVIOURS = ("yield", "assist", "ignore")
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """The arm's behaviour and its parameters.
+
+    Attributes:
+        behaviour: ``yield``, ``assist`` or ``ignore``.
+        preview_s: How far the ghost runs ahead of the real arm [s].
+        hover_m: Height of the tool above a goal's grasp point at the arm's goal pose [m].
+        dwell_s: Time spent at a goal before the next (yield, ignore) [s].
+        lock_threshold: None: the worker's goal is the estimate's MAP state when that is a goal.
+            Otherwise the probability a goal must hold for ``lock_hold_s`` to count.
+        lock_hold_s: See ``lock_threshold`` [s].
+        conflict_radius_m: Hand and tool both this close to the same goal count as a conflict [m].
+        limits: Joint velocity, acceleration and jerk limits.
+    """
+
+    behaviour: str = "yield"
+    preview_s: float = 0.5
+    hover_m: float = 0.10
+    dwell_s: float = 0.5
+    lock_threshold: float | None = None
+    lock_hold_s: float = 0.0
+    conflict_radius_m: float = 0.15
+    limits: JointLimits = field(default_factory=JointLimits)
+
+    def __post_init__(self) -> None:
+        if self.behaviour not in BEHAVIOURS:
+            raise InvalidInputError(f"behaviour must be one of {list(BEHAVIOURS)}, got {self.behaviour!r}")
+        for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.lock_threshold is not None and not 0.0 < self.lock_threshold <= 1.0:
+            raise InvalidInputError(f"lock_threshold must be None or in (0, 1], got {self.lock_threshold!r}")
+
+
+class RobotEvent(NamedTuple):
+    """Something the robot did: ``kind`` is one of chosen, reached, yielded, held, stopped, resumed."""
+
+    t: float
+    kind: str
+    goal: str | None
+    detail: str = ""
+
+
+class Supervisor:
+    """Turns estimates into arm motions on an :class:`ArmSchedule`.
+
+    Args:
+        config: Behaviour and parameters.
+        goal_q: Joint angles of the hover pose above each goal (from IK), by goal id.
+        schedule: The arm's schedule, starting where the arm is.
+        rng: The generator of the random goal order.
+    """
+
+    def __init__(self, config: RobotConfig, goal_q: dict[str, np.ndarray], schedule: ArmSchedule,
+                 rng: np.random.Generator) -> None:
+        if not goal_q:
+            raise InvalidInputError("the supervisor needs at least one goal pose")
+        self.config = config
+        self.goal_q = goal_q
+        self.schedule = schedule
+        self._rng = rng
+        self._ids = list(goal_q)
+        self.events: list[RobotEvent] = []
+        self.goal: str | None = None  # the goal the arm is moving to or dwelling at
+        self.mode = "idle"  # idle, moving, dwelling, stopping, holding
+        self._dwell_until = 0.0
+        self._stopped = False
+        self._candidate: str | None = None
+        self._candidate_since = 0.0
+        self._last_drawn: str | None = None
+
+    # -- the worker's goal -----------------------------------------------------------------------
+    def human_goal(self, t: float, estimate: Estimate) -> str | None:
+        """The goal the worker is taken to head for under the lock rule, or None."""
+        cfg = self.config
+        if cfg.lock_threshold is None:
+            candidate = estimate.goal
+        else:
+            g = len(estimate.goal_ids)
+            k = int(np.argmax(estimate.probs[:g])) if g else -1
+            candidate = estimate.goal_ids[k] if g and estimate.probs[k] >= cfg.lock_threshold else None
+        if candidate != self._candidate:
+            self._candidate, self._candidate_since = candidate, t
+        if candidate is not None and t - self._candidate_since + 1e-9 >= cfg.lock_hold_s:
+            return candidate
+        return None
+
+    # -- motions ---------------------------------------------------------------------------------
+    def _event(self, t: float, kind: str, goal: str | None, detail: str = "") -> None:
+        self.events.append(RobotEvent(round(t, 6), kind, goal, detail))
+
+    def _move_to(self, t: float, goal: str, preview: float, kind: str = "chosen") -> None:
+        t0 = t + preview
+        traj = plan_move(self.schedule.state(t0), self.goal_q[goal], self.config.limits)
+        self.schedule.schedule(t0, traj)
+        self.goal, self.mode = goal, "moving"
+        self._event(t, kind, goal, f"starts at {t0:.3f} s, takes {traj.duration:.2f} s")
+
+    def _halt(self, t: float, mode: str) -> None:
+        state = self.schedule.state(t)
+        if np.max(np.abs(state.dq)) < 1e-9 and np.max(np.abs(state.ddq)) < 1e-9:
+            self.schedule.schedule(t, Hold(state))
+        else:
+            self.schedule.schedule(t, plan_stop(state, self.config.limits))
+        self.mode = mode
+
+    def _next_random(self, exclude: set[str]) -> str | None:
+        """The next goal of the seeded random order, never the same twice in a row, skipping ``exclude``."""
+        options = [g for g in self._ids if g != self._last_drawn] or self._ids
+        for _ in range(8 * len(self._ids)):
+            goal = options[int(self._rng.integers(len(options)))]
+            self._last_drawn = goal
+            if goal not in exclude:
+                return goal
+            options = [g for g in self._ids if g != goal] or self._ids
+        return None
+
+    def _choose(self, t: float, exclude: set[str], preview: float) -> None:
+        goal = self._next_random(exclude | ({self.goal} if self.goal else set()))
+        if goal is None:
+            self._halt(t, "holding")
+            return
+        self._move_to(t, goal, preview)
+
+    # -- external control ------------------------------------------------------------------------
+    def stop(self, t: float, reason: str = "") -> None:
+        """Stop now (jerk-limited) and stay stopped until :meth:`resume`."""
+        if self._stopped:
+            return
+        self._stopped = True
+        self._halt(t, self.mode if self.mode in ("dwelling", "holding", "idle") else "stopping")
+        self._event(t, "stopped", self.goal, reason)
+
+    def resume(self, t: float) -> None:
+        """Carry on after :meth:`stop`: back to the goal the arm was heading for (after the preview)."""
+        if not self._stopped:
+            return
+        self._stopped = False
+        self._event(t, "resumed", self.goal)
+        if self.goal is not None and self.mode in ("moving", "stopping"):
+            self._move_to(t, self.goal, self.config.preview_s, kind="chosen")
+
+    @property
+    def stopped(self) -> bool:
+        return self._stopped
+
+    # -- the behaviour ---------------------------------------------------------------------------
+    def tick(self, t: float, estimate: Estimate) -> None:
+        """One HMD tick: look at the estimate and adjust the schedule."""
+        human = self.human_goal(t, estimate)
+        if self._stopped:
+            return
+        if self.config.behaviour == "assist":
+            self._assist(t, human)
+        else:
+            self._visit(t, human, react=self.config.behaviour == "yield")
+
+    def _visit(self, t: float, human: str | None, react: bool) -> None:
+        cfg = self.config
+        exclude = {human} if (react and human) else set()
+        if self.mode == "idle":
+            self._choose(t, exclude, cfg.preview_s)
+        elif self.mode == "moving":
+            if react and human == self.goal:
+                self._event(t, "yielded", self.goal, "the worker heads for it")
+                self._halt(t, "stopping")
+            elif t >= self.schedule.end_time():
+                self.mode, self._dwell_until = "dwelling", t + cfg.dwell_s
+                self._event(t, "reached", self.goal)
+        elif self.mode == "dwelling":
+            if react and human == self.goal:
+                self._event(t, "yielded", self.goal, "the worker heads for it; leaving at once")
+                self._choose(t, exclude, 0.0)
+            elif t >= self._dwell_until:
+                self._choose(t, exclude, cfg.preview_s)
+        elif self.mode in ("stopping", "holding") and t >= self.schedule.end_time():
+            self._choose(t, exclude, cfg.preview_s)
+
+    def _assist(self, t: float, human: str | None) -> None:
+        if human is not None and (human != self.goal or self.mode == "holding"):
+            self._move_to(t, human, self.config.preview_s, kind="chosen")
+        elif human is None and self.mode == "moving":
+            self._halt(t, "holding")
+            self._event(t, "held", self.goal, "the estimate is unknown or irrational")
+        elif self.mode == "moving" and t >= self.schedule.end_time():
+            self.mode = "dwelling"
+            self._event(t, "reached", self.goal)
