@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from hair.coworker import Coworker
 from hair.estimation import GoalEstimator
 from hair.estimation.metrics import lock_fraction, state_segments, wrong_commit
 from hair.scenario import Scenario
@@ -39,6 +40,7 @@ class RunResult:
     observations: list[Observation]
     truth: list[str | None]
     summary: dict[str, Any]
+    coworker: Coworker | None = None
 
 
 def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
@@ -85,8 +87,11 @@ def run_scenario(
     layout = load_layout(scenario.layout)
     motion = scenario.motion(layout)
     estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
-    cell = Workcell(layout, scenario.physics_dt)
-    sensors = HmdSensors(scenario.sensors, np.random.default_rng(seed))
+    cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
+    # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
+    sensor_seed, robot_seed = np.random.SeedSequence(seed).spawn(2)
+    sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
+    coworker = None if scenario.robot is None else Coworker(cell, scenario.robot, np.random.default_rng(robot_seed))
     rate, dt = scenario.sensors.rate_hz, scenario.physics_dt
     n = int(math.floor(motion.duration * rate + 1e-9)) + 1
     step_at = [round(k / rate / dt) for k in range(n + 1)]  # physics step index of each HMD sample
@@ -104,26 +109,38 @@ def run_scenario(
         t1 = clock()
         sample = sensors.read(t, cell, state.tracked)
         t2 = clock()
-        estimates.append(estimator.update(sample.observation))
+        estimate = estimator.update(sample.observation)
+        estimates.append(estimate)
         observations.append(sample.observation)
         truth.append(state.truth)
         t3 = clock()
+        if coworker is not None:
+            head, head_rot = cell.hmd_pose()
+            coworker.observe(t, head, head_rot, state.hand_pos)
+            coworker.decide(t, estimate)
+        t4 = clock()
         if k + 1 < n:
             state = motion.state(step_at[k + 1] * dt)
             cell.pose_human(state)
-        t4 = clock()
-        cell.step(step_at[k + 1] - step_at[k])
         t5 = clock()
+        if coworker is None:
+            cell.step(step_at[k + 1] - step_at[k])
+        else:
+            coworker.drive(t, step_at[k + 1] - step_at[k], dt)
+        t6 = clock()
         timing["sensors"] += t2 - t1
         timing["estimator"] += t3 - t2
-        timing["script"] += t4 - t3
-        timing["physics"] += t5 - t4
+        timing["robot"] += t4 - t3
+        timing["script"] += t5 - t4
+        timing["physics"] += t6 - t5
         if progress:
             _progress(k, n, loop0)
     wall = clock() - wall0
     timing["other"] = wall - sum(timing.values())
     summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
-    result = RunResult(estimates, observations, truth, summary)
+    if coworker is not None:
+        summary["robot"] = coworker.summary()
+    result = RunResult(estimates, observations, truth, summary, coworker)
     if out is not None:
         write_run(result, out)
     return result

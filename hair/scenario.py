@@ -14,6 +14,7 @@ from pathlib import Path
 
 from hair.errors import HairError, InvalidInputError, UnknownNameError
 from hair.paths import data_dir
+from hair.robot.supervisor import RobotConfig
 from hair.sim.layout import Layout
 from hair.sim.script import Motion, Script
 from hair.sim.sensors import SensorConfig
@@ -33,6 +34,7 @@ class Scenario:
         sensors: HMD sample rate and noise.
         physics_dt: Physics step [s].
         gaze_lead: How long the gaze leads the hand [s].
+        robot: The arm's behaviour; None: the arm holds its home pose.
     """
 
     name: str
@@ -42,6 +44,7 @@ class Scenario:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     physics_dt: float = 0.001
     gaze_lead: float = 0.3
+    robot: RobotConfig | None = None
 
     @property
     def summary_line(self) -> str:

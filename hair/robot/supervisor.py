@@ -85,7 +85,7 @@ class Supervisor:
     """
 
     def __init__(self, config: RobotConfig, goal_q: dict[str, np.ndarray], schedule: ArmSchedule,
-                 rng: np.random.Generator) -> None:
+                 rng: np.random.Generator, in_the_way=None) -> None:
         if not goal_q:
             raise InvalidInputError("the supervisor needs at least one goal pose")
         self.config = config
@@ -101,6 +101,8 @@ class Supervisor:
         self._candidate: str | None = None
         self._candidate_since = 0.0
         self._last_drawn: str | None = None
+        # in_the_way(q, goal) -> bool: would the arm at joint angles q be in the worker's way at goal?
+        self._in_the_way = in_the_way or (lambda q, goal: False)
 
     # -- the worker's goal -----------------------------------------------------------------------
     def human_goal(self, t: float, estimate: Estimate) -> str | None:
@@ -195,14 +197,21 @@ class Supervisor:
             self._choose(t, exclude, cfg.preview_s)
         elif self.mode == "moving":
             if react and human == self.goal:
-                self._event(t, "yielded", self.goal, "the worker heads for it")
-                self._halt(t, "stopping")
+                stop = plan_stop(self.schedule.state(t), cfg.limits)
+                if self._in_the_way(stop.final.q, self.goal):
+                    # Stopping would leave the arm at the worker's goal: leave for another goal at once.
+                    self._event(t, "yielded", self.goal, "leaving at once: it would stop in the worker's way")
+                    self._choose(t, exclude, 0.0)
+                else:
+                    self._event(t, "yielded", self.goal, "stopping: the worker heads for it")
+                    self.schedule.schedule(t, stop)
+                    self.mode = "stopping"
             elif t >= self.schedule.end_time():
                 self.mode, self._dwell_until = "dwelling", t + cfg.dwell_s
                 self._event(t, "reached", self.goal)
         elif self.mode == "dwelling":
             if react and human == self.goal:
-                self._event(t, "yielded", self.goal, "the worker heads for it; leaving at once")
+                self._event(t, "yielded", self.goal, "leaving at once: the worker heads for it")
                 self._choose(t, exclude, 0.0)
             elif t >= self._dwell_until:
                 self._choose(t, exclude, cfg.preview_s)

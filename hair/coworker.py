@@ -1,0 +1,167 @@
+"""The arm in the loop: the supervisor's schedule driving the workcell's arm, its ghost and the goal
+hologram, and the robot-side measures of a run (conflicts, distances, latencies, tracking error).
+
+This is glue between hair.robot (which never sees MuJoCo) and hair.sim (which never plans).
+"""
+
+from __future__ import annotations
+
+import statistics
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hair.robot.cue import SoundCue, spatial_cue
+from hair.robot.kinematics import ArmKinematics, downward_rotation
+from hair.robot.planning import JointState
+from hair.robot.schedule import ArmSchedule, Hold
+from hair.robot.supervisor import RobotConfig, Supervisor
+from hair.robot.ur5 import HOME_QPOS
+from hair.sim.workcell import Workcell
+from hair.types import Estimate
+
+__all__ = ["Coworker", "RobotTick"]
+
+AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
+AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
+
+
+@dataclass
+class RobotTick:
+    """The robot's side of one HMD sample, for the recorder and the measures."""
+
+    t: float
+    q: np.ndarray
+    q_ref: np.ndarray
+    ghost_q: np.ndarray
+    tool: np.ndarray
+    goal: str | None
+    hologram: np.ndarray | None
+    cue: SoundCue | None
+    hand_distance: float
+
+
+@dataclass
+class Coworker:
+    """Supervisor + schedule + kinematics for one workcell."""
+
+    cell: Workcell
+    config: RobotConfig
+    rng: np.random.Generator
+    ticks: list[RobotTick] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
+        self.kinematics = ArmKinematics(T)
+        self.hover = {o.name: np.array(o.grasp_point) + [0.0, 0.0, self.config.hover_m] for o in self.cell.layout.objects}
+        self.goal_q = {
+            name: self.kinematics.ik(p, downward_rotation(p - self.cell.mount_pos), q0=HOME_QPOS).q
+            for name, p in self.hover.items()
+        }
+        self.schedule = ArmSchedule(JointState.at_rest(HOME_QPOS))
+        self.supervisor = Supervisor(self.config, self.goal_q, self.schedule, self.rng, self._in_the_way)
+        self._estimates: list[str] = []
+        self._conflict_on: dict[str, bool] = {}
+        self.conflicts: list[dict[str, Any]] = []
+
+    def _in_the_way(self, q: np.ndarray, goal: str) -> bool:
+        """Whether the tool at joint angles q lies within the conflict zone of ``goal``."""
+        tool = self.kinematics.tool_pose(q).translation
+        grasp = np.array(self.cell.layout.object(goal).grasp_point)
+        return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m + self.config.hover_m)
+
+    def decide(self, t: float, estimate: Estimate) -> None:
+        """One HMD tick of the supervisor."""
+        self.supervisor.tick(t, estimate)
+        self._estimates.append(estimate.state)
+
+    def drive(self, t0: float, steps: int, dt: float) -> None:
+        """Advance the physics ``steps`` steps from ``t0``, the servos tracking the schedule."""
+        cell = self.cell
+        k = 0
+        while k < steps:
+            start, seg = self.schedule.segment(t0 + k * dt)
+            if isinstance(seg, Hold):  # constant reference: step to the next segment in one call
+                nxt = self.schedule.segment(t0 + (steps - 1) * dt)
+                n = steps - k if nxt[1] is seg else 1
+                ref = seg.final
+                cell.command_arm(ref.q, ref.dq)
+                cell.step(n)
+                k += n
+                continue
+            ref = seg.at(t0 + k * dt - start)
+            cell.command_arm(ref.q, ref.dq)
+            cell.step(1)
+            k += 1
+
+    def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palm: np.ndarray) -> RobotTick:
+        """After the physics reached ``t``: pose the ghost and the hologram, take the robot's measures."""
+        cell = self.cell
+        ghost_q = self.schedule.state(t + self.config.preview_s).q
+        if cell.ghost is not None:
+            cell.ghost.pose(cell.data, ghost_q)
+        goal = self.supervisor.goal
+        holo = self.hover[goal] if goal is not None and self.supervisor.mode != "holding" else None
+        cell.place_hologram(holo)
+        q, _ = cell.arm_state()
+        tick = RobotTick(t, q, self.schedule.state(t).q, ghost_q, cell.tool_position(), goal, holo,
+                         None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance())
+        self.ticks.append(tick)
+        self._check_conflicts(t, palm, tick.tool)
+        return tick
+
+    def _check_conflicts(self, t: float, palm: np.ndarray, tool: np.ndarray) -> None:
+        r = self.config.conflict_radius_m
+        for obj in self.cell.layout.objects:
+            g = np.array(obj.grasp_point)
+            on = bool(np.linalg.norm(palm - g) < r and np.linalg.norm(tool - g) < r + self.config.hover_m)
+            if on and not self._conflict_on.get(obj.name, False):
+                self.conflicts.append({"t": round(t, 6), "goal": obj.name})
+            self._conflict_on[obj.name] = on
+
+    # -- measures --------------------------------------------------------------------------------
+    def _first_after(self, t: float, test) -> float | None:
+        for tick in self.ticks:
+            if tick.t >= t and test(tick):
+                return tick.t - t
+        return None
+
+    def summary(self) -> dict[str, Any]:
+        events = self.supervisor.events
+        ticks = self.ticks
+        qs = np.array([tk.q for tk in ticks])
+        speeds = np.r_[0.0, np.abs(np.diff(qs, axis=0)).max(axis=1) / np.diff([tk.t for tk in ticks])]
+        at_rest = {tk.t: s < AT_REST_RAD_S for tk, s in zip(ticks, speeds)}
+        stop_latency = [self._first_after(e.t, lambda tk: at_rest[tk.t]) for e in events
+                        if e.kind == "yielded" and e.detail.startswith("stopping")]
+        assist_latency = []
+        if self.config.behaviour == "assist":
+            for e in events:
+                if e.kind == "chosen":
+                    target = self.hover[e.goal]
+                    assist_latency.append(self._first_after(
+                        e.t, lambda tk, g=e.goal, p=target: tk.goal == g and np.linalg.norm(tk.tool - p) < AT_GOAL_M))
+        err = np.array([tk.q - tk.q_ref for tk in ticks])
+        tool_err = [np.linalg.norm(self.kinematics.tool_pose(tk.q_ref).translation - tk.tool) for tk in ticks]
+        state_at = {round(tk.t, 6): s for tk, s in zip(ticks, self._estimates)}
+        done = [x for x in stop_latency if x is not None]
+        reached = [x for x in assist_latency if x is not None]
+        return {
+            "behaviour": self.config.behaviour,
+            "preview_s": self.config.preview_s,
+            "goals_chosen": [e.goal for e in events if e.kind == "chosen"],
+            "abandoned": [{"t": e.t, "goal": e.goal, "estimate": state_at.get(e.t)} for e in events if e.kind == "yielded"],
+            "events": [list(e) for e in events],
+            "conflicts": len(self.conflicts),
+            "conflict_list": self.conflicts,
+            "min_hand_robot_distance_m": round(min(tk.hand_distance for tk in ticks), 4) if ticks else None,
+            "stop_latency_s": [None if x is None else round(x, 4) for x in stop_latency],
+            "stop_latency_median_s": round(statistics.median(done), 4) if done else None,
+            "assist_latency_s": [None if x is None else round(x, 4) for x in assist_latency],
+            "assist_latency_median_s": round(statistics.median(reached), 4) if reached else None,
+            "tracking_error_max_rad": round(float(np.abs(err).max()), 6) if len(err) else None,
+            "tracking_error_rms_rad": round(float(np.sqrt((err ** 2).mean())), 6) if len(err) else None,
+            "tool_tracking_error_max_m": round(float(max(tool_err)), 6) if tool_err else None,
+        }

@@ -1,0 +1,21 @@
+"""Assist (the paper's teleoperation use): the arm moves to hover above the worker's estimated goal.
+
+The worker indicates cylinder, sphere, cube, cylinder, sphere in turn (reaching towards each and staying
+there), and the arm follows; it holds where it is while the estimate is unknown or irrational.
+"""
+
+from hair.robot.supervisor import RobotConfig
+from hair.scenario import Scenario
+from hair.sim.sensors import SensorConfig
+
+
+def script(s):
+    s.hold(1.0)
+    for k, goal in enumerate(("cylinder", "sphere", "cube", "cylinder", "sphere")):
+        if k:
+            s.lift(0.05, duration=0.15)
+        s.reach(goal, duration=1.2).hold(2.5)
+
+
+SCENARIO = Scenario("assist", __doc__, layout="paper_arc", script=script,
+                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="assist"))

@@ -1,0 +1,12 @@
+"""Baseline: the arm runs yield_random's random goal sequence blind to the worker (same worker, same seed).
+
+What the estimator buys shows as the conflicts here that yield_random avoids.
+"""
+
+from hair.robot.supervisor import RobotConfig
+from hair.scenario import Scenario, load_scenario
+
+_YIELD = load_scenario("yield_random")
+
+SCENARIO = Scenario("ignore_baseline", __doc__, layout=_YIELD.layout, script=_YIELD.script,
+                    sensors=_YIELD.sensors, robot=RobotConfig(behaviour="ignore"))

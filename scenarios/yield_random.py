@@ -1,0 +1,23 @@
+"""Yield (the paper's first interaction): the arm visits goals at random and gives way to the worker.
+
+The worker reaches cylinder, sphere, cube, cylinder, sphere with pauses; when the estimate says the
+worker heads for the arm's goal, the arm stops and picks another. Compare ignore_baseline (same worker,
+same seed, an arm blind to the estimate).
+"""
+
+from hair.robot.supervisor import RobotConfig
+from hair.scenario import Scenario
+from hair.sim.sensors import SensorConfig
+
+
+def script(s):
+    s.hold(1.0)
+    for k, goal in enumerate(("cylinder", "sphere", "cube", "cylinder", "sphere")):
+        if k:
+            s.lift(0.05, duration=0.15)
+        s.reach(goal, duration=1.2).hold(1.5)
+    s.retract(1.0).hold(1.0)
+
+
+SCENARIO = Scenario("yield_random", __doc__, layout="paper_arc", script=script,
+                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="yield"))
