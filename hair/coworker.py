@@ -25,6 +25,7 @@ __all__ = ["Coworker", "RobotTick"]
 
 AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
 AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
+RETREAT_M = 0.20  # height of a retreat pose above a goal's hover pose
 
 
 @dataclass
@@ -60,8 +61,15 @@ class Coworker:
             name: self.kinematics.ik(p, downward_rotation(p - self.cell.mount_pos), q0=HOME_QPOS).q
             for name, p in self.hover.items()
         }
+        # Retreat poses, 20 cm straight above each hover pose: the quickest way out of a goal's zone.
+        self.retreat_q = {
+            name: self.kinematics.ik(p + [0.0, 0.0, RETREAT_M], downward_rotation(p - self.cell.mount_pos),
+                                     q0=self.goal_q[name]).q
+            for name, p in self.hover.items()
+        }
         self.schedule = ArmSchedule(JointState.at_rest(HOME_QPOS))
-        self.supervisor = Supervisor(self.config, self.goal_q, self.schedule, self.rng, self._in_the_way)
+        self.supervisor = Supervisor(self.config, self.goal_q, self.schedule, self.rng, self._in_the_way,
+                                     self.retreat_q)
         self._estimates: list[str] = []
         self._conflict_on: dict[str, bool] = {}
         self.conflicts: list[dict[str, Any]] = []
@@ -70,7 +78,7 @@ class Coworker:
         """Whether the tool at joint angles q lies within the conflict zone of ``goal``."""
         tool = self.kinematics.tool_pose(q).translation
         grasp = np.array(self.cell.layout.object(goal).grasp_point)
-        return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m + self.config.hover_m)
+        return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
     def decide(self, t: float, estimate: Estimate) -> None:
         """One HMD tick of the supervisor."""
@@ -116,7 +124,7 @@ class Coworker:
         r = self.config.conflict_radius_m
         for obj in self.cell.layout.objects:
             g = np.array(obj.grasp_point)
-            on = bool(np.linalg.norm(palm - g) < r and np.linalg.norm(tool - g) < r + self.config.hover_m)
+            on = bool(np.linalg.norm(palm - g) < r and np.linalg.norm(tool - g) < r)
             if on and not self._conflict_on.get(obj.name, False):
                 self.conflicts.append({"t": round(t, 6), "goal": obj.name})
             self._conflict_on[obj.name] = on
@@ -128,14 +136,20 @@ class Coworker:
                 return tick.t - t
         return None
 
+    def _tick_time(self, t: float) -> float:
+        return min((tk.t for tk in self.ticks), key=lambda x: abs(x - t))
+
     def summary(self) -> dict[str, Any]:
         events = self.supervisor.events
         ticks = self.ticks
         qs = np.array([tk.q for tk in ticks])
         speeds = np.r_[0.0, np.abs(np.diff(qs, axis=0)).max(axis=1) / np.diff([tk.t for tk in ticks])]
         at_rest = {tk.t: s < AT_REST_RAD_S for tk, s in zip(ticks, speeds)}
+        moving_at = {tk.t: not r for tk, r in zip(ticks, at_rest.values())}
+        # Stops from motion only: a yield before the arm set off cancels a pending move and costs nothing.
         stop_latency = [self._first_after(e.t, lambda tk: at_rest[tk.t]) for e in events
-                        if e.kind == "yielded" and e.detail.startswith("stopping")]
+                        if e.kind == "yielded" and e.detail.startswith("stopping")
+                        and moving_at.get(self._tick_time(e.t), False)]
         assist_latency = []
         if self.config.behaviour == "assist":
             for e in events:

@@ -21,6 +21,7 @@ import numpy as np
 
 from hair.coworker import Coworker
 from hair.estimation import GoalEstimator
+from hair.robot.cue import write_cue_wav
 from hair.estimation.metrics import lock_fraction, state_segments, wrong_commit
 from hair.scenario import Scenario
 from hair.sim.layout import load_layout
@@ -190,11 +191,16 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
 
 
 def write_run(result: RunResult, out: str | Path) -> Path:
-    """Write summary.json, estimates.csv (per-sample probabilities) and trace.csv (what the HMD saw,
-    replayable with ``hair estimate``) into ``out``."""
+    """Write summary.json, estimates.csv (per-sample probabilities), trace.csv (what the HMD saw,
+    replayable with ``hair estimate``) and, with an arm, cue.wav (the goal hologram's spatial sound as
+    the worker first heard it) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
     write_estimates(out / "estimates.csv", result.estimates)
     write_trace(out / "trace.csv", result.observations)
+    if result.coworker is not None:
+        cue = next((tk.cue for tk in result.coworker.ticks if tk.cue is not None), None)
+        if cue is not None:
+            write_cue_wav(out / "cue.wav", cue)  # the hologram's sound at the arm's first goal
     return out

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, Trajectory
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
 
 from hair.errors import HairError, InvalidInputError
 from hair.robot.ur5 import ARM_JOINTS
@@ -25,7 +25,10 @@ class PlanningError(HairError):
 
 
 def _vec(value, name: str) -> np.ndarray:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (DOF,)).copy()
+    try:
+        arr = np.broadcast_to(np.asarray(value, dtype=float), (DOF,)).copy()
+    except ValueError as exc:
+        raise InvalidInputError(f"{name} must be one value or {DOF} values, got {value!r}") from exc
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise InvalidInputError(f"{name} must be {DOF} finite values > 0, got {value!r}")
     return arr
@@ -35,12 +38,12 @@ def _vec(value, name: str) -> np.ndarray:
 class JointLimits:
     """Per-joint velocity [rad/s], acceleration [rad/s^2] and jerk [rad/s^3] limits.
 
-    Defaults are a collaborative UR5 setting: a third of the UR5's 3.15 rad/s joint speed.
+    Defaults are a UR5-like collaborative setting: 2 rad/s (the UR5 allows 3.15), 4 rad/s^2, 40 rad/s^3.
     """
 
-    velocity: np.ndarray = field(default_factory=lambda: np.full(DOF, 1.0))
-    acceleration: np.ndarray = field(default_factory=lambda: np.full(DOF, 2.5))
-    jerk: np.ndarray = field(default_factory=lambda: np.full(DOF, 15.0))
+    velocity: np.ndarray = field(default_factory=lambda: np.full(DOF, 2.0))
+    acceleration: np.ndarray = field(default_factory=lambda: np.full(DOF, 4.0))
+    jerk: np.ndarray = field(default_factory=lambda: np.full(DOF, 40.0))
 
     def __post_init__(self) -> None:
         for name in ("velocity", "acceleration", "jerk"):
@@ -76,6 +79,10 @@ class JointTrajectory:
 
 
 def _input(start: JointState, limits: JointLimits) -> InputParameter:
+    for name, value in zip(("q", "dq", "ddq"), start):
+        arr = np.asarray(value, float)
+        if arr.shape != (DOF,) or not np.all(np.isfinite(arr)):
+            raise InvalidInputError(f"start.{name} must be {DOF} finite values, got {value!r}")
     inp = InputParameter(DOF)
     inp.current_position = np.asarray(start.q, float).tolist()
     inp.current_velocity = np.asarray(start.dq, float).tolist()
@@ -88,7 +95,10 @@ def _input(start: JointState, limits: JointLimits) -> InputParameter:
 
 def _calculate(inp: InputParameter, kind: str) -> JointTrajectory:
     traj = Trajectory(DOF)
-    result = Ruckig(DOF).calculate(inp, traj)
+    try:
+        result = Ruckig(DOF).calculate(inp, traj)
+    except RuckigError as exc:  # Ruckig's Python binding throws on input it rejects outright
+        raise PlanningError(f"Ruckig rejected the input of the {kind}: {str(exc).strip() or 'ErrorInvalidInput'}") from exc
     if result not in (Result.Working, Result.Finished):
         raise PlanningError(f"Ruckig could not plan the {kind}: {result.name}")
     return JointTrajectory(traj, kind)

@@ -66,7 +66,8 @@ class RobotConfig:
 
 
 class RobotEvent(NamedTuple):
-    """Something the robot did: ``kind`` is one of chosen, reached, yielded, held, stopped, resumed."""
+    """Something the robot did: ``kind`` is one of chosen, reached, yielded (gave up its goal to the
+    worker), cleared (hurried out of the worker's goal), held, stopped, resumed."""
 
     t: float
     kind: str
@@ -85,7 +86,7 @@ class Supervisor:
     """
 
     def __init__(self, config: RobotConfig, goal_q: dict[str, np.ndarray], schedule: ArmSchedule,
-                 rng: np.random.Generator, in_the_way=None) -> None:
+                 rng: np.random.Generator, in_the_way=None, retreat_q: dict[str, np.ndarray] | None = None) -> None:
         if not goal_q:
             raise InvalidInputError("the supervisor needs at least one goal pose")
         self.config = config
@@ -95,7 +96,7 @@ class Supervisor:
         self._ids = list(goal_q)
         self.events: list[RobotEvent] = []
         self.goal: str | None = None  # the goal the arm is moving to or dwelling at
-        self.mode = "idle"  # idle, moving, dwelling, stopping, holding
+        self.mode = "idle"  # idle, moving, dwelling, stopping, holding, retreating
         self._dwell_until = 0.0
         self._stopped = False
         self._candidate: str | None = None
@@ -103,6 +104,8 @@ class Supervisor:
         self._last_drawn: str | None = None
         # in_the_way(q, goal) -> bool: would the arm at joint angles q be in the worker's way at goal?
         self._in_the_way = in_the_way or (lambda q, goal: False)
+        # retreat_q[goal]: a pose straight above the goal's hover pose, the quickest way out of its zone.
+        self.retreat_q = retreat_q or {}
 
     # -- the worker's goal -----------------------------------------------------------------------
     def human_goal(self, t: float, estimate: Estimate) -> str | None:
@@ -190,18 +193,42 @@ class Supervisor:
         else:
             self._visit(t, human, react=self.config.behaviour == "yield")
 
+    def _leave(self, t: float, zone: str, exclude: set[str]) -> None:
+        """Get out of ``zone`` (a goal the worker heads for) at once: straight up to its retreat pose if
+        there is one, then on to another goal; else directly to another goal."""
+        if zone in self.retreat_q:
+            traj = plan_move(self.schedule.state(t), self.retreat_q[zone], self.config.limits)
+            self.schedule.schedule(t, traj)
+            self.mode = "retreating"
+        else:
+            self._choose(t, exclude, 0.0)
+
+    def _clear_out(self, t: float, human: str, exclude: set[str]) -> bool:
+        """If the arm stands in the zone of the worker's goal (it is about to leave it, or dwells there
+        for another reason), get out at once instead of after the preview. Returns whether it acted."""
+        if self.mode == "retreating" or human == self.goal or not self._in_the_way(self.schedule.state(t).q, human):
+            return False
+        start, seg = self.schedule.segment(t)
+        if self.mode == "dwelling" or (self.mode == "moving" and isinstance(seg, Hold)):
+            self._event(t, "cleared", human, "leaving at once: the worker heads for the goal the arm is at")
+            self._leave(t, human, exclude)
+            return True
+        return False
+
     def _visit(self, t: float, human: str | None, react: bool) -> None:
         cfg = self.config
         exclude = {human} if (react and human) else set()
+        if react and human is not None and self._clear_out(t, human, exclude):
+            return
         if self.mode == "idle":
             self._choose(t, exclude, cfg.preview_s)
         elif self.mode == "moving":
             if react and human == self.goal:
                 stop = plan_stop(self.schedule.state(t), cfg.limits)
                 if self._in_the_way(stop.final.q, self.goal):
-                    # Stopping would leave the arm at the worker's goal: leave for another goal at once.
+                    # Stopping would leave the arm at the worker's goal: get out of its way at once.
                     self._event(t, "yielded", self.goal, "leaving at once: it would stop in the worker's way")
-                    self._choose(t, exclude, 0.0)
+                    self._leave(t, self.goal, exclude)
                 else:
                     self._event(t, "yielded", self.goal, "stopping: the worker heads for it")
                     self.schedule.schedule(t, stop)
@@ -212,10 +239,12 @@ class Supervisor:
         elif self.mode == "dwelling":
             if react and human == self.goal:
                 self._event(t, "yielded", self.goal, "leaving at once: the worker heads for it")
-                self._choose(t, exclude, 0.0)
+                self._leave(t, self.goal, exclude)
             elif t >= self._dwell_until:
                 self._choose(t, exclude, cfg.preview_s)
         elif self.mode in ("stopping", "holding") and t >= self.schedule.end_time():
+            self._choose(t, exclude, cfg.preview_s)
+        elif self.mode == "retreating" and t >= self.schedule.end_time():
             self._choose(t, exclude, cfg.preview_s)
 
     def _assist(self, t: float, human: str | None) -> None:
