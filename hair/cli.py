@@ -53,13 +53,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 
+    from hair.record import RecordConfig
+
     scenario = load_scenario(args.scenario)
     params = parse_params(args.param)
     resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
+    record_config = RecordConfig(images_hz=args.images_hz)
     out = Path(args.out) if args.out else Path("runs") / scenario.name
     print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}) -> {out}")
-    result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
-                          progress=not args.quiet and sys.stderr.isatty())
+    try:
+        result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
+                              progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
+                              record_config=record_config, spawn=args.spawn, pace=args.pace)
+    except KeyboardInterrupt:
+        print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
+        return 130
     s = result.summary
     print(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s ({s['real_time_factor']}x real time)")
     for t0, t1, state in s["states"]:
@@ -69,7 +77,36 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if s["reaches"]:
         print(f"  reaches: final accuracy {m['final_accuracy']:.2f}, median lock fraction "
               f"{m['median_lock_fraction']:.2f}, wrong commits {m['wrong_commits']:.2f}")
-    print(f"wrote {out / 'summary.json'}, {out / 'estimates.csv'}, {out / 'trace.csv'}")
+    written = ["summary.json", "estimates.csv", "trace.csv"] + (["recording.rrd"] if "recording" in s else [])
+    print(f"wrote {', '.join(str(out / w) for w in written)}")
+    if "robot" in s:
+        r = s["robot"]
+        print(f"  robot ({r['behaviour']}): {r['conflicts']} conflicts, goals {r['goals_chosen']}, "
+              f"abandoned {[a['goal'] for a in r['abandoned']]}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    import shutil
+    import subprocess
+
+    path = Path(args.path)
+    if path.is_dir():
+        path = path / "recording.rrd"
+    if not path.is_file():
+        raise InvalidInputError(f"no recording at {path}")
+    viewer = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    if not Path(viewer).exists():
+        raise InvalidInputError("the Rerun viewer (the `rerun` command of rerun-sdk) is not installed")
+    return subprocess.call([viewer, str(path)])
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from hair.plot import plot_recordings
+
+    paths = [Path(p) / "recording.rrd" if Path(p).is_dir() else Path(p) for p in args.recordings]
+    out = plot_recordings(paths, args.output, titles=args.title)
+    print(f"wrote {out}")
     return 0
 
 
@@ -103,7 +140,23 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--min-segment", type=float, default=0.1, metavar="S",
                      help="print state segments at least this long [s] (default 0.1; all are in summary.json)")
+    run.add_argument("--no-record", action="store_true", help="do not write recording.rrd")
+    run.add_argument("--images-hz", type=float, default=10.0, metavar="HZ",
+                     help="rate of the HMD's rendered view in the recording (default 10; 0: off)")
+    run.add_argument("--spawn", action="store_true", help="stream the run to a spawned Rerun viewer")
+    run.add_argument("--pace", type=float, metavar="X",
+                     help="run at most X times faster than real time (1: real time, to watch with --spawn)")
     run.set_defaults(func=_cmd_run)
+
+    view = sub.add_parser("view", help="open a recording (or a run folder) in the Rerun viewer")
+    view.add_argument("path")
+    view.set_defaults(func=_cmd_view)
+
+    plot = sub.add_parser("plot", help="draw the probability plot of one or more recordings")
+    plot.add_argument("recordings", nargs="+", help="recording.rrd files or run folders")
+    plot.add_argument("-o", "--output", required=True, help="figure file (.png, .svg, .pdf)")
+    plot.add_argument("--title", action="append", help="panel title (once per recording)")
+    plot.set_defaults(func=_cmd_plot)
 
     lst = sub.add_parser("list", help="list the scenarios")
     lst.set_defaults(func=_cmd_list)
@@ -118,6 +171,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HairError as exc:
         print(f"hair: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        return 130
 
 
 if __name__ == "__main__":

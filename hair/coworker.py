@@ -80,10 +80,18 @@ class Coworker:
         grasp = np.array(self.cell.layout.object(goal).grasp_point)
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
-    def decide(self, t: float, estimate: Estimate) -> None:
-        """One HMD tick of the supervisor."""
+    def decide(self, t: float, estimate: Estimate) -> list:
+        """One HMD tick of the supervisor; returns the events it raised."""
+        before = len(self.supervisor.events)
         self.supervisor.tick(t, estimate)
         self._estimates.append(estimate.state)
+        return self.supervisor.events[before:]
+
+    def planned_tool_path(self, samples: int = 40) -> np.ndarray:
+        """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
+        start, seg = self.schedule.segment(float("inf"))
+        ts = np.linspace(0.0, seg.duration, samples)
+        return np.array([self.kinematics.tool_pose(seg.at(x).q).translation for x in ts])
 
     def drive(self, t0: float, steps: int, dt: float) -> None:
         """Advance the physics ``steps`` steps from ``t0``, the servos tracking the schedule."""

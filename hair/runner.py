@@ -20,7 +20,10 @@ from typing import Any
 import numpy as np
 
 from hair.coworker import Coworker
+from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
+from hair.record import RecordConfig, Recorder
+from hair.sim.render import Camera
 from hair.robot.cue import write_cue_wav
 from hair.estimation.metrics import lock_fraction, state_segments, wrong_commit
 from hair.scenario import Scenario
@@ -82,68 +85,145 @@ def run_scenario(
     params: dict[str, Any] | None = None,
     out: str | Path | None = None,
     progress: bool = False,
+    record: bool | str | Path = True,
+    record_config: RecordConfig | None = None,
+    spawn: bool = False,
+    pace: float | None = None,
 ) -> RunResult:
-    """Run ``scenario`` headless; write summary.json, estimates.csv and trace.csv into ``out`` if given."""
+    """Run ``scenario`` headless.
+
+    Args:
+        scenario: What to run.
+        seed: Seed of every random draw.
+        preset, params: The estimator.
+        out: Folder for summary.json, estimates.csv, trace.csv (and recording.rrd); None writes nothing.
+        progress: Show a progress bar on stderr.
+        record: True: ``out/recording.rrd`` (when ``out`` is given); a path: record there; False: no recording.
+        record_config: Image rate and batching of the recording.
+        spawn: Also stream the recording to a spawned Rerun viewer.
+        pace: Run at most this many times faster than real time (1.0: real time, for watching live).
+
+    An interruption (Ctrl-C) or a failure still writes the summary, marked ``interrupted`` or ``failed``
+    with the error, and closes the recording with everything up to that moment; then it is re-raised.
+    """
     wall0 = time.perf_counter()
-    layout = load_layout(scenario.layout)
-    motion = scenario.motion(layout)
-    estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
-    cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
-    # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
-    sensor_seed, robot_seed = np.random.SeedSequence(seed).spawn(2)
-    sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
-    coworker = None if scenario.robot is None else Coworker(cell, scenario.robot, np.random.default_rng(robot_seed))
+    if pace is not None and not (math.isfinite(pace) and pace > 0):
+        raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
+    try:
+        layout = load_layout(scenario.layout)
+        motion = scenario.motion(layout)
+        estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
+        cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
+        # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
+        sensor_seed, robot_seed = np.random.SeedSequence(seed).spawn(2)
+        sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
+        coworker = None if scenario.robot is None else Coworker(cell, scenario.robot, np.random.default_rng(robot_seed))
+    except Exception as exc:
+        if out is not None:  # say what failed even when nothing ran
+            Path(out).mkdir(parents=True, exist_ok=True)
+            failed = {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "scenario": scenario.name, "seed": seed}
+            (Path(out) / "summary.json").write_text(json.dumps(failed, indent=2) + "\n")
+        raise
+    rrd = None
+    if record is not False and record is not None:
+        rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
+    recorder = Recorder(rrd, spawn=spawn, config=record_config) if (rrd is not None or spawn) else None
+    camera = None
+    if recorder is not None:
+        recorder.scene(cell, estimator.labels, title=scenario.name)
+        if recorder.config.images_hz > 0:
+            camera = Camera(cell, "human/hmd", *recorder.config.image_size)
     rate, dt = scenario.sensors.rate_hz, scenario.physics_dt
     n = int(math.floor(motion.duration * rate + 1e-9)) + 1
     step_at = [round(k / rate / dt) for k in range(n + 1)]  # physics step index of each HMD sample
-    timing = defaultdict(float)
+    timing: dict[str, float] = defaultdict(float)
     clock = time.perf_counter
-    estimates, observations, truth = [], [], []
+    estimates: list[Estimate] = []
+    observations: list[Observation] = []
+    truth: list[str | None] = []
+    status, error = "ok", None
+    next_image = 0.0
     loop0 = clock()
-    # Sample k is read at physics step step_at[k]. The worker is posed for the next sample before the
-    # physics advances to it; the last substep's forward pass then leaves every site where the HMD reads
-    # it (the fingers' joint angles lag by one substep, 1 ms by default).
-    state = motion.state(0.0)
-    cell.pose_human(state, forward=True)
-    for k in range(n):
-        t = step_at[k] * dt
-        t1 = clock()
-        sample = sensors.read(t, cell, state.tracked)
-        t2 = clock()
-        estimate = estimator.update(sample.observation)
-        estimates.append(estimate)
-        observations.append(sample.observation)
-        truth.append(state.truth)
-        t3 = clock()
-        if coworker is not None:
-            head, head_rot = cell.hmd_pose()
-            coworker.observe(t, head, head_rot, state.hand_pos)
-            coworker.decide(t, estimate)
-        t4 = clock()
-        if k + 1 < n:
-            state = motion.state(step_at[k + 1] * dt)
-            cell.pose_human(state)
-        t5 = clock()
-        if coworker is None:
-            cell.step(step_at[k + 1] - step_at[k])
-        else:
-            coworker.drive(t, step_at[k + 1] - step_at[k], dt)
-        t6 = clock()
-        timing["sensors"] += t2 - t1
-        timing["estimator"] += t3 - t2
-        timing["robot"] += t4 - t3
-        timing["script"] += t5 - t4
-        timing["physics"] += t6 - t5
-        if progress:
-            _progress(k, n, loop0)
-    wall = clock() - wall0
-    timing["other"] = wall - sum(timing.values())
-    summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
-    if coworker is not None:
-        summary["robot"] = coworker.summary()
-    result = RunResult(estimates, observations, truth, summary, coworker)
-    if out is not None:
-        write_run(result, out)
+    try:
+        # Sample k is read at physics step step_at[k]. The worker is posed for the next sample before the
+        # physics advances to it; the last substep's forward pass then leaves every site where the HMD
+        # reads it (the fingers' joint angles lag by one substep, 1 ms by default).
+        state = motion.state(0.0)
+        cell.pose_human(state, forward=True)
+        for k in range(n):
+            t = step_at[k] * dt
+            t1 = clock()
+            sample = sensors.read(t, cell, state.tracked)
+            t2 = clock()
+            estimate = estimator.update(sample.observation)
+            estimates.append(estimate)
+            observations.append(sample.observation)
+            truth.append(state.truth)
+            t3 = clock()
+            if coworker is not None:
+                head, head_rot = cell.hmd_pose()
+                tick = coworker.observe(t, head, head_rot, state.hand_pos)
+                events = coworker.decide(t, estimate)
+                if recorder is not None:
+                    recorder.robot(t, tick.goal, tick.hologram)
+                    for event in events:
+                        recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
+                        if event.kind in ("chosen", "yielded", "cleared", "held", "stopped"):
+                            recorder.plan(event.t, coworker.planned_tool_path())
+            t4 = clock()
+            if recorder is not None:
+                recorder.frame(t, cell, sample.head, sample.forward, sample.keypoints, estimate, state.truth)
+                if camera is not None and t >= next_image - 1e-9:
+                    recorder.image(t, camera.render())
+                    next_image = t + 1.0 / recorder.config.images_hz
+            t5 = clock()
+            if k + 1 < n:
+                state = motion.state(step_at[k + 1] * dt)
+                cell.pose_human(state)
+            t6 = clock()
+            if coworker is None:
+                cell.step(step_at[k + 1] - step_at[k])
+            else:
+                coworker.drive(t, step_at[k + 1] - step_at[k], dt)
+            t7 = clock()
+            timing["sensors"] += t2 - t1
+            timing["estimator"] += t3 - t2
+            timing["robot"] += t4 - t3
+            timing["recording"] += t5 - t4
+            timing["script"] += t6 - t5
+            timing["physics"] += t7 - t6
+            if pace is not None:
+                ahead = (step_at[k + 1] * dt) / pace - (clock() - loop0)
+                if ahead > 0:
+                    time.sleep(ahead)
+            if progress:
+                _progress(k, n, loop0)
+    except KeyboardInterrupt:
+        status = "interrupted"
+        raise
+    except Exception as exc:
+        status, error = "failed", f"{type(exc).__name__}: {exc}"
+        raise
+    finally:
+        if recorder is not None:
+            if status != "ok":
+                recorder.event(cell.time, f"run {status}" + (f": {error}" if error else ""), "ERROR")
+            recorder.close()
+        if camera is not None:
+            camera.close()
+        wall = clock() - wall0
+        timing["other"] = wall - sum(timing.values())
+        summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
+        summary["status"] = status
+        if error:
+            summary["error"] = error
+        if rrd is not None:
+            summary["recording"] = str(rrd)
+        if coworker is not None and coworker.ticks:
+            summary["robot"] = coworker.summary()
+        result = RunResult(estimates, observations, truth, summary, coworker)
+        if out is not None:
+            write_run(result, out)
     return result
 
 
@@ -155,9 +235,10 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
     per_state: dict[str, float] = defaultdict(float)
     for seg in segments:
         per_state[seg.state] += seg.t_end - seg.t_start
-    reaches = score_reaches(times, states, motion.reaches)
+    done = times[-1] if times else -1.0
+    reaches = score_reaches(times, states, [r for r in motion.reaches if r.t_end <= done + 1e-9])
     g = len(estimator.goal_ids)
-    leading = np.array([e.probs[:g] for e in estimates]).argmax(axis=1) if g else np.zeros(len(estimates))
+    leading = np.array([e.probs[:g] for e in estimates]).argmax(axis=1) if g and estimates else np.zeros(len(estimates))
     return {
         "status": "ok",
         "scenario": scenario.name,

@@ -1,0 +1,313 @@
+"""Every Rerun call of HAIR: the recording of a run (entity tree, blueprint, batched columns).
+
+Entity tree (timeline ``sim_time``; constant things are static)::
+
+    world/table, world/goals/<goal>            table and goal objects (shapes, colours)
+    world/ur5/<link>/mesh                      the arm's link meshes (the STLs MuJoCo uses), posed per sample
+    world/ghost/<link>/mesh                    the ghost arm, translucent
+    world/ur5/plan                             the planned tool path of the latest plan
+    world/hologram                             the goal hologram
+    world/human/body, world/human/head         the worker; head carries the HMD
+    world/human/head/hmd                       pinhole camera and the HMD's rendered view
+    world/human/gaze                           the gaze ray
+    world/human/hand_right/keypoints, /bones   the 21 tracked keypoints (empty while tracking is lost)
+    estimate/probability/<state>               P(goal..., unknown, irrational): the paper's plot
+    estimate/validation/<goal>, estimate/phi   the validation vector and the rationality indicator
+    estimate/state, estimate/tracking          the MAP state as text; 1 while the hand is tracked, 0 lost
+    truth/<goal>                               1 while the script heads for that goal
+    robot/events, robot/goal                   the robot's event log and current goal
+
+Per-sample values are buffered and sent with ``send_columns`` every few simulated seconds and on close
+(which a Ctrl-C or a failure still reaches), so recording costs little and an interrupted run keeps
+everything up to the interruption.
+MuJoCo quaternions are wxyz, Rerun's xyzw: :func:`xyzw_from_wxyz` is the one conversion.
+"""
+
+from __future__ import annotations
+
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+
+from hair.errors import InvalidInputError
+from hair.sim.hand import BONES
+from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
+from hair.sim.workcell import Workcell
+from hair.types import IRRATIONAL, UNKNOWN, Estimate
+
+__all__ = ["RecordConfig", "Recorder", "xyzw_from_wxyz", "wxyz_from_xyzw", "TIMELINE"]
+
+TIMELINE = "sim_time"
+_UNKNOWN_RGB, _IRRATIONAL_RGB = (120, 120, 120), (30, 30, 30)
+_BONE_INDEX = np.array(BONES)  # (bones, 2) keypoint indices
+_G = mujoco.mjtGeom
+
+
+def xyzw_from_wxyz(q: np.ndarray) -> np.ndarray:
+    """MuJoCo (w, x, y, z) -> Rerun (x, y, z, w); works on shape (4,) and (n, 4)."""
+    q = np.asarray(q, float)
+    return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+def wxyz_from_xyzw(q: np.ndarray) -> np.ndarray:
+    """Rerun (x, y, z, w) -> MuJoCo (w, x, y, z)."""
+    q = np.asarray(q, float)
+    return np.concatenate([q[..., 3:], q[..., :3]], axis=-1)
+
+
+@dataclass(frozen=True)
+class RecordConfig:
+    """What goes into a recording.
+
+    Attributes:
+        images_hz: Rate of the HMD's rendered view [Hz]; 0 turns images off.
+        image_size: (width, height) of the HMD images [px].
+        flush_every_s: How much simulated time is buffered before it is sent [s]; an interrupted run
+            still sends its buffer on the way out.
+    """
+
+    images_hz: float = 10.0
+    image_size: tuple[int, int] = (320, 180)
+    flush_every_s: float = 5.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.images_hz) and self.images_hz >= 0):
+            raise InvalidInputError(f"images_hz must be >= 0, got {self.images_hz}")
+        if not (np.isfinite(self.flush_every_s) and self.flush_every_s > 0):
+            raise InvalidInputError(f"flush_every_s must be > 0, got {self.flush_every_s}")
+
+
+def _rgb(rgba) -> list[int]:
+    return [int(round(255 * float(c))) for c in rgba[:4]]
+
+
+def _geom_archetype(m: mujoco.MjModel, g: int):
+    """A Rerun shape for MuJoCo geom g in its own frame, or None for types without one."""
+    t, size, color = int(m.geom_type[g]), m.geom_size[g], [_rgb(m.geom_rgba[g])]
+    if t == _G.mjGEOM_BOX:
+        return rr.Boxes3D(half_sizes=[size], colors=color, fill_mode="solid")
+    if t in (_G.mjGEOM_SPHERE, _G.mjGEOM_ELLIPSOID):
+        half = [size[0]] * 3 if t == _G.mjGEOM_SPHERE else size
+        return rr.Ellipsoids3D(half_sizes=[half], colors=color, fill_mode="solid")
+    if t == _G.mjGEOM_CYLINDER:
+        return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=color, fill_mode="solid")
+    if t == _G.mjGEOM_CAPSULE:  # Rerun's capsule runs from its origin along +z
+        return rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=color)
+    return None
+
+
+class Recorder:
+    """A recording of one run: a file, a live viewer, or both.
+
+    Args:
+        path: Where to write the ``.rrd`` (None: no file).
+        spawn: Stream to a freshly spawned Rerun viewer.
+        config: Image rate and batching.
+        application_id: Rerun application id.
+    """
+
+    def __init__(self, path: str | Path | None = None, spawn: bool = False, config: RecordConfig | None = None,
+                 application_id: str = "hair") -> None:
+        self.config = config or RecordConfig()
+        self.rec = rr.RecordingStream(application_id, recording_id=str(uuid.uuid4()))
+        self.path = None if path is None else Path(path)
+        sinks = []
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            sinks.append(rr.FileSink(str(self.path)))
+        if spawn:
+            rr.spawn(connect=False)
+            sinks.append(rr.GrpcSink())
+        if sinks:
+            self.rec.set_sinks(*sinks)
+        self._rows: list[tuple] = []  # one compact row per HMD sample, turned into columns at flush
+        self._holo: list[tuple[float, np.ndarray]] = []
+        self._bodies: np.ndarray | None = None
+        self._mocaps: np.ndarray | None = None
+        self._last_flush = 0.0
+        self._state: str | None = None
+        self._goal: object = ()
+        self._tracked: bool | None = None
+        self._labels: tuple[str, ...] = ()
+        self._links: list[tuple[str, int]] = []
+        self._ghost: list[tuple[str, int]] = []
+
+    # -- static ----------------------------------------------------------------------------------
+    def scene(self, cell: Workcell, labels: tuple[str, ...], title: str = "") -> None:
+        """Log what does not change: table, goals, meshes, camera, series styles; and the blueprint."""
+        m, rec = cell.model, self.rec
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        for g in range(m.ngeom):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+            body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) or ""
+            if body == "table" or name.startswith(GOAL_PREFIX):
+                entity = f"world/table/{name}" if body == "table" else f"world/goals/{name[len(GOAL_PREFIX):]}"
+                rec.log(entity, rr.Transform3D(translation=cell.data.geom_xpos[g],
+                                               mat3x3=cell.data.geom_xmat[g].reshape(3, 3)), static=True)
+                rec.log(entity, _geom_archetype(m, g), static=True)
+            elif body == HUMAN_PREFIX + "body" or body == HUMAN_PREFIX + "head":
+                entity = f"world/human/{body[len(HUMAN_PREFIX):]}/{name[len(HUMAN_PREFIX):]}"
+                arch = _geom_archetype(m, g)
+                if arch is not None:
+                    rec.log(entity, rr.Transform3D(translation=m.geom_pos[g], quaternion=xyzw_from_wxyz(m.geom_quat[g])), static=True)
+                    rec.log(entity, arch, static=True)
+        self._links = self._log_meshes(cell, ARM_PREFIX, "world/ur5", alpha=1.0)
+        self._ghost = self._log_meshes(cell, GHOST_PREFIX, "world/ghost", alpha=0.3)
+        if self._ghost:
+            rec.log("world/hologram", rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
+        cam = cell.id("camera", HUMAN_PREFIX + "hmd")
+        w, h = self.config.image_size
+        rec.log("world/human/head/hmd", rr.Pinhole(fov_y=float(np.radians(m.cam_fovy[cam])), aspect_ratio=w / h,
+                                                   camera_xyz=rr.ViewCoordinates.FLU, image_plane_distance=0.15), static=True)
+        self._labels = labels
+        goal_colours = {o.name: _rgb(o.rgba) for o in cell.layout.objects}
+        for label in labels:
+            colour = goal_colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
+            rec.log(f"estimate/probability/{label}", rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+            if label in goal_colours:
+                rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
+                rec.log(f"estimate/validation/{label}", rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
+        rec.send_blueprint(self.blueprint(title))
+
+    def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
+        """Asset3D per link from the STL files the MuJoCo model loaded; returns (entity, body id)."""
+        m, out = cell.model, []
+        assets = Path(__file__).resolve().parents[1] / "robots" / "ur5" / "assets"
+        for b in range(m.nbody):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or ""
+            if not name.startswith(prefix):
+                continue
+            meshes = [g for g in range(m.ngeom) if m.geom_bodyid[g] == b and m.geom_type[g] == _G.mjGEOM_MESH
+                      and (prefix == GHOST_PREFIX or m.geom_group[g] == 2)]
+            if not meshes:
+                continue
+            entity = f"{root}/{name[len(prefix):]}"
+            for g in meshes:
+                mesh = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_MESH, int(m.geom_dataid[g]))
+                stl = assets / f"{mesh[len(ARM_PREFIX):]}.stl"
+                colour = _rgb(m.geom_rgba[g])
+                colour[3] = int(255 * alpha)
+                self.rec.log(f"{entity}/mesh", rr.Transform3D(translation=m.geom_pos[g], quaternion=xyzw_from_wxyz(m.geom_quat[g])), static=True)
+                self.rec.log(f"{entity}/mesh", rr.Asset3D(path=stl, albedo_factor=colour), static=True)
+            out.append((entity, b))
+        return out
+
+    @staticmethod
+    def blueprint(title: str = "") -> rrb.Blueprint:
+        """The 3-D view, the HMD's view, the probability plot and the event log on one screen."""
+        return rrb.Blueprint(
+            rrb.Horizontal(
+                rrb.Spatial3DView(origin="world", name=title or "workcell"),
+                rrb.Vertical(
+                    rrb.Spatial2DView(origin="world/human/head/hmd", name="HMD view"),
+                    rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
+                    rrb.TimeSeriesView(origin="truth", name="ground truth"),
+                    rrb.TextLogView(origin="robot/events", name="robot events"),
+                    row_shares=[3, 3, 1, 2],
+                ),
+                column_shares=[3, 2],
+            ),
+            collapse_panels=True,
+        )
+
+    # -- per sample ------------------------------------------------------------------------------
+    def frame(self, t: float, cell: Workcell, head: np.ndarray, forward: np.ndarray, keypoints: np.ndarray | None,
+              estimate: Estimate, truth: str | None) -> None:
+        """Buffer one HMD sample: worker, arm, estimate and ground truth (one compact row; the columns are
+        built at :meth:`flush`)."""
+        d = cell.data
+        if self._bodies is None:
+            self._bodies = np.array([b for _, b in self._links] + [cell.id("body", HUMAN_PREFIX + p) for p in ("body", "head")], dtype=int)
+            self._mocaps = np.array([cell.model.body_mocapid[b] for _, b in self._ghost], dtype=int)
+        tracked = keypoints is not None
+        ghost = (d.mocap_pos[self._mocaps], d.mocap_quat[self._mocaps]) if self._ghost else (None, None)
+        self._rows.append((t, d.xpos[self._bodies], d.xquat[self._bodies], *ghost, head, forward, keypoints,
+                           estimate.probs, estimate.validation, estimate.phi, truth))
+        if tracked != self._tracked:
+            if self._tracked is not None:
+                self.event(t, "hand tracking regained" if tracked else "hand tracking lost", "WARN")
+            self._tracked = tracked
+        if estimate.state != self._state:
+            self._state = estimate.state
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("estimate/state", rr.TextDocument(estimate.state))
+        if t - self._last_flush >= self.config.flush_every_s:
+            self.flush()
+            self._last_flush = t
+
+    def robot(self, t: float, goal: str | None, hologram: np.ndarray | None) -> None:
+        """Buffer the robot's side of a sample: the hologram and the current goal."""
+        self._holo.append((t, np.array([0.0, 0.0, -1.0]) if hologram is None else hologram))
+        if goal != self._goal:
+            self._goal = goal
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("robot/goal", rr.TextDocument(goal or "none"))
+
+    def plan(self, t: float, tool_path: np.ndarray) -> None:
+        """The tool path of a new plan [m], shape (n, 3)."""
+        self.rec.set_time(TIMELINE, duration=t)
+        self.rec.log("world/ur5/plan", rr.LineStrips3D([tool_path], colors=[[255, 170, 0]], radii=[0.004]))
+
+    def event(self, t: float, text: str, level: str = "INFO") -> None:
+        self.rec.set_time(TIMELINE, duration=t)
+        self.rec.log("robot/events", rr.TextLog(text, level=level))
+
+    def image(self, t: float, rgb: np.ndarray) -> None:
+        """The HMD's rendered view at time t (JPEG-compressed)."""
+        self.rec.set_time(TIMELINE, duration=t)
+        self.rec.log("world/human/head/hmd", rr.Image(rgb).compress(jpeg_quality=85))
+
+    # -- sending ---------------------------------------------------------------------------------
+    def _send(self, entity: str, t: np.ndarray, columns) -> None:
+        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=t)], columns=columns)
+
+    def flush(self) -> None:
+        """Send everything buffered as columns, one call per entity."""
+        rows, self._rows = self._rows, []
+        if rows:
+            t = np.array([r[0] for r in rows])
+            pos = np.array([r[1] for r in rows])  # (n, bodies, 3)
+            quat = xyzw_from_wxyz(np.array([r[2] for r in rows]))
+            names = [e for e, _ in self._links] + ["world/human/body", "world/human/head"]
+            for k, entity in enumerate(names):
+                self._send(entity, t, rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]))
+            if self._ghost:
+                gpos, gquat = np.array([r[3] for r in rows]), xyzw_from_wxyz(np.array([r[4] for r in rows]))
+                for k, (entity, _) in enumerate(self._ghost):
+                    self._send(entity, t, rr.Transform3D.columns(translation=gpos[:, k], quaternion=gquat[:, k]))
+            head = np.array([r[5] for r in rows])
+            gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
+            self._send("world/human/gaze", t, rr.LineStrips3D.columns(strips=gaze).partition([1] * len(rows)))
+            seen = [r[7] is not None for r in rows]
+            kps = [r[7] for r in rows if r[7] is not None]
+            counts = [21 if s else 0 for s in seen]
+            flat = np.concatenate(kps) if kps else np.zeros((0, 3))
+            self._send("world/human/hand_right/keypoints", t, rr.Points3D.columns(positions=flat).partition(counts))
+            bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)  # (tracked * bones, 2, 3)
+            self._send("world/human/hand_right/bones", t,
+                       rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))
+            self._send("estimate/tracking", t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
+            probs = np.array([r[8] for r in rows])
+            for k, label in enumerate(self._labels):
+                self._send(f"estimate/probability/{label}", t, rr.Scalars.columns(scalars=probs[:, k]))
+            goals = self._labels[:-2]
+            if goals:
+                val = np.array([r[9] for r in rows])
+                for k, goal in enumerate(goals):
+                    self._send(f"estimate/validation/{goal}", t, rr.Scalars.columns(scalars=val[:, k]))
+                    self._send(f"truth/{goal}", t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
+            self._send("estimate/phi", t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
+        holo, self._holo = self._holo, []
+        if holo:
+            self._send("world/hologram", np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))
+
+    def close(self) -> None:
+        """Send what is buffered and close the sinks."""
+        self.flush()
+        self.rec.flush()
+        self.rec.disconnect()
