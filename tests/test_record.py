@@ -1,0 +1,143 @@
+"""Recordings hold the workcell, the worker, the estimate and the robot, and survive interruptions."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun as rr
+from rerun.chunk import RrdReader
+
+from hair.cli import main
+from hair.estimation import GoalEstimator
+from hair.plot import read_probabilities, read_series
+from hair.record import RecordConfig, wxyz_from_xyzw, xyzw_from_wxyz
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+
+
+@pytest.fixture(autouse=True)
+def strict():
+    rr.set_strict_mode(True)  # SDK misuse fails instead of warning
+    yield
+    rr.set_strict_mode(False)
+
+
+def _entities(path):
+    return {chunk.entity_path for chunk in RrdReader(str(path)).store().stream()}
+
+
+def test_quaternion_conventions_round_trip(rng):
+    q = rng.normal(size=(10, 4))
+    np.testing.assert_array_equal(wxyz_from_xyzw(xyzw_from_wxyz(q)), q)
+    np.testing.assert_array_equal(xyzw_from_wxyz(np.array([1.0, 2, 3, 4])), [2, 3, 4, 1])
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper_test1")
+    rr.set_strict_mode(True)
+    result = run_scenario(load_scenario("paper_test1"), out=out, record_config=RecordConfig(images_hz=5))
+    return result, out / "recording.rrd"
+
+
+def test_the_recording_holds_workcell_worker_and_estimate(paper_run):
+    _, rrd = paper_run
+    entities = _entities(rrd)
+    for link in ("base_link", "shoulder_link", "upper_arm_link", "forearm_link", "wrist_1_link", "wrist_2_link", "wrist_3_link"):
+        assert f"/world/ur5/{link}" in entities and f"/world/ur5/{link}/mesh" in entities
+    for goal in ("cylinder", "cube", "sphere"):
+        assert f"/world/goals/{goal}" in entities and f"/estimate/probability/{goal}" in entities
+        assert f"/truth/{goal}" in entities and f"/estimate/validation/{goal}" in entities
+    for name in ("/world/table/table_top", "/world/human/head", "/world/human/head/hmd", "/world/human/gaze",
+                 "/world/human/hand_right/keypoints", "/world/human/hand_right/bones", "/estimate/state",
+                 "/estimate/probability/unknown", "/estimate/probability/irrational", "/estimate/tracking"):
+        assert name in entities, name
+
+
+def test_logged_probabilities_equal_the_runs_estimates_and_cover_the_run(paper_run):
+    result, rrd = paper_run
+    series = read_probabilities(rrd)
+    t = np.array([e.t for e in result.estimates])
+    probs = np.array([e.probs for e in result.estimates])
+    labels = result.estimates[0].labels
+    for k, label in enumerate(labels):
+        np.testing.assert_allclose(series[label].t, t, atol=1e-6)
+        np.testing.assert_allclose(series[label].values, probs[:, k], atol=1e-12)
+    assert series["cylinder"].t[0] == 0.0
+    assert series["cylinder"].t[-1] == pytest.approx(result.summary["sim_time_s"], abs=0.02)
+    assert series["cube"].colour[:3] == (204, 38, 38)  # the cube's red
+
+
+def test_hmd_images_are_logged_at_the_configured_rate(paper_run):
+    result, rrd = paper_run
+    images = 0
+    for chunk in RrdReader(str(rrd)).store().stream():
+        if chunk.entity_path == "/world/human/head/hmd" and not chunk.is_static:
+            images += chunk.num_rows
+    assert images == pytest.approx(result.summary["sim_time_s"] * 5, abs=2)
+
+
+def test_a_robot_run_records_the_ghost_the_hologram_the_plan_and_the_events(tmp_path):
+    run_scenario(load_scenario("yield_random"), out=tmp_path, record_config=RecordConfig(images_hz=0))
+    entities = _entities(tmp_path / "recording.rrd")
+    assert {"/world/ghost/forearm_link", "/world/ghost/forearm_link/mesh", "/world/hologram",
+            "/world/ur5/plan", "/robot/events", "/robot/goal"} <= entities
+    events = [c for c in RrdReader(str(tmp_path / "recording.rrd")).store().stream() if c.entity_path == "/robot/events"]
+    texts = [str(x) for c in events for x in c.to_record_batch().column("TextLog:text").to_pylist()]
+    assert any("yielded" in x for x in texts) and any("chosen" in x for x in texts)
+
+
+def test_a_failing_run_still_leaves_its_recording_and_says_what_failed(tmp_path, monkeypatch):
+    calls = {"n": 0}
+    update = GoalEstimator.update
+
+    def failing(self, obs):
+        calls["n"] += 1
+        if calls["n"] > 120:
+            raise RuntimeError("sensor cable pulled")
+        return update(self, obs)
+
+    monkeypatch.setattr(GoalEstimator, "update", failing)
+    with pytest.raises(RuntimeError, match="sensor cable pulled"):
+        run_scenario(load_scenario("paper_test1"), out=tmp_path, record_config=RecordConfig(images_hz=0))
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["status"] == "failed" and "sensor cable pulled" in summary["error"]
+    series = read_probabilities(tmp_path / "recording.rrd")
+    assert len(series["cube"].t) == 120  # everything up to the failure
+
+
+def test_sigint_leaves_a_readable_recording_and_an_interrupted_summary(tmp_path):
+    out = tmp_path / "run"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "hair.cli", "run", "paper_test3", "--out", str(out), "--pace", "2",
+         "--images-hz", "0", "--quiet"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.time() + 60
+    while not (out / "recording.rrd").exists() and time.time() < deadline:
+        time.sleep(0.1)
+    time.sleep(2.5)  # about 5 s of the 15 s scenario at twice real time
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr.decode()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    series = read_probabilities(out / "recording.rrd")
+    last = series["sphere"].t[-1]
+    assert 1.0 < last < 14.0
+    assert last == pytest.approx(summary["sim_time_s"], abs=0.05)
+    events = read_series(out / "recording.rrd", "estimate")
+    assert "tracking" in events
+
+
+def test_hair_plot_draws_a_grid_from_several_recordings(paper_run, tmp_path):
+    _, rrd = paper_run
+    fig = tmp_path / "grid.png"
+    assert main(["plot", str(rrd), str(rrd.parent), "-o", str(fig), "--title", "a", "--title", "b"]) == 0
+    assert fig.stat().st_size > 10_000
+    assert main(["plot", str(tmp_path / "missing.rrd"), "-o", str(fig)]) == 2

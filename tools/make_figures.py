@@ -1,0 +1,83 @@
+"""Make the README's figures: the paper-style probability plots of paper_test1..3, read back out of
+their recordings with `hair plot`, and rendered views of the workcell during yield_random (overview
+with the ghost arm and the goal hologram, and the worker's HMD view).
+
+    python tools/make_figures.py [--out docs] [--runs runs]
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from hair.plot import plot_recordings
+from hair.record import RecordConfig
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+
+
+def _render_yield(out: Path, at_s: float) -> Path:
+    """Run yield_random up to ``at_s`` and render the overview and the HMD view side by side."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hair.sim.render import Camera
+
+    scenario = load_scenario("yield_random")
+
+    class _Stop(Exception):
+        pass
+
+    frames: dict[str, np.ndarray] = {}
+    from hair import runner
+
+    original = runner.Coworker.decide
+
+    def decide(self, t, estimate):  # grab the frames once the run reaches at_s
+        events = original(self, t, estimate)
+        if t >= at_s and not frames:
+            frames["overview"] = Camera(self.cell, "overview", 960, 540).render()
+            frames["hmd"] = Camera(self.cell, "human/hmd", 960, 540).render()
+            raise _Stop
+        return events
+
+    runner.Coworker.decide = decide
+    try:
+        run_scenario(scenario, record=False)
+    except _Stop:
+        pass
+    finally:
+        runner.Coworker.decide = original
+    fig, axes = plt.subplots(1, 2, figsize=(16, 4.8))
+    for ax, (name, img) in zip(axes, frames.items()):
+        ax.imshow(img)
+        ax.set_title({"overview": f"workcell at t = {at_s:.1f} s: ghost arm ahead of the real arm, goal hologram",
+                      "hmd": "the worker's HMD view"}[name])
+        ax.axis("off")
+    fig.tight_layout()
+    path = out / "workcell.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="docs", type=Path)
+    parser.add_argument("--runs", default="runs", type=Path)
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    recordings = []
+    for name in ("paper_test1", "paper_test2", "paper_test3"):
+        run_scenario(load_scenario(name), out=args.runs / name, record_config=RecordConfig(images_hz=0))
+        recordings.append(args.runs / name / "recording.rrd")
+    print("wrote", plot_recordings(recordings, args.out / "paper_tests.png"))
+    print("wrote", _render_yield(args.out, at_s=4.0))
+
+
+if __name__ == "__main__":
+    main()
