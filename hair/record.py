@@ -73,7 +73,7 @@ class RecordConfig:
 
     images_hz: float = 10.0
     image_size: tuple[int, int] = (320, 180)
-    flush_every_s: float = 5.0
+    flush_every_s: float = 10.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.images_hz) and self.images_hz >= 0):
@@ -263,14 +263,16 @@ class Recorder:
         self.rec.log("world/human/head/hmd", rr.Image(rgb).compress(jpeg_quality=85))
 
     # -- sending ---------------------------------------------------------------------------------
-    def _send(self, entity: str, t: np.ndarray, columns) -> None:
-        self.rec.send_columns(entity, indexes=[rr.TimeColumn(TIMELINE, duration=t)], columns=columns)
+    def _send(self, entity: str, t, columns) -> None:
+        """``t``: an array of times [s] or a ready TimeColumn (shared by the entities of one flush)."""
+        index = t if isinstance(t, rr.TimeColumn) else rr.TimeColumn(TIMELINE, duration=t)
+        self.rec.send_columns(entity, indexes=[index], columns=columns)
 
     def flush(self) -> None:
         """Send everything buffered as columns, one call per entity."""
         rows, self._rows = self._rows, []
         if rows:
-            t = np.array([r[0] for r in rows])
+            t = rr.TimeColumn(TIMELINE, duration=np.array([r[0] for r in rows]))
             pos = np.array([r[1] for r in rows])  # (n, bodies, 3)
             quat = xyzw_from_wxyz(np.array([r[2] for r in rows]))
             names = [e for e, _ in self._links] + ["world/human/body", "world/human/head"]
