@@ -120,13 +120,49 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench_quality(args: argparse.Namespace) -> int:
+    from hair.bench.quality import GROUPS, best_threshold, evaluate, plot_summary, resolve, summarise, write_csv
+    from hair.bench.reaches import make_suite
+
+    entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
+    split = None if args.split == "all" else args.split
+    reaches = make_suite(args.n, seed=args.seed, split=split)
+    print(f"{len(reaches)} reaches ({args.split}), seed {args.seed}; estimators {[e.name for e in entries]}")
+    rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty())
+    overall = summarise(rows)
+    print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}")
+    for r in overall:
+        print(f"{r['estimator']:<24}{r['final_accuracy']:>10.3f}{r['median_lock_fraction']:>13.3f}{r['wrong_commits']:>8.3f}")
+    best = best_threshold(overall)
+    keep = {r["estimator"] for r in best.values()}
+    by_group = [r for g in GROUPS for r in summarise([x for x in rows if _label(x) in keep], by=g)]
+    for g in GROUPS:
+        print(f"\nby {g} (peers at their best threshold): final acc / median lock / wrong")
+        values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows}})
+        print(f"{'':<24}" + "".join(f"{v:>20}" for v in values))
+        for name in sorted(keep):
+            cells = {r["group"]: r for r in by_group if r["estimator"] == name and r["group"] in values}
+            print(f"{name:<24}" + "".join(
+                f"{cells[v]['final_accuracy']:>8.2f}/{cells[v]['median_lock_fraction']:.2f}/{cells[v]['wrong_commits']:.2f}"
+                if v in cells else f"{'':>20}" for v in values))
+    out = Path(args.out)
+    csv_path = write_csv(overall + by_group, out / f"quality_{args.split}.csv")
+    png = plot_summary(overall, out / f"quality_{args.split}.png", title=f"reach suite, {args.split} half, {len(reaches)} reaches")
+    print(f"\nwrote {csv_path} and {png}")
+    return 0
+
+
+def _label(row) -> str:
+    return row["estimator"] if row["threshold"] is None else f"{row['estimator']}@{row['threshold']:g}"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hair", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     est = sub.add_parser("estimate", help="replay an HMD trace through the goal estimator")
     est.add_argument("trace", help="trace CSV (see hair.trace)")
     est.add_argument("--goals", required=True, help="goals file (.json or .toml)")
-    est.add_argument("--preset", default="paper", help="estimator preset (default: paper)")
+    est.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     est.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
     est.set_defaults(func=_cmd_estimate)
@@ -135,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
     run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     run.add_argument("--out", help="output folder (default runs/SCENARIO)")
-    run.add_argument("--preset", default="paper", help="estimator preset (default: paper)")
+    run.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     run.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--min-segment", type=float, default=0.1, metavar="S",
@@ -157,6 +193,17 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("-o", "--output", required=True, help="figure file (.png, .svg, .pdf)")
     plot.add_argument("--title", action="append", help="panel title (once per recording)")
     plot.set_defaults(func=_cmd_plot)
+
+    bench = sub.add_parser("bench", help="benchmarks")
+    bench_sub = bench.add_subparsers(dest="bench", required=True)
+    quality = bench_sub.add_parser("quality", help="estimators side by side on the reach suite")
+    quality.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
+    quality.add_argument("--estimators", help="comma-separated names (default: all)")
+    quality.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
+    quality.add_argument("--seed", type=int, default=0)
+    quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
+    quality.add_argument("--quiet", action="store_true")
+    quality.set_defaults(func=_cmd_bench_quality)
 
     lst = sub.add_parser("list", help="list the scenarios")
     lst.set_defaults(func=_cmd_list)

@@ -81,7 +81,7 @@ def _progress(k: int, n: int, start: float) -> None:
 def run_scenario(
     scenario: Scenario,
     seed: int = 0,
-    preset: str = "paper",
+    preset: str = "hair",
     params: dict[str, Any] | None = None,
     out: str | Path | None = None,
     progress: bool = False,

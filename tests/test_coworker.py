@@ -39,8 +39,11 @@ def test_assist_ends_above_the_workers_last_goal(runs):
     last = result.summary["reaches"][-1]["goal"]
     hover = result.coworker.hover[last]
     assert np.linalg.norm(result.coworker.ticks[-1].tool - hover) < 0.01
-    lat = result.summary["robot"]["assist_latency_s"]
-    assert lat and all(x is not None for x in lat)
+    # Every reach gets the arm to the worker's goal; targets the estimate dropped on the way (the gaze
+    # moved on first) have no latency.
+    measured = [x for x in result.summary["robot"]["assist_latency_s"] if x is not None]
+    assert len(measured) >= len(result.summary["reaches"])
+    assert result.summary["robot"]["assist_latency_median_s"] < 2.5
 
 
 def test_the_ghost_leads_the_real_arm_by_the_preview_along_the_same_path(runs):

@@ -55,3 +55,19 @@ def test_window_means_continue_a_window_and_count_young_goals():
     means = window_means(history, counts, v, 3)
     np.testing.assert_allclose(means[0], [(1.0 + 0.5 + 0.0) / 3, 0.6 / 1])
     np.testing.assert_allclose(means[1], [(0.5 + 0.0 + 0.3) / 3, (0.6 + 0.2) / 2])
+
+
+def test_likelihood_emission_hand_computed():
+    from hair.estimation.emission import likelihood_emission, likelihood_emission_one
+
+    m = np.array([[1.0, 0.8, 0.5]])
+    s = np.array([[1.0, 0.9, 1.0]])
+    b = likelihood_emission(m, s, np.array([0.9]), 0.5, kappa=2.0, kappa_gaze=10.0, unknown_margin=3.0)[0]
+    goal = np.array([0.0, 2 * -0.2 + 10 * -0.1, 2 * -0.5])
+    gap = 0.0 - max(goal[1], goal[2])  # best minus second best, below the margin
+    raw = np.r_[np.exp(goal), np.exp(-min(gap, 3.0)), 0.0]
+    np.testing.assert_allclose(b, raw / raw.sum())
+    np.testing.assert_allclose(likelihood_emission_one(m[0], s[0], 0.9, 0.5, 2.0, 10.0, 3.0), b)
+    # Two goals the update cannot tell apart: unknown is as likely as either.
+    tie = likelihood_emission(np.array([[1.0, 1.0]]), np.ones((1, 2)), np.array([0.9]), 0.5, 2.0, 10.0, 3.0)[0]
+    assert tie[0] == pytest.approx(tie[2])

@@ -7,11 +7,16 @@ from hypothesis import strategies as st
 
 from conftest import HEAD, arc_goals, reach
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.estimation import GoalEstimator
+import functools
+
+from hair.estimation import GoalEstimator as _GoalEstimator
 from hair.estimation.emission import emission_one
 from hair.estimation.metrics import estimate_segments, remove_blips
 from hair.estimation.validation import circle_validation_one
 from hair.types import Goal, Observation
+
+# These tests check the paper's equations: the paper preset unless a test names another.
+GoalEstimator = functools.partial(_GoalEstimator, preset="paper")
 
 REST = np.array([0.15, -0.2, 0.95])
 
@@ -171,17 +176,19 @@ def test_memory_stays_bounded_over_1e5_updates(goals, rng):
 # -- bad input ---------------------------------------------------------------------------------------
 
 
-def test_duplicate_goal_ids_are_rejected_naming_them():
+@pytest.mark.parametrize("preset", ["paper", "hair"])
+def test_duplicate_goal_ids_are_rejected_naming_them(preset):
     with pytest.raises(InvalidInputError, match=r"duplicates \['a'\]"):
-        GoalEstimator([Goal("a", [0, 0, 0]), Goal("a", [1, 0, 0])])
-    est = GoalEstimator([Goal("a", [0, 0, 0])])
+        GoalEstimator([Goal("a", [0, 0, 0]), Goal("a", [1, 0, 0])], preset=preset)
+    est = GoalEstimator([Goal("a", [0, 0, 0])], preset=preset)
     with pytest.raises(InvalidInputError, match="'a' already exists"):
         est.add_goal(Goal("a", [1, 1, 1]))
 
 
-def test_removing_an_unknown_goal_lists_the_goals(goals):
+@pytest.mark.parametrize("preset", ["paper", "hair"])
+def test_removing_an_unknown_goal_lists_the_goals(goals, preset):
     with pytest.raises(ValueError, match=r"no goal 'box' to remove; goals: \['cylinder', 'cube', 'sphere'\]"):
-        GoalEstimator(goals).remove_goal("box")
+        GoalEstimator(goals, preset=preset).remove_goal("box")
 
 
 def test_too_many_goals_for_beta_and_gamma_say_how_many_are_allowed():
@@ -215,13 +222,48 @@ def test_invalid_parameters_are_rejected_naming_field_and_value(goals, params, f
 def test_unknown_parameter_and_preset_list_what_exists(goals):
     with pytest.raises(UnknownNameError, match=r"unknown estimator parameter\(s\) \['alhpa'\]; parameters: \['alpha'"):
         GoalEstimator(goals, alhpa=0.2)
-    with pytest.raises(UnknownNameError, match=r"unknown preset 'fast'; presets: \['paper'"):
+    with pytest.raises(UnknownNameError, match=r"unknown preset 'fast'; presets: \['hair', 'paper'\]"):
         GoalEstimator(goals, preset="fast")
 
 
-def test_update_rejects_anything_but_an_observation(goals):
+@pytest.mark.parametrize("preset", ["paper", "hair"])
+def test_update_rejects_anything_but_an_observation(goals, preset):
     with pytest.raises(InvalidInputError, match="expects an Observation"):
-        GoalEstimator(goals).update((0.0, [0, 0, 0]))
+        GoalEstimator(goals, preset=preset).update((0.0, [0, 0, 0]))
+
+
+@pytest.mark.parametrize("preset", ["paper", "hair"])
+def test_run_equals_repeated_update_for_each_preset(goals, rng, preset):
+    trace = reach(REST, goals[0].position, 1.0) + reach(goals[0].position, goals[2].position, 1.0, t0=1.0)
+    noisy = [Observation(o.t, o.hand + rng.normal(0, 0.004, 3), o.head, o.gaze) for o in trace]
+    a = GoalEstimator(goals, preset=preset).run(noisy)
+    online = GoalEstimator(goals, preset=preset)
+    b = [online.update(o) for o in noisy]
+    assert [e.state for e in a] == [e.state for e in b]
+    np.testing.assert_allclose([e.probs for e in a], [e.probs for e in b], atol=1e-12)
+
+
+def test_per_goal_beta_allows_any_number_of_goals():
+    many = arc_goals(300, spread_deg=80)
+    est = GoalEstimator(many, beta=0.5, beta_per_goal=True)
+    est.run(reach(REST, many[150].position, 1.0))
+    assert est.estimate.probs.shape == (302,)
+
+
+def test_gaze_updates_need_the_likelihood_emission(goals):
+    with pytest.raises(InvalidInputError, match="gaze_updates needs emission='likelihood'"):
+        GoalEstimator(goals, gaze_updates=True)
+
+
+def test_commit_threshold_reports_unknown_until_a_goal_is_probable_enough(goals):
+    trace = reach(REST, goals[1].position, 1.2)
+    kw = dict(decoder="forward", emission="likelihood", kappa=5.0, kappa_gaze=50.0)
+    strict = GoalEstimator(goals, commit=0.75, **kw).run(trace)
+    loose = GoalEstimator(goals, commit=0.3, **kw).run(trace)
+    first = lambda es: next(k for k, e in enumerate(es) if e.state == "cube")  # noqa: E731
+    assert first(loose) < first(strict)
+    for e in strict:
+        assert e.state != "cube" or e.prob("cube") >= 0.75
 
 
 # -- properties --------------------------------------------------------------------------------------
@@ -249,10 +291,12 @@ def _observations(draw):
     validation=st.sampled_from(["circle", "sphere"]),
     decoder=st.sampled_from(["viterbi", "forward"]),
     min_step=st.sampled_from([0.0, 0.05]),
+    preset=st.sampled_from(["paper", "hair"]),
 )
-def test_probabilities_stay_finite_in_unit_interval_and_sum_to_one(goal_points, observations, validation, decoder, min_step):
+def test_probabilities_stay_finite_in_unit_interval_and_sum_to_one(goal_points, observations, validation, decoder,
+                                                                     min_step, preset):
     goals = [Goal(f"g{i}", p) for i, p in enumerate(goal_points)]
-    est = GoalEstimator(goals, validation=validation, decoder=decoder, min_step=min_step)
+    est = GoalEstimator(goals, preset=preset, validation=validation, decoder=decoder, min_step=min_step)
     for e in est.run(observations) + [est.update(o) for o in observations]:
         assert np.all(np.isfinite(e.probs))
         assert np.all((e.probs >= 0.0) & (e.probs <= 1.0))

@@ -22,8 +22,8 @@ ORDER = {
 }
 
 
-def _run(name, **params):
-    return run_scenario(load_scenario(name), seed=0, params=params)
+def _run(name, preset="paper", **params):
+    return run_scenario(load_scenario(name), seed=0, preset=preset, params=params)
 
 
 def _states(summary, until=math.inf):
@@ -81,7 +81,7 @@ def _noisy(name, noise=0.001):
 @pytest.mark.parametrize("name", list(ORDER))
 def test_time_in_unknown_and_goal_switches_grow_with_alpha(name):
     sc = _noisy(name)
-    sums = [run_scenario(sc, seed=0, params={"alpha": a}).summary for a in (0.05, 0.3, 0.6)]
+    sums = [run_scenario(sc, seed=0, preset="paper", params={"alpha": a}).summary for a in (0.05, 0.3, 0.6)]
     unknown = [s["time_in_state_s"].get("unknown", 0.0) for s in sums]
     switches = [s["leading_goal_switches"] for s in sums]
     assert unknown[0] < unknown[1] < unknown[2]
@@ -91,6 +91,31 @@ def test_time_in_unknown_and_goal_switches_grow_with_alpha(name):
 @pytest.mark.parametrize("name", list(ORDER))
 def test_time_in_unknown_shrinks_as_beta_grows(name):
     sc = _noisy(name)
-    unknown = [run_scenario(sc, seed=0, params={"beta": b}).summary["time_in_state_s"].get("unknown", 0.0)
+    unknown = [run_scenario(sc, seed=0, preset="paper", params={"beta": b}).summary["time_in_state_s"].get("unknown", 0.0)
                for b in (0.01, 0.05, 0.2)]
     assert unknown[0] > unknown[1] > unknown[2]
+
+
+@pytest.mark.parametrize("name", list(ORDER))
+def test_the_hair_preset_keeps_the_papers_goals_irrational_and_return_but_follows_the_gaze(name):
+    """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order, every reach
+    ending on its goal, irrational while facing away, the return to the sphere. It deliberately drops the
+    unknown spell between consecutive goals: its estimate follows the gaze, which turns to the next goal
+    before the hand sets off, so it switches goal to goal (earlier, and with no wrong commit)."""
+    result = _run(name, preset="hair")
+    s = result.summary
+    withdraw = next((t0 for t0, t1, g in s["ground_truth"] if g is None and t0 > 1.0 and t1 - t0 > 0.5), math.inf)
+    states = _states(s, until=withdraw)
+    assert states[0] == "unknown"
+    assert [x for x in states if x not in ("unknown", "irrational")] == ORDER[name]
+    assert all(r["final_estimate"] == r["goal"] for r in s["reaches"])
+    assert s["metrics"]["wrong_commits"] == 0.0
+    if name == "paper_test3":
+        motion = load_scenario(name).motion(load_layout("paper_arc"))
+        away = [e for e in result.estimates if abs(math.remainder(motion.state(e.t).body_yaw, 2 * math.pi)) > 2.2]
+        # It reaches irrational while facing away, in shorter spells than the paper's (gaze-only updates
+        # see the side goals at 60-90 degrees and hold the rationality indicator near its threshold).
+        assert sum(e.state == "irrational" for e in away) >= 0.1 * len(away)
+        assert result.estimates[-1].state == "sphere"
+    else:
+        assert "unknown" not in states[1:]  # the deliberate change: goal to goal

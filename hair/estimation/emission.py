@@ -11,7 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["emission", "emission_one", "margin", "window_means", "log_list"]
+__all__ = ["emission", "emission_one", "likelihood_emission", "likelihood_emission_one", "margin",
+           "window_means", "log_list"]
 
 _TANH_01 = math.tanh(0.1)
 _NEG_INF = -math.inf
@@ -68,6 +69,57 @@ def emission_one(v: Sequence[float], phi: float, threshold: float = 0.5) -> list
         raw.append(_TANH_01)
         raw.append(math.tanh(1.0 - phi))
     total = sum(raw)  # ζ = 1 / total
+    return [x / total for x in raw]
+
+
+def likelihood_emission(m: np.ndarray, s: np.ndarray, phi: np.ndarray, threshold: float, kappa: float,
+                        kappa_gaze: float, unknown_margin: float, extra: np.ndarray | None = None,
+                        unknown_floor: float = math.inf) -> np.ndarray:
+    """The ``likelihood`` emission (preset ``hair``): sharper evidence than tanh(v), in log space.
+
+    If φ > threshold: log B_j = κ (m_j - 1) + κ_g (s_j - 1) for each goal and log B_? = max_j log B_j -
+    min(gap, margin), gap the lead of the best goal over the second (``margin`` for one goal): an update
+    that cannot tell the two best goals apart leaves unknown as likely as either (the log-space analogue
+    of the paper's tanh(1 - Δ)); a clear one favours the best goal by up to ``margin`` nats. log B_x =
+    -inf. Otherwise the paper's second branch. ``extra`` (shape (n, g)) adds further log-evidence per
+    goal (the proximity term of preset ``hair``). ``unknown_floor`` [nats] keeps log B_? at least at
+    -unknown_floor: when even the best goal fits the update badly (the gaze points at none of them),
+    unknown stays likely. Rows are normalised. Shapes as :func:`emission`.
+    """
+    n, g = m.shape
+    rational = phi > threshold
+    with np.errstate(divide="ignore"):
+        paper = np.log(emission(m * s, phi, threshold))
+    logb = np.full((n, g + 2), -np.inf)
+    if g:
+        goal = kappa * (m - 1.0) + kappa_gaze * (s - 1.0)
+        if extra is not None:
+            goal = goal + extra
+        logb[:, :g] = goal
+        gap = margin(goal) if g > 1 else np.full(n, unknown_margin)
+        logb[:, g] = np.maximum(goal.max(axis=1) - np.minimum(gap, unknown_margin), -unknown_floor)
+    logb = np.where(rational[:, None], logb, paper)
+    logb -= logb.max(axis=1, keepdims=True)
+    b = np.exp(logb)
+    return b / b.sum(axis=1, keepdims=True)
+
+
+def likelihood_emission_one(m: Sequence[float], s: Sequence[float], phi: float, threshold: float, kappa: float,
+                            kappa_gaze: float, unknown_margin: float, extra: Sequence[float] | None = None,
+                            unknown_floor: float = math.inf) -> list[float]:
+    """:func:`likelihood_emission` for one update."""
+    g = len(m)
+    if not (phi > threshold) or g == 0:
+        return emission_one([a * b for a, b in zip(m, s)], phi, threshold)
+    goal = [kappa * (a - 1.0) + kappa_gaze * (b - 1.0) for a, b in zip(m, s)]
+    if extra is not None:
+        goal = [x + e for x, e in zip(goal, extra)]
+    top = max(goal)
+    gap = top - sorted(goal)[-2] if g > 1 else unknown_margin
+    raw = [math.exp(x - top) for x in goal]
+    raw.append(math.exp(max(top - min(gap, unknown_margin), -unknown_floor) - top))
+    raw.append(0.0)
+    total = sum(raw)
     return [x / total for x in raw]
 
 

@@ -10,7 +10,14 @@ from typing import Any
 import numpy as np
 
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.estimation.emission import emission, emission_one, log_list, window_means
+from hair.estimation.emission import (
+    emission,
+    emission_one,
+    likelihood_emission,
+    likelihood_emission_one,
+    log_list,
+    window_means,
+)
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams, resolve_params
 from hair.estimation.validation import (
@@ -40,13 +47,14 @@ class GoalEstimator:
 
     Args:
         goals: The goal objects, in the order of :attr:`Estimate.probs`. May be empty.
-        preset: Name of a parameter preset (see :data:`~hair.estimation.params.PRESETS`).
+        preset: Name of a parameter preset (see :data:`~hair.estimation.params.PRESETS`): ``hair``
+            (the default, the improved preset) or ``paper`` (the HAIR paper exactly).
         **params: Overrides of single parameters (fields of :class:`EstimatorParams`).
 
     Memory and time per :meth:`update` do not depend on how long the run has been going.
     """
 
-    def __init__(self, goals: Iterable[Goal] = (), preset: str = "paper", **params: Any) -> None:
+    def __init__(self, goals: Iterable[Goal] = (), preset: str = "hair", **params: Any) -> None:
         self.params: EstimatorParams = resolve_params(preset, **params)
         self.preset = preset
         goals = tuple(goals)
@@ -127,12 +135,24 @@ class GoalEstimator:
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
 
+    def _state_index(self, probs: Sequence[float], map_index: int) -> int:
+        """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough."""
+        commit = self.params.commit
+        if commit is None:
+            return map_index
+        g = len(self._ids)
+        if g:
+            k = max(range(g), key=probs.__getitem__)
+            if probs[k] >= commit:
+                return k
+        return g if probs[g] >= probs[g + 1] else g + 1
+
     def _belief(self, t: float, updated: bool, v: np.ndarray, phi: float) -> Estimate:
         """An Estimate of the decoders' current belief."""
         dec = self._forward if self._forward is not None else self._viterbi
         probs = self._forward.belief if self._forward is not None else self._viterbi.probs()
-        return Estimate(t, _readonly(np.array(probs)), self._ids, self._labels[dec.map_state()], updated,
-                        _readonly(v), phi)
+        state = self._state_index(probs, dec.map_state())
+        return Estimate(t, _readonly(np.array(probs)), self._ids, self._labels[state], updated, _readonly(v), phi)
 
     def _stand(self, t: float) -> Estimate:
         last = self._last
@@ -176,38 +196,71 @@ class GoalEstimator:
         """Fold in one observation. Without a hand, or without hand motion, the estimate stands."""
         if not isinstance(obs, Observation):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
-        if obs.hand is None:
-            return self._stand(obs.t)
-        hand = tuple(obs.hand.tolist())
-        prev = self._prev
-        if prev is None:
-            self._prev = hand
-            return self._stand(obs.t)
-        if math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) <= self.params.min_step:
+        p = self.params
+        moved = False
+        if obs.hand is not None:
+            hand = tuple(obs.hand.tolist())
+            prev = self._prev
+            if prev is None:
+                self._prev = hand
+            elif math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > p.min_step:
+                moved = True
+        if not moved:
+            if p.gaze_updates and obs.head is not None and self._points:
+                return self._gaze_update(obs)
             return self._stand(obs.t)
         self._prev = hand
         head = None if obs.head is None else tuple(obs.head.tolist())
         gaze = None if obs.gaze is None else tuple(obs.gaze.tolist())
         if len(self._points) <= SCALAR_GOALS:
-            m = motion_validation_one(prev, hand, self._points, self.params.validation)
+            m = motion_validation_one(prev, hand, self._points, p.validation)
             s = gaze_validation_one(head, gaze, self._points)
-            v = [a * b for a, b in zip(m, s)]
         else:
-            v = self._validate([prev], [hand], [head or _NAN3], [gaze or _NAN3])[0].tolist()
+            m_arr, s_arr = self._validate([prev], [hand], [head or _NAN3], [gaze or _NAN3])
+            m, s = m_arr[0].tolist(), s_arr[0].tolist()
+        v = [a * b for a, b in zip(m, s)]
         phi = self._push(v)
         varr = _readonly(np.array(v))
-        if self._step(emission_one(v, phi, self.params.phi_threshold)):
+        if p.emission == "paper":
+            b = emission_one(v, phi, p.phi_threshold)
+        else:
+            extra = None
+            if p.kappa_near > 0 and self._points:
+                d = [math.hypot(hand[0] - x, hand[1] - y, hand[2] - z) for x, y, z in self._points]
+                k = d.index(min(d))
+                extra = [p.kappa_near if (j == k and d[k] < p.near_m) else 0.0 for j in range(len(d))]
+            b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
+                                        p.unknown_floor)
+        if self._step(b):
             self._last = self._belief(obs.t, True, varr, phi)
         else:
             last = self._last
             self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
         return self._last
 
-    def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> np.ndarray:
-        """v = m ⊙ s for a batch of updates: points in as sequences of n (x, y, z), shape (n, g) out."""
+    def _gaze_update(self, obs: Observation) -> Estimate:
+        """An update from the gaze alone (``gaze_updates``): the hand is still, lost or not yet seen, so
+        the motion validation is neutral (m = 1, no motion evidence) and only the gaze speaks."""
+        p = self.params
+        s = gaze_validation_one(tuple(obs.head.tolist()), tuple(obs.gaze.tolist()), self._points)
+        m = [1.0] * len(s)
+        phi = self._push(list(s))
+        varr = _readonly(np.array(s))
+        b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin,
+                                    unknown_floor=p.unknown_floor)
+        if self._step(b):
+            self._last = self._belief(obs.t, True, varr, phi)
+        else:
+            last = self._last
+            self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
+        return self._last
+
+    def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> tuple[np.ndarray, np.ndarray]:
+        """Motion and gaze validation (m, s) for a batch of updates: points in as sequences of n (x, y, z),
+        each of shape (n, g) out; v = m ⊙ s."""
         goals = self._positions
         m = motion_validation(np.asarray(prev, float), np.asarray(cur, float), goals, self.params.validation)
-        return m * gaze_validation(np.asarray(head, float), np.asarray(gaze, float), goals)
+        return m, gaze_validation(np.asarray(head, float), np.asarray(gaze, float), goals)
 
     def run(self, observations: Sequence[Observation]) -> list[Estimate]:
         """Fold in a whole trace; equal to ``[self.update(o) for o in observations]``, but vectorised
@@ -216,14 +269,28 @@ class GoalEstimator:
         for o in obs:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
+        if self.params.gaze_updates:
+            # Which samples update depends on the gaze as well as the hand: the online path decides.
+            return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:
             return [self._stand(o.t) for o in obs]
         heads = [_NAN3 if obs[i].head is None else obs[i].head for i in upd]
         gazes = [_NAN3 if obs[i].gaze is None else obs[i].gaze for i in upd]
-        v = _readonly(self._validate(prevs, curs, heads, gazes))
+        m, s = self._validate(prevs, curs, heads, gazes)
+        v = _readonly(m * s)
         phi = self._push_batch(v)
-        b_arr = emission(v, phi, self.params.phi_threshold)
+        p = self.params
+        if p.emission == "paper":
+            b_arr = emission(v, phi, p.phi_threshold)
+        else:
+            extra = None
+            if p.kappa_near > 0 and len(self._points):
+                d = np.linalg.norm(np.asarray(curs, float)[:, None, :] - self._positions[None], axis=2)
+                at = (d == d.min(axis=1, keepdims=True)) & (d < p.near_m)
+                extra = np.where(at, p.kappa_near, 0.0)
+            b_arr = likelihood_emission(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
+                                        p.unknown_floor)
         with np.errstate(divide="ignore"):
             log_b = np.log(b_arr).tolist()
         n, g = v.shape
@@ -239,6 +306,8 @@ class GoalEstimator:
             arr = np.exp(arr)  # log δ is normalised to max 0 after every update
             arr /= arr.sum(axis=1, keepdims=True)
         states = arr.argmax(axis=1).tolist()  # lowest index on ties, as map_state
+        if p.commit is not None:
+            states = [self._state_index(row, k) for row, k in zip(arr.tolist(), states)]
         probs = _readonly(arr)
         labels = self._labels
         out: list[Estimate] = []

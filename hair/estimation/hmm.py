@@ -30,7 +30,8 @@ class Transition:
 
     Attributes:
         alpha: P(goal -> unknown): the worker changes their mind.
-        beta: P(unknown -> each goal): how fast a goal is committed to.
+        beta: P(unknown -> each goal): how fast a goal is committed to. With ``per_goal``, beta is the
+            total P(unknown -> any goal), split evenly (beta / g each), so any number of goals is valid.
         gamma: P(unknown -> irrational).
         delta: P(irrational -> unknown): how readily the model leaves "irrational".
     """
@@ -39,22 +40,30 @@ class Transition:
     beta: float
     gamma: float
     delta: float
+    per_goal: bool = False
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "gamma", "delta"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or not 0.0 <= value <= 1.0:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or not 0.0 <= value <= 1.0:
                 raise InvalidInputError(f"{name} must be a probability in [0, 1], got {value!r}")
 
     @property
     def max_goals(self) -> int | None:
         """Largest g for which T is stochastic (g·beta + gamma <= 1); None when unbounded (beta = 0)."""
-        if self.beta == 0.0:
+        if self.beta == 0.0 or self.per_goal:
             return None
         return int(math.floor((1.0 - self.gamma) / self.beta + 1e-12))
 
+    def beta_each(self, g: int) -> float:
+        """P(unknown -> one goal) for g goals."""
+        return self.beta / g if (self.per_goal and g) else self.beta
+
     def check(self, g: int) -> None:
         """Raise if T is not stochastic for g goals."""
+        if self.per_goal and self.beta + self.gamma > 1.0 + 1e-12:
+            raise InvalidInputError(
+                f"beta={self.beta} (total, per_goal) and gamma={self.gamma} sum to more than 1")
         limit = self.max_goals
         if limit is not None and g > limit:
             raise InvalidInputError(
@@ -70,8 +79,9 @@ class Transition:
         u, x = g, g + 1
         t[np.arange(g), np.arange(g)] = 1.0 - self.alpha
         t[:g, u] = self.alpha
-        t[u, :g] = self.beta
-        t[u, u] = max(0.0, 1.0 - g * self.beta - self.gamma)
+        b = self.beta_each(g)
+        t[u, :g] = b
+        t[u, u] = max(0.0, 1.0 - g * b - self.gamma)
         t[u, x] = self.gamma
         t[x, u] = self.delta
         t[x, x] = 1.0 - self.delta
@@ -85,8 +95,8 @@ class _Terms:
         tr.check(g)
         self.g = g
         self.stay, self.g2u = 1.0 - tr.alpha, tr.alpha
-        self.u2g, self.u2x = tr.beta, tr.gamma
-        self.u2u = max(0.0, 1.0 - g * tr.beta - tr.gamma)
+        self.u2g, self.u2x = tr.beta_each(g), tr.gamma
+        self.u2u = max(0.0, 1.0 - g * self.u2g - tr.gamma)
         self.x2u, self.x2x = tr.delta, 1.0 - tr.delta
         self.l_stay, self.l_g2u, self.l_u2g = _log(self.stay), _log(self.g2u), _log(self.u2g)
         self.l_u2u, self.l_u2x = _log(self.u2u), _log(self.u2x)

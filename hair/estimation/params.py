@@ -34,6 +34,19 @@ class EstimatorParams:
         phi_threshold: φ above which the goal-emission branch is used (paper: 0.5).
         decoder: ``"viterbi"`` (the paper's δ_t / Σ δ_t) or ``"forward"`` (filtered posterior).
         lag: Updates kept for :meth:`~hair.estimation.GoalEstimator.path`.
+        emission: ``"paper"`` (B from tanh(v)) or ``"likelihood"`` (log B_j = kappa (m_j - 1) +
+            kappa_gaze (s_j - 1), unknown ``unknown_margin`` nats below the best goal).
+        kappa, kappa_gaze, unknown_margin: Parameters of the ``likelihood`` emission.
+        unknown_floor: With the ``likelihood`` emission, log B_? never drops below -unknown_floor, so an
+            update that fits no goal well (e.g. the gaze points at none) leaves unknown likely (inf: off).
+        kappa_near, near_m: At-goal evidence of the ``likelihood`` emission: the goal nearest the hand
+            gains kappa_near nats while the hand is within near_m [m] of it (0: none).
+        beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
+        gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
+            which has a gaze still updates, from the gaze alone (the paper never updates then).
+        commit: None: the state is the MAP state (the paper). A probability: the state is the most
+            probable goal once its probability reaches ``commit``, else the likelier of unknown and
+            irrational.
     """
 
     alpha: float = 0.3
@@ -46,9 +59,19 @@ class EstimatorParams:
     phi_threshold: float = 0.5
     decoder: Decoder = "viterbi"
     lag: int = 256
+    emission: Literal["paper", "likelihood"] = "paper"
+    kappa: float = 10.0
+    kappa_gaze: float = 10.0
+    unknown_margin: float = 1.0
+    kappa_near: float = 0.0
+    near_m: float = 0.05
+    unknown_floor: float = math.inf
+    beta_per_goal: bool = False
+    gaze_updates: bool = False
+    commit: float | None = None
 
     def __post_init__(self) -> None:
-        Transition(self.alpha, self.beta, self.gamma, self.delta)  # validates the four probabilities
+        Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)  # validates them
         for name in ("m", "lag"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
@@ -57,6 +80,22 @@ class EstimatorParams:
             raise InvalidInputError(
                 f"validation must be 'circle' or 'sphere', got {self.validation!r}"
             )
+        if self.emission not in ("paper", "likelihood"):
+            raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
+        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
+                    math.isinf(value) and name != "unknown_floor"):
+                raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
+        for name in ("beta_per_goal", "gaze_updates"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if self.gaze_updates and self.emission != "likelihood":
+            raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
+        if self.commit is not None and (
+            isinstance(self.commit, bool) or not isinstance(self.commit, (int, float)) or not 0.0 < self.commit <= 1.0
+        ):
+            raise InvalidInputError(f"commit must be None or a probability in (0, 1], got {self.commit!r}")
         if self.decoder not in ("viterbi", "forward"):
             raise InvalidInputError(f"decoder must be 'viterbi' or 'forward', got {self.decoder!r}")
         if not isinstance(self.min_step, (int, float)) or not math.isfinite(self.min_step) or self.min_step < 0:
@@ -70,23 +109,52 @@ class EstimatorParams:
 
     @property
     def transition(self) -> Transition:
-        return Transition(self.alpha, self.beta, self.gamma, self.delta)
+        return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
 
 
+HAIR = EstimatorParams(
+    validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
+    kappa=5.076, kappa_gaze=105.584, unknown_margin=1.669, kappa_near=2.0, near_m=0.05, min_step=0.0575,
+    alpha=0.0223, beta=0.671, commit=0.818, m=3, unknown_floor=4.0,
+)
+"""The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
+changes from ``paper`` and why:
+
+- ``min_step`` 5.75 cm: an update only once the hand moved that far from the last update's position, so
+  the motion direction is measured over a baseline longer than the tracking noise (up to 2 cm per sample);
+- ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
+  enough to tell goals 8 cm apart, with unknown kept as likely as the best goal while the update cannot
+  separate the two best (the paper's tanh(1 - Δ) in log space), plus at-goal evidence (kappa_near) while
+  the hand is within 5 cm of a goal, and a floor (4 nats) under unknown so that looking at no goal in
+  particular does not pick the least-bad one;
+- ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
+- ``decoder="forward"`` and ``commit`` 0.818: the filtered posterior, naming a goal once it is 82%
+  probable, else unknown or irrational;
+- ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
+- alpha 0.022, beta 0.67, m 3 as tuned. gamma, delta and phi_threshold stay the paper's, so facing away
+  from every goal still reads as irrational.
+"""
+
 PRESETS: dict[str, EstimatorParams] = {
     "paper": EstimatorParams(),
+    "hair": HAIR,
 }
-"""Named parameter sets. ``paper`` reproduces the HAIR paper and must never change."""
+"""Named parameter sets. ``paper`` reproduces the HAIR paper and must never change; ``hair`` is the
+improved preset (see the README, "Estimator quality")."""
 
 
 def _coerce(name: str, raw: Any, like: Any) -> Any:
     """Turn a command-line string into the type of the preset's value for ``name``."""
     if not isinstance(raw, str):
         return raw
+    if raw.lower() == "none" and name == "commit":
+        return None
+    if name == "commit":
+        like = 0.5
     try:
         if isinstance(like, bool):
             return raw.lower() in ("1", "true", "yes")
@@ -99,7 +167,7 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     return raw
 
 
-def resolve_params(preset: str = "paper", **overrides: Any) -> EstimatorParams:
+def resolve_params(preset: str = "hair", **overrides: Any) -> EstimatorParams:
     """The preset's parameters with ``overrides`` applied; strings are converted (for the CLI)."""
     if preset not in PRESETS:
         raise UnknownNameError(f"unknown preset {preset!r}; presets: {sorted(PRESETS)}")

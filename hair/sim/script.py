@@ -149,7 +149,7 @@ class Script:
         self._body_pos = np.asarray(body_pos, float)
         self._yaw = Track(np.zeros(1))
         self._hand = Track(REST_HAND)
-        start_look = np.array([0.55, 0.0, 0.78]) - HEAD_OFFSET
+        start_look = np.array([1.2, 0.0, 1.1]) - HEAD_OFFSET  # straight across the table, at no goal
         self._gaze = Track(start_look / np.linalg.norm(start_look), normalise=True)
         self._pose_name = "open"
         self._poses: list[tuple[float, float, HandPose, HandPose]] = []

@@ -1,0 +1,1 @@
+"""Benchmarks of estimator quality: the reach suite, the runner of estimators over it, the report."""

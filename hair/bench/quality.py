@@ -1,0 +1,175 @@
+"""Estimators side by side on the reach suite: final accuracy, median lock fraction, wrong commits
+(DESIGN.md, "Measuring an estimator"), overall and per condition group.
+
+HMM presets commit through their own states (a goal, or unknown / irrational); a peer commits to its top
+goal once its posterior passes a threshold, and is reported at each threshold.
+"""
+
+from __future__ import annotations
+
+import csv
+import statistics
+import sys
+import time
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hair.bench.reaches import Reach
+from hair.errors import UnknownNameError
+from hair.estimation import GoalEstimator
+from hair.estimation.baselines import PEERS, commit
+from hair.estimation.metrics import lock_fraction, wrong_commit
+
+__all__ = ["Entry", "ESTIMATORS", "GROUPS", "THRESHOLDS", "best_threshold", "evaluate", "resolve", "summarise",
+           "write_csv", "plot_summary"]
+
+THRESHOLDS = (0.5, 0.7, 0.9)
+GROUPS = ("layout", "goals", "spacing", "rate", "noise", "gaze", "path")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """An estimator of the comparison: an HMM preset (with parameter overrides) or a peer."""
+
+    name: str
+    preset: str | None = None  # an HMM preset, or None for a peer
+    params: dict[str, Any] = field(default_factory=dict)
+    peer: str | None = None
+
+    def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
+        """Scored states of one reach: {None: states} for an HMM, {threshold: states} for a peer."""
+        ids = [g.id for g in reach.goals]
+        if self.preset is not None:
+            estimates = GoalEstimator(reach.goals, preset=self.preset, **self.params).run(reach.observations)
+            return {None: [e.state for e in estimates[reach.start:]]}
+        post = PEERS[self.peer](**self.params).posteriors(reach.goals, reach.observations)[reach.start:]
+        return {thr: commit(post, ids, thr) for thr in thresholds}
+
+
+ESTIMATORS: dict[str, Entry] = {
+    "paper": Entry("paper", preset="paper"),
+    "paper_sphere": Entry("paper_sphere", preset="paper", params={"validation": "sphere"}),
+    "hair": Entry("hair", preset="hair"),
+    # Peers with their parameters tuned on the tuning half (tools/tune_quality.py, seed 11).
+    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 18.8}),
+    "angle_filter": Entry("angle_filter", peer="angle_filter", params={"kappa": 0.425, "switch": 0.0522, "min_speed": 0.012}),
+    "angle_filter_gaze": Entry("angle_filter_gaze", peer="angle_filter_gaze",
+                               params={"kappa": 0.149, "switch": 0.0196, "min_speed": 0.845, "kappa_gaze": 229.473}),
+    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1706}),
+    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 360.774}),
+}
+"""The estimators compared by default (peers with their tuned parameters, see tools/tune_quality.py)."""
+
+
+def resolve(names: Sequence[str] | None) -> list[Entry]:
+    if not names:
+        return list(ESTIMATORS.values())
+    unknown = [n for n in names if n not in ESTIMATORS]
+    if unknown:
+        raise UnknownNameError(f"unknown estimator(s) {unknown}; estimators: {list(ESTIMATORS)}")
+    return [ESTIMATORS[n] for n in names]
+
+
+def _progress(done: int, total: int, start: float) -> None:
+    width = 30
+    filled = int(width * done / total)
+    sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} reaches, {time.perf_counter() - start:.0f} s")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool = False,
+             thresholds: Sequence[float] = THRESHOLDS) -> list[dict[str, Any]]:
+    """One row per (estimator, threshold, reach): final_correct, lock_fraction, wrong_commit, groups."""
+    rows = []
+    start = time.perf_counter()
+    for k, reach in enumerate(reaches):
+        groups = reach.condition.groups()
+        for entry in entries:
+            for thr, states in entry.states(reach, thresholds).items():
+                rows.append({
+                    "estimator": entry.name, "threshold": thr, "reach": k,
+                    "final_correct": bool(states and states[-1] == reach.truth),
+                    "lock_fraction": lock_fraction(states, reach.truth),
+                    "wrong_commit": wrong_commit(states, reach.truth),
+                    **groups,
+                })
+        if progress and (k % 20 == 0 or k == len(reaches) - 1):
+            _progress(k + 1, len(reaches), start)
+    return rows
+
+
+def _label(row: dict[str, Any]) -> str:
+    return row["estimator"] if row["threshold"] is None else f"{row['estimator']}@{row['threshold']:g}"
+
+
+def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dict[str, Any]]:
+    """Metrics per estimator (and per value of the condition group ``by``)."""
+    buckets: dict[tuple, list] = defaultdict(list)
+    for row in rows:
+        buckets[(_label(row), row[by] if by else "all")].append(row)
+    out = []
+    for (label, group), items in buckets.items():
+        out.append({
+            "estimator": label, "group": group, "reaches": len(items),
+            "final_accuracy": sum(r["final_correct"] for r in items) / len(items),
+            "median_lock_fraction": statistics.median(r["lock_fraction"] for r in items),
+            "wrong_commits": sum(r["wrong_commit"] for r in items) / len(items),
+        })
+    return out
+
+
+def best_threshold(summary: Sequence[dict[str, Any]], score: Callable[[dict], float] | None = None) -> dict[str, dict]:
+    """Per estimator (thresholds folded), its best row by ``score`` (default: the tuning score, accuracy -
+    lock - 4 wrong, tools/tune_quality.py)."""
+    score = score or (lambda r: r["final_accuracy"] - r["median_lock_fraction"] - 4.0 * r["wrong_commits"])
+    best: dict[str, dict] = {}
+    for row in summary:
+        base = row["estimator"].split("@")[0]
+        if base not in best or score(row) > score(best[base]):
+            best[base] = row
+    return best
+
+
+def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return path
+
+
+def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str = "") -> Path:
+    """A bar chart of the three measures per estimator (overall rows)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in summary if r["group"] == "all"]
+    names = [r["estimator"] for r in rows]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 0.32 * len(rows) + 1.6), sharey=True)
+    for ax, key, label in zip(axes, ("final_accuracy", "median_lock_fraction", "wrong_commits"),
+                              ("final accuracy (higher is better)", "median lock fraction (lower)", "wrong commits (lower)")):
+        values = [r[key] for r in rows]
+        colours = ["tab:green" if n.startswith("hair") else "tab:blue" if n.startswith("paper") else "tab:gray" for n in names]
+        ax.barh(names, values, color=colours)
+        ax.set_xlim(0, 1)
+        ax.set_title(label, fontsize=10)
+        for y, v in enumerate(values):
+            ax.text(min(v + 0.01, 0.9), y, f"{v:.2f}", va="center", fontsize=7)
+    axes[0].invert_yaxis()
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

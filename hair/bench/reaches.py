@@ -1,0 +1,171 @@
+"""The reach suite: synthetic HMD traces of single reaches over a grid of conditions, from a seed.
+
+Generated without the simulator (the estimator never sees it): a worker at the origin faces +x, the hand
+rests at the side and reaches one goal of a layout on a minimum-jerk path, the head and gaze turn to the
+goal ahead of the hand. Conditions vary the goal count (3-8), their spacing (8-40 cm), the layout (an arc
+around the worker, or rows on a table top), the HMD rate (20-90 Hz), the hand noise (0-2 cm per
+coordinate and sample), gaze or none, the reach duration (0.6-2.5 s), straight or curved paths, and a
+mid-reach pause in some. Every reach starts at rest and stops at its goal.
+
+The suite splits by condition, not by reach: the tuning half holds the (layout, rate) pairs
+(arc, 30), (arc, 90), (table, 20), (table, 60); the held-out half the other four.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.types import Goal, Observation
+
+__all__ = ["Condition", "Reach", "SPLITS", "goal_layout", "make_reach", "make_suite"]
+
+LAYOUTS = ("arc", "table")
+RATES = (20, 30, 60, 90)
+GOAL_COUNTS = (3, 4, 6, 8)
+SPACINGS = (0.08, 0.15, 0.25, 0.40)
+NOISES = (0.0, 0.005, 0.01, 0.02)
+TUNE = {("arc", 30), ("arc", 90), ("table", 20), ("table", 60)}
+SPLITS = ("tune", "held-out")
+HEAD = np.array([0.05, 0.0, 1.55])
+REST = np.array([0.2, -0.22, 0.95])
+PRE_REST_S, POST_HOLD_S = 0.2, 0.3
+
+
+@dataclass(frozen=True)
+class Condition:
+    """The conditions of one reach."""
+
+    layout: str
+    goals: int
+    spacing: float
+    rate: int
+    noise: float
+    gaze: bool
+    duration: float
+    curved: bool
+    pause: bool
+
+    @property
+    def split(self) -> str:
+        return "tune" if (self.layout, self.rate) in TUNE else "held-out"
+
+    def groups(self) -> dict[str, str]:
+        """The condition groups a report breaks results down by."""
+        return {
+            "layout": self.layout,
+            "goals": str(self.goals),
+            "spacing": f"{self.spacing * 100:.0f} cm",
+            "rate": f"{self.rate} Hz",
+            "noise": f"{self.noise * 100:g} cm",
+            "gaze": "gaze" if self.gaze else "no gaze",
+            "path": ("curved" if self.curved else "straight") + (" + pause" if self.pause else ""),
+        }
+
+
+class Reach(NamedTuple):
+    """One reach: its conditions, goals, the true goal, the HMD samples, and from which sample on the
+    reach is scored (the hand sets off there; the samples before are the worker at rest)."""
+
+    condition: Condition
+    goals: tuple[Goal, ...]
+    truth: str
+    observations: tuple[Observation, ...]
+    start: int
+
+
+def goal_layout(layout: str, count: int, spacing: float) -> list[Goal]:
+    """Goal points: an arc of radius 0.55 m around the worker, or rows of up to four on a table top,
+    neighbours ``spacing`` apart (chord length), centred in front of the worker."""
+    if layout == "arc":
+        radius = 0.55
+        step = 2 * math.asin(min(1.0, spacing / (2 * radius)))
+        angles = (np.arange(count) - (count - 1) / 2) * step
+        pts = [(radius * math.cos(a), radius * math.sin(a), 0.8) for a in angles[::-1]]
+    elif layout == "table":
+        per_row = min(count, 4)
+        rows = math.ceil(count / per_row)
+        pts = []
+        for k in range(count):
+            r, c = divmod(k, per_row)
+            in_row = min(per_row, count - r * per_row)
+            pts.append((0.45 + (r - (rows - 1) / 2) * spacing, ((in_row - 1) / 2 - c) * spacing, 0.8))
+    else:
+        raise InvalidInputError(f"layout must be one of {list(LAYOUTS)}, got {layout!r}")
+    return [Goal(f"g{k}", p) for k, p in enumerate(pts)]
+
+
+def _min_jerk(s: np.ndarray) -> np.ndarray:
+    s = np.clip(s, 0.0, 1.0)
+    return s ** 3 * (10 + s * (-15 + 6 * s))
+
+
+def make_reach(condition: Condition, rng: np.random.Generator) -> Reach:
+    """One reach under ``condition``; all randomness from ``rng``."""
+    c = condition
+    goals = goal_layout(c.layout, c.goals, c.spacing)
+    target_k = int(rng.integers(c.goals))
+    target = goals[target_k].position
+    dt = 1.0 / c.rate
+    pause_at, pause_len = (rng.uniform(0.35, 0.6), rng.uniform(0.2, 0.4)) if c.pause else (0.0, 0.0)
+    total = PRE_REST_S + c.duration + pause_len + POST_HOLD_S
+    t = np.arange(0.0, total + 1e-9, dt)
+    # Progress along the path: rest, minimum-jerk (split by the pause), hold.
+    tau = t - PRE_REST_S
+    if c.pause:  # two minimum-jerk legs (each from rest to rest) with a hesitation between them
+        first = pause_at * c.duration
+        second = (tau - first - pause_len) / (c.duration - first)
+        s = np.where(tau < first, pause_at * _min_jerk(tau / first),
+                     np.where(tau < first + pause_len, pause_at, pause_at + (1 - pause_at) * _min_jerk(second)))
+    else:
+        s = _min_jerk(tau / c.duration)
+    s = np.clip(s, 0.0, 1.0)
+    if c.curved:
+        side = rng.choice([-1.0, 1.0]) * rng.uniform(0.05, 0.15)
+        lateral = np.cross([0, 0, 1.0], target - REST)
+        lateral /= np.linalg.norm(lateral)
+        via = 0.5 * (REST + target) + side * lateral + [0, 0, rng.uniform(0.0, 0.08)]
+        ctrl = 2 * via - 0.5 * (REST + target)
+        path = ((1 - s) ** 2)[:, None] * REST + (2 * (1 - s) * s)[:, None] * ctrl + (s ** 2)[:, None] * target
+    else:
+        path = REST + s[:, None] * (target - REST)
+    hand = path + rng.normal(0.0, c.noise, path.shape)
+    start = int(np.searchsorted(t, PRE_REST_S - 1e-9))
+    observations = []
+    if c.gaze:
+        lead = rng.uniform(0.2, 0.4)
+        ahead = np.array([0.55, 0.0, 0.8]) - HEAD
+        to_goal = target - HEAD
+        w = _min_jerk((t - (PRE_REST_S - lead)) / 0.25)[:, None]
+        forward = (1 - w) * ahead / np.linalg.norm(ahead) + w * to_goal / np.linalg.norm(to_goal)
+        forward += rng.normal(0.0, 0.03, forward.shape)  # ~2 degrees of head-pose noise
+        head = HEAD + rng.normal(0.0, 0.003, (t.size, 3))
+        for k in range(t.size):
+            observations.append(Observation(float(t[k]), hand[k], head[k], forward[k]))
+    else:
+        observations = [Observation(float(t[k]), hand[k]) for k in range(t.size)]
+    return Reach(c, tuple(goals), goals[target_k].id, tuple(observations), start)
+
+
+def make_suite(n: int = 1200, seed: int = 0, split: str | None = None) -> list[Reach]:
+    """``n`` reaches over the condition grid (balanced over the factors, then randomised), optionally
+    only one split. Deterministic for ``seed``."""
+    if split is not None and split not in SPLITS:
+        raise InvalidInputError(f"split must be one of {list(SPLITS)}, got {split!r}")
+    rng = np.random.default_rng(seed)
+    grid = list(itertools.product(LAYOUTS, GOAL_COUNTS, SPACINGS, RATES, NOISES, (True, False)))
+    order = rng.permutation(len(grid))
+    reaches = []
+    for k in range(n):
+        layout, goals, spacing, rate, noise, gaze = grid[order[k % len(grid)]]
+        cond = Condition(layout, goals, spacing, rate, noise, gaze, round(float(rng.uniform(0.6, 2.5)), 3),
+                         bool(rng.random() < 0.5), bool(rng.random() < 0.25))
+        reach = make_reach(cond, rng)
+        if split is None or cond.split == split:
+            reaches.append(reach)
+    return reaches

@@ -1,0 +1,79 @@
+"""The reach suite and the quality benchmark."""
+
+import numpy as np
+import pytest
+
+from hair.bench.quality import ESTIMATORS, Entry, best_threshold, evaluate, summarise
+from hair.bench.reaches import TUNE, goal_layout, make_suite
+from hair.errors import InvalidInputError
+
+
+def test_the_suite_is_reproducible_for_a_seed():
+    a, b = make_suite(40, seed=3), make_suite(40, seed=3)
+    assert [r.condition for r in a] == [r.condition for r in b]
+    np.testing.assert_array_equal(a[7].observations[5].hand, b[7].observations[5].hand)
+    c = make_suite(40, seed=4)
+    assert [r.condition for r in a] != [r.condition for r in c]
+
+
+def test_the_split_is_by_condition_and_covers_the_grid():
+    suite = make_suite(1200)
+    assert len(suite) >= 1000
+    tune = [r for r in suite if r.condition.split == "tune"]
+    assert {(r.condition.layout, r.condition.rate) for r in tune} == TUNE
+    held = make_suite(1200, split="held-out")
+    assert not {(r.condition.layout, r.condition.rate) for r in held} & TUNE
+    assert {r.condition.goals for r in suite} == {3, 4, 6, 8}
+    assert {r.condition.spacing for r in suite} == {0.08, 0.15, 0.25, 0.40}
+    assert {r.condition.gaze for r in suite} == {True, False}
+    assert any(r.condition.pause for r in suite) and any(r.condition.curved for r in suite)
+    with pytest.raises(InvalidInputError, match="split"):
+        make_suite(10, split="test")
+
+
+def test_layouts_space_neighbours_as_asked():
+    for layout in ("arc", "table"):
+        pts = np.array([g.position for g in goal_layout(layout, 4, 0.15)])
+        nearest = min(np.linalg.norm(pts[i] - pts[j]) for i in range(4) for j in range(i))
+        assert nearest == pytest.approx(0.15, abs=1e-9)
+
+
+def test_every_reach_starts_at_rest_and_ends_at_its_goal():
+    for reach in make_suite(30, seed=1):
+        if reach.condition.noise:
+            continue
+        goal = next(g for g in reach.goals if g.id == reach.truth)
+        np.testing.assert_allclose(reach.observations[-1].hand, goal.position, atol=1e-9)
+        np.testing.assert_allclose(reach.observations[0].hand, reach.observations[reach.start - 1].hand)
+
+
+def test_summaries_compute_the_three_measures():
+    rows = [
+        {"estimator": "x", "threshold": None, "final_correct": True, "lock_fraction": 0.2, "wrong_commit": False, "gaze": "gaze"},
+        {"estimator": "x", "threshold": None, "final_correct": False, "lock_fraction": 1.0, "wrong_commit": True, "gaze": "no gaze"},
+        {"estimator": "x", "threshold": None, "final_correct": True, "lock_fraction": 0.4, "wrong_commit": False, "gaze": "gaze"},
+    ]
+    (overall,) = summarise(rows)
+    assert overall["final_accuracy"] == pytest.approx(2 / 3)
+    assert overall["median_lock_fraction"] == 0.4
+    assert overall["wrong_commits"] == pytest.approx(1 / 3)
+    by_gaze = {r["group"]: r for r in summarise(rows, by="gaze")}
+    assert by_gaze["gaze"]["final_accuracy"] == 1.0 and by_gaze["no gaze"]["wrong_commits"] == 1.0
+
+
+def test_evaluate_runs_hmm_presets_and_peers_at_each_threshold():
+    suite = make_suite(12, seed=5)
+    rows = evaluate(suite, [ESTIMATORS["paper"], ESTIMATORS["cost_inference"]])
+    labels = {(r["estimator"], r["threshold"]) for r in rows}
+    assert labels == {("paper", None), ("cost_inference", 0.5), ("cost_inference", 0.7), ("cost_inference", 0.9)}
+    best = best_threshold(summarise(rows))
+    assert set(best) == {"paper", "cost_inference"}
+
+
+def test_unknown_estimator_names_list_the_estimators():
+    from hair.bench.quality import resolve
+    from hair.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="estimators: "):
+        resolve(["oracle"])
+    assert isinstance(resolve(["hair"])[0], Entry)

@@ -1,0 +1,102 @@
+"""Tune the ``hair`` preset and every peer on the tuning half of the reach suite (issue 6).
+
+A seeded random search over each estimator's own parameters, scored on the tuning half only by
+final accuracy - median lock fraction - w x wrong commits (w = --wrong-weight, 4 by default; peers at
+their best threshold). Prints the
+best parameters found; they are copied by hand into hair/estimation/params.py (``hair``) and
+hair/bench/quality.py (the peers), so the held-out half never informs them.
+
+    python tools/tune_quality.py [--trials 150] [--seed 1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from hair.bench.quality import Entry, best_threshold, evaluate, summarise
+from hair.bench.reaches import make_suite
+
+
+WRONG_WEIGHT = 4.0
+
+
+def _score(row: dict) -> float:
+    return row["final_accuracy"] - row["median_lock_fraction"] - WRONG_WEIGHT * row["wrong_commits"]
+
+
+def _log_uniform(rng, lo, hi):
+    return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+
+
+def _hair_params(rng) -> dict:
+    return {
+        "validation": str(rng.choice(["sphere", "circle"])),
+        "decoder": "forward",
+        "emission": "likelihood",
+        "beta_per_goal": True,
+        "kappa": round(_log_uniform(rng, 2, 60), 3),
+        "kappa_gaze": round(_log_uniform(rng, 5, 400), 3),
+        "unknown_margin": round(float(rng.uniform(0.2, 5.0)), 3),
+        "min_step": round(float(rng.uniform(0.005, 0.06)), 4),
+        "alpha": round(_log_uniform(rng, 0.005, 0.3), 4),
+        "beta": round(float(rng.uniform(0.05, 0.9)), 3),
+        "commit": round(float(rng.uniform(0.5, 0.95)), 3),
+        "m": int(rng.choice([3, 5, 10])),
+        "gaze_updates": bool(rng.random() < 0.5),
+    }
+
+
+PEER_SPACES = {
+    "cost_inference": lambda rng: {"beta": round(_log_uniform(rng, 1, 200), 3)},
+    "angle_filter": lambda rng: {"kappa": round(_log_uniform(rng, 0.1, 10), 3), "switch": round(_log_uniform(rng, 0.001, 0.2), 4),
+                                 "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3)},
+    "angle_filter_gaze": lambda rng: {"kappa": round(_log_uniform(rng, 0.1, 10), 3), "switch": round(_log_uniform(rng, 0.001, 0.2), 4),
+                                      "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3), "kappa_gaze": round(_log_uniform(rng, 1, 400), 3)},
+    "nearest_goal": lambda rng: {"tau": round(_log_uniform(rng, 0.005, 0.3), 4)},
+    "gaze_only": lambda rng: {"kappa": round(_log_uniform(rng, 5, 2000), 3)},
+}
+
+
+def _search(name, make_entry, space, reaches, trials, rng):
+    best = None
+    for k in range(trials):
+        params = space(rng)
+        rows = evaluate(reaches, [make_entry(params)])
+        row = max(summarise(rows), key=_score) if rows else None
+        if best is None or _score(row) > _score(best[1]):
+            best = (params, row)
+            print(f"  {name} trial {k}: score {_score(row):.3f}  acc {row['final_accuracy']:.3f} lock "
+                  f"{row['median_lock_fraction']:.3f} wrong {row['wrong_commits']:.3f}  {row['estimator']} {params}", flush=True)
+    return best
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--trials", type=int, default=150)
+    parser.add_argument("--peer-trials", type=int, default=30)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--only", choices=["hair", "peers"], default=None)
+    parser.add_argument("--wrong-weight", type=float, default=4.0, help="weight of wrong commits in the score")
+    args = parser.parse_args()
+    global WRONG_WEIGHT
+    WRONG_WEIGHT = args.wrong_weight
+    rng = np.random.default_rng(args.seed)
+    reaches = make_suite(split="tune")
+    print(f"tuning on {len(reaches)} reaches of the tuning half")
+    results = {}
+    if args.only in (None, "hair"):
+        results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), _hair_params, reaches, args.trials, rng)
+    if args.only in (None, "peers"):
+        for name, space in PEER_SPACES.items():
+            results[name] = _search(name, lambda p, n=name: Entry(n, peer=n, params=p), space, reaches, args.peer_trials, rng)
+    print("\nbest on the tuning half:")
+    for name, (params, row) in results.items():
+        print(f"  {name}: {params}  ->  {row['estimator']}: acc {row['final_accuracy']:.3f}, lock "
+              f"{row['median_lock_fraction']:.3f}, wrong {row['wrong_commits']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
