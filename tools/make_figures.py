@@ -1,5 +1,5 @@
-"""Make the README's figures: the paper-style probability plots of paper_test1..3, read back out of
-their recordings with `hair plot`, and rendered views of the workcell during yield_random (overview
+"""Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
+hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell during yield_random (overview
 with the ghost arm and the goal hologram, and the worker's HMD view).
 
     python tools/make_figures.py [--out docs] [--runs runs]
@@ -71,11 +71,14 @@ def main() -> None:
     parser.add_argument("--runs", default="runs", type=Path)
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    recordings = []
-    for name in ("paper_test1", "paper_test2", "paper_test3"):
-        run_scenario(load_scenario(name), out=args.runs / name, record_config=RecordConfig(images_hz=0))
-        recordings.append(args.runs / name / "recording.rrd")
-    print("wrote", plot_recordings(recordings, args.out / "paper_tests.png"))
+    for preset, figure in (("paper", "paper_tests.png"), ("hair", "paper_tests_hair.png")):
+        recordings = []
+        for name in ("paper_test1", "paper_test2", "paper_test3"):
+            out = args.runs / f"{name}_{preset}"
+            run_scenario(load_scenario(name), preset=preset, out=out, record_config=RecordConfig(images_hz=0))
+            recordings.append(out / "recording.rrd")
+        titles = [f"{n} ({preset} preset)" for n in ("paper_test1", "paper_test2", "paper_test3")]
+        print("wrote", plot_recordings(recordings, args.out / figure, titles=titles))
     print("wrote", _render_yield(args.out, at_s=4.0))
 
 
