@@ -66,7 +66,7 @@ def main() -> None:
     # passes, so that another process on this 2-core machine does not pass for a trend.
     medians: dict[str, float] = {}
     for validation in ("circle", "sphere"):
-        passes = [_update_times(GoalEstimator(goals3, validation=validation), obs) for _ in range(3)]
+        passes = [_update_times(GoalEstimator(goals3, preset="paper", validation=validation), obs) for _ in range(3)]
         med = {n: min(statistics.median(t[max(1, n - 1000) : n]) for t in passes) for n in (100, 10_000, 100_000)}
         for n, value in med.items():
             rows.append((f"update, g=3, {validation}, at run length {n:.0e}", f"{value * 1e6:.1f} us"))
@@ -95,7 +95,7 @@ def main() -> None:
     for validation in ("circle", "sphere"):
         best = 0.0
         for _ in range(3):
-            est = GoalEstimator(goals3, validation=validation)
+            est = GoalEstimator(goals3, preset="paper", validation=validation)
             t0 = time.perf_counter()
             est.run(obs)
             best = max(best, len(obs) / (time.perf_counter() - t0))
@@ -103,7 +103,7 @@ def main() -> None:
 
     # Scaling in g.
     for g in (3, 30, 300):
-        est = GoalEstimator(_goals(g, rng), validation="sphere", **_params_for(g))
+        est = GoalEstimator(_goals(g, rng), preset="paper", validation="sphere", **_params_for(g))
         times = _update_times(est, obs[:5000])
         rows.append((f"update, g={g}, sphere, median", f"{statistics.median(times[1:]) * 1e6:.1f} us"))
 
