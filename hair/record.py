@@ -38,7 +38,7 @@ from hair.errors import InvalidInputError
 from hair.sim.hand import BONES
 from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
-from hair.types import IRRATIONAL, UNKNOWN, Estimate
+from hair.types import UNKNOWN, Estimate
 
 __all__ = ["RecordConfig", "Recorder", "xyzw_from_wxyz", "wxyz_from_xyzw", "TIMELINE"]
 

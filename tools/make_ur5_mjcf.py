@@ -77,7 +77,7 @@ def build(out: Path) -> Path:
             geom.group = 3  # the importer wrote group and colour on the geom itself; the class decides
             geom.rgba = collision.geom.rgba
             if geom.type == mujoco.mjtGeom.mjGEOM_MESH:
-                vis = body.add_geom(default=visual, name=f"{body.name}_visual", meshname=geom.meshname,
+                body.add_geom(default=visual, name=f"{body.name}_visual", meshname=geom.meshname,
                                     type=mujoco.mjtGeom.mjGEOM_MESH, pos=geom.pos, quat=geom.quat,
                                     rgba=CAP_RGBA if geom.meshname in CAPPED else ARM_RGBA)
     spec.body("tool0").add_site(name="tool0", size=[0.01, 0.01, 0.01], rgba=[1.0, 0.5, 0.0, 1.0], group=4)

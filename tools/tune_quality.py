@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from hair.bench.quality import Entry, best_threshold, evaluate, summarise
+from hair.bench.quality import Entry, evaluate, summarise
 from hair.bench.reaches import make_suite
 
 
