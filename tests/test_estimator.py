@@ -302,3 +302,14 @@ def test_probabilities_stay_finite_in_unit_interval_and_sum_to_one(goal_points, 
         assert np.all((e.probs >= 0.0) & (e.probs <= 1.0))
         assert e.probs.sum() == pytest.approx(1.0, abs=1e-9)
         assert e.state in est.labels
+
+
+def test_commit_no_gaze_is_stricter_only_without_gaze(goals):
+    trace = reach(REST, goals[1].position, 1.2)
+    blind = [Observation(o.t, o.hand) for o in trace]
+    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))  # noqa: E731
+    assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(blind)) > first(_GoalEstimator(goals).run(blind))
+    # With gaze the ordinary threshold applies.
+    assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(trace)) == first(_GoalEstimator(goals).run(trace))
+    with pytest.raises(InvalidInputError, match="commit_no_gaze must be None or a probability"):
+        _GoalEstimator(goals, commit_no_gaze=1.5)

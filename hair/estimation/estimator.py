@@ -135,9 +135,11 @@ class GoalEstimator:
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
 
-    def _state_index(self, probs: Sequence[float], map_index: int) -> int:
-        """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough."""
-        commit = self.params.commit
+    def _state_index(self, probs: Sequence[float], map_index: int, gaze: bool = True) -> int:
+        """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough
+        (``commit_no_gaze`` instead for a sample without gaze, whose evidence is weaker)."""
+        p = self.params
+        commit = p.commit if (gaze or p.commit_no_gaze is None) else p.commit_no_gaze
         if commit is None:
             return map_index
         g = len(self._ids)
@@ -147,11 +149,11 @@ class GoalEstimator:
                 return k
         return g if probs[g] >= probs[g + 1] else g + 1
 
-    def _belief(self, t: float, updated: bool, v: np.ndarray, phi: float) -> Estimate:
-        """An Estimate of the decoders' current belief."""
+    def _belief(self, t: float, updated: bool, v: np.ndarray, phi: float, gaze: bool = True) -> Estimate:
+        """An Estimate of the decoders' current belief; ``gaze``: whether the sample had one."""
         dec = self._forward if self._forward is not None else self._viterbi
         probs = self._forward.belief if self._forward is not None else self._viterbi.probs()
-        state = self._state_index(probs, dec.map_state())
+        state = self._state_index(probs, dec.map_state(), gaze)
         return Estimate(t, _readonly(np.array(probs)), self._ids, self._labels[state], updated, _readonly(v), phi)
 
     def _stand(self, t: float) -> Estimate:
@@ -232,7 +234,7 @@ class GoalEstimator:
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor)
         if self._step(b):
-            self._last = self._belief(obs.t, True, varr, phi)
+            self._last = self._belief(obs.t, True, varr, phi, obs.gaze is not None)
         else:
             last = self._last
             self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
@@ -249,7 +251,7 @@ class GoalEstimator:
         b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin,
                                     unknown_floor=p.unknown_floor)
         if self._step(b):
-            self._last = self._belief(obs.t, True, varr, phi)
+            self._last = self._belief(obs.t, True, varr, phi, obs.gaze is not None)
         else:
             last = self._last
             self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
@@ -307,7 +309,8 @@ class GoalEstimator:
             arr /= arr.sum(axis=1, keepdims=True)
         states = arr.argmax(axis=1).tolist()  # lowest index on ties, as map_state
         if p.commit is not None:
-            states = [self._state_index(row, k) for row, k in zip(arr.tolist(), states)]
+            seen = [not np.isnan(gz[0]) for gz in np.asarray(gazes, float).reshape(-1, 3)]
+            states = [self._state_index(row, k, gz) for row, k, gz in zip(arr.tolist(), states, seen)]
         probs = _readonly(arr)
         labels = self._labels
         out: list[Estimate] = []

@@ -47,6 +47,7 @@ class EstimatorParams:
         commit: None: the state is the MAP state (the paper). A probability: the state is the most
             probable goal once its probability reaches ``commit``, else the likelier of unknown and
             irrational.
+        commit_no_gaze: The ``commit`` threshold for samples without gaze (None: ``commit``).
     """
 
     alpha: float = 0.3
@@ -69,6 +70,7 @@ class EstimatorParams:
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
+    commit_no_gaze: float | None = None
 
     def __post_init__(self) -> None:
         Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)  # validates them
@@ -92,10 +94,10 @@ class EstimatorParams:
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.gaze_updates and self.emission != "likelihood":
             raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
-        if self.commit is not None and (
-            isinstance(self.commit, bool) or not isinstance(self.commit, (int, float)) or not 0.0 < self.commit <= 1.0
-        ):
-            raise InvalidInputError(f"commit must be None or a probability in (0, 1], got {self.commit!r}")
+        for name in ("commit", "commit_no_gaze"):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
+                raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
         if self.decoder not in ("viterbi", "forward"):
             raise InvalidInputError(f"decoder must be 'viterbi' or 'forward', got {self.decoder!r}")
         if not isinstance(self.min_step, (int, float)) or not math.isfinite(self.min_step) or self.min_step < 0:
@@ -151,9 +153,9 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     """Turn a command-line string into the type of the preset's value for ``name``."""
     if not isinstance(raw, str):
         return raw
-    if raw.lower() == "none" and name == "commit":
+    if raw.lower() == "none" and name in ("commit", "commit_no_gaze"):
         return None
-    if name == "commit":
+    if name in ("commit", "commit_no_gaze"):
         like = 0.5
     try:
         if isinstance(like, bool):
