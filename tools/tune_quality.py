@@ -6,6 +6,12 @@ their best threshold). Prints the
 best parameters found; they are copied by hand into hair/estimation/params.py (``hair``) and
 hair/bench/quality.py (the peers), so the held-out half never informs them.
 
+The score favours early locks; for the ``hair`` preset the candidates of several searches (random, and
+``--around`` the preset) were compared by their total shortfall against the targets on the tuning half
+(final accuracy >= 0.98, median lock <= 0.30, wrong commits <= 0.02), and the smallest kept: 0.968 /
+0.273 / 0.027 (shortfall 0.019) against, e.g., 0.903 / 0.069 / 0.010 (0.077) and 0.977 / 0.312 / 0.032
+(0.027).
+
     python tools/tune_quality.py [--trials 150] [--seed 1]
 """
 
@@ -46,7 +52,26 @@ def _hair_params(rng) -> dict:
         "commit": round(float(rng.uniform(0.5, 0.95)), 3),
         "m": int(rng.choice([3, 5, 10])),
         "gaze_updates": bool(rng.random() < 0.5),
+        "kappa_near": round(float(rng.uniform(0.0, 4.0)), 3),
+        "near_m": round(float(rng.uniform(0.02, 0.08)), 3),
+        "unknown_floor": round(float(rng.uniform(2.0, 10.0)), 3),
     }
+
+
+def _around_hair(rng) -> dict:
+    """A random neighbour of the current ``hair`` preset (multiplicative steps of about 30%)."""
+    import dataclasses
+
+    from hair.estimation.params import HAIR
+
+    base = dataclasses.asdict(HAIR)
+    out = {k: base[k] for k in ("validation", "decoder", "emission", "beta_per_goal", "gaze_updates", "m")}
+    for key, hi in (("kappa", 100), ("kappa_gaze", 1000), ("unknown_margin", 10), ("kappa_near", 10),
+                    ("near_m", 0.1), ("min_step", 0.1), ("alpha", 0.5), ("unknown_floor", 20)):
+        out[key] = round(float(min(hi, base[key] * math.exp(rng.normal(0.0, 0.3)))), 4)
+    out["beta"] = round(float(min(0.9, base["beta"] * math.exp(rng.normal(0.0, 0.3)))), 4)
+    out["commit"] = round(float(min(0.97, max(0.5, base["commit"] + rng.normal(0.0, 0.05)))), 3)
+    return out
 
 
 PEER_SPACES = {
@@ -79,6 +104,7 @@ def main() -> None:
     parser.add_argument("--peer-trials", type=int, default=30)
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--only", choices=["hair", "peers"], default=None)
+    parser.add_argument("--around", action="store_true", help="search near the current hair preset")
     parser.add_argument("--wrong-weight", type=float, default=4.0, help="weight of wrong commits in the score")
     args = parser.parse_args()
     global WRONG_WEIGHT
@@ -88,7 +114,8 @@ def main() -> None:
     print(f"tuning on {len(reaches)} reaches of the tuning half")
     results = {}
     if args.only in (None, "hair"):
-        results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), _hair_params, reaches, args.trials, rng)
+        space = _around_hair if args.around else _hair_params
+        results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), space, reaches, args.trials, rng)
     if args.only in (None, "peers"):
         for name, space in PEER_SPACES.items():
             results[name] = _search(name, lambda p, n=name: Entry(n, peer=n, params=p), space, reaches, args.peer_trials, rng)
