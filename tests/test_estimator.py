@@ -222,7 +222,7 @@ def test_invalid_parameters_are_rejected_naming_field_and_value(goals, params, f
 def test_unknown_parameter_and_preset_list_what_exists(goals):
     with pytest.raises(UnknownNameError, match=r"unknown estimator parameter\(s\) \['alhpa'\]; parameters: \['alpha'"):
         GoalEstimator(goals, alhpa=0.2)
-    with pytest.raises(UnknownNameError, match=r"unknown preset 'fast'; presets: \['hair', 'paper'\]"):
+    with pytest.raises(UnknownNameError, match=r"unknown preset 'fast'; presets: \['hair', 'paper', 'unity'\]"):
         GoalEstimator(goals, preset="fast")
 
 
@@ -313,3 +313,60 @@ def test_commit_no_gaze_is_stricter_only_without_gaze(goals):
     assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(trace)) == first(_GoalEstimator(goals).run(trace))
     with pytest.raises(InvalidInputError, match="commit_no_gaze must be None or a probability"):
         _GoalEstimator(goals, commit_no_gaze=1.5)
+
+
+# -- the authors' Unity code, as explicit options ---------------------------------------------------
+
+
+def test_transposed_transition_swaps_the_off_diagonal_terms():
+    from hair.estimation.hmm import Transition
+
+    tr = Transition(0.3, 0.05, 0.05, 0.1, transposed=True)
+    np.testing.assert_allclose(tr.matrix(3), Transition(0.3, 0.05, 0.05, 0.1).matrix(3).T)
+
+
+def test_transposed_viterbi_step_equals_dense_max_product(rng):
+    from hair.estimation.hmm import Transition, ViterbiDecoder
+
+    tr = Transition(0.3, 0.05, 0.05, 0.1, transposed=True)
+    t = tr.matrix(3)
+    dec = ViterbiDecoder(tr, 3)
+    delta = np.r_[0, 0, 0, 1.0, 0]
+    for k, b in enumerate(rng.dirichlet(np.ones(5), size=20)):
+        delta = delta * b if k == 0 else (delta[:, None] * t).max(axis=0) * b
+        delta /= delta.max()
+        dec.step(np.log(b).tolist())
+        np.testing.assert_allclose(np.exp(dec.log_delta), delta, atol=1e-12)
+
+
+def test_phi_mode_mean_averages_the_window_means_over_goals(goals):
+    est = GoalEstimator(goals, phi_mode="mean", m=1)
+    est.update(Observation(0.0, REST, HEAD, [1, 0, 0]))
+    e = est.update(Observation(1 / 60, REST + [0.01, 0, 0], HEAD, [1, 0, 0]))
+    assert e.phi == pytest.approx(e.validation.mean())
+    paper = GoalEstimator(goals, m=1)
+    paper.update(Observation(0.0, REST, HEAD, [1, 0, 0]))
+    assert paper.update(Observation(1 / 60, REST + [0.01, 0, 0], HEAD, [1, 0, 0])).phi == pytest.approx(e.validation.max())
+
+
+def test_smoothing_reports_the_mode_of_the_last_states(goals, rng):
+    trace = reach(REST, goals[0].position, 1.0) + reach(goals[0].position, goals[2].position, 1.0, t0=1.0)
+    noisy = [Observation(o.t, o.hand + rng.normal(0, 0.002, 3), o.head, o.gaze) for o in trace]
+    raw = [e.state for e in GoalEstimator(goals).run(noisy)]
+    smoothed = [e.state for e in GoalEstimator(goals, smooth=5).run(noisy)]
+    from collections import Counter
+
+    for k in range(len(raw)):
+        window = raw[max(0, k - 4): k + 1]
+        top = max(Counter(window).values())
+        assert Counter(window)[smoothed[k]] == top
+    online = GoalEstimator(goals, smooth=5)
+    assert [online.update(o).state for o in noisy] == smoothed
+
+
+def test_the_unity_preset_runs_the_paper_parameters_the_unity_way(goals):
+    est = _GoalEstimator(goals, preset="unity")
+    assert est.params.alpha == 0.3 and est.params.transpose_T and est.params.smooth == 5
+    assert est.params.phi_mode == "mean" and est.params.phi_threshold == 0.2
+    estimates = est.run(reach(REST, goals[1].position, 1.2))
+    assert np.isfinite([e.probs for e in estimates]).all()

@@ -52,6 +52,7 @@ class Entry:
 ESTIMATORS: dict[str, Entry] = {
     "paper": Entry("paper", preset="paper"),
     "paper_sphere": Entry("paper_sphere", preset="paper", params={"validation": "sphere"}),
+    "unity": Entry("unity", preset="unity"),
     "hair": Entry("hair", preset="hair"),
     # Peers with their parameters tuned on the tuning half (tools/tune_quality.py, seed 11).
     "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 18.8}),

@@ -134,6 +134,7 @@ class GoalEstimator:
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
+        self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
 
     def _state_index(self, probs: Sequence[float], map_index: int, gaze: bool = True) -> int:
         """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough
@@ -188,14 +189,28 @@ class GoalEstimator:
         m = self.params.m
         sums = [sum(col) for col in zip(*self._window, v)] if self._window else list(v)
         counts = self._counts
-        phi = max(s / min(c + 1, m) for s, c in zip(sums, counts))
+        means = [s / min(c + 1, m) for s, c in zip(sums, counts)]
+        phi = max(means) if self.params.phi_mode == "max" else sum(means) / g
         if m > 1:
             self._window.append(v)
             self._counts = [min(c + 1, m - 1) for c in counts]
         return phi
 
+    def _smooth(self, estimate: Estimate) -> Estimate:
+        """With ``smooth`` = k, report the most frequent of the last k states (ties: the latest)."""
+        k = self.params.smooth
+        if not k:
+            return estimate
+        self._recent.append(estimate.state)
+        recent = list(self._recent)
+        best = max(set(recent), key=lambda st: (recent.count(st), len(recent) - recent[::-1].index(st)))
+        return estimate if best == estimate.state else estimate._replace(state=best)
+
     def update(self, obs: Observation) -> Estimate:
         """Fold in one observation. Without a hand, or without hand motion, the estimate stands."""
+        return self._smooth(self._update(obs))
+
+    def _update(self, obs: Observation) -> Estimate:
         if not isinstance(obs, Observation):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
@@ -276,7 +291,7 @@ class GoalEstimator:
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:
-            return [self._stand(o.t) for o in obs]
+            return [self._smooth(self._stand(o.t)) for o in obs]
         heads = [_NAN3 if obs[i].head is None else obs[i].head for i in upd]
         gazes = [_NAN3 if obs[i].gaze is None else obs[i].gaze for i in upd]
         m, s = self._validate(prevs, curs, heads, gazes)
@@ -327,7 +342,7 @@ class GoalEstimator:
                 last = Estimate(o.t, last.probs, self._ids, last.state, False, v[k], float(phi[k]))
                 out.append(last)
         self._last = last
-        return out
+        return [self._smooth(e) for e in out] if self.params.smooth else out
 
     def _select_updates(self, obs: list[Observation]) -> tuple[list[int], np.ndarray, np.ndarray]:
         """Indices of the samples that update, with l' and l for each (shapes (n, 3)); advances l'."""
@@ -372,7 +387,8 @@ class GoalEstimator:
         history = np.zeros((m - 1, g))
         if self._window:
             history[m - 1 - len(self._window) :] = np.array(list(self._window))
-        phi = window_means(history, np.array(self._counts), v, m).max(axis=1)
+        means = window_means(history, np.array(self._counts), v, m)
+        phi = means.max(axis=1) if self.params.phi_mode == "max" else means.mean(axis=1)
         if m > 1:
             self._window.extend(v[-(m - 1) :].tolist())
             self._counts = np.minimum(np.array(self._counts) + n, m - 1).tolist()

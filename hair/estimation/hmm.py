@@ -41,6 +41,7 @@ class Transition:
     gamma: float
     delta: float
     per_goal: bool = False
+    transposed: bool = False
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "gamma", "delta"):
@@ -73,7 +74,8 @@ class Transition:
             )
 
     def matrix(self, g: int) -> np.ndarray:
-        """The full transition matrix T for g goals. Shape (g + 2, g + 2); rows sum to 1."""
+        """The full transition matrix T for g goals (transposed with ``transposed``). Shape (g + 2, g + 2);
+        rows sum to 1 unless transposed."""
         self.check(g)
         t = np.zeros((g + 2, g + 2))
         u, x = g, g + 1
@@ -85,7 +87,7 @@ class Transition:
         t[u, x] = self.gamma
         t[x, u] = self.delta
         t[x, x] = 1.0 - self.delta
-        return t
+        return t.T.copy() if self.transposed else t
 
 
 class _Terms:
@@ -98,6 +100,9 @@ class _Terms:
         self.u2g, self.u2x = tr.beta_each(g), tr.gamma
         self.u2u = max(0.0, 1.0 - g * self.u2g - tr.gamma)
         self.x2u, self.x2x = tr.delta, 1.0 - tr.delta
+        if tr.transposed:  # T[i][j] read as T[j][i]: the off-diagonal pairs swap
+            self.g2u, self.u2g = self.u2g, self.g2u
+            self.u2x, self.x2u = self.x2u, self.u2x
         self.l_stay, self.l_g2u, self.l_u2g = _log(self.stay), _log(self.g2u), _log(self.u2g)
         self.l_u2u, self.l_u2x = _log(self.u2u), _log(self.u2x)
         self.l_x2u, self.l_x2x = _log(self.x2u), _log(self.x2x)

@@ -48,6 +48,10 @@ class EstimatorParams:
             probable goal once its probability reaches ``commit``, else the likelier of unknown and
             irrational.
         commit_no_gaze: The ``commit`` threshold for samples without gaze (None: ``commit``).
+        phi_mode: ``"max"``: φ is the max over goals of the window means (the paper); ``"mean"``: their
+            mean over goals (the authors' Unity code, with phi_threshold 0.2).
+        transpose_T: Use T transposed, as the Unity code does (see :class:`Transition`).
+        smooth: Report the most frequent of the last ``smooth`` states (the Unity code: 5); 0: off.
     """
 
     alpha: float = 0.3
@@ -71,6 +75,9 @@ class EstimatorParams:
     gaze_updates: bool = False
     commit: float | None = None
     commit_no_gaze: float | None = None
+    phi_mode: Literal["max", "mean"] = "max"
+    transpose_T: bool = False
+    smooth: int = 0
 
     def __post_init__(self) -> None:
         Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)  # validates them
@@ -89,7 +96,11 @@ class EstimatorParams:
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
-        for name in ("beta_per_goal", "gaze_updates"):
+        if self.phi_mode not in ("max", "mean"):
+            raise InvalidInputError(f"phi_mode must be 'max' or 'mean', got {self.phi_mode!r}")
+        if isinstance(self.smooth, bool) or not isinstance(self.smooth, int) or self.smooth < 0:
+            raise InvalidInputError(f"smooth must be an integer >= 0, got {self.smooth!r}")
+        for name in ("beta_per_goal", "gaze_updates", "transpose_T"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.gaze_updates and self.emission != "likelihood":
@@ -111,7 +122,7 @@ class EstimatorParams:
 
     @property
     def transition(self) -> Transition:
-        return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)
+        return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal, self.transpose_T)
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
@@ -141,9 +152,15 @@ changes from ``paper`` and why:
   from every goal still reads as irrational.
 """
 
+UNITY = EstimatorParams(phi_mode="mean", phi_threshold=0.2, transpose_T=True, smooth=5)
+"""The paper's parameters run the way the authors' public Unity code runs them (T indexed transposed, φ
+from the mean over goals with threshold 0.2, the label smoothed by a 5-sample mode): for comparing with
+recordings made by that code. Not the paper."""
+
 PRESETS: dict[str, EstimatorParams] = {
     "paper": EstimatorParams(),
     "hair": HAIR,
+    "unity": UNITY,
 }
 """Named parameter sets. ``paper`` reproduces the HAIR paper and must never change; ``hair`` is the
 improved preset (see the README, "Estimator quality")."""
