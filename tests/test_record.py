@@ -140,3 +140,22 @@ def test_hair_plot_draws_a_grid_from_several_recordings(paper_run, tmp_path):
     assert main(["plot", str(rrd), str(rrd.parent), "-o", str(fig), "--title", "a", "--title", "b"]) == 0
     assert fig.stat().st_size > 10_000
     assert main(["plot", str(tmp_path / "missing.rrd"), "-o", str(fig)]) == 2
+
+
+def test_a_broken_recording_is_a_clear_error(tmp_path):
+    from hair.plot import RecordingReadError
+
+    bad = tmp_path / "broken.rrd"
+    bad.write_bytes(b"this is not a recording")
+    with pytest.raises(RecordingReadError, match="broken.rrd"):
+        read_probabilities(bad)
+    assert main(["plot", str(bad), "-o", str(tmp_path / "x.png")]) == 2
+
+
+def test_bad_record_settings_are_rejected():
+    from hair.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="images_hz"):
+        RecordConfig(images_hz=-1)
+    with pytest.raises(InvalidInputError, match="flush_every_s"):
+        RecordConfig(flush_every_s=0)
