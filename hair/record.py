@@ -11,6 +11,7 @@ Entity tree (timeline ``sim_time``; constant things are static)::
     world/human/head/hmd                       pinhole camera and the HMD's rendered view
     world/human/gaze                           the gaze ray
     world/human/hand_right/keypoints, /bones   the 21 tracked keypoints (empty while tracking is lost)
+    world/human/arm_right                      the worker's arm, shoulder-elbow-wrist (drawn, not simulated)
     estimate/probability/<state>               P(goal..., unknown, irrational): the paper's plot
     estimate/validation/<goal>, estimate/phi   the validation vector and the rationality indicator
     estimate/state, estimate/tracking          the MAP state as text; 1 while the hand is tracked, 0 lost
@@ -101,6 +102,27 @@ def _geom_archetype(m: mujoco.MjModel, g: int):
     return None
 
 
+_SHOULDER = np.array([0.0, -0.18, 1.36])  # right shoulder in the body frame (hair.sim.script.SHOULDER)
+_ARM_M = 0.72  # shoulder-to-wrist length of a straight arm
+
+
+def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list) -> np.ndarray:
+    """Shoulder, elbow, wrist polylines of the worker's right arm for the recording (the rig itself has
+    no arm): the elbow drops below the shoulder-wrist line so the two halves keep the arm's length (or
+    the arm is straight when the hand is further). Shape (n, 3, 3); a lost hand folds the arm to the
+    shoulder."""
+    x, y, z, w = body_xyzw[:, 0], body_xyzw[:, 1], body_xyzw[:, 2], body_xyzw[:, 3]
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    shoulder = body_pos + np.stack([c * _SHOULDER[0] - s_ * _SHOULDER[1], s_ * _SHOULDER[0] + c * _SHOULDER[1],
+                                    np.full_like(c, _SHOULDER[2])], axis=1)
+    wrist = np.array([shoulder[k] if kp is None else kp[0] for k, kp in enumerate(keypoints)])
+    d = np.linalg.norm(wrist - shoulder, axis=1)
+    drop = np.sqrt(np.maximum((_ARM_M / 2) ** 2 - (d / 2) ** 2, 0.0))
+    elbow = 0.5 * (shoulder + wrist) - drop[:, None] * np.array([0.0, 0.0, 1.0])
+    return np.stack([shoulder, elbow, wrist], axis=1)
+
+
 class Recorder:
     """A recording of one run: a file, a live viewer, or both.
 
@@ -158,6 +180,8 @@ class Recorder:
                     rec.log(entity, arch, static=True)
         self._links = self._log_meshes(cell, ARM_PREFIX, "world/ur5", alpha=1.0)
         self._ghost = self._log_meshes(cell, GHOST_PREFIX, "world/ghost", alpha=0.3)
+        # Static style only: static strips would hide the per-sample ones.
+        rec.log("world/human/arm_right", rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
         if self._ghost:
             rec.log("world/hologram", rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
         cam = cell.id("camera", HUMAN_PREFIX + "hmd")
@@ -294,6 +318,10 @@ class Recorder:
             self._send("world/human/hand_right/bones", t,
                        rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))
             self._send("estimate/tracking", t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
+            body_pos = pos[:, len(self._links)]
+            body_rot = quat[:, len(self._links)]
+            arms = _arm_strips(body_pos, body_rot, [r[7] for r in rows])
+            self._send("world/human/arm_right", t, rr.LineStrips3D.columns(strips=arms).partition([1] * len(rows)))
             probs = np.array([r[8] for r in rows])
             for k, label in enumerate(self._labels):
                 self._send(f"estimate/probability/{label}", t, rr.Scalars.columns(scalars=probs[:, k]))

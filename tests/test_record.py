@@ -54,7 +54,8 @@ def test_the_recording_holds_workcell_worker_and_estimate(paper_run):
         assert f"/world/goals/{goal}" in entities and f"/estimate/probability/{goal}" in entities
         assert f"/truth/{goal}" in entities and f"/estimate/validation/{goal}" in entities
     for name in ("/world/table/table_top", "/world/human/head", "/world/human/head/hmd", "/world/human/gaze",
-                 "/world/human/hand_right/keypoints", "/world/human/hand_right/bones", "/estimate/state",
+                 "/world/human/hand_right/keypoints", "/world/human/hand_right/bones", "/world/human/arm_right",
+                 "/estimate/state",
                  "/estimate/probability/unknown", "/estimate/probability/irrational", "/estimate/tracking"):
         assert name in entities, name
 
