@@ -101,3 +101,11 @@ def test_cli_reports_bad_parameters_without_a_traceback(capsys):
     code = main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "--param", "alpha"])
     assert code == 2
     assert "--param must look like key=value, got 'alpha'" in capsys.readouterr().err
+
+
+def test_cli_parameters_are_typed_by_the_preset(capsys):
+    from hair.estimation import resolve_params
+
+    assert resolve_params("hair", gaze_updates="no", m="5", commit="none").gaze_updates is False
+    assert main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "--param", "gaze_updates=maybe"]) == 2
+    assert "parameter gaze_updates must be true or false, got 'maybe'" in capsys.readouterr().err

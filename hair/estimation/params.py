@@ -176,13 +176,16 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
         like = 0.5
     try:
         if isinstance(like, bool):
+            if raw.lower() not in ("1", "true", "yes", "0", "false", "no"):
+                raise ValueError(raw)
             return raw.lower() in ("1", "true", "yes")
         if isinstance(like, int):
             return int(raw)
         if isinstance(like, float):
             return float(raw)
     except ValueError as exc:
-        raise InvalidInputError(f"parameter {name} must be a {type(like).__name__}, got {raw!r}") from exc
+        kind = "true or false" if isinstance(like, bool) else f"a {type(like).__name__}"
+        raise InvalidInputError(f"parameter {name} must be {kind}, got {raw!r}") from exc
     return raw
 
 
