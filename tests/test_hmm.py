@@ -2,8 +2,8 @@ import math
 
 import numpy as np
 import pytest
-from hmmlearn.base import BaseHMM
 
+from hair.bench.reference import reference_model
 from hair.errors import InvalidInputError
 from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
 
@@ -45,22 +45,6 @@ def test_transition_rejects_non_probabilities(name, value):
         Transition(**params)
 
 
-class _LogEmissionHMM(BaseHMM):
-    """hmmlearn's generic HMM decoding precomputed log-emissions (X is log B)."""
-
-    def _compute_log_likelihood(self, X):
-        return X
-
-    def _get_n_fit_scalars_per_param(self):
-        return {}
-
-    def _init(self, X, lengths=None):
-        pass
-
-    def _check(self):
-        pass
-
-
 @pytest.mark.parametrize("g", [0, 1, 3, 8])
 def test_viterbi_path_equals_hmmlearn_decode(g):
     rng = np.random.default_rng(100 + g)
@@ -71,9 +55,7 @@ def test_viterbi_path_equals_hmmlearn_decode(g):
         dec = ViterbiDecoder(tr, g, lag=n)
         for row in log_b.tolist():
             assert dec.step(row)
-        model = _LogEmissionHMM(n_components=g + 2)
-        model.startprob_ = np.r_[np.zeros(g), 1.0, 0.0]
-        model.transmat_ = tr.matrix(g)
+        model = reference_model(np.r_[np.zeros(g), 1.0, 0.0], tr.matrix(g))
         _, expected = model.decode(log_b, algorithm="viterbi")
         assert dec.path() == expected.tolist()
 

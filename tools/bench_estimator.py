@@ -12,24 +12,10 @@ import statistics
 import time
 
 import numpy as np
-from hmmlearn.base import BaseHMM
 
+from hair.bench.reference import reference_model
 from hair.estimation import GoalEstimator, Transition
 from hair.types import Goal, Observation
-
-
-class _LogEmissionHMM(BaseHMM):
-    def _compute_log_likelihood(self, X):
-        return X
-
-    def _get_n_fit_scalars_per_param(self):
-        return {}
-
-    def _init(self, X, lengths=None):
-        pass
-
-    def _check(self):
-        pass
 
 
 def _goals(g: int, rng: np.random.Generator) -> list[Goal]:
@@ -77,9 +63,7 @@ def main() -> None:
     # The paper's expandable emission matrix: every sample re-decodes the whole sequence.
     n = 10_000
     log_b = np.log(rng.dirichlet(np.ones(5), size=n))
-    model = _LogEmissionHMM(n_components=5)
-    model.startprob_ = np.r_[0.0, 0.0, 0.0, 1.0, 0.0]
-    model.transmat_ = Transition(0.3, 0.05, 0.05, 0.1).matrix(3)
+    model = reference_model(np.r_[0.0, 0.0, 0.0, 1.0, 0.0], Transition(0.3, 0.05, 0.05, 0.1).matrix(3))
     reps = []
     for _ in range(20):
         t0 = time.perf_counter()

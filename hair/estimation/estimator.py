@@ -248,11 +248,16 @@ class GoalEstimator:
                 extra = [p.kappa_near if (j == k and d[k] < p.near_m) else 0.0 for j in range(len(d))]
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor)
+        return self._fold_one(obs, b, varr, phi)
+
+    def _fold_one(self, obs: Observation, b: Sequence[float], v: np.ndarray, phi: float) -> Estimate:
+        """Fold one emission into the decoders and make the sample's Estimate (the belief stands, with
+        ``updated`` False, if the emission zeroed every state)."""
         if self._step(b):
-            self._last = self._belief(obs.t, True, varr, phi, obs.gaze is not None)
+            self._last = self._belief(obs.t, True, v, phi, obs.gaze is not None)
         else:
             last = self._last
-            self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
+            self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, v, phi)
         return self._last
 
     def _gaze_update(self, obs: Observation) -> Estimate:
@@ -265,12 +270,7 @@ class GoalEstimator:
         varr = _readonly(np.array(s))
         b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin,
                                     unknown_floor=p.unknown_floor)
-        if self._step(b):
-            self._last = self._belief(obs.t, True, varr, phi, obs.gaze is not None)
-        else:
-            last = self._last
-            self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, varr, phi)
-        return self._last
+        return self._fold_one(obs, b, varr, phi)
 
     def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> tuple[np.ndarray, np.ndarray]:
         """Motion and gaze validation (m, s) for a batch of updates: points in as sequences of n (x, y, z),
