@@ -11,10 +11,7 @@ from hair.sim.sensors import SensorConfig
 
 def script(s):
     s.hold(1.0)
-    for k, goal in enumerate(("cylinder", "sphere", "cube", "cylinder", "sphere")):
-        if k:
-            s.lift(0.05, duration=0.15)
-        s.reach(goal, duration=1.2).hold(2.5)
+    s.visit(("cylinder", "sphere", "cube", "cylinder", "sphere"), hold=2.5)
 
 
 SCENARIO = Scenario("assist", __doc__, layout="paper_arc", script=script,

@@ -10,10 +10,7 @@ from hair.sim.sensors import SensorConfig
 
 def script(s):
     s.hold(0.5)
-    for k, goal in enumerate(("cylinder", "cube", "sphere")):
-        if k:
-            s.lift(0.05, duration=0.15)
-        s.reach(goal, duration=1.2).hold(0.8)
+    s.visit(("cylinder", "cube", "sphere"))
 
 
 SCENARIO = Scenario("paper_test1", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))

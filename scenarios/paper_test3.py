@@ -12,10 +12,7 @@ from hair.sim.sensors import SensorConfig
 
 def script(s):
     s.hold(0.5)
-    for k, goal in enumerate(("sphere", "cube", "cylinder")):
-        if k:
-            s.lift(0.05, duration=0.15)
-        s.reach(goal, duration=1.2).hold(0.8)
+    s.visit(("sphere", "cube", "cylinder"))
     s.retract(1.0)
     s.turn_body(2 * math.pi, duration=5.0)
     s.hold(0.5)

@@ -12,10 +12,7 @@ from hair.sim.sensors import SensorConfig
 
 def script(s):
     s.hold(1.0)
-    for k, goal in enumerate(("cylinder", "sphere", "cube", "cylinder", "sphere")):
-        if k:
-            s.lift(0.05, duration=0.15)
-        s.reach(goal, duration=1.2).hold(1.5)
+    s.visit(("cylinder", "sphere", "cube", "cylinder", "sphere"), hold=1.5)
     s.retract(1.0).hold(1.0)
 
 

@@ -231,6 +231,16 @@ class Script:
         self.now += duration
         return self
 
+    def visit(self, goals, duration: float = 1.2, hold: float = 0.8, lift: float = 0.05,
+              lift_duration: float = 0.15) -> "Script":
+        """Reach each goal in turn and rest on it for ``hold``, lifting the hand ``lift`` [m] off each
+        object before heading for the next (as a hand moving between objects does)."""
+        for k, goal in enumerate(goals):
+            if k:
+                self.lift(lift, duration=lift_duration)
+            self.reach(goal, duration=duration).hold(hold)
+        return self
+
     def retract(self, duration: float = 1.0) -> "Script":
         """Bring the hand back to rest (no goal)."""
         duration = self._duration(duration)
