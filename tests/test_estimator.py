@@ -370,3 +370,77 @@ def test_the_unity_preset_runs_the_paper_parameters_the_unity_way(goals):
     assert est.params.phi_mode == "mean" and est.params.phi_threshold == 0.2
     estimates = est.run(reach(REST, goals[1].position, 1.2))
     assert np.isfinite([e.probs for e in estimates]).all()
+
+
+# -- the hair preset's dwell evidence and hand low-pass ----------------------------------------------
+
+LIKELIHOOD = dict(decoder="forward", emission="likelihood", kappa=5.0, kappa_gaze=50.0, commit=0.8, min_step=0.05,
+                  dwell=0.0, hand_tau=0.0, gaze_updates=False, kappa_near=0.0, commit_no_gaze=None)
+
+
+def _rest_at(point, t0: float, duration: float, rate: float = 60.0) -> list[Observation]:
+    return [Observation(t0 + k / rate, np.asarray(point, float)) for k in range(1, int(duration * rate) + 1)]
+
+
+def test_dwell_names_the_goal_a_still_hand_rests_at(goals):
+    """Without gaze, a hand resting on the cube says nothing in the paper (no motion, no update); with
+    dwell evidence it names the cube, and sooner for a larger dwell."""
+    trace = _rest_at(goals[1].position, 0.0, 1.0)
+    assert not any(e.updated for e in _GoalEstimator(goals, **LIKELIHOOD).run(trace))
+    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), None)  # noqa: E731
+    slow = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 5.0}).run(trace)
+    fast = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 40.0}).run(trace)
+    assert all(e.updated for e in fast[1:])
+    assert fast[-1].state == "cube" and first(fast) is not None
+    assert first(slow) is None or first(slow) > first(fast)
+
+
+def test_dwell_needs_a_goal_within_near_m(goals):
+    """A hand resting 20 cm from every goal brings no dwell update."""
+    trace = _rest_at(np.array(goals[1].position) - [0.2, 0.0, 0.0], 0.0, 0.5)
+    est = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 40.0, "near_m": 0.05})
+    assert not any(e.updated for e in est.run(trace))
+
+
+def test_dwell_evidence_after_a_tracking_gap_is_capped(goals):
+    """The first sample after a long tracking loss brings at most 0.1 s of dwell evidence."""
+    target = goals[1].position
+    gap = [Observation(0.0, target), Observation(0.05, target), Observation(0.15, target)]
+    long_gap = [Observation(0.0, target), Observation(0.05, target), Observation(5.0, target)]
+    a = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 10.0}).run(gap)
+    b = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 10.0}).run(long_gap)
+    np.testing.assert_allclose(a[-1].probs, b[-1].probs, atol=1e-12)
+    assert a[-1].probs[1] > a[1].probs[1]
+
+
+def test_hand_low_pass_averages_tracking_noise(goals, rng):
+    """On a noisy reach the low-passed hand moves more consistently towards the true goal: the
+    validation of the true goal is higher on average, and wrong updates rarer."""
+    trace = reach(REST, goals[1].position, 1.5, rate=90)
+    noisy = [Observation(o.t, o.hand + rng.normal(0, 0.02, 3)) for o in trace]
+    means = {}
+    for tau in (0.0, 0.05):
+        es = [e for e in _GoalEstimator(goals, **{**LIKELIHOOD, "hand_tau": tau}).run(noisy) if e.updated]
+        means[tau] = np.mean([e.validation[1] for e in es])
+    assert means[0.05] > means[0.0] + 0.05
+
+
+def test_hand_low_pass_restarts_after_a_tracking_loss(goals):
+    """A hand that reappears elsewhere is taken where it is, not dragged from where it was lost."""
+    a, b = np.array(goals[0].position) + [-0.3, 0, 0.1], np.array(goals[2].position) + [-0.1, 0, 0.05]
+    trace = [Observation(0.0, a), Observation(0.1, None), Observation(0.2, b)]
+    kw = dict(LIKELIHOOD, min_step=0.0)
+    plain = _GoalEstimator(goals, **kw).run(trace)
+    smooth = _GoalEstimator(goals, **{**kw, "hand_tau": 0.2}).run(trace)
+    np.testing.assert_allclose(smooth[-1].validation, plain[-1].validation, atol=1e-12)
+
+
+@pytest.mark.parametrize("params, fragment", [
+    (dict(dwell=-1.0), "dwell must be a finite number >= 0, got -1.0"),
+    (dict(dwell=float("nan")), "dwell must be a finite number >= 0, got nan"),
+    (dict(hand_tau=float("inf")), "hand_tau must be a finite number >= 0, got inf"),
+    (dict(preset="paper", dwell=5.0), "dwell needs emission='likelihood', got dwell=5.0 with emission='paper'"),
+])
+def test_dwell_and_hand_tau_reject_bad_values(goals, params, fragment):
+    with pytest.raises(InvalidInputError, match=fragment):
+        _GoalEstimator(goals, **params)

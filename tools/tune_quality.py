@@ -27,10 +27,20 @@ from hair.bench.reaches import make_suite
 
 
 WRONG_WEIGHT = 4.0
+TARGETS = {"final_accuracy": 0.98, "median_lock_fraction": 0.30, "wrong_commits": 0.02}
+SHORTFALL = False
+
+
+def shortfall(row: dict) -> float:
+    """Total distance from the issue's targets (0 when all three are met)."""
+    return (max(0.0, TARGETS["final_accuracy"] - row["final_accuracy"])
+            + max(0.0, row["median_lock_fraction"] - TARGETS["median_lock_fraction"])
+            + max(0.0, row["wrong_commits"] - TARGETS["wrong_commits"]))
 
 
 def _score(row: dict) -> float:
-    return row["final_accuracy"] - row["median_lock_fraction"] - WRONG_WEIGHT * row["wrong_commits"]
+    base = row["final_accuracy"] - row["median_lock_fraction"] - WRONG_WEIGHT * row["wrong_commits"]
+    return base - 10.0 * shortfall(row) if SHORTFALL else base
 
 
 def _log_uniform(rng, lo, hi):
@@ -55,6 +65,9 @@ def _hair_params(rng) -> dict:
         "kappa_near": round(float(rng.uniform(0.0, 4.0)), 3),
         "near_m": round(float(rng.uniform(0.02, 0.08)), 3),
         "unknown_floor": round(float(rng.uniform(2.0, 10.0)), 3),
+        "dwell": round(_log_uniform(rng, 2, 100), 3),
+        "hand_tau": round(float(rng.uniform(0.0, 0.15)), 3),
+        "commit_no_gaze": round(float(rng.uniform(0.5, 0.97)), 3),
     }
 
 
@@ -67,10 +80,13 @@ def _around_hair(rng) -> dict:
     base = dataclasses.asdict(HAIR)
     out = {k: base[k] for k in ("validation", "decoder", "emission", "beta_per_goal", "gaze_updates", "m")}
     for key, hi in (("kappa", 100), ("kappa_gaze", 1000), ("unknown_margin", 10), ("kappa_near", 10),
-                    ("near_m", 0.1), ("min_step", 0.1), ("alpha", 0.5), ("unknown_floor", 20)):
+                    ("near_m", 0.1), ("min_step", 0.1), ("alpha", 0.5), ("unknown_floor", 20), ("dwell", 200),
+                    ("hand_tau", 0.3)):
         out[key] = round(float(min(hi, base[key] * math.exp(rng.normal(0.0, 0.3)))), 4)
     out["beta"] = round(float(min(0.9, base["beta"] * math.exp(rng.normal(0.0, 0.3)))), 4)
-    out["commit"] = round(float(min(0.97, max(0.5, base["commit"] + rng.normal(0.0, 0.05)))), 3)
+    for key in ("commit", "commit_no_gaze"):
+        start = base[key] if base[key] is not None else base["commit"]
+        out[key] = round(float(min(0.97, max(0.5, start + rng.normal(0.0, 0.05)))), 3)
     return out
 
 
@@ -106,9 +122,11 @@ def main() -> None:
     parser.add_argument("--only", choices=["hair", "peers"], default=None)
     parser.add_argument("--around", action="store_true", help="search near the current hair preset")
     parser.add_argument("--wrong-weight", type=float, default=4.0, help="weight of wrong commits in the score")
+    parser.add_argument("--shortfall", action="store_true",
+                        help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
-    global WRONG_WEIGHT
-    WRONG_WEIGHT = args.wrong_weight
+    global WRONG_WEIGHT, SHORTFALL
+    WRONG_WEIGHT, SHORTFALL = args.wrong_weight, args.shortfall
     rng = np.random.default_rng(args.seed)
     reaches = make_suite(split="tune")
     print(f"tuning on {len(reaches)} reaches of the tuning half")

@@ -35,6 +35,9 @@ SCALAR_GOALS = 12
 overhead dominates for a handful of goals); above it, with the batched numpy forms."""
 
 _NAN3 = (float("nan"),) * 3
+_MAX_DWELL_DT = 0.1
+"""Dwell evidence accrues over at most this long a gap between hand samples [s] (so a hand that reappears
+after a tracking loss does not bring the whole gap's evidence at once)."""
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -131,6 +134,8 @@ class GoalEstimator:
         if self._forward is not None:
             self._forward.reset()
         self._prev: tuple[float, float, float] | None = None  # l': hand position of the previous update
+        self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
+        self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
@@ -215,16 +220,27 @@ class GoalEstimator:
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
         moved = False
-        if obs.hand is not None:
+        hand = None
+        dt = 0.0
+        if obs.hand is None:
+            self._smoothed = None
+        else:
             hand = tuple(obs.hand.tolist())
             prev = self._prev
+            if self._t_hand is not None:
+                dt = min(max(obs.t - self._t_hand, 0.0), _MAX_DWELL_DT)
+            self._t_hand = obs.t
+            if p.hand_tau > 0:
+                hand = self._smooth_hand(hand, dt)
             if prev is None:
                 self._prev = hand
             elif math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > p.min_step:
                 moved = True
         if not moved:
-            if p.gaze_updates and obs.head is not None and self._points:
-                return self._gaze_update(obs)
+            if p.emission == "likelihood" and self._points:
+                dwell = self._near_evidence(hand, p.dwell * dt) if (hand is not None and p.dwell > 0) else None
+                if (p.gaze_updates and obs.head is not None) or dwell is not None:
+                    return self._still_update(obs, dwell)
             return self._stand(obs.t)
         self._prev = hand
         head = None if obs.head is None else tuple(obs.head.tolist())
@@ -241,14 +257,30 @@ class GoalEstimator:
         if p.emission == "paper":
             b = emission_one(v, phi, p.phi_threshold)
         else:
-            extra = None
-            if p.kappa_near > 0 and self._points:
-                d = [math.hypot(hand[0] - x, hand[1] - y, hand[2] - z) for x, y, z in self._points]
-                k = d.index(min(d))
-                extra = [p.kappa_near if (j == k and d[k] < p.near_m) else 0.0 for j in range(len(d))]
+            extra = self._near_evidence(hand, p.kappa_near) if (p.kappa_near > 0 and self._points) else None
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor)
         return self._fold_one(obs, b, varr, phi)
+
+    def _smooth_hand(self, hand: tuple[float, float, float], dt: float) -> tuple[float, float, float]:
+        """First-order low-pass of the hand point with time constant ``hand_tau`` (restarts after a
+        tracking loss): tracking noise averages out over several samples before the direction is taken."""
+        s = self._smoothed
+        if s is None:
+            self._smoothed = hand
+            return hand
+        w = 1.0 - math.exp(-dt / self.params.hand_tau)
+        self._smoothed = (s[0] + w * (hand[0] - s[0]), s[1] + w * (hand[1] - s[1]), s[2] + w * (hand[2] - s[2]))
+        return self._smoothed
+
+    def _near_evidence(self, hand: tuple[float, float, float], nats: float) -> list[float] | None:
+        """At-goal evidence: ``nats`` for the goal nearest the hand if it lies within ``near_m``, else
+        None (no goal is near, or no evidence)."""
+        d = [math.hypot(hand[0] - x, hand[1] - y, hand[2] - z) for x, y, z in self._points]
+        k = d.index(min(d))
+        if d[k] >= self.params.near_m or nats <= 0.0:
+            return None
+        return [nats if j == k else 0.0 for j in range(len(d))]
 
     def _fold_one(self, obs: Observation, b: Sequence[float], v: np.ndarray, phi: float) -> Estimate:
         """Fold one emission into the decoders and make the sample's Estimate (the belief stands, with
@@ -260,17 +292,22 @@ class GoalEstimator:
             self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, v, phi)
         return self._last
 
-    def _gaze_update(self, obs: Observation) -> Estimate:
-        """An update from the gaze alone (``gaze_updates``): the hand is still, lost or not yet seen, so
-        the motion validation is neutral (m = 1, no motion evidence) and only the gaze speaks."""
+    def _still_update(self, obs: Observation, dwell: list[float] | None) -> Estimate:
+        """An update while the hand is still, lost or not yet seen: the motion validation is neutral
+        (m = 1) and only the gaze (``gaze_updates``) and the dwell at a goal (``dwell``) speak. Without
+        a gaze, the φ window sees the dwelt-at goal as the one the hand is consistent with."""
         p = self.params
-        s = gaze_validation_one(tuple(obs.head.tolist()), tuple(obs.gaze.tolist()), self._points)
+        if p.gaze_updates and obs.head is not None:
+            s = gaze_validation_one(tuple(obs.head.tolist()), tuple(obs.gaze.tolist()), self._points)
+            v = list(s)
+        else:
+            s = [1.0] * len(self._points)
+            v = [1.0 if e > 0.0 else 0.0 for e in dwell]
         m = [1.0] * len(s)
-        phi = self._push(list(s))
-        varr = _readonly(np.array(s))
-        b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin,
+        phi = self._push(v)
+        b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, dwell,
                                     unknown_floor=p.unknown_floor)
-        return self._fold_one(obs, b, varr, phi)
+        return self._fold_one(obs, b, _readonly(np.array(v)), phi)
 
     def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> tuple[np.ndarray, np.ndarray]:
         """Motion and gaze validation (m, s) for a batch of updates: points in as sequences of n (x, y, z),
@@ -286,8 +323,8 @@ class GoalEstimator:
         for o in obs:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
-        if self.params.gaze_updates:
-            # Which samples update depends on the gaze as well as the hand: the online path decides.
+        if self.params.gaze_updates or self.params.dwell > 0 or self.params.hand_tau > 0:
+            # Which samples update depends on the gaze and the dwell as well: the online path decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:

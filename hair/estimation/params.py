@@ -41,6 +41,12 @@ class EstimatorParams:
             update that fits no goal well (e.g. the gaze points at none) leaves unknown likely (inf: off).
         kappa_near, near_m: At-goal evidence of the ``likelihood`` emission: the goal nearest the hand
             gains kappa_near nats while the hand is within near_m [m] of it (0: none).
+        dwell: At-goal evidence while the hand rests [nats per second] (``likelihood`` only): a sample whose
+            hand did not move beyond ``min_step`` but lies within ``near_m`` of a goal still updates, the
+            nearest goal gaining dwell x (time since the previous hand sample, at most 0.1 s); 0: off
+            (the paper never updates a still hand).
+        hand_tau: Time constant [s] of a first-order low-pass on the hand point before anything else (0:
+            off, the paper): tracking noise averages out before the motion direction is taken.
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
@@ -71,6 +77,8 @@ class EstimatorParams:
     kappa_near: float = 0.0
     near_m: float = 0.05
     unknown_floor: float = math.inf
+    dwell: float = 0.0
+    hand_tau: float = 0.0
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
@@ -91,7 +99,7 @@ class EstimatorParams:
             )
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
-        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor"):
+        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
@@ -105,6 +113,8 @@ class EstimatorParams:
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.gaze_updates and self.emission != "likelihood":
             raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
+        if self.dwell > 0 and self.emission != "likelihood":
+            raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
         for name in ("commit", "commit_no_gaze"):
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
@@ -132,7 +142,7 @@ class EstimatorParams:
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=5.076, kappa_gaze=105.584, unknown_margin=1.669, kappa_near=2.0, near_m=0.05, min_step=0.0575,
-    alpha=0.0223, beta=0.671, commit=0.818, m=3, unknown_floor=4.0,
+    alpha=0.0223, beta=0.671, commit=0.818, m=3, unknown_floor=4.0, dwell=20.0, hand_tau=0.03, commit_no_gaze=0.9,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
