@@ -141,8 +141,9 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=5.076, kappa_gaze=105.584, unknown_margin=1.669, kappa_near=2.0, near_m=0.05, min_step=0.0575,
-    alpha=0.0223, beta=0.671, commit=0.818, m=3, unknown_floor=4.0, dwell=20.0, hand_tau=0.03, commit_no_gaze=0.9,
+    kappa=4.9728, kappa_gaze=166.6995, unknown_margin=2.2798, kappa_near=0.9844, near_m=0.0345, min_step=0.0592,
+    alpha=0.0148, beta=0.49, commit=0.795, commit_no_gaze=0.875, m=3, unknown_floor=9.4823, dwell=23.0844,
+    hand_tau=0.0311,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
