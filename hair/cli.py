@@ -121,7 +121,8 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import GROUPS, best_threshold, evaluate, plot_summary, resolve, summarise, write_csv
+    from hair.bench.quality import (GROUPS, best_threshold, evaluate, head_to_head, plot_summary, resolve, summarise,
+                                    write_csv)
     from hair.bench.reaches import make_suite
 
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
@@ -145,6 +146,13 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
             print(f"{name:<24}" + "".join(
                 f"{cells[v]['final_accuracy']:>8.2f}/{cells[v]['median_lock_fraction']:.2f}/{cells[v]['wrong_commits']:.2f}"
                 if v in cells else f"{'':>20}" for v in values))
+    if "hair" in best and len(best) > 1:
+        print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
+        for other, verdicts in head_to_head(overall).items():
+            worse = [k for k, v in verdicts.items() if v != "better"]
+            tail = "better on all three" if not worse else "not better on " + ", ".join(
+                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f})" for k in worse)
+            print(f"  vs {other:<22} " + " / ".join(verdicts.values()) + f"  -> {tail}")
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{args.split}.csv")
     png = plot_summary(overall, out / f"quality_{args.split}.png", title=f"reach suite, {args.split} half, {len(reaches)} reaches")

@@ -5,7 +5,7 @@ import pytest
 
 from hair.bench.quality import ESTIMATORS, Entry, best_threshold, evaluate, summarise
 from hair.bench.reaches import TUNE, goal_layout, make_suite
-from hair.errors import InvalidInputError
+from hair.errors import InvalidInputError, UnknownNameError
 
 
 def test_the_suite_is_reproducible_for_a_seed():
@@ -77,3 +77,22 @@ def test_unknown_estimator_names_list_the_estimators():
     with pytest.raises(UnknownNameError, match="estimators: "):
         resolve(["oracle"])
     assert isinstance(resolve(["hair"])[0], Entry)
+
+
+def test_head_to_head_compares_against_each_best_threshold():
+    from hair.bench.quality import head_to_head
+
+    def row(name, acc, lock, wrong):
+        return {"estimator": name, "group": "all", "reaches": 10, "final_accuracy": acc,
+                "median_lock_fraction": lock, "wrong_commits": wrong}
+
+    summary = [row("hair", 0.99, 0.2, 0.01), row("peer@0.5", 0.9, 0.1, 0.3), row("peer@0.9", 0.5, 0.5, 0.0),
+               row("other", 0.5, 0.2, 0.02)]
+    verdicts = head_to_head(summary)
+    # peer's best threshold by the tuning score is 0.9 (0.5 - 0.5 - 0 beats 0.9 - 0.1 - 1.2).
+    assert verdicts == {
+        "peer@0.9": {"final_accuracy": "better", "median_lock_fraction": "better", "wrong_commits": "worse"},
+        "other": {"final_accuracy": "better", "median_lock_fraction": "tie", "wrong_commits": "better"},
+    }
+    with pytest.raises(UnknownNameError, match="no estimator 'oracle'"):
+        head_to_head(summary, name="oracle")

@@ -23,8 +23,8 @@ from hair.estimation import GoalEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 
-__all__ = ["Entry", "ESTIMATORS", "GROUPS", "THRESHOLDS", "best_threshold", "evaluate", "resolve", "summarise",
-           "write_csv", "plot_summary"]
+__all__ = ["Entry", "ESTIMATORS", "GROUPS", "MEASURES", "THRESHOLDS", "best_threshold", "evaluate", "head_to_head",
+           "resolve", "summarise", "write_csv", "plot_summary"]
 
 THRESHOLDS = (0.5, 0.7, 0.9)
 GROUPS = ("layout", "goals", "spacing", "rate", "noise", "gaze", "path")
@@ -134,6 +134,30 @@ def best_threshold(summary: Sequence[dict[str, Any]], score: Callable[[dict], fl
         if base not in best or score(row) > score(best[base]):
             best[base] = row
     return best
+
+
+MEASURES = (("final_accuracy", 1.0), ("median_lock_fraction", -1.0), ("wrong_commits", -1.0))
+"""The three measures and their sense (+1: higher is better)."""
+
+
+def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: int = 3) -> dict[str, dict[str, str]]:
+    """``name`` against every other estimator at its best threshold (overall rows): per opponent and
+    measure, "better", "tie" or "worse" (compared at ``digits`` decimals, as the table prints them)."""
+    overall = [r for r in summary if r["group"] == "all"]
+    best = best_threshold(overall)
+    if name not in best:
+        raise UnknownNameError(f"no estimator {name!r} in the summary; estimators: {sorted(best)}")
+    mine = best[name]
+    out: dict[str, dict[str, str]] = {}
+    for base, row in best.items():
+        if base == name:
+            continue
+        verdicts = {}
+        for key, sense in MEASURES:
+            diff = sense * (round(mine[key], digits) - round(row[key], digits))
+            verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
+        out[row["estimator"]] = verdicts
+    return out
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
