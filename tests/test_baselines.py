@@ -66,8 +66,37 @@ def test_commit_names_a_goal_only_past_the_threshold():
         commit(post, ["a", "b"], 0.0)
 
 
-@pytest.mark.parametrize("peer, kwargs", [(CostInference, dict(beta=0)), (AngleFilter, dict(switch=1.0)),
-                                          (NearestGoal, dict(tau=-1)), (GazeOnly, dict(kappa=float("nan")))])
-def test_bad_peer_parameters_are_rejected(peer, kwargs):
-    with pytest.raises(InvalidInputError):
+@pytest.mark.parametrize("peer, kwargs, fragment", [
+    (CostInference, dict(beta=0), "beta must be a finite number > 0, got 0"),
+    (AngleFilter, dict(switch=1.0), "switch must lie in"),
+    (NearestGoal, dict(tau=-1), "tau must be a finite number > 0, got -1"),
+    (GazeOnly, dict(kappa=float("nan")), "kappa must be a finite number > 0, got nan"),
+    (CostInference, dict(hand_tau=-0.1), "hand_tau must be a finite number >= 0, got -0.1"),
+    (AngleFilter, dict(hand_tau=float("inf")), "hand_tau must be a finite number >= 0, got inf"),
+])
+def test_bad_peer_parameters_are_rejected(peer, kwargs, fragment):
+    with pytest.raises(InvalidInputError, match=fragment):
         peer(**kwargs)
+
+
+def test_hand_low_pass_is_a_first_order_lag_that_restarts_after_a_loss():
+    from hair.estimation.baselines import _low_pass
+
+    t = np.arange(6) * 0.1
+    hand = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 0], [np.nan] * 3, [5, 0, 0], [5, 0, 0]], dtype=float)
+    out = _low_pass(t, hand, 0.1)
+    w = 1 - np.exp(-1.0)
+    assert out[1, 0] == pytest.approx(w) and out[2, 0] == pytest.approx(w + w * (1 - w))
+    assert np.isnan(out[3, 0]) and out[4, 0] == 5.0  # restarts where the hand reappears
+    assert _low_pass(t, hand, 0.0) is hand
+
+
+def test_low_passed_cost_inference_jitters_less_on_a_noisy_reach():
+    rng = np.random.default_rng(3)
+    clean = np.linspace([0, 0, 0], [0.8, 0.1, 0], 40)
+    obs = _line(clean + rng.normal(0, 0.02, clean.shape), dt=1 / 60)
+    goals = [A, B, Goal("c", [0.6, 0.6, 0.0])]
+    raw = CostInference(beta=10.0).posteriors(goals, obs)[:, 0]
+    smooth = CostInference(beta=10.0, hand_tau=0.05).posteriors(goals, obs)[:, 0]
+    jitter = lambda p: np.abs(np.diff(p)).sum()  # noqa: E731
+    assert jitter(smooth) < 0.6 * jitter(raw)

@@ -1,16 +1,15 @@
 """Tune the ``hair`` preset and every peer on the tuning half of the reach suite (issue 6).
 
 A seeded random search over each estimator's own parameters, scored on the tuning half only by
-final accuracy - median lock fraction - w x wrong commits (w = --wrong-weight, 4 by default; peers at
-their best threshold). Prints the
-best parameters found; they are copied by hand into hair/estimation/params.py (``hair``) and
-hair/bench/quality.py (the peers), so the held-out half never informs them.
+final accuracy - median lock fraction - w x wrong commits (w = --wrong-weight, 10 by default, the bench's
+``WRONG_WEIGHT``; peers at their best threshold), optionally minus 10 x the shortfall against the issue's
+targets (--shortfall). Prints the best parameters found; they are copied by hand into
+hair/estimation/params.py (``hair``) and hair/bench/quality.py (the peers), so the held-out half never
+informs them.
 
-The score favours early locks; for the ``hair`` preset the candidates of several searches (random, and
-``--around`` the preset) were compared by their total shortfall against the targets on the tuning half
-(final accuracy >= 0.98, median lock <= 0.30, wrong commits <= 0.02), and the smallest kept: 0.968 /
-0.273 / 0.027 (shortfall 0.019) against, e.g., 0.903 / 0.069 / 0.010 (0.077) and 0.977 / 0.312 / 0.032
-(0.027).
+The current ``hair`` preset came from ``--only hair --around --shortfall --wrong-weight 10 --trials 100
+--seed 5`` (around an earlier search's best), the peers from ``--only peers --peer-trials 60
+--seed 2`` (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
 
     python tools/tune_quality.py [--trials 150] [--seed 1]
 """
@@ -22,11 +21,12 @@ import math
 
 import numpy as np
 
+from hair.bench import quality
 from hair.bench.quality import Entry, evaluate, summarise
 from hair.bench.reaches import make_suite
 
 
-WRONG_WEIGHT = 4.0
+WRONG_WEIGHT = quality.WRONG_WEIGHT
 TARGETS = {"final_accuracy": 0.98, "median_lock_fraction": 0.30, "wrong_commits": 0.02}
 SHORTFALL = False
 
@@ -39,7 +39,7 @@ def shortfall(row: dict) -> float:
 
 
 def _score(row: dict) -> float:
-    base = row["final_accuracy"] - row["median_lock_fraction"] - WRONG_WEIGHT * row["wrong_commits"]
+    base = quality.score(row, WRONG_WEIGHT)
     return base - 10.0 * shortfall(row) if SHORTFALL else base
 
 
@@ -90,12 +90,18 @@ def _around_hair(rng) -> dict:
     return out
 
 
+def _tau(rng) -> float:
+    """A hand low-pass time constant: none in a third of the draws, else 10-150 ms."""
+    return 0.0 if rng.random() < 1 / 3 else round(float(rng.uniform(0.01, 0.15)), 3)
+
+
 PEER_SPACES = {
-    "cost_inference": lambda rng: {"beta": round(_log_uniform(rng, 1, 200), 3)},
+    "cost_inference": lambda rng: {"beta": round(_log_uniform(rng, 1, 200), 3), "hand_tau": _tau(rng)},
     "angle_filter": lambda rng: {"kappa": round(_log_uniform(rng, 0.1, 10), 3), "switch": round(_log_uniform(rng, 0.001, 0.2), 4),
-                                 "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3)},
+                                 "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3), "hand_tau": _tau(rng)},
     "angle_filter_gaze": lambda rng: {"kappa": round(_log_uniform(rng, 0.1, 10), 3), "switch": round(_log_uniform(rng, 0.001, 0.2), 4),
-                                      "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3), "kappa_gaze": round(_log_uniform(rng, 1, 400), 3)},
+                                      "min_speed": round(_log_uniform(rng, 0.01, 1.0), 3), "kappa_gaze": round(_log_uniform(rng, 1, 400), 3),
+                                      "hand_tau": _tau(rng)},
     "nearest_goal": lambda rng: {"tau": round(_log_uniform(rng, 0.005, 0.3), 4)},
     "gaze_only": lambda rng: {"kappa": round(_log_uniform(rng, 5, 2000), 3)},
 }
@@ -121,7 +127,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--only", choices=["hair", "peers"], default=None)
     parser.add_argument("--around", action="store_true", help="search near the current hair preset")
-    parser.add_argument("--wrong-weight", type=float, default=4.0, help="weight of wrong commits in the score")
+    parser.add_argument("--wrong-weight", type=float, default=quality.WRONG_WEIGHT,
+                        help="weight of wrong commits in the score")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()

@@ -23,10 +23,19 @@ from hair.estimation import GoalEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 
-__all__ = ["Entry", "ESTIMATORS", "GROUPS", "MEASURES", "THRESHOLDS", "best_threshold", "evaluate", "head_to_head",
+__all__ = ["Entry", "ESTIMATORS", "GROUPS", "MEASURES", "THRESHOLDS", "WRONG_WEIGHT", "best_threshold", "score", "evaluate", "head_to_head",
            "resolve", "summarise", "write_csv", "plot_summary"]
 
 THRESHOLDS = (0.5, 0.7, 0.9)
+WRONG_WEIGHT = 10.0
+"""How many lock-fraction points one wrong commit costs in the tuning score (a wrong commit moves the
+robot; a late one only waits)."""
+
+
+def score(row: dict[str, Any], wrong_weight: float = WRONG_WEIGHT) -> float:
+    """The tuning score of a summary row: final accuracy - median lock fraction - w x wrong commits."""
+    return row["final_accuracy"] - row["median_lock_fraction"] - wrong_weight * row["wrong_commits"]
+
 GROUPS = ("layout", "goals", "spacing", "rate", "noise", "gaze", "path")
 
 
@@ -124,14 +133,12 @@ def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dic
     return out
 
 
-def best_threshold(summary: Sequence[dict[str, Any]], score: Callable[[dict], float] | None = None) -> dict[str, dict]:
-    """Per estimator (thresholds folded), its best row by ``score`` (default: the tuning score, accuracy -
-    lock - 4 wrong, tools/tune_quality.py)."""
-    score = score or (lambda r: r["final_accuracy"] - r["median_lock_fraction"] - 4.0 * r["wrong_commits"])
+def best_threshold(summary: Sequence[dict[str, Any]], key: Callable[[dict], float] = score) -> dict[str, dict]:
+    """Per estimator (thresholds folded), its best row by ``key`` (default: the tuning score)."""
     best: dict[str, dict] = {}
     for row in summary:
         base = row["estimator"].split("@")[0]
-        if base not in best or score(row) > score(best[base]):
+        if base not in best or key(row) > key(best[base]):
             best[base] = row
     return best
 

@@ -38,15 +38,34 @@ def _hold_last(x: np.ndarray) -> np.ndarray:
     return x
 
 
+def _low_pass(t: np.ndarray, hand: np.ndarray, tau: float) -> np.ndarray:
+    """First-order low-pass of the hand samples with time constant ``tau`` [s] (0: unchanged); it
+    restarts after each tracking loss (NaN rows stay NaN), like the ``hair`` preset's ``hand_tau``."""
+    if tau <= 0.0:
+        return hand
+    out = hand.copy()
+    state, last_t = None, 0.0
+    for k in range(len(t)):
+        if np.isnan(hand[k, 0]):
+            state = None
+            continue
+        if state is None:
+            state = hand[k].copy()
+        else:
+            state = state + (1.0 - math.exp(-max(t[k] - last_t, 0.0) / tau)) * (hand[k] - state)
+        out[k], last_t = state, t[k]
+    return out
+
+
 def _softmax(logits: np.ndarray) -> np.ndarray:
     z = logits - logits.max(axis=1, keepdims=True)
     e = np.exp(z)
     return e / e.sum(axis=1, keepdims=True)
 
 
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise InvalidInputError(f"{name} must be a finite number > 0, got {value!r}")
+def _positive(name: str, value: float, allow_zero: bool = False) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and (value > 0 or (allow_zero and value == 0))):
+        raise InvalidInputError(f"{name} must be a finite number {'>=' if allow_zero else '>'} 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -57,19 +76,22 @@ class CostInference:
         P(G | ξ_S→Q) ∝ exp(-β [C(ξ_S→Q) + V_G(Q)]) / exp(-β V_G(S)) · P(G)
 
     with the cost C the length of the hand's path so far, V_G the optimal cost to go (the straight-line
-    distance to G), S the first hand sample and a uniform prior. β [1/m] is the rationality constant.
+    distance to G), S the first hand sample and a uniform prior. β [1/m] is the rationality constant;
+    ``hand_tau`` [s] low-passes the hand samples first (0: raw), as the ``hair`` preset may.
     """
 
     beta: float = 20.0
+    hand_tau: float = 0.0
     name: str = "cost_inference"
 
     def __post_init__(self) -> None:
         _positive("beta", self.beta)
+        _positive("hand_tau", self.hand_tau, allow_zero=True)
 
     def posteriors(self, goals: Sequence[Goal], observations: Sequence[Observation]) -> np.ndarray:
-        _, hand, _, _ = _arrays(observations)
+        t, hand, _, _ = _arrays(observations)
         pos = np.array([g.position for g in goals])
-        hand = _hold_last(hand)
+        hand = _hold_last(_low_pass(t, hand, self.hand_tau))
         valid = ~np.isnan(hand[:, 0])
         if not valid.any():
             return np.full((len(hand), len(goals)), 1.0 / len(goals))
@@ -93,7 +115,8 @@ class AngleFilter:
     T keeps the goal with 1 - ε and spreads ε over the others. With ``gaze``, the HMD's forward axis adds
     a factor exp(κ_g cos ψ_G) for the angle ψ_G between gaze and goal. Samples slower than ``min_speed``
     [m/s] carry no velocity evidence; a sample with no evidence at all (a resting hand, no gaze) leaves
-    the belief as it is instead of letting the transition wash it out.
+    the belief as it is instead of letting the transition wash it out. ``hand_tau`` [s] low-passes the
+    hand samples first (0: raw).
     """
 
     kappa: float = 3.0
@@ -101,16 +124,19 @@ class AngleFilter:
     gaze: bool = False
     kappa_gaze: float = 3.0
     min_speed: float = 0.05
+    hand_tau: float = 0.0
     name: str = "angle_filter"
 
     def __post_init__(self) -> None:
         for field in ("kappa", "kappa_gaze", "min_speed"):
             _positive(field, getattr(self, field))
+        _positive("hand_tau", self.hand_tau, allow_zero=True)
         if not 0.0 <= self.switch < 1.0:
             raise InvalidInputError(f"switch must lie in [0, 1), got {self.switch!r}")
 
     def posteriors(self, goals: Sequence[Goal], observations: Sequence[Observation]) -> np.ndarray:
         t, hand, head, gaze = _arrays(observations)
+        hand = _low_pass(t, hand, self.hand_tau)
         pos = np.array([g.position for g in goals])
         n, g = len(t), len(goals)
         loglik = np.zeros((n, g))
