@@ -63,13 +63,16 @@ ESTIMATORS: dict[str, Entry] = {
     "paper_sphere": Entry("paper_sphere", preset="paper", params={"validation": "sphere"}),
     "unity": Entry("unity", preset="unity"),
     "hair": Entry("hair", preset="hair"),
-    # Peers with their parameters tuned on the tuning half (tools/tune_quality.py, seed 11).
-    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 18.8}),
-    "angle_filter": Entry("angle_filter", peer="angle_filter", params={"kappa": 0.425, "switch": 0.0522, "min_speed": 0.012}),
+    # Peers with their parameters tuned on the tuning half, by the same score as ``hair``
+    # (tools/tune_quality.py --only peers --peer-trials 60 --seed 2).
+    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 28.64, "hand_tau": 0.106}),
+    "angle_filter": Entry("angle_filter", peer="angle_filter",
+                          params={"kappa": 0.203, "switch": 0.0099, "min_speed": 0.157, "hand_tau": 0.145}),
     "angle_filter_gaze": Entry("angle_filter_gaze", peer="angle_filter_gaze",
-                               params={"kappa": 0.149, "switch": 0.0196, "min_speed": 0.845, "kappa_gaze": 229.473}),
-    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1706}),
-    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 360.774}),
+                               params={"kappa": 0.196, "switch": 0.0394, "min_speed": 0.016, "kappa_gaze": 277.943,
+                                       "hand_tau": 0.11}),
+    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1823}),
+    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 409.252}),
 }
 """The estimators compared by default (peers with their tuned parameters, see tools/tune_quality.py)."""
 

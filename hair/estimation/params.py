@@ -142,25 +142,30 @@ class EstimatorParams:
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=4.9728, kappa_gaze=166.6995, unknown_margin=2.2798, kappa_near=0.9844, near_m=0.0345, min_step=0.0592,
-    alpha=0.0148, beta=0.49, commit=0.795, commit_no_gaze=0.875, m=3, unknown_floor=9.4823, dwell=23.0844,
+    alpha=0.0148, beta=0.49, commit=0.795, commit_no_gaze=0.875, m=10, unknown_floor=9.4823, dwell=23.0844,
     hand_tau=0.0311,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
 
-- ``min_step`` 5.75 cm: an update only once the hand moved that far from the last update's position, so
-  the motion direction is measured over a baseline longer than the tracking noise (up to 2 cm per sample);
+- ``hand_tau`` 31 ms and ``min_step`` 5.9 cm: the hand point is low-passed, and an update comes only once
+  it moved that far from the last update's position, so the motion direction is measured over a baseline
+  longer than the tracking noise (up to 2 cm per sample);
 - ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
   enough to tell goals 8 cm apart, with unknown kept as likely as the best goal while the update cannot
   separate the two best (the paper's tanh(1 - Δ) in log space), plus at-goal evidence (kappa_near) while
-  the hand is within 5 cm of a goal, and a floor (4 nats) under unknown so that looking at no goal in
-  particular does not pick the least-bad one;
+  the hand is within 3.5 cm of a goal, and a floor (9.5 nats) under unknown so that looking at no goal
+  in particular does not pick the least-bad one;
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
-- ``decoder="forward"`` and ``commit`` 0.818: the filtered posterior, naming a goal once it is 82%
-  probable, else unknown or irrational;
+- ``dwell`` 23 nats/s: a hand resting within 3.5 cm of a goal keeps naming it (the paper never updates a
+  still hand, so a reach whose motion could not single out its goal ended "unknown");
+- ``decoder="forward"``, ``commit`` 0.795 and ``commit_no_gaze`` 0.875: the filtered posterior, naming a
+  goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
+  irrational;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
-- alpha 0.022, beta 0.67, m 3 as tuned. gamma, delta and phi_threshold stay the paper's, so facing away
-  from every goal still reads as irrational.
+- alpha 0.015 and beta 0.49 as tuned; m 10 as the paper (the reach suite does not depend on it, and the
+  longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
+  phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
 """
 
 UNITY = EstimatorParams(phi_mode="mean", phi_threshold=0.2, transpose_T=True, smooth=5)
