@@ -91,6 +91,16 @@ def main() -> None:
         times = _update_times(est, obs[:5000])
         rows.append((f"update, g={g}, sphere, median", f"{statistics.median(times[1:]) * 1e6:.1f} us"))
 
+    # The default preset, hair: its gaze, dwell and low-pass updates run sample by sample.
+    for g in (3, 30):
+        est = GoalEstimator(_goals(g, rng), preset="hair")
+        times = _update_times(est, obs[:20_000])
+        rows.append((f"update, g={g}, preset hair, median", f"{statistics.median(times[1:]) * 1e6:.1f} us"))
+    est = GoalEstimator(goals3, preset="hair")
+    t0 = time.perf_counter()
+    est.run(obs)
+    rows.append(("run() throughput, g=3, preset hair", f"{len(obs) / (time.perf_counter() - t0):,.0f} samples/s"))
+
     print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}\n")
     print("| measure | value |\n| --- | --- |")
     for name, value in rows:
