@@ -53,9 +53,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 
-    from hair.record import RecordConfig
+    from hair.record import RecordConfig, grpc_url
 
     scenario = load_scenario(args.scenario)
+    if args.connect is not None:
+        grpc_url(args.connect)  # fail on a malformed address before running
     params = parse_params(args.param)
     resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
     record_config = RecordConfig(images_hz=args.images_hz)
@@ -64,7 +66,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
                               progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
-                              record_config=record_config, spawn=args.spawn, pace=args.pace)
+                              record_config=record_config, spawn=args.spawn, pace=args.pace,
+                              connect=args.connect)
     except KeyboardInterrupt:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
@@ -188,6 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--images-hz", type=float, default=10.0, metavar="HZ",
                      help="rate of the HMD's rendered view in the recording (default 10; 0: off)")
     run.add_argument("--spawn", action="store_true", help="stream the run to a spawned Rerun viewer")
+    run.add_argument("--connect", metavar="URL|PORT", default=None,
+                     help="stream the run to a running Rerun viewer or `rerun --save` server "
+                          "(e.g. rerun+http://127.0.0.1:9876/proxy, or a local port)")
     run.add_argument("--pace", type=float, metavar="X",
                      help="run at most X times faster than real time (1: real time, to watch with --spawn)")
     run.set_defaults(func=_cmd_run)

@@ -30,12 +30,25 @@ class Series(NamedTuple):
 
 
 def _chunks(path: Path):
+    """Every chunk of a recording. Files written by ``hair run`` carry a footer that indexes them;
+    files saved from a live stream (``rerun --save``) do not and are read with one whole-file scan."""
+    import warnings
+
     from rerun.chunk import RrdReader
 
     if not path.is_file():
         raise RecordingReadError(f"no recording at {path}")
     try:
-        return list(RrdReader(str(path)).store().stream())
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="RRD file has no footer")
+            reader = RrdReader(str(path))
+        try:
+            store = reader.store()
+        except Exception as exc:
+            if "without footer" not in str(exc):
+                raise
+            store = reader.stream().collect()
+        return list(store.stream())
     except Exception as exc:  # the reader raises its own error types for broken files
         raise RecordingReadError(f"cannot read recording {path}: {exc}") from exc
 

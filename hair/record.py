@@ -26,6 +26,7 @@ MuJoCo quaternions are wxyz, Rerun's xyzw: :func:`xyzw_from_wxyz` is the one con
 
 from __future__ import annotations
 
+import sys
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
@@ -123,18 +124,44 @@ def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list) ->
     return np.stack([shoulder, elbow, wrist], axis=1)
 
 
+LIVE_FLUSH_TIMEOUT_S = 10.0
+"""How long closing a recording waits for a live viewer to take the rest of the stream."""
+
+_GRPC_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
+
+
+def grpc_url(target: str | int) -> str:
+    """A Rerun gRPC proxy URL from a URL or a port, as the ``rerun`` CLI reads ``--connect``: a port
+    expands to ``rerun+http://127.0.0.1:<port>/proxy``; a URL needs a rerun scheme and the ``/proxy`` path."""
+    text = str(target).strip()
+    if text.isdigit():
+        port = int(text)
+        if not 0 < port < 65536:
+            raise InvalidInputError(f"connect port must lie in 1..65535, got {target!r}")
+        return f"rerun+http://127.0.0.1:{port}/proxy"
+    if not text.startswith(_GRPC_SCHEMES) or not text.rstrip("/").endswith("/proxy"):
+        raise InvalidInputError(
+            f"connect must be a port or a URL like rerun+http://127.0.0.1:9876/proxy (schemes {list(_GRPC_SCHEMES)}, "
+            f"path /proxy), got {target!r}")
+    return text
+
+
 class Recorder:
-    """A recording of one run: a file, a live viewer, or both.
+    """A recording of one run: a file, a live viewer, a remote viewer or server, or any of them at once.
 
     Args:
         path: Where to write the ``.rrd`` (None: no file).
         spawn: Stream to a freshly spawned Rerun viewer.
         config: Image rate and batching.
         application_id: Rerun application id.
+        connect: Stream to a running viewer or ``rerun --save`` server at this gRPC URL or local port
+            (see :func:`grpc_url`), e.g. the viewer on a workstation next to a real cell.
     """
 
     def __init__(self, path: str | Path | None = None, spawn: bool = False, config: RecordConfig | None = None,
-                 application_id: str = "hair") -> None:
+                 application_id: str = "hair", connect: str | int | None = None) -> None:
+        url = None if connect is None else grpc_url(connect)
+        self.live = url or ("a spawned viewer" if spawn else None)
         self.config = config or RecordConfig()
         self.rec = rr.RecordingStream(application_id, recording_id=str(uuid.uuid4()))
         self.path = None if path is None else Path(path)
@@ -145,6 +172,8 @@ class Recorder:
         if spawn:
             rr.spawn(connect=False)
             sinks.append(rr.GrpcSink())
+        if url is not None:
+            sinks.append(rr.GrpcSink(url))
         if sinks:
             self.rec.set_sinks(*sinks)
         self._rows: list[tuple] = []  # one compact row per HMD sample, turned into columns at flush
@@ -337,7 +366,12 @@ class Recorder:
             self._send("world/hologram", np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))
 
     def close(self) -> None:
-        """Send what is buffered and close the sinks."""
+        """Send what is buffered and close the sinks. A live stream nobody takes (no viewer at the
+        address) is given up after ``LIVE_FLUSH_TIMEOUT_S`` with a warning; the file is unaffected."""
         self.flush()
-        self.rec.flush()
+        try:
+            self.rec.flush(timeout_sec=LIVE_FLUSH_TIMEOUT_S if self.live else 1e38)
+        except Exception as exc:  # the SDK raises a plain error on timeout
+            print(f"hair: warning: the live stream to {self.live} was not taken within {LIVE_FLUSH_TIMEOUT_S:g} s "
+                  f"(is a viewer listening?); dropped it ({exc})", file=sys.stderr)
         self.rec.disconnect()

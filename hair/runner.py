@@ -89,6 +89,7 @@ def run_scenario(
     record_config: RecordConfig | None = None,
     spawn: bool = False,
     pace: float | None = None,
+    connect: str | int | None = None,
 ) -> RunResult:
     """Run ``scenario`` headless.
 
@@ -102,6 +103,7 @@ def run_scenario(
         record_config: Image rate and batching of the recording.
         spawn: Also stream the recording to a spawned Rerun viewer.
         pace: Run at most this many times faster than real time (1.0: real time, for watching live).
+        connect: Also stream the recording to a running Rerun viewer or server (a gRPC URL or a port).
 
     An interruption (Ctrl-C) or a failure still writes the summary, marked ``interrupted`` or ``failed``
     with the error, and closes the recording with everything up to that moment; then it is re-raised.
@@ -127,7 +129,8 @@ def run_scenario(
     rrd = None
     if record is not False and record is not None:
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
-    recorder = Recorder(rrd, spawn=spawn, config=record_config) if (rrd is not None or spawn) else None
+    live = spawn or connect is not None
+    recorder = Recorder(rrd, spawn=spawn, config=record_config, connect=connect) if (rrd is not None or live) else None
     camera = None
     if recorder is not None:
         recorder.scene(cell, estimator.labels, title=scenario.name)

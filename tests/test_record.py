@@ -160,3 +160,54 @@ def test_bad_record_settings_are_rejected():
         RecordConfig(images_hz=-1)
     with pytest.raises(InvalidInputError, match="flush_every_s"):
         RecordConfig(flush_every_s=0)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_connect_streams_the_run_live_to_a_rerun_server(tmp_path):
+    """`hair run --connect` streams to a running Rerun server (here the viewer-less `rerun --save`,
+    which writes what it receives): the live stream holds the same probabilities as the run."""
+    import shutil
+
+    rerun_cli = shutil.which("rerun", path=os.path.dirname(sys.executable)) or shutil.which("rerun")
+    assert rerun_cli, "the rerun CLI comes with rerun-sdk"
+    port, live = _free_port(), tmp_path / "live.rrd"
+    server = subprocess.Popen([rerun_cli, "--port", str(port), "--save", str(live)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.time() + 30
+        log = ""
+        while "Listening for gRPC" not in log and time.time() < deadline:
+            log += server.stdout.readline()
+        assert "Listening for gRPC" in log, log
+        result = run_scenario(load_scenario("tracking_loss"), out=tmp_path / "run", connect=port,
+                              record_config=RecordConfig(images_hz=0))
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)
+    series = read_probabilities(live)
+    probs = np.array([e.probs for e in result.estimates])
+    for k, label in enumerate(result.estimates[0].labels):
+        np.testing.assert_allclose(series[label].values, probs[:, k], atol=1e-12)
+    np.testing.assert_allclose(read_probabilities(tmp_path / "run" / "recording.rrd")["cube"].values, probs[:, 1])
+
+
+@pytest.mark.parametrize("target, fragment", [
+    ("http://127.0.0.1:9876/proxy", "connect must be a port or a URL like rerun\\+http"),
+    ("rerun+http://127.0.0.1:9876", "path /proxy\\), got 'rerun\\+http://127.0.0.1:9876'"),
+    ("70000", "connect port must lie in 1..65535, got '70000'"),
+])
+def test_a_malformed_connect_address_is_refused_before_running(tmp_path, capsys, target, fragment):
+    from hair.record import grpc_url
+
+    with pytest.raises(ValueError, match=fragment):
+        grpc_url(target)
+    assert main(["run", "tracking_loss", "--out", str(tmp_path / "run"), "--connect", target]) == 2
+    assert not (tmp_path / "run").exists()
+    assert grpc_url(9876) == "rerun+http://127.0.0.1:9876/proxy"
