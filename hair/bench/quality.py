@@ -195,10 +195,13 @@ def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str
         values = [r[key] for r in rows]
         colours = ["tab:green" if n.startswith("hair") else "tab:blue" if n.startswith("paper") else "tab:gray" for n in names]
         ax.barh(names, values, color=colours)
-        ax.set_xlim(0, 1)
+        # Wrong commits are a few percent: their own scale, and three decimals.
+        top = 1.0 if key != "wrong_commits" else max(0.05, 1.2 * max(values, default=0.0))
+        ax.set_xlim(0, top)
         ax.set_title(label, fontsize=10)
         for y, v in enumerate(values):
-            ax.text(min(v + 0.01, 0.9), y, f"{v:.2f}", va="center", fontsize=7)
+            ax.text(min(v + 0.01 * top, 0.88 * top), y, f"{v:.3f}" if key == "wrong_commits" else f"{v:.2f}",
+                    va="center", fontsize=7)
     axes[0].invert_yaxis()
     if title:
         fig.suptitle(title)
