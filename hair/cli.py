@@ -23,28 +23,64 @@ def parse_params(items: Sequence[str] | None) -> dict[str, str]:
     return out
 
 
-def _cmd_estimate(args: argparse.Namespace) -> int:
-    from hair.estimation import GoalEstimator
+def _print_segments(estimates, file=None) -> None:
+    """The estimate timeline as segments, with each segment's peak probability."""
     from hair.estimation.metrics import estimate_segments
-    from hair.trace import read_goals, read_trace, write_estimates
 
-    goals = read_goals(args.goals)
-    observations = read_trace(args.trace)
-    estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
-    estimates = estimator.run(observations)
-    if args.output:
-        write_estimates(args.output, estimates)
-    updates = sum(e.updated for e in estimates)
-    print(f"{len(observations)} samples, {updates} updates, goals {list(estimator.goal_ids)}, preset {args.preset}")
     k = 0
     for seg in estimate_segments(estimates):
         peak = 0.0
         while k < len(estimates) and estimates[k].t <= seg.t_end and (estimates[k].state == seg.state or peak == 0.0):
             peak = max(peak, estimates[k].prob(seg.state))
             k += 1
-        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state:<12} (peak p {peak:.2f})")
+        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state:<12} (peak p {peak:.2f})", file=file)
+
+
+def _cmd_estimate(args: argparse.Namespace) -> int:
+    from hair.estimation import GoalEstimator
+    from hair.trace import read_goals, read_trace, write_estimates
+
+    goals = read_goals(args.goals)
+    estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
+    if args.trace == "-":
+        return _estimate_live(estimator, args)
+    observations = read_trace(args.trace)
+    estimates = estimator.run(observations)
+    if args.output:
+        write_estimates(args.output, estimates)
+    updates = sum(e.updated for e in estimates)
+    print(f"{len(observations)} samples, {updates} updates, goals {list(estimator.goal_ids)}, preset {args.preset}")
+    _print_segments(estimates)
     if args.output:
         print(f"wrote {args.output}")
+    return 0
+
+
+def _estimate_live(estimator, args: argparse.Namespace) -> int:
+    """``hair estimate -``: read trace rows from stdin as they arrive and write one estimate row per
+    sample at once (to ``-o`` or stdout), flushed, for live HMD data; the timeline goes to stderr at
+    the end of the stream. A malformed row stops the stream with its line number; the rows written
+    before it stay."""
+    import csv
+
+    from hair.trace import estimate_header, estimate_row, iter_trace
+
+    out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
+    writer = csv.writer(out)
+    writer.writerow(estimate_header(estimator.labels))
+    out.flush()
+    estimates = []
+    try:
+        for obs in iter_trace(sys.stdin, "<stdin>"):
+            estimates.append(estimator.update(obs))
+            writer.writerow(estimate_row(estimates[-1]))
+            out.flush()
+    finally:
+        if out is not sys.stdout:
+            out.close()
+        print(f"{len(estimates)} samples, {sum(e.updated for e in estimates)} updates, goals "
+              f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
+        _print_segments(estimates, file=sys.stderr)
     return 0
 
 
@@ -171,7 +207,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hair", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     est = sub.add_parser("estimate", help="replay an HMD trace through the goal estimator")
-    est.add_argument("trace", help="trace CSV (see hair.trace)")
+    est.add_argument("trace", help="trace CSV (see hair.trace), or - to read a live stream of rows from stdin "
+                                   "and write each sample's estimate as it arrives")
     est.add_argument("--goals", required=True, help="goals file (.json or .toml)")
     est.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     est.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")

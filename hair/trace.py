@@ -20,13 +20,14 @@ import csv
 import json
 import math
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
 from hair.errors import HairError, TraceFormatError
 from hair.types import Estimate, Goal, Observation
 
-__all__ = ["TRACE_COLUMNS", "read_trace", "write_trace", "read_goals", "write_goals", "write_estimates"]
+__all__ = ["TRACE_COLUMNS", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
+           "write_goals", "write_estimates"]
 
 TRACE_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "gaze_x", "gaze_y", "gaze_z", "hand_x", "hand_y", "hand_z",
@@ -56,23 +57,27 @@ def read_trace(path: str | Path) -> list[Observation]:
         text = path.read_text()
     except OSError as exc:
         raise TraceFormatError(f"cannot read trace {path}: {exc.strerror}") from exc
-    lines = [(n, line) for n, line in enumerate(text.splitlines(), 1) if line.strip() and not line.lstrip().startswith("#")]
-    if not lines:
-        raise TraceFormatError(f"{path}: no header; expected columns {','.join(TRACE_COLUMNS)}")
-    header_no, header = lines[0]
-    columns = [c.strip() for c in header.split(",")]
-    missing = [c for c in TRACE_COLUMNS if c not in columns]
-    if missing:
-        raise TraceFormatError(
-            f"{path}:{header_no}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}"
-        )
-    out: list[Observation] = []
+    return list(iter_trace(text.splitlines(), str(path)))
+
+
+def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Observation]:
+    """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
+    errors name ``source`` and the line. Raises on a stream that ends before its header."""
+    columns: list[str] | None = None
     last_t = -math.inf
-    for number, line in lines[1:]:
-        where = f"{path}:{number}"
-        cells = next(csv.reader([line]))
+    for number, line in enumerate(lines, 1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        where = f"{source}:{number}"
+        if columns is None:
+            columns = [c.strip() for c in line.split(",")]
+            missing = [c for c in TRACE_COLUMNS if c not in columns]
+            if missing:
+                raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
+            continue
+        cells = next(csv.reader([line.rstrip("\r\n")]))
         if len(cells) != len(columns):
-            raise TraceFormatError(f"{where}: expected {len(columns)} cells, got {len(cells)}: {line!r}")
+            raise TraceFormatError(f"{where}: expected {len(columns)} cells, got {len(cells)}: {line.rstrip()!r}")
         row = dict(zip(columns, cells))
         try:
             t = float(row["t"])
@@ -83,10 +88,11 @@ def read_trace(path: str | Path) -> list[Observation]:
         last_t = t
         head, gaze = _group(row, "head", where), _group(row, "gaze", where)
         try:
-            out.append(Observation(t, _group(row, "hand", where), head, gaze))
+            yield Observation(t, _group(row, "hand", where), head, gaze)
         except HairError as exc:
             raise TraceFormatError(f"{where}: {exc}") from exc
-    return out
+    if columns is None:
+        raise TraceFormatError(f"{source}: no header; expected columns {','.join(TRACE_COLUMNS)}")
 
 
 def _fmt(values: Sequence[float] | None) -> list[str]:
@@ -138,6 +144,16 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     Path(path).write_text(json.dumps(data, indent=2) + "\n")
 
 
+def estimate_header(labels: Sequence[str]) -> list[str]:
+    """Columns of the estimate table: t, updated, state, phi, then p_<state> for every state."""
+    return ["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)]
+
+
+def estimate_row(e: Estimate) -> list[str]:
+    """One row of the estimate table (see :func:`estimate_header`)."""
+    return [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
+
+
 def write_estimates(path: str | Path, estimates: Sequence[Estimate]) -> None:
     """Per-sample estimate table: t, updated, state, phi, then p_<state> for every state."""
     if not estimates:
@@ -146,8 +162,8 @@ def write_estimates(path: str | Path, estimates: Sequence[Estimate]) -> None:
     labels = estimates[0].labels
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)])
+        writer.writerow(estimate_header(labels))
         for e in estimates:
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow([f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)])
+            writer.writerow(estimate_row(e))

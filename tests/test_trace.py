@@ -1,4 +1,6 @@
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -6,6 +8,7 @@ import pytest
 
 from hair.cli import main
 from hair.errors import TraceFormatError
+from hair.estimation import GoalEstimator
 from hair.trace import TRACE_COLUMNS, read_goals, read_trace, write_goals, write_trace
 from hair.types import Goal, Observation
 
@@ -109,3 +112,39 @@ def test_cli_parameters_are_typed_by_the_preset(capsys):
     assert resolve_params("hair", gaze_updates="no", m="5", commit="none").gaze_updates is False
     assert main(["estimate", SWEEP, "--goals", SWEEP_GOALS, "--param", "gaze_updates=maybe"]) == 2
     assert "parameter gaze_updates must be true or false, got 'maybe'" in capsys.readouterr().err
+
+
+def _live(args):
+    return subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", SWEEP_GOALS, *args],
+                            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+
+
+def test_live_estimate_answers_each_row_as_it_arrives_and_equals_the_replay(tmp_path):
+    """`hair estimate -` reads rows from a live stream: the estimate of a row comes out before the next
+    row is sent, and the whole stream gives the replay's estimates."""
+    lines = Path(SWEEP).read_text().splitlines()
+    proc = _live([])
+    proc.stdin.write(lines[0] + "\n")
+    header = proc.stdout.readline().strip().split(",")
+    assert header[:4] == ["t", "updated", "state", "phi"]
+    rows = []
+    for line in lines[1:]:
+        proc.stdin.write(line + "\n")
+        rows.append(proc.stdout.readline().strip().split(","))  # blocks until this row's estimate is out
+    proc.stdin.close()
+    assert proc.wait(timeout=30) == 0
+    assert "samples" in proc.stderr.read()
+    replay = GoalEstimator(read_goals(SWEEP_GOALS)).run(read_trace(SWEEP))
+    assert len(rows) == len(replay)
+    assert [r[2] for r in rows] == [e.state for e in replay]
+    np.testing.assert_allclose(np.array([r[4:] for r in rows], float), [e.probs for e in replay], atol=1e-6)
+
+
+def test_live_estimate_stops_at_a_malformed_row_keeping_what_was_written(tmp_path):
+    lines = Path(SWEEP).read_text().splitlines()
+    out = tmp_path / "live.csv"
+    proc = _live(["-o", str(out)])
+    _, err = proc.communicate("\n".join(lines[:11] + ["0.5,0,0,1.5,1,0,0,0.2,oops,0.9"] + lines[11:20]) + "\n", timeout=30)
+    assert proc.returncode == 2
+    assert "<stdin>:12: hand cells must be numbers" in err
+    assert len(out.read_text().splitlines()) == 1 + 10  # the header and the ten rows before the bad one
