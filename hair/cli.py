@@ -126,7 +126,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    import os
     import shutil
+    import signal
     import subprocess
 
     path = Path(args.path)
@@ -137,7 +139,31 @@ def _cmd_view(args: argparse.Namespace) -> int:
     viewer = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
     if not Path(viewer).exists():
         raise InvalidInputError("the Rerun viewer (the `rerun` command of rerun-sdk) is not installed")
-    return subprocess.call([viewer, str(path)])
+    command = [viewer, str(path)]
+    if args.web:  # no display needed here: the viewer runs in a browser, e.g. through an ssh tunnel
+        for name in ("web_port", "port"):
+            value = getattr(args, name)
+            if not 0 <= value < 65536:
+                raise InvalidInputError(f"--{name.replace('_', '-')} must lie in 0..65535, got {value}")
+        command += ["--web-viewer", "--web-viewer-port", str(args.web_port), "--port", str(args.port)]
+        print(f"serving the web viewer at http://127.0.0.1:{args.web_port} (Ctrl-C stops it)", flush=True)
+    # Its own process group: the `rerun` command is a launcher whose viewer process would outlive it.
+    posix = hasattr(os, "killpg")
+    viewer_proc = subprocess.Popen(command, start_new_session=posix)
+    try:
+        return viewer_proc.wait()
+    except KeyboardInterrupt:  # stop the viewer with us, not leave it serving
+        for sig in (signal.SIGTERM, signal.SIGKILL if posix else signal.SIGTERM):
+            if posix:
+                os.killpg(viewer_proc.pid, sig)
+            else:
+                viewer_proc.terminate()
+            try:
+                viewer_proc.wait(timeout=10)
+                break
+            except subprocess.TimeoutExpired:
+                continue
+        return 130
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
@@ -237,6 +263,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     view = sub.add_parser("view", help="open a recording (or a run folder) in the Rerun viewer")
     view.add_argument("path")
+    view.add_argument("--web", action="store_true",
+                      help="serve the viewer to a browser over HTTP instead of opening a window (headless machines)")
+    view.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer (default 9090)")
+    view.add_argument("--port", type=int, default=9876, help="gRPC port the web viewer reads from (default 9876)")
     view.set_defaults(func=_cmd_view)
 
     plot = sub.add_parser("plot", help="draw the probability plot of one or more recordings")

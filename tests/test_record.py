@@ -211,3 +211,36 @@ def test_a_malformed_connect_address_is_refused_before_running(tmp_path, capsys,
     assert main(["run", "tracking_loss", "--out", str(tmp_path / "run"), "--connect", target]) == 2
     assert not (tmp_path / "run").exists()
     assert grpc_url(9876) == "rerun+http://127.0.0.1:9876/proxy"
+
+
+def test_view_web_serves_the_recording_to_a_browser_without_a_display(paper_run):
+    """`hair view --web` needs no display: the viewer is served over HTTP."""
+    import urllib.request
+
+    _, rrd = paper_run
+    web, grpc = _free_port(), _free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web),
+                             "--port", str(grpc)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            env=dict(os.environ, BROWSER="true"))
+    try:
+        status, deadline = None, time.time() + 30
+        while status != 200 and time.time() < deadline and proc.poll() is None:
+            try:
+                status = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=2).status
+            except OSError:
+                time.sleep(0.2)
+        assert status == 200, proc.stdout.read1().decode() if proc.poll() is not None else "no answer"
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.communicate(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+def test_view_refuses_a_missing_recording_and_bad_ports(tmp_path, capsys):
+    assert main(["view", str(tmp_path / "nothing.rrd")]) == 2
+    assert "no recording at" in capsys.readouterr().err
+    (tmp_path / "x.rrd").write_bytes(b"")
+    assert main(["view", str(tmp_path / "x.rrd"), "--web", "--web-port", "70000"]) == 2
+    assert "--web-port must lie in 0..65535, got 70000" in capsys.readouterr().err
