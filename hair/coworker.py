@@ -19,7 +19,7 @@ from hair.robot.schedule import ArmSchedule, Hold
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
 from hair.sim.workcell import Workcell
-from hair.types import Estimate
+from hair.types import Action, Estimate
 
 __all__ = ["Coworker", "RobotTick"]
 
@@ -71,6 +71,9 @@ class Coworker:
         self.supervisor = Supervisor(self.config, self.goal_q, self.schedule, self.rng, self._in_the_way,
                                      self.retreat_q)
         self._estimates: list[str] = []
+        self._gesture_stop = False  # the arm is stopped by the worker's stop gesture
+        self._release_since: float | None = None
+        self.gesture_stops: list[float] = []  # times the stop gesture stopped the arm
         self._conflict_on: dict[str, bool] = {}
         self.conflicts: list[dict[str, Any]] = []
 
@@ -80,12 +83,37 @@ class Coworker:
         grasp = np.array(self.cell.layout.object(goal).grasp_point)
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
-    def decide(self, t: float, estimate: Estimate) -> list:
-        """One HMD tick of the supervisor; returns the events it raised."""
+    def decide(self, t: float, estimate: Estimate, action: Action | None = None) -> list:
+        """One HMD tick of the supervisor; returns the events it raised. With ``action`` (and
+        ``stop_gesture`` on) the worker's stop gesture stops the arm first."""
         before = len(self.supervisor.events)
+        if action is not None and self.config.stop_gesture:
+            self._gesture(t, action)
         self.supervisor.tick(t, estimate)
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
+
+    def _gesture(self, t: float, action: Action) -> None:
+        """Stop on the stop gesture; resume once the hand has been seen doing anything else for
+        ``release_s`` (a lost hand keeps the arm stopped)."""
+        if action.label == "stop":
+            self._release_since = None
+            if not self._gesture_stop:
+                self._gesture_stop = True
+                self.gesture_stops.append(t)
+                self.supervisor.stop(t, "stop gesture")
+            return
+        if not self._gesture_stop:
+            return
+        if not action.seen:
+            self._release_since = None
+            return
+        if self._release_since is None:
+            self._release_since = t
+        if t - self._release_since >= self.config.release_s - 1e-9:
+            self._gesture_stop = False
+            self._release_since = None
+            self.supervisor.resume(t)
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
@@ -158,6 +186,7 @@ class Coworker:
         stop_latency = [self._first_after(e.t, lambda tk: at_rest[tk.t]) for e in events
                         if e.kind == "yielded" and e.detail.startswith("stopping")
                         and moving_at.get(self._tick_time(e.t), False)]
+        gesture_latency = [self._first_after(t, lambda tk: at_rest[tk.t]) for t in self.gesture_stops]
         assist_latency = []
         if self.config.behaviour == "assist":
             for e in events:
@@ -181,6 +210,8 @@ class Coworker:
             "min_hand_robot_distance_m": round(min(tk.hand_distance for tk in ticks), 4) if ticks else None,
             "stop_latency_s": [None if x is None else round(x, 4) for x in stop_latency],
             "stop_latency_median_s": round(statistics.median(done), 4) if done else None,
+            "gesture_stops": [round(t, 6) for t in self.gesture_stops],
+            "gesture_stop_latency_s": [None if x is None else round(x, 4) for x in gesture_latency],
             "assist_latency_s": [None if x is None else round(x, 4) for x in assist_latency],
             "assist_latency_median_s": round(statistics.median(reached), 4) if reached else None,
             "tracking_error_max_rad": round(float(np.abs(err).max()), 6) if len(err) else None,

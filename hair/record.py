@@ -15,6 +15,7 @@ Entity tree (timeline ``sim_time``; constant things are static)::
     estimate/probability/<state>               P(goal..., unknown, irrational): the paper's plot
     estimate/validation/<goal>, estimate/phi   the validation vector and the rationality indicator
     estimate/state, estimate/tracking          the MAP state as text; 1 while the hand is tracked, 0 lost
+    estimate/action                            the hand action (open, pre_grasp, grasp, point, stop) as text
     truth/<goal>                               1 while the script heads for that goal
     robot/events, robot/goal                   the robot's event log and current goal
 
@@ -182,6 +183,7 @@ class Recorder:
         self._mocaps: np.ndarray | None = None
         self._last_flush = 0.0
         self._state: str | None = None
+        self._action: str | None = None
         self._goal: object = ()
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
@@ -292,6 +294,13 @@ class Recorder:
         if t - self._last_flush >= self.config.flush_every_s:
             self.flush()
             self._last_flush = t
+
+    def action(self, t: float, label: str) -> None:
+        """The hand action, logged when it changes."""
+        if label != self._action:
+            self._action = label
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("estimate/action", rr.TextDocument(label))
 
     def robot(self, t: float, goal: str | None, hologram: np.ndarray | None) -> None:
         """Buffer the robot's side of a sample: the hologram and the current goal."""

@@ -22,6 +22,7 @@ import numpy as np
 from hair.coworker import Coworker
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
+from hair.estimation.actions import ActionClassifier
 from hair.record import RecordConfig, Recorder
 from hair.sim.render import Camera
 from hair.robot.cue import write_cue_wav
@@ -31,7 +32,7 @@ from hair.sim.layout import load_layout
 from hair.sim.sensors import HmdSensors
 from hair.sim.workcell import Workcell
 from hair.trace import write_estimates, write_trace
-from hair.types import Estimate, Observation
+from hair.types import Action, Estimate, Observation
 
 __all__ = ["RunResult", "run_scenario", "score_reaches"]
 
@@ -45,6 +46,7 @@ class RunResult:
     truth: list[str | None]
     summary: dict[str, Any]
     coworker: Coworker | None = None
+    actions: list[Action] = dataclasses.field(default_factory=list)
 
 
 def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
@@ -115,6 +117,7 @@ def run_scenario(
         layout = load_layout(scenario.layout)
         motion = scenario.motion(layout)
         estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
+        classifier = ActionClassifier()
         cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
         sensor_seed, robot_seed = np.random.SeedSequence(seed).spawn(2)
@@ -144,6 +147,8 @@ def run_scenario(
     estimates: list[Estimate] = []
     observations: list[Observation] = []
     truth: list[str | None] = []
+    actions: list[Action] = []
+    action_truth: list[str | None] = []
     status, error = "ok", None
     next_image = 0.0
     loop0 = clock()
@@ -159,14 +164,17 @@ def run_scenario(
             sample = sensors.read(t, cell, state.tracked)
             t2 = clock()
             estimate = estimator.update(sample.observation)
+            action = classifier.update(t, sample.keypoints, sample.head)
             estimates.append(estimate)
             observations.append(sample.observation)
             truth.append(state.truth)
+            actions.append(action)
+            action_truth.append(motion.pose_name_at(t))
             t3 = clock()
             if coworker is not None:
                 head, head_rot = cell.hmd_pose()
                 tick = coworker.observe(t, head, head_rot, state.hand_pos)
-                events = coworker.decide(t, estimate)
+                events = coworker.decide(t, estimate, action)
                 if recorder is not None:
                     recorder.robot(t, tick.goal, tick.hologram)
                     for event in events:
@@ -176,6 +184,7 @@ def run_scenario(
             t4 = clock()
             if recorder is not None:
                 recorder.frame(t, cell, sample.head, sample.forward, sample.keypoints, estimate, state.truth)
+                recorder.action(t, action.label)
                 if camera is not None and t >= next_image - 1e-9:
                     recorder.image(t, camera.render())
                     next_image = t + 1.0 / recorder.config.images_hz
@@ -217,6 +226,7 @@ def run_scenario(
         wall = clock() - wall0
         timing["other"] = wall - sum(timing.values())
         summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
+        summary.update(_action_summary(actions, action_truth, motion))
         summary["status"] = status
         if error:
             summary["error"] = error
@@ -224,7 +234,7 @@ def run_scenario(
             summary["recording"] = str(rrd)
         if coworker is not None and coworker.ticks:
             summary["robot"] = coworker.summary()
-        result = RunResult(estimates, observations, truth, summary, coworker)
+        result = RunResult(estimates, observations, truth, summary, coworker, actions)
         if out is not None:
             write_run(result, out)
     return result
@@ -271,6 +281,27 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
             "wrong_commits": (sum(r["wrong_commit"] for r in reaches) / len(reaches)) if reaches else None,
         },
         "mujoco_warnings": cell.warnings(),
+    }
+
+
+def _action_summary(actions: list[Action], truth: list[str | None], motion) -> dict[str, Any]:
+    """The hand actions as segments; how often the label matched the scripted pose (samples where the
+    hand was seen and held a named pose, not between two); and per scripted pose change, the delay
+    from the hand starting to form the pose to the first sample labelled with it (None if none is
+    before the next change)."""
+    segments = state_segments([a.t for a in actions], [a.label for a in actions])
+    scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None]
+    times = np.array([a.t for a in actions])
+    latency: dict[str, list[float | None]] = defaultdict(list)
+    changes = [(p[0], name) for p, name in zip(motion.poses, motion.pose_names)]
+    for k, (t0, name) in enumerate(changes):
+        t_next = changes[k + 1][0] if k + 1 < len(changes) else math.inf
+        hit = next((a.t for a in actions[int(np.searchsorted(times, t0 - 1e-9)):] if a.t >= t_next or a.label == name), None)
+        latency[name].append(None if hit is None or hit >= t_next else round(hit - t0, 4))
+    return {
+        "actions": [[round(s.t_start, 6), round(s.t_end, 6), s.state] for s in segments],
+        "action_accuracy": round(sum(lab == g for lab, g in scored) / len(scored), 4) if scored else None,
+        "action_latency_s": dict(latency),
     }
 
 

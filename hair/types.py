@@ -13,11 +13,14 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["Goal", "Observation", "Estimate", "UNKNOWN", "IRRATIONAL", "as_vector3"]
+__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "as_vector3"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
 IRRATIONAL = "irrational"
+ACTIONS = ("open", "pre_grasp", "grasp", "point", "stop")
+"""Hand actions the classifier names (the paper's: intention to grasp, grasped, pointing, stop; plus an
+open hand), in :attr:`Action.probs` order, then ``"unknown"``."""
 """Label of the state G_x: the worker moves towards no goal."""
 
 
@@ -140,3 +143,24 @@ class Estimate(NamedTuple):
     def goal(self) -> str | None:
         """The estimated goal id, or None when the state is unknown or irrational."""
         return self.state if self.state in self.goal_ids else None
+
+
+class Action(NamedTuple):
+    """The hand action after one sample (see :mod:`hair.estimation.actions`).
+
+    Attributes:
+        t: Time of the sample [s].
+        label: The reported action (one of :data:`ACTIONS`, or ``"unknown"`` while the hand is not seen
+            or matches no action); it changes only once the new action has led for the classifier's hold.
+        probs: P(action) of this sample alone, :data:`ACTIONS` then unknown. Shape (6,), read-only.
+        seen: Whether the sample had hand keypoints.
+    """
+
+    t: float
+    label: str
+    probs: np.ndarray
+    seen: bool
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return (*ACTIONS, UNKNOWN)

@@ -43,6 +43,9 @@ class RobotConfig:
         lock_hold_s: See ``lock_threshold`` [s].
         conflict_radius_m: Hand and tool both this close to the same goal count as a conflict [m].
         limits: Joint velocity, acceleration and jerk limits.
+        stop_gesture: The worker's stop gesture stops the arm (jerk-limited) until the hand is seen
+            doing anything else for ``release_s``.
+        release_s: See ``stop_gesture`` [s].
     """
 
     behaviour: str = "yield"
@@ -53,11 +56,15 @@ class RobotConfig:
     lock_hold_s: float = 0.0
     conflict_radius_m: float = 0.15
     limits: JointLimits = field(default_factory=JointLimits)
+    stop_gesture: bool = True
+    release_s: float = 0.5
 
     def __post_init__(self) -> None:
         if self.behaviour not in BEHAVIOURS:
             raise InvalidInputError(f"behaviour must be one of {list(BEHAVIOURS)}, got {self.behaviour!r}")
-        for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m"):
+        if not isinstance(self.stop_gesture, bool):
+            raise InvalidInputError(f"stop_gesture must be True or False, got {self.stop_gesture!r}")
+        for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m", "release_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")

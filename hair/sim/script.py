@@ -83,6 +83,7 @@ class Motion:
     lost: tuple[tuple[float, float], ...]
     truth_changes: tuple[tuple[float, str | None], ...]
     reaches: tuple[Reach, ...]
+    pose_names: tuple[str, ...] = ()  # the target pose of each entry of ``poses``
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_pose_starts", [p[0] for p in self.poses])
@@ -94,6 +95,14 @@ class Motion:
             return HAND_POSES["open"]
         t0, t1, a, b = self.poses[k]
         return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
+
+    def pose_name_at(self, t: float) -> str | None:
+        """The named hand pose held at ``t`` (the ground truth of the hand action), None while the hand
+        changes between two poses."""
+        k = bisect.bisect_right(self._pose_starts, t) - 1
+        if k < 0:
+            return "open"
+        return self.pose_names[k] if t >= self.poses[k][1] else None
 
     def truth_at(self, t: float) -> str | None:
         k = bisect.bisect_right(self._truth_starts, t) - 1
@@ -153,6 +162,7 @@ class Script:
         self._gaze = Track(start_look / np.linalg.norm(start_look), normalise=True)
         self._pose_name = "open"
         self._poses: list[tuple[float, float, HandPose, HandPose]] = []
+        self._pose_names: list[str] = []
         self._lost: list[tuple[float, float]] = []
         self._truth: list[tuple[float, str | None]] = [(0.0, None)]
         self._reaches: list[Reach] = []
@@ -289,6 +299,7 @@ class Script:
         new = hand_pose(name)
         old = hand_pose(self._pose_name)
         self._poses.append((t0, t1, old, new))
+        self._pose_names.append(name)
         self._pose_name = name
 
     def lose_tracking(self, duration: float, at: float | None = None) -> "Script":
@@ -303,4 +314,4 @@ class Script:
         """The compiled motion, lasting until the last action ends."""
         end = max(self.now, self._gaze.end_time, self._hand.end_time, self._yaw.end_time)
         return Motion(end, self._body_pos.copy(), self._yaw, self._hand, self._gaze, tuple(self._poses),
-                      tuple(self._lost), tuple(self._truth), tuple(self._reaches))
+                      tuple(self._lost), tuple(self._truth), tuple(self._reaches), tuple(self._pose_names))

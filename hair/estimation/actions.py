@@ -1,0 +1,179 @@
+"""Hand action classification from the 21 hand keypoints (the paper's "Action Estimation").
+
+The paper classifies the intention to grasp (``pre_grasp``), a grasp (``grasp``), pointing (``point``)
+and the stop gesture (``stop``) from 21 tracked hand joints; we add the relaxed ``open`` hand. numpy only,
+like the rest of hair.estimation, so it runs on recorded or live hand tracking as well as in the workcell.
+
+Features, invariant to where the hand is and how it is turned:
+
+- the **curl** of each finger [rad]: the angle between its base direction (the palm from the wrist to
+  the finger's MCP; the thumb's first bone) and the chord from its MCP to its tip, measured over
+  baselines of 5-10 cm so that tracking noise of a few millimetres barely moves it;
+- for the stop gesture, the hand's **orientation**: how far the fingers point up (the wrist-to-middle-MCP
+  direction against world +z) and how far the palm faces away from the HMD.
+
+Each shape (open, pre-grasp, grasp, point) has a prototype curl vector; a sample's likelihood of a shape
+is Gaussian in the distance to its prototype, with a constant ``unknown`` likelihood for hands that match
+none. ``stop`` is the open shape held fingers-up with the palm shown away from the worker (towards the
+robot); an open hand held any other way is ``open``. The reported label changes only once a new label
+has led for ``hold_s``, so single noisy samples do not flip it.
+
+Keypoint order: hair.sim.hand (wrist; thumb CMC, MCP, IP, tip; index MCP, PIP, DIP, tip; middle; ring;
+little), the usual hand-tracking order.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
+
+__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "shape_likelihoods"]
+
+_CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
+"""Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
+(the thumb's first bone; the palm from the wrist to the finger's MCP) and b->tip (the chord to the tip)
+measures its curl. Long baselines (5-10 cm), so tracking noise of a few millimetres barely moves it."""
+
+SHAPES: dict[str, tuple[float, float, float, float, float]] = {
+    "open": (0.0, 0.25, 0.12, 0.12, 0.22),
+    "pre_grasp": (0.27, 0.68, 0.64, 0.65, 0.68),
+    "grasp": (0.83, 1.82, 1.82, 1.84, 1.87),
+    "point": (0.83, 0.24, 2.37, 2.4, 2.42),
+}
+"""Prototype curls [rad] (thumb, index, middle, ring, little) of the hand shapes; the stop gesture has
+the open shape. Matched to the workcell hand's named poses (a test checks they classify as their names)."""
+
+
+def _check_keypoints(keypoints: object) -> np.ndarray:
+    kp = np.asarray(keypoints, dtype=float)
+    if kp.shape != (21, 3):
+        raise InvalidInputError(f"hand keypoints must have shape (21, 3), got {kp.shape}")
+    if not np.all(np.isfinite(kp)):
+        bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
+        raise InvalidInputError(f"hand keypoints must be finite; keypoints {bad} are not")
+    return kp
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.maximum(n, 1e-12)
+
+
+def curls(keypoints: np.ndarray) -> np.ndarray:
+    """Curl of each finger [rad]: the angle between the finger's base direction and the chord from its
+    MCP to its tip, thumb, index, middle, ring, little. 0 for a straight finger. Shape (5,)."""
+    kp = _check_keypoints(keypoints)
+    idx = np.array(_CHORDS)
+    base = _unit(kp[idx[:, 1]] - kp[idx[:, 0]])
+    chord = _unit(kp[idx[:, 2]] - kp[idx[:, 1]])
+    return np.arccos(np.clip(np.sum(base * chord, axis=1), -1.0, 1.0))
+
+
+def orientation(keypoints: np.ndarray, head: np.ndarray | None) -> tuple[float, float]:
+    """(up, facing): the cosine between the fingers' direction (wrist to middle MCP) and world +z, and
+    between the palm's normal and the direction from the HMD to the palm (1: shown straight away from
+    the worker; 0 without a head position). For a right hand."""
+    kp = _check_keypoints(keypoints)
+    up = float(_unit(kp[9] - kp[0])[2])
+    if head is None:
+        return up, 0.0
+    # Right hand: (index MCP - wrist) x (little MCP - wrist) points out of the palm.
+    normal = _unit(np.cross(kp[5] - kp[0], kp[17] - kp[0]))
+    away = _unit(kp[[0, 5, 9, 13, 17]].mean(axis=0) - np.asarray(head, float))
+    return up, float(normal @ away)
+
+
+def _sigmoid(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-max(min(x, 50.0), -50.0)))
+
+
+def shape_likelihoods(c: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian likelihood of each shape in :data:`SHAPES` order for curls ``c``, shape (4,)."""
+    protos = np.array(list(SHAPES.values()))
+    d2 = np.sum((protos - c[None, :]) ** 2, axis=1)
+    return np.exp(-0.5 * d2 / sigma**2)
+
+
+@dataclass
+class ActionClassifier:
+    """Per-sample hand action from keypoints (and the HMD position, for the stop gesture).
+
+    Args:
+        sigma: Spread of a shape's curls around its prototype [rad] (per finger).
+        unknown_sigmas: A hand further than this many sigmas (root-sum-square over the fingers) from
+            every prototype is ``unknown``.
+        up_min: Fingers count as up above this cosine with world +z.
+        facing_min: The palm counts as shown away from the worker above this cosine.
+        hold_s: A new label is reported once it has led for this long [s].
+    """
+
+    sigma: float = 0.3
+    unknown_sigmas: float = 4.0
+    up_min: float = 0.6
+    facing_min: float = 0.3
+    hold_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        for name in ("sigma", "unknown_sigmas", "hold_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0) or (
+                    name == "sigma" and value == 0):
+                raise InvalidInputError(f"{name} must be a finite number {'>' if name == 'sigma' else '>='} 0, got {value!r}")
+        for name in ("up_min", "facing_min"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and -1.0 <= value <= 1.0):
+                raise InvalidInputError(f"{name} must be a cosine in [-1, 1], got {value!r}")
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the label history."""
+        self._label = UNKNOWN
+        self._leader: str | None = None
+        self._since = 0.0
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return (*ACTIONS, UNKNOWN)
+
+    def probabilities(self, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> np.ndarray:
+        """P(action) of one sample, :data:`ACTIONS` then unknown (all unknown without keypoints)."""
+        out = np.zeros(len(ACTIONS) + 1)
+        if keypoints is None:
+            out[-1] = 1.0
+            return out
+        c = curls(keypoints)
+        if head is not None:
+            head = as_vector3(head, "head")
+        up, facing = orientation(keypoints, head)
+        like = shape_likelihoods(c, self.sigma)
+        shown = _sigmoid((up - self.up_min) / 0.05) * _sigmoid((facing - self.facing_min) / 0.05)
+        raw = dict(zip(SHAPES, like))
+        raw["stop"] = raw["open"] * shown
+        raw["open"] *= 1.0 - shown
+        out[: len(ACTIONS)] = [raw[a] for a in ACTIONS]
+        out[-1] = math.exp(-0.5 * self.unknown_sigmas**2)
+        return out / out.sum()
+
+    def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
+        """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``."""
+        probs = self.probabilities(keypoints, head)
+        labels = self.labels
+        leader = labels[int(np.argmax(probs))]
+        if leader == self._label:
+            self._leader = None
+        elif leader != self._leader:
+            self._leader, self._since = leader, t
+        if self._leader is not None and t - self._since >= self.hold_s - 1e-9:
+            self._label, self._leader = self._leader, None
+        probs.setflags(write=False)
+        return Action(float(t), self._label, probs, keypoints is not None)
+
+    def run(self, samples: Sequence[tuple[float, np.ndarray | None, np.ndarray | None]]) -> list[Action]:
+        """:meth:`update` over (t, keypoints, head) samples."""
+        return [self.update(t, kp, head) for t, kp, head in samples]
