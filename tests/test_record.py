@@ -55,7 +55,7 @@ def test_the_recording_holds_workcell_worker_and_estimate(paper_run):
         assert f"/truth/{goal}" in entities and f"/estimate/validation/{goal}" in entities
     for name in ("/world/table/table_top", "/world/human/head", "/world/human/head/hmd", "/world/human/gaze",
                  "/world/human/hand_right/keypoints", "/world/human/hand_right/bones", "/world/human/arm_right",
-                 "/estimate/state",
+                 "/estimate/state", "/estimate/action",
                  "/estimate/probability/unknown", "/estimate/probability/irrational", "/estimate/tracking"):
         assert name in entities, name
 

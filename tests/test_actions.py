@@ -1,0 +1,147 @@
+"""Hand action classification (hair.estimation.actions) on the workcell hand's own poses, and the stop
+gesture stopping the arm."""
+
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError
+from hair.estimation.actions import SHAPES, ActionClassifier, curls, orientation
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+from hair.sim.layout import load_layout
+from hair.sim.script import Script
+from hair.sim.workcell import Workcell
+from hair.types import ACTIONS, UNKNOWN
+
+
+def _rot(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+@pytest.fixture(scope="module")
+def poses():
+    """Keypoints and HMD position of the workcell hand holding each named pose over the cube."""
+    layout = load_layout("paper_arc")
+    cell = Workcell(layout, ghost=False)
+    out = {}
+    for name in ACTIONS:
+        s = Script(layout)
+        s.reach("cube", duration=1.0).hand_pose(name, 0.3).hold(0.3)
+        state = s.build().state(1.6)
+        cell.pose_human(state, forward=True)
+        cell.step(400)  # the fingers' servos settle
+        cell.pose_human(state, forward=True)
+        out[name] = (cell.keypoints(), state.head_pos.copy())
+    return out
+
+
+def test_each_workcell_pose_is_classified_as_its_name(poses):
+    clf = ActionClassifier()
+    for name, (kp, head) in poses.items():
+        probs = clf.probabilities(kp, head)
+        assert clf.labels[int(np.argmax(probs))] == name, (name, probs.round(3))
+        assert probs[ACTIONS.index(name)] > 0.9
+
+
+@pytest.mark.parametrize("noise_m", [0.003, 0.005])
+def test_classification_survives_keypoint_noise(poses, noise_m):
+    clf, rng = ActionClassifier(), np.random.default_rng(4)
+    for name, (kp, head) in poses.items():
+        labels = [clf.labels[int(np.argmax(clf.probabilities(kp + rng.normal(0, noise_m, kp.shape), head)))]
+                  for _ in range(100)]
+        assert np.mean([lab == name for lab in labels]) >= 0.95, (name, noise_m)
+
+
+def test_shape_features_do_not_depend_on_where_the_hand_is_or_how_it_turns(poses, rng):
+    kp, _ = poses["point"]
+    for _ in range(10):
+        R = _rot(rng.normal(size=3), rng.uniform(0, np.pi))
+        moved = (kp - kp[0]) @ R.T + rng.uniform(-1, 1, 3)
+        np.testing.assert_allclose(curls(moved), curls(kp), atol=1e-9)
+    assert curls(kp)[1] < 0.4 and np.all(curls(kp)[2:] > 2.0)  # the index straight, the others curled
+
+
+def test_an_open_hand_is_a_stop_only_fingers_up_with_the_palm_shown_away(poses):
+    """The stop pose turned so the palm faces the worker, or lying flat, is an open hand."""
+    clf = ActionClassifier()
+    kp, head = poses["stop"]
+    palm = kp[[0, 5, 9, 13, 17]].mean(axis=0)
+    assert orientation(kp, head)[0] > 0.9
+    facing_worker = (kp - palm) @ _rot([0, 0, 1], np.pi).T + palm  # turned about the vertical
+    flat = (kp - palm) @ _rot([0, 1, 0], np.pi / 2).T + palm  # fingers forward, palm down
+    for turned in (facing_worker, flat):
+        assert clf.labels[int(np.argmax(clf.probabilities(turned, head)))] == "open"
+    # Without the HMD position the palm's facing is unknown: no stop.
+    assert clf.labels[int(np.argmax(clf.probabilities(kp, None)))] == "open"
+
+
+def test_the_label_changes_only_after_the_new_action_led_for_the_hold(poses):
+    clf = ActionClassifier(hold_s=0.1)
+    (grasp, head), (open_, _) = poses["grasp"], poses["open"]
+    labels = [clf.update(k / 60, open_, head).label for k in range(10)]
+    assert labels[0] == UNKNOWN and labels[-1] == "open"
+    out = [clf.update(10 / 60 + k / 60, grasp, head).label for k in range(10)]
+    first = out.index("grasp")
+    assert 5 <= first <= 7  # 0.1 s at 60 Hz
+    assert clf.update(1.0, open_, head).label == "grasp"  # one odd sample does not flip it
+    lost = clf.update(1.02, None, head)
+    assert lost.probs[-1] == 1.0 and not lost.seen
+
+
+@pytest.mark.parametrize("bad, fragment", [
+    (np.zeros((20, 3)), r"shape \(21, 3\), got \(20, 3\)"),
+    (np.full((21, 3), np.nan), r"keypoints \[0, 1, 2"),
+])
+def test_bad_keypoints_are_refused_naming_what_is_wrong(bad, fragment):
+    with pytest.raises(InvalidInputError, match=fragment):
+        ActionClassifier().probabilities(bad)
+
+
+@pytest.mark.parametrize("kw, fragment", [(dict(sigma=0), "sigma must be a finite number > 0, got 0"),
+                                          (dict(hold_s=-1), "hold_s must be a finite number >= 0, got -1"),
+                                          (dict(up_min=2.0), "up_min must be a cosine in")])
+def test_bad_classifier_parameters_are_refused(kw, fragment):
+    with pytest.raises(InvalidInputError, match=fragment):
+        ActionClassifier(**kw)
+
+
+def test_prototypes_cover_every_shape_but_stop():
+    assert set(SHAPES) == set(ACTIONS) - {"stop"}
+
+
+@pytest.fixture(scope="module")
+def stop_run():
+    return run_scenario(load_scenario("stop_gesture"), seed=0, record=False)
+
+
+def test_the_stop_gesture_stops_the_arm_until_the_hand_is_lowered(stop_run):
+    s = stop_run.summary
+    robot = s["robot"]
+    assert len(robot["gesture_stops"]) == 2
+    assert all(x is not None and x < 1.0 for x in robot["gesture_stop_latency_s"])
+    assert all(x is not None and x < 0.5 for x in s["action_latency_s"]["stop"])
+    kinds = [e[1] for e in robot["events"]]
+    assert kinds.count("stopped") == 2 and kinds.count("resumed") == 2
+    # At rest from the stop until the resume, each time.
+    ticks = stop_run.coworker.ticks
+    t = np.array([tk.t for tk in ticks])
+    q = np.array([tk.q for tk in ticks])
+    q_ref = np.array([tk.q_ref for tk in ticks])
+    events = robot["events"]
+    for stop_t, latency in zip(robot["gesture_stops"], robot["gesture_stop_latency_s"]):
+        resume_t = next(e[0] for e in events if e[1] == "resumed" and e[0] > stop_t)
+        held = (t >= stop_t + latency) & (t < resume_t)
+        assert held.sum() > 30
+        assert np.abs(q_ref[held] - q_ref[held][0]).max() < 1e-3  # only the tail of the jerk-limited stop
+        assert np.abs(q[held] - q[held][0]).max() < 5e-3  # the servos settle within 5 mrad
+    assert s["action_accuracy"] > 0.95
+
+
+def test_no_stop_gesture_is_seen_in_the_paper_and_robot_scenarios():
+    for name in ("paper_test1", "yield_random"):
+        s = run_scenario(load_scenario(name), seed=0, record=False).summary
+        assert "stop" not in {seg[2] for seg in s["actions"]}, name
+        assert s["action_accuracy"] > 0.95
+    assert run_scenario(load_scenario("yield_random"), seed=0, record=False).summary["robot"]["gesture_stops"] == []
