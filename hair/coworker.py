@@ -95,10 +95,11 @@ class Coworker:
 
     def _gesture(self, t: float, action: Action) -> None:
         """Stop on the stop gesture; resume once the hand has been seen doing anything else for
-        ``release_s`` (a lost hand keeps the arm stopped)."""
+        ``release_s`` (a lost hand keeps the arm stopped). A stop made by someone else (an operator's
+        :meth:`Supervisor.stop`) is never resumed here."""
         if action.label == "stop":
             self._release_since = None
-            if not self._gesture_stop:
+            if not self._gesture_stop and not self.supervisor.stopped:  # an operator's stop stays theirs
                 self._gesture_stop = True
                 self.gesture_stops.append(t)
                 self.supervisor.stop(t, "stop gesture")

@@ -145,3 +145,23 @@ def test_no_stop_gesture_is_seen_in_the_paper_and_robot_scenarios():
         assert "stop" not in {seg[2] for seg in s["actions"]}, name
         assert s["action_accuracy"] > 0.95
     assert run_scenario(load_scenario("yield_random"), seed=0, record=False).summary["robot"]["gesture_stops"] == []
+
+
+def test_a_gesture_never_resumes_a_stop_it_did_not_make():
+    """An operator's stop stays in force through a stop gesture and its release."""
+    from hair.coworker import Coworker
+    from hair.robot.supervisor import RobotConfig
+    from hair.types import Action, Estimate
+
+    cell = Workcell(load_layout("paper_arc"), ghost=False)
+    cw = Coworker(cell, RobotConfig(behaviour="yield", release_s=0.2), np.random.default_rng(0))
+    idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
+    act = lambda t, label: Action(t, label, np.zeros(6), True)  # noqa: E731
+    cw.supervisor.stop(0.0, "operator")
+    for k in range(60):
+        cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 20 else "open"))
+    assert cw.supervisor.stopped and cw.gesture_stops == []
+    cw.supervisor.resume(1.0)
+    for k in range(60, 120):
+        cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 80 else "open"))
+    assert cw.gesture_stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released

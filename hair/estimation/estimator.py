@@ -324,7 +324,7 @@ class GoalEstimator:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         if self.params.gaze_updates or self.params.dwell > 0 or self.params.hand_tau > 0:
-            # Which samples update depends on the gaze and the dwell as well: the online path decides.
+            # Which samples update depends on the gaze, the dwell and the hand filter: the online path decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:
