@@ -1,6 +1,7 @@
 """Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
-hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell during yield_random (overview
-with the ghost arm and the goal hologram, and the worker's HMD view).
+hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell
+(overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
+stop_gesture (the arm stopped by the worker's stop gesture).
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -18,8 +19,8 @@ from hair.runner import run_scenario
 from hair.scenario import load_scenario
 
 
-def _render_yield(out: Path, at_s: float) -> Path:
-    """Run yield_random up to ``at_s`` and render the overview and the HMD view side by side."""
+def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, filename: str) -> Path:
+    """Run a robot scenario up to ``at_s`` and render the overview and the HMD view side by side."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -27,7 +28,7 @@ def _render_yield(out: Path, at_s: float) -> Path:
 
     from hair.sim.render import Camera
 
-    scenario = load_scenario("yield_random")
+    scenario = load_scenario(scenario_name)
 
     class _Stop(Exception):
         pass
@@ -37,8 +38,8 @@ def _render_yield(out: Path, at_s: float) -> Path:
 
     original = runner.Coworker.decide
 
-    def decide(self, t, estimate):  # grab the frames once the run reaches at_s
-        events = original(self, t, estimate)
+    def decide(self, t, estimate, action=None):  # grab the frames once the run reaches at_s
+        events = original(self, t, estimate, action)
         if t >= at_s and not frames:
             frames["overview"] = Camera(self.cell, "overview", 960, 540).render()
             frames["hmd"] = Camera(self.cell, "human/hmd", 960, 540).render()
@@ -55,11 +56,10 @@ def _render_yield(out: Path, at_s: float) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(16, 4.8))
     for ax, (name, img) in zip(axes, frames.items()):
         ax.imshow(img)
-        ax.set_title({"overview": f"workcell at t = {at_s:.1f} s: ghost arm ahead of the real arm, goal hologram",
-                      "hmd": "the worker's HMD view"}[name])
+        ax.set_title({"overview": overview_title.format(t=at_s), "hmd": "the worker's HMD view"}[name])
         ax.axis("off")
     fig.tight_layout()
-    path = out / "workcell.png"
+    path = out / filename
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
@@ -79,7 +79,11 @@ def main() -> None:
             recordings.append(out / "recording.rrd")
         titles = [f"{n} ({preset} preset)" for n in ("paper_test1", "paper_test2", "paper_test3")]
         print("wrote", plot_recordings(recordings, args.out / figure, titles=titles))
-    print("wrote", _render_yield(args.out, at_s=4.0))
+    print("wrote", _render(args.out, "yield_random", 4.0,
+                           "workcell at t = {t:.1f} s: ghost arm ahead of the real arm, goal hologram", "workcell.png"))
+    print("wrote", _render(args.out, "stop_gesture", 2.6,
+                           "stop_gesture at t = {t:.1f} s: the worker shows the stop gesture, the arm has stopped",
+                           "stop_gesture.png"))
 
 
 if __name__ == "__main__":
