@@ -46,34 +46,64 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace)
     estimates = estimator.run(observations)
+    actions = None
+    if any(o.keypoints is not None for o in observations):
+        from hair.estimation.actions import ActionClassifier
+
+        actions = ActionClassifier().run([(o.t, o.keypoints, o.head) for o in observations])
     if args.output:
-        write_estimates(args.output, estimates)
+        write_estimates(args.output, estimates, actions)
     updates = sum(e.updated for e in estimates)
     print(f"{len(observations)} samples, {updates} updates, goals {list(estimator.goal_ids)}, preset {args.preset}")
     _print_segments(estimates)
+    if actions is not None:
+        _print_actions(actions)
     if args.output:
         print(f"wrote {args.output}")
     return 0
 
 
+def _print_actions(actions, file=None) -> None:
+    from hair.estimation.metrics import state_segments
+
+    segments = state_segments([a.t for a in actions], [a.label for a in actions])
+    print("hand actions:", file=file)
+    for seg in segments:
+        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state}", file=file)
+
+
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
     """``hair estimate -``: read trace rows from stdin as they arrive and write one estimate row per
     sample at once (to ``-o`` or stdout), flushed, for live HMD data; the timeline goes to stderr at
-    the end of the stream. A malformed row stops the stream with its line number; the rows written
-    before it stay."""
+    the end of the stream. Rows with hand joints also get the hand action (a last column ``action``,
+    present whenever the stream's header has the keypoint columns). A malformed row stops the stream
+    with its line number; the rows written before it stay."""
     import csv
+    import itertools
 
-    from hair.trace import estimate_header, estimate_row, iter_trace
+    from hair.estimation.actions import ActionClassifier
+    from hair.trace import KEYPOINT_COLUMNS, estimate_header, estimate_row, iter_trace
 
+    lines = iter(sys.stdin)
+    head: list[str] = []  # the lines up to the header, given back to the parser (line numbers stay right)
+    for line in lines:
+        head.append(line)
+        if line.strip() and not line.lstrip().startswith("#"):
+            break
+    with_actions = bool(head) and KEYPOINT_COLUMNS[0] in [c.strip() for c in head[-1].split(",")]
+    classifier = ActionClassifier()
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
     writer = csv.writer(out)
-    writer.writerow(estimate_header(estimator.labels))
+    writer.writerow(estimate_header(estimator.labels, with_actions))
     out.flush()
-    estimates = []
+    estimates, actions = [], []
     try:
-        for obs in iter_trace(sys.stdin, "<stdin>"):
+        for obs in iter_trace(itertools.chain(head, lines), "<stdin>"):
             estimates.append(estimator.update(obs))
-            writer.writerow(estimate_row(estimates[-1]))
+            action = classifier.update(obs.t, obs.keypoints, obs.head) if with_actions else None
+            if action is not None:
+                actions.append(action)
+            writer.writerow(estimate_row(estimates[-1], action))
             out.flush()
     finally:
         if out is not sys.stdout:
@@ -81,6 +111,8 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
         print(f"{len(estimates)} samples, {sum(e.updated for e in estimates)} updates, goals "
               f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
         _print_segments(estimates, file=sys.stderr)
+        if actions:
+            _print_actions(actions, file=sys.stderr)
     return 0
 
 

@@ -312,7 +312,7 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
-    write_estimates(out / "estimates.csv", result.estimates)
+    write_estimates(out / "estimates.csv", result.estimates, result.actions or None)
     write_trace(out / "trace.csv", result.observations)
     if result.coworker is not None:
         cue = next((tk.cue for tk in result.coworker.ticks if tk.cue is not None), None)

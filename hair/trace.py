@@ -10,6 +10,9 @@ Trace CSV (one row per HMD sample, ``#`` lines are comments)::
 non-zero length, normalised on reading). Empty hand cells mean hand tracking was lost; empty head and
 gaze cells mean no HMD pose. A group of three is either all empty or all numbers.
 
+Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (order: hair.sim.hand), for
+the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them.
+
 Goals file, JSON (``{"goals": [{"id": "cube", "position": [x, y, z]}, ...]}``) or TOML
 (``[[goals]]`` tables with ``id`` and ``position``), chosen by the file extension.
 """
@@ -23,30 +26,45 @@ import tomllib
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
-from hair.errors import HairError, TraceFormatError
-from hair.types import Estimate, Goal, Observation
+import numpy as np
 
-__all__ = ["TRACE_COLUMNS", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
+from hair.errors import HairError, TraceFormatError
+from hair.types import Action, Estimate, Goal, Observation
+
+__all__ = ["TRACE_COLUMNS", "KEYPOINT_COLUMNS", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
            "write_goals", "write_estimates"]
 
 TRACE_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "gaze_x", "gaze_y", "gaze_z", "hand_x", "hand_y", "hand_z",
 )
-_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "hand": TRACE_COLUMNS[7:10]}
+KEYPOINT_COLUMNS = tuple(f"kp{i}_{axis}" for i in range(21) for axis in "xyz")
+_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "hand": TRACE_COLUMNS[7:10],
+           "keypoints": KEYPOINT_COLUMNS}
 
 
 def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
-    cells = [row[c].strip() for c in _GROUPS[name]]
+    columns = _GROUPS[name]
+    cells = [row[c].strip() for c in columns]
     if all(c == "" for c in cells):
         return None
-    if any(c == "" for c in cells):
-        raise TraceFormatError(f"{where}: {name} cells must be all empty or all numbers, got {cells}")
-    try:
-        values = [float(c) for c in cells]
-    except ValueError as exc:
-        raise TraceFormatError(f"{where}: {name} cells must be numbers, got {cells}") from exc
-    if not all(math.isfinite(x) for x in values):
-        raise TraceFormatError(f"{where}: {name} must be finite, got {cells}")
+
+    def shown(bad: list[int]) -> object:  # the cells themselves for a triple, the bad columns for keypoints
+        return cells if len(cells) == 3 else {columns[i]: cells[i] for i in bad[:6]}
+
+    empty = [i for i, c in enumerate(cells) if c == ""]
+    if empty:
+        raise TraceFormatError(f"{where}: {name} cells must be all empty or all numbers, got {shown(empty)}")
+    values, bad = [], []
+    for i, c in enumerate(cells):
+        try:
+            values.append(float(c))
+        except ValueError:
+            bad.append(i)
+    if bad:
+        raise TraceFormatError(f"{where}: {name} cells must be numbers, got {shown(bad)}")
+    nonfinite = [i for i, x in enumerate(values) if not math.isfinite(x)]
+    if nonfinite:
+        raise TraceFormatError(f"{where}: {name} must be finite, got {shown(nonfinite)}")
     return values
 
 
@@ -64,6 +82,7 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
     """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
     errors name ``source`` and the line. Raises on a stream that ends before its header."""
     columns: list[str] | None = None
+    with_keypoints = False
     last_t = -math.inf
     for number, line in enumerate(lines, 1):
         if not line.strip() or line.lstrip().startswith("#"):
@@ -74,6 +93,12 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
             missing = [c for c in TRACE_COLUMNS if c not in columns]
             if missing:
                 raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
+            present = [c for c in KEYPOINT_COLUMNS if c in columns]
+            if present and len(present) != len(KEYPOINT_COLUMNS):
+                lacking = [c for c in KEYPOINT_COLUMNS if c not in columns]
+                raise TraceFormatError(f"{where}: keypoint columns must be all 63 or none; lacks {lacking[:6]}"
+                                       f"{' ...' if len(lacking) > 6 else ''}")
+            with_keypoints = bool(present)
             continue
         cells = next(csv.reader([line.rstrip("\r\n")]))
         if len(cells) != len(columns):
@@ -87,8 +112,10 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
             raise TraceFormatError(f"{where}: t must be finite and non-decreasing, got {t} after {last_t}")
         last_t = t
         head, gaze = _group(row, "head", where), _group(row, "gaze", where)
+        keypoints = _group(row, "keypoints", where) if with_keypoints else None
         try:
-            yield Observation(t, _group(row, "hand", where), head, gaze)
+            yield Observation(t, _group(row, "hand", where), head, gaze,
+                              None if keypoints is None else np.reshape(keypoints, (21, 3)))
         except HairError as exc:
             raise TraceFormatError(f"{where}: {exc}") from exc
     if columns is None:
@@ -100,12 +127,18 @@ def _fmt(values: Sequence[float] | None) -> list[str]:
 
 
 def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
-    """Write Observations as a trace CSV (the format :func:`read_trace` reads)."""
+    """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the keypoint
+    columns when any observation has keypoints."""
+    with_kp = any(o.keypoints is not None for o in observations)
+    empty_kp = [""] * len(KEYPOINT_COLUMNS)
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(TRACE_COLUMNS)
+        writer.writerow(TRACE_COLUMNS + (KEYPOINT_COLUMNS if with_kp else ()))
         for o in observations:
-            writer.writerow([f"{o.t:.6f}", *_fmt(o.head), *_fmt(o.gaze), *_fmt(o.hand)])
+            row = [f"{o.t:.6f}", *_fmt(o.head), *_fmt(o.gaze), *_fmt(o.hand)]
+            if with_kp:
+                row += empty_kp if o.keypoints is None else [f"{x:.5f}" for x in o.keypoints.ravel()]
+            writer.writerow(row)
 
 
 def read_goals(path: str | Path) -> list[Goal]:
@@ -144,26 +177,30 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     Path(path).write_text(json.dumps(data, indent=2) + "\n")
 
 
-def estimate_header(labels: Sequence[str]) -> list[str]:
-    """Columns of the estimate table: t, updated, state, phi, then p_<state> for every state."""
-    return ["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)]
+def estimate_header(labels: Sequence[str], action: bool = False) -> list[str]:
+    """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, and the hand
+    action if there is one."""
+    return ["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["action"] if action else [])
 
 
-def estimate_row(e: Estimate) -> list[str]:
+def estimate_row(e: Estimate, action: Action | None = None) -> list[str]:
     """One row of the estimate table (see :func:`estimate_header`)."""
-    return [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
+    row = [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
+    return row if action is None else row + [action.label]
 
 
-def write_estimates(path: str | Path, estimates: Sequence[Estimate]) -> None:
-    """Per-sample estimate table: t, updated, state, phi, then p_<state> for every state."""
+def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Sequence[Action] | None = None) -> None:
+    """Per-sample estimate table (:func:`estimate_header`); ``actions``, one per estimate, add a column."""
     if not estimates:
         Path(path).write_text("t,updated,state,phi\n")
         return
+    if actions is not None and len(actions) != len(estimates):
+        raise HairError(f"{len(actions)} actions for {len(estimates)} estimates")
     labels = estimates[0].labels
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels))
-        for e in estimates:
+        writer.writerow(estimate_header(labels, actions is not None))
+        for k, e in enumerate(estimates):
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow(estimate_row(e))
+            writer.writerow(estimate_row(e, None if actions is None else actions[k]))

@@ -69,12 +69,15 @@ class Observation:
         hand: Hand point (wrist/palm keypoint) [m], shape (3,); None while hand tracking is lost.
         head: HMD position [m], shape (3,); None when unavailable (then ``gaze`` is None too).
         gaze: HMD forward axis, shape (3,), normalised here; None when unavailable.
+        keypoints: The 21 tracked hand joints [m], shape (21, 3) (order: hair.sim.hand), for the hand
+            action; None when not tracked or not recorded. The goal estimator uses ``hand`` alone.
     """
 
     t: float
     hand: np.ndarray | None = None
     head: np.ndarray | None = None
     gaze: np.ndarray | None = None
+    keypoints: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -102,6 +105,18 @@ class Observation:
             unit = gaze / norm
             unit.setflags(write=False)
             object.__setattr__(self, "gaze", unit)
+        if self.keypoints is not None:
+            try:
+                kp = np.array(self.keypoints, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(f"Observation.keypoints must be numbers, got {self.keypoints!r}") from exc
+            if kp.shape != (21, 3):
+                raise InvalidInputError(f"Observation.keypoints must have shape (21, 3), got {kp.shape}")
+            if not np.all(np.isfinite(kp)):
+                bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
+                raise InvalidInputError(f"Observation.keypoints must be finite; keypoints {bad} are not")
+            kp.setflags(write=False)
+            object.__setattr__(self, "keypoints", kp)
 
 
 class Estimate(NamedTuple):

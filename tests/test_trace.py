@@ -148,3 +148,57 @@ def test_live_estimate_stops_at_a_malformed_row_keeping_what_was_written(tmp_pat
     assert proc.returncode == 2
     assert "<stdin>:12: hand cells must be numbers" in err
     assert len(out.read_text().splitlines()) == 1 + 10  # the header and the ten rows before the bad one
+
+
+def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path, capsys):
+    """A run's trace.csv holds the 21 keypoints; `hair estimate` on it names the same hand actions the
+    run did, live from stdin too."""
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+    from hair.sim.layout import load_layout
+
+    result = run_scenario(load_scenario("stop_gesture"), out=tmp_path / "run", record=False)
+    trace = tmp_path / "run" / "trace.csv"
+    goals = tmp_path / "goals.json"
+    write_goals(goals, load_layout("paper_arc").goals)
+    observations = read_trace(trace)
+    seen = [o for o in observations if o.keypoints is not None]
+    assert len(seen) == len(observations)  # no dropouts in this scenario
+    run_kp = [o.keypoints for o in result.observations]
+    np.testing.assert_allclose(np.array([o.keypoints for o in observations]), np.array(run_kp), atol=1e-5)
+    out = tmp_path / "replay.csv"
+    assert main(["estimate", str(trace), "--goals", str(goals), "-o", str(out)]) == 0
+    assert "hand actions:" in capsys.readouterr().out
+    replayed = [line.split(",")[-1] for line in out.read_text().splitlines()[1:]]
+    assert replayed == [a.label for a in result.actions]
+    assert "stop" in replayed
+    proc = subprocess.run([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(goals)],
+                          input=trace.read_text(), capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    live = [line.split(",")[-1] for line in proc.stdout.splitlines()[1:]]
+    assert live == replayed
+
+
+def test_keypoint_columns_are_all_or_none_and_their_bad_cells_are_named(tmp_path):
+    from hair.trace import KEYPOINT_COLUMNS
+
+    header = ",".join(TRACE_COLUMNS + KEYPOINT_COLUMNS[:-3])
+    path = tmp_path / "partial.csv"
+    path.write_text(header + "\n")
+    with pytest.raises(TraceFormatError, match="keypoint columns must be all 63 or none; lacks"):
+        read_trace(path)
+    cells = ["0.5", "0", "0", "1.5", "1", "0", "0", "0.2", "0", "0.9"] + ["0.1"] * 63
+    cells[10 + 7] = "x"  # kp2_y
+    path.write_text(",".join(TRACE_COLUMNS + KEYPOINT_COLUMNS) + "\n" + ",".join(cells) + "\n")
+    with pytest.raises(TraceFormatError, match=r":2: keypoints cells must be numbers, got \{'kp2_y': 'x'\}"):
+        read_trace(path)
+
+
+def test_observation_keypoints_are_checked():
+    with pytest.raises(ValueError, match=r"Observation.keypoints must have shape \(21, 3\), got \(21, 2\)"):
+        Observation(0.0, [0, 0, 0], keypoints=np.zeros((21, 2)))
+    bad = np.zeros((21, 3))
+    bad[4, 1] = np.inf
+    with pytest.raises(ValueError, match=r"keypoints \[4\] are not"):
+        Observation(0.0, [0, 0, 0], keypoints=bad)
+    assert not Observation(0.0, [0, 0, 0], keypoints=np.zeros((21, 3))).keypoints.flags.writeable

@@ -78,5 +78,5 @@ class HmdSensors:
         lost = (not tracked) or u < cfg.dropout
         keypoints = None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)
         hand = None if keypoints is None else palm_point(keypoints)
-        obs = Observation(t, hand, head, forward) if cfg.gaze else Observation(t, hand)
+        obs = Observation(t, hand, head, forward, keypoints) if cfg.gaze else Observation(t, hand, keypoints=keypoints)
         return SensorSample(t, head, forward, keypoints, obs)
