@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import time
 
 import numpy as np
 
@@ -80,6 +81,14 @@ def main() -> None:
     print(f"| classified stop -> arm at rest, median | {_median(rest)} |")
     print(f"| gesture starts -> arm at rest, median | {_median(total)} |")
     print(f"| stop gestures seen in paper_test1-3, tracking_loss, yield_random, assist | {sum(false.values())} |")
+    kp, head = poses["open"]
+    clock = time.perf_counter
+    times = []
+    for k in range(5000):
+        t0 = clock()
+        clf.update(k / 60, kp, head)
+        times.append(clock() - t0)
+    print(f"| ActionClassifier.update, median over 5,000 samples | {statistics.median(times) * 1e6:.1f} us |")
 
 
 if __name__ == "__main__":

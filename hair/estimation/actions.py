@@ -54,49 +54,72 @@ def _check_keypoints(keypoints: object) -> np.ndarray:
     kp = np.asarray(keypoints, dtype=float)
     if kp.shape != (21, 3):
         raise InvalidInputError(f"hand keypoints must have shape (21, 3), got {kp.shape}")
-    if not np.all(np.isfinite(kp)):
+    if not np.isfinite(kp).all():
         bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
         raise InvalidInputError(f"hand keypoints must be finite; keypoints {bad} are not")
     return kp
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.maximum(n, 1e-12)
+def _head_point(head: object) -> tuple[float, float, float]:
+    """The HMD position as three finite floats (a fast path for the usual (3,) float array)."""
+    if isinstance(head, np.ndarray) and head.shape == (3,) and head.dtype == np.float64:
+        x, y, z = head.tolist()
+        if math.isfinite(x) and math.isfinite(y) and math.isfinite(z):
+            return x, y, z
+    return tuple(as_vector3(head, "head").tolist())
 
 
 def curls(keypoints: np.ndarray) -> np.ndarray:
     """Curl of each finger [rad]: the angle between the finger's base direction and the chord from its
     MCP to its tip, thumb, index, middle, ring, little. 0 for a straight finger. Shape (5,)."""
-    kp = _check_keypoints(keypoints)
-    idx = np.array(_CHORDS)
-    base = _unit(kp[idx[:, 1]] - kp[idx[:, 0]])
-    chord = _unit(kp[idx[:, 2]] - kp[idx[:, 1]])
-    return np.arccos(np.clip(np.sum(base * chord, axis=1), -1.0, 1.0))
+    return _curls(_check_keypoints(keypoints))
+
+
+def _curls(kp: np.ndarray | list) -> np.ndarray:
+    p = kp.tolist() if isinstance(kp, np.ndarray) else kp  # plain floats beat numpy's per-call overhead here
+    out = []
+    for a, b, tip in _CHORDS:
+        (ax, ay, az), (bx, by, bz), (tx, ty, tz) = p[a], p[b], p[tip]
+        ux, uy, uz, vx, vy, vz = bx - ax, by - ay, bz - az, tx - bx, ty - by, tz - bz
+        norm = math.sqrt((ux * ux + uy * uy + uz * uz) * (vx * vx + vy * vy + vz * vz))
+        cos = (ux * vx + uy * vy + uz * vz) / max(norm, 1e-24)
+        out.append(math.acos(min(1.0, max(-1.0, cos))))
+    return np.array(out)
 
 
 def orientation(keypoints: np.ndarray, head: np.ndarray | None) -> tuple[float, float]:
     """(up, facing): the cosine between the fingers' direction (wrist to middle MCP) and world +z, and
     between the palm's normal and the direction from the HMD to the palm (1: shown straight away from
     the worker; 0 without a head position). For a right hand."""
-    kp = _check_keypoints(keypoints)
-    up = float(_unit(kp[9] - kp[0])[2])
+    return _orientation(_check_keypoints(keypoints), None if head is None else _head_point(head))
+
+
+def _orientation(kp: np.ndarray | list, head: tuple[float, float, float] | None) -> tuple[float, float]:
+    p = kp.tolist() if isinstance(kp, np.ndarray) else kp
+    (wx, wy, wz), (ix, iy, iz), (mx, my, mz), (rx, ry, rz), (lx, ly, lz) = p[0], p[5], p[9], p[13], p[17]
+    fx, fy, fz = mx - wx, my - wy, mz - wz
+    up = fz / max(math.sqrt(fx * fx + fy * fy + fz * fz), 1e-12)
     if head is None:
         return up, 0.0
     # Right hand: (index MCP - wrist) x (little MCP - wrist) points out of the palm.
-    normal = _unit(np.cross(kp[5] - kp[0], kp[17] - kp[0]))
-    away = _unit(kp[[0, 5, 9, 13, 17]].mean(axis=0) - np.asarray(head, float))
-    return up, float(normal @ away)
+    ax, ay, az, bx, by, bz = ix - wx, iy - wy, iz - wz, lx - wx, ly - wy, lz - wz
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    hx, hy, hz = head
+    px, py, pz = (wx + ix + mx + rx + lx) / 5 - hx, (wy + iy + my + ry + ly) / 5 - hy, (wz + iz + mz + rz + lz) / 5 - hz
+    norm = math.sqrt((nx * nx + ny * ny + nz * nz) * (px * px + py * py + pz * pz))
+    return up, (nx * px + ny * py + nz * pz) / max(norm, 1e-24)
 
 
 def _sigmoid(x: float) -> float:
     return 1.0 / (1.0 + math.exp(-max(min(x, 50.0), -50.0)))
 
 
+_PROTOS = np.array(list(SHAPES.values()))
+
+
 def shape_likelihoods(c: np.ndarray, sigma: float) -> np.ndarray:
     """Gaussian likelihood of each shape in :data:`SHAPES` order for curls ``c``, shape (4,)."""
-    protos = np.array(list(SHAPES.values()))
-    d2 = np.sum((protos - c[None, :]) ** 2, axis=1)
+    d2 = np.sum((_PROTOS - c[None, :]) ** 2, axis=1)
     return np.exp(-0.5 * d2 / sigma**2)
 
 
@@ -143,22 +166,21 @@ class ActionClassifier:
 
     def probabilities(self, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> np.ndarray:
         """P(action) of one sample, :data:`ACTIONS` then unknown (all unknown without keypoints)."""
-        out = np.zeros(len(ACTIONS) + 1)
         if keypoints is None:
+            out = np.zeros(len(ACTIONS) + 1)
             out[-1] = 1.0
             return out
-        c = curls(keypoints)
-        if head is not None:
-            head = as_vector3(head, "head")
-        up, facing = orientation(keypoints, head)
-        like = shape_likelihoods(c, self.sigma)
+        points = _check_keypoints(keypoints).tolist()
+        c = _curls(points).tolist()
+        up, facing = _orientation(points, None if head is None else _head_point(head))
+        k = -0.5 / self.sigma**2
+        like = {name: math.exp(k * sum((a - b) ** 2 for a, b in zip(proto, c))) for name, proto in SHAPES.items()}
         shown = _sigmoid((up - self.up_min) / 0.05) * _sigmoid((facing - self.facing_min) / 0.05)
-        raw = dict(zip(SHAPES, like))
-        raw["stop"] = raw["open"] * shown
-        raw["open"] *= 1.0 - shown
-        out[: len(ACTIONS)] = [raw[a] for a in ACTIONS]
-        out[-1] = math.exp(-0.5 * self.unknown_sigmas**2)
-        return out / out.sum()
+        like["stop"] = like["open"] * shown
+        like["open"] *= 1.0 - shown
+        raw = [like[a] for a in ACTIONS] + [math.exp(-0.5 * self.unknown_sigmas**2)]
+        total = sum(raw)
+        return np.array([x / total for x in raw])
 
     def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
         """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``."""
