@@ -164,6 +164,7 @@ def run_scenario(
             sample = sensors.read(t, cell, state.tracked)
             t2 = clock()
             estimate = estimator.update(sample.observation)
+            t2a = clock()
             action = classifier.update(t, sample.keypoints, sample.head)
             estimates.append(estimate)
             observations.append(sample.observation)
@@ -199,7 +200,8 @@ def run_scenario(
                 coworker.drive(t, step_at[k + 1] - step_at[k], dt)
             t7 = clock()
             timing["sensors"] += t2 - t1
-            timing["estimator"] += t3 - t2
+            timing["estimator"] += t2a - t2
+            timing["actions"] += t3 - t2a
             timing["robot"] += t4 - t3
             timing["recording"] += t5 - t4
             timing["script"] += t6 - t5
