@@ -156,7 +156,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"abandoned {[a['goal'] for a in r['abandoned']]}")
         if r.get("gesture_stops"):
             rest = ", ".join("never" if x is None else f"{x:.2f} s" for x in r["gesture_stop_latency_s"])
-            print(f"  stop gestures at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")
+            print(f"  stop gestures or flinches at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")
     if s.get("action_accuracy") is not None:
         print(f"  hand actions: {s['action_accuracy']:.1%} of samples with a held pose named right")
     return 0

@@ -102,7 +102,7 @@ class Coworker:
             if not self._gesture_stop and not self.supervisor.stopped:  # an operator's stop stays theirs
                 self._gesture_stop = True
                 self.gesture_stops.append(t)
-                self.supervisor.stop(t, "stop gesture")
+                self.supervisor.stop(t, "the worker flinched" if action.flinch else "stop gesture")
             return
         if not self._gesture_stop:
             return

@@ -288,11 +288,12 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
 
 def _action_summary(actions: list[Action], truth: list[str | None], motion) -> dict[str, Any]:
     """The hand actions as segments; how often the label matched the scripted pose (samples where the
-    hand was seen and held a named pose, not between two); and per scripted pose change, the delay
+    hand was seen and held a named pose, not between two, and no flinch overrode the shape); the flinches;
+    and per scripted pose change, the delay
     from the hand starting to form the pose to the first sample labelled with it (None if none is
     before the next change)."""
     segments = state_segments([a.t for a in actions], [a.label for a in actions])
-    scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None]
+    scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None and not a.flinch]
     times = np.array([a.t for a in actions])
     latency: dict[str, list[float | None]] = defaultdict(list)
     changes = [(p[0], name) for p, name in zip(motion.poses, motion.pose_names)]
@@ -304,6 +305,7 @@ def _action_summary(actions: list[Action], truth: list[str | None], motion) -> d
         "actions": [[round(s.t_start, 6), round(s.t_end, 6), s.state] for s in segments],
         "action_accuracy": round(sum(lab == g for lab, g in scored) / len(scored), 4) if scored else None,
         "action_latency_s": dict(latency),
+        "flinches": [round(a.t, 6) for k, a in enumerate(actions) if a.flinch and (k == 0 or not actions[k - 1].flinch)],
     }
 
 

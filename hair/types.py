@@ -169,12 +169,15 @@ class Action(NamedTuple):
             or matches no action); it changes only once the new action has led for the classifier's hold.
         probs: P(action) of this sample alone, :data:`ACTIONS` then unknown. Shape (6,), read-only.
         seen: Whether the sample had hand keypoints.
+        flinch: Whether the label is ``stop`` because the hand was just snatched back towards the worker
+            (a fright, read as a stop), not because of the hand's shape.
     """
 
     t: float
     label: str
     probs: np.ndarray
     seen: bool
+    flinch: bool = False
 
     @property
     def labels(self) -> tuple[str, ...]:

@@ -140,10 +140,12 @@ def test_the_stop_gesture_stops_the_arm_until_the_hand_is_lowered(stop_run):
 
 
 def test_no_stop_gesture_is_seen_in_the_paper_and_robot_scenarios():
-    for name in ("paper_test1", "yield_random"):
+    for name in ("paper_test1", "yield_random", "tracking_loss"):
         s = run_scenario(load_scenario(name), seed=0, record=False).summary
         assert "stop" not in {seg[2] for seg in s["actions"]}, name
-        assert s["action_accuracy"] > 0.95
+        assert s["flinches"] == []
+        # The first 0.1 s (the hold) and the samples just after a tracking loss are unknown.
+        assert s["action_accuracy"] > (0.85 if name == "tracking_loss" else 0.95)
     assert run_scenario(load_scenario("yield_random"), seed=0, record=False).summary["robot"]["gesture_stops"] == []
 
 
@@ -165,3 +167,49 @@ def test_a_gesture_never_resumes_a_stop_it_did_not_make():
     for k in range(60, 120):
         cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 80 else "open"))
     assert cw.gesture_stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
+
+
+def test_a_flinch_towards_the_worker_reads_as_stop_at_once_and_only_then(poses):
+    kp, head = poses["open"]
+    toward = (head - kp[0]) / np.linalg.norm(head - kp[0])
+
+    def labels(speed, gap=False, **kw):
+        clf = ActionClassifier(**kw)
+        out = []
+        for k in range(40):
+            t = k / 60
+            moved = kp + toward * speed * min(max(0, k - 20), 3) / 60  # still, 3 samples at ``speed``, still
+            out.append(clf.update(t, None if (gap and k == 21) else moved, head))
+        return out
+
+    fast = labels(2.5)
+    assert [a.label for a in fast][:20].count("stop") == 0
+    first = next(k for k, a in enumerate(fast) if a.label == "stop")
+    assert first == 21 and fast[first].flinch  # at once, no hold
+    assert all(a.label == "stop" and a.flinch for a in fast[21:40])  # held (1 s by default) after it
+    assert "stop" not in [a.label for a in labels(1.0)]  # a brisk reach is no flinch
+    assert "stop" not in [a.label for a in labels(2.5, flinch_speed=float("inf"))]  # off
+    short = labels(2.5, flinch_hold_s=0.1)
+    assert short[-1].label == "open" and not short[-1].flinch  # the hold ran out (and the shape is open)
+    with pytest.raises(InvalidInputError, match="flinch_speed must be a speed > 0"):
+        ActionClassifier(flinch_speed=0)
+
+
+def test_a_hand_reappearing_elsewhere_after_a_loss_is_no_flinch(poses):
+    kp, head = poses["open"]
+    clf = ActionClassifier()
+    clf.update(0.0, kp, head)
+    clf.update(1 / 60, None, head)
+    jumped = kp + (head - kp[0]) * 0.5  # 40 cm towards the head, seen again two samples later
+    assert not clf.update(2 / 60, jumped, head).flinch
+
+
+def test_the_flinch_scenario_stops_the_arm_and_lets_it_go_on():
+    s = run_scenario(load_scenario("flinch"), seed=0, record=False).summary
+    robot = s["robot"]
+    assert len(s["flinches"]) == 1 and robot["gesture_stops"] == s["flinches"]
+    stops = [e for e in robot["events"] if e[1] == "stopped"]
+    assert [e[3] for e in stops] == ["the worker flinched"]
+    assert robot["gesture_stop_latency_s"][0] < 1.0
+    assert any(e[1] == "resumed" and e[0] > stops[0][0] for e in robot["events"])
+    assert robot["conflicts"] == 0

@@ -71,6 +71,10 @@ def main() -> None:
         shown += s["action_latency_s"]["stop"]
         rest += robot["gesture_stop_latency_s"]
         total += [None if a is None or b is None else a + b for a, b in zip(s["action_latency_s"]["stop"], robot["gesture_stop_latency_s"])]
+    flinch = []
+    for seed in range(args.seeds):
+        s = run_scenario(load_scenario("flinch"), seed=seed, record=False).summary
+        flinch += s["robot"]["gesture_stop_latency_s"]
     false = {}
     for name in ("paper_test1", "paper_test2", "paper_test3", "tracking_loss", "yield_random", "assist"):
         s = run_scenario(load_scenario(name), seed=0, record=False).summary
@@ -80,7 +84,9 @@ def main() -> None:
     print(f"| gesture starts -> classified stop, median | {_median(shown)} |")
     print(f"| classified stop -> arm at rest, median | {_median(rest)} |")
     print(f"| gesture starts -> arm at rest, median | {_median(total)} |")
-    print(f"| stop gestures seen in paper_test1-3, tracking_loss, yield_random, assist | {sum(false.values())} |")
+    shown_flinch = ", ".join("never" if x is None else f"{x:.3f}" for x in flinch)
+    print(f"| flinch (hand snatched back) -> arm at rest, per seed (0: the arm was not moving) | {shown_flinch} s |")
+    print(f"| stop gestures or flinches seen in paper_test1-3, tracking_loss, yield_random, assist | {sum(false.values())} |")
     kp, head = poses["open"]
     clock = time.perf_counter
     times = []

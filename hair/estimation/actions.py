@@ -134,6 +134,10 @@ class ActionClassifier:
         up_min: Fingers count as up above this cosine with world +z.
         facing_min: The palm counts as shown away from the worker above this cosine.
         hold_s: A new label is reported once it has led for this long [s].
+        flinch_speed: A hand snatched back towards the worker's head faster than this [m/s] is a
+            flinch, a sign of fright the paper wants read as a stop: ``stop`` at once, held for
+            ``flinch_hold_s`` [s] (inf: off). Reaches stay well below it (about 1 m/s at peak).
+        flinch_hold_s: See ``flinch_speed``.
     """
 
     sigma: float = 0.3
@@ -141,9 +145,13 @@ class ActionClassifier:
     up_min: float = 0.6
     facing_min: float = 0.3
     hold_s: float = 0.1
+    flinch_speed: float = 1.6
+    flinch_hold_s: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("sigma", "unknown_sigmas", "hold_s"):
+        if not (isinstance(self.flinch_speed, (int, float)) and self.flinch_speed > 0 and not math.isnan(self.flinch_speed)):
+            raise InvalidInputError(f"flinch_speed must be a speed > 0 [m/s] (inf: off), got {self.flinch_speed!r}")
+        for name in ("sigma", "unknown_sigmas", "hold_s", "flinch_hold_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0) or (
                     name == "sigma" and value == 0):
@@ -159,6 +167,8 @@ class ActionClassifier:
         self._label = UNKNOWN
         self._leader: str | None = None
         self._since = 0.0
+        self._palm: tuple[float, tuple[float, float, float]] | None = None  # (t, palm) of the last seen sample
+        self._flinch_until = -math.inf
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -183,18 +193,43 @@ class ActionClassifier:
         return np.array([x / total for x in raw])
 
     def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
-        """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``."""
+        """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``,
+        except that a flinch reports ``stop`` at once."""
         probs = self.probabilities(keypoints, head)
         labels = self.labels
         leader = labels[int(np.argmax(probs))]
-        if leader == self._label:
-            self._leader = None
-        elif leader != self._leader:
-            self._leader, self._since = leader, t
-        if self._leader is not None and t - self._since >= self.hold_s - 1e-9:
-            self._label, self._leader = self._leader, None
+        if self._flinch(t, keypoints, head):
+            self._flinch_until = t + self.flinch_hold_s
+        flinch = t < self._flinch_until
+        if flinch:
+            self._label, self._leader = "stop", None
+        else:
+            if leader == self._label:
+                self._leader = None
+            elif leader != self._leader:
+                self._leader, self._since = leader, t
+            if self._leader is not None and t - self._since >= self.hold_s - 1e-9:
+                self._label, self._leader = self._leader, None
         probs.setflags(write=False)
-        return Action(float(t), self._label, probs, keypoints is not None)
+        return Action(float(t), self._label, probs, keypoints is not None, flinch)
+
+    def _flinch(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None) -> bool:
+        """Whether the palm moved towards the head faster than ``flinch_speed`` since the previous
+        sample (consecutive samples only, at most 0.1 s apart: a hand reappearing after a loss is no
+        flinch)."""
+        if keypoints is None or head is None or math.isinf(self.flinch_speed):
+            self._palm = None
+            return False
+        palm = tuple(np.asarray(keypoints, float)[[0, 5, 9, 13, 17]].mean(axis=0).tolist())
+        last, self._palm = self._palm, (t, palm)
+        if last is None or not 0.0 < t - last[0] <= 0.1:
+            return False
+        dt = t - last[0]
+        hx, hy, hz = _head_point(head)
+        tx, ty, tz = hx - palm[0], hy - palm[1], hz - palm[2]
+        dist = math.sqrt(tx * tx + ty * ty + tz * tz) or 1e-12
+        toward = ((palm[0] - last[1][0]) * tx + (palm[1] - last[1][1]) * ty + (palm[2] - last[1][2]) * tz) / (dist * dt)
+        return toward > self.flinch_speed
 
     def run(self, samples: Sequence[tuple[float, np.ndarray | None, np.ndarray | None]]) -> list[Action]:
         """:meth:`update` over (t, keypoints, head) samples."""
