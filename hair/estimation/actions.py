@@ -176,13 +176,19 @@ class ActionClassifier:
 
     def probabilities(self, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> np.ndarray:
         """P(action) of one sample, :data:`ACTIONS` then unknown (all unknown without keypoints)."""
+        return self._evaluate(keypoints, head)[0]
+
+    def _evaluate(self, keypoints, head) -> tuple[np.ndarray, tuple[float, float, float] | None,
+                                                   tuple[float, float, float] | None]:
+        """(probabilities, palm point, head point) of one sample; the points are None when absent."""
         if keypoints is None:
             out = np.zeros(len(ACTIONS) + 1)
             out[-1] = 1.0
-            return out
+            return out, None, None if head is None else _head_point(head)
         points = _check_keypoints(keypoints).tolist()
+        hp = None if head is None else _head_point(head)
         c = _curls(points).tolist()
-        up, facing = _orientation(points, None if head is None else _head_point(head))
+        up, facing = _orientation(points, hp)
         k = -0.5 / self.sigma**2
         like = {name: math.exp(k * sum((a - b) ** 2 for a, b in zip(proto, c))) for name, proto in SHAPES.items()}
         shown = _sigmoid((up - self.up_min) / 0.05) * _sigmoid((facing - self.facing_min) / 0.05)
@@ -190,15 +196,16 @@ class ActionClassifier:
         like["open"] *= 1.0 - shown
         raw = [like[a] for a in ACTIONS] + [math.exp(-0.5 * self.unknown_sigmas**2)]
         total = sum(raw)
-        return np.array([x / total for x in raw])
+        palm = tuple(sum(points[i][axis] for i in (0, 5, 9, 13, 17)) / 5.0 for axis in range(3))
+        return np.array([x / total for x in raw]), palm, hp
 
     def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
         """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``,
         except that a flinch reports ``stop`` at once."""
-        probs = self.probabilities(keypoints, head)
+        probs, palm, hp = self._evaluate(keypoints, head)
         labels = self.labels
         leader = labels[int(np.argmax(probs))]
-        if self._flinch(t, keypoints, head):
+        if self._flinch(t, palm, hp):
             self._flinch_until = t + self.flinch_hold_s
         flinch = t < self._flinch_until
         if flinch:
@@ -213,20 +220,18 @@ class ActionClassifier:
         probs.setflags(write=False)
         return Action(float(t), self._label, probs, keypoints is not None, flinch)
 
-    def _flinch(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None) -> bool:
+    def _flinch(self, t: float, palm: tuple[float, float, float] | None, head: tuple[float, float, float] | None) -> bool:
         """Whether the palm moved towards the head faster than ``flinch_speed`` since the previous
         sample (consecutive samples only, at most 0.1 s apart: a hand reappearing after a loss is no
         flinch)."""
-        if keypoints is None or head is None or math.isinf(self.flinch_speed):
+        if palm is None or head is None or math.isinf(self.flinch_speed):
             self._palm = None
             return False
-        palm = tuple(np.asarray(keypoints, float)[[0, 5, 9, 13, 17]].mean(axis=0).tolist())
         last, self._palm = self._palm, (t, palm)
         if last is None or not 0.0 < t - last[0] <= 0.1:
             return False
         dt = t - last[0]
-        hx, hy, hz = _head_point(head)
-        tx, ty, tz = hx - palm[0], hy - palm[1], hz - palm[2]
+        tx, ty, tz = head[0] - palm[0], head[1] - palm[1], head[2] - palm[2]
         dist = math.sqrt(tx * tx + ty * ty + tz * tz) or 1e-12
         toward = ((palm[0] - last[1][0]) * tx + (palm[1] - last[1][1]) * ty + (palm[2] - last[1][2]) * tz) / (dist * dt)
         return toward > self.flinch_speed
