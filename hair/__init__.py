@@ -6,12 +6,14 @@ import os as _os
 _os.environ.setdefault("MUJOCO_GL", "egl")
 
 from hair.errors import HairError, InvalidInputError, TraceFormatError, UnknownNameError
-from hair.types import IRRATIONAL, UNKNOWN, Estimate, Goal, Observation
+from hair.types import ACTIONS, IRRATIONAL, UNKNOWN, Action, Estimate, Goal, Observation
 
 __all__ = [
     "Goal",
     "Observation",
     "Estimate",
+    "Action",
+    "ACTIONS",
     "UNKNOWN",
     "IRRATIONAL",
     "HairError",
