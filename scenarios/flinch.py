@@ -1,6 +1,7 @@
-"""Flinch: the worker snatches the hand back from the table in fright while the arm moves; the paper
-wants such gestures of fear read as a stop. The arm stops at once and carries on once the hand has been
-calm for a while.
+"""Flinch: the worker snatches the hand back from the table in fright; the arm stops at once.
+
+The paper wants such gestures of fear read as a stop. The arm carries on once the hand has been calm
+for a while.
 
 The arm visits goals at random as in yield_random. The worker reaches the cube, then jerks the hand up
 to the chest in a quarter of a second (about 3 m/s towards the head, three times a reach's peak speed),

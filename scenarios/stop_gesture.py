@@ -1,5 +1,7 @@
-"""Stop gesture: the worker raises a flat hand, palm to the robot, while the arm moves; the arm stops
-(jerk-limited) and stays stopped while the gesture is held, and carries on once the hand is lowered.
+"""Stop gesture: the worker shows a flat hand, palm to the robot; the arm stops until it is lowered.
+
+The arm stops jerk-limited and stays stopped while the gesture is held, and carries on once the hand
+is lowered.
 
 The arm visits goals at random as in yield_random; the worker raises the stop gesture twice, once while
 the arm is under way and once while it dwells, and reaches the cube in between. The summary's
