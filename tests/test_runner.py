@@ -59,6 +59,8 @@ def test_cli_run_writes_the_summary_and_list_names_every_scenario(tmp_path, caps
     assert main(["list"]) == 0
     listed = capsys.readouterr().out
     assert all(name in listed for name in scenario_names())
+    # One whole sentence per scenario: the docstring's first line.
+    assert all(line.rstrip().endswith(".") for line in listed.splitlines() if line.strip()), listed
 
 
 def test_cli_run_rejects_unknown_parameters_before_running(tmp_path, capsys):
