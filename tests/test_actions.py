@@ -99,6 +99,14 @@ def test_bad_keypoints_are_refused_naming_what_is_wrong(bad, fragment):
         ActionClassifier().probabilities(bad)
 
 
+def test_bad_sample_time_and_head_are_refused(poses):
+    kp, head = poses["open"]
+    with pytest.raises(InvalidInputError, match="the sample time t must be a finite number"):
+        ActionClassifier().update(float("nan"), kp, head)
+    with pytest.raises(InvalidInputError, match="head"):
+        ActionClassifier().update(0.0, kp, [0.0, 1.0])
+
+
 @pytest.mark.parametrize("kw, fragment", [(dict(sigma=0), "sigma must be a finite number > 0, got 0"),
                                           (dict(hold_s=-1), "hold_s must be a finite number >= 0, got -1"),
                                           (dict(up_min=2.0), "up_min must be a cosine in")])

@@ -202,6 +202,8 @@ class ActionClassifier:
     def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
         """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``,
         except that a flinch reports ``stop`` at once."""
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t):
+            raise InvalidInputError(f"the sample time t must be a finite number [s], got {t!r}")
         probs, palm, hp = self._evaluate(keypoints, head)
         labels = self.labels
         leader = labels[int(np.argmax(probs))]
