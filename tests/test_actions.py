@@ -45,13 +45,15 @@ def test_each_workcell_pose_is_classified_as_its_name(poses):
         assert probs[ACTIONS.index(name)] > 0.9
 
 
-@pytest.mark.parametrize("noise_m", [0.003, 0.005])
-def test_classification_survives_keypoint_noise(poses, noise_m):
+@pytest.mark.parametrize("noise_m, at_least", [(0.003, 0.95), (0.005, 0.95), (0.0075, 0.9)])
+def test_classification_survives_keypoint_noise(poses, noise_m, at_least):
+    """Signed curls keep noise from biasing straight fingers towards curled: the open hand and the stop
+    gesture hold up at 7.5 mm too."""
     clf, rng = ActionClassifier(), np.random.default_rng(4)
     for name, (kp, head) in poses.items():
         labels = [clf.labels[int(np.argmax(clf.probabilities(kp + rng.normal(0, noise_m, kp.shape), head)))]
-                  for _ in range(100)]
-        assert np.mean([lab == name for lab in labels]) >= 0.95, (name, noise_m)
+                  for _ in range(200)]
+        assert np.mean([lab == name for lab in labels]) >= at_least, (name, noise_m)
 
 
 def test_shape_features_do_not_depend_on_where_the_hand_is_or_how_it_turns(poses, rng):

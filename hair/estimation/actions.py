@@ -7,8 +7,10 @@ like the rest of hair.estimation, so it runs on recorded or live hand tracking a
 Features, invariant to where the hand is and how it is turned:
 
 - the **curl** of each finger [rad]: the angle between its base direction (the palm from the wrist to
-  the finger's MCP; the thumb's first bone) and the chord from its MCP to its tip, measured over
-  baselines of 5-10 cm so that tracking noise of a few millimetres barely moves it;
+  the finger's MCP; the thumb's first bone) and the chord from its MCP to its tip, over baselines of
+  5-10 cm so that tracking noise of a few millimetres barely moves it; for the four fingers signed and
+  in the flexion plane (base direction and palm normal), so that noise does not bias a straight
+  finger towards curled;
 - for the stop gesture, the hand's **orientation**: how far the fingers point up (the wrist-to-middle-MCP
   direction against world +z) and how far the palm faces away from the HMD.
 
@@ -41,10 +43,10 @@ _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 measures its curl. Long baselines (5-10 cm), so tracking noise of a few millimetres barely moves it."""
 
 SHAPES: dict[str, tuple[float, float, float, float, float]] = {
-    "open": (0.0, 0.25, 0.12, 0.12, 0.22),
-    "pre_grasp": (0.27, 0.68, 0.64, 0.65, 0.68),
+    "open": (0.0, 0.09, 0.09, 0.09, 0.09),
+    "pre_grasp": (0.27, 0.66, 0.64, 0.645, 0.66),
     "grasp": (0.83, 1.82, 1.82, 1.84, 1.87),
-    "point": (0.83, 0.24, 2.37, 2.4, 2.42),
+    "point": (0.83, 0.0, 2.37, 2.4, 2.43),
 }
 """Prototype curls [rad] (thumb, index, middle, ring, little) of the hand shapes; the stop gesture has
 the open shape. Matched to the workcell hand's named poses (a test checks they classify as their names)."""
@@ -70,20 +72,36 @@ def _head_point(head: object) -> tuple[float, float, float]:
 
 
 def curls(keypoints: np.ndarray) -> np.ndarray:
-    """Curl of each finger [rad]: the angle between the finger's base direction and the chord from its
-    MCP to its tip, thumb, index, middle, ring, little. 0 for a straight finger. Shape (5,)."""
+    """Curl of each finger [rad], thumb, index, middle, ring, little: the angle between the finger's base
+    direction and the chord from its MCP to its tip, for the four fingers signed (positive towards the
+    palm) and measured in the plane of the base direction and the palm normal. 0 for a straight finger.
+    Shape (5,)."""
     return _curls(_check_keypoints(keypoints))
 
 
 def _curls(kp: np.ndarray | list) -> np.ndarray:
     p = kp.tolist() if isinstance(kp, np.ndarray) else kp  # plain floats beat numpy's per-call overhead here
+    (wx, wy, wz), (ix, iy, iz), (lx, ly, lz) = p[0], p[5], p[17]
+    # Palm normal, out of the palm (right hand): the side the fingers curl to.
+    ax, ay, az, bx, by, bz = ix - wx, iy - wy, iz - wz, lx - wx, ly - wy, lz - wz
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     out = []
-    for a, b, tip in _CHORDS:
+    for k, (a, b, tip) in enumerate(_CHORDS):
         (ax, ay, az), (bx, by, bz), (tx, ty, tz) = p[a], p[b], p[tip]
         ux, uy, uz, vx, vy, vz = bx - ax, by - ay, bz - az, tx - bx, ty - by, tz - bz
-        norm = math.sqrt((ux * ux + uy * uy + uz * uz) * (vx * vx + vy * vy + vz * vz))
-        cos = (ux * vx + uy * vy + uz * vz) / max(norm, 1e-24)
-        out.append(math.acos(min(1.0, max(-1.0, cos))))
+        ul = math.sqrt(ux * ux + uy * uy + uz * uz) or 1e-12
+        ux, uy, uz = ux / ul, uy / ul, uz / ul
+        along = ux * vx + uy * vy + uz * vz
+        if k == 0:  # the thumb curls across the palm, not in one plane with it: the unsigned angle
+            vl = math.sqrt(vx * vx + vy * vy + vz * vz) or 1e-12
+            out.append(math.acos(min(1.0, max(-1.0, along / vl))))
+            continue
+        # Fingers: the signed angle in the plane of the base direction and the palm normal, positive
+        # towards the palm; noise off that plane does not count, noise in it averages out.
+        dot = nx * ux + ny * uy + nz * uz
+        px, py, pz = nx - dot * ux, ny - dot * uy, nz - dot * uz
+        pl = math.sqrt(px * px + py * py + pz * pz) or 1e-12
+        out.append(math.atan2((px * vx + py * vy + pz * vz) / pl, along))
     return np.array(out)
 
 
