@@ -86,6 +86,40 @@ def read_series(path: str | Path, prefix: str) -> dict[str, Series]:
     return out
 
 
+def read_texts(path: str | Path, entity: str) -> list[tuple[float, str]]:
+    """The text documents logged at ``entity`` (e.g. ``estimate/action``) as (sim time, text), in time
+    order; empty when the recording has none."""
+    entity = "/" + entity.strip("/")
+    rows: list[tuple[float, str]] = []
+    for chunk in _chunks(Path(path)):
+        if chunk.entity_path != entity or chunk.is_static:
+            continue
+        batch = chunk.to_record_batch()
+        if "TextDocument:text" not in batch.schema.names or "sim_time" not in batch.schema.names:
+            continue
+        t = batch.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
+        texts = batch.column("TextDocument:text").to_pylist()
+        rows += [(float(a), b[0] if isinstance(b, list) else b) for a, b in zip(t, texts) if b]
+    return sorted(rows, key=lambda r: r[0])
+
+
+ACTION_COLOURS = {"open": "#d9d9d9", "pre_grasp": "#fdd49e", "grasp": "#fc8d59", "point": "#9e9ac8",
+                  "stop": "#d7301f", "unknown": "#ffffff"}
+"""Colours of the hand actions in the plots' action band."""
+
+
+def _action_band(ax, actions: list[tuple[float, str]], t_end: float) -> None:
+    """The hand actions as coloured spans along a thin axis, labelled where there is room."""
+    for k, (t0, label) in enumerate(actions):
+        t1 = actions[k + 1][0] if k + 1 < len(actions) else t_end
+        ax.broken_barh([(t0, t1 - t0)], (0, 1), facecolors=ACTION_COLOURS.get(label, "#ffffff"), edgecolor="none")
+        if t1 - t0 > 0.08 * t_end:
+            ax.text((t0 + t1) / 2, 0.5, label, ha="center", va="center", fontsize=6.5)
+    ax.set_ylim(0, 1)
+    ax.set_yticks([])
+    ax.set_ylabel("hand", fontsize=7, rotation=0, ha="right", va="center")
+
+
 def read_probabilities(path: str | Path) -> dict[str, Series]:
     """The per-state probability series of a recording."""
     series = read_series(path, "estimate/probability")
@@ -96,7 +130,8 @@ def read_probabilities(path: str | Path) -> dict[str, Series]:
 
 def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] | None = None, columns: int = 3) -> Path:
     """Draw each recording's probabilities (goals in their colours, unknown grey, irrational black) as
-    the paper does, one panel per recording, and save to ``out`` (PNG, SVG, PDF by extension)."""
+    the paper does, one panel per recording, with the hand actions as a band beneath when the recording
+    has them, and save to ``out`` (PNG, SVG, PDF by extension)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -107,23 +142,35 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
     n = len(paths)
     cols = min(columns, n)
     rows = (n + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 3.2 * rows), squeeze=False, sharey=True)
+    series_of = [read_probabilities(p) for p in paths]
+    actions_of = [read_texts(p, "estimate/action") for p in paths]
+    band = any(actions_of)
+    fig = plt.figure(figsize=(5.2 * cols, (3.5 if band else 3.2) * rows))
+    grid = fig.add_gridspec(rows * (2 if band else 1), cols, height_ratios=[6, 0.55] * rows if band else None)
+    axes = []
     for k, path in enumerate(paths):
-        ax = axes[k // cols][k % cols]
-        series = read_probabilities(path)
+        r, c = divmod(k, cols)
+        ax = fig.add_subplot(grid[r * (2 if band else 1), c], sharey=axes[0] if axes else None)
+        axes.append(ax)
+        series = series_of[k]
         for name, s in series.items():
-            colour = None if s.colour is None else tuple(c / 255 for c in s.colour)
+            colour = None if s.colour is None else tuple(x / 255 for x in s.colour)
             style = "--" if name in ("unknown", "irrational") else "-"
             ax.plot(s.t, s.values, style, color=colour, label=name, linewidth=1.6)
         ax.set_title(titles[k] if titles else Path(path).parent.name or Path(path).stem)
-        ax.set_xlabel("time [s]")
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
-        if k % cols == 0:
+        if c == 0:
             ax.set_ylabel("P(state)")
         ax.legend(fontsize=7, loc="upper right")
-    for k in range(n, rows * cols):
-        axes[k // cols][k % cols].axis("off")
+        t_end = max(float(s.t[-1]) for s in series.values())
+        if band:
+            strip = fig.add_subplot(grid[r * 2 + 1, c], sharex=ax)
+            _action_band(strip, actions_of[k], t_end)
+            strip.set_xlabel("time [s]")
+            ax.tick_params(labelbottom=False)
+        else:
+            ax.set_xlabel("time [s]")
     fig.tight_layout()
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

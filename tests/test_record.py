@@ -244,3 +244,16 @@ def test_view_refuses_a_missing_recording_and_bad_ports(tmp_path, capsys):
     (tmp_path / "x.rrd").write_bytes(b"")
     assert main(["view", str(tmp_path / "x.rrd"), "--web", "--web-port", "70000"]) == 2
     assert "--web-port must lie in 0..65535, got 70000" in capsys.readouterr().err
+
+
+def test_the_hand_actions_are_read_back_and_drawn_beneath_the_probabilities(tmp_path):
+    from hair.plot import read_texts
+
+    result = run_scenario(load_scenario("stop_gesture"), out=tmp_path / "run", record_config=RecordConfig(images_hz=0))
+    texts = read_texts(tmp_path / "run" / "recording.rrd", "estimate/action")
+    assert [label for _, label in texts] == [seg[2] for seg in result.summary["actions"]]
+    np.testing.assert_allclose([t for t, _ in texts], [seg[0] for seg in result.summary["actions"]], atol=1e-6)
+    fig = tmp_path / "band.png"
+    assert main(["plot", str(tmp_path / "run"), "-o", str(fig)]) == 0
+    assert fig.stat().st_size > 10_000
+    assert read_texts(tmp_path / "run" / "recording.rrd", "estimate/nothing") == []

@@ -1,7 +1,8 @@
 """Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
 hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell
 (overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
-stop_gesture (the arm stopped by the worker's stop gesture).
+stop_gesture (the arm stopped by the worker's stop gesture), and the probability plots with the hand
+action band of stop_gesture and flinch.
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -79,6 +80,12 @@ def main() -> None:
             recordings.append(out / "recording.rrd")
         titles = [f"{n} ({preset} preset)" for n in ("paper_test1", "paper_test2", "paper_test3")]
         print("wrote", plot_recordings(recordings, args.out / figure, titles=titles))
+    robot_runs = []
+    for name in ("stop_gesture", "flinch"):
+        out = args.runs / name
+        run_scenario(load_scenario(name), out=out, record_config=RecordConfig(images_hz=0))
+        robot_runs.append(out / "recording.rrd")
+    print("wrote", plot_recordings(robot_runs, args.out / "hand_actions.png", titles=["stop_gesture", "flinch"]))
     print("wrote", _render(args.out, "yield_random", 4.0,
                            "workcell at t = {t:.1f} s: ghost arm ahead of the real arm, goal hologram", "workcell.png"))
     print("wrote", _render(args.out, "stop_gesture", 2.6,
