@@ -233,9 +233,10 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
     print(f"{len(reaches)} reaches ({args.split}), seed {args.seed}; estimators {[e.name for e in entries]}")
     rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty())
     overall = summarise(rows)
-    print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}")
+    print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
     for r in overall:
-        print(f"{r['estimator']:<24}{r['final_accuracy']:>10.3f}{r['median_lock_fraction']:>13.3f}{r['wrong_commits']:>8.3f}")
+        print(f"{r['estimator']:<24}{r['final_accuracy']:>10.3f}{r['median_lock_fraction']:>13.3f}"
+              f"{r['wrong_commits']:>8.3f}{r['mean_lock_fraction']:>11.3f}")
     best = best_threshold(overall)
     keep = {r["estimator"] for r in best.values()}
     by_group = [r for g in GROUPS for r in summarise([x for x in rows if _label(x) in keep], by=g)]

@@ -56,6 +56,7 @@ def test_summaries_compute_the_three_measures():
     (overall,) = summarise(rows)
     assert overall["final_accuracy"] == pytest.approx(2 / 3)
     assert overall["median_lock_fraction"] == 0.4
+    assert overall["mean_lock_fraction"] == pytest.approx(sum(r["lock_fraction"] for r in rows) / len(rows))
     assert overall["wrong_commits"] == pytest.approx(1 / 3)
     by_gaze = {r["group"]: r for r in summarise(rows, by="gaze")}
     assert by_gaze["gaze"]["final_accuracy"] == 1.0 and by_gaze["no gaze"]["wrong_commits"] == 1.0

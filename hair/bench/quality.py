@@ -131,6 +131,9 @@ def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dic
             "estimator": label, "group": group, "reaches": len(items),
             "final_accuracy": sum(r["final_correct"] for r in items) / len(items),
             "median_lock_fraction": statistics.median(r["lock_fraction"] for r in items),
+            # The mean as well: with half the reaches locking at once (gaze) and half late, the median
+            # sits on the border between the two and hides how late the late half is.
+            "mean_lock_fraction": statistics.fmean(r["lock_fraction"] for r in items),
             "wrong_commits": sum(r["wrong_commit"] for r in items) / len(items),
         })
     return out
