@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from hair.estimation.actions import pointed_goal
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.kinematics import ArmKinematics, downward_rotation
 from hair.robot.planning import JointState
@@ -74,6 +75,9 @@ class Coworker:
         self._gesture_stop = False  # the arm is stopped by the worker's stop gesture
         self._release_since: float | None = None
         self.gesture_stops: list[float] = []  # times the stop gesture stopped the arm
+        self._goal_points = {o.name: o.grasp_point for o in self.cell.layout.objects}
+        self._point_candidate: str | None = None
+        self._point_since = 0.0
         self._conflict_on: dict[str, bool] = {}
         self.conflicts: list[dict[str, Any]] = []
 
@@ -89,9 +93,18 @@ class Coworker:
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
-        self.supervisor.tick(t, estimate)
+        self.supervisor.tick(t, estimate, self._pointing(t, action))
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
+
+    def _pointing(self, t: float, action: Action | None) -> str | None:
+        """The goal the worker has pointed at for ``point_hold_s``, or None."""
+        goal = None if action is None else pointed_goal(action.ray, self._goal_points)
+        if goal != self._point_candidate:
+            self._point_candidate, self._point_since = goal, t
+        if goal is not None and t - self._point_since >= self.config.point_hold_s - 1e-9:
+            return goal
+        return None
 
     def _gesture(self, t: float, action: Action) -> None:
         """Stop on the stop gesture; resume once the hand has been seen doing anything else for

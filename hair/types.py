@@ -171,6 +171,8 @@ class Action(NamedTuple):
         seen: Whether the sample had hand keypoints.
         flinch: Whether the label is ``stop`` because the hand was just snatched back towards the worker
             (a fright, read as a stop), not because of the hand's shape.
+        ray: While the label is ``point``: the pointing ray, origin (the index MCP) and unit direction
+            (towards the index tip), shape (2, 3); else None.
     """
 
     t: float
@@ -178,6 +180,7 @@ class Action(NamedTuple):
     probs: np.ndarray
     seen: bool
     flinch: bool = False
+    ray: np.ndarray | None = None
 
     @property
     def labels(self) -> tuple[str, ...]:

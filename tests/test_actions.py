@@ -223,3 +223,50 @@ def test_the_flinch_scenario_stops_the_arm_and_lets_it_go_on():
     assert robot["gesture_stop_latency_s"][0] < 1.0
     assert any(e[1] == "resumed" and e[0] > stops[0][0] for e in robot["events"])
     assert robot["conflicts"] == 0
+
+
+def test_pointed_goal_is_the_goal_nearest_the_finger_ray():
+    from hair.estimation.actions import pointed_goal
+
+    goals = {"a": (1.0, 0.0, 0.0), "b": (0.0, 1.0, 0.0)}
+    ray = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    assert pointed_goal(ray, goals) == "a"
+    tilted = np.array([[0.0, 0.0, 0.0], [np.cos(0.35), 0.0, np.sin(0.35)]])  # 20 degrees off
+    assert pointed_goal(tilted, goals) is None and pointed_goal(tilted, goals, max_angle_deg=25) == "a"
+    assert pointed_goal(-ray, goals) is None  # behind the finger
+    assert pointed_goal(None, goals) is None and pointed_goal(ray, {}) is None
+
+
+def test_the_pointing_ray_comes_with_the_point_label_only(poses):
+    clf = ActionClassifier()
+    kp, head = poses["point"]
+    actions = [clf.update(k / 60, kp, head) for k in range(10)]
+    assert actions[-1].label == "point" and actions[-1].ray.shape == (2, 3)
+    np.testing.assert_allclose(np.linalg.norm(actions[-1].ray[1]), 1.0)
+    np.testing.assert_allclose(actions[-1].ray[0], kp[5])  # from the index MCP
+    assert all(a.ray is None for a in actions if a.label != "point")
+
+
+def test_in_assist_mode_the_arm_goes_where_the_worker_points():
+    """The worker points at the sphere while looking at the cube: the estimate says cube, the pointing
+    wins; then the worker looks and points at the cylinder."""
+    result = run_scenario(load_scenario("point_goal"), seed=0, record=False)
+    events = result.summary["robot"]["events"]
+    sent = [e for e in events if e[1] == "chosen" and e[3].startswith("pointed at")]
+    assert sent and sent[0][2] == "sphere"
+    state_at = {round(e.t, 6): e.state for e in result.estimates}
+    assert state_at[sent[0][0]] == "cube"  # the estimate disagreed, the pointing took precedence
+    reached = [e[2] for e in events if e[1] == "reached"]
+    assert reached[0] == "sphere" and reached[-1] == "cylinder"
+    assert result.summary["robot"]["conflicts"] == 0
+
+
+def test_a_pointed_goal_must_be_a_goal():
+    from hair.coworker import Coworker
+    from hair.robot.supervisor import RobotConfig
+    from hair.types import Estimate
+
+    cw = Coworker(Workcell(load_layout("paper_arc"), ghost=False), RobotConfig(behaviour="assist"), np.random.default_rng(0))
+    idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
+    with pytest.raises(InvalidInputError, match="pointed goal 'table' is not one of"):
+        cw.supervisor.tick(0.0, idle, pointed="table")

@@ -35,7 +35,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "shape_likelihoods"]
+__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "pointed_goal", "shape_likelihoods"]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
@@ -238,7 +238,13 @@ class ActionClassifier:
             if self._leader is not None and t - self._since >= self.hold_s - 1e-9:
                 self._label, self._leader = self._leader, None
         probs.setflags(write=False)
-        return Action(float(t), self._label, probs, keypoints is not None, flinch)
+        ray = None
+        if self._label == "point" and keypoints is not None:
+            kp = np.asarray(keypoints, dtype=float)
+            d = kp[8] - kp[5]
+            ray = np.array([kp[5], d / (np.linalg.norm(d) or 1.0)])
+            ray.setflags(write=False)
+        return Action(float(t), self._label, probs, keypoints is not None, flinch, ray)
 
     def _flinch(self, t: float, palm: tuple[float, float, float] | None, head: tuple[float, float, float] | None) -> bool:
         """Whether the palm moved towards the head faster than ``flinch_speed`` since the previous
@@ -259,3 +265,17 @@ class ActionClassifier:
     def run(self, samples: Sequence[tuple[float, np.ndarray | None, np.ndarray | None]]) -> list[Action]:
         """:meth:`update` over (t, keypoints, head) samples."""
         return [self.update(t, kp, head) for t, kp, head in samples]
+
+
+def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]], max_angle_deg: float = 15.0) -> str | None:
+    """The goal the pointing ray (see :attr:`Action.ray`) aims at: the one at the smallest angle from the
+    ray, ahead of the finger, if that angle is below ``max_angle_deg``; else None."""
+    if ray is None or not goals:
+        return None
+    origin, direction = np.asarray(ray, float)
+    names = list(goals)
+    to_goal = np.array([goals[n] for n in names], float) - origin
+    dist = np.linalg.norm(to_goal, axis=1)
+    cos = to_goal @ direction / np.maximum(dist, 1e-12)
+    k = int(np.argmax(cos))
+    return names[k] if cos[k] >= math.cos(math.radians(max_angle_deg)) else None

@@ -3,7 +3,8 @@
 - ``yield``: the arm visits goals in a seeded random order (dwelling briefly at each); when the estimate
   says the worker heads for the arm's goal, the arm stops (jerk-limited) and picks another goal.
 - ``assist``: the arm moves to hover above the worker's estimated goal and holds where it is while the
-  estimate is unknown or irrational (the paper's teleoperation use).
+  estimate is unknown or irrational (the paper's teleoperation use); a goal the worker points at takes
+  precedence over the estimate (the paper's pointing cue).
 - ``ignore``: the same random goal sequence as ``yield``, blind to the worker: the baseline.
 
 Motions start ``preview_s`` after they are decided, so the ghost can show them first; safety motions
@@ -46,6 +47,7 @@ class RobotConfig:
         stop_gesture: The worker's stop gesture stops the arm (jerk-limited) until the hand is seen
             doing anything else for ``release_s``.
         release_s: See ``stop_gesture`` [s].
+        point_hold_s: With ``assist``, pointing at a goal for this long [s] sends the arm there.
     """
 
     behaviour: str = "yield"
@@ -58,13 +60,15 @@ class RobotConfig:
     limits: JointLimits = field(default_factory=JointLimits)
     stop_gesture: bool = True
     release_s: float = 0.5
+    point_hold_s: float = 0.3
 
     def __post_init__(self) -> None:
         if self.behaviour not in BEHAVIOURS:
             raise InvalidInputError(f"behaviour must be one of {list(BEHAVIOURS)}, got {self.behaviour!r}")
         if not isinstance(self.stop_gesture, bool):
             raise InvalidInputError(f"stop_gesture must be True or False, got {self.stop_gesture!r}")
-        for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m", "release_s"):
+        for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m", "release_s",
+                     "point_hold_s"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -190,13 +194,16 @@ class Supervisor:
         return self._stopped
 
     # -- the behaviour ---------------------------------------------------------------------------
-    def tick(self, t: float, estimate: Estimate) -> None:
-        """One HMD tick: look at the estimate and adjust the schedule."""
+    def tick(self, t: float, estimate: Estimate, pointed: str | None = None) -> None:
+        """One HMD tick: look at the estimate (and, with ``assist``, the goal the worker points at)
+        and adjust the schedule."""
         human = self.human_goal(t, estimate)
         if self._stopped:
             return
         if self.config.behaviour == "assist":
-            self._assist(t, human)
+            if pointed is not None and pointed not in self.goal_q:
+                raise InvalidInputError(f"pointed goal {pointed!r} is not one of {self._ids}")
+            self._assist(t, pointed or human, pointed is not None)
         else:
             self._visit(t, human, react=self.config.behaviour == "yield")
 
@@ -254,9 +261,11 @@ class Supervisor:
         elif self.mode == "retreating" and t >= self.schedule.end_time():
             self._choose(t, exclude, cfg.preview_s)
 
-    def _assist(self, t: float, human: str | None) -> None:
+    def _assist(self, t: float, human: str | None, pointed: bool = False) -> None:
         if human is not None and (human != self.goal or self.mode == "holding"):
             self._move_to(t, human, self.config.preview_s, kind="chosen")
+            if pointed:
+                self.events[-1] = self.events[-1]._replace(detail="pointed at; " + self.events[-1].detail)
         elif human is None and self.mode == "moving":
             self._halt(t, "holding")
             self._event(t, "held", self.goal, "the estimate is unknown or irrational")

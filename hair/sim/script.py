@@ -230,6 +230,27 @@ class Script:
         self.now += duration
         return self
 
+    def point_at(self, target, distance: float = 0.3, duration: float = 1.0, look: bool = True) -> "Script":
+        """Point the index finger at a goal (by name) or a point from ``distance`` [m] away, looking at
+        it unless ``look`` is False: the hand moves onto the finger's ray behind the target and shapes
+        the point pose. The worker reaches for nothing (no ground-truth goal)."""
+        duration = self._duration(duration)
+        if not (isinstance(distance, (int, float)) and math.isfinite(distance) and distance > 0):
+            raise InvalidInputError(f"distance must be a finite length > 0 m, got {distance!r}")
+        end, _ = self._target(target)
+        shoulder = self._body_pos + _rz(float(self._yaw.final()[0])) @ SHOULDER
+        u = end[:2] - shoulder[:2]
+        u = u / (np.linalg.norm(u) or 1.0)
+        c, s = math.cos(HAND_PITCH), math.sin(HAND_PITCH)  # the straight fingers' pitch below horizontal
+        hand = end - distance * np.array([c * u[0], c * u[1], -s])
+        if look:
+            self._look(self.now - self.gaze_lead, end)
+        self._hand.move(self.now, self.now + duration, self._to_body(hand))
+        self._shape("point", self.now, self.now + 0.6 * duration)
+        self._set_truth(self.now, None)
+        self.now += duration
+        return self
+
     def lift(self, height: float = 0.12, duration: float = 0.35) -> "Script":
         """Lift the hand straight up by ``height`` [m], off the object it rests on; between goals, so
         the worker heads for none."""
