@@ -35,7 +35,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "pointed_goal", "shape_likelihoods"]
+__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "pointed_goal"]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
@@ -71,6 +71,17 @@ def _head_point(head: object) -> tuple[float, float, float]:
     return tuple(as_vector3(head, "head").tolist())
 
 
+def _palm(p: list) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """(normal, centre) of the palm from keypoint rows: the normal (index MCP - wrist) x (little MCP -
+    wrist), out of the palm of a right hand (the side the fingers curl to), unnormalised; the centre the
+    mean of the wrist and the four MCPs (the estimator's hand point)."""
+    (wx, wy, wz), (ix, iy, iz), (mx, my, mz), (rx, ry, rz), (lx, ly, lz) = p[0], p[5], p[9], p[13], p[17]
+    ax, ay, az, bx, by, bz = ix - wx, iy - wy, iz - wz, lx - wx, ly - wy, lz - wz
+    normal = (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+    centre = ((wx + ix + mx + rx + lx) / 5, (wy + iy + my + ry + ly) / 5, (wz + iz + mz + rz + lz) / 5)
+    return normal, centre
+
+
 def curls(keypoints: np.ndarray) -> np.ndarray:
     """Curl of each finger [rad], thumb, index, middle, ring, little: the angle between the finger's base
     direction and the chord from its MCP to its tip, for the four fingers signed (positive towards the
@@ -81,10 +92,7 @@ def curls(keypoints: np.ndarray) -> np.ndarray:
 
 def _curls(kp: np.ndarray | list) -> np.ndarray:
     p = kp.tolist() if isinstance(kp, np.ndarray) else kp  # plain floats beat numpy's per-call overhead here
-    (wx, wy, wz), (ix, iy, iz), (lx, ly, lz) = p[0], p[5], p[17]
-    # Palm normal, out of the palm (right hand): the side the fingers curl to.
-    ax, ay, az, bx, by, bz = ix - wx, iy - wy, iz - wz, lx - wx, ly - wy, lz - wz
-    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    (nx, ny, nz), _ = _palm(p)
     out = []
     for k, (a, b, tip) in enumerate(_CHORDS):
         (ax, ay, az), (bx, by, bz), (tx, ty, tz) = p[a], p[b], p[tip]
@@ -114,31 +122,19 @@ def orientation(keypoints: np.ndarray, head: np.ndarray | None) -> tuple[float, 
 
 def _orientation(kp: np.ndarray | list, head: tuple[float, float, float] | None) -> tuple[float, float]:
     p = kp.tolist() if isinstance(kp, np.ndarray) else kp
-    (wx, wy, wz), (ix, iy, iz), (mx, my, mz), (rx, ry, rz), (lx, ly, lz) = p[0], p[5], p[9], p[13], p[17]
+    (wx, wy, wz), (mx, my, mz) = p[0], p[9]
     fx, fy, fz = mx - wx, my - wy, mz - wz
     up = fz / max(math.sqrt(fx * fx + fy * fy + fz * fz), 1e-12)
     if head is None:
         return up, 0.0
-    # Right hand: (index MCP - wrist) x (little MCP - wrist) points out of the palm.
-    ax, ay, az, bx, by, bz = ix - wx, iy - wy, iz - wz, lx - wx, ly - wy, lz - wz
-    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-    hx, hy, hz = head
-    px, py, pz = (wx + ix + mx + rx + lx) / 5 - hx, (wy + iy + my + ry + ly) / 5 - hy, (wz + iz + mz + rz + lz) / 5 - hz
+    (nx, ny, nz), (cx, cy, cz) = _palm(p)
+    px, py, pz = cx - head[0], cy - head[1], cz - head[2]
     norm = math.sqrt((nx * nx + ny * ny + nz * nz) * (px * px + py * py + pz * pz))
     return up, (nx * px + ny * py + nz * pz) / max(norm, 1e-24)
 
 
 def _sigmoid(x: float) -> float:
     return 1.0 / (1.0 + math.exp(-max(min(x, 50.0), -50.0)))
-
-
-_PROTOS = np.array(list(SHAPES.values()))
-
-
-def shape_likelihoods(c: np.ndarray, sigma: float) -> np.ndarray:
-    """Gaussian likelihood of each shape in :data:`SHAPES` order for curls ``c``, shape (4,)."""
-    d2 = np.sum((_PROTOS - c[None, :]) ** 2, axis=1)
-    return np.exp(-0.5 * d2 / sigma**2)
 
 
 @dataclass
@@ -214,8 +210,7 @@ class ActionClassifier:
         like["open"] *= 1.0 - shown
         raw = [like[a] for a in ACTIONS] + [math.exp(-0.5 * self.unknown_sigmas**2)]
         total = sum(raw)
-        palm = tuple(sum(points[i][axis] for i in (0, 5, 9, 13, 17)) / 5.0 for axis in range(3))
-        return np.array([x / total for x in raw]), palm, hp
+        return np.array([x / total for x in raw]), _palm(points)[1], hp
 
     def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
         """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``,
