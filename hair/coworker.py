@@ -88,8 +88,9 @@ class Coworker:
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
     def decide(self, t: float, estimate: Estimate, action: Action | None = None) -> list:
-        """One HMD tick of the supervisor; returns the events it raised. With ``action`` (and
-        ``stop_gesture`` on) the worker's stop gesture stops the arm first."""
+        """One HMD tick of the supervisor; returns the events it raised. With ``action``, the worker's
+        stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
+        ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode)."""
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
