@@ -172,8 +172,15 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
         else:
             ax.set_xlabel("time [s]")
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
+    return save_figure(fig, out, dpi=120)
+
+
+def save_figure(fig, path: str | Path, dpi: int = 120) -> Path:
+    """Save a matplotlib figure (format by extension), making the folder, and close it."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
-    return out
+    return path

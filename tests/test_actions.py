@@ -9,8 +9,7 @@ from hair.estimation.actions import SHAPES, ActionClassifier, curls, orientation
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 from hair.sim.layout import load_layout
-from hair.sim.script import Script
-from hair.sim.workcell import Workcell
+from hair.sim.workcell import Workcell, posed_hand
 from hair.types import ACTIONS, UNKNOWN
 
 
@@ -24,17 +23,7 @@ def _rot(axis, angle):
 def poses():
     """Keypoints and HMD position of the workcell hand holding each named pose over the cube."""
     layout = load_layout("paper_arc")
-    cell = Workcell(layout, ghost=False)
-    out = {}
-    for name in ACTIONS:
-        s = Script(layout)
-        s.reach("cube", duration=1.0).hand_pose(name, 0.3).hold(0.3)
-        state = s.build().state(1.6)
-        cell.pose_human(state, forward=True)
-        cell.step(400)  # the fingers' servos settle
-        cell.pose_human(state, forward=True)
-        out[name] = (cell.keypoints(), state.head_pos.copy())
-    return out
+    return {name: posed_hand(layout, name, over="cube") for name in ACTIONS}
 
 
 def test_each_workcell_pose_is_classified_as_its_name(poses):

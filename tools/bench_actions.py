@@ -17,8 +17,7 @@ from hair.estimation.actions import ActionClassifier
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 from hair.sim.layout import load_layout
-from hair.sim.script import Script
-from hair.sim.workcell import Workcell
+from hair.sim.workcell import posed_hand
 from hair.types import ACTIONS
 
 NOISES_M = (0.0, 0.003, 0.005, 0.0075, 0.01)
@@ -26,17 +25,7 @@ NOISES_M = (0.0, 0.003, 0.005, 0.0075, 0.01)
 
 def _pose_keypoints() -> dict[str, tuple[np.ndarray, np.ndarray]]:
     layout = load_layout("paper_arc")
-    cell = Workcell(layout, ghost=False)
-    out = {}
-    for name in ACTIONS:
-        s = Script(layout)
-        s.reach("cube", duration=1.0).hand_pose(name, 0.3).hold(0.3)
-        state = s.build().state(1.6)
-        cell.pose_human(state, forward=True)
-        cell.step(400)
-        cell.pose_human(state, forward=True)
-        out[name] = (cell.keypoints(), state.head_pos.copy())
-    return out
+    return {name: posed_hand(layout, name, over="cube") for name in ACTIONS}
 
 
 def _median(xs):

@@ -209,8 +209,6 @@ def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    from hair.plot import save_figure
+
+    return save_figure(fig, path, dpi=110)

@@ -11,7 +11,7 @@ from hair.sim.ghost import GhostArm
 from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS
 from hair.sim.layout import Layout
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
-from hair.sim.script import HumanState
+from hair.sim.script import HumanState, Script
 
 __all__ = ["Workcell"]
 
@@ -144,3 +144,17 @@ class Workcell:
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""
         return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(self.data.warning) if w.number}
+
+
+def posed_hand(layout: Layout, pose: str, over: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The 21 keypoints and the HMD position of the worker's hand holding the named ``pose`` over the
+    goal ``over`` (default: the layout's first), the fingers' servos settled: reference hands for the
+    action classifier's tests and benchmark."""
+    cell = Workcell(layout, ghost=False)
+    script = Script(layout)
+    script.reach(over or layout.objects[0].name, duration=1.0).hand_pose(pose, 0.3).hold(0.3)
+    state = script.build().state(1.6)
+    cell.pose_human(state, forward=True)
+    cell.step(400)
+    cell.pose_human(state, forward=True)
+    return cell.keypoints(), state.head_pos.copy()
