@@ -3,6 +3,8 @@ gesture stopping the arm."""
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from hair.errors import InvalidInputError
 from hair.estimation.actions import SHAPES, ActionClassifier, curls, orientation
@@ -259,3 +261,20 @@ def test_a_pointed_goal_must_be_a_goal():
     idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
     with pytest.raises(InvalidInputError, match="pointed goal 'table' is not one of"):
         cw.supervisor.tick(0.0, idle, pointed="table")
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.one_of(st.none(), st.lists(st.floats(-2, 2, allow_nan=False), min_size=63, max_size=63)),
+                min_size=1, max_size=20),
+       st.one_of(st.none(), st.tuples(*[st.floats(-2, 2, allow_nan=False)] * 3)))
+def test_any_hand_gives_finite_probabilities_and_a_known_label(hands, head):
+    """Degenerate hands too (coincident joints, zero-length bones): probabilities stay finite, in
+    [0, 1], sum to one, and the label is an action or unknown."""
+    clf = ActionClassifier()
+    for k, cells in enumerate(hands):
+        kp = None if cells is None else np.reshape(cells, (21, 3))
+        a = clf.update(k / 60, kp, None if head is None else np.array(head))
+        assert np.all(np.isfinite(a.probs)) and np.all((a.probs >= 0) & (a.probs <= 1))
+        assert a.probs.sum() == pytest.approx(1.0)
+        assert a.label in clf.labels
+    assert clf.update(1.0, np.zeros((21, 3)), np.zeros(3)).probs.sum() == pytest.approx(1.0)
