@@ -6,6 +6,7 @@ can be shared between the estimator, the robot and the recorder without defensiv
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -32,8 +33,9 @@ def as_vector3(value: object, name: str) -> np.ndarray:
         raise InvalidInputError(f"{name} must be a 3-vector of numbers, got {value!r}") from exc
     if vec.shape != (3,):
         raise InvalidInputError(f"{name} must have shape (3,), got shape {vec.shape}: {value!r}")
-    if not np.all(np.isfinite(vec)):
-        raise InvalidInputError(f"{name} must be finite, got {vec.tolist()}")
+    x, y, z = vec.tolist()  # plain floats: cheaper than numpy's reductions for three numbers
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        raise InvalidInputError(f"{name} must be finite, got {[x, y, z]}")
     vec.setflags(write=False)
     return vec
 
@@ -97,7 +99,8 @@ class Observation:
         if self.head is not None:
             object.__setattr__(self, "head", as_vector3(self.head, "Observation.head"))
             gaze = as_vector3(self.gaze, "Observation.gaze")
-            norm = float(np.linalg.norm(gaze))
+            gx, gy, gz = gaze.tolist()
+            norm = math.sqrt(gx * gx + gy * gy + gz * gz)
             if norm < 1e-9:
                 raise InvalidInputError(
                     f"Observation.gaze must be a non-zero direction, got {gaze.tolist()} (norm {norm:g})"
@@ -112,7 +115,7 @@ class Observation:
                 raise InvalidInputError(f"Observation.keypoints must be numbers, got {self.keypoints!r}") from exc
             if kp.shape != (21, 3):
                 raise InvalidInputError(f"Observation.keypoints must have shape (21, 3), got {kp.shape}")
-            if not np.all(np.isfinite(kp)):
+            if not np.isfinite(kp).all():
                 bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
                 raise InvalidInputError(f"Observation.keypoints must be finite; keypoints {bad} are not")
             kp.setflags(write=False)
