@@ -73,38 +73,14 @@ def _print_actions(actions, file=None) -> None:
 
 
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
-    """``hair estimate -``: read trace rows from stdin as they arrive and write one estimate row per
-    sample at once (to ``-o`` or stdout), flushed, for live HMD data; the timeline goes to stderr at
-    the end of the stream. Rows with hand joints also get the hand action (a last column ``action``,
-    present whenever the stream's header has the keypoint columns). A malformed row stops the stream
-    with its line number; the rows written before it stay."""
-    import csv
-    import itertools
+    """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live``), to ``-o``
+    or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row)."""
+    from hair.live import stream_estimates
 
-    from hair.estimation.actions import ActionClassifier
-    from hair.trace import KEYPOINT_COLUMNS, estimate_header, estimate_row, iter_trace
-
-    lines = iter(sys.stdin)
-    head: list[str] = []  # the lines up to the header, given back to the parser (line numbers stay right)
-    for line in lines:
-        head.append(line)
-        if line.strip() and not line.lstrip().startswith("#"):
-            break
-    with_actions = bool(head) and KEYPOINT_COLUMNS[0] in [c.strip() for c in head[-1].split(",")]
-    classifier = ActionClassifier()
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
-    writer = csv.writer(out)
-    writer.writerow(estimate_header(estimator.labels, with_actions))
-    out.flush()
     estimates, actions = [], []
     try:
-        for obs in iter_trace(itertools.chain(head, lines), "<stdin>"):
-            estimates.append(estimator.update(obs))
-            action = classifier.update(obs.t, obs.keypoints, obs.head) if with_actions else None
-            if action is not None:
-                actions.append(action)
-            writer.writerow(estimate_row(estimates[-1], action))
-            out.flush()
+        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions)
     finally:
         if out is not sys.stdout:
             out.close()

@@ -1,0 +1,49 @@
+"""Live HMD data: trace rows in as they arrive, one estimate row out per sample at once.
+
+The bridge from a real HMD (or any process that streams the trace format of :mod:`hair.trace`, e.g.
+over TCP into ``hair estimate -``) to the estimator: rows are parsed, estimated and written one by one,
+flushed, so a consumer sees each sample's estimate before the next sample arrives. Rows with the hand
+joints also get the hand action.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+from collections.abc import Iterable
+from typing import TextIO
+
+from hair.estimation import ActionClassifier, GoalEstimator
+from hair.trace import KEYPOINT_COLUMNS, estimate_header, estimate_row, iter_trace
+from hair.types import Action, Estimate
+
+__all__ = ["stream_estimates"]
+
+
+def stream_estimates(lines: Iterable[str], estimator: GoalEstimator, out: TextIO, source: str = "<stream>",
+                     estimates: list[Estimate] | None = None, actions: list[Action] | None = None) -> None:
+    """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
+
+    The header decides the columns: with the keypoint columns, each row also gets its hand action (a
+    last column ``action``). ``estimates`` and ``actions``, if given, collect what was produced, and keep
+    it when a malformed row stops the stream (the error names ``source`` and the line)."""
+    estimates = [] if estimates is None else estimates
+    actions = [] if actions is None else actions
+    rows = iter(lines)
+    head: list[str] = []  # the lines up to the header, given back to the parser (line numbers stay right)
+    for line in rows:
+        head.append(line)
+        if line.strip() and not line.lstrip().startswith("#"):
+            break
+    with_actions = bool(head) and KEYPOINT_COLUMNS[0] in [c.strip() for c in head[-1].split(",")]
+    classifier = ActionClassifier() if with_actions else None
+    writer = csv.writer(out)
+    writer.writerow(estimate_header(estimator.labels, with_actions))
+    out.flush()
+    for obs in iter_trace(itertools.chain(head, rows), source):
+        estimates.append(estimator.update(obs))
+        action = None if classifier is None else classifier.update(obs.t, obs.keypoints, obs.head)
+        if action is not None:
+            actions.append(action)
+        writer.writerow(estimate_row(estimates[-1], action))
+        out.flush()
