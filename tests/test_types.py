@@ -70,13 +70,14 @@ def test_estimate_prob_by_label_and_goal_property():
 
 
 def test_the_estimation_package_needs_numpy_alone():
-    """hair.estimation (goal estimator, hand actions, peers), hair.trace and hair.live never import the simulator, the robot,
-    recording or plotting: it runs on recorded or live HMD data anywhere numpy runs."""
+    """hair.estimation (goal estimator, hand actions, peers), hair.trace and hair.live never import the
+    simulator, the robot, recording or plotting: they run on recorded or live HMD data wherever numpy
+    runs."""
     import subprocess
     import sys
 
-    code = ("import sys, hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, hair.live; "
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'pinocchio', 'ruckig', 'rerun', "
+    code = ("import sys, hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, "
+            "hair.live; bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'pinocchio', 'ruckig', 'rerun', "
             "'matplotlib', 'dm_control') or m.startswith(('hair.sim', 'hair.robot', 'hair.record'))); print(bad)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
     assert out == "[]"
