@@ -16,6 +16,7 @@ Entity tree (timeline ``sim_time``; constant things are static)::
     estimate/validation/<goal>, estimate/phi   the validation vector and the rationality indicator
     estimate/state, estimate/tracking          the MAP state as text; 1 while the hand is tracked, 0 lost
     estimate/action                            the hand action (open, pre_grasp, grasp, point, stop) as text
+    world/human/hand_right/pointing            the index finger's ray while the hand points
     truth/<goal>                               1 while the script heads for that goal
     robot/events, robot/goal                   the robot's event log and current goal
 
@@ -125,6 +126,9 @@ def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list) ->
     return np.stack([shoulder, elbow, wrist], axis=1)
 
 
+POINTING_RAY_M = 0.5
+"""Length of the drawn pointing ray [m]."""
+
 LIVE_FLUSH_TIMEOUT_S = 10.0
 """How long closing a recording waits for a live viewer to take the rest of the stream."""
 
@@ -184,6 +188,7 @@ class Recorder:
         self._last_flush = 0.0
         self._state: str | None = None
         self._action: str | None = None
+        self._pointing = False
         self._goal: object = ()
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
@@ -297,12 +302,22 @@ class Recorder:
             self.flush()
             self._last_flush = t
 
-    def action(self, t: float, label: str) -> None:
-        """The hand action, logged when it changes."""
+    def action(self, t: float, label: str, ray: np.ndarray | None = None) -> None:
+        """The hand action, logged when it changes, and the pointing ray while the hand points (drawn
+        half a metre along the index finger; cleared when the pointing ends)."""
         if label != self._action:
             self._action = label
             self.rec.set_time(TIMELINE, duration=t)
             self.rec.log("estimate/action", rr.TextDocument(label))
+        if ray is not None:
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("world/human/hand_right/pointing",
+                         rr.LineStrips3D([[ray[0], ray[0] + POINTING_RAY_M * ray[1]]], colors=[[255, 200, 40]], radii=[0.004]))
+            self._pointing = True
+        elif self._pointing:
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("world/human/hand_right/pointing", rr.Clear(recursive=False))
+            self._pointing = False
 
     def robot(self, t: float, goal: str | None, hologram: np.ndarray | None) -> None:
         """Buffer the robot's side of a sample: the hologram and the current goal."""

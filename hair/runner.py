@@ -185,7 +185,7 @@ def run_scenario(
             t4 = clock()
             if recorder is not None:
                 recorder.frame(t, cell, sample.head, sample.forward, sample.keypoints, estimate, state.truth)
-                recorder.action(t, action.label)
+                recorder.action(t, action.label, action.ray)
                 if camera is not None and t >= next_image - 1e-9:
                     recorder.image(t, camera.render())
                     next_image = t + 1.0 / recorder.config.images_hz

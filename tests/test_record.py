@@ -14,7 +14,7 @@ from rerun.chunk import RrdReader
 
 from hair.cli import main
 from hair.estimation import GoalEstimator
-from hair.plot import read_probabilities, read_series
+from hair.plot import read_probabilities, read_series, read_texts
 from hair.record import RecordConfig, wxyz_from_xyzw, xyzw_from_wxyz
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
@@ -247,8 +247,6 @@ def test_view_refuses_a_missing_recording_and_bad_ports(tmp_path, capsys):
 
 
 def test_the_hand_actions_are_read_back_and_drawn_beneath_the_probabilities(tmp_path):
-    from hair.plot import read_texts
-
     result = run_scenario(load_scenario("stop_gesture"), out=tmp_path / "run", record_config=RecordConfig(images_hz=0))
     texts = read_texts(tmp_path / "run" / "recording.rrd", "estimate/action")
     assert [label for _, label in texts] == [seg[2] for seg in result.summary["actions"]]
@@ -257,3 +255,18 @@ def test_the_hand_actions_are_read_back_and_drawn_beneath_the_probabilities(tmp_
     assert main(["plot", str(tmp_path / "run"), "-o", str(fig)]) == 0
     assert fig.stat().st_size > 10_000
     assert read_texts(tmp_path / "run" / "recording.rrd", "estimate/nothing") == []
+
+
+def test_the_pointing_ray_is_recorded_while_the_hand_points(tmp_path):
+    result = run_scenario(load_scenario("point_goal"), out=tmp_path, record_config=RecordConfig(images_hz=0))
+    times = []
+    for chunk in RrdReader(str(tmp_path / "recording.rrd")).store().stream():
+        if chunk.entity_path == "/world/human/hand_right/pointing" and not chunk.is_static:
+            batch = chunk.to_record_batch()
+            if "LineStrips3D:strips" in batch.schema.names:
+                strips = batch.column("LineStrips3D:strips").to_pylist()
+                t = batch.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
+                times += [float(x) for x, strip in zip(t, strips) if strip]
+    pointing = [seg for seg in result.summary["actions"] if seg[2] == "point"]
+    assert times and len(pointing) == 2
+    assert all(any(a - 1e-6 <= x <= b + 1e-6 for a, b, _ in pointing) for x in times)  # only while pointing
