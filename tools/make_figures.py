@@ -91,6 +91,9 @@ def main() -> None:
     print("wrote", _render(args.out, "stop_gesture", 2.6,
                            "stop_gesture at t = {t:.1f} s: the worker shows the stop gesture, the arm has stopped",
                            "stop_gesture.png"))
+    print("wrote", _render(args.out, "point_goal", 4.3,
+                           "point_goal at t = {t:.1f} s: the worker points at the sphere, the arm has gone there",
+                           "point_goal.png"))
 
 
 if __name__ == "__main__":
