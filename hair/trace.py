@@ -72,10 +72,18 @@ def read_trace(path: str | Path) -> list[Observation]:
     """Read a trace CSV into Observations; errors name the file and line."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except OSError as exc:
-        raise TraceFormatError(f"cannot read trace {path}: {exc.strerror}") from exc
+        text = _read(path, "trace").decode()
+    except UnicodeDecodeError as exc:
+        raise TraceFormatError(f"trace {path} is not UTF-8 text: {exc}") from exc
     return list(iter_trace(text.splitlines(), str(path)))
+
+
+def _read(path: Path, what: str) -> bytes:
+    """The bytes of a file, or a TraceFormatError naming ``what`` and the path."""
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise TraceFormatError(f"cannot read {what} {path}: {exc.strerror}") from exc
 
 
 def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Observation]:
@@ -144,10 +152,7 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
 def read_goals(path: str | Path) -> list[Goal]:
     """Read a goals file (.json or .toml)."""
     path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise TraceFormatError(f"cannot read goals file {path}: {exc.strerror}") from exc
+    raw = _read(path, "goals file")
     try:
         if path.suffix == ".json":
             data = json.loads(raw)
