@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "as_vector3"]
+__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "Intrinsics", "as_vector3"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
@@ -188,3 +188,23 @@ class Action(NamedTuple):
     @property
     def labels(self) -> tuple[str, ...]:
         return (*ACTIONS, UNKNOWN)
+
+
+class Intrinsics(NamedTuple):
+    """Pinhole intrinsics of a depth (or RGB-D) camera, in pixels; OpenCV axes (x right, y down,
+    z forward), pixel (u, v) covering [u, u + 1) x [v, v + 1)."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    @classmethod
+    def from_fovy(cls, width: int, height: int, fovy_deg: float) -> Intrinsics:
+        """Square pixels, principal point at the image centre, vertical field of view ``fovy_deg``."""
+        if not 0.0 < fovy_deg < 180.0:
+            raise InvalidInputError(f"fovy_deg must be in (0, 180), got {fovy_deg!r}")
+        f = 0.5 * height / math.tan(math.radians(fovy_deg) / 2.0)
+        return cls(int(width), int(height), f, f, 0.5 * width, 0.5 * height)

@@ -4,8 +4,8 @@ All three are mocap bodies (posed by the script each HMD tick); the fingers hang
 joints driven by position actuators towards the named hand poses. Nothing of the worker collides:
 the rig is what the HMD measures, not a physical obstacle.
 
-Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``; camera
-``hmd`` (looking along the head's +x axis); sites ``kp_<keypoint>`` in the order of
+Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``; cameras
+``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x axis; sites ``kp_<keypoint>`` in the order of
 :data:`hair.sim.hand.KEYPOINTS`; actuators named after :data:`hair.sim.hand.HAND_JOINTS`.
 """
 
@@ -17,10 +17,12 @@ import numpy as np
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
 from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
 
-__all__ = ["human_spec", "HMD_FOVY_DEG", "HEAD_HEIGHT", "SKIN", "SUIT"]
+__all__ = ["human_spec", "HMD_FOVY_DEG", "DEPTH_FOVY_DEG", "HEAD_HEIGHT", "SKIN", "SUIT"]
 
 HMD_FOVY_DEG = 29.0
 """Vertical field of view of the HMD camera [deg] (HoloLens 2: 43 x 29 degrees)."""
+DEPTH_FOVY_DEG = 60.0
+"""Vertical field of view of the HMD's depth (spatial-mapping) camera [deg]: wider than the display."""
 HEAD_HEIGHT = 1.55
 SKIN = (0.87, 0.68, 0.55, 1.0)
 SUIT = (0.25, 0.4, 0.55, 1.0)
@@ -50,6 +52,7 @@ def _head(spec: mujoco.MjSpec) -> None:
     # MuJoCo cameras look along their -z axis: x = -head y (right), y = head z (up) puts -z on head +x.
     # The camera sits at the head frame's origin, 1.5 cm in front of the visor.
     head.add_camera(name="hmd", xyaxes=[0, -1, 0, 0, 0, 1], fovy=HMD_FOVY_DEG)
+    head.add_camera(name="depth", xyaxes=[0, -1, 0, 0, 0, 1], fovy=DEPTH_FOVY_DEG)
 
 
 def _hand(spec: mujoco.MjSpec) -> None:

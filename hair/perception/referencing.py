@@ -1,0 +1,192 @@
+"""HMD <-> robot referencing: fit the arm's model into the HMD's point cloud from a rough user guess.
+
+The paper's semi-automatic method (Puljiz et al. 2019, "Referencing between a head-mounted device and
+robotic manipulators"): the user places the robot roughly (a hologram dragged onto the real arm), the
+HMD's point cloud is filtered to the region around that guess, and a registration refines the guess; the
+guess keeps the registration out of local minima. Here the registration is small_gicp's GICP, coarse to
+fine, from the cropped cloud (a partial view) into the model (the whole surface), so points the HMD
+cannot see do not pull the fit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+import small_gicp
+
+from hair.errors import HairError, InvalidInputError
+from hair.perception.cloud import check_points, check_pose
+
+__all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error"]
+
+CORR = 2.0
+RESOLUTIONS = (0.06, 0.03, 0.015, 0.01)
+"""Voxel sizes of the coarse-to-fine registration [m]; correspondences up to 2.5 voxels apart count."""
+
+
+YAW_STARTS = (0.0, 15.0, -15.0, 30.0, -30.0)
+"""Default starting headings [deg] relative to the guess: the basin of one registration is about
++-10 degrees (tools/bench_perception.py), a user's heading guess often worse."""
+
+
+class Referencing(NamedTuple):
+    """A referencing result: the robot base's pose in the cloud's frame and how well the model fits."""
+
+    T_cloud_base: np.ndarray  # 4x4: a point in the base frame -> the same point in the cloud's frame
+    fitness: float  # of the cloud points within 3 inlier_m of the fitted model, the share within inlier_m
+    rmse_m: float  # RMS distance of the inliers to the model [m]
+    inliers: int  # cloud points within inlier_m of the fitted model
+    points: int  # cloud points kept by the crop
+    iterations: int  # GICP iterations over all levels
+    converged: bool  # GICP converged on the finest level
+    correction_m: float  # how far the result moved the guess: translation [m] ...
+    correction_rad: float  # ... and rotation [rad]
+
+
+class ReferencingError(HairError):
+    """The model does not fit the cloud well enough; ``result`` holds the attempt's figures."""
+
+    def __init__(self, message: str, result: Referencing | None = None) -> None:
+        super().__init__(message)
+        self.result = result
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation matrix of ``angle`` [rad] about the unit ``axis`` (Rodrigues)."""
+    x, y, z = axis
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+
+
+def _unit(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def perturb_pose(T, translation_m: float, rotation_deg: float, rng: np.random.Generator) -> np.ndarray:
+    """``T`` moved by exactly ``translation_m`` in a random direction and turned by exactly
+    ``rotation_deg`` about a random axis through its own origin: a user's rough guess of a pose."""
+    T = check_pose(T, "T")
+    for name, value in (("translation_m", translation_m), ("rotation_deg", rotation_deg)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
+    out = T.copy()
+    out[:3, :3] = T[:3, :3] @ _rotation(_unit(rng), math.radians(rotation_deg))
+    out[:3, 3] = T[:3, 3] + translation_m * _unit(rng)
+    return out
+
+
+def pose_error(T_a, T_b) -> tuple[float, float]:
+    """Translation [m] and rotation angle [rad] between two poses."""
+    A, B = check_pose(T_a, "T_a"), check_pose(T_b, "T_b")
+    dR = A[:3, :3].T @ B[:3, :3]
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1.0) / 2.0)))
+    return float(np.linalg.norm(A[:3, 3] - B[:3, 3])), angle
+
+
+def _invert(T: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = T[:3, :3].T
+    out[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return out
+
+
+def crop(cloud: np.ndarray, model_in_cloud: np.ndarray, margin: float) -> np.ndarray:
+    """The cloud points within ``margin`` of the guessed model's surface (its points voxelised to
+    ``margin``), the paper's filtering step: table, floor and worker drop out."""
+    grid = small_gicp.voxelgrid_sampling(model_in_cloud, margin / 2.0)
+    tree = small_gicp.KdTree(grid.points())
+    _, sq = tree.batch_nearest_neighbor_search(cloud)
+    return cloud[np.asarray(sq) <= margin * margin]
+
+
+def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[float] = RESOLUTIONS,
+              inlier_m: float = 0.01, min_fitness: float = 0.8, max_iterations: int = 30,
+              yaw_starts: Sequence[float] = YAW_STARTS) -> Referencing:
+    """Refine a guess of the robot base's pose in the cloud's frame by registering the model into it.
+
+    Args:
+        cloud: The HMD's points in its own (anchor) frame [m]. Shape (n, 3).
+        model: Points on the arm's surface in its base frame, at its current joint angles (see
+            :func:`hair.robot.surface.arm_surface`). Shape (m, 3).
+        guess: The user's guess of the base pose in the cloud's frame, 4x4.
+        margin: Crop radius around the guessed model [m]; it must cover the guess's error.
+        resolutions: Voxel sizes, coarse to fine [m].
+        inlier_m: A cloud point within this distance of the model counts as fitting [m].
+        min_fitness: Below this :attr:`Referencing.fitness` the referencing fails: a right fit puts nearly
+            every point close to the model within ``inlier_m`` of it (0.96 in the workcell with 5 mm depth
+            noise), a fit stuck beside the arm about half of them.
+        max_iterations: GICP iterations per level.
+        yaw_starts: Headings [deg] about the guessed base's vertical axis to start a registration from;
+            the fit with the most inliers wins (``(0,)``: the guess alone).
+
+    Raises:
+        ReferencingError: Too few points near the guess, or the fit below ``min_fitness``.
+    """
+    cloud = check_points(cloud, "cloud")
+    model = check_points(model, "model")
+    guess = check_pose(guess, "guess")
+    for name, value, lo in (("margin", margin, 0.0), ("inlier_m", inlier_m, 0.0), ("min_fitness", min_fitness, -1e-12)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > lo) or (name == "min_fitness" and value > 1):
+            raise InvalidInputError(f"{name} must be a finite number in range, got {value!r}")
+    if not resolutions or any(not (isinstance(r, (int, float)) and r > 0) for r in resolutions):
+        raise InvalidInputError(f"resolutions must be positive voxel sizes, got {list(resolutions)}")
+    if not (isinstance(max_iterations, int) and max_iterations > 0):
+        raise InvalidInputError(f"max_iterations must be a positive integer, got {max_iterations!r}")
+    if not yaw_starts or any(not (isinstance(y, (int, float)) and math.isfinite(y)) for y in yaw_starts):
+        raise InvalidInputError(f"yaw_starts must be finite headings in degrees, got {list(yaw_starts)}")
+    if len(model) < 10:
+        raise InvalidInputError(f"model needs at least 10 points, got {len(model)}")
+    near = crop(cloud, model @ guess[:3, :3].T + guess[:3, 3], margin)
+    if len(near) < 50:
+        raise ReferencingError(f"only {len(near)} cloud points lie within margin={margin} m of the guessed robot "
+                               f"(of {len(cloud)}); is the arm in view, and the guess within {margin} m of it?")
+    tree = small_gicp.KdTree(model)
+    best: Referencing | None = None
+    for start in _starts(guess, yaw_starts):
+        attempt = _register(near, model, tree, start, resolutions, max_iterations, inlier_m, guess)
+        if best is None or (attempt.inliers, -attempt.rmse_m) > (best.inliers, -best.rmse_m):
+            best = attempt
+    if best.fitness < min_fitness:
+        raise ReferencingError(f"referencing failed: fitness {best.fitness:.2f} ({best.inliers} of the cloud points near the fitted "
+                               f"arm within inlier_m={inlier_m} m) "
+                               f"(min_fitness={min_fitness}); the guess may be too far off", best)
+    return best
+
+
+def _starts(guess: np.ndarray, yaw_starts: Sequence[float]) -> list[np.ndarray]:
+    """The guess turned about its own vertical (z) axis by each of ``yaw_starts`` [deg]: a user's guess
+    is least sure of the heading, and each start is a separate registration."""
+    out = []
+    for yaw in yaw_starts:
+        T = guess.copy()
+        T[:3, :3] = guess[:3, :3] @ _rotation(np.array([0.0, 0.0, 1.0]), math.radians(yaw))
+        out.append(T)
+    return out
+
+
+def _register(near: np.ndarray, model: np.ndarray, tree, start: np.ndarray, resolutions: Sequence[float],
+              max_iterations: int, inlier_m: float, guess: np.ndarray) -> Referencing:
+    """One coarse-to-fine GICP from ``start``, scored against the model."""
+    T_base_cloud = _invert(start)
+    iterations, converged = 0, False
+    for res in resolutions:
+        result = small_gicp.align(model, near, init_T_target_source=T_base_cloud, registration_type="GICP",
+                                  downsampling_resolution=float(res), max_correspondence_distance=CORR * float(res),
+                                  max_iterations=max_iterations, num_threads=1)
+        T_base_cloud = np.asarray(result.T_target_source)
+        iterations += int(result.iterations)
+        converged = bool(result.converged)
+    fitted = near @ T_base_cloud[:3, :3].T + T_base_cloud[:3, 3]
+    _, sq = tree.batch_nearest_neighbor_search(fitted)
+    sq = np.asarray(sq)
+    inliers = sq <= inlier_m * inlier_m
+    nearby = int((sq <= (3.0 * inlier_m) ** 2).sum())
+    fitness = float(inliers.sum() / nearby) if nearby else 0.0
+    rmse = float(math.sqrt(sq[inliers].mean())) if inliers.any() else math.inf
+    T = _invert(T_base_cloud)
+    dt, dr = pose_error(guess, T)
+    return Referencing(T, fitness, rmse, int(inliers.sum()), int(len(near)), iterations, converged, dt, dr)
