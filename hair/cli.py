@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -92,6 +93,18 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
     return 0
 
 
+def _guess(text: str) -> tuple[float, float]:
+    """``M,DEG`` of ``--survey``: two finite numbers >= 0."""
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 2 or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"--survey takes M,DEG (two numbers >= 0, e.g. 0.05,5), got {text!r}")
+    return values
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from hair.estimation import resolve_params
     from hair.runner import run_scenario
@@ -105,13 +118,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
     params = parse_params(args.param)
     resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
     record_config = RecordConfig(images_hz=args.images_hz)
+    survey = None
+    if args.survey is not None:
+        from hair.survey import SurveyConfig
+
+        survey = SurveyConfig(guess_m=args.survey[0], guess_deg=args.survey[1])
     out = Path(args.out) if args.out else Path("runs") / scenario.name
     print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}) -> {out}")
     try:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
                               progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
-                              connect=args.connect)
+                              connect=args.connect, survey=survey)
     except KeyboardInterrupt:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
@@ -126,6 +144,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
               f"{m['median_lock_fraction']:.2f}, wrong commits {m['wrong_commits']:.2f}")
     written = ["summary.json", "estimates.csv", "trace.csv"] + (["recording.rrd"] if "recording" in s else [])
     print(f"wrote {', '.join(str(out / w) for w in written)}")
+    if "survey" in s:
+        v = s["survey"]
+        print(f"  survey: arm referenced to {v['base_error_m'] * 1000:.1f} mm / {v['base_error_deg']:.2f} deg from a guess "
+              f"off by {v['guess_error_m'] * 100:.0f} cm / {v['guess_error_deg']:.0f} deg; goals detected within "
+              f"{v['max_goal_error_m'] * 1000:.1f} mm")
     if "robot" in s:
         r = s["robot"]
         print(f"  robot ({r['behaviour']}): {r['conflicts']} conflicts, goals {r['goals_chosen']}, "
@@ -271,6 +294,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--connect", metavar="URL|PORT", default=None,
                      help="stream the run to a running Rerun viewer or `rerun --save` server "
                           "(e.g. rerun+http://127.0.0.1:9876/proxy, or a local port)")
+    run.add_argument("--survey", nargs="?", const="0.05,5", default=None, type=_guess, metavar="M,DEG",
+                     help="survey the cell first (reference the arm, detect the goals) and run on what the HMD "
+                          "perceived; the user's guess of the arm is off by M metres and DEG degrees (default 0.05,5)")
     run.add_argument("--pace", type=float, metavar="X",
                      help="run at most X times faster than real time (1: real time, to watch with --spawn)")
     run.set_defaults(func=_cmd_run)

@@ -52,19 +52,25 @@ class Coworker:
     config: RobotConfig
     rng: np.random.Generator
     ticks: list[RobotTick] = field(default_factory=list)
+    T_world_base: np.ndarray | None = None  # the base pose the arm plans with (None: the true mount)
+    goal_points: dict[str, np.ndarray] | None = None  # goal points it plans to (None: the layout's)
 
     def __post_init__(self) -> None:
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
-        self.kinematics = ArmKinematics(T)
-        self.hover = {o.name: np.array(o.grasp_point) + [0.0, 0.0, self.config.hover_m] for o in self.cell.layout.objects}
+        if self.T_world_base is None:
+            self.T_world_base = np.eye(4)
+            self.T_world_base[:3, :3], self.T_world_base[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
+        base = self.T_world_base[:3, 3]
+        self.kinematics = ArmKinematics(self.T_world_base)
+        points = self.goal_points or {o.name: np.array(o.grasp_point) for o in self.cell.layout.objects}
+        self._goal_points = {name: np.asarray(p, float) for name, p in points.items()}
+        self.hover = {name: np.asarray(p, float) + [0.0, 0.0, self.config.hover_m] for name, p in points.items()}
         self.goal_q = {
-            name: self.kinematics.ik(p, downward_rotation(p - self.cell.mount_pos), q0=HOME_QPOS).q
+            name: self.kinematics.ik(p, downward_rotation(p - base), q0=HOME_QPOS).q
             for name, p in self.hover.items()
         }
         # Retreat poses, 20 cm straight above each hover pose: the quickest way out of a goal's zone.
         self.retreat_q = {
-            name: self.kinematics.ik(p + [0.0, 0.0, RETREAT_M], downward_rotation(p - self.cell.mount_pos),
+            name: self.kinematics.ik(p + [0.0, 0.0, RETREAT_M], downward_rotation(p - base),
                                      q0=self.goal_q[name]).q
             for name, p in self.hover.items()
         }
@@ -75,7 +81,6 @@ class Coworker:
         self._gesture_stop = False  # the arm is stopped by the worker's stop gesture
         self._release_since: float | None = None
         self.gesture_stops: list[float] = []  # times the stop gesture stopped the arm
-        self._goal_points = {o.name: o.grasp_point for o in self.cell.layout.objects}
         self._point_candidate: str | None = None
         self._point_since = 0.0
         self._conflict_on: dict[str, bool] = {}
@@ -84,7 +89,7 @@ class Coworker:
     def _in_the_way(self, q: np.ndarray, goal: str) -> bool:
         """Whether the tool at joint angles q lies within the conflict zone of ``goal``."""
         tool = self.kinematics.tool_pose(q).translation
-        grasp = np.array(self.cell.layout.object(goal).grasp_point)
+        grasp = self._goal_points[goal]
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
     def decide(self, t: float, estimate: Estimate, action: Action | None = None) -> list:

@@ -28,6 +28,7 @@ MuJoCo quaternions are wxyz, Rerun's xyzw: :func:`xyzw_from_wxyz` is the one con
 
 from __future__ import annotations
 
+import math
 import sys
 import uuid
 from dataclasses import dataclass
@@ -331,6 +332,30 @@ class Recorder:
         """The tool path of a new plan [m], shape (n, 3)."""
         self.rec.set_time(TIMELINE, duration=t)
         self.rec.log("world/ur5/plan", rr.LineStrips3D([tool_path], colors=[[255, 170, 0]], radii=[0.004]))
+
+    def survey(self, survey, max_points: int = 40000) -> None:
+        """The HMD's survey (static, under ``world/survey``): the depth cloud in its own colours, the arm
+        model at the user's guess and where the registration put it, and the detected goal points."""
+        rec = self.rec
+        pixels = []
+        for f in survey.frames:
+            depth = f.depth.ravel()
+            pixels.append(f.rgb.reshape(-1, 3)[(depth > 0) & np.isfinite(depth)])
+        colours = np.concatenate(pixels)
+        cloud = survey.cloud
+        keep = slice(None) if len(cloud) <= max_points else np.linspace(0, len(cloud) - 1, max_points).astype(int)
+        if len(colours) == len(cloud):
+            rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=colours[keep], radii=[0.003]), static=True)
+        else:  # the sensor's range clipped differently from the pixels: grey points
+            rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=[[160, 160, 160]], radii=[0.003]), static=True)
+        model = survey.model[:: max(1, len(survey.model) // 5000)]
+        for name, T, colour in (("arm_guess", survey.guess, [255, 140, 0]), ("arm_referenced", survey.T_world_base, [40, 220, 90])):
+            rec.log(f"world/survey/{name}", rr.Points3D(model @ T[:3, :3].T + T[:3, 3], colors=[colour], radii=[0.002]), static=True)
+        rec.log("world/survey/goals", rr.Points3D([g.position for g in survey.goals], labels=[g.id for g in survey.goals],
+                                                  colors=[[255, 255, 0]], radii=[0.008]), static=True)
+        dt, dr = survey.base_error
+        self.event(0.0, f"survey: referenced the arm to {dt * 1000:.1f} mm / {math.degrees(dr):.2f} deg "
+                        f"(fitness {survey.referencing.fitness:.2f}); detected {len(survey.goals)} goals")
 
     def event(self, t: float, text: str, level: str = "INFO") -> None:
         self.rec.set_time(TIMELINE, duration=t)

@@ -31,6 +31,8 @@ from hair.scenario import Scenario
 from hair.sim.layout import load_layout
 from hair.sim.sensors import HmdSensors
 from hair.sim.workcell import Workcell
+from hair.survey import SurveyConfig
+from hair.survey import survey as survey_cell
 from hair.trace import write_estimates, write_trace
 from hair.types import Action, Estimate, Observation
 
@@ -92,6 +94,7 @@ def run_scenario(
     spawn: bool = False,
     pace: float | None = None,
     connect: str | int | None = None,
+    survey: SurveyConfig | None = None,
 ) -> RunResult:
     """Run ``scenario`` headless.
 
@@ -106,6 +109,9 @@ def run_scenario(
         spawn: Also stream the recording to a spawned Rerun viewer.
         pace: Run at most this many times faster than real time (1.0: real time, for watching live).
         connect: Also stream the recording to a running Rerun viewer or server (a gRPC URL or a port).
+        survey: Survey the cell first (:mod:`hair.survey`) and run on what the HMD perceived: detected
+            goals for the estimator, the referenced base and detected goals for the arm. Default: the
+            scenario's own ``survey`` (None: the true poses).
 
     An interruption (Ctrl-C) or a failure still writes the summary, marked ``interrupted`` or ``failed``
     with the error, and closes the recording with everything up to that moment; then it is re-raised.
@@ -116,13 +122,20 @@ def run_scenario(
     try:
         layout = load_layout(scenario.layout)
         motion = scenario.motion(layout)
-        estimator = GoalEstimator(layout.goals, preset=preset, **(params or {}))
-        classifier = ActionClassifier()
         cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
-        sensor_seed, robot_seed = np.random.SeedSequence(seed).spawn(2)
+        sensor_seed, robot_seed, survey_seed = np.random.SeedSequence(seed).spawn(3)
+        survey = survey if survey is not None else scenario.survey
+        surveyed = None if survey is None else survey_cell(cell, survey, np.random.default_rng(survey_seed))
+        goals = layout.goals if surveyed is None else surveyed.goals
+        estimator = GoalEstimator(goals, preset=preset, **(params or {}))
+        classifier = ActionClassifier()
         sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
-        coworker = None if scenario.robot is None else Coworker(cell, scenario.robot, np.random.default_rng(robot_seed))
+        coworker = None
+        if scenario.robot is not None:
+            perceived = {} if surveyed is None else {
+                "T_world_base": surveyed.T_world_base, "goal_points": {g.id: g.position for g in surveyed.goals}}
+            coworker = Coworker(cell, scenario.robot, np.random.default_rng(robot_seed), **perceived)
     except Exception as exc:
         if out is not None:  # say what failed even when nothing ran
             Path(out).mkdir(parents=True, exist_ok=True)
@@ -156,6 +169,8 @@ def run_scenario(
         # Sample k is read at physics step step_at[k]. The worker is posed for the next sample before the
         # physics advances to it; the last substep's forward pass then leaves every site where the HMD
         # reads it (the fingers' joint angles lag by one substep, 1 ms by default).
+        if recorder is not None and surveyed is not None:
+            recorder.survey(surveyed)
         state = motion.state(0.0)
         cell.pose_human(state, forward=True)
         for k in range(n):
@@ -234,6 +249,8 @@ def run_scenario(
             summary["error"] = error
         if rrd is not None:
             summary["recording"] = str(rrd)
+        if surveyed is not None:
+            summary["survey"] = surveyed.summary(layout)
         if coworker is not None and coworker.ticks:
             summary["robot"] = coworker.summary()
         result = RunResult(estimates, observations, truth, summary, coworker, actions)

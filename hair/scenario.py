@@ -18,6 +18,7 @@ from hair.robot.supervisor import RobotConfig
 from hair.sim.layout import Layout
 from hair.sim.script import Motion, Script
 from hair.sim.sensors import SensorConfig
+from hair.survey import SurveyConfig
 
 __all__ = ["Scenario", "scenario_dir", "scenario_names", "load_scenario"]
 
@@ -35,6 +36,8 @@ class Scenario:
         physics_dt: Physics step [s].
         gaze_lead: How long the gaze leads the hand [s].
         robot: The arm's behaviour; None: the arm holds its home pose.
+        survey: Survey the cell first and run on what the HMD perceived (:mod:`hair.survey`); None:
+            the estimator and the arm use the true goal and base poses.
     """
 
     name: str
@@ -45,6 +48,7 @@ class Scenario:
     physics_dt: float = 0.001
     gaze_lead: float = 0.3
     robot: RobotConfig | None = None
+    survey: SurveyConfig | None = None
 
     @property
     def summary_line(self) -> str:

@@ -6,11 +6,16 @@ point cloud filtered around it, and a registration (GICP, small_gicp) that fits 
 """
 
 from hair.perception.cloud import Intrinsics, backproject
+from hair.perception.detection import Detection, GoalSpec, detect_goals, fuse
 from hair.perception.referencing import Referencing, ReferencingError, perturb_pose, reference
 
 __all__ = [
     "Intrinsics",
     "backproject",
+    "Detection",
+    "GoalSpec",
+    "detect_goals",
+    "fuse",
     "Referencing",
     "ReferencingError",
     "perturb_pose",

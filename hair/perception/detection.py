@@ -1,0 +1,132 @@
+"""Goal detection from an RGB-D frame: the goal objects found by their known colours, placed in 3-D.
+
+A stand-in for a learned detector with the same output: per known object, where it is in the world.
+Pixels whose chromaticity (colour with brightness divided out, so shading matters little) lies near the
+object's are its mask; their 3-D points, trimmed to one object's extent around their median, are its
+visible surface. Objects stand on a table and the HMD looks down on them, so the top of that surface is
+seen whole: the goal point (where a palm rests on the object) is the centre of the top band, raised by
+the grasp offset.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.perception.cloud import backproject, check_pose
+from hair.types import Goal, Intrinsics
+
+__all__ = ["GoalSpec", "Detection", "detect_goals", "fuse"]
+
+TOP_BAND_M = 0.01
+"""The top band of an object's visible surface [m]: its points' centre is the top's centre."""
+
+
+class GoalSpec(NamedTuple):
+    """What the detector knows of a goal object: its id, colour (RGB in [0, 1]), horizontal radius [m],
+    half height (centre to top) [m], and the grasp point's height above the top [m]."""
+
+    id: str
+    rgb: tuple[float, float, float]
+    radius: float
+    half_height: float
+    grasp_offset: float = 0.012
+
+
+class Detection(NamedTuple):
+    """One detected goal: its centre in the world [m], the pixels that voted and the goal point."""
+
+    id: str
+    position: np.ndarray
+    pixels: int
+    goal: Goal
+
+
+def _chroma(rgb: np.ndarray) -> np.ndarray:
+    total = rgb.sum(axis=-1, keepdims=True)
+    return rgb / np.maximum(total, 1e-6)
+
+
+def _check_spec(spec: GoalSpec) -> None:
+    if not isinstance(spec, GoalSpec):
+        raise InvalidInputError(f"specs must be GoalSpec values, got {spec!r}")
+    rgb = np.asarray(spec.rgb, float)
+    if rgb.shape != (3,) or not ((rgb >= 0) & (rgb <= 1)).all() or rgb.sum() <= 0:
+        raise InvalidInputError(f"goal {spec.id!r}: rgb must be 3 values in [0, 1], not all 0, got {spec.rgb!r}")
+    for name in ("radius", "half_height", "grasp_offset"):
+        value = getattr(spec, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0) or (name == "radius" and value <= 0):
+            raise InvalidInputError(f"goal {spec.id!r}: {name} must be a finite number >= 0 (radius > 0), got {value!r}")
+
+
+def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequence[GoalSpec],
+                 tolerance: float = 0.05, min_pixels: int = 12, max_depth: float = 4.0) -> dict[str, Detection]:
+    """The goals of ``specs`` visible in one RGB-D frame.
+
+    Args:
+        rgb: Colour image, uint8 (h, w, 3).
+        depth: Depth along the optical axis [m], (h, w); 0 where nothing is seen.
+        intrinsics: The camera's intrinsics (colour and depth registered, as an RGB-D sensor gives them).
+        T_world_camera: The camera's pose in the world (OpenCV axes), 4x4.
+        specs: The goal objects to look for.
+        tolerance: Largest chromaticity distance of a goal's pixel from its colour.
+        min_pixels: Fewer matching pixels than this is "not seen".
+
+    Returns:
+        Detections by goal id; goals not seen are absent.
+    """
+    rgb = np.asarray(rgb)
+    k = intrinsics
+    if rgb.shape != (k.height, k.width, 3):
+        raise InvalidInputError(f"rgb must have shape ({k.height}, {k.width}, 3) as its intrinsics, got {rgb.shape}")
+    T = check_pose(T_world_camera, "T_world_camera")
+    ids = [s.id for s in specs]
+    dup = sorted({i for i in ids if ids.count(i) > 1})
+    if dup:
+        raise InvalidInputError(f"goal ids must be unique, got duplicates {dup}")
+    for spec in specs:
+        _check_spec(spec)
+    if not 0 < tolerance < 1:
+        raise InvalidInputError(f"tolerance must be in (0, 1), got {tolerance!r}")
+    points, index = backproject(depth, k, T, max_depth)
+    colours = rgb.reshape(-1, 3)[index].astype(float) / 255.0
+    bright = colours.max(axis=1) > 0.08  # chromaticity of near-black pixels is noise
+    chroma = _chroma(colours)
+    out: dict[str, Detection] = {}
+    for spec in specs:
+        target = _chroma(np.asarray(spec.rgb, float))
+        mask = bright & (np.linalg.norm(chroma - target, axis=1) < tolerance)
+        if mask.sum() < min_pixels:
+            continue
+        pts = points[mask]
+        centre = np.median(pts, axis=0)
+        pts = pts[np.linalg.norm(pts - centre, axis=1) < 2.0 * spec.radius + 0.02]
+        if len(pts) < min_pixels:
+            continue
+        top = float(np.percentile(pts[:, 2], 95))
+        band = pts[pts[:, 2] > top - TOP_BAND_M]
+        x, y = band[:, 0].mean(), band[:, 1].mean()
+        position = np.array([x, y, top - spec.half_height])
+        goal = Goal(spec.id, (x, y, top + spec.grasp_offset))
+        out[spec.id] = Detection(spec.id, position, int(len(pts)), goal)
+    return out
+
+
+def fuse(frames: Sequence[dict[str, Detection]]) -> dict[str, Detection]:
+    """Detections of several frames, per goal the pixel-weighted mean position."""
+    out: dict[str, Detection] = {}
+    for frame in frames:
+        for gid, det in frame.items():
+            prev = out.get(gid)
+            if prev is None:
+                out[gid] = det
+                continue
+            n = prev.pixels + det.pixels
+            pos = (prev.position * prev.pixels + det.position * det.pixels) / n
+            top = prev.goal.position - prev.position
+            out[gid] = Detection(gid, pos, n, Goal(gid, pos + top))
+    return out
