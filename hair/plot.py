@@ -87,18 +87,19 @@ def read_series(path: str | Path, prefix: str) -> dict[str, Series]:
 
 
 def read_texts(path: str | Path, entity: str) -> list[tuple[float, str]]:
-    """The text documents logged at ``entity`` (e.g. ``estimate/action``) as (sim time, text), in time
-    order; empty when the recording has none."""
+    """The text documents or log lines logged at ``entity`` (e.g. ``estimate/action``, ``robot/events``)
+    as (sim time, text), in time order; empty when the recording has none."""
     entity = "/" + entity.strip("/")
     rows: list[tuple[float, str]] = []
     for chunk in _chunks(Path(path)):
         if chunk.entity_path != entity or chunk.is_static:
             continue
         batch = chunk.to_record_batch()
-        if "TextDocument:text" not in batch.schema.names or "sim_time" not in batch.schema.names:
+        column = next((c for c in ("TextDocument:text", "TextLog:text") if c in batch.schema.names), None)
+        if column is None or "sim_time" not in batch.schema.names:
             continue
         t = batch.column("sim_time").cast("int64").to_numpy(zero_copy_only=False) * 1e-9
-        texts = batch.column("TextDocument:text").to_pylist()
+        texts = batch.column(column).to_pylist()
         rows += [(float(a), b[0] if isinstance(b, list) else b) for a, b in zip(t, texts) if b]
     return sorted(rows, key=lambda r: r[0])
 

@@ -1,0 +1,219 @@
+"""Perception on HMD depth: back-projection, referencing the arm from a rough guess, goal detection,
+and runs on what the HMD perceived."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError
+from hair.perception import GoalSpec, ReferencingError, backproject, detect_goals, perturb_pose, reference
+from hair.perception.referencing import pose_error
+from hair.robot.surface import arm_surface
+from hair.robot.ur5 import HOME_QPOS
+from rerun.chunk import RrdReader
+
+from hair.plot import read_texts
+from hair.record import RecordConfig
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+from hair.sim.depth import DepthCamera
+from hair.sim.layout import load_layout
+from hair.sim.workcell import Workcell
+from hair.survey import SurveyConfig, SurveyError, goal_specs, survey
+from hair.types import Intrinsics
+
+
+@pytest.fixture(scope="module")
+def surveyed():
+    layout = load_layout("paper_arc")
+    cell = Workcell(layout)
+    return layout, cell, survey(cell, SurveyConfig(guess_m=0.0, guess_deg=0.0), np.random.default_rng(0))
+
+
+def _true_base(cell) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = cell.mount_rot, cell.mount_pos
+    return T
+
+
+def test_backprojection_puts_the_image_edge_at_half_the_field_of_view():
+    k = Intrinsics.from_fovy(40, 30, 60.0)
+    pts, index = backproject(np.full((30, 40), 2.0), k)
+    assert pts.shape == (1200, 3) and index.tolist() == list(range(1200))
+    assert np.allclose(pts[:, 2], 2.0)
+    # Pixel centres: the outermost row sits half a pixel inside the edge of the field of view.
+    edge = 2.0 * math.tan(math.radians(30.0))
+    assert np.isclose(pts[:, 1].min(), -edge * (1 - 1 / 30)) and np.isclose(pts[:, 1].max(), edge * (1 - 1 / 30))
+    none = backproject(np.where(np.arange(1200).reshape(30, 40) % 2 == 0, 0.0, np.nan), k)[0]
+    assert none.shape == (0, 3)
+
+
+def test_the_rendered_depth_back_projects_onto_the_scene(surveyed):
+    layout, _, result = surveyed
+    frame = result.frames[1]  # the worker looking at the goals
+    k, T = frame.intrinsics, frame.T_world_camera
+    top = np.array(layout.object("cube").grasp_point) - [0.0, 0.0, 0.012]  # the cube's top-face centre
+    cam = np.linalg.inv(T) @ np.append(top, 1.0)
+    u, v = int(k.fx * cam[0] / cam[2] + k.cx), int(k.fy * cam[1] / cam[2] + k.cy)
+    pts, index = backproject(frame.depth, k, T)
+    hit = pts[index == v * k.width + u]
+    assert hit.shape == (1, 3) and np.linalg.norm(hit[0] - top) < 0.008
+
+
+def test_the_arm_model_fits_the_rendered_arm_at_the_true_pose(surveyed):
+    _, cell, result = surveyed
+    fit = reference(result.cloud, result.model, _true_base(cell), yaw_starts=(0.0,))
+    assert fit.fitness > 0.95 and fit.rmse_m < 0.004  # 3 mm depth noise
+    dt, dr = pose_error(fit.T_cloud_base, _true_base(cell))
+    assert dt < 0.002 and dr < math.radians(0.2)
+
+
+@pytest.mark.parametrize("off_m, off_deg", [(0.05, 5.0), (0.10, 10.0)])
+def test_referencing_recovers_the_arm_from_a_rough_guess(surveyed, off_m, off_deg):
+    _, cell, result = surveyed
+    truth = _true_base(cell)
+    rng = np.random.default_rng(7)
+    for _ in range(4):
+        guess = perturb_pose(truth, off_m, off_deg, rng)
+        assert np.isclose(pose_error(guess, truth)[0], off_m) and np.isclose(pose_error(guess, truth)[1], math.radians(off_deg))
+        fit = reference(result.cloud, result.model, guess, margin=off_m + 0.08)
+        dt, dr = pose_error(fit.T_cloud_base, truth)
+        assert dt < 0.003 and dr < math.radians(0.3), (dt, math.degrees(dr))
+        assert np.isclose(fit.correction_m, off_m, atol=0.003)
+
+
+def test_a_guess_too_far_off_fails_loudly_never_silently(surveyed):
+    _, cell, result = surveyed
+    truth = _true_base(cell)
+    rng = np.random.default_rng(3)
+    failures = 0
+    for _ in range(6):
+        guess = perturb_pose(truth, 0.35, 60.0, rng)
+        try:
+            fit = reference(result.cloud, result.model, guess, margin=0.4)
+        except ReferencingError as exc:
+            failures += 1
+            assert "fitness" in str(exc) or "cloud points" in str(exc)
+            continue
+        assert pose_error(fit.T_cloud_base, truth)[0] < 0.005  # a result it returns is right
+    assert failures >= 1
+    far = truth.copy()
+    far[:3, 3] += [3.0, 0.0, 0.0]
+    with pytest.raises(ReferencingError, match="within margin"):
+        reference(result.cloud, result.model, far)
+
+
+def test_the_arm_model_moves_with_the_joints():
+    home = arm_surface(HOME_QPOS)
+    q = np.array(HOME_QPOS) + [0.5, 0.0, 0.0, 0.0, 0.0, 0.0]
+    turned = arm_surface(q)
+    assert home.shape == turned.shape and home.shape[0] > 10000
+    # Turning the shoulder pan joint rotates every point but the base link's about the base's z axis.
+    c, s = math.cos(0.5), math.sin(0.5)
+    rotated = np.linalg.norm(turned - home @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]).T, axis=1) < 1e-9
+    still = np.linalg.norm(turned - home, axis=1) < 1e-9
+    assert (rotated | still).all() and rotated.sum() > 5 * still.sum() > 0
+
+
+def test_goals_are_detected_where_they_are(surveyed):
+    layout, _, result = surveyed
+    assert sorted(result.detections) == sorted(o.name for o in layout.objects)
+    for goal in result.goals:
+        assert np.linalg.norm(goal.position - layout.object(goal.id).grasp_point) < 0.01, goal
+    errors = result.goal_errors(layout)
+    assert 0.0 < max(errors.values()) < 0.01  # detected, so not the layout's exact points
+
+
+def test_a_frame_without_the_goals_detects_none_of_them(surveyed):
+    layout, _, result = surveyed
+    frame = result.frames[0]  # the worker looking at the arm, above the table's goals
+    seen = detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera, goal_specs(layout))
+    assert set(seen) < {o.name for o in layout.objects}
+    assert detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera,
+                        [GoalSpec("magenta", (1.0, 0.0, 1.0), 0.03, 0.03)]) == {}
+
+
+def test_six_goals_are_detected_on_the_table():
+    layout = load_layout("table_six")
+    result = survey(Workcell(layout), SurveyConfig(), np.random.default_rng(1))
+    assert max(result.goal_errors(layout).values()) < 0.015
+    assert result.base_error[0] < 0.003
+
+
+def test_bad_perception_input_is_rejected(surveyed):
+    _, cell, result = surveyed
+    truth = _true_base(cell)
+    cloud = result.cloud.copy()
+    cloud[5, 1] = np.nan
+    with pytest.raises(InvalidInputError, match=r"cloud must be finite.*row 5"):
+        reference(cloud, result.model, truth)
+    with pytest.raises(InvalidInputError, match=r"model must have shape \(n, 3\)"):
+        reference(result.cloud, result.model[:, :2], truth)
+    skew = truth.copy()
+    skew[0, 0] = 2.0
+    with pytest.raises(InvalidInputError, match="guess must be a rigid transform"):
+        reference(result.cloud, result.model, skew)
+    with pytest.raises(InvalidInputError, match="margin"):
+        reference(result.cloud, result.model, truth, margin=-1.0)
+    with pytest.raises(InvalidInputError, match="yaw_starts"):
+        reference(result.cloud, result.model, truth, yaw_starts=())
+    with pytest.raises(InvalidInputError, match="translation_m"):
+        perturb_pose(truth, -0.1, 5.0, np.random.default_rng(0))
+    frame = result.frames[1]
+    with pytest.raises(InvalidInputError, match=r"rgb must have shape \(240, 320, 3\)"):
+        detect_goals(frame.rgb[:10], frame.depth, frame.intrinsics, frame.T_world_camera, [])
+    with pytest.raises(InvalidInputError, match="goal 'x': rgb"):
+        detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera, [GoalSpec("x", (2.0, 0, 0), 0.03, 0.03)])
+    with pytest.raises(InvalidInputError, match="duplicates"):
+        specs = goal_specs(load_layout("paper_arc"))
+        detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera, specs + specs[:1])
+    with pytest.raises(InvalidInputError, match=r"depth must have shape"):
+        backproject(np.zeros((3, 3)), frame.intrinsics)
+    with pytest.raises(InvalidInputError, match="guess_m"):
+        SurveyConfig(guess_m=float("nan"))
+    with pytest.raises(InvalidInputError, match="needs a seeded rng"):
+        DepthCamera(cell).capture(noise_m=0.01)
+
+
+def test_a_survey_that_cannot_reference_says_why():
+    cell = Workcell(load_layout("paper_arc"))
+    with pytest.raises(SurveyError, match="could not reference the robot"):
+        survey(cell, SurveyConfig(guess_m=1.5, guess_deg=0.0), np.random.default_rng(0))
+
+
+@pytest.fixture(scope="module")
+def assist_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("survey_assist")
+    return run_scenario(load_scenario("survey_assist"), seed=0, out=out, record_config=RecordConfig(images_hz=0))
+
+
+def test_assist_on_what_the_hmd_perceived_reaches_the_true_goals(assist_run):
+    result = assist_run
+    s = result.summary["survey"]
+    assert np.isclose(s["guess_error_m"], 0.10) and np.isclose(s["guess_error_deg"], 10.0)
+    assert s["base_error_m"] < 0.003 and s["max_goal_error_m"] < 0.01
+    # The estimator ran on the detected goal points, and still names each goal in turn.
+    assert [r["final_estimate"] for r in result.summary["reaches"]] == ["cylinder", "sphere", "cube"]
+    # The arm planned with what it perceived and ends within a centimetre of the true hover pose.
+    layout = load_layout("paper_arc")
+    true_hover = np.array(layout.object("cube").grasp_point) + [0.0, 0.0, result.coworker.config.hover_m]
+    assert not np.allclose(result.coworker.hover["cube"], true_hover)
+    assert np.linalg.norm(result.coworker.ticks[-1].tool - true_hover) < 0.01
+
+
+def test_the_recording_shows_the_survey(assist_run):
+    rrd = assist_run.summary["recording"]
+    entities = {chunk.entity_path for chunk in RrdReader(rrd).store().stream()}
+    for name in ("cloud", "arm_guess", "arm_referenced", "goals"):
+        assert f"/world/survey/{name}" in entities
+    texts = [text for _, text in read_texts(rrd, "robot/events")]
+    assert any(text.startswith("survey: referenced the arm") for text in texts)
+
+
+def test_the_cli_rejects_a_malformed_survey_guess(capsys):
+    from hair.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["run", "paper_test1", "--survey", "0.1"])
+    assert "--survey takes M,DEG" in capsys.readouterr().err
