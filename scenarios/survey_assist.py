@@ -1,7 +1,6 @@
-"""Assist on what the HMD perceived: the cell is surveyed first (the arm referenced from a rough guess,
-the goals detected), then the arm follows the worker's estimated goal as in ``assist``.
+"""Assist on what the HMD perceived: the arm referenced from a rough guess, the goals detected.
 
-The user's guess of the arm is 10 cm and 10 degrees off; the estimator runs on the detected goal points
+The cell is surveyed first, then the arm follows the worker's estimated goal as in ``assist``. The user's guess of the arm is 10 cm and 10 degrees off; the estimator runs on the detected goal points
 and the arm plans with the referenced base and the detected goals, so perception errors reach the arm.
 """
 
