@@ -20,7 +20,7 @@ import small_gicp
 from hair.errors import HairError, InvalidInputError
 from hair.perception.cloud import check_points, check_pose
 
-__all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error"]
+__all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error", "crop", "drop_support"]
 
 CORR = 2.0
 RESOLUTIONS = (0.06, 0.03, 0.015, 0.01)
@@ -28,8 +28,8 @@ RESOLUTIONS = (0.06, 0.03, 0.015, 0.01)
 
 
 YAW_STARTS = (0.0, 15.0, -15.0, 30.0, -30.0)
-"""Default starting headings [deg] relative to the guess: the basin of one registration is about
-+-10 degrees (tools/bench_perception.py), a user's heading guess often worse."""
+"""Default starting headings [deg] relative to the guess: a user's heading guess is the least sure
+part, and each extra start costs one more registration (tools/bench_perception.py)."""
 
 
 class Referencing(NamedTuple):
@@ -103,9 +103,28 @@ def crop(cloud: np.ndarray, model_in_cloud: np.ndarray, margin: float) -> np.nda
     return cloud[np.asarray(sq) <= margin * margin]
 
 
+def drop_support(points: np.ndarray, height: float, search: float, clearance: float = 0.012) -> np.ndarray:
+    """``points`` without the horizontal surface the arm stands on (and anything below it).
+
+    The HMD's frame is gravity-aligned (z up), so the support is the densest 5 mm layer of heights
+    within ``search`` of the guessed base ``height``; points up to ``clearance`` above it go. With no
+    such layer (under a tenth of the points), nothing is dropped. A table left in pulls the coarse
+    registration levels off the arm."""
+    z = points[:, 2]
+    near = z[np.abs(z - height) < search]
+    if near.size < 0.1 * len(points):
+        return points
+    counts, edges = np.histogram(near, bins=max(1, int(2 * search / 0.005)))
+    k = int(counts.argmax())
+    if counts[k] < 0.1 * len(points):
+        return points
+    layer = near[(near >= edges[k] - 0.005) & (near <= edges[k + 1] + 0.005)]
+    return points[z > float(np.median(layer)) + clearance]
+
+
 def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[float] = RESOLUTIONS,
-              inlier_m: float = 0.01, min_fitness: float = 0.8, max_iterations: int = 30,
-              yaw_starts: Sequence[float] = YAW_STARTS) -> Referencing:
+              inlier_m: float = 0.01, min_fitness: float = 0.9, max_iterations: int = 30,
+              yaw_starts: Sequence[float] = YAW_STARTS, support: bool = True) -> Referencing:
     """Refine a guess of the robot base's pose in the cloud's frame by registering the model into it.
 
     Args:
@@ -117,11 +136,13 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
         resolutions: Voxel sizes, coarse to fine [m].
         inlier_m: A cloud point within this distance of the model counts as fitting [m].
         min_fitness: Below this :attr:`Referencing.fitness` the referencing fails: a right fit puts nearly
-            every point close to the model within ``inlier_m`` of it (0.96 in the workcell with 5 mm depth
-            noise), a fit stuck beside the arm about half of them.
+            every point close to the model within ``inlier_m`` of it (1.00 in the workcell with 3 mm depth
+            noise), a fit stuck beside the arm 0.5-0.8 of them.
         max_iterations: GICP iterations per level.
         yaw_starts: Headings [deg] about the guessed base's vertical axis to start a registration from;
-            the fit with the most inliers wins (``(0,)``: the guess alone).
+            a fit that passes ``min_fitness`` with the most inliers wins (``(0,)``: the guess alone).
+        support: Drop the horizontal surface the arm stands on from the cloud first
+            (:func:`drop_support`; the cloud's z axis must point up, as an HMD's world frame does).
 
     Raises:
         ReferencingError: Too few points near the guess, or the fit below ``min_fitness``.
@@ -141,6 +162,8 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     if len(model) < 10:
         raise InvalidInputError(f"model needs at least 10 points, got {len(model)}")
     near = crop(cloud, model @ guess[:3, :3].T + guess[:3, 3], margin)
+    if support:
+        near = drop_support(near, float(guess[2, 3]), margin)
     if len(near) < 50:
         raise ReferencingError(f"only {len(near)} cloud points lie within margin={margin} m of the guessed robot "
                                f"(of {len(cloud)}); is the arm in view, and the guess within {margin} m of it?")
@@ -148,13 +171,18 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     best: Referencing | None = None
     for start in _starts(guess, yaw_starts):
         attempt = _register(near, model, tree, start, resolutions, max_iterations, inlier_m, guess)
-        if best is None or (attempt.inliers, -attempt.rmse_m) > (best.inliers, -best.rmse_m):
+        if best is None or _rank(attempt, min_fitness) > _rank(best, min_fitness):
             best = attempt
     if best.fitness < min_fitness:
         raise ReferencingError(f"referencing failed: fitness {best.fitness:.2f} ({best.inliers} of the cloud points near the fitted "
                                f"arm within inlier_m={inlier_m} m) "
                                f"(min_fitness={min_fitness}); the guess may be too far off", best)
     return best
+
+
+def _rank(fit: Referencing, min_fitness: float) -> tuple:
+    """Fits that pass ``min_fitness`` first, then the one explaining the most points."""
+    return (fit.fitness >= min_fitness, fit.inliers, -fit.rmse_m)
 
 
 def _starts(guess: np.ndarray, yaw_starts: Sequence[float]) -> list[np.ndarray]:

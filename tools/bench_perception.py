@@ -1,0 +1,101 @@
+"""Perception measured: how far off a user's guess of the arm may be for the referencing to recover it,
+how close it gets, what it costs; how close the detected goals are; what a whole survey costs.
+Prints Markdown tables for the README.
+
+    python tools/bench_perception.py [--trials 20] [--seeds 5]
+
+Referencing: the HMD surveys the paper workcell once (3 mm depth noise); per guess error, ``--trials``
+guesses off by exactly that translation (random direction) and rotation (random axis) are refined. A
+trial is *right* when the result is within 5 mm and 0.5 degrees of the truth, *refused* when the
+referencing raises (it reports its fitness), *wrong* when it returns a pose that is not right — the
+one outcome that must not happen.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from hair.perception import ReferencingError, perturb_pose, reference
+from hair.perception.referencing import pose_error
+from hair.sim.layout import load_layout
+from hair.sim.workcell import Workcell
+from hair.survey import SurveyConfig, survey
+
+GUESSES = ((0.02, 2.0), (0.05, 5.0), (0.10, 10.0), (0.15, 15.0), (0.20, 20.0), (0.10, 30.0))
+
+
+def _true_base(cell: Workcell) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = cell.mount_rot, cell.mount_pos
+    return T
+
+
+def referencing_table(trials: int) -> None:
+    cell = Workcell(load_layout("paper_arc"))
+    base = survey(cell, SurveyConfig(guess_m=0.0, guess_deg=0.0), np.random.default_rng(0))
+    truth = _true_base(cell)
+    print(f"referencing ({len(base.cloud)} cloud points, {len(base.model)} model points, {trials} guesses each):\n")
+    print("| guess off by | right | refused | wrong | median error | time per referencing |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    rng = np.random.default_rng(1)
+    for off_m, off_deg in GUESSES:
+        right = refused = wrong = 0
+        errors, times = [], []
+        for _ in range(trials):
+            guess = perturb_pose(truth, off_m, off_deg, rng)
+            t0 = time.perf_counter()
+            try:
+                fit = reference(base.cloud, base.model, guess, margin=max(0.12, off_m + 0.08))
+            except ReferencingError:
+                refused += 1
+                times.append(time.perf_counter() - t0)
+                continue
+            times.append(time.perf_counter() - t0)
+            dt, dr = pose_error(fit.T_cloud_base, truth)
+            if dt < 0.005 and dr < math.radians(0.5):
+                right += 1
+                errors.append((dt, dr))
+            else:
+                wrong += 1
+        err = (f"{statistics.median(e[0] for e in errors) * 1000:.2f} mm / "
+               f"{math.degrees(statistics.median(e[1] for e in errors)):.3f} deg") if errors else "n/a"
+        print(f"| {off_m * 100:g} cm, {off_deg:g} deg | {right}/{trials} | {refused} | {wrong} | {err} | "
+              f"{statistics.median(times):.2f} s |")
+        sys.stdout.flush()
+
+
+def detection_table(seeds: int) -> None:
+    print(f"\nsurvey (guess off by 5 cm / 5 deg, 3 mm depth noise), {seeds} seeds per layout:\n")
+    print("| layout | goals | base error (median) | goal error median / max | survey wall time |")
+    print("| --- | --- | --- | --- | --- |")
+    for name in ("paper_arc", "table_six"):
+        layout = load_layout(name)
+        goal_err, base_err, walls = [], [], []
+        for seed in range(seeds):
+            cell = Workcell(layout)
+            t0 = time.perf_counter()
+            result = survey(cell, SurveyConfig(), np.random.default_rng(seed))
+            walls.append(time.perf_counter() - t0)
+            goal_err += list(result.goal_errors(layout).values())
+            base_err.append(result.base_error[0])
+        print(f"| {name} | {len(layout.objects)} | {statistics.median(base_err) * 1000:.2f} mm | "
+              f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm | {statistics.median(walls):.2f} s |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--trials", type=int, default=20)
+    parser.add_argument("--seeds", type=int, default=5)
+    args = parser.parse_args()
+    referencing_table(args.trials)
+    detection_table(args.seeds)
+
+
+if __name__ == "__main__":
+    main()
