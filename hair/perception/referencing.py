@@ -112,7 +112,7 @@ def drop_support(points: np.ndarray, height: float, search: float, clearance: fl
     registration levels off the arm."""
     z = points[:, 2]
     near = z[np.abs(z - height) < search]
-    if near.size < 0.1 * len(points):
+    if near.size == 0 or near.size < 0.1 * len(points):
         return points
     counts, edges = np.histogram(near, bins=max(1, int(2 * search / 0.005)))
     k = int(counts.argmax())
