@@ -69,15 +69,25 @@ def test_estimate_prob_by_label_and_goal_property():
         e.prob("c")
 
 
+def _foreign_imports(modules: str, inside: tuple[str, ...]) -> str:
+    """What importing ``modules`` (comma-separated) in a fresh interpreter pulls in of the simulator,
+    robot, recording and plotting packages, or of the hair modules ``inside``; "[]" when nothing."""
+    import subprocess
+    import sys
+
+    code = (f"import sys, {modules}; bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', "
+            f"'pinocchio', 'ruckig', 'rerun', 'matplotlib', 'dm_control') or m.startswith({inside!r})); print(bad)")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+
+
 def test_the_estimation_package_needs_numpy_alone():
     """hair.estimation (goal estimator, hand actions, peers), hair.trace and hair.live never import the
     simulator, the robot, recording or plotting: they run on recorded or live HMD data wherever numpy
     runs."""
-    import subprocess
-    import sys
+    modules = "hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, hair.live"
+    assert _foreign_imports(modules, ("hair.sim", "hair.robot", "hair.record")) == "[]"
 
-    code = ("import sys, hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, "
-            "hair.live; bad = sorted(m for m in sys.modules if m.split('.')[0] in ('mujoco', 'pinocchio', 'ruckig', 'rerun', "
-            "'matplotlib', 'dm_control') or m.startswith(('hair.sim', 'hair.robot', 'hair.record'))); print(bad)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
-    assert out == "[]"
+
+def test_perception_depends_on_numpy_and_small_gicp_alone():
+    """Referencing and goal detection run on real HMD data: nothing of the simulator, robot or Rerun."""
+    assert _foreign_imports("hair.perception", ("hair.sim", "hair.robot", "hair.record", "hair.survey")) == "[]"

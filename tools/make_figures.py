@@ -1,8 +1,8 @@
 """Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
 hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell
 (overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
-stop_gesture (the arm stopped by the worker's stop gesture), and the probability plots with the hand
-action band of stop_gesture and flinch.
+stop_gesture (the arm stopped by the worker's stop gesture), the probability plots with the hand
+action band of stop_gesture and flinch, and the HMD's survey of the cell (referencing and goal detection).
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -66,12 +66,63 @@ def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, fil
     return path
 
 
+def _survey_figure(out: Path) -> Path:
+    """The survey: the depth camera's two frames, and from above the cloud with the arm model at the
+    user's guess and where the registration put it, and the detected goal points."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hair.plot import save_figure
+    from hair.sim.layout import load_layout
+    from hair.sim.workcell import Workcell
+    from hair.survey import SurveyConfig, survey
+
+    layout = load_layout("paper_arc")
+    result = survey(Workcell(layout), SurveyConfig(guess_m=0.10, guess_deg=10.0), np.random.default_rng(0))
+    fig = plt.figure(figsize=(17, 4.0))
+    for k, (frame, title) in enumerate(zip(result.frames, ("depth camera: the worker looks at the arm",
+                                                            "... then at the goals"))):
+        ax = fig.add_subplot(1, 4, k + 1)
+        ax.imshow(frame.rgb)
+        ax.set_title(title, fontsize=9)
+        ax.axis("off")
+    ax = fig.add_subplot(1, 4, 3)
+    ax.imshow(np.where(result.frames[0].depth > 0, result.frames[0].depth, np.nan), cmap="viridis")
+    ax.set_title("its depth [m] (3 mm noise)", fontsize=9)
+    ax.axis("off")
+    ax = fig.add_subplot(1, 4, 4)
+    cloud = result.cloud[::7]
+    ax.scatter(cloud[:, 0], cloud[:, 1], s=0.2, c="0.75", label="HMD cloud")
+    model = result.model[::15]
+    for T, colour, label in ((result.guess, "tab:orange", "arm at the user's guess (10 cm, 10 deg off)"),
+                             (result.T_world_base, "tab:green", "arm referenced")):
+        pts = model @ T[:3, :3].T + T[:3, 3]
+        ax.scatter(pts[:, 0], pts[:, 1], s=0.3, c=colour, label=label)
+    for g in result.goals:
+        ax.plot(*g.position[:2], "k+", ms=8)
+    dt, dr = result.base_error
+    ax.set_title(f"from above: referenced to {dt * 1000:.1f} mm / {np.degrees(dr):.2f} deg; goals (+) within "
+                 f"{max(result.goal_errors(layout).values()) * 1000:.0f} mm", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(0.0, 1.3)
+    ax.set_ylim(-0.7, 0.8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, markerscale=15)
+    fig.tight_layout()
+    path = out / "survey.png"
+    save_figure(fig, path)
+    plt.close(fig)
+    return path
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="docs", type=Path)
     parser.add_argument("--runs", default="runs", type=Path)
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
+    print("wrote", _survey_figure(args.out))
     for preset, figure in (("paper", "paper_tests.png"), ("hair", "paper_tests_hair.png")):
         recordings = []
         for name in ("paper_test1", "paper_test2", "paper_test3"):
