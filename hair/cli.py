@@ -93,16 +93,59 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
     return 0
 
 
-def _guess(text: str) -> tuple[float, float]:
-    """``M,DEG`` of ``--survey``: two finite numbers >= 0."""
-    parts = text.split(",")
+def _numbers(count: int, flag: str, form: str, non_negative: bool = False):
+    """An argparse type: ``count`` comma-separated finite numbers (>= 0 with ``non_negative``)."""
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(p) for p in text.split(","))
+        except ValueError:
+            values = ()
+        if len(values) != count or not all(math.isfinite(v) and (v >= 0 or not non_negative) for v in values):
+            kind = "numbers >= 0" if non_negative else "finite numbers"
+            raise argparse.ArgumentTypeError(f"{flag} takes {form} ({count} {kind}), got {text!r}")
+        return values
+    return parse
+
+
+_guess = _numbers(2, "--survey", "M,DEG", non_negative=True)
+
+
+def _cmd_reference(args: argparse.Namespace) -> int:
+    import json
+
+    import numpy as np
+
+    from hair.perception import ReferencingError, reference
+    from hair.perception.io import read_cloud
+    from hair.robot.surface import arm_surface
+    from hair.robot.ur5 import HOME_QPOS
+
+    cloud = read_cloud(args.cloud)
+    x, y, z, yaw = args.guess
+    c, s = math.cos(math.radians(yaw)), math.sin(math.radians(yaw))
+    guess = np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]])
+    model = arm_surface(HOME_QPOS if args.joints is None else args.joints)
     try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        values = ()
-    if len(values) != 2 or not all(math.isfinite(v) and v >= 0 for v in values):
-        raise argparse.ArgumentTypeError(f"--survey takes M,DEG (two numbers >= 0, e.g. 0.05,5), got {text!r}")
-    return values
+        fit = reference(cloud, model, guess, margin=args.margin)
+        status = 0
+    except ReferencingError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        if exc.result is None:
+            return 1
+        fit, status = exc.result, 1
+    T = fit.T_cloud_base
+    out = {"status": "ok" if status == 0 else "failed", "cloud": str(args.cloud), "points": len(cloud),
+           "T_cloud_base": T.tolist(), "fitness": fit.fitness, "rmse_m": fit.rmse_m, "inliers": fit.inliers,
+           "correction_m": fit.correction_m, "correction_deg": math.degrees(fit.correction_rad)}
+    yaw_out = math.degrees(math.atan2(T[1, 0], T[0, 0]))
+    print(f"base at ({T[0, 3]:.4f}, {T[1, 3]:.4f}, {T[2, 3]:.4f}) m, heading {yaw_out:.2f} deg; fitness {fit.fitness:.3f}, "
+          f"rmse {fit.rmse_m * 1000:.1f} mm; moved the guess by {fit.correction_m * 100:.1f} cm / "
+          f"{math.degrees(fit.correction_rad):.1f} deg")
+    if args.output:
+        Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.output).write_text(json.dumps(out, indent=2) + "\n")
+        print(f"wrote {args.output}")
+    return status
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -325,6 +368,16 @@ def build_parser() -> argparse.ArgumentParser:
     quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
     quality.add_argument("--quiet", action="store_true")
     quality.set_defaults(func=_cmd_bench_quality)
+
+    ref = sub.add_parser("reference", help="reference the arm in an HMD point cloud from a rough guess")
+    ref.add_argument("cloud", help="the HMD's point cloud (.ply, .npy, .csv/.xyz/.txt; metres, z up)")
+    ref.add_argument("--guess", required=True, type=_numbers(4, "--guess", "X,Y,Z,YAW_DEG"), metavar="X,Y,Z,YAW_DEG",
+                     help="the user's guess of the arm's base in the cloud's frame: position [m] and heading [deg]")
+    ref.add_argument("--joints", type=_numbers(6, "--joints", "Q1,...,Q6"), metavar="Q1,...,Q6",
+                     help="the arm's joint angles [rad] when the cloud was taken (default: home)")
+    ref.add_argument("--margin", type=float, default=0.12, help="crop radius around the guessed arm [m] (default 0.12)")
+    ref.add_argument("-o", "--output", help="write the result (T_cloud_base and fit figures) to this JSON file")
+    ref.set_defaults(func=_cmd_reference)
 
     lst = sub.add_parser("list", help="list the scenarios")
     lst.set_defaults(func=_cmd_list)

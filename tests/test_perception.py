@@ -217,3 +217,57 @@ def test_the_cli_rejects_a_malformed_survey_guess(capsys):
     with pytest.raises(SystemExit):
         main(["run", "paper_test1", "--survey", "0.1"])
     assert "--survey takes M,DEG" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("suffix", [".npy", ".ply", ".csv"])
+def test_hair_reference_finds_the_arm_in_a_cloud_file(surveyed, tmp_path, suffix, capsys):
+    import json
+
+    import plyfile
+
+    from hair.cli import main
+
+    _, cell, result = surveyed
+    path = tmp_path / f"cloud{suffix}"
+    points = result.cloud[::2]
+    if suffix == ".npy":
+        np.save(path, points)
+    elif suffix == ".ply":
+        vertex = np.array([tuple(p) for p in points], dtype=[("x", "f4"), ("y", "f4"), ("z", "f4")])
+        plyfile.PlyData([plyfile.PlyElement.describe(vertex, "vertex")]).write(str(path))
+    else:
+        np.savetxt(path, points, delimiter=",", header="x,y,z", comments="")
+    out = tmp_path / "ref.json"
+    assert main(["reference", str(path), "--guess", "0.8,0.05,0.77,82", "-o", str(out)]) == 0
+    written = json.loads(out.read_text())
+    dt, dr = pose_error(np.array(written["T_cloud_base"]), _true_base(cell))
+    assert written["status"] == "ok" and dt < 0.003 and dr < math.radians(0.3)
+    assert "heading 90.0" in capsys.readouterr().out
+    # A guess nowhere near the arm fails with exit status 1 and says why.
+    assert main(["reference", str(path), "--guess", "3,3,0,0"]) == 1
+    assert "cloud points lie within margin" in capsys.readouterr().err
+
+
+def test_broken_cloud_files_are_clear_errors(tmp_path):
+    from hair.errors import TraceFormatError
+    from hair.perception.io import read_cloud
+
+    (tmp_path / "bad.ply").write_text("garbage")
+    with pytest.raises(TraceFormatError, match=r"bad.ply: not a readable .ply point cloud"):
+        read_cloud(tmp_path / "bad.ply")
+    (tmp_path / "bad.csv").write_text("x,y,z\n0,0,0\n1,two,3\n")
+    with pytest.raises(TraceFormatError, match=r"bad.csv: line 3: expected x, y, z numbers"):
+        read_cloud(tmp_path / "bad.csv")
+    (tmp_path / "short.xyz").write_text("0 0 0\n1 2\n")
+    with pytest.raises(TraceFormatError, match=r"short.xyz: line 2: expected x, y, z, got 2"):
+        read_cloud(tmp_path / "short.xyz")
+    np.save(tmp_path / "nan.npy", np.array([[0.0, 0.0, 0.0], [np.nan, 1.0, 2.0]]))
+    with pytest.raises(InvalidInputError, match=r"nan.npy points must be finite.*row 1"):
+        read_cloud(tmp_path / "nan.npy")
+    with pytest.raises(InvalidInputError, match="must be one of"):
+        read_cloud(tmp_path / "cloud.obj")
+    with pytest.raises(InvalidInputError, match="no such point cloud file"):
+        read_cloud(tmp_path / "missing.ply")
+    np.save(tmp_path / "flat.npy", np.zeros((4, 2)))
+    with pytest.raises(InvalidInputError, match=r"must have shape \(n, 3\)"):
+        read_cloud(tmp_path / "flat.npy")
