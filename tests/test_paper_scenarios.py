@@ -119,3 +119,14 @@ def test_the_hair_preset_keeps_the_papers_goals_irrational_and_return_but_follow
         assert result.estimates[-1].state == "sphere"
     else:
         assert "unknown" not in states[1:]  # the deliberate change: goal to goal
+
+
+@pytest.mark.parametrize("name", ["paper_test1", "paper_test2"])
+def test_the_paper_sequence_holds_on_the_goals_the_hmd_detected(runs, name):
+    """Run on the surveyed cell (goals detected from the HMD's RGB-D, a few millimetres off), the paper
+    preset still gives the scripted goals with unknown between them."""
+    from hair.survey import SurveyConfig
+
+    result = run_scenario(load_scenario(name), seed=0, preset="paper", survey=SurveyConfig())
+    assert 0.0 < result.summary["survey"]["max_goal_error_m"] < 0.01
+    assert _states(result.summary) == _states(runs[name].summary) == _expected(ORDER[name])
