@@ -121,12 +121,16 @@ def test_the_hair_preset_keeps_the_papers_goals_irrational_and_return_but_follow
         assert "unknown" not in states[1:]  # the deliberate change: goal to goal
 
 
-@pytest.mark.parametrize("name", ["paper_test1", "paper_test2"])
-def test_the_paper_sequence_holds_on_the_goals_the_hmd_detected(runs, name):
-    """Run on the surveyed cell (goals detected from the HMD's RGB-D, a few millimetres off), the paper
-    preset still gives the scripted goals with unknown between them."""
+@pytest.mark.parametrize("name", list(ORDER))
+def test_the_hair_preset_gives_the_same_states_on_the_goals_the_hmd_detected(name):
+    """Run on the surveyed cell (goals detected from the HMD's RGB-D, a few millimetres off), the hair
+    preset gives the same state sequence as on the true goal points. (The paper preset does not: with
+    the hand resting a few millimetres from a detected goal point, its direction test reads the hand's
+    small motions as leaving the goal; README, "Perception".)"""
     from hair.survey import SurveyConfig
 
-    result = run_scenario(load_scenario(name), seed=0, preset="paper", survey=SurveyConfig())
-    assert 0.0 < result.summary["survey"]["max_goal_error_m"] < 0.01
-    assert _states(result.summary) == _states(runs[name].summary) == _expected(ORDER[name])
+    true = _run(name, preset="hair")
+    detected = run_scenario(load_scenario(name), seed=0, preset="hair", survey=SurveyConfig())
+    assert 0.0 < detected.summary["survey"]["max_goal_error_m"] < 0.01
+    assert _states(detected.summary) == _states(true.summary)
+    assert all(r["final_estimate"] == r["goal"] for r in detected.summary["reaches"])

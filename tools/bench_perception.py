@@ -9,6 +9,9 @@ guesses off by exactly that translation (random direction) and rotation (random 
 trial is *right* when the result is within 5 mm and 0.5 degrees of the truth, *refused* when the
 referencing raises (it reports its fitness), *wrong* when it returns a pose that is not right — the
 one outcome that must not happen.
+
+Goal-point error: the traces of paper_test1..3 replayed through each preset with every goal point moved
+by a given distance in a random direction (what an imperfect detection does), scored per reach.
 """
 
 from __future__ import annotations
@@ -88,6 +91,40 @@ def detection_table(seeds: int) -> None:
               f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm | {statistics.median(walls):.2f} s |")
 
 
+def goal_error_table(seeds: int) -> None:
+    from hair.estimation import GoalEstimator
+    from hair.runner import run_scenario, score_reaches
+    from hair.scenario import load_scenario
+    from hair.types import Goal
+
+    layout = load_layout("paper_arc")
+    runs = [run_scenario(load_scenario(n), seed=0) for n in ("paper_test1", "paper_test2", "paper_test3")]
+    motions = [load_scenario(n).motion(layout) for n in ("paper_test1", "paper_test2", "paper_test3")]
+    offsets = (0.0, 0.002, 0.005, 0.01, 0.02, 0.04)
+    print(f"\ngoal points moved by d in a random direction (paper_test1..3, {seeds} seeds; final accuracy / "
+          "median lock fraction / wrong commits over their reaches):\n")
+    print("| preset | " + " | ".join(f"d = {d * 1000:g} mm" for d in offsets) + " |")
+    print("| --- |" + " --- |" * len(offsets))
+    for preset in ("paper", "hair"):
+        cells = []
+        for d in offsets:
+            rows = []
+            rng = np.random.default_rng(0)
+            for _ in range(seeds if d > 0 else 1):
+                for run, motion in zip(runs, motions):
+                    goals = []
+                    for g in layout.goals:
+                        u = rng.normal(size=3)
+                        goals.append(Goal(g.id, g.position + d * u / np.linalg.norm(u)))
+                    est = GoalEstimator(goals, preset=preset).run(run.observations)
+                    rows += score_reaches([e.t for e in est], [e.state for e in est], motion.reaches)
+            acc = np.mean([r["final_estimate"] == r["goal"] for r in rows])
+            lock = statistics.median(r["lock_fraction"] for r in rows)
+            wrong = np.mean([r["wrong_commit"] for r in rows])
+            cells.append(f"{acc:.2f} / {lock:.2f} / {wrong:.2f}")
+        print(f"| {preset} | " + " | ".join(cells) + " |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--trials", type=int, default=20)
@@ -95,6 +132,7 @@ def main() -> None:
     args = parser.parse_args()
     referencing_table(args.trials)
     detection_table(args.seeds)
+    goal_error_table(args.seeds)
 
 
 if __name__ == "__main__":
