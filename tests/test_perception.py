@@ -211,8 +211,15 @@ def test_the_recording_shows_the_survey(assist_run):
     assert any(text.startswith("survey: referenced the arm") for text in texts)
 
 
-def test_the_cli_rejects_a_malformed_survey_guess(capsys):
+def test_the_cli_runs_on_a_survey_and_rejects_a_malformed_guess(capsys, tmp_path):
+    import json
+
     from hair.cli import main
+
+    assert main(["run", "tracking_loss", "--survey", "0.08,8", "--out", str(tmp_path), "--quiet", "--no-record"]) == 0
+    assert "survey: arm referenced to" in capsys.readouterr().out
+    survey_summary = json.loads((tmp_path / "summary.json").read_text())["survey"]
+    assert np.isclose(survey_summary["guess_error_m"], 0.08) and survey_summary["base_error_m"] < 0.003
 
     with pytest.raises(SystemExit):
         main(["run", "paper_test1", "--survey", "0.1"])
