@@ -278,3 +278,10 @@ def test_broken_cloud_files_are_clear_errors(tmp_path):
     np.save(tmp_path / "flat.npy", np.zeros((4, 2)))
     with pytest.raises(InvalidInputError, match=r"must have shape \(n, 3\)"):
         read_cloud(tmp_path / "flat.npy")
+
+
+def test_a_surveyed_run_is_deterministic_for_its_seed(assist_run):
+    again = run_scenario(load_scenario("survey_assist"), seed=0)
+    assert again.summary["survey"] == assist_run.summary["survey"]
+    assert all(np.array_equal(a.probs, b.probs) for a, b in zip(again.estimates, assist_run.estimates))
+    np.testing.assert_array_equal(again.coworker.T_world_base, assist_run.coworker.T_world_base)
