@@ -334,8 +334,9 @@ class Recorder:
         self.rec.log("world/ur5/plan", rr.LineStrips3D([tool_path], colors=[[255, 170, 0]], radii=[0.004]))
 
     def survey(self, survey, max_points: int = 40000) -> None:
-        """The HMD's survey (static, under ``world/survey``): the depth cloud in its own colours, the arm
-        model at the user's guess and where the registration put it, and the detected goal points."""
+        """The HMD's survey (static, under ``world/survey``): the depth camera's RGB-D frames where it took
+        them, the cloud in its own colours, the arm model at the user's guess and where the registration
+        put it, and the detected goal points."""
         rec = self.rec
         pixels = []
         for f in survey.frames:
@@ -351,6 +352,14 @@ class Recorder:
         model = survey.model[:: max(1, len(survey.model) // 5000)]
         for name, T, colour in (("arm_guess", survey.guess, [255, 140, 0]), ("arm_referenced", survey.T_world_base, [40, 220, 90])):
             rec.log(f"world/survey/{name}", rr.Points3D(model @ T[:3, :3].T + T[:3, 3], colors=[colour], radii=[0.002]), static=True)
+        for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
+            entity = f"world/survey/depth_camera_{k}"
+            rec.log(entity, rr.Transform3D(translation=f.T_world_camera[:3, 3], mat3x3=f.T_world_camera[:3, :3]), static=True)
+            i = f.intrinsics
+            rec.log(entity, rr.Pinhole(focal_length=[i.fx, i.fy], principal_point=[i.cx, i.cy], width=i.width,
+                                       height=i.height, camera_xyz=rr.ViewCoordinates.RDF, image_plane_distance=0.1), static=True)
+            rec.log(f"{entity}/rgb", rr.Image(f.rgb).compress(jpeg_quality=85), static=True)
+            rec.log(f"{entity}/depth", rr.DepthImage(f.depth.astype(np.float32), meter=1.0), static=True)
         rec.log("world/survey/goals", rr.Points3D([g.position for g in survey.goals], labels=[g.id for g in survey.goals],
                                                   colors=[[255, 255, 0]], radii=[0.008]), static=True)
         dt, dr = survey.base_error

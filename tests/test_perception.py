@@ -11,6 +11,7 @@ from hair.perception import GoalSpec, ReferencingError, backproject, detect_goal
 from hair.perception.referencing import pose_error
 from hair.robot.surface import arm_surface
 from hair.robot.ur5 import HOME_QPOS
+import rerun as rr
 from rerun.chunk import RrdReader
 
 from hair.plot import read_texts
@@ -185,7 +186,11 @@ def test_a_survey_that_cannot_reference_says_why():
 @pytest.fixture(scope="module")
 def assist_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("survey_assist")
-    return run_scenario(load_scenario("survey_assist"), seed=0, out=out, record_config=RecordConfig(images_hz=0))
+    rr.set_strict_mode(True)  # SDK misuse in the survey's logging fails
+    try:
+        yield run_scenario(load_scenario("survey_assist"), seed=0, out=out, record_config=RecordConfig(images_hz=0))
+    finally:
+        rr.set_strict_mode(False)
 
 
 def test_assist_on_what_the_hmd_perceived_reaches_the_true_goals(assist_run):
@@ -205,7 +210,7 @@ def test_assist_on_what_the_hmd_perceived_reaches_the_true_goals(assist_run):
 def test_the_recording_shows_the_survey(assist_run):
     rrd = assist_run.summary["recording"]
     entities = {chunk.entity_path for chunk in RrdReader(rrd).store().stream()}
-    for name in ("cloud", "arm_guess", "arm_referenced", "goals"):
+    for name in ("cloud", "arm_guess", "arm_referenced", "goals", "depth_camera_0/rgb", "depth_camera_1/depth"):
         assert f"/world/survey/{name}" in entities
     texts = [text for _, text in read_texts(rrd, "robot/events")]
     assert any(text.startswith("survey: referenced the arm") for text in texts)
