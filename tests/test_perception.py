@@ -290,3 +290,16 @@ def test_a_surveyed_run_is_deterministic_for_its_seed(assist_run):
     assert again.summary["survey"] == assist_run.summary["survey"]
     assert all(np.array_equal(a.probs, b.probs) for a, b in zip(again.estimates, assist_run.estimates))
     np.testing.assert_array_equal(again.coworker.T_world_base, assist_run.coworker.T_world_base)
+
+
+def test_the_survey_references_an_arm_away_from_home():
+    """The model follows the arm's joint angles: an arm posed anywhere is referenced as well."""
+    import mujoco
+
+    cell = Workcell(load_layout("paper_arc"))
+    q = np.array(HOME_QPOS) + [0.6, -0.4, 0.5, 0.3, -0.7, 0.4]
+    cell.data.qpos[cell.arm_qpos] = q
+    mujoco.mj_forward(cell.model, cell.data)
+    result = survey(cell, SurveyConfig(), np.random.default_rng(2))
+    assert result.base_error[0] < 0.003 and result.base_error[1] < math.radians(0.3)
+    assert result.referencing.fitness > 0.95
