@@ -42,20 +42,24 @@ class SurveyConfig:
         guess_m, guess_deg: The user's guess of the arm's base pose is off by this much (translation
             [m] in a random direction, rotation [deg] about a random axis).
         depth_noise_m: Gaussian noise of each depth pixel [m].
+        depth_dropout: Share of depth pixels with no return.
         width, height: Depth image size [px].
     """
 
     guess_m: float = 0.05
     guess_deg: float = 5.0
     depth_noise_m: float = 0.003
+    depth_dropout: float = 0.0
     width: int = 320
     height: int = 240
 
     def __post_init__(self) -> None:
-        for name in ("guess_m", "guess_deg", "depth_noise_m"):
+        for name in ("guess_m", "guess_deg", "depth_noise_m", "depth_dropout"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"survey {name} must be a finite number >= 0, got {value!r}")
+        if self.depth_dropout >= 1:
+            raise InvalidInputError(f"survey depth_dropout must be a share below 1, got {self.depth_dropout!r}")
 
 
 class Survey(NamedTuple):
@@ -126,13 +130,15 @@ def survey(cell: Workcell, config: SurveyConfig, rng: np.random.Generator, q=Non
     try:
         for point in (arm_centre, goals_centre):
             _look(cell, point)
-            frames.append(camera.capture(config.depth_noise_m, rng if config.depth_noise_m > 0 else None))
+            frames.append(camera.capture(config.depth_noise_m, rng, config.depth_dropout))
     finally:
         camera.close()
     cloud = np.concatenate([backproject(f.depth, f.intrinsics, f.T_world_camera)[0] for f in frames])
     guess = perturb_pose(T_true, config.guess_m, config.guess_deg, rng)
     try:
-        result = reference(cloud, model, guess, margin=max(0.12, config.guess_m + 0.08))
+        # A point fits within 1 cm, or within 2.5 sigma of a noisier sensor.
+        result = reference(cloud, model, guess, margin=max(0.12, config.guess_m + 0.08),
+                           inlier_m=max(0.01, 2.5 * config.depth_noise_m))
     except HairError as exc:
         raise SurveyError(f"the HMD could not reference the robot: {exc}") from exc
     specs = goal_specs(cell.layout)

@@ -24,6 +24,7 @@ import time
 
 import numpy as np
 
+from hair.errors import HairError
 from hair.perception import ReferencingError, perturb_pose, reference
 from hair.perception.referencing import pose_error
 from hair.sim.layout import load_layout
@@ -91,6 +92,27 @@ def detection_table(seeds: int) -> None:
               f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm | {statistics.median(walls):.2f} s |")
 
 
+def depth_quality_table(seeds: int) -> None:
+    print(f"\nsurvey under rougher depth (paper_arc, guess off by 10 cm / 10 deg, {seeds} seeds):\n")
+    print("| depth noise | dropout | referenced | base error (median) | goal error median / max |")
+    print("| --- | --- | --- | --- | --- |")
+    layout = load_layout("paper_arc")
+    for noise, dropout in ((0.003, 0.0), (0.01, 0.0), (0.003, 0.3), (0.01, 0.3), (0.02, 0.5)):
+        ok, base_err, goal_err = 0, [], []
+        for seed in range(seeds):
+            config = SurveyConfig(guess_m=0.10, guess_deg=10.0, depth_noise_m=noise, depth_dropout=dropout)
+            try:
+                result = survey(Workcell(layout), config, np.random.default_rng(seed))
+            except HairError:
+                continue
+            ok += 1
+            base_err.append(result.base_error[0])
+            goal_err += list(result.goal_errors(layout).values())
+        base = f"{statistics.median(base_err) * 1000:.2f} mm" if base_err else "n/a"
+        goals = f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm" if goal_err else "n/a"
+        print(f"| {noise * 1000:g} mm | {dropout:.0%} | {ok}/{seeds} | {base} | {goals} |")
+
+
 def goal_error_table(seeds: int) -> None:
     from hair.estimation import GoalEstimator
     from hair.runner import run_scenario, score_reaches
@@ -132,6 +154,7 @@ def main() -> None:
     args = parser.parse_args()
     referencing_table(args.trials)
     detection_table(args.seeds)
+    depth_quality_table(args.seeds)
     goal_error_table(args.seeds)
 
 

@@ -106,20 +106,23 @@ def crop(cloud: np.ndarray, model_in_cloud: np.ndarray, margin: float) -> np.nda
 def drop_support(points: np.ndarray, height: float, search: float, clearance: float = 0.012) -> np.ndarray:
     """``points`` without the horizontal surface the arm stands on (and anything below it).
 
-    The HMD's frame is gravity-aligned (z up), so the support is the densest 5 mm layer of heights
-    within ``search`` of the guessed base ``height``; points up to ``clearance`` above it go. With no
-    such layer (under a tenth of the points), nothing is dropped. A table left in pulls the coarse
-    registration levels off the arm."""
+    The HMD's frame is gravity-aligned (z up), so the support is the layer of heights (+-3 cm) around
+    the densest 5 mm within ``search`` of the guessed base ``height``; points up to ``clearance``, or
+    three times the layer's own spread (a noisier sensor's), above its median go. With no such layer
+    (under a tenth of the points), nothing is dropped. A table left in pulls the coarse registration levels off the arm."""
     z = points[:, 2]
     near = z[np.abs(z - height) < search]
     if near.size == 0 or near.size < 0.1 * len(points):
         return points
     counts, edges = np.histogram(near, bins=max(1, int(2 * search / 0.005)))
     k = int(counts.argmax())
-    if counts[k] < 0.1 * len(points):
+    peak = 0.5 * (edges[k] + edges[k + 1])
+    layer = near[np.abs(near - peak) < 0.03]
+    if layer.size < 0.1 * len(points):
         return points
-    layer = near[(near >= edges[k] - 0.005) & (near <= edges[k + 1] + 0.005)]
-    return points[z > float(np.median(layer)) + clearance]
+    level = float(np.median(layer))
+    spread = 1.4826 * float(np.median(np.abs(layer - level)))  # robust sigma of the surface's depth noise
+    return points[z > level + max(clearance, 3.0 * spread)]
 
 
 def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[float] = RESOLUTIONS,

@@ -65,12 +65,15 @@ class DepthCamera:
         T[:3, 3] = d.cam_xpos[self.camera]
         return T
 
-    def capture(self, noise_m: float = 0.0, rng: np.random.Generator | None = None) -> RGBD:
-        """One frame of the current state; ``noise_m``: Gaussian depth noise per pixel [m] (needs ``rng``)."""
+    def capture(self, noise_m: float = 0.0, rng: np.random.Generator | None = None, dropout: float = 0.0) -> RGBD:
+        """One frame of the current state. ``noise_m``: Gaussian depth noise per pixel [m]; ``dropout``:
+        the share of pixels that return no depth (dark, oblique or specular surfaces); both need ``rng``."""
         if not (noise_m >= 0):
             raise InvalidInputError(f"noise_m must be >= 0, got {noise_m!r}")
-        if noise_m > 0 and rng is None:
-            raise InvalidInputError("depth noise needs a seeded rng (noise_m > 0, rng None)")
+        if not (0 <= dropout < 1):
+            raise InvalidInputError(f"dropout must be a share in [0, 1), got {dropout!r}")
+        if (noise_m > 0 or dropout > 0) and rng is None:
+            raise InvalidInputError(f"depth noise needs a seeded rng (noise_m={noise_m}, dropout={dropout}, rng None)")
         mujoco.mj_camlight(self.cell.model, self.cell.data)  # cameras follow the (possibly just posed) head
         r = self._renderer
         r.update_scene(self.cell.data, camera=self.camera, scene_option=self._opt)
@@ -87,6 +90,8 @@ class DepthCamera:
         if noise_m > 0:
             seen = depth > 0
             depth[seen] += rng.normal(0.0, noise_m, int(seen.sum()))
+        if dropout > 0:
+            depth[rng.random(depth.shape) < dropout] = 0.0
         return RGBD(rgb, depth, self.intrinsics, self.pose())
 
     def close(self) -> None:
