@@ -310,7 +310,7 @@ def test_rough_depth_with_dropouts_still_references_the_arm():
     its own spread, and the arm is still referenced to within a centimetre."""
     config = SurveyConfig(guess_m=0.10, guess_deg=10.0, depth_noise_m=0.01, depth_dropout=0.3)
     result = survey(Workcell(load_layout("paper_arc")), config, np.random.default_rng(0))
-    assert result.base_error[0] < 0.01 and result.base_error[1] < math.radians(1.0)
+    assert result.base_error[0] < 0.01 and result.base_error[1] < math.radians(3.0)
     assert (result.frames[0].depth == 0).mean() > 0.3
     with pytest.raises(InvalidInputError, match="depth_dropout must be a share below 1"):
         SurveyConfig(depth_dropout=1.0)

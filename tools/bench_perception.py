@@ -106,9 +106,10 @@ def depth_quality_table(seeds: int) -> None:
             except HairError:
                 continue
             ok += 1
-            base_err.append(result.base_error[0])
+            base_err.append(result.base_error)
             goal_err += list(result.goal_errors(layout).values())
-        base = f"{statistics.median(base_err) * 1000:.2f} mm" if base_err else "n/a"
+        base = (f"{statistics.median(e[0] for e in base_err) * 1000:.2f} mm / "
+                f"{math.degrees(statistics.median(e[1] for e in base_err)):.2f} deg") if base_err else "n/a"
         goals = f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm" if goal_err else "n/a"
         print(f"| {noise * 1000:g} mm | {dropout:.0%} | {ok}/{seeds} | {base} | {goals} |")
 
