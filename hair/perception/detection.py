@@ -3,7 +3,8 @@
 A stand-in for a learned detector with the same output: per known object, where it is in the world.
 Pixels whose chromaticity (colour with brightness divided out, so shading matters little) lies near the
 object's are its mask; their 3-D points, trimmed to one object's extent around their median, are its
-visible surface. Objects stand on a table and the HMD looks down on them, so the top of that surface is
+visible surface (each pixel's depth averaged with its neighbours on the object first, so sensor noise
+does not lift the top). Objects stand on a table and the HMD looks down on them, so the top of that surface is
 seen whole: the goal point (where a palm rests on the object) is the centre of the top band, raised by
 the grasp offset.
 """
@@ -24,6 +25,8 @@ __all__ = ["GoalSpec", "Detection", "detect_goals", "fuse"]
 
 TOP_BAND_M = 0.01
 """The top band of an object's visible surface [m]: its points' centre is the top's centre."""
+SMOOTH_PX = 2
+"""Each goal pixel's depth is the mean over its 5 x 5 window of goal pixels (sensor noise / ~5)."""
 
 
 class GoalSpec(NamedTuple):
@@ -44,6 +47,21 @@ class Detection(NamedTuple):
     position: np.ndarray
     pixels: int
     goal: Goal
+
+
+def _box_sum(a: np.ndarray, r: int) -> np.ndarray:
+    """Sum of ``a`` over the (2r + 1)^2 window around each pixel (zero outside), by an integral image."""
+    c = np.pad(a, ((r + 1, r), (r + 1, r))).cumsum(axis=0).cumsum(axis=1)
+    n = 2 * r + 1
+    return c[n:, n:] - c[:-n, n:] - c[n:, :-n] + c[:-n, :-n]
+
+
+def _masked_mean(depth: np.ndarray, mask: np.ndarray, r: int) -> np.ndarray:
+    """The depth averaged over each mask pixel's window, among mask pixels only (0 off the mask): an
+    object's own depth noise averages out without mixing in what lies behind its edges."""
+    m = mask.astype(float)
+    total, count = _box_sum(np.where(mask, depth, 0.0), r), _box_sum(m, r)
+    return np.where(mask, total / np.maximum(count, 1.0), 0.0)
 
 
 def _chroma(rgb: np.ndarray) -> np.ndarray:
@@ -92,17 +110,20 @@ def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequ
         _check_spec(spec)
     if not 0 < tolerance < 1:
         raise InvalidInputError(f"tolerance must be in (0, 1), got {tolerance!r}")
-    points, index = backproject(depth, k, T, max_depth)
-    colours = rgb.reshape(-1, 3)[index].astype(float) / 255.0
-    bright = colours.max(axis=1) > 0.08  # chromaticity of near-black pixels is noise
+    d = np.asarray(depth, dtype=float)
+    if d.shape != (k.height, k.width):
+        raise InvalidInputError(f"depth must have shape ({k.height}, {k.width}) as its intrinsics, got {d.shape}")
+    colours = rgb.astype(float) / 255.0
+    seen = np.isfinite(d) & (d > 0.0) & (d <= max_depth)
+    bright = colours.max(axis=2) > 0.08  # chromaticity of near-black pixels is noise
     chroma = _chroma(colours)
     out: dict[str, Detection] = {}
     for spec in specs:
         target = _chroma(np.asarray(spec.rgb, float))
-        mask = bright & (np.linalg.norm(chroma - target, axis=1) < tolerance)
+        mask = seen & bright & (np.linalg.norm(chroma - target, axis=2) < tolerance)
         if mask.sum() < min_pixels:
             continue
-        pts = points[mask]
+        pts, _ = backproject(_masked_mean(d, mask, SMOOTH_PX), k, T, max_depth)
         centre = np.median(pts, axis=0)
         pts = pts[np.linalg.norm(pts - centre, axis=1) < 2.0 * spec.radius + 0.02]
         if len(pts) < min_pixels:
