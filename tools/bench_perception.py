@@ -31,7 +31,9 @@ from hair.sim.layout import load_layout
 from hair.sim.workcell import Workcell
 from hair.survey import SurveyConfig, survey
 
-GUESSES = ((0.02, 2.0), (0.05, 5.0), (0.10, 10.0), (0.15, 15.0), (0.20, 20.0), (0.10, 30.0))
+GUESSES = ((0.02, 2.0, False), (0.05, 5.0, False), (0.10, 10.0, False), (0.15, 15.0, False), (0.20, 20.0, False),
+           (0.10, 30.0, False), (0.10, 30.0, True), (0.10, 45.0, True))
+"""(translation [m], rotation [deg], upright): upright guesses turn about the vertical only."""
 
 
 def _true_base(cell: Workcell) -> np.ndarray:
@@ -48,11 +50,11 @@ def referencing_table(trials: int) -> None:
     print("| guess off by | right | refused | wrong | median error | time per referencing |")
     print("| --- | --- | --- | --- | --- | --- |")
     rng = np.random.default_rng(1)
-    for off_m, off_deg in GUESSES:
+    for off_m, off_deg, upright in GUESSES:
         right = refused = wrong = 0
         errors, times = [], []
         for _ in range(trials):
-            guess = perturb_pose(truth, off_m, off_deg, rng)
+            guess = perturb_pose(truth, off_m, off_deg, rng, upright=upright)
             t0 = time.perf_counter()
             try:
                 fit = reference(base.cloud, base.model, guess, margin=max(0.12, off_m + 0.08))
@@ -69,7 +71,7 @@ def referencing_table(trials: int) -> None:
                 wrong += 1
         err = (f"{statistics.median(e[0] for e in errors) * 1000:.2f} mm / "
                f"{math.degrees(statistics.median(e[1] for e in errors)):.3f} deg") if errors else "n/a"
-        print(f"| {off_m * 100:g} cm, {off_deg:g} deg | {right}/{trials} | {refused} | {wrong} | {err} | "
+        print(f"| {off_m * 100:g} cm, {off_deg:g} deg{' (upright)' if upright else ''} | {right}/{trials} | {refused} | {wrong} | {err} | "
               f"{statistics.median(times):.2f} s |")
         sys.stdout.flush()
 

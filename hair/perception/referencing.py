@@ -66,15 +66,19 @@ def _unit(rng: np.random.Generator) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def perturb_pose(T, translation_m: float, rotation_deg: float, rng: np.random.Generator) -> np.ndarray:
+def perturb_pose(T, translation_m: float, rotation_deg: float, rng: np.random.Generator,
+                 upright: bool = False) -> np.ndarray:
     """``T`` moved by exactly ``translation_m`` in a random direction and turned by exactly
-    ``rotation_deg`` about a random axis through its own origin: a user's rough guess of a pose."""
+    ``rotation_deg`` about a random axis through its own origin (about its vertical axis, by a random
+    sign, with ``upright``: a hologram placed in a gravity-aligned HMD frame stays upright): a user's
+    rough guess of a pose."""
     T = check_pose(T, "T")
     for name, value in (("translation_m", translation_m), ("rotation_deg", rotation_deg)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
             raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
     out = T.copy()
-    out[:3, :3] = T[:3, :3] @ _rotation(_unit(rng), math.radians(rotation_deg))
+    axis = np.array([0.0, 0.0, rng.choice([-1.0, 1.0])]) if upright else _unit(rng)
+    out[:3, :3] = T[:3, :3] @ _rotation(axis, math.radians(rotation_deg))
     out[:3, 3] = T[:3, 3] + translation_m * _unit(rng)
     return out
 
