@@ -314,3 +314,14 @@ def test_rough_depth_with_dropouts_still_references_the_arm():
     assert (result.frames[0].depth == 0).mean() > 0.3
     with pytest.raises(InvalidInputError, match="depth_dropout must be a share below 1"):
         SurveyConfig(depth_dropout=1.0)
+
+
+def test_an_upright_guess_turns_about_the_vertical_only(surveyed):
+    _, cell, result = surveyed
+    truth = _true_base(cell)
+    guess = perturb_pose(truth, 0.1, 40.0, np.random.default_rng(4), upright=True)
+    turn = truth[:3, :3].T @ guess[:3, :3]
+    np.testing.assert_allclose(turn[:, 2], [0.0, 0.0, 1.0], atol=1e-12)
+    assert np.isclose(pose_error(guess, truth)[1], math.radians(40.0))
+    fit = reference(result.cloud, result.model, guess, margin=0.18)
+    assert pose_error(fit.T_cloud_base, truth)[0] < 0.003
