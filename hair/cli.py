@@ -145,6 +145,13 @@ def _cmd_reference(args: argparse.Namespace) -> int:
         Path(args.output).parent.mkdir(parents=True, exist_ok=True)
         Path(args.output).write_text(json.dumps(out, indent=2) + "\n")
         print(f"wrote {args.output}")
+    if args.rrd:
+        from hair.record import Recorder
+
+        recorder = Recorder(args.rrd)
+        recorder.referencing(cloud, model, guess, T)
+        recorder.close()
+        print(f"wrote {args.rrd}")
     return status
 
 
@@ -378,6 +385,7 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--margin", type=float, default=0.12, help="crop radius around the guessed arm [m] (default 0.12)")
     ref.add_argument("--inlier-m", type=float, default=0.01,
                      help="a point within this distance of the arm fits [m] (default 0.01; about 2.5 x the sensor's noise)")
+    ref.add_argument("--rrd", help="also record the cloud and the arm at the guess and as referenced to this .rrd")
     ref.add_argument("-o", "--output", help="write the result (T_cloud_base and fit figures) to this JSON file")
     ref.set_defaults(func=_cmd_reference)
 

@@ -333,25 +333,25 @@ class Recorder:
         self.rec.set_time(TIMELINE, duration=t)
         self.rec.log("world/ur5/plan", rr.LineStrips3D([tool_path], colors=[[255, 170, 0]], radii=[0.004]))
 
-    def survey(self, survey, max_points: int = 40000) -> None:
-        """The HMD's survey (static, under ``world/survey``): the depth camera's RGB-D frames where it took
-        them, the cloud in its own colours, the arm model at the user's guess and where the registration
-        put it, and the detected goal points."""
+    def referencing(self, cloud: np.ndarray, model: np.ndarray, guess: np.ndarray, T_cloud_base: np.ndarray,
+                    colours: np.ndarray | None = None, max_points: int = 40000) -> None:
+        """A referencing (static, under ``world/survey``): the cloud (in its own colours, else grey), the
+        arm model (base frame) at the user's guess and where the registration put it."""
         rec = self.rec
-        pixels = []
-        for f in survey.frames:
-            depth = f.depth.ravel()
-            pixels.append(f.rgb.reshape(-1, 3)[(depth > 0) & np.isfinite(depth)])
-        colours = np.concatenate(pixels)
-        cloud = survey.cloud
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         keep = slice(None) if len(cloud) <= max_points else np.linspace(0, len(cloud) - 1, max_points).astype(int)
-        if len(colours) == len(cloud):
-            rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=colours[keep], radii=[0.003]), static=True)
-        else:  # the sensor's range clipped differently from the pixels: grey points
-            rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=[[160, 160, 160]], radii=[0.003]), static=True)
-        model = survey.model[:: max(1, len(survey.model) // 5000)]
-        for name, T, colour in (("arm_guess", survey.guess, [255, 140, 0]), ("arm_referenced", survey.T_world_base, [40, 220, 90])):
-            rec.log(f"world/survey/{name}", rr.Points3D(model @ T[:3, :3].T + T[:3, 3], colors=[colour], radii=[0.002]), static=True)
+        colour = colours[keep] if colours is not None and len(colours) == len(cloud) else [[160, 160, 160]]
+        rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=colour, radii=[0.003]), static=True)
+        model = model[:: max(1, len(model) // 5000)]
+        for name, T, c in (("arm_guess", guess, [255, 140, 0]), ("arm_referenced", T_cloud_base, [40, 220, 90])):
+            rec.log(f"world/survey/{name}", rr.Points3D(model @ T[:3, :3].T + T[:3, 3], colors=[c], radii=[0.002]), static=True)
+
+    def survey(self, survey) -> None:
+        """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
+        RGB-D frames where it took them, and the detected goal points."""
+        rec = self.rec
+        pixels = [f.rgb.reshape(-1, 3)[(f.depth.ravel() > 0) & np.isfinite(f.depth.ravel())] for f in survey.frames]
+        self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, np.concatenate(pixels))
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"
             rec.log(entity, rr.Transform3D(translation=f.T_world_camera[:3, 3], mat3x3=f.T_world_camera[:3, :3]), static=True)

@@ -249,8 +249,10 @@ def test_hair_reference_finds_the_arm_in_a_cloud_file(surveyed, tmp_path, suffix
         plyfile.PlyData([plyfile.PlyElement.describe(vertex, "vertex")]).write(str(path))
     else:
         np.savetxt(path, points, delimiter=",", header="x,y,z", comments="")
-    out = tmp_path / "ref.json"
-    assert main(["reference", str(path), "--guess", "0.8,0.05,0.77,82", "-o", str(out)]) == 0
+    out, rrd = tmp_path / "ref.json", tmp_path / "ref.rrd"
+    assert main(["reference", str(path), "--guess", "0.8,0.05,0.77,82", "-o", str(out), "--rrd", str(rrd)]) == 0
+    entities = {chunk.entity_path for chunk in RrdReader(str(rrd)).store().stream()}
+    assert {"/world/survey/cloud", "/world/survey/arm_guess", "/world/survey/arm_referenced"} <= entities
     written = json.loads(out.read_text())
     dt, dr = pose_error(np.array(written["T_cloud_base"]), _true_base(cell))
     assert written["status"] == "ok" and dt < 0.003 and dr < math.radians(0.3)
