@@ -16,7 +16,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from hair.errors import HairError, InvalidInputError
+from hair.errors import HairError
 from hair.perception import Detection, GoalSpec, Referencing, detect_goals, fuse, perturb_pose, reference
 from hair.perception.cloud import backproject
 from hair.perception.referencing import pose_error
@@ -25,7 +25,7 @@ from hair.sim.depth import RGBD, DepthCamera
 from hair.sim.layout import PALM_HALF_THICKNESS, Layout
 from hair.sim.script import Script
 from hair.sim.workcell import Workcell
-from hair.types import Goal
+from hair.types import Goal, check_number
 
 __all__ = ["SurveyConfig", "Survey", "SurveyError", "survey", "goal_specs"]
 
@@ -54,12 +54,9 @@ class SurveyConfig:
     height: int = 240
 
     def __post_init__(self) -> None:
-        for name in ("guess_m", "guess_deg", "depth_noise_m", "depth_dropout"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise InvalidInputError(f"survey {name} must be a finite number >= 0, got {value!r}")
-        if self.depth_dropout >= 1:
-            raise InvalidInputError(f"survey depth_dropout must be a share below 1, got {self.depth_dropout!r}")
+        for name in ("guess_m", "guess_deg", "depth_noise_m"):
+            check_number(getattr(self, name), f"survey {name}", 0.0)
+        check_number(self.depth_dropout, "survey depth_dropout", 0.0, 0.95)
 
 
 class Survey(NamedTuple):

@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "Intrinsics", "as_vector3"]
+__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "Intrinsics", "as_vector3", "check_number"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
@@ -38,6 +38,21 @@ def as_vector3(value: object, name: str) -> np.ndarray:
         raise InvalidInputError(f"{name} must be finite, got {[x, y, z]}")
     vec.setflags(write=False)
     return vec
+
+
+def check_number(value: object, name: str, low: float = -math.inf, high: float = math.inf,
+                 low_open: bool = False) -> float:
+    """``value`` as a float if it is a finite number in [low, high] (``low`` excluded with
+    ``low_open``), else an error naming ``name``, the value and the range."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and (value < low or value > high or (low_open and value == low)):
+        ok = False
+    if not ok:
+        lo = "" if low == -math.inf else f"{'>' if low_open else '>='} {low:g}"
+        hi = "" if high == math.inf else f"<= {high:g}"
+        bounds = " and ".join(b for b in (lo, hi) if b)
+        raise InvalidInputError(f"{name} must be a finite number{' ' + bounds if bounds else ''}, got {value!r}")
+    return float(value)
 
 
 @dataclass(frozen=True)

@@ -314,7 +314,7 @@ def test_rough_depth_with_dropouts_still_references_the_arm():
     result = survey(Workcell(load_layout("paper_arc")), config, np.random.default_rng(0))
     assert result.base_error[0] < 0.01 and result.base_error[1] < math.radians(3.0)
     assert (result.frames[0].depth == 0).mean() > 0.3
-    with pytest.raises(InvalidInputError, match="depth_dropout must be a share below 1"):
+    with pytest.raises(InvalidInputError, match="depth_dropout must be a finite number >= 0 and <= 0.95"):
         SurveyConfig(depth_dropout=1.0)
 
 

@@ -91,3 +91,16 @@ def test_the_estimation_package_needs_numpy_alone():
 def test_perception_depends_on_numpy_and_small_gicp_alone():
     """Referencing and goal detection run on real HMD data: nothing of the simulator, robot or Rerun."""
     assert _foreign_imports("hair.perception", ("hair.sim", "hair.robot", "hair.record", "hair.survey")) == "[]"
+
+
+def test_check_number_names_the_field_value_and_range():
+    from hair.types import check_number
+
+    assert check_number(3, "x", 0.0) == 3.0
+    with pytest.raises(InvalidInputError, match=r"margin must be a finite number > 0, got 0.0"):
+        check_number(0.0, "margin", 0.0, low_open=True)
+    with pytest.raises(InvalidInputError, match=r"share must be a finite number >= 0 and <= 1, got 1.5"):
+        check_number(1.5, "share", 0.0, 1.0)
+    for bad in (float("nan"), float("inf"), "3", None, True):
+        with pytest.raises(InvalidInputError, match="yaw must be a finite number"):
+            check_number(bad, "yaw")

@@ -11,7 +11,6 @@ the grasp offset.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -19,7 +18,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.perception.cloud import backproject, check_pose
-from hair.types import Goal, Intrinsics
+from hair.types import Goal, Intrinsics, check_number
 
 __all__ = ["GoalSpec", "Detection", "detect_goals", "fuse"]
 
@@ -75,10 +74,9 @@ def _check_spec(spec: GoalSpec) -> None:
     rgb = np.asarray(spec.rgb, float)
     if rgb.shape != (3,) or not ((rgb >= 0) & (rgb <= 1)).all() or rgb.sum() <= 0:
         raise InvalidInputError(f"goal {spec.id!r}: rgb must be 3 values in [0, 1], not all 0, got {spec.rgb!r}")
-    for name in ("radius", "half_height", "grasp_offset"):
-        value = getattr(spec, name)
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0) or (name == "radius" and value <= 0):
-            raise InvalidInputError(f"goal {spec.id!r}: {name} must be a finite number >= 0 (radius > 0), got {value!r}")
+    check_number(spec.radius, f"goal {spec.id!r}: radius", 0.0, low_open=True)
+    check_number(spec.half_height, f"goal {spec.id!r}: half_height", 0.0)
+    check_number(spec.grasp_offset, f"goal {spec.id!r}: grasp_offset", 0.0)
 
 
 def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequence[GoalSpec],
@@ -108,8 +106,7 @@ def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequ
         raise InvalidInputError(f"goal ids must be unique, got duplicates {dup}")
     for spec in specs:
         _check_spec(spec)
-    if not 0 < tolerance < 1:
-        raise InvalidInputError(f"tolerance must be in (0, 1), got {tolerance!r}")
+    check_number(tolerance, "tolerance", 0.0, 1.0, low_open=True)
     d = np.asarray(depth, dtype=float)
     if d.shape != (k.height, k.width):
         raise InvalidInputError(f"depth must have shape ({k.height}, {k.width}) as its intrinsics, got {d.shape}")

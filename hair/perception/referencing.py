@@ -19,6 +19,7 @@ import small_gicp
 
 from hair.errors import HairError, InvalidInputError
 from hair.perception.cloud import check_points, check_pose
+from hair.types import check_number
 
 __all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error", "crop", "drop_support"]
 
@@ -73,9 +74,8 @@ def perturb_pose(T, translation_m: float, rotation_deg: float, rng: np.random.Ge
     sign, with ``upright``: a hologram placed in a gravity-aligned HMD frame stays upright): a user's
     rough guess of a pose."""
     T = check_pose(T, "T")
-    for name, value in (("translation_m", translation_m), ("rotation_deg", rotation_deg)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-            raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
+    check_number(translation_m, "translation_m", 0.0)
+    check_number(rotation_deg, "rotation_deg", 0.0)
     out = T.copy()
     axis = np.array([0.0, 0.0, rng.choice([-1.0, 1.0])]) if upright else _unit(rng)
     out[:3, :3] = T[:3, :3] @ _rotation(axis, math.radians(rotation_deg))
@@ -157,15 +157,19 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     cloud = check_points(cloud, "cloud")
     model = check_points(model, "model")
     guess = check_pose(guess, "guess")
-    for name, value, lo in (("margin", margin, 0.0), ("inlier_m", inlier_m, 0.0), ("min_fitness", min_fitness, -1e-12)):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > lo) or (name == "min_fitness" and value > 1):
-            raise InvalidInputError(f"{name} must be a finite number in range, got {value!r}")
-    if not resolutions or any(not (isinstance(r, (int, float)) and r > 0) for r in resolutions):
-        raise InvalidInputError(f"resolutions must be positive voxel sizes, got {list(resolutions)}")
+    check_number(margin, "margin", 0.0, low_open=True)
+    check_number(inlier_m, "inlier_m", 0.0, low_open=True)
+    check_number(min_fitness, "min_fitness", 0.0, 1.0)
+    if not resolutions:
+        raise InvalidInputError("resolutions must be at least one voxel size, got none")
+    for r in resolutions:
+        check_number(r, "each of resolutions", 0.0, low_open=True)
     if not (isinstance(max_iterations, int) and max_iterations > 0):
         raise InvalidInputError(f"max_iterations must be a positive integer, got {max_iterations!r}")
-    if not yaw_starts or any(not (isinstance(y, (int, float)) and math.isfinite(y)) for y in yaw_starts):
-        raise InvalidInputError(f"yaw_starts must be finite headings in degrees, got {list(yaw_starts)}")
+    if not yaw_starts:
+        raise InvalidInputError("yaw_starts must be at least one heading in degrees, got none")
+    for y in yaw_starts:
+        check_number(y, "each of yaw_starts")
     if len(model) < 10:
         raise InvalidInputError(f"model needs at least 10 points, got {len(model)}")
     near = crop(cloud, model @ guess[:3, :3].T + guess[:3, 3], margin)
