@@ -24,13 +24,18 @@ from hair.types import check_number
 __all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error", "crop", "drop_support"]
 
 CORR = 2.0
+"""Correspondences count up to this many voxels apart at each level of the registration."""
+NEIGHBOURS = 20
+"""Neighbours of each downsampled point whose spread is its GICP covariance."""
 RESOLUTIONS = (0.06, 0.03, 0.015, 0.01)
 """Voxel sizes of the coarse-to-fine registration [m]; correspondences up to 2.5 voxels apart count."""
 
 
 YAW_STARTS = (0.0, 15.0, -15.0, 30.0, -30.0)
 """Default starting headings [deg] relative to the guess: a user's heading guess is the least sure
-part, and each extra start costs one more registration (tools/bench_perception.py)."""
+part, and each extra start costs one more registration (tools/bench_perception.py). Starts of +-45 deg
+found more but also, once, the arm turned by 180 degrees about the vertical with a fitness of 0.94 (at
+home the arm is nearly symmetric so): wider starts need a stricter check than fitness."""
 
 
 class Referencing(NamedTuple):
@@ -113,7 +118,8 @@ def drop_support(points: np.ndarray, height: float, search: float, clearance: fl
     The HMD's frame is gravity-aligned (z up), so the support is the layer of heights (+-3 cm) around
     the densest 5 mm within ``search`` of the guessed base ``height``; points up to ``clearance``, or
     three times the layer's own spread (a noisier sensor's), above its median go. With no such layer
-    (under a tenth of the points), nothing is dropped. A table left in pulls the coarse registration levels off the arm."""
+    (under a tenth of the points), nothing is dropped. A table left in pulls the coarse registration
+    levels off the arm."""
     z = points[:, 2]
     near = z[np.abs(z - height) < search]
     if near.size == 0 or near.size < 0.1 * len(points):
@@ -179,9 +185,12 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
         raise ReferencingError(f"only {len(near)} cloud points lie within margin={margin} m of the guessed robot "
                                f"(of {len(cloud)}); is the arm in view, and the guess within {margin} m of it?")
     tree = small_gicp.KdTree(model)
+    # Each level's clouds are downsampled, with their covariances and the model's tree, once for all starts.
+    levels = [(float(r), *small_gicp.preprocess_points(model, float(r), NEIGHBOURS),
+               small_gicp.preprocess_points(near, float(r), NEIGHBOURS)[0]) for r in resolutions]
     best: Referencing | None = None
     for start in _starts(guess, yaw_starts):
-        attempt = _register(near, model, tree, start, resolutions, max_iterations, inlier_m, guess)
+        attempt = _register(near, model, tree, start, levels, max_iterations, inlier_m, guess)
         if best is None or _rank(attempt, min_fitness) > _rank(best, min_fitness):
             best = attempt
     if best.fitness < min_fitness:
@@ -207,14 +216,15 @@ def _starts(guess: np.ndarray, yaw_starts: Sequence[float]) -> list[np.ndarray]:
     return out
 
 
-def _register(near: np.ndarray, model: np.ndarray, tree, start: np.ndarray, resolutions: Sequence[float],
+def _register(near: np.ndarray, model: np.ndarray, tree, start: np.ndarray, levels: Sequence[tuple],
               max_iterations: int, inlier_m: float, guess: np.ndarray) -> Referencing:
-    """One coarse-to-fine GICP from ``start``, scored against the model."""
+    """One coarse-to-fine GICP from ``start`` over the preprocessed ``levels`` (voxel size, model cloud,
+    model tree, cropped cloud), scored against the full ``model`` (its ``tree``)."""
     T_base_cloud = _invert(start)
     iterations, converged = 0, False
-    for res in resolutions:
-        result = small_gicp.align(model, near, init_T_target_source=T_base_cloud, registration_type="GICP",
-                                  downsampling_resolution=float(res), max_correspondence_distance=CORR * float(res),
+    for res, model_pc, model_tree, near_pc in levels:
+        result = small_gicp.align(model_pc, near_pc, model_tree, init_T_target_source=T_base_cloud,
+                                  registration_type="GICP", max_correspondence_distance=CORR * res,
                                   max_iterations=max_iterations, num_threads=1)
         T_base_cloud = np.asarray(result.T_target_source)
         iterations += int(result.iterations)
