@@ -77,7 +77,8 @@ def test_referencing_recovers_the_arm_from_a_rough_guess(surveyed, off_m, off_de
     rng = np.random.default_rng(7)
     for _ in range(4):
         guess = perturb_pose(truth, off_m, off_deg, rng)
-        assert np.isclose(pose_error(guess, truth)[0], off_m) and np.isclose(pose_error(guess, truth)[1], math.radians(off_deg))
+        off = pose_error(guess, truth)
+        assert np.isclose(off[0], off_m) and np.isclose(off[1], math.radians(off_deg))
         fit = reference(result.cloud, result.model, guess, margin=off_m + 0.08)
         dt, dr = pose_error(fit.T_cloud_base, truth)
         assert dt < 0.003 and dr < math.radians(0.3), (dt, math.degrees(dr))
@@ -165,7 +166,8 @@ def test_bad_perception_input_is_rejected(surveyed):
     with pytest.raises(InvalidInputError, match=r"rgb must have shape \(240, 320, 3\)"):
         detect_goals(frame.rgb[:10], frame.depth, frame.intrinsics, frame.T_world_camera, [])
     with pytest.raises(InvalidInputError, match="goal 'x': rgb"):
-        detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera, [GoalSpec("x", (2.0, 0, 0), 0.03, 0.03)])
+        detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera,
+                     [GoalSpec("x", (2.0, 0, 0), 0.03, 0.03)])
     with pytest.raises(InvalidInputError, match="duplicates"):
         specs = goal_specs(load_layout("paper_arc"))
         detect_goals(frame.rgb, frame.depth, frame.intrinsics, frame.T_world_camera, specs + specs[:1])
@@ -327,3 +329,12 @@ def test_an_upright_guess_turns_about_the_vertical_only(surveyed):
     assert np.isclose(pose_error(guess, truth)[1], math.radians(40.0))
     fit = reference(result.cloud, result.model, guess, margin=0.18)
     assert pose_error(fit.T_cloud_base, truth)[0] < 0.003
+
+
+def test_yield_on_what_the_hmd_perceived_still_never_conflicts():
+    """The paper's first interaction on the surveyed cell: the arm plans with the referenced base and
+    the detected goals, the estimator runs on the detected goals, and the arm still gives way."""
+    result = run_scenario(load_scenario("yield_random"), seed=0, survey=SurveyConfig(guess_m=0.1, guess_deg=10.0))
+    robot = result.summary["robot"]
+    assert robot["conflicts"] == 0 and robot["abandoned"]
+    assert all(a["goal"] == a["estimate"] for a in robot["abandoned"])

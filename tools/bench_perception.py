@@ -71,8 +71,8 @@ def referencing_table(trials: int) -> None:
                 wrong += 1
         err = (f"{statistics.median(e[0] for e in errors) * 1000:.2f} mm / "
                f"{math.degrees(statistics.median(e[1] for e in errors)):.3f} deg") if errors else "n/a"
-        print(f"| {off_m * 100:g} cm, {off_deg:g} deg{' (upright)' if upright else ''} | {right}/{trials} | {refused} | {wrong} | {err} | "
-              f"{statistics.median(times):.2f} s |")
+        label = f"{off_m * 100:g} cm, {off_deg:g} deg" + (" (upright)" if upright else "")
+        print(f"| {label} | {right}/{trials} | {refused} | {wrong} | {err} | {statistics.median(times):.2f} s |")
         sys.stdout.flush()
 
 
@@ -90,8 +90,9 @@ def detection_table(seeds: int) -> None:
             walls.append(time.perf_counter() - t0)
             goal_err += list(result.goal_errors(layout).values())
             base_err.append(result.base_error[0])
-        print(f"| {name} | {len(layout.objects)} | {statistics.median(base_err) * 1000:.2f} mm | "
-              f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm | {statistics.median(walls):.2f} s |")
+        goals = f"{statistics.median(goal_err) * 1000:.1f} / {max(goal_err) * 1000:.1f} mm"
+        print(f"| {name} | {len(layout.objects)} | {statistics.median(base_err) * 1000:.2f} mm | {goals} | "
+              f"{statistics.median(walls):.2f} s |")
 
 
 def depth_quality_table(seeds: int) -> None:

@@ -33,7 +33,8 @@ def _text(path: Path) -> np.ndarray:
         except ValueError:
             if header:
                 continue
-            raise TraceFormatError(f"{path}: line {number}: expected x, y, z numbers, got {line.strip()[:60]!r}") from None
+            got = line.strip()[:60]
+            raise TraceFormatError(f"{path}: line {number}: expected x, y, z numbers, got {got!r}") from None
         if len(cells) < 3:
             raise TraceFormatError(f"{path}: line {number}: expected x, y, z, got {len(cells)} value(s)")
     return np.array(rows, dtype=float).reshape(-1, 3)
@@ -44,7 +45,8 @@ def read_cloud(path: str | Path) -> np.ndarray:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in CLOUD_SUFFIXES:
-        raise InvalidInputError(f"{path}: a point cloud must be one of {list(CLOUD_SUFFIXES)}, got {suffix or 'no suffix'!r}")
+        raise InvalidInputError(f"{path}: a point cloud must be one of {list(CLOUD_SUFFIXES)}, "
+                                f"got {suffix or 'no suffix'!r}")
     if not path.is_file():
         raise InvalidInputError(f"{path}: no such point cloud file")
     try:

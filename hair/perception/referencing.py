@@ -194,9 +194,9 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
         if best is None or _rank(attempt, min_fitness) > _rank(best, min_fitness):
             best = attempt
     if best.fitness < min_fitness:
-        raise ReferencingError(f"referencing failed: fitness {best.fitness:.2f} ({best.inliers} of the cloud points near the fitted "
-                               f"arm within inlier_m={inlier_m} m) "
-                               f"(min_fitness={min_fitness}); the guess may be too far off", best)
+        raise ReferencingError(f"referencing failed: fitness {best.fitness:.2f} ({best.inliers} of the cloud points "
+                               f"near the fitted arm within inlier_m={inlier_m} m) (min_fitness={min_fitness}); "
+                               "the guess may be too far off", best)
     return best
 
 

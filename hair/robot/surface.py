@@ -54,7 +54,8 @@ def arm_surface(q, spacing: float = 0.005) -> np.ndarray:
     model, geom = _geometry()
     q = np.asarray(q, dtype=float)
     if q.shape != (model.nq,) or not np.isfinite(q).all():
-        raise InvalidInputError(f"q must be {model.nq} finite joint angles, got {q.tolist() if q.ndim <= 1 else q.shape}")
+        got = q.tolist() if q.ndim <= 1 else q.shape
+        raise InvalidInputError(f"q must be {model.nq} finite joint angles, got {got}")
     if not (isinstance(spacing, (int, float)) and 0.001 <= spacing <= 0.1):
         raise InvalidInputError(f"spacing must be in [0.001, 0.1] m, got {spacing!r}")
     data, gdata = model.createData(), geom.createData()
