@@ -82,13 +82,14 @@ class Survey(NamedTuple):
         return {g.id: float(np.linalg.norm(g.position - np.array(layout.object(g.id).grasp_point))) for g in self.goals}
 
     def summary(self, layout: Layout) -> dict[str, Any]:
+        """The figures a run's summary.json holds under ``survey``."""
         dt, dr = self.base_error
+        gt, gr = pose_error(self.guess, self.T_true)
         r = self.referencing
         errors = self.goal_errors(layout)
         return {
             "base_error_m": dt, "base_error_deg": math.degrees(dr),
-            "guess_error_m": pose_error(self.guess, self.T_true)[0],
-            "guess_error_deg": math.degrees(pose_error(self.guess, self.T_true)[1]),
+            "guess_error_m": gt, "guess_error_deg": math.degrees(gr),
             "fitness": r.fitness, "rmse_m": r.rmse_m, "inliers": r.inliers, "iterations": r.iterations,
             "goal_error_m": errors, "max_goal_error_m": max(errors.values(), default=0.0),
         }
@@ -110,8 +111,8 @@ def _look(cell: Workcell, point) -> None:
 
 
 def survey(cell: Workcell, config: SurveyConfig, rng: np.random.Generator, q=None) -> Survey:
-    """Survey ``cell`` (the arm at joint angles ``q``, home by default): look at the arm, then at the
-    goals, reference the arm, detect the goals. The worker is left looking at the goals.
+    """Survey ``cell`` (the arm at joint angles ``q``, by default where it stands): look at the arm,
+    then at the goals, reference the arm, detect the goals. The worker is left looking at the goals.
 
     Raises:
         SurveyError: The referencing failed, or a goal of the layout was not seen.
