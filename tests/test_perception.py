@@ -338,3 +338,13 @@ def test_yield_on_what_the_hmd_perceived_still_never_conflicts():
     robot = result.summary["robot"]
     assert robot["conflicts"] == 0 and robot["abandoned"]
     assert all(a["goal"] == a["estimate"] for a in robot["abandoned"])
+
+
+def test_a_goal_the_hmd_cannot_see_stops_the_survey_by_name():
+    from hair.sim.layout import GoalObject, Layout
+
+    paper = load_layout("paper_arc")
+    behind = GoalObject("behind", "sphere", (0.03,), (0.9, 0.9, 0.1, 1.0), (-0.6, 0.0, 0.8))
+    layout = Layout("with_a_goal_behind", "a goal behind the worker", (*paper.objects, behind))
+    with pytest.raises(SurveyError, match=r"did not see goal\(s\) \['behind'\]; seen: \['cube', 'cylinder', 'sphere'\]"):
+        survey(Workcell(layout), SurveyConfig(), np.random.default_rng(0))
