@@ -155,6 +155,37 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     return status
 
 
+def _cmd_detect(args: argparse.Namespace) -> int:
+    from hair.perception import detect_goals
+    from hair.perception.io import read_image, read_pose
+    from hair.sim.layout import load_layout
+    from hair.survey import goal_specs
+    from hair.trace import write_goals
+    from hair.types import Intrinsics
+
+    layout = load_layout(args.layout)
+    rgb = read_image(args.rgb, "rgb")
+    depth = read_image(args.depth, "depth", scale=args.depth_scale)
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or depth.shape != rgb.shape[:2]:
+        raise InvalidInputError(f"--rgb must be (h, w, 3) and --depth (h, w) of the same size, got {rgb.shape} "
+                                f"and {depth.shape}")
+    fx, fy, cx, cy = args.intrinsics
+    intrinsics = Intrinsics(rgb.shape[1], rgb.shape[0], fx, fy, cx, cy)
+    pose = read_pose(args.pose)
+    found = detect_goals(rgb, depth, intrinsics, pose, goal_specs(layout))
+    goals = [found[o.name].goal for o in layout.objects if o.name in found]
+    for g in goals:
+        print(f"  {g.id:16s} ({g.position[0]:.4f}, {g.position[1]:.4f}, {g.position[2]:.4f}) m, "
+              f"{found[g.id].pixels} px")
+    write_goals(args.output, goals)
+    print(f"wrote {len(goals)} goal(s) to {args.output}")
+    missing = [o.name for o in layout.objects if o.name not in found]
+    if missing:
+        print(f"error: not seen: {missing}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from hair.estimation import resolve_params
     from hair.runner import run_scenario
@@ -388,6 +419,21 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--rrd", help="also record the cloud and the arm at the guess and as referenced to this .rrd")
     ref.add_argument("-o", "--output", help="write the result (T_cloud_base and fit figures) to this JSON file")
     ref.set_defaults(func=_cmd_reference)
+
+    det = sub.add_parser("detect", help="detect the goal objects in an RGB-D frame and write a goals file")
+    det.add_argument("--rgb", required=True, help="colour image (.png, .jpg or an (h, w, 3) uint8 .npy)")
+    det.add_argument("--depth", required=True, help="depth registered to it: .npy in metres, or a 16-bit .png")
+    det.add_argument("--depth-scale", type=float, default=0.001,
+                     help="metres per unit of a .png depth image (default 0.001: millimetres)")
+    det.add_argument("--intrinsics", required=True, type=_numbers(4, "--intrinsics", "FX,FY,CX,CY"),
+                     metavar="FX,FY,CX,CY", help="pinhole intrinsics in pixels (OpenCV axes)")
+    det.add_argument("--pose", required=True,
+                     help="JSON file with the camera's 4x4 pose (T_world_camera, OpenCV axes) in the HMD's "
+                          "gravity-aligned world frame (z up: objects' tops are found along it)")
+    det.add_argument("--layout", required=True,
+                     help="the goal objects to look for: a layout name (see scenes/layouts) or a layout .json")
+    det.add_argument("-o", "--output", required=True, help="goals file to write (.json), for hair estimate --goals")
+    det.set_defaults(func=_cmd_detect)
 
     lst = sub.add_parser("list", help="list the scenarios")
     lst.set_defaults(func=_cmd_list)

@@ -2,6 +2,7 @@
 and runs on what the HMD perceived."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -348,3 +349,45 @@ def test_a_goal_the_hmd_cannot_see_stops_the_survey_by_name():
     layout = Layout("with_a_goal_behind", "a goal behind the worker", (*paper.objects, behind))
     with pytest.raises(SurveyError, match=r"did not see goal\(s\) \['behind'\]; seen: \['cube', 'cylinder', 'sphere'\]"):
         survey(Workcell(layout), SurveyConfig(), np.random.default_rng(0))
+
+
+def test_hair_detect_writes_the_goals_file_the_estimator_reads(surveyed, tmp_path, capsys):
+    import json
+
+    from PIL import Image
+
+    from hair.cli import main
+    from hair.trace import read_goals
+
+    layout, _, result = surveyed
+    frame = result.frames[1]
+    Image.fromarray(frame.rgb).save(tmp_path / "rgb.png")
+    np.save(tmp_path / "depth.npy", frame.depth)
+    Image.fromarray(np.round(frame.depth * 1000).astype(np.uint16)).save(tmp_path / "depth.png")
+    (tmp_path / "pose.json").write_text(json.dumps({"T_world_camera": frame.T_world_camera.tolist()}))
+    k = frame.intrinsics
+    common = ["--rgb", str(tmp_path / "rgb.png"), "--intrinsics", f"{k.fx},{k.fy},{k.cx},{k.cy}",
+              "--pose", str(tmp_path / "pose.json")]
+    for depth in ("depth.npy", "depth.png"):  # metres, and millimetres in 16 bits
+        out = tmp_path / f"goals_{depth}.json"
+        assert main(["detect", *common, "--depth", str(tmp_path / depth), "--layout", "paper_arc", "-o", str(out)]) == 0
+        goals = read_goals(out)
+        assert [g.id for g in goals] == ["cylinder", "cube", "sphere"]
+        for g in goals:
+            assert np.linalg.norm(g.position - layout.object(g.id).grasp_point) < 0.01
+    # A layout object not in view: the others are written, the missing one named, exit status 1.
+    data = json.loads((Path(__file__).parents[1] / "scenes" / "layouts" / "paper_arc.json").read_text())
+    data["goals"].append({"name": "behind", "shape": "sphere", "size": [0.03], "rgba": [0.9, 0.9, 0.1, 1],
+                          "position": [-0.6, 0.0, 0.8]})
+    (tmp_path / "layout.json").write_text(json.dumps(data))
+    capsys.readouterr()
+    assert main(["detect", *common, "--depth", str(tmp_path / "depth.npy"), "--layout", str(tmp_path / "layout.json"),
+                 "-o", str(tmp_path / "some.json")]) == 1
+    assert "not seen: ['behind']" in capsys.readouterr().err and len(read_goals(tmp_path / "some.json")) == 3
+    # Mismatched or broken inputs are clear errors (exit status 2).
+    assert main(["detect", *common, "--depth", str(tmp_path / "rgb.png"), "--layout", "paper_arc", "-o", str(out)]) == 2
+    assert "--depth (h, w) of the same size" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text("{not json")
+    bad_pose = [c if c != str(tmp_path / "pose.json") else str(tmp_path / "bad.json") for c in common]
+    assert main(["detect", *bad_pose, "--depth", str(tmp_path / "depth.npy"), "--layout", "paper_arc", "-o", str(out)]) == 2
+    assert "is not readable JSON" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""Point clouds from files: what an HMD's spatial mapping or a depth sensor exports.
+"""Point clouds, RGB-D images and poses from files: what an HMD's spatial mapping or depth sensor exports.
 
 ``.ply`` (the vertices' x, y, z; ASCII or binary, read with plyfile), ``.npy`` (an (n, 3) array) and
 text (``.csv``, ``.xyz``, ``.txt``: x, y, z in the first three columns, comma or whitespace separated, an
@@ -14,7 +14,7 @@ import numpy as np
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.perception.cloud import check_points
 
-__all__ = ["read_cloud", "CLOUD_SUFFIXES"]
+__all__ = ["read_cloud", "read_image", "read_pose", "CLOUD_SUFFIXES"]
 
 CLOUD_SUFFIXES = (".ply", ".npy", ".csv", ".xyz", ".txt")
 
@@ -67,3 +67,47 @@ def read_cloud(path: str | Path) -> np.ndarray:
     if len(points) == 0:
         raise InvalidInputError(f"{path}: the point cloud is empty")
     return points
+
+
+def read_image(path: str | Path, what: str, scale: float | None = None) -> np.ndarray:
+    """An image file as an array: ``.npy`` as stored; ``.png``/``.jpg`` through Pillow (colour as uint8
+    (h, w, 3); a single-channel image times ``scale``, e.g. a 16-bit depth PNG in millimetres with
+    ``scale`` 0.001 for metres). ``what`` names the image in errors."""
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"{what}: no such image file {path}")
+    try:
+        if path.suffix.lower() == ".npy":
+            img = np.load(path, allow_pickle=False)
+        elif path.suffix.lower() in (".png", ".jpg", ".jpeg"):
+            from PIL import Image
+
+            with Image.open(path) as im:
+                img = np.array(im.convert("RGB") if im.mode in ("RGBA", "P", "LA", "L") and scale is None else im)
+        else:
+            raise InvalidInputError(f"{what}: {path} must be .npy, .png or .jpg")
+    except InvalidInputError:
+        raise
+    except Exception as exc:  # Pillow's and numpy's decoding errors
+        raise TraceFormatError(f"{what}: {path} is not a readable image ({type(exc).__name__}: {exc})") from None
+    if scale is not None and img.ndim == 2 and img.dtype.kind in "ui":
+        img = img.astype(float) * scale
+    if not np.isfinite(np.asarray(img, dtype=float)).all():
+        raise InvalidInputError(f"{what}: {path} holds non-finite values")
+    return img
+
+
+def read_pose(path: str | Path) -> np.ndarray:
+    """A 4x4 rigid pose from JSON: ``{"T_world_camera": [[...], ...]}`` or the bare 4x4 list."""
+    import json
+
+    from hair.perception.cloud import check_pose
+
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise TraceFormatError(f"pose file {path} is not readable JSON ({type(exc).__name__}: {exc})") from None
+    if isinstance(data, dict):
+        data = data.get("T_world_camera", data.get("T"))
+    return check_pose(data if data is not None else [], f"pose in {path}")
