@@ -4,9 +4,9 @@ A stand-in for a learned detector with the same output: per known object, where 
 Pixels whose chromaticity (colour with brightness divided out, so shading matters little) lies near the
 object's are its mask; their 3-D points, trimmed to one object's extent around their median, are its
 visible surface (each pixel's depth averaged with its neighbours on the object first, so sensor noise
-does not lift the top). Objects stand on a table and the HMD looks down on them, so the top of that surface is
-seen whole: the goal point (where a palm rests on the object) is the centre of the top band, raised by
-the grasp offset.
+does not lift the top). Objects stand on a table and the HMD looks down on them, so the top of that
+surface is seen whole: the goal point (where a palm rests on the object) is the centre of the top band,
+raised by the grasp offset.
 """
 
 from __future__ import annotations
