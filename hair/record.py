@@ -193,6 +193,7 @@ class Recorder:
         self._goal: object = ()
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
+        self._title = ""
         self._links: list[tuple[str, int]] = []
         self._ghost: list[tuple[str, int]] = []
 
@@ -233,6 +234,7 @@ class Recorder:
             if label in goal_colours:
                 rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
                 rec.log(f"estimate/validation/{label}", rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
+        self._title = title
         rec.send_blueprint(self.blueprint(title))
 
     def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
@@ -259,11 +261,17 @@ class Recorder:
         return out
 
     @staticmethod
-    def blueprint(title: str = "") -> rrb.Blueprint:
-        """The 3-D view, the HMD's view, the probability plot and the event log on one screen."""
+    def blueprint(title: str = "", survey: bool = False) -> rrb.Blueprint:
+        """The 3-D view, the HMD's view, the probability plot and the event log on one screen; with
+        ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell."""
+        workcell = rrb.Spatial3DView(origin="world", name=title or "workcell",
+                                     contents=["+ $origin/**", "- /world/survey/**"])
+        if survey:
+            workcell = rrb.Tabs(workcell, rrb.Spatial3DView(
+                origin="world", name="survey", contents=["+ /world/survey/**", "+ /world/table/**", "+ /world/goals/**"]))
         return rrb.Blueprint(
             rrb.Horizontal(
-                rrb.Spatial3DView(origin="world", name=title or "workcell"),
+                workcell,
                 rrb.Vertical(
                     rrb.Spatial2DView(origin="world/human/head/hmd", name="HMD view"),
                     rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
@@ -350,6 +358,7 @@ class Recorder:
         """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
+        rec.send_blueprint(self.blueprint(self._title, survey=True))
         pixels = [f.rgb.reshape(-1, 3)[(f.depth.ravel() > 0) & np.isfinite(f.depth.ravel())] for f in survey.frames]
         self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, np.concatenate(pixels))
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
