@@ -63,7 +63,7 @@ class Coworker:
         self.kinematics = ArmKinematics(self.T_world_base)
         points = self.goal_points or {o.name: np.array(o.grasp_point) for o in self.cell.layout.objects}
         self._goal_points = {name: np.asarray(p, float) for name, p in points.items()}
-        self.hover = {name: np.asarray(p, float) + [0.0, 0.0, self.config.hover_m] for name, p in points.items()}
+        self.hover = {name: p + [0.0, 0.0, self.config.hover_m] for name, p in self._goal_points.items()}
         self.goal_q = {
             name: self.kinematics.ik(p, downward_rotation(p - base), q0=HOME_QPOS).q
             for name, p in self.hover.items()

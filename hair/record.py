@@ -348,7 +348,7 @@ class Recorder:
         rec = self.rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         keep = slice(None) if len(cloud) <= max_points else np.linspace(0, len(cloud) - 1, max_points).astype(int)
-        colour = colours[keep] if colours is not None and len(colours) == len(cloud) else [[160, 160, 160]]
+        colour = [[160, 160, 160]] if colours is None else colours[keep]
         rec.log("world/survey/cloud", rr.Points3D(cloud[keep], colors=colour, radii=[0.003]), static=True)
         model = model[:: max(1, len(model) // 5000)]
         for name, T, c in (("arm_guess", guess, [255, 140, 0]), ("arm_referenced", T_cloud_base, [40, 220, 90])):
@@ -359,8 +359,7 @@ class Recorder:
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
         rec.send_blueprint(self.blueprint(self._title, survey=True))
-        pixels = [f.rgb.reshape(-1, 3)[(f.depth.ravel() > 0) & np.isfinite(f.depth.ravel())] for f in survey.frames]
-        self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, np.concatenate(pixels))
+        self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, survey.colours)
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"
             rec.log(entity, rr.Transform3D(translation=f.T_world_camera[:3, 3], mat3x3=f.T_world_camera[:3, :3]), static=True)

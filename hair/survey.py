@@ -63,14 +63,19 @@ class Survey(NamedTuple):
     """What the HMD perceived, and how far it is from the truth."""
 
     referencing: Referencing
-    T_world_base: np.ndarray  # the referenced base pose (what the arm uses)
     T_true: np.ndarray  # the true base pose
     guess: np.ndarray  # the user's guess
     detections: dict[str, Detection]
     goals: list[Goal]  # the estimator's goals, from the detections, in layout order
     frames: list[RGBD]
     cloud: np.ndarray  # the surveyed points in the world [m], (n, 3)
+    colours: np.ndarray  # each cloud point's colour, uint8 (n, 3)
     model: np.ndarray  # the arm's surface in its base frame [m], (m, 3)
+
+    @property
+    def T_world_base(self) -> np.ndarray:
+        """The referenced base pose (what the arm plans with), 4x4."""
+        return self.referencing.T_cloud_base
 
     @property
     def base_error(self) -> tuple[float, float]:
@@ -131,7 +136,12 @@ def survey(cell: Workcell, config: SurveyConfig, rng: np.random.Generator, q=Non
             frames.append(camera.capture(config.depth_noise_m, rng, config.depth_dropout))
     finally:
         camera.close()
-    cloud = np.concatenate([backproject(f.depth, f.intrinsics, f.T_world_camera)[0] for f in frames])
+    points, colours = [], []
+    for f in frames:
+        pts, index = backproject(f.depth, f.intrinsics, f.T_world_camera)
+        points.append(pts)
+        colours.append(f.rgb.reshape(-1, 3)[index])
+    cloud = np.concatenate(points)
     guess = perturb_pose(T_true, config.guess_m, config.guess_deg, rng)
     try:
         # A point fits within 1 cm, or within 2.5 sigma of a noisier sensor.
@@ -145,4 +155,4 @@ def survey(cell: Workcell, config: SurveyConfig, rng: np.random.Generator, q=Non
     if missing:
         raise SurveyError(f"the HMD did not see goal(s) {missing}; seen: {sorted(detections)}")
     goals = [detections[s.id].goal for s in specs]
-    return Survey(result, result.T_cloud_base, T_true, guess, detections, goals, frames, cloud, model)
+    return Survey(result, T_true, guess, detections, goals, frames, cloud, np.concatenate(colours), model)

@@ -7,7 +7,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import Intrinsics
 
-__all__ = ["Intrinsics", "backproject", "check_points", "check_pose"]
+__all__ = ["Intrinsics", "backproject", "check_points", "check_pose", "valid_depth"]
 
 
 def check_points(points, name: str) -> np.ndarray:
@@ -34,6 +34,11 @@ def check_pose(T, name: str) -> np.ndarray:
     return arr
 
 
+def valid_depth(depth: np.ndarray, max_depth: float) -> np.ndarray:
+    """Where a depth image holds a return: finite, > 0 and within ``max_depth`` [m]. Same shape."""
+    return np.isfinite(depth) & (depth > 0.0) & (depth <= max_depth)
+
+
 def backproject(depth, intrinsics: Intrinsics, T_world_camera=None, max_depth: float = 4.0
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Points of a depth image [m, along the optical axis]; pixels without depth (0, NaN, beyond
@@ -50,7 +55,7 @@ def backproject(depth, intrinsics: Intrinsics, T_world_camera=None, max_depth: f
     if not max_depth > 0:
         raise InvalidInputError(f"max_depth must be > 0, got {max_depth!r}")
     flat = d.ravel()
-    index = np.flatnonzero(np.isfinite(flat) & (flat > 0.0) & (flat <= max_depth))
+    index = np.flatnonzero(valid_depth(flat, max_depth))
     z = flat[index]
     v, u = np.divmod(index, k.width)
     pts = np.column_stack([(u + 0.5 - k.cx) / k.fx * z, (v + 0.5 - k.cy) / k.fy * z, z])

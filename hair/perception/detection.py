@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.perception.cloud import backproject, check_pose
+from hair.perception.cloud import backproject, check_pose, valid_depth
 from hair.types import Goal, Intrinsics, check_number
 
 __all__ = ["GoalSpec", "Detection", "detect_goals", "fuse"]
@@ -111,7 +111,7 @@ def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequ
     if d.shape != (k.height, k.width):
         raise InvalidInputError(f"depth must have shape ({k.height}, {k.width}) as its intrinsics, got {d.shape}")
     colours = rgb.astype(float) / 255.0
-    seen = np.isfinite(d) & (d > 0.0) & (d <= max_depth)
+    seen = valid_depth(d, max_depth)
     bright = colours.max(axis=2) > 0.08  # chromaticity of near-black pixels is noise
     chroma = _chroma(colours)
     out: dict[str, Detection] = {}

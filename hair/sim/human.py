@@ -5,8 +5,8 @@ joints driven by position actuators towards the named hand poses. Nothing of the
 the rig is what the HMD measures, not a physical obstacle.
 
 Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``; cameras
-``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x axis; sites ``kp_<keypoint>`` in the order of
-:data:`hair.sim.hand.KEYPOINTS`; actuators named after :data:`hair.sim.hand.HAND_JOINTS`.
+``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x
+axis; sites ``kp_<keypoint>`` in the order of :data:`hair.sim.hand.KEYPOINTS`; actuators named after :data:`hair.sim.hand.HAND_JOINTS`.
 """
 
 from __future__ import annotations
