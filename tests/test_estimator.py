@@ -375,7 +375,7 @@ def test_the_unity_preset_runs_the_paper_parameters_the_unity_way(goals):
 # -- the hair preset's dwell evidence and hand low-pass ----------------------------------------------
 
 LIKELIHOOD = dict(decoder="forward", emission="likelihood", kappa=5.0, kappa_gaze=50.0, commit=0.8, min_step=0.05,
-                  dwell=0.0, hand_tau=0.0, gaze_updates=False, kappa_near=0.0, commit_no_gaze=None)
+                  dwell=0.0, hand_tau=0.0, gaze_updates=False, kappa_near=0.0, commit_no_gaze=None, gaze_dt=0.0)
 
 
 def _rest_at(point, t0: float, duration: float, rate: float = 60.0) -> list[Observation]:
@@ -435,12 +435,39 @@ def test_hand_low_pass_restarts_after_a_tracking_loss(goals):
     np.testing.assert_allclose(smooth[-1].validation, plain[-1].validation, atol=1e-12)
 
 
+def _looking(goal, rate: float, duration: float, t0: float = 0.0) -> list[Observation]:
+    """A still hand at REST, the head at HEAD looking at ``goal``, sampled at ``rate``; the first sample
+    has no HMD pose (so that no sample lacks a predecessor's time step)."""
+    head = np.array(HEAD, float)
+    gaze = np.asarray(goal.position, float) - head
+    out = [Observation(t0, np.asarray(REST, float))]
+    out += [Observation(t0 + k / rate, np.asarray(REST, float), head, gaze) for k in range(1, int(duration * rate) + 1)]
+    return out
+
+
+def test_gaze_dt_makes_the_gaze_evidence_per_second(goals):
+    """Under gaze_dt the gaze weighs by its time step: at 90 Hz with gaze_dt 1/30 every sample brings a
+    third of kappa_gaze, exactly as kappa_gaze / 3 per sample does, and at 30 Hz all of it."""
+    kw = dict(LIKELIHOOD, gaze_updates=True)
+    fast = _looking(goals[0], 90.0, 0.3)
+    per_second = _GoalEstimator(goals, **{**kw, "gaze_dt": 1 / 30}).run(fast)
+    per_sample = _GoalEstimator(goals, **{**kw, "kappa_gaze": kw["kappa_gaze"] / 3}).run(fast)
+    np.testing.assert_allclose([e.probs for e in per_second], [e.probs for e in per_sample], atol=1e-9)
+    slow = _looking(goals[0], 30.0, 0.3)
+    np.testing.assert_allclose([e.probs for e in _GoalEstimator(goals, **{**kw, "gaze_dt": 1 / 30}).run(slow)],
+                               [e.probs for e in _GoalEstimator(goals, **kw).run(slow)], atol=1e-9)
+    assert per_second[-1].state == "cylinder"
+
+
 @pytest.mark.parametrize("params, fragment", [
     (dict(dwell=-1.0), "dwell must be a finite number >= 0, got -1.0"),
     (dict(dwell=float("nan")), "dwell must be a finite number >= 0, got nan"),
     (dict(hand_tau=float("inf")), "hand_tau must be a finite number >= 0, got inf"),
     (dict(preset="paper", dwell=5.0), "dwell needs emission='likelihood', got dwell=5.0 with emission='paper'"),
+    (dict(gaze_dt=-0.01), "gaze_dt must be a finite number >= 0, got -0.01"),
+    (dict(gaze_dt=float("nan")), "gaze_dt must be a finite number >= 0, got nan"),
+    (dict(preset="paper", gaze_dt=0.02), "gaze_dt needs emission='likelihood', got gaze_dt=0.02 with emission='paper'"),
 ])
-def test_dwell_and_hand_tau_reject_bad_values(goals, params, fragment):
+def test_dwell_hand_tau_and_gaze_dt_reject_bad_values(goals, params, fragment):
     with pytest.raises(InvalidInputError, match=fragment):
         _GoalEstimator(goals, **params)

@@ -29,6 +29,8 @@ from hair.bench.reaches import make_suite
 WRONG_WEIGHT = quality.WRONG_WEIGHT
 TARGETS = {"final_accuracy": 0.98, "median_lock_fraction": 0.30, "wrong_commits": 0.02}
 SHORTFALL = False
+FRONTIER: dict[str, float] = {}
+"""With --dominance: the best value of each measure among the peers at their best thresholds."""
 
 
 def shortfall(row: dict) -> float:
@@ -38,9 +40,23 @@ def shortfall(row: dict) -> float:
             + max(0.0, row["wrong_commits"] - TARGETS["wrong_commits"]))
 
 
+def behind_frontier(row: dict) -> float:
+    """Total distance behind the best peer on each measure (0 when ``row`` beats them all at once)."""
+    return sum(max(0.0, sense * (FRONTIER[key] - row[key])) for key, sense in quality.MEASURES if key in FRONTIER)
+
+
 def _score(row: dict) -> float:
     base = quality.score(row, WRONG_WEIGHT)
-    return base - 10.0 * shortfall(row) if SHORTFALL else base
+    if SHORTFALL:
+        base -= 10.0 * shortfall(row)
+    return base - 10.0 * behind_frontier(row) if FRONTIER else base
+
+
+def _frontier(reaches) -> dict[str, float]:
+    """Each measure's best value among the default peers, each at its best threshold, on ``reaches``."""
+    peers = [e for e in quality.ESTIMATORS.values() if e.peer is not None]
+    best = quality.best_threshold(summarise(evaluate(reaches, peers))).values()
+    return {key: (max if sense > 0 else min)(row[key] for row in best) for key, sense in quality.MEASURES}
 
 
 def _log_uniform(rng, lo, hi):
@@ -87,6 +103,12 @@ def _around_hair(rng) -> dict:
     for key in ("commit", "commit_no_gaze"):
         start = base[key] if base[key] is not None else base["commit"]
         out[key] = round(float(min(0.97, max(0.5, start + rng.normal(0.0, 0.05)))), 3)
+    # gaze_dt: off in a third of the draws, else near the current value (anywhere from 1/90 to 1/20 s when off).
+    if rng.random() < 1 / 3:
+        out["gaze_dt"] = 0.0
+    else:
+        value = base["gaze_dt"] * math.exp(rng.normal(0.0, 0.3)) if base["gaze_dt"] > 0 else _log_uniform(rng, 1 / 90, 1 / 20)
+        out["gaze_dt"] = round(float(min(1 / 20, max(1 / 90, value))), 4)
     return out
 
 
@@ -129,6 +151,9 @@ def main() -> None:
     parser.add_argument("--around", action="store_true", help="search near the current hair preset")
     parser.add_argument("--wrong-weight", type=float, default=quality.WRONG_WEIGHT,
                         help="weight of wrong commits in the score")
+    parser.add_argument("--dominance", action="store_true",
+                        help="penalise 10 x the distance behind the best peer on each measure (peers at their "
+                             "best thresholds, on the tuning half)")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
@@ -137,6 +162,9 @@ def main() -> None:
     rng = np.random.default_rng(args.seed)
     reaches = make_suite(split="tune")
     print(f"tuning on {len(reaches)} reaches of the tuning half")
+    if args.dominance:
+        FRONTIER.update(_frontier(reaches))
+        print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
     results = {}
     if args.only in (None, "hair"):
         space = _around_hair if args.around else _hair_params

@@ -136,6 +136,7 @@ class GoalEstimator:
         self._prev: tuple[float, float, float] | None = None  # l': hand position of the previous update
         self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
         self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
+        self._t_obs: float | None = None  # time of the previous sample (gaze_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
@@ -219,6 +220,7 @@ class GoalEstimator:
         if not isinstance(obs, Observation):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
+        kappa_gaze, gaze = self._gaze_input(obs)
         moved = False
         hand = None
         dt = 0.0
@@ -239,12 +241,11 @@ class GoalEstimator:
         if not moved:
             if p.emission == "likelihood" and self._points:
                 dwell = self._near_evidence(hand, p.dwell * dt) if (hand is not None and p.dwell > 0) else None
-                if (p.gaze_updates and obs.head is not None) or dwell is not None:
-                    return self._still_update(obs, dwell)
+                if (p.gaze_updates and gaze is not None) or dwell is not None:
+                    return self._still_update(obs, dwell, gaze, kappa_gaze)
             return self._stand(obs.t)
         self._prev = hand
         head = None if obs.head is None else tuple(obs.head.tolist())
-        gaze = None if obs.gaze is None else tuple(obs.gaze.tolist())
         if len(self._points) <= SCALAR_GOALS:
             m = motion_validation_one(prev, hand, self._points, p.validation)
             s = gaze_validation_one(head, gaze, self._points)
@@ -258,9 +259,18 @@ class GoalEstimator:
             b = emission_one(v, phi, p.phi_threshold)
         else:
             extra = self._near_evidence(hand, p.kappa_near) if (p.kappa_near > 0 and self._points) else None
-            b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
+            b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor)
         return self._fold_one(obs, b, varr, phi)
+
+    def _gaze_input(self, obs: Observation) -> tuple[float, tuple[float, float, float] | None]:
+        """The gaze weight kappa_gaze for this sample (scaled by its time step under ``gaze_dt``) and the
+        gaze direction (None without one)."""
+        p = self.params
+        dt = p.gaze_dt if self._t_obs is None else min(max(obs.t - self._t_obs, 0.0), _MAX_DWELL_DT)
+        self._t_obs = obs.t
+        kappa_gaze = p.kappa_gaze * dt / p.gaze_dt if p.gaze_dt > 0 else p.kappa_gaze
+        return kappa_gaze, None if obs.gaze is None else tuple(obs.gaze.tolist())
 
     def _smooth_hand(self, hand: tuple[float, float, float], dt: float) -> tuple[float, float, float]:
         """First-order low-pass of the hand point with time constant ``hand_tau`` (restarts after a
@@ -292,20 +302,21 @@ class GoalEstimator:
             self._last = Estimate(obs.t, last.probs, self._ids, last.state, False, v, phi)
         return self._last
 
-    def _still_update(self, obs: Observation, dwell: list[float] | None) -> Estimate:
+    def _still_update(self, obs: Observation, dwell: list[float] | None, gaze: tuple[float, float, float] | None,
+                      kappa_gaze: float) -> Estimate:
         """An update while the hand is still, lost or not yet seen: the motion validation is neutral
         (m = 1) and only the gaze (``gaze_updates``) and the dwell at a goal (``dwell``) speak. Without
         a gaze, the φ window sees the dwelt-at goal as the one the hand is consistent with."""
         p = self.params
-        if p.gaze_updates and obs.head is not None:
-            s = gaze_validation_one(tuple(obs.head.tolist()), tuple(obs.gaze.tolist()), self._points)
+        if p.gaze_updates and gaze is not None:
+            s = gaze_validation_one(tuple(obs.head.tolist()), gaze, self._points)
             v = list(s)
         else:
             s = [1.0] * len(self._points)
             v = [1.0 if e > 0.0 else 0.0 for e in dwell]
         m = [1.0] * len(s)
         phi = self._push(v)
-        b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, dwell,
+        b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, dwell,
                                     unknown_floor=p.unknown_floor)
         return self._fold_one(obs, b, _readonly(np.array(v)), phi)
 
@@ -323,7 +334,8 @@ class GoalEstimator:
         for o in obs:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
-        if self.params.gaze_updates or self.params.dwell > 0 or self.params.hand_tau > 0:
+        p = self.params
+        if p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0:
             # Which samples update depends on the gaze, the dwell and the hand filter: the online path decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)

@@ -47,6 +47,9 @@ class EstimatorParams:
             (the paper never updates a still hand).
         hand_tau: Time constant [s] of a first-order low-pass on the hand point before anything else (0:
             off, the paper): tracking noise averages out before the motion direction is taken.
+        gaze_dt: The gaze evidence is per ``gaze_dt`` seconds instead of per sample (0: per sample, as the
+            paper): kappa_gaze is scaled by the time since the previous sample over gaze_dt (at most
+            0.1 s), so a head dwelling 0.1 s near a goal weighs the same at 20 Hz and at 90 Hz.
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
@@ -79,6 +82,7 @@ class EstimatorParams:
     unknown_floor: float = math.inf
     dwell: float = 0.0
     hand_tau: float = 0.0
+    gaze_dt: float = 0.0
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
@@ -99,7 +103,8 @@ class EstimatorParams:
             )
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
-        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau"):
+        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau",
+                     "gaze_dt"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
@@ -113,6 +118,8 @@ class EstimatorParams:
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.gaze_updates and self.emission != "likelihood":
             raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
+        if self.gaze_dt > 0 and self.emission != "likelihood":
+            raise InvalidInputError(f"gaze_dt needs emission='likelihood', got gaze_dt={self.gaze_dt!r} with emission={self.emission!r}")
         if self.dwell > 0 and self.emission != "likelihood":
             raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
         for name in ("commit", "commit_no_gaze"):
@@ -141,9 +148,9 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=4.9728, kappa_gaze=166.6995, unknown_margin=2.2798, kappa_near=0.9844, near_m=0.0345, min_step=0.0592,
-    alpha=0.0148, beta=0.49, commit=0.795, commit_no_gaze=0.875, m=10, unknown_floor=9.4823, dwell=23.0844,
-    hand_tau=0.0311,
+    kappa=5.5233, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
+    alpha=0.0172, beta=0.4753, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
+    hand_tau=0.0525, gaze_dt=0.0209,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
