@@ -7,9 +7,11 @@ targets (--shortfall). Prints the best parameters found; they are copied by hand
 hair/estimation/params.py (``hair``) and hair/bench/quality.py (the peers), so the held-out half never
 informs them.
 
-The current ``hair`` preset came from ``--only hair --around --shortfall --wrong-weight 10 --trials 100
---seed 5`` (around an earlier search's best), the peers from ``--only peers --peer-trials 60
---seed 2`` (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
+The current ``hair`` preset came from ``--only hair --around --shortfall --dominance --trials 80 --seed 11``
+(around the preset before it, which came from ``--around --shortfall --trials 100 --seed 5``); a second
+round around it (``--trials 150 --seed 12``) found none better. The peers came from ``--only peers
+--peer-trials 60 --seed 2`` (every estimator by the same score; the shortfall term is zero at the
+``hair`` optimum). ``--dominance`` also penalises the distance behind the best peer on each measure.
 
     python tools/tune_quality.py [--trials 150] [--seed 1]
 """

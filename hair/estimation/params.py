@@ -155,22 +155,24 @@ HAIR = EstimatorParams(
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
 
-- ``hand_tau`` 31 ms and ``min_step`` 5.9 cm: the hand point is low-passed, and an update comes only once
+- ``hand_tau`` 53 ms and ``min_step`` 7.4 cm: the hand point is low-passed, and an update comes only once
   it moved that far from the last update's position, so the motion direction is measured over a baseline
   longer than the tracking noise (up to 2 cm per sample);
 - ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
   enough to tell goals 8 cm apart, with unknown kept as likely as the best goal while the update cannot
   separate the two best (the paper's tanh(1 - Δ) in log space), plus at-goal evidence (kappa_near) while
-  the hand is within 3.5 cm of a goal, and a floor (9.5 nats) under unknown so that looking at no goal
+  the hand is within 3.4 cm of a goal, and a floor (8 nats) under unknown so that looking at no goal
   in particular does not pick the least-bad one;
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
-- ``dwell`` 23 nats/s: a hand resting within 3.5 cm of a goal keeps naming it (the paper never updates a
+  ``gaze_dt`` 21 ms: its evidence is per second, not per sample, so a head passing a neighbour weighs the
+  same at 20 and 90 Hz;
+- ``dwell`` 19 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
   still hand, so a reach whose motion could not single out its goal ended "unknown");
-- ``decoder="forward"``, ``commit`` 0.795 and ``commit_no_gaze`` 0.875: the filtered posterior, naming a
+- ``decoder="forward"``, ``commit`` 0.845 and ``commit_no_gaze`` 0.895: the filtered posterior, naming a
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
-- alpha 0.015 and beta 0.49 as tuned; m 10 as the paper (the reach suite does not depend on it, and the
+- alpha 0.017 and beta 0.48 as tuned; m 10 as the paper (the reach suite does not depend on it, and the
   longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
   phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
 """
