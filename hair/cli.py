@@ -126,7 +126,7 @@ def _cmd_reference(args: argparse.Namespace) -> int:
     guess = np.array([[c, -s, 0.0, x], [s, c, 0.0, y], [0.0, 0.0, 1.0, z], [0.0, 0.0, 0.0, 1.0]])
     model = arm_surface(HOME_QPOS if args.joints is None else args.joints)
     try:
-        fit = reference(cloud, model, guess, margin=args.margin, inlier_m=args.inlier_m)
+        fit = reference(cloud, model, guess, margin=args.margin, inlier_m=args.inlier_m, max_turn_deg=args.max_turn_deg)
         status = 0
     except ReferencingError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -416,6 +416,9 @@ def build_parser() -> argparse.ArgumentParser:
     ref.add_argument("--margin", type=float, default=0.12, help="crop radius around the guessed arm [m] (default 0.12)")
     ref.add_argument("--inlier-m", type=float, default=0.01,
                      help="a point within this distance of the arm fits [m] (default 0.01; about 2.5 x the sensor's noise)")
+    ref.add_argument("--max-turn-deg", type=float, default=90.0,
+                     help="refuse a fit turned further than this from the guessed heading [deg] (default 90: the arm "
+                          "is nearly symmetric about its vertical axis)")
     ref.add_argument("--rrd", help="also record the cloud and the arm at the guess and as referenced to this .rrd")
     ref.add_argument("-o", "--output", help="write the result (T_cloud_base and fit figures) to this JSON file")
     ref.set_defaults(func=_cmd_reference)

@@ -260,9 +260,12 @@ def test_hair_reference_finds_the_arm_in_a_cloud_file(surveyed, tmp_path, suffix
     dt, dr = pose_error(np.array(written["T_cloud_base"]), _true_base(cell))
     assert written["status"] == "ok" and dt < 0.003 and dr < math.radians(0.3)
     assert "heading 90.0" in capsys.readouterr().out
-    # A guess nowhere near the arm fails with exit status 1 and says why.
+    # A guess nowhere near the arm fails with exit status 1 and says why; so does a fit that had to turn
+    # the guessed heading further than --max-turn-deg allows.
     assert main(["reference", str(path), "--guess", "3,3,0,0"]) == 1
     assert "cloud points lie within margin" in capsys.readouterr().err
+    assert main(["reference", str(path), "--guess", "0.8,0.05,0.77,70", "--max-turn-deg", "10"]) == 1
+    assert "(max_turn_deg=10.0)" in capsys.readouterr().err
 
 
 def test_broken_cloud_files_are_clear_errors(tmp_path):
@@ -391,3 +394,20 @@ def test_hair_detect_writes_the_goals_file_the_estimator_reads(surveyed, tmp_pat
     bad_pose = [c if c != str(tmp_path / "pose.json") else str(tmp_path / "bad.json") for c in common]
     assert main(["detect", *bad_pose, "--depth", str(tmp_path / "depth.npy"), "--layout", "paper_arc", "-o", str(out)]) == 2
     assert "is not readable JSON" in capsys.readouterr().err
+
+
+def test_a_fit_turned_beyond_max_turn_deg_is_refused(surveyed):
+    """The arm is nearly symmetric about its vertical axis, so only the guess tells a fit turned far
+    from it apart: a guess 55 deg off in heading is found (the starts reach +-45 deg), and refused with
+    the turn named when max_turn_deg allows less than the turn the fit needs."""
+    _, cell, result = surveyed
+    truth = _true_base(cell)
+    guess = perturb_pose(truth, 0.05, 55.0, np.random.default_rng(7), upright=True)
+    fit = reference(result.cloud, result.model, guess, margin=0.15)
+    assert pose_error(fit.T_cloud_base, truth)[0] < 0.003
+    assert math.degrees(fit.correction_rad) > 50.0
+    with pytest.raises(ReferencingError, match=r"turned the guess by 5\d deg \(max_turn_deg=30\.0\)") as caught:
+        reference(result.cloud, result.model, guess, margin=0.15, max_turn_deg=30.0)
+    assert caught.value.result is not None and caught.value.result.fitness > 0.9
+    with pytest.raises(InvalidInputError, match="max_turn_deg"):
+        reference(result.cloud, result.model, guess, max_turn_deg=0.0)

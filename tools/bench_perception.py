@@ -32,7 +32,7 @@ from hair.sim.workcell import Workcell
 from hair.survey import SurveyConfig, survey
 
 GUESSES = ((0.02, 2.0, False), (0.05, 5.0, False), (0.10, 10.0, False), (0.15, 15.0, False), (0.20, 20.0, False),
-           (0.10, 30.0, False), (0.10, 30.0, True), (0.10, 45.0, True))
+           (0.10, 30.0, False), (0.10, 30.0, True), (0.10, 45.0, True), (0.10, 60.0, True), (0.10, 90.0, True))
 """(translation [m], rotation [deg], upright): upright guesses turn about the vertical only."""
 
 

@@ -31,11 +31,13 @@ RESOLUTIONS = (0.06, 0.03, 0.015, 0.01)
 """Voxel sizes of the coarse-to-fine registration [m]; correspondences up to 2.5 voxels apart count."""
 
 
-YAW_STARTS = (0.0, 15.0, -15.0, 30.0, -30.0)
+YAW_STARTS = (0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0)
 """Default starting headings [deg] relative to the guess: a user's heading guess is the least sure
-part, and each extra start costs one more registration (tools/bench_perception.py). Starts of +-45 deg
-found more but also, once, the arm turned by 180 degrees about the vertical with a fitness of 0.94 (at
-home the arm is nearly symmetric so): wider starts need a stricter check than fitness."""
+part, and each extra start costs one more registration (tools/bench_perception.py: upright guesses
+60 deg off are found 20 times in 20; starts of +-60 deg find no more)."""
+MAX_TURN_DEG = 90.0
+"""A fit turned further than this from the guess is refused: at home the arm is nearly symmetric about
+its vertical axis, and a fit turned by 180 degrees once fitted 94% of the points near it."""
 
 
 class Referencing(NamedTuple):
@@ -137,7 +139,8 @@ def drop_support(points: np.ndarray, height: float, search: float, clearance: fl
 
 def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[float] = RESOLUTIONS,
               inlier_m: float = 0.01, min_fitness: float = 0.9, max_iterations: int = 30,
-              yaw_starts: Sequence[float] = YAW_STARTS, support: bool = True) -> Referencing:
+              yaw_starts: Sequence[float] = YAW_STARTS, support: bool = True, max_turn_deg: float = MAX_TURN_DEG
+              ) -> Referencing:
     """Refine a guess of the robot base's pose in the cloud's frame by registering the model into it.
 
     Args:
@@ -156,9 +159,13 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
             a fit that passes ``min_fitness`` with the most inliers wins (``(0,)``: the guess alone).
         support: Drop the horizontal surface the arm stands on from the cloud first
             (:func:`drop_support`; the cloud's z axis must point up, as an HMD's world frame does).
+        max_turn_deg: A fit turned by more than this from the guess fails however well it fits: the arm
+            is nearly symmetric about its vertical axis, so a fit turned by 180 degrees can fit the cloud
+            almost as well as the right one, and only the guess tells them apart.
 
     Raises:
-        ReferencingError: Too few points near the guess, or the fit below ``min_fitness``.
+        ReferencingError: Too few points near the guess, the fit below ``min_fitness``, or turned by more
+            than ``max_turn_deg`` from the guess.
     """
     cloud = check_points(cloud, "cloud")
     model = check_points(model, "model")
@@ -166,6 +173,7 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     check_number(margin, "margin", 0.0, low_open=True)
     check_number(inlier_m, "inlier_m", 0.0, low_open=True)
     check_number(min_fitness, "min_fitness", 0.0, 1.0)
+    check_number(max_turn_deg, "max_turn_deg", 0.0, 180.0, low_open=True)
     if not resolutions:
         raise InvalidInputError("resolutions must be at least one voxel size, got none")
     for r in resolutions:
@@ -189,10 +197,15 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     levels = [(float(r), *small_gicp.preprocess_points(model, float(r), NEIGHBOURS),
                small_gicp.preprocess_points(near, float(r), NEIGHBOURS)[0]) for r in resolutions]
     best: Referencing | None = None
+    max_turn = math.radians(max_turn_deg)
     for start in _starts(guess, yaw_starts):
         attempt = _register(near, model, tree, start, levels, max_iterations, inlier_m, guess)
-        if best is None or _rank(attempt, min_fitness) > _rank(best, min_fitness):
+        if best is None or _rank(attempt, min_fitness, max_turn) > _rank(best, min_fitness, max_turn):
             best = attempt
+    if best.correction_rad > max_turn:
+        raise ReferencingError(f"referencing failed: the fit turned the guess by {math.degrees(best.correction_rad):.0f} "
+                               f"deg (max_turn_deg={max_turn_deg}); the arm is nearly symmetric about its "
+                               "vertical axis, so guess its heading closer", best)
     if best.fitness < min_fitness:
         raise ReferencingError(f"referencing failed: fitness {best.fitness:.2f} ({best.inliers} of the cloud points "
                                f"near the fitted arm within inlier_m={inlier_m} m) (min_fitness={min_fitness}); "
@@ -200,9 +213,10 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
     return best
 
 
-def _rank(fit: Referencing, min_fitness: float) -> tuple:
-    """Fits that pass ``min_fitness`` first, then the one explaining the most points."""
-    return (fit.fitness >= min_fitness, fit.inliers, -fit.rmse_m)
+def _rank(fit: Referencing, min_fitness: float, max_turn: float) -> tuple:
+    """Fits within ``max_turn`` [rad] of the guess first, then those that pass ``min_fitness``, then the
+    one explaining the most points."""
+    return (fit.correction_rad <= max_turn, fit.fitness >= min_fitness, fit.inliers, -fit.rmse_m)
 
 
 def _starts(guess: np.ndarray, yaw_starts: Sequence[float]) -> list[np.ndarray]:
