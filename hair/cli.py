@@ -303,14 +303,22 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import (GROUPS, best_threshold, evaluate, head_to_head, plot_summary, resolve, summarise,
+    from hair.bench.quality import (best_threshold, evaluate, head_to_head, label, plot_summary, resolve, summarise,
                                     write_csv)
     from hair.bench.reaches import make_suite
+    from hair.bench.sessions import load_sessions
 
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
-    split = None if args.split == "all" else args.split
-    reaches = make_suite(args.n, seed=args.seed, split=split)
-    print(f"{len(reaches)} reaches ({args.split}), seed {args.seed}; estimators {[e.name for e in entries]}")
+    if args.sessions:
+        reaches, tag = load_sessions(args.sessions), "sessions"
+        title = f"{len(args.sessions)} recorded session(s), {len(reaches)} reaches"
+        print(f"{len(reaches)} reaches of {len(args.sessions)} session(s); estimators {[e.name for e in entries]}")
+    else:
+        split = None if args.split == "all" else args.split
+        reaches, tag = make_suite(args.n, seed=args.seed, split=split), args.split
+        title = f"reach suite, {args.split} half, {len(reaches)} reaches"
+        print(f"{len(reaches)} reaches ({args.split}), seed {args.seed}; estimators {[e.name for e in entries]}")
+    groups = tuple(reaches[0].condition.groups()) if reaches else ()
     rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty())
     overall = summarise(rows)
     print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
@@ -319,8 +327,8 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
               f"{r['wrong_commits']:>8.3f}{r['mean_lock_fraction']:>11.3f}")
     best = best_threshold(overall)
     keep = {r["estimator"] for r in best.values()}
-    by_group = [r for g in GROUPS for r in summarise([x for x in rows if _label(x) in keep], by=g)]
-    for g in GROUPS:
+    by_group = [r for g in groups for r in summarise([x for x in rows if label(x) in keep], by=g)]
+    for g in groups:
         print(f"\nby {g} (peers at their best threshold): final acc / median lock / wrong")
         values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows}})
         print(f"{'':<24}" + "".join(f"{v:>20}" for v in values))
@@ -337,14 +345,10 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
                 f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f})" for k in worse)
             print(f"  vs {other:<22} " + " / ".join(verdicts.values()) + f"  -> {tail}")
     out = Path(args.out)
-    csv_path = write_csv(overall + by_group, out / f"quality_{args.split}.csv")
-    png = plot_summary(overall, out / f"quality_{args.split}.png", title=f"reach suite, {args.split} half, {len(reaches)} reaches")
+    csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
+    png = plot_summary(overall, out / f"quality_{tag}.png", title=title)
     print(f"\nwrote {csv_path} and {png}")
     return 0
-
-
-def _label(row) -> str:
-    return row["estimator"] if row["threshold"] is None else f"{row['estimator']}@{row['threshold']:g}"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -400,6 +404,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench_sub = bench.add_subparsers(dest="bench", required=True)
     quality = bench_sub.add_parser("quality", help="estimators side by side on the reach suite")
     quality.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
+    quality.add_argument("--sessions", nargs="+", metavar="DIR",
+                         help="score on recorded sessions instead of the reach suite: folders with trace.csv, "
+                              "goals.json and reaches.csv (every hair run folder is one)")
     quality.add_argument("--estimators", help="comma-separated names (default: all)")
     quality.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
     quality.add_argument("--seed", type=int, default=0)

@@ -33,7 +33,7 @@ from hair.sim.sensors import HmdSensors
 from hair.sim.workcell import Workcell
 from hair.survey import SurveyConfig
 from hair.survey import survey as survey_cell
-from hair.trace import write_estimates, write_trace
+from hair.trace import LabelledReach, write_estimates, write_goals, write_reaches, write_trace
 from hair.types import Action, Estimate, Observation
 
 __all__ = ["RunResult", "run_scenario", "score_reaches"]
@@ -49,6 +49,7 @@ class RunResult:
     summary: dict[str, Any]
     coworker: Coworker | None = None
     actions: list[Action] = dataclasses.field(default_factory=list)
+    goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
 
 
 def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
@@ -253,7 +254,7 @@ def run_scenario(
             summary["survey"] = surveyed.summary(layout)
         if coworker is not None and coworker.ticks:
             summary["robot"] = coworker.summary()
-        result = RunResult(estimates, observations, truth, summary, coworker, actions)
+        result = RunResult(estimates, observations, truth, summary, coworker, actions, estimator.goals)
         if out is not None:
             write_run(result, out)
     return result
@@ -328,13 +329,17 @@ def _action_summary(actions: list[Action], truth: list[str | None], motion) -> d
 
 def write_run(result: RunResult, out: str | Path) -> Path:
     """Write summary.json, estimates.csv (per-sample probabilities), trace.csv (what the HMD saw,
-    replayable with ``hair estimate``) and, with an arm, cue.wav (the goal hologram's spatial sound as
-    the worker first heard it) into ``out``."""
+    replayable with ``hair estimate``), goals.json (the estimator's goal points), reaches.csv (the
+    scripted reaches, so the folder is a session ``hair bench quality --sessions`` scores) and, with an
+    arm, cue.wav (the goal hologram's spatial sound as the worker first heard it) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
     write_estimates(out / "estimates.csv", result.estimates, result.actions or None)
     write_trace(out / "trace.csv", result.observations)
+    write_goals(out / "goals.json", result.goals)
+    write_reaches(out / "reaches.csv", [LabelledReach(r["t_start"], r["t_end"], r["goal"])
+                                        for r in result.summary.get("reaches", [])])
     if result.coworker is not None:
         cue = next((tk.cue for tk in result.coworker.ticks if tk.cue is not None), None)
         if cue is not None:

@@ -15,23 +15,33 @@ the hand action; all 63 cells empty or all numbers. Traces written by ``hair run
 
 Goals file, JSON (``{"goals": [{"id": "cube", "position": [x, y, z]}, ...]}``) or TOML
 (``[[goals]]`` tables with ``id`` and ``position``), chosen by the file extension.
+
+Reaches file (the ground truth of a trace, for scoring estimators on it; ``#`` lines are comments)::
+
+    t_start,t_end,goal
+    0.5,1.7,cylinder
+    2.65,3.85,cube
+
+one row per reach: when the hand set off and when it arrived [s, the trace's clock], and its goal.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import tomllib
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from hair.errors import HairError, TraceFormatError
 from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["TRACE_COLUMNS", "KEYPOINT_COLUMNS", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
+__all__ = ["TRACE_COLUMNS", "KEYPOINT_COLUMNS", "REACH_COLUMNS", "LabelledReach", "read_reaches", "write_reaches", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
            "write_goals", "write_estimates"]
 
 TRACE_COLUMNS = (
@@ -209,3 +219,56 @@ def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Se
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
             writer.writerow(estimate_row(e, None if actions is None else actions[k]))
+
+
+REACH_COLUMNS = ("t_start", "t_end", "goal")
+
+
+class LabelledReach(NamedTuple):
+    """One labelled reach of a session: its time span [s] and its true goal."""
+
+    t_start: float
+    t_end: float
+    goal: str
+
+
+def read_reaches(path: str | Path) -> list[LabelledReach]:
+    """Read a reaches file (``t_start,t_end,goal`` rows; ``#`` lines are comments)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise TraceFormatError(f"reaches file {path} does not exist") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TraceFormatError(f"reaches file {path} cannot be read: {exc}") from exc
+    rows = [(k, line) for k, line in enumerate(text.splitlines(), 1) if line.strip() and not line.lstrip().startswith("#")]
+    if not rows or [c.strip() for c in rows[0][1].split(",")] != list(REACH_COLUMNS):
+        raise TraceFormatError(f"reaches file {path}: the first line must be the header {','.join(REACH_COLUMNS)}")
+    out = []
+    for k, line in rows[1:]:
+        cells = next(csv.reader(io.StringIO(line)))
+        where = f"reaches file {path}, line {k}"
+        if len(cells) != 3:
+            raise TraceFormatError(f"{where}: expected 3 cells (t_start,t_end,goal), got {len(cells)}: {line!r}")
+        try:
+            t0, t1 = float(cells[0]), float(cells[1])
+        except ValueError:
+            raise TraceFormatError(f"{where}: t_start and t_end must be numbers, got {cells[0]!r}, {cells[1]!r}") from None
+        if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
+            raise TraceFormatError(f"{where}: need finite t_start < t_end, got t_start={t0!r}, t_end={t1!r}")
+        goal = cells[2].strip()
+        if not goal:
+            raise TraceFormatError(f"{where}: goal is empty")
+        out.append(LabelledReach(t0, t1, goal))
+    return out
+
+
+def write_reaches(path: str | Path, reaches: Sequence[LabelledReach]) -> Path:
+    """Write a reaches file that :func:`read_reaches` reads."""
+    path = Path(path)
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(REACH_COLUMNS)
+        for r in reaches:
+            writer.writerow([f"{r.t_start:.6f}", f"{r.t_end:.6f}", r.goal])
+    return path

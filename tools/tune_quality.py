@@ -13,7 +13,9 @@ round around it (``--trials 150 --seed 12``) found none better. The peers came f
 --peer-trials 60 --seed 2`` (every estimator by the same score; the shortfall term is zero at the
 ``hair`` optimum). ``--dominance`` also penalises the distance behind the best peer on each measure.
 
-    python tools/tune_quality.py [--trials 150] [--seed 1]
+    python tools/tune_quality.py [--trials 150] [--seed 1] [--sessions DIR ...]
+
+With ``--sessions``, the search runs on your own recorded sessions (see hair.bench.sessions) instead.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ import numpy as np
 from hair.bench import quality
 from hair.bench.quality import Entry, evaluate, summarise
 from hair.bench.reaches import make_suite
+from hair.bench.sessions import load_sessions
 
 
 WRONG_WEIGHT = quality.WRONG_WEIGHT
@@ -153,6 +156,9 @@ def main() -> None:
     parser.add_argument("--around", action="store_true", help="search near the current hair preset")
     parser.add_argument("--wrong-weight", type=float, default=quality.WRONG_WEIGHT,
                         help="weight of wrong commits in the score")
+    parser.add_argument("--sessions", nargs="+", metavar="DIR",
+                        help="tune on recorded sessions (folders with trace.csv, goals.json, reaches.csv) instead "
+                             "of the suite's tuning half")
     parser.add_argument("--dominance", action="store_true",
                         help="penalise 10 x the distance behind the best peer on each measure (peers at their "
                              "best thresholds, on the tuning half)")
@@ -162,8 +168,12 @@ def main() -> None:
     global WRONG_WEIGHT, SHORTFALL
     WRONG_WEIGHT, SHORTFALL = args.wrong_weight, args.shortfall
     rng = np.random.default_rng(args.seed)
-    reaches = make_suite(split="tune")
-    print(f"tuning on {len(reaches)} reaches of the tuning half")
+    if args.sessions:
+        reaches = load_sessions(args.sessions)
+        print(f"tuning on {len(reaches)} reaches of {len(args.sessions)} recorded session(s)")
+    else:
+        reaches = make_suite(split="tune")
+        print(f"tuning on {len(reaches)} reaches of the tuning half")
     if args.dominance:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
@@ -174,7 +184,7 @@ def main() -> None:
     if args.only in (None, "peers"):
         for name, space in PEER_SPACES.items():
             results[name] = _search(name, lambda p, n=name: Entry(n, peer=n, params=p), space, reaches, args.peer_trials, rng)
-    print("\nbest on the tuning half:")
+    print("\nbest on the " + ("recorded sessions:" if args.sessions else "tuning half:"))
     for name, (params, row) in results.items():
         print(f"  {name}: {params}  ->  {row['estimator']}: acc {row['final_accuracy']:.3f}, lock "
               f"{row['median_lock_fraction']:.3f}, wrong {row['wrong_commits']:.3f}")

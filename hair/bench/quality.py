@@ -23,7 +23,7 @@ from hair.estimation import GoalEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 
-__all__ = ["Entry", "ESTIMATORS", "GROUPS", "MEASURES", "THRESHOLDS", "WRONG_WEIGHT", "best_threshold", "score", "evaluate", "head_to_head",
+__all__ = ["Entry", "ESTIMATORS", "MEASURES", "THRESHOLDS", "WRONG_WEIGHT", "best_threshold", "score", "evaluate", "head_to_head", "label",
            "resolve", "summarise", "write_csv", "plot_summary"]
 
 THRESHOLDS = (0.5, 0.7, 0.9)
@@ -36,7 +36,6 @@ def score(row: dict[str, Any], wrong_weight: float = WRONG_WEIGHT) -> float:
     """The tuning score of a summary row: final accuracy - median lock fraction - w x wrong commits."""
     return row["final_accuracy"] - row["median_lock_fraction"] - wrong_weight * row["wrong_commits"]
 
-GROUPS = ("layout", "goals", "spacing", "rate", "noise", "gaze", "path")
 
 
 @dataclass(frozen=True)
@@ -116,7 +115,8 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     return rows
 
 
-def _label(row: dict[str, Any]) -> str:
+def label(row: dict[str, Any]) -> str:
+    """An evaluate() row's estimator label: its name, with @threshold for a peer."""
     return row["estimator"] if row["threshold"] is None else f"{row['estimator']}@{row['threshold']:g}"
 
 
@@ -124,11 +124,11 @@ def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dic
     """Metrics per estimator (and per value of the condition group ``by``)."""
     buckets: dict[tuple, list] = defaultdict(list)
     for row in rows:
-        buckets[(_label(row), row[by] if by else "all")].append(row)
+        buckets[(label(row), row[by] if by else "all")].append(row)
     out = []
-    for (label, group), items in buckets.items():
+    for (name, group), items in buckets.items():
         out.append({
-            "estimator": label, "group": group, "reaches": len(items),
+            "estimator": name, "group": group, "reaches": len(items),
             "final_accuracy": sum(r["final_correct"] for r in items) / len(items),
             "median_lock_fraction": statistics.median(r["lock_fraction"] for r in items),
             # The mean as well: with half the reaches locking at once (gaze) and half late, the median

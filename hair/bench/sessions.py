@@ -1,0 +1,83 @@
+"""Recorded sessions as reaches of the quality benchmark: compare and tune estimators on your own data.
+
+A session is a folder with the HMD trace (``trace.csv``, the format of :mod:`hair.trace`), the goals
+(``goals.json`` or ``goals.toml``) and the labelled reaches (``reaches.csv``, see :mod:`hair.trace`):
+one row per reach, from when the hand set off to when it arrived [s, the trace's clock], and the goal
+it went for. ``hair run`` writes all three into its run folder, so every run is a session; for real HMD
+data, label the reaches by hand or from the task log. The estimators run over the whole trace, as they
+would live, and each reach is scored on its own samples, as ``hair run`` scores its reaches.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from hair.bench.reaches import Reach
+from hair.errors import InvalidInputError, TraceFormatError
+from hair.trace import read_goals, read_reaches, read_trace
+
+__all__ = ["SessionCondition", "load_session", "load_sessions"]
+
+class SessionCondition(NamedTuple):
+    """The condition of a recorded reach: which session it is from, and whether the HMD saw the gaze."""
+
+    session: str
+    gaze: bool
+
+    def groups(self) -> dict[str, str]:
+        """The groups a report breaks results down by (as :meth:`hair.bench.reaches.Condition.groups`)."""
+        return {"session": self.session, "gaze": "gaze" if self.gaze else "no gaze"}
+
+
+def _goals_file(folder: Path) -> Path:
+    for name in ("goals.json", "goals.toml"):
+        if (folder / name).exists():
+            return folder / name
+    raise TraceFormatError(f"session {folder} has no goals.json or goals.toml")
+
+
+def load_session(folder: str | Path) -> list[Reach]:
+    """The labelled reaches of one session folder as :class:`~hair.bench.reaches.Reach` es.
+
+    Each reach carries the trace from its start to the reach's end and is scored from its first sample
+    at or after ``t_start``, so an estimator sees what came before the reach, as it would live.
+
+    Raises:
+        TraceFormatError: A file is missing or malformed, or a reach names a goal the goals file lacks
+            or lies outside the trace.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise TraceFormatError(f"session {folder} is not a folder (it needs trace.csv, goals.json and reaches.csv)")
+    observations = read_trace(folder / "trace.csv")
+    goals = tuple(read_goals(_goals_file(folder)))
+    labelled = read_reaches(folder / "reaches.csv")
+    ids = [g.id for g in goals]
+    times = np.array([o.t for o in observations])
+    out = []
+    for k, lab in enumerate(labelled, 1):
+        where = f"session {folder}, reach {k} ({lab.t_start:g}-{lab.t_end:g} s)"
+        if lab.goal not in ids:
+            raise TraceFormatError(f"{where}: unknown goal {lab.goal!r}; goals: {ids}")
+        start = int(np.searchsorted(times, lab.t_start - 1e-9))
+        end = int(np.searchsorted(times, lab.t_end + 1e-9, side="right"))
+        if end - start < 1:
+            span = f"{times[0]:g}-{times[-1]:g} s" if times.size else "empty"
+            raise TraceFormatError(f"{where}: no trace sample in it (the trace spans {span})")
+        gaze = any(o.gaze is not None for o in observations[start:end])
+        out.append(Reach(SessionCondition(folder.name, gaze), goals, lab.goal, tuple(observations[:end]), start))
+    return out
+
+
+def load_sessions(folders: Sequence[str | Path]) -> list[Reach]:
+    """:func:`load_session` of each folder, in order; at least one reach in all."""
+    if not folders:
+        raise InvalidInputError("sessions: give at least one session folder")
+    reaches = [r for folder in folders for r in load_session(folder)]
+    if not reaches:
+        raise InvalidInputError(f"sessions {[str(f) for f in folders]} hold no labelled reach")
+    return reaches

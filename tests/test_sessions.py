@@ -1,0 +1,112 @@
+"""Recorded sessions in the quality benchmark: a run folder is a session, scored as the run scored it."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from hair.bench.quality import ESTIMATORS
+from hair.bench.sessions import load_session, load_sessions
+from hair.cli import main
+from hair.errors import InvalidInputError, TraceFormatError
+from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.runner import run_scenario, write_run
+from hair.scenario import load_scenario
+from hair.sim.layout import load_layout
+from hair.trace import LabelledReach, read_goals, read_reaches, write_reaches
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    """paper_test1 with the paper preset, written as a run folder."""
+    out = tmp_path_factory.mktemp("paper_test1")
+    result = run_scenario(load_scenario("paper_test1"), seed=0, preset="paper", record=False)
+    write_run(result, out)
+    return out, result.summary
+
+
+def test_a_run_folder_is_a_session_with_the_scripted_reaches_and_goal_points(session):
+    out, summary = session
+    reaches = read_reaches(out / "reaches.csv")
+    assert [r.goal for r in reaches] == ["cylinder", "cube", "sphere"]
+    assert [(r.t_start, r.t_end) for r in reaches] == [(s["t_start"], s["t_end"]) for s in summary["reaches"]]
+    layout = {g.id: g.position for g in load_layout("paper_arc").goals}
+    for goal in read_goals(out / "goals.json"):
+        np.testing.assert_allclose(goal.position, layout[goal.id], atol=1e-6)
+
+
+def test_scoring_a_session_gives_what_the_run_measured(session):
+    """The benchmark replays the recorded trace over the whole session and scores each reach's samples:
+    the paper preset's final estimate, lock fraction and wrong commit per reach are the run's own."""
+    out, summary = session
+    reaches = load_session(out)
+    assert [r.truth for r in reaches] == ["cylinder", "cube", "sphere"]
+    assert all(r.condition.groups() == {"session": out.name, "gaze": "gaze"} for r in reaches)
+    for reach, scored in zip(reaches, summary["reaches"]):
+        states = ESTIMATORS["paper"].states(reach)[None]
+        assert states[-1] == scored["final_estimate"]
+        assert wrong_commit(states, reach.truth) == scored["wrong_commit"]
+        assert lock_fraction(states, reach.truth) == pytest.approx(scored["lock_fraction"], abs=0.02)
+    # Not every reach of the paper preset locks at once, so the comparison above is not trivially 0 = 0.
+    assert max(s["lock_fraction"] for s in summary["reaches"]) > 0.05
+
+
+def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, capsys):
+    out, _ = session
+    assert main(["bench", "quality", "--sessions", str(out), "--estimators", "hair,paper,gaze_only",
+                 "--out", str(tmp_path), "--quiet"]) == 0
+    printed = capsys.readouterr().out
+    assert "3 reaches of 1 session(s)" in printed and "by session" in printed
+    with open(tmp_path / "quality_sessions.csv") as fh:
+        rows = {(r["estimator"], r["group"]): r for r in csv.DictReader(fh)}
+    assert float(rows[("hair", "all")]["final_accuracy"]) == 1.0
+    assert rows[("paper", out.name)]["reaches"] == "3"
+    assert (tmp_path / "quality_sessions.png").stat().st_size > 0
+
+
+def test_reaches_files_round_trip_and_reject_bad_rows(tmp_path):
+    path = write_reaches(tmp_path / "reaches.csv", [LabelledReach(0.5, 1.25, "cube"), LabelledReach(2.0, 3.0, "sphere")])
+    assert read_reaches(path) == [LabelledReach(0.5, 1.25, "cube"), LabelledReach(2.0, 3.0, "sphere")]
+    cases = {
+        "t_start,t_end\n": "the first line must be the header t_start,t_end,goal",
+        "t_start,t_end,goal\n# a comment\n0.5,abc,cube\n": r"line 3: t_start and t_end must be numbers, got '0.5', 'abc'",
+        "t_start,t_end,goal\n1.0,0.5,cube\n": r"line 2: need finite t_start < t_end, got t_start=1.0, t_end=0.5",
+        "t_start,t_end,goal\n0.1,0.5\n": r"line 2: expected 3 cells",
+        "t_start,t_end,goal\n0.1,0.5, \n": r"line 2: goal is empty",
+    }
+    for text, message in cases.items():
+        path.write_text(text)
+        with pytest.raises(TraceFormatError, match=message):
+            read_reaches(path)
+    with pytest.raises(TraceFormatError, match="does not exist"):
+        read_reaches(tmp_path / "missing.csv")
+
+
+def test_a_broken_session_names_what_is_wrong(session, tmp_path):
+    out, _ = session
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "trace.csv").write_bytes((out / "trace.csv").read_bytes())
+    (broken / "goals.json").write_bytes((out / "goals.json").read_bytes())
+    write_reaches(broken / "reaches.csv", [LabelledReach(0.5, 1.0, "mug")])
+    with pytest.raises(TraceFormatError, match=r"reach 1 \(0.5-1 s\): unknown goal 'mug'; goals: \['cylinder'"):
+        load_session(broken)
+    write_reaches(broken / "reaches.csv", [LabelledReach(50.0, 51.0, "cube")])
+    with pytest.raises(TraceFormatError, match=r"no trace sample in it \(the trace spans 0-"):
+        load_session(broken)
+    (broken / "goals.json").unlink()
+    with pytest.raises(TraceFormatError, match="has no goals.json or goals.toml"):
+        load_session(broken)
+    with pytest.raises(TraceFormatError, match="is not a folder"):
+        load_session(tmp_path / "nowhere")
+    with pytest.raises(InvalidInputError, match="at least one session folder"):
+        load_sessions([])
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    for name in ("trace.csv", "goals.json"):
+        (empty / name).write_bytes((out / name).read_bytes())
+    write_reaches(empty / "reaches.csv", [])
+    with pytest.raises(InvalidInputError, match="hold no labelled reach"):
+        load_sessions([empty])
+    assert json.loads((out / "goals.json").read_text())["goals"][0]["id"] == "cylinder"
