@@ -47,14 +47,18 @@ class Entry:
     params: dict[str, Any] = field(default_factory=dict)
     peer: str | None = None
 
-    def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
-        """Scored states of one reach: {None: states} for an HMM, {threshold: states} for a peer."""
-        ids = [g.id for g in reach.goals]
+    def timeline(self, goals: Sequence, observations: Sequence, thresholds: Sequence[float] = THRESHOLDS
+                 ) -> dict[float | None, list[str]]:
+        """States at every sample of a trace: {None: states} for an HMM, {threshold: states} for a peer."""
         if self.preset is not None:
-            estimates = GoalEstimator(reach.goals, preset=self.preset, **self.params).run(reach.observations)
-            return {None: [e.state for e in estimates[reach.start:]]}
-        post = PEERS[self.peer](**self.params).posteriors(reach.goals, reach.observations)[reach.start:]
-        return {thr: commit(post, ids, thr) for thr in thresholds}
+            estimates = GoalEstimator(goals, preset=self.preset, **self.params).run(observations)
+            return {None: [e.state for e in estimates]}
+        post = PEERS[self.peer](**self.params).posteriors(goals, observations)
+        return {thr: commit(post, [g.id for g in goals], thr) for thr in thresholds}
+
+    def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
+        """Scored states of one reach (its samples from ``start`` to ``end``)."""
+        return {k: v[reach.start:reach.end] for k, v in self.timeline(reach.goals, reach.observations, thresholds).items()}
 
 
 ESTIMATORS: dict[str, Entry] = {
@@ -99,10 +103,15 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     """One row per (estimator, threshold, reach): final_correct, lock_fraction, wrong_commit, groups."""
     rows = []
     start = time.perf_counter()
+    last: dict[int, tuple[Sequence, dict]] = {}  # per entry: the trace it last ran on, and its timeline
     for k, reach in enumerate(reaches):
         groups = reach.condition.groups()
-        for entry in entries:
-            for thr, states in entry.states(reach, thresholds).items():
+        for i, entry in enumerate(entries):
+            # Reaches of one recorded session share their trace: each estimator runs over it once.
+            if i not in last or last[i][0] is not reach.observations:
+                last[i] = (reach.observations, entry.timeline(reach.goals, reach.observations, thresholds))
+            for thr, timeline in last[i][1].items():
+                states = timeline[reach.start:reach.end]
                 rows.append({
                     "estimator": entry.name, "threshold": thr, "reach": k,
                     "final_correct": bool(states and states[-1] == reach.truth),

@@ -69,14 +69,16 @@ class Condition:
 
 
 class Reach(NamedTuple):
-    """One reach: its conditions, goals, the true goal, the HMD samples, and from which sample on the
-    reach is scored (the hand sets off there; the samples before are the worker at rest)."""
+    """One reach: its conditions, goals, the true goal, the HMD samples, and which samples are scored:
+    from ``start`` (the hand sets off there; the samples before are the worker at rest) to ``end``
+    (exclusive; None: the last sample)."""
 
     condition: Condition
     goals: tuple[Goal, ...]
     truth: str
     observations: tuple[Observation, ...]
     start: int
+    end: int | None = None
 
 
 def goal_layout(layout: str, count: int, spacing: float) -> list[Goal]:

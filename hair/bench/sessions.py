@@ -43,8 +43,8 @@ def _goals_file(folder: Path) -> Path:
 def load_session(folder: str | Path) -> list[Reach]:
     """The labelled reaches of one session folder as :class:`~hair.bench.reaches.Reach` es.
 
-    Each reach carries the trace from its start to the reach's end and is scored from its first sample
-    at or after ``t_start``, so an estimator sees what came before the reach, as it would live.
+    The reaches share the whole trace and are each scored on their samples from ``t_start`` to ``t_end``:
+    an estimator runs over the session once, as it would live, and sees what came before each reach.
 
     Raises:
         TraceFormatError: A file is missing or malformed, or a reach names a goal the goals file lacks
@@ -57,6 +57,7 @@ def load_session(folder: str | Path) -> list[Reach]:
     goals = tuple(read_goals(_goals_file(folder)))
     labelled = read_reaches(folder / "reaches.csv")
     ids = [g.id for g in goals]
+    trace = tuple(observations)  # one trace for all its reaches: the benchmark runs each estimator over it once
     times = np.array([o.t for o in observations])
     out = []
     for k, lab in enumerate(labelled, 1):
@@ -69,7 +70,7 @@ def load_session(folder: str | Path) -> list[Reach]:
             span = f"{times[0]:g}-{times[-1]:g} s" if times.size else "empty"
             raise TraceFormatError(f"{where}: no trace sample in it (the trace spans {span})")
         gaze = any(o.gaze is not None for o in observations[start:end])
-        out.append(Reach(SessionCondition(folder.name, gaze), goals, lab.goal, tuple(observations[:end]), start))
+        out.append(Reach(SessionCondition(folder.name, gaze), goals, lab.goal, trace, start, end))
     return out
 
 
