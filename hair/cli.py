@@ -303,8 +303,8 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import (best_threshold, evaluate, head_to_head, label, plot_summary, resolve, summarise,
-                                    write_csv)
+    from hair.bench.quality import (best_threshold, evaluate, head_to_head, label, plot_summary, plot_tradeoff, resolve,
+                                    summarise, write_csv)
     from hair.bench.reaches import make_suite
     from hair.bench.sessions import load_sessions
 
@@ -347,7 +347,8 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
     png = plot_summary(overall, out / f"quality_{tag}.png", title=title)
-    print(f"\nwrote {csv_path} and {png}")
+    tradeoff = plot_tradeoff(overall, out / f"quality_{tag}_tradeoff.png", title=title)
+    print(f"\nwrote {csv_path}, {png} and {tradeoff}")
     return 0
 
 

@@ -62,7 +62,11 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
         rows = {(r["estimator"], r["group"]): r for r in csv.DictReader(fh)}
     assert float(rows[("hair", "all")]["final_accuracy"]) == 1.0
     assert rows[("paper", out.name)]["reaches"] == "3"
-    assert (tmp_path / "quality_sessions.png").stat().st_size > 0
+    from PIL import Image
+
+    for name in ("quality_sessions.png", "quality_sessions_tradeoff.png"):
+        with Image.open(tmp_path / name) as image:
+            assert image.size[0] > 500 and image.size[1] > 300
 
 
 def test_reaches_files_round_trip_and_reject_bad_rows(tmp_path):
