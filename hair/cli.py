@@ -188,10 +188,9 @@ def _cmd_detect(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from hair.estimation import resolve_params
+    from hair.record import RecordConfig, grpc_url
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
-
-    from hair.record import RecordConfig, grpc_url
 
     scenario = load_scenario(args.scenario)
     if args.connect is not None:
@@ -303,8 +302,17 @@ def _cmd_list(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import (best_threshold, evaluate, head_to_head, label, plot_summary, plot_tradeoff, resolve,
-                                    summarise, write_csv)
+    from hair.bench.quality import (
+        best_threshold,
+        evaluate,
+        head_to_head,
+        label,
+        plot_summary,
+        plot_tradeoff,
+        resolve,
+        summarise,
+        write_csv,
+    )
     from hair.bench.reaches import make_suite
     from hair.bench.sessions import load_sessions
 

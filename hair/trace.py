@@ -41,8 +41,22 @@ import numpy as np
 from hair.errors import HairError, TraceFormatError
 from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["TRACE_COLUMNS", "KEYPOINT_COLUMNS", "REACH_COLUMNS", "LabelledReach", "read_reaches", "write_reaches", "estimate_header", "estimate_row", "iter_trace", "read_trace", "write_trace", "read_goals",
-           "write_goals", "write_estimates"]
+__all__ = [
+    "KEYPOINT_COLUMNS",
+    "REACH_COLUMNS",
+    "TRACE_COLUMNS",
+    "LabelledReach",
+    "estimate_header",
+    "estimate_row",
+    "iter_trace",
+    "read_goals",
+    "read_reaches",
+    "read_trace",
+    "write_estimates",
+    "write_goals",
+    "write_reaches",
+    "write_trace",
+]
 
 TRACE_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "gaze_x", "gaze_y", "gaze_z", "hand_x", "hand_y", "hand_z",
@@ -236,11 +250,9 @@ def read_reaches(path: str | Path) -> list[LabelledReach]:
     """Read a reaches file (``t_start,t_end,goal`` rows; ``#`` lines are comments)."""
     path = Path(path)
     try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise TraceFormatError(f"reaches file {path} does not exist") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TraceFormatError(f"reaches file {path} cannot be read: {exc}") from exc
+        text = _read(path, "reaches file").decode()
+    except UnicodeDecodeError as exc:
+        raise TraceFormatError(f"reaches file {path} is not text: {exc}") from exc
     rows = [(k, line) for k, line in enumerate(text.splitlines(), 1) if line.strip() and not line.lstrip().startswith("#")]
     if not rows or [c.strip() for c in rows[0][1].split(",")] != list(REACH_COLUMNS):
         raise TraceFormatError(f"reaches file {path}: the first line must be the header {','.join(REACH_COLUMNS)}")

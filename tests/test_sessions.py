@@ -83,7 +83,7 @@ def test_reaches_files_round_trip_and_reject_bad_rows(tmp_path):
         path.write_text(text)
         with pytest.raises(TraceFormatError, match=message):
             read_reaches(path)
-    with pytest.raises(TraceFormatError, match="does not exist"):
+    with pytest.raises(TraceFormatError, match="cannot read reaches file .*missing.csv: No such file"):
         read_reaches(tmp_path / "missing.csv")
 
 

@@ -30,7 +30,6 @@ from hair.bench.quality import Entry, evaluate, summarise
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions
 
-
 WRONG_WEIGHT = quality.WRONG_WEIGHT
 TARGETS = {"final_accuracy": 0.98, "median_lock_fraction": 0.30, "wrong_commits": 0.02}
 SHORTFALL = False

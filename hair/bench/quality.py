@@ -23,8 +23,23 @@ from hair.estimation import GoalEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 
-__all__ = ["Entry", "ESTIMATORS", "MEASURES", "THRESHOLDS", "WRONG_WEIGHT", "best_threshold", "score", "evaluate", "head_to_head", "label", "plot_tradeoff",
-           "resolve", "summarise", "write_csv", "plot_summary"]
+__all__ = [
+    "ESTIMATORS",
+    "MEASURES",
+    "THRESHOLDS",
+    "WRONG_WEIGHT",
+    "Entry",
+    "best_threshold",
+    "evaluate",
+    "head_to_head",
+    "label",
+    "plot_summary",
+    "plot_tradeoff",
+    "resolve",
+    "score",
+    "summarise",
+    "write_csv",
+]
 
 THRESHOLDS = (0.5, 0.7, 0.9)
 WRONG_WEIGHT = 10.0

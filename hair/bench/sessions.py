@@ -22,6 +22,7 @@ from hair.trace import read_goals, read_reaches, read_trace
 
 __all__ = ["SessionCondition", "load_session", "load_sessions"]
 
+
 class SessionCondition(NamedTuple):
     """The condition of a recorded reach: which session it is from, and whether the HMD saw the gaze."""
 
@@ -53,12 +54,11 @@ def load_session(folder: str | Path) -> list[Reach]:
     folder = Path(folder)
     if not folder.is_dir():
         raise TraceFormatError(f"session {folder} is not a folder (it needs trace.csv, goals.json and reaches.csv)")
-    observations = read_trace(folder / "trace.csv")
+    trace = tuple(read_trace(folder / "trace.csv"))  # one for all its reaches: each estimator runs over it once
     goals = tuple(read_goals(_goals_file(folder)))
     labelled = read_reaches(folder / "reaches.csv")
     ids = [g.id for g in goals]
-    trace = tuple(observations)  # one trace for all its reaches: the benchmark runs each estimator over it once
-    times = np.array([o.t for o in observations])
+    times = np.array([o.t for o in trace])
     out = []
     for k, lab in enumerate(labelled, 1):
         where = f"session {folder}, reach {k} ({lab.t_start:g}-{lab.t_end:g} s)"
@@ -69,7 +69,7 @@ def load_session(folder: str | Path) -> list[Reach]:
         if end - start < 1:
             span = f"{times[0]:g}-{times[-1]:g} s" if times.size else "empty"
             raise TraceFormatError(f"{where}: no trace sample in it (the trace spans {span})")
-        gaze = any(o.gaze is not None for o in observations[start:end])
+        gaze = any(o.gaze is not None for o in trace[start:end])
         out.append(Reach(SessionCondition(folder.name, gaze), goals, lab.goal, trace, start, end))
     return out
 

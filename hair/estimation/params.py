@@ -17,7 +17,7 @@ from typing import Any, Literal
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation.hmm import Transition
 
-__all__ = ["EstimatorParams", "PRESETS", "Decoder", "resolve_params"]
+__all__ = ["PRESETS", "Decoder", "EstimatorParams", "resolve_params"]
 
 Decoder = Literal["viterbi", "forward"]
 

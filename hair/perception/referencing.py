@@ -21,7 +21,7 @@ from hair.errors import HairError, InvalidInputError
 from hair.perception.cloud import check_points, check_pose
 from hair.types import check_number
 
-__all__ = ["Referencing", "ReferencingError", "reference", "perturb_pose", "pose_error", "crop", "drop_support"]
+__all__ = ["Referencing", "ReferencingError", "crop", "drop_support", "perturb_pose", "pose_error", "reference"]
 
 CORR = 2.0
 """Correspondences count up to this many voxels apart at each level of the registration."""
@@ -252,4 +252,4 @@ def _register(near: np.ndarray, model: np.ndarray, tree, start: np.ndarray, leve
     rmse = float(math.sqrt(sq[inliers].mean())) if inliers.any() else math.inf
     T = _invert(T_base_cloud)
     dt, dr = pose_error(guess, T)
-    return Referencing(T, fitness, rmse, int(inliers.sum()), int(len(near)), iterations, converged, dt, dr)
+    return Referencing(T, fitness, rmse, int(inliers.sum()), len(near), iterations, converged, dt, dr)
