@@ -49,8 +49,13 @@ def behind_frontier(row: dict) -> float:
     return sum(max(0.0, sense * (FRONTIER[key] - row[key])) for key, sense in quality.MEASURES if key in FRONTIER)
 
 
+MEAN_WEIGHT = 0.0
+"""With --mean-weight: how many points one unit of the mean lock fraction costs (the median alone is set
+by the gaze reaches and never sees how late the reaches without gaze lock)."""
+
+
 def _score(row: dict) -> float:
-    base = quality.score(row, WRONG_WEIGHT)
+    base = quality.score(row, WRONG_WEIGHT) - MEAN_WEIGHT * row["mean_lock_fraction"]
     if SHORTFALL:
         base -= 10.0 * shortfall(row)
     return base - 10.0 * behind_frontier(row) if FRONTIER else base
@@ -158,14 +163,16 @@ def main() -> None:
     parser.add_argument("--sessions", nargs="+", metavar="DIR",
                         help="tune on recorded sessions (folders with trace.csv, goals.json, reaches.csv) instead "
                              "of the suite's tuning half")
+    parser.add_argument("--mean-weight", type=float, default=0.0,
+                        help="also subtract this many times the mean lock fraction from the score")
     parser.add_argument("--dominance", action="store_true",
                         help="penalise 10 x the distance behind the best peer on each measure (peers at their "
                              "best thresholds, on the tuning half)")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
-    global WRONG_WEIGHT, SHORTFALL
-    WRONG_WEIGHT, SHORTFALL = args.wrong_weight, args.shortfall
+    global WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT
+    WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT = args.wrong_weight, args.shortfall, args.mean_weight
     rng = np.random.default_rng(args.seed)
     if args.sessions:
         reaches = load_sessions(args.sessions)
