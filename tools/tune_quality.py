@@ -151,6 +151,50 @@ def _search(name, make_entry, space, reaches, trials, rng):
     return best
 
 
+COORDINATES = ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "min_step", "alpha", "beta",
+               "unknown_floor", "dwell", "hand_tau", "gaze_dt", "commit", "commit_no_gaze")
+"""The ``hair`` parameters --coordinate moves one at a time."""
+
+
+def _coordinate(reaches, passes: int) -> tuple[dict, dict]:
+    """Coordinate search from the current ``hair`` preset: each parameter in turn scaled by 0.7, 0.85,
+    1.15 and 1.3 (commitment thresholds moved by -0.04 to +0.04), the others kept; a move is kept when it
+    raises the score. The random search moves every parameter at once and rarely finds a single one's
+    better value."""
+    import dataclasses
+
+    from hair.estimation.params import HAIR
+
+    params = dataclasses.asdict(HAIR)
+
+    def run(p: dict) -> dict:
+        return summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)]))[0]
+
+    best_row = run(params)
+    print(f"  start: score {_score(best_row):.3f}", flush=True)
+    for k in range(passes):
+        moved = False
+        for key in COORDINATES:
+            if key.startswith("commit"):
+                candidates = [round(min(0.99, max(0.5, params[key] + d)), 3) for d in (-0.04, -0.02, 0.02, 0.04)]
+            else:
+                candidates = [round(params[key] * f, 4) for f in (0.7, 0.85, 1.15, 1.3)]
+            for value in candidates:
+                trial = {**params, key: value}
+                try:
+                    row = run(trial)
+                except ValueError:  # e.g. a beta the transition cannot take
+                    continue
+                if _score(row) > _score(best_row) + 1e-9:
+                    params, best_row, moved = trial, row, True
+                    print(f"  pass {k}: {key} = {value}: score {_score(row):.3f}  acc {row['final_accuracy']:.3f} lock "
+                          f"{row['median_lock_fraction']:.3f} wrong {row['wrong_commits']:.3f} mean "
+                          f"{row['mean_lock_fraction']:.3f}", flush=True)
+        if not moved:
+            break
+    return params, best_row
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--trials", type=int, default=150)
@@ -158,6 +202,8 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--only", choices=["hair", "peers"], default=None)
     parser.add_argument("--around", action="store_true", help="search near the current hair preset")
+    parser.add_argument("--coordinate", type=int, default=0, metavar="PASSES",
+                        help="instead: coordinate search from the current hair preset, at most this many passes")
     parser.add_argument("--wrong-weight", type=float, default=quality.WRONG_WEIGHT,
                         help="weight of wrong commits in the score")
     parser.add_argument("--sessions", nargs="+", metavar="DIR",
@@ -184,10 +230,12 @@ def main() -> None:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
     results = {}
-    if args.only in (None, "hair"):
+    if args.coordinate:
+        results["hair"] = _coordinate(reaches, args.coordinate)
+    elif args.only in (None, "hair"):
         space = _around_hair if args.around else _hair_params
         results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), space, reaches, args.trials, rng)
-    if args.only in (None, "peers"):
+    if args.only in (None, "peers") and not args.coordinate:
         for name, space in PEER_SPACES.items():
             results[name] = _search(name, lambda p, n=name: Entry(n, peer=n, params=p), space, reaches, args.peer_trials, rng)
     print("\nbest on the " + ("recorded sessions:" if args.sessions else "tuning half:"))
