@@ -11,7 +11,10 @@ The current ``hair`` preset came from ``--only hair --around --shortfall --domin
 (around the preset before it, which came from ``--around --shortfall --trials 100 --seed 5``); a second
 round around it (``--trials 150 --seed 12``) found none better. The peers came from ``--only peers
 --peer-trials 60 --seed 2`` (every estimator by the same score; the shortfall term is zero at the
-``hair`` optimum). ``--dominance`` also penalises the distance behind the best peer on each measure.
+``hair`` optimum). ``--dominance`` also penalises the distance behind the best peer on each measure;
+``--mean-weight`` charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time
+from the preset instead: its best on the tuning half (1.000 / 0.020 / 0.000) committed wrongly in 7
+held-out reaches and was not adopted (see the README).
 
     python tools/tune_quality.py [--trials 150] [--seed 1] [--sessions DIR ...]
 
