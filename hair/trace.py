@@ -95,11 +95,7 @@ def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
 def read_trace(path: str | Path) -> list[Observation]:
     """Read a trace CSV into Observations; errors name the file and line."""
     path = Path(path)
-    try:
-        text = _read(path, "trace").decode()
-    except UnicodeDecodeError as exc:
-        raise TraceFormatError(f"trace {path} is not UTF-8 text: {exc}") from exc
-    return list(iter_trace(text.splitlines(), str(path)))
+    return list(iter_trace(_read_text(path, "trace").splitlines(), str(path)))
 
 
 def _read(path: Path, what: str) -> bytes:
@@ -108,6 +104,14 @@ def _read(path: Path, what: str) -> bytes:
         return path.read_bytes()
     except OSError as exc:
         raise TraceFormatError(f"cannot read {what} {path}: {exc.strerror}") from exc
+
+
+def _read_text(path: Path, what: str) -> str:
+    """:func:`_read` decoded as UTF-8, or a TraceFormatError naming ``what`` and the path."""
+    try:
+        return _read(path, what).decode()
+    except UnicodeDecodeError as exc:
+        raise TraceFormatError(f"{what} {path} is not UTF-8 text: {exc}") from exc
 
 
 def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Observation]:
@@ -249,10 +253,7 @@ class LabelledReach(NamedTuple):
 def read_reaches(path: str | Path) -> list[LabelledReach]:
     """Read a reaches file (``t_start,t_end,goal`` rows; ``#`` lines are comments)."""
     path = Path(path)
-    try:
-        text = _read(path, "reaches file").decode()
-    except UnicodeDecodeError as exc:
-        raise TraceFormatError(f"reaches file {path} is not text: {exc}") from exc
+    text = _read_text(path, "reaches file")
     rows = [(k, line) for k, line in enumerate(text.splitlines(), 1) if line.strip() and not line.lstrip().startswith("#")]
     if not rows or [c.strip() for c in rows[0][1].split(",")] != list(REACH_COLUMNS):
         raise TraceFormatError(f"reaches file {path}: the first line must be the header {','.join(REACH_COLUMNS)}")
