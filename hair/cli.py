@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import statistics
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -39,13 +40,21 @@ def _print_segments(estimates, file=None) -> None:
 
 def _cmd_estimate(args: argparse.Namespace) -> int:
     from hair.estimation import GoalEstimator
-    from hair.trace import read_goals, read_trace, write_estimates
+    from hair.estimation.metrics import score_reaches
+    from hair.trace import read_goals, read_reaches, read_trace, write_estimates
 
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
     if args.trace == "-":
+        if args.reaches:
+            raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace)
+    labelled = read_reaches(args.reaches) if args.reaches else None
+    if labelled:
+        unknown = sorted({r.goal for r in labelled} - set(estimator.goal_ids))
+        if unknown:
+            raise InvalidInputError(f"{args.reaches}: unknown goal(s) {unknown}; goals: {list(estimator.goal_ids)}")
     estimates = estimator.run(observations)
     actions = None
     if any(o.keypoints is not None for o in observations):
@@ -59,9 +68,24 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     _print_segments(estimates)
     if actions is not None:
         _print_actions(actions)
+    if labelled is not None:
+        _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled))
     if args.output:
         print(f"wrote {args.output}")
     return 0
+
+
+def _print_scores(scored: list[dict]) -> None:
+    """Per labelled reach and overall: final estimate, lock fraction, wrong commit (DESIGN.md)."""
+    print("reaches (final estimate, lock fraction, wrong commit):")
+    for r in scored:
+        print(f"  {r['t_start']:7.3f} - {r['t_end']:7.3f} s  {r['goal']:<12} final {r['final_estimate']!s:<12} "
+              f"lock {r['lock_fraction']:.3f}  {'WRONG COMMIT' if r['wrong_commit'] else 'no wrong commit'}")
+    if scored:
+        acc = sum(r["final_estimate"] == r["goal"] for r in scored) / len(scored)
+        lock = statistics.median(r["lock_fraction"] for r in scored)
+        wrong = sum(r["wrong_commit"] for r in scored) / len(scored)
+        print(f"  {len(scored)} reaches: final accuracy {acc:.3f}, median lock fraction {lock:.3f}, wrong commits {wrong:.3f}")
 
 
 def _print_actions(actions, file=None) -> None:
@@ -369,6 +393,8 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--goals", required=True, help="goals file (.json or .toml)")
     est.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     est.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
+    est.add_argument("--reaches", help="a reaches file (t_start,t_end,goal rows) to score the replay against: "
+                                       "final estimate, lock fraction and wrong commit per reach")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
     est.set_defaults(func=_cmd_estimate)
 

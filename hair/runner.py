@@ -23,20 +23,26 @@ from hair.coworker import Coworker
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import ActionClassifier
+from hair.estimation.metrics import score_reaches, state_segments
 from hair.record import RecordConfig, Recorder
-from hair.sim.render import Camera
 from hair.robot.cue import write_cue_wav
-from hair.estimation.metrics import lock_fraction, state_segments, wrong_commit
 from hair.scenario import Scenario
 from hair.sim.layout import load_layout
+from hair.sim.render import Camera
 from hair.sim.sensors import HmdSensors
 from hair.sim.workcell import Workcell
 from hair.survey import SurveyConfig
 from hair.survey import survey as survey_cell
-from hair.trace import LabelledReach, write_estimates, write_goals, write_reaches, write_trace
-from hair.types import Action, Estimate, Observation
+from hair.trace import (
+    LabelledReach,
+    write_estimates,
+    write_goals,
+    write_reaches,
+    write_trace,
+)
+from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["RunResult", "run_scenario", "score_reaches"]
+__all__ = ["RunResult", "run_scenario", "write_run"]
 
 
 @dataclasses.dataclass
@@ -50,27 +56,6 @@ class RunResult:
     coworker: Coworker | None = None
     actions: list[Action] = dataclasses.field(default_factory=list)
     goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
-
-
-def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
-    """Per reach with a true goal: the final estimate, the lock fraction and whether it wrongly
-    committed, over the samples of the hand's motion (DESIGN.md, "Measuring an estimator")."""
-    out = []
-    t = np.asarray(times)
-    for reach in reaches:
-        if reach.goal is None:
-            continue
-        idx = np.flatnonzero((t >= reach.t_start - 1e-9) & (t <= reach.t_end + 1e-9))
-        seq = [states[i] for i in idx]
-        out.append({
-            "goal": reach.goal,
-            "t_start": round(reach.t_start, 6),
-            "t_end": round(reach.t_end, 6),
-            "final_estimate": seq[-1] if seq else None,
-            "lock_fraction": lock_fraction(seq, reach.goal),
-            "wrong_commit": wrong_commit(seq, reach.goal),
-        })
-    return out
 
 
 def _progress(k: int, n: int, start: float) -> None:

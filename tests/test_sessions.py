@@ -114,3 +114,24 @@ def test_a_broken_session_names_what_is_wrong(session, tmp_path):
     with pytest.raises(InvalidInputError, match="hold no labelled reach"):
         load_sessions([empty])
     assert json.loads((out / "goals.json").read_text())["goals"][0]["id"] == "cylinder"
+
+
+def test_hair_estimate_scores_a_replay_against_its_reaches(session, tmp_path, capsys):
+    """`hair estimate --reaches` prints each labelled reach's figures: replaying the paper preset's run
+    gives the run's own (the trace is written to 6 decimals, so the lock fraction to within 0.02)."""
+    out, summary = session
+    args = ["estimate", str(out / "trace.csv"), "--goals", str(out / "goals.json"), "--preset", "paper"]
+    assert main(args + ["--reaches", str(out / "reaches.csv")]) == 0
+    printed = capsys.readouterr().out
+    lines = [ln for ln in printed.splitlines() if " s  " in ln and " lock " in ln]
+    assert len(lines) == 3
+    for line, scored in zip(lines, summary["reaches"]):
+        assert f" {scored['goal']} " in line and f"final {scored['final_estimate']} " in line
+        assert float(line.split("lock ")[1].split()[0]) == pytest.approx(scored["lock_fraction"], abs=0.02)
+        assert ("WRONG COMMIT" in line) == scored["wrong_commit"]
+    assert "3 reaches: final accuracy 1.000" in printed
+    bad = write_reaches(tmp_path / "bad.csv", [LabelledReach(0.5, 1.0, "mug")])
+    assert main(args + ["--reaches", str(bad)]) == 2
+    assert "unknown goal(s) ['mug']" in capsys.readouterr().err
+    assert main(["estimate", "-", "--goals", str(out / "goals.json"), "--reaches", str(bad)]) == 2
+    assert "not a live stream" in capsys.readouterr().err

@@ -119,7 +119,8 @@ def depth_quality_table(seeds: int) -> None:
 
 def goal_error_table(seeds: int) -> None:
     from hair.estimation import GoalEstimator
-    from hair.runner import run_scenario, score_reaches
+    from hair.estimation.metrics import score_reaches
+    from hair.runner import run_scenario
     from hair.scenario import load_scenario
     from hair.types import Goal
 

@@ -3,11 +3,21 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
+
+import numpy as np
 
 from hair.types import IRRATIONAL, UNKNOWN, Estimate
 
-__all__ = ["Segment", "state_segments", "estimate_segments", "remove_blips", "lock_fraction", "wrong_commit"]
+__all__ = [
+    "Segment",
+    "estimate_segments",
+    "lock_fraction",
+    "remove_blips",
+    "score_reaches",
+    "state_segments",
+    "wrong_commit",
+]
 
 
 class Segment(NamedTuple):
@@ -64,3 +74,27 @@ def lock_fraction(states: Sequence[str], truth: str) -> float:
 def wrong_commit(states: Sequence[str], truth: str) -> bool:
     """Whether any sample names a goal other than ``truth`` (unknown and irrational do not count)."""
     return any(s not in (truth, UNKNOWN, IRRATIONAL) for s in states)
+
+
+def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
+    """Per reach with a true goal: the final estimate, the lock fraction and whether it wrongly
+    committed, over the samples of the hand's motion (DESIGN.md, "Measuring an estimator").
+
+    ``reaches``: anything with ``goal`` (None: not scored), ``t_start`` and ``t_end`` [s], e.g. the
+    scripted reaches of a run or the :class:`hair.trace.LabelledReach` es of a reaches file."""
+    out = []
+    t = np.asarray(times)
+    for reach in reaches:
+        if reach.goal is None:
+            continue
+        idx = np.flatnonzero((t >= reach.t_start - 1e-9) & (t <= reach.t_end + 1e-9))
+        seq = [states[i] for i in idx]
+        out.append({
+            "goal": reach.goal,
+            "t_start": round(reach.t_start, 6),
+            "t_end": round(reach.t_end, 6),
+            "final_estimate": seq[-1] if seq else None,
+            "lock_fraction": lock_fraction(seq, reach.goal),
+            "wrong_commit": wrong_commit(seq, reach.goal),
+        })
+    return out
