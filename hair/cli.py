@@ -246,7 +246,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if s["reaches"]:
         print(f"  reaches: final accuracy {m['final_accuracy']:.2f}, median lock fraction "
               f"{m['median_lock_fraction']:.2f}, wrong commits {m['wrong_commits']:.2f}")
-    written = ["summary.json", "estimates.csv", "trace.csv"] + (["recording.rrd"] if "recording" in s else [])
+    written = ["summary.json", "estimates.csv", "trace.csv", "goals.json", "reaches.csv"]
+    written += (["cue.wav"] if (out / "cue.wav").exists() and "robot" in s else []) + (["recording.rrd"] if "recording" in s else [])
     print(f"wrote {', '.join(str(out / w) for w in written)}")
     if "survey" in s:
         v = s["survey"]
