@@ -107,9 +107,10 @@ def _read(path: Path, what: str) -> bytes:
 
 
 def _read_text(path: Path, what: str) -> str:
-    """:func:`_read` decoded as UTF-8, or a TraceFormatError naming ``what`` and the path."""
+    """:func:`_read` decoded as UTF-8 (a leading byte-order mark, as spreadsheet exports write, is
+    dropped), or a TraceFormatError naming ``what`` and the path."""
     try:
-        return _read(path, what).decode()
+        return _read(path, what).decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise TraceFormatError(f"{what} {path} is not UTF-8 text: {exc}") from exc
 

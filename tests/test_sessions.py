@@ -72,6 +72,10 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
 def test_reaches_files_round_trip_and_reject_bad_rows(tmp_path):
     path = write_reaches(tmp_path / "reaches.csv", [LabelledReach(0.5, 1.25, "cube"), LabelledReach(2.0, 3.0, "sphere")])
     assert read_reaches(path) == [LabelledReach(0.5, 1.25, "cube"), LabelledReach(2.0, 3.0, "sphere")]
+    # A spreadsheet's export: a byte-order mark and CRLF line ends.
+    exported = tmp_path / "exported.csv"
+    exported.write_bytes(b"\xef\xbb\xbft_start,t_end,goal\r\n0.5,1.25,cube\r\n")
+    assert read_reaches(exported) == [LabelledReach(0.5, 1.25, "cube")]
     cases = {
         "t_start,t_end\n": "the first line must be the header t_start,t_end,goal",
         "t_start,t_end,goal\n# a comment\n0.5,abc,cube\n": r"line 3: t_start and t_end must be numbers, got '0.5', 'abc'",
