@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from hair.bench.labels import label_reaches
 from hair.bench.quality import ESTIMATORS
 from hair.bench.sessions import load_session, load_sessions
 from hair.cli import main
@@ -14,7 +15,14 @@ from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.runner import run_scenario, write_run
 from hair.scenario import load_scenario
 from hair.sim.layout import load_layout
-from hair.trace import LabelledReach, read_goals, read_reaches, write_reaches
+from hair.trace import (
+    LabelledReach,
+    read_goals,
+    read_reaches,
+    read_trace,
+    write_reaches,
+)
+from hair.types import Goal, Observation
 
 
 @pytest.fixture(scope="module")
@@ -139,3 +147,53 @@ def test_hair_estimate_scores_a_replay_against_its_reaches(session, tmp_path, ca
     assert "unknown goal(s) ['mug']" in capsys.readouterr().err
     assert main(["estimate", "-", "--goals", str(out / "goals.json"), "--reaches", str(bad)]) == 2
     assert "not a live stream" in capsys.readouterr().err
+
+
+def test_reaches_labelled_from_the_hand_motion_match_the_script(session):
+    """A recording without a task log: the reaches found from the hand's motion are the scripted ones,
+    the goal the hand came to rest at, starting and ending within 0.16 s of the script (a minimum-jerk
+    reach sets off and arrives slowly, so where the motion "starts" depends on a speed threshold)."""
+    out, _ = session
+    found = label_reaches(read_trace(out / "trace.csv"), read_goals(out / "goals.json"))
+    scripted = read_reaches(out / "reaches.csv")
+    assert [r.goal for r in found] == [r.goal for r in scripted] == ["cylinder", "cube", "sphere"]
+    for a, b in zip(found, scripted):
+        assert abs(a.t_start - b.t_start) <= 0.16 and abs(a.t_end - b.t_end) <= 0.16
+
+
+def test_labelling_spans_tracking_losses_and_skips_motions_that_end_at_no_goal():
+    goals = [Goal("a", [0.6, 0.2, 0.8]), Goal("b", [0.6, -0.2, 0.8])]
+    rest, off = np.array([0.2, 0.0, 0.8]), np.array([0.4, 0.0, 1.1])  # off: 20 cm and more from both goals
+
+    def move(p0, p1, t0, duration=1.0, rate=60.0):
+        s = np.linspace(0.0, 1.0, int(duration * rate) + 1)[1:]
+        s = s ** 3 * (10 - 15 * s + 6 * s * s)
+        return [Observation(t0 + k / rate, p0 + x * (p1 - p0)) for k, x in enumerate(s, 1)]
+
+    def hold(p, t0, duration=0.5, rate=60.0):
+        return [Observation(t0 + k / rate, p) for k in range(1, int(duration * rate) + 1)]
+
+    trace = [Observation(0.0, rest)] + hold(rest, 0.0) + move(rest, off, 0.5) + hold(off, 1.5)
+    trace += move(off, goals[1].position, 2.0) + hold(goals[1].position, 3.0)
+    # Hand tracking lost for 0.4 s in the middle of the second motion.
+    trace = [o if not 2.3 < o.t < 2.7 else Observation(o.t, None) for o in trace]
+    found = label_reaches(trace, goals)
+    assert [r.goal for r in found] == ["b"]
+    assert 2.0 <= found[0].t_start < 2.3 and 2.8 < found[0].t_end <= 3.05
+    with pytest.raises(InvalidInputError, match="near_m"):
+        label_reaches(trace, goals, near_m=0.0)
+    with pytest.raises(InvalidInputError, match="distinct ids"):
+        label_reaches(trace, [goals[0], goals[0]])
+    assert label_reaches([Observation(0.0, None)], goals) == []
+
+
+def test_hair_label_writes_a_reaches_file_a_session_reads(session, tmp_path, capsys):
+    out, _ = session
+    folder = tmp_path / "recording"
+    folder.mkdir()
+    for name in ("trace.csv", "goals.json"):
+        (folder / name).write_bytes((out / name).read_bytes())
+    assert main(["label", str(folder / "trace.csv"), "--goals", str(folder / "goals.json"),
+                 "-o", str(folder / "reaches.csv")]) == 0
+    assert "3 reaches" in capsys.readouterr().out
+    assert [r.truth for r in load_session(folder)] == ["cylinder", "cube", "sphere"]
