@@ -393,9 +393,11 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
             print(f"  vs {other:<22} " + " / ".join(verdicts.values()) + f"  -> {tail}")
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
+    per_reach = write_csv([{"estimator": label(r), **{k: v for k, v in r.items() if k not in ("estimator", "threshold")}}
+                           for r in rows], out / f"quality_{tag}_reaches.csv")
     png = plot_summary(overall, out / f"quality_{tag}.png", title=title)
     tradeoff = plot_tradeoff(overall, out / f"quality_{tag}_tradeoff.png", title=title)
-    print(f"\nwrote {csv_path}, {png} and {tradeoff}")
+    print(f"\nwrote {csv_path}, {per_reach} (every reach), {png} and {tradeoff}")
     return 0
 
 

@@ -61,7 +61,7 @@ def test_scoring_a_session_gives_what_the_run_measured(session):
 
 
 def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, capsys):
-    out, _ = session
+    out, summary = session
     assert main(["bench", "quality", "--sessions", str(out), "--estimators", "hair,paper,gaze_only",
                  "--out", str(tmp_path), "--quiet"]) == 0
     printed = capsys.readouterr().out
@@ -70,6 +70,11 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
         rows = {(r["estimator"], r["group"]): r for r in csv.DictReader(fh)}
     assert float(rows[("hair", "all")]["final_accuracy"]) == 1.0
     assert rows[("paper", out.name)]["reaches"] == "3"
+    with open(tmp_path / "quality_sessions_reaches.csv") as fh:
+        per_reach = [r for r in csv.DictReader(fh) if r["estimator"] == "paper"]
+    assert [r["truth"] for r in per_reach] == ["cylinder", "cube", "sphere"]
+    assert [float(r["t_start"]) for r in per_reach] == [s["t_start"] for s in summary["reaches"]]
+    assert [r["final"] for r in per_reach] == [s["final_estimate"] for s in summary["reaches"]]
     from PIL import Image
 
     for name in ("quality_sessions.png", "quality_sessions_tradeoff.png"):

@@ -115,7 +115,8 @@ def _progress(done: int, total: int, start: float) -> None:
 
 def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool = False,
              thresholds: Sequence[float] = THRESHOLDS) -> list[dict[str, Any]]:
-    """One row per (estimator, threshold, reach): final_correct, lock_fraction, wrong_commit, groups."""
+    """One row per (estimator, threshold, reach): the reach's truth and scored time span, final_correct,
+    lock_fraction, wrong_commit, and its condition groups."""
     rows = []
     start = time.perf_counter()
     last: dict[int, tuple[Sequence, dict]] = {}  # per entry: the trace it last ran on, and its timeline
@@ -125,10 +126,13 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
             # Reaches of one recorded session share their trace: each estimator runs over it once.
             if i not in last or last[i][0] is not reach.observations:
                 last[i] = (reach.observations, entry.timeline(reach.goals, reach.observations, thresholds))
+            scored = reach.observations[reach.start:reach.end]
             for thr, timeline in last[i][1].items():
                 states = timeline[reach.start:reach.end]
                 rows.append({
-                    "estimator": entry.name, "threshold": thr, "reach": k,
+                    "estimator": entry.name, "threshold": thr, "reach": k, "truth": reach.truth,
+                    "t_start": scored[0].t if scored else None, "t_end": scored[-1].t if scored else None,
+                    "final": states[-1] if states else None,
                     "final_correct": bool(states and states[-1] == reach.truth),
                     "lock_fraction": lock_fraction(states, reach.truth),
                     "wrong_commit": wrong_commit(states, reach.truth),
