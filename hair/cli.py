@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -77,15 +76,16 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
 
 def _print_scores(scored: list[dict]) -> None:
     """Per labelled reach and overall: final estimate, lock fraction, wrong commit (DESIGN.md)."""
+    from hair.estimation.metrics import reach_metrics
+
     print("reaches (final estimate, lock fraction, wrong commit):")
     for r in scored:
         print(f"  {r['t_start']:7.3f} - {r['t_end']:7.3f} s  {r['goal']:<12} final {r['final_estimate']!s:<12} "
               f"lock {r['lock_fraction']:.3f}  {'WRONG COMMIT' if r['wrong_commit'] else 'no wrong commit'}")
     if scored:
-        acc = sum(r["final_estimate"] == r["goal"] for r in scored) / len(scored)
-        lock = statistics.median(r["lock_fraction"] for r in scored)
-        wrong = sum(r["wrong_commit"] for r in scored) / len(scored)
-        print(f"  {len(scored)} reaches: final accuracy {acc:.3f}, median lock fraction {lock:.3f}, wrong commits {wrong:.3f}")
+        m = reach_metrics(scored)
+        print(f"  {len(scored)} reaches: final accuracy {m['final_accuracy']:.3f}, median lock fraction "
+              f"{m['median_lock_fraction']:.3f}, wrong commits {m['wrong_commits']:.3f}")
 
 
 def _cmd_label(args: argparse.Namespace) -> int:

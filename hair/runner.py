@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import statistics
 import sys
 import time
 from collections import defaultdict
@@ -23,7 +22,7 @@ from hair.coworker import Coworker
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import ActionClassifier
-from hair.estimation.metrics import score_reaches, state_segments
+from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
 from hair.scenario import Scenario
@@ -280,11 +279,7 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
         "states": [[round(s.t_start, 6), round(s.t_end, 6), s.state] for s in segments],
         "ground_truth": [[round(a, 6), round(b, 6), g] for a, b, g in motion.truth_segments()],
         "reaches": reaches,
-        "metrics": {
-            "final_accuracy": (sum(r["final_estimate"] == r["goal"] for r in reaches) / len(reaches)) if reaches else None,
-            "median_lock_fraction": statistics.median(r["lock_fraction"] for r in reaches) if reaches else None,
-            "wrong_commits": (sum(r["wrong_commit"] for r in reaches) / len(reaches)) if reaches else None,
-        },
+        "metrics": reach_metrics(reaches),
         "mujoco_warnings": cell.warnings(),
     }
 

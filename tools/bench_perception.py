@@ -119,7 +119,7 @@ def depth_quality_table(seeds: int) -> None:
 
 def goal_error_table(seeds: int) -> None:
     from hair.estimation import GoalEstimator
-    from hair.estimation.metrics import score_reaches
+    from hair.estimation.metrics import reach_metrics, score_reaches
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
     from hair.types import Goal
@@ -145,10 +145,8 @@ def goal_error_table(seeds: int) -> None:
                         goals.append(Goal(g.id, g.position + d * u / np.linalg.norm(u)))
                     est = GoalEstimator(goals, preset=preset).run(run.observations)
                     rows += score_reaches([e.t for e in est], [e.state for e in est], motion.reaches)
-            acc = np.mean([r["final_estimate"] == r["goal"] for r in rows])
-            lock = statistics.median(r["lock_fraction"] for r in rows)
-            wrong = np.mean([r["wrong_commit"] for r in rows])
-            cells.append(f"{acc:.2f} / {lock:.2f} / {wrong:.2f}")
+            m = reach_metrics(rows)
+            cells.append(f"{m['final_accuracy']:.2f} / {m['median_lock_fraction']:.2f} / {m['wrong_commits']:.2f}")
         print(f"| {preset} | " + " | ".join(cells) + " |")
 
 

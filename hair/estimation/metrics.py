@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -98,3 +99,14 @@ def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[s
             "wrong_commit": wrong_commit(seq, reach.goal),
         })
     return out
+
+
+def reach_metrics(scored: Sequence[dict[str, Any]]) -> dict[str, float | None]:
+    """The three measures over :func:`score_reaches` rows: final accuracy, median lock fraction and the
+    share of reaches with a wrong commit (None each when there is no reach)."""
+    n = len(scored)
+    return {
+        "final_accuracy": sum(r["final_estimate"] == r["goal"] for r in scored) / n if n else None,
+        "median_lock_fraction": statistics.median(r["lock_fraction"] for r in scored) if n else None,
+        "wrong_commits": sum(r["wrong_commit"] for r in scored) / n if n else None,
+    }
