@@ -75,13 +75,13 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
     for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [t.size]])):
         ts, ps = t[lo:hi], p[lo:hi]
         speed = _speeds(ts, ps, baseline_s)
-        slow = speed > speed_on / 3.0
+        moving = speed > speed_on / 3.0  # still moving, if slowly
         for a, b in _runs(speed > speed_on):
             # Widen to where the hand is slow again. The speed looks back over the baseline, so it rises
             # late at the onset (shift the start back by half the baseline) and falls as the hand stops.
-            while a > 0 and slow[a - 1]:
+            while a > 0 and moving[a - 1]:
                 a -= 1
-            while b < ts.size and slow[b]:
+            while b < ts.size and moving[b]:
                 b += 1
             start = max(0, int(np.searchsorted(ts, ts[a] - baseline_s / 2)))
             end = max(start, b - 1)
