@@ -9,15 +9,15 @@ from hair.errors import HairError, InvalidInputError, TraceFormatError, UnknownN
 from hair.types import ACTIONS, IRRATIONAL, UNKNOWN, Action, Estimate, Goal, Observation
 
 __all__ = [
-    "Goal",
-    "Observation",
-    "Estimate",
-    "Action",
     "ACTIONS",
-    "UNKNOWN",
     "IRRATIONAL",
+    "UNKNOWN",
+    "Action",
+    "Estimate",
+    "Goal",
     "HairError",
     "InvalidInputError",
+    "Observation",
     "TraceFormatError",
     "UnknownNameError",
 ]

@@ -137,7 +137,7 @@ class Coworker:
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
-        start, seg = self.schedule.segment(float("inf"))
+        _start, seg = self.schedule.segment(float("inf"))
         ts = np.linspace(0.0, seg.duration, samples)
         return np.array([self.kinematics.tool_pose(seg.at(x).q).translation for x in ts])
 

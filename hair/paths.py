@@ -10,7 +10,7 @@ from pathlib import Path
 
 from hair.errors import HairError
 
-__all__ = ["project_root", "data_dir"]
+__all__ = ["data_dir", "project_root"]
 
 
 def project_root() -> Path:

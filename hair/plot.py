@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import HairError
 
-__all__ = ["Series", "read_series", "read_probabilities", "plot_recordings", "RecordingReadError"]
+__all__ = ["RecordingReadError", "Series", "plot_recordings", "read_probabilities", "read_series"]
 
 
 class RecordingReadError(HairError):
@@ -79,8 +79,8 @@ def read_series(path: str | Path, prefix: str) -> dict[str, Series]:
         times.setdefault(name, []).append(t)
         values.setdefault(name, []).append(v)
     out = {}
-    for name in times:
-        t, v = np.concatenate(times[name]), np.concatenate(values[name])
+    for name, chunks in times.items():
+        t, v = np.concatenate(chunks), np.concatenate(values[name])
         order = np.argsort(t, kind="stable")
         out[name] = Series(t[order], v[order], colours.get(name))
     return out

@@ -45,7 +45,7 @@ from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
 from hair.types import UNKNOWN, Estimate
 
-__all__ = ["RecordConfig", "Recorder", "xyzw_from_wxyz", "wxyz_from_xyzw", "TIMELINE"]
+__all__ = ["TIMELINE", "RecordConfig", "Recorder", "wxyz_from_xyzw", "xyzw_from_wxyz"]
 
 TIMELINE = "sim_time"
 _UNKNOWN_RGB, _IRRATIONAL_RGB = (120, 120, 120), (30, 30, 30)
@@ -88,7 +88,7 @@ class RecordConfig:
 
 
 def _rgb(rgba) -> list[int]:
-    return [int(round(255 * float(c))) for c in rgba[:4]]
+    return [round(255 * float(c)) for c in rgba[:4]]
 
 
 def _geom_archetype(m: mujoco.MjModel, g: int):
@@ -439,7 +439,7 @@ class Recorder:
         self.flush()
         try:
             self.rec.flush(timeout_sec=LIVE_FLUSH_TIMEOUT_S if self.live else 1e38)
-        except Exception as exc:  # the SDK raises a plain error on timeout
+        except Exception as exc:  # noqa: BLE001 - the SDK raises a plain error on timeout
             print(f"hair: warning: the live stream to {self.live} was not taken within {LIVE_FLUSH_TIMEOUT_S:g} s "
                   f"(is a viewer listening?); dropped it ({exc})", file=sys.stderr)
         self.rec.disconnect()

@@ -138,7 +138,7 @@ def run_scenario(
         if recorder.config.images_hz > 0:
             camera = Camera(cell, "human/hmd", *recorder.config.image_size)
     rate, dt = scenario.sensors.rate_hz, scenario.physics_dt
-    n = int(math.floor(motion.duration * rate + 1e-9)) + 1
+    n = math.floor(motion.duration * rate + 1e-9) + 1
     step_at = [round(k / rate / dt) for k in range(n + 1)]  # physics step index of each HMD sample
     timing: dict[str, float] = defaultdict(float)
     clock = time.perf_counter

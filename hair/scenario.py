@@ -20,7 +20,7 @@ from hair.sim.script import Motion, Script
 from hair.sim.sensors import SensorConfig
 from hair.survey import SurveyConfig
 
-__all__ = ["Scenario", "scenario_dir", "scenario_names", "load_scenario"]
+__all__ = ["Scenario", "load_scenario", "scenario_dir", "scenario_names"]
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,15 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hair.errors import HairError
-from hair.perception import Detection, GoalSpec, Referencing, detect_goals, fuse, perturb_pose, reference
+from hair.perception import (
+    Detection,
+    GoalSpec,
+    Referencing,
+    detect_goals,
+    fuse,
+    perturb_pose,
+    reference,
+)
 from hair.perception.cloud import backproject
 from hair.perception.referencing import pose_error
 from hair.robot.surface import arm_surface
@@ -27,7 +35,7 @@ from hair.sim.script import Script
 from hair.sim.workcell import Workcell
 from hair.types import Goal, check_number
 
-__all__ = ["SurveyConfig", "Survey", "SurveyError", "survey", "goal_specs"]
+__all__ = ["Survey", "SurveyConfig", "SurveyError", "goal_specs", "survey"]
 
 
 class SurveyError(HairError):

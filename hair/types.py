@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["Goal", "Observation", "Estimate", "Action", "ACTIONS", "UNKNOWN", "IRRATIONAL", "Intrinsics", "as_vector3", "check_number"]
+__all__ = ["ACTIONS", "IRRATIONAL", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""

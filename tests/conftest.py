@@ -22,7 +22,7 @@ def reach(start, end, duration: float, t0: float = 0.0, rate: float = 60.0, head
     start, end = np.asarray(start, float), np.asarray(end, float)
     look = end if look is None else np.asarray(look, float)
     gaze = (look - head) / np.linalg.norm(look - head)
-    n = int(round(duration * rate))
+    n = round(duration * rate)
     out = []
     for k in range(1, n + 1):
         s = k / n

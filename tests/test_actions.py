@@ -159,7 +159,7 @@ def test_a_gesture_never_resumes_a_stop_it_did_not_make():
     cell = Workcell(load_layout("paper_arc"), ghost=False)
     cw = Coworker(cell, RobotConfig(behaviour="yield", release_s=0.2), np.random.default_rng(0))
     idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
-    act = lambda t, label: Action(t, label, np.zeros(6), True)  # noqa: E731
+    act = lambda t, label: Action(t, label, np.zeros(6), True)
     cw.supervisor.stop(0.0, "operator")
     for k in range(60):
         cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 20 else "open"))

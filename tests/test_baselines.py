@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from hair.errors import InvalidInputError
-from hair.estimation.baselines import AngleFilter, CostInference, GazeOnly, NearestGoal, commit
+from hair.estimation.baselines import (
+    AngleFilter,
+    CostInference,
+    GazeOnly,
+    NearestGoal,
+    commit,
+)
 from hair.types import Goal, Observation
 
 A, B = Goal("a", [1.0, 0.0, 0.0]), Goal("b", [0.0, 1.0, 0.0])
@@ -98,5 +104,5 @@ def test_low_passed_cost_inference_jitters_less_on_a_noisy_reach():
     goals = [A, B, Goal("c", [0.6, 0.6, 0.0])]
     raw = CostInference(beta=10.0).posteriors(goals, obs)[:, 0]
     smooth = CostInference(beta=10.0, hand_tau=0.05).posteriors(goals, obs)[:, 0]
-    jitter = lambda p: np.abs(np.diff(p)).sum()  # noqa: E731
+    jitter = lambda p: np.abs(np.diff(p)).sum()
     assert jitter(smooth) < 0.6 * jitter(raw)

@@ -1,14 +1,13 @@
+import functools
 import tracemalloc
 
 import numpy as np
 import pytest
+from conftest import HEAD, arc_goals, reach
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import HEAD, arc_goals, reach
 from hair.errors import InvalidInputError, UnknownNameError
-import functools
-
 from hair.estimation import GoalEstimator as _GoalEstimator
 from hair.estimation.emission import emission_one
 from hair.estimation.metrics import estimate_segments, remove_blips
@@ -260,7 +259,7 @@ def test_commit_threshold_reports_unknown_until_a_goal_is_probable_enough(goals)
     kw = dict(decoder="forward", emission="likelihood", kappa=5.0, kappa_gaze=50.0)
     strict = GoalEstimator(goals, commit=0.75, **kw).run(trace)
     loose = GoalEstimator(goals, commit=0.3, **kw).run(trace)
-    first = lambda es: next(k for k, e in enumerate(es) if e.state == "cube")  # noqa: E731
+    first = lambda es: next(k for k, e in enumerate(es) if e.state == "cube")
     assert first(loose) < first(strict)
     for e in strict:
         assert e.state != "cube" or e.prob("cube") >= 0.75
@@ -307,7 +306,7 @@ def test_probabilities_stay_finite_in_unit_interval_and_sum_to_one(goal_points, 
 def test_commit_no_gaze_is_stricter_only_without_gaze(goals):
     trace = reach(REST, goals[1].position, 1.2)
     blind = [Observation(o.t, o.hand) for o in trace]
-    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))  # noqa: E731
+    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))
     assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(blind)) > first(_GoalEstimator(goals).run(blind))
     # With gaze the ordinary threshold applies.
     assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(trace)) == first(_GoalEstimator(goals).run(trace))
@@ -387,7 +386,7 @@ def test_dwell_names_the_goal_a_still_hand_rests_at(goals):
     dwell evidence it names the cube, and sooner for a larger dwell."""
     trace = _rest_at(goals[1].position, 0.0, 1.0)
     assert not any(e.updated for e in _GoalEstimator(goals, **LIKELIHOOD).run(trace))
-    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), None)  # noqa: E731
+    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), None)
     slow = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 5.0}).run(trace)
     fast = _GoalEstimator(goals, **{**LIKELIHOOD, "dwell": 40.0}).run(trace)
     assert all(e.updated for e in fast[1:])

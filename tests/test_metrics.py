@@ -2,7 +2,13 @@
 
 import pytest
 
-from hair.estimation.metrics import Segment, lock_fraction, remove_blips, state_segments, wrong_commit
+from hair.estimation.metrics import (
+    Segment,
+    lock_fraction,
+    remove_blips,
+    state_segments,
+    wrong_commit,
+)
 
 
 @pytest.mark.parametrize(

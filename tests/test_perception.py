@@ -6,17 +6,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from hair.errors import InvalidInputError
-from hair.perception import GoalSpec, ReferencingError, backproject, detect_goals, perturb_pose, reference
-from hair.perception.referencing import pose_error
-from hair.robot.surface import arm_surface
-from hair.robot.ur5 import HOME_QPOS
 import rerun as rr
 from rerun.chunk import RrdReader
 
+from hair.errors import InvalidInputError
+from hair.perception import (
+    GoalSpec,
+    ReferencingError,
+    backproject,
+    detect_goals,
+    perturb_pose,
+    reference,
+)
+from hair.perception.referencing import pose_error
 from hair.plot import read_texts
 from hair.record import RecordConfig
+from hair.robot.surface import arm_surface
+from hair.robot.ur5 import HOME_QPOS
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 from hair.sim.depth import DepthCamera

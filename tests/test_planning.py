@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from hair.errors import InvalidInputError
-from hair.robot.planning import JointLimits, JointState, PlanningError, plan_move, plan_stop
+from hair.robot.planning import (
+    JointLimits,
+    JointState,
+    PlanningError,
+    plan_move,
+    plan_stop,
+)
 from hair.robot.schedule import ArmSchedule
 
 LIMITS = JointLimits(velocity=[1.0, 1.0, 1.2, 1.5, 1.5, 2.0], acceleration=2.5, jerk=15.0)

@@ -123,7 +123,7 @@ def test_sigint_leaves_a_readable_recording_and_an_interrupted_summary(tmp_path)
         time.sleep(0.1)
     time.sleep(2.5)  # about 5 s of the 15 s scenario at twice real time
     proc.send_signal(signal.SIGINT)
-    stdout, stderr = proc.communicate(timeout=60)
+    _stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr.decode()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted"

@@ -41,7 +41,7 @@ def test_goals_are_within_the_arms_reach(tmp_path):
 def test_hmd_camera_looks_along_the_heads_forward_axis():
     cell = Workcell(load_layout("paper_arc"))
     cam = cell.id("camera", "human/hmd")
-    head, rot = cell.hmd_pose()
+    _head, rot = cell.hmd_pose()
     view = -cell.data.cam_xmat[cam].reshape(3, 3)[:, 2]  # MuJoCo cameras look along -z
     np.testing.assert_allclose(view, rot[:, 0], atol=1e-9)
     assert cell.model.cam_fovy[cam] == pytest.approx(29.0)

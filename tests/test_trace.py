@@ -173,7 +173,7 @@ def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path,
     assert replayed == [a.label for a in result.actions]
     assert "stop" in replayed
     proc = subprocess.run([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(goals)],
-                          input=trace.read_text(), capture_output=True, text=True, timeout=60)
+                          check=False, input=trace.read_text(), capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     live = [line.split(",")[-1] for line in proc.stdout.splitlines()[1:]]
     assert live == replayed

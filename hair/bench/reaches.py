@@ -23,7 +23,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import Goal, Observation
 
-__all__ = ["Condition", "Reach", "SPLITS", "goal_layout", "make_reach", "make_suite"]
+__all__ = ["SPLITS", "Condition", "Reach", "goal_layout", "make_reach", "make_suite"]
 
 LAYOUTS = ("arc", "table")
 RATES = (20, 30, 60, 90)

@@ -6,12 +6,12 @@ from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
 from hair.estimation.params import PRESETS, EstimatorParams, resolve_params
 
 __all__ = [
-    "GoalEstimator",
+    "PRESETS",
     "ActionClassifier",
     "EstimatorParams",
-    "PRESETS",
-    "resolve_params",
+    "ForwardFilter",
+    "GoalEstimator",
     "Transition",
     "ViterbiDecoder",
-    "ForwardFilter",
+    "resolve_params",
 ]

@@ -35,7 +35,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["ActionClassifier", "SHAPES", "curls", "orientation", "pointed_goal"]
+__all__ = ["SHAPES", "ActionClassifier", "curls", "orientation", "pointed_goal"]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b

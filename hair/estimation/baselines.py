@@ -16,7 +16,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import UNKNOWN, Goal, Observation
 
-__all__ = ["CostInference", "AngleFilter", "NearestGoal", "GazeOnly", "commit", "PEERS"]
+__all__ = ["PEERS", "AngleFilter", "CostInference", "GazeOnly", "NearestGoal", "commit"]
 
 
 def _arrays(observations: Sequence[Observation]):

@@ -11,8 +11,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["emission", "emission_one", "likelihood_emission", "likelihood_emission_one", "margin",
-           "window_means", "log_list"]
+__all__ = [
+    "emission",
+    "emission_one",
+    "likelihood_emission",
+    "likelihood_emission_one",
+    "log_list",
+    "margin",
+    "window_means",
+]
 
 _TANH_01 = math.tanh(0.1)
 _NEG_INF = -math.inf

@@ -15,7 +15,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["Transition", "ViterbiDecoder", "ForwardFilter"]
+__all__ = ["ForwardFilter", "Transition", "ViterbiDecoder"]
 
 _NEG_INF = -math.inf
 
@@ -54,7 +54,7 @@ class Transition:
         """Largest g for which T is stochastic (g·beta + gamma <= 1); None when unbounded (beta = 0)."""
         if self.beta == 0.0 or self.per_goal:
             return None
-        return int(math.floor((1.0 - self.gamma) / self.beta + 1e-12))
+        return math.floor((1.0 - self.gamma) / self.beta + 1e-12)
 
     def beta_each(self, g: int) -> float:
         """P(unknown -> one goal) for g goals."""

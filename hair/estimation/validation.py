@@ -15,15 +15,15 @@ import numpy as np
 __all__ = [
     "CIRCLE_POINTS",
     "NEUTRAL",
-    "circle_validation",
-    "sphere_validation",
-    "motion_validation",
-    "gaze_validation",
     "Validation",
+    "circle_validation",
     "circle_validation_one",
-    "sphere_validation_one",
+    "gaze_validation",
     "gaze_validation_one",
+    "motion_validation",
     "motion_validation_one",
+    "sphere_validation",
+    "sphere_validation_one",
 ]
 
 Validation = Literal["circle", "sphere"]
@@ -138,7 +138,7 @@ def _ratio_one(d_max: float, d_min: float, d: float) -> float:
     if span <= 1e-12:
         return NEUTRAL
     m = (d_max - d) / span
-    return 0.0 if m < 0.0 else 1.0 if m > 1.0 else m
+    return 0.0 if m < 0.0 else min(m, 1.0)
 
 
 def circle_validation_one(prev: Point, cur: Point, goals: Sequence[Point]) -> list[float]:
@@ -183,7 +183,7 @@ def gaze_validation_one(head: Point | None, gaze: Point | None, goals: Sequence[
             out.append(1.0)
             continue
         c = (tx * fx + ty * fy + tz * fz) / dist
-        out.append(c if c > 0.0 else 0.0)
+        out.append(max(0.0, c))
     return out
 
 

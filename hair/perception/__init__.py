@@ -7,17 +7,22 @@ point cloud filtered around it, and a registration (GICP, small_gicp) that fits 
 
 from hair.perception.cloud import Intrinsics, backproject
 from hair.perception.detection import Detection, GoalSpec, detect_goals, fuse
-from hair.perception.referencing import Referencing, ReferencingError, perturb_pose, reference
+from hair.perception.referencing import (
+    Referencing,
+    ReferencingError,
+    perturb_pose,
+    reference,
+)
 
 __all__ = [
-    "Intrinsics",
-    "backproject",
     "Detection",
     "GoalSpec",
-    "detect_goals",
-    "fuse",
+    "Intrinsics",
     "Referencing",
     "ReferencingError",
+    "backproject",
+    "detect_goals",
+    "fuse",
     "perturb_pose",
     "reference",
 ]

@@ -20,7 +20,7 @@ from hair.errors import InvalidInputError
 from hair.perception.cloud import backproject, check_pose, valid_depth
 from hair.types import Goal, Intrinsics, check_number
 
-__all__ = ["GoalSpec", "Detection", "detect_goals", "fuse"]
+__all__ = ["Detection", "GoalSpec", "detect_goals", "fuse"]
 
 TOP_BAND_M = 0.01
 """The top band of an object's visible surface [m]: its points' centre is the top's centre."""
@@ -130,7 +130,7 @@ def detect_goals(rgb, depth, intrinsics: Intrinsics, T_world_camera, specs: Sequ
         x, y = band[:, 0].mean(), band[:, 1].mean()
         position = np.array([x, y, top - spec.half_height])
         goal = Goal(spec.id, (x, y, top + spec.grasp_offset))
-        out[spec.id] = Detection(spec.id, position, int(len(pts)), goal)
+        out[spec.id] = Detection(spec.id, position, len(pts), goal)
     return out
 
 

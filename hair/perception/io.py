@@ -14,7 +14,7 @@ import numpy as np
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.perception.cloud import check_points
 
-__all__ = ["read_cloud", "read_image", "read_pose", "CLOUD_SUFFIXES"]
+__all__ = ["CLOUD_SUFFIXES", "read_cloud", "read_image", "read_pose"]
 
 CLOUD_SUFFIXES = (".ply", ".npy", ".csv", ".xyz", ".txt")
 
@@ -61,7 +61,7 @@ def read_cloud(path: str | Path) -> np.ndarray:
             points = _text(path)
     except TraceFormatError:
         raise
-    except Exception as exc:  # numpy's, plyfile's (header, element) and decoding errors
+    except Exception as exc:  # noqa: BLE001 - numpy's, plyfile's (header, element) and decoding errors
         raise TraceFormatError(f"{path}: not a readable {suffix} point cloud ({type(exc).__name__}: {exc})") from None
     points = check_points(points, f"{path.name} points")
     if len(points) == 0:
@@ -88,7 +88,7 @@ def read_image(path: str | Path, what: str, scale: float | None = None) -> np.nd
             raise InvalidInputError(f"{what}: {path} must be .npy, .png or .jpg")
     except InvalidInputError:
         raise
-    except Exception as exc:  # Pillow's and numpy's decoding errors
+    except Exception as exc:  # noqa: BLE001 - Pillow's and numpy's decoding errors
         raise TraceFormatError(f"{what}: {path} is not a readable image ({type(exc).__name__}: {exc})") from None
     if scale is not None and img.ndim == 2 and img.dtype.kind in "ui":
         img = img.astype(float) * scale

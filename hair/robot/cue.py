@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["SoundCue", "spatial_cue", "write_cue_wav", "HEAD_RADIUS_M", "SPEED_OF_SOUND"]
+__all__ = ["HEAD_RADIUS_M", "SPEED_OF_SOUND", "SoundCue", "spatial_cue", "write_cue_wav"]
 
 HEAD_RADIUS_M = 0.0875
 SPEED_OF_SOUND = 343.0
@@ -56,7 +56,7 @@ def write_cue_wav(path: str | Path, cue: SoundCue, duration_s: float = 0.3, freq
     n = int(duration_s * rate)
     t = np.arange(n) / rate
     beep = np.sin(2 * np.pi * freq_hz * t) * np.hanning(n)
-    delay = int(round(abs(cue.itd_s) * rate))
+    delay = round(abs(cue.itd_s) * rate)
     late = np.concatenate([np.zeros(delay), beep])[:n]
     left, right = (beep, late) if cue.itd_s >= 0 else (late, beep)
     stereo = np.stack([left * cue.gain_left, right * cue.gain_right], axis=1)

@@ -10,7 +10,14 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, RuckigError, Trajectory
+from ruckig import (
+    ControlInterface,
+    InputParameter,
+    Result,
+    Ruckig,
+    RuckigError,
+    Trajectory,
+)
 
 from hair.errors import HairError, InvalidInputError
 from hair.robot.ur5 import ARM_JOINTS
@@ -58,7 +65,7 @@ class JointState(NamedTuple):
     ddq: np.ndarray
 
     @classmethod
-    def at_rest(cls, q) -> "JointState":
+    def at_rest(cls, q) -> JointState:
         q = np.asarray(q, float)
         return cls(q.copy(), np.zeros(DOF), np.zeros(DOF))
 

@@ -10,7 +10,7 @@ import bisect
 
 from hair.robot.planning import JointState, JointTrajectory
 
-__all__ = ["Hold", "ArmSchedule"]
+__all__ = ["ArmSchedule", "Hold"]
 
 
 class Hold:

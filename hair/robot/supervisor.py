@@ -222,7 +222,7 @@ class Supervisor:
         for another reason), get out at once instead of after the preview. Returns whether it acted."""
         if self.mode == "retreating" or human == self.goal or not self._in_the_way(self.schedule.state(t).q, human):
             return False
-        start, seg = self.schedule.segment(t)
+        _start, seg = self.schedule.segment(t)
         if self.mode == "dwelling" or (self.mode == "moving" and isinstance(seg, Hold)):
             self._event(t, "cleared", human, "leaving at once: the worker heads for the goal the arm is at")
             self._leave(t, human, exclude)
@@ -256,9 +256,7 @@ class Supervisor:
                 self._leave(t, self.goal, exclude)
             elif t >= self._dwell_until:
                 self._choose(t, exclude, cfg.preview_s)
-        elif self.mode in ("stopping", "holding") and t >= self.schedule.end_time():
-            self._choose(t, exclude, cfg.preview_s)
-        elif self.mode == "retreating" and t >= self.schedule.end_time():
+        elif self.mode in ("stopping", "holding") and t >= self.schedule.end_time() or self.mode == "retreating" and t >= self.schedule.end_time():
             self._choose(t, exclude, cfg.preview_s)
 
     def _assist(self, t: float, human: str | None, pointed: bool = False) -> None:

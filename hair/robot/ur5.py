@@ -13,7 +13,7 @@ from pathlib import Path
 
 from hair.errors import HairError
 
-__all__ = ["ARM_JOINTS", "HOME_QPOS", "TOOL_FRAME", "robots_share_dir", "ur5_urdf_path", "pinocchio_model"]
+__all__ = ["ARM_JOINTS", "HOME_QPOS", "TOOL_FRAME", "pinocchio_model", "robots_share_dir", "ur5_urdf_path"]
 
 ARM_JOINTS = (
     "shoulder_pan_joint",

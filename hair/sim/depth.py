@@ -13,7 +13,7 @@ from hair.sim.render import RenderError
 from hair.sim.workcell import Workcell
 from hair.types import Intrinsics
 
-__all__ = ["DepthCamera", "RGBD"]
+__all__ = ["RGBD", "DepthCamera"]
 
 _CV_FROM_GL = np.diag([1.0, -1.0, -1.0])
 """MuJoCo cameras look along -z with y up; OpenCV's along +z with y down."""

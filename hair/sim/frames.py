@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-__all__ = ["quat_from_matrix", "yaw_pitch_matrix", "look_matrix"]
+__all__ = ["look_matrix", "quat_from_matrix", "yaw_pitch_matrix"]
 
 
 def quat_from_matrix(rot: np.ndarray) -> np.ndarray:

@@ -27,18 +27,18 @@ import numpy as np
 from hair.errors import InvalidInputError, UnknownNameError
 
 __all__ = [
-    "KEYPOINTS",
-    "PALM_KEYPOINTS",
     "BONES",
     "FINGERS",
     "HAND_JOINTS",
-    "HandPose",
     "HAND_POSES",
-    "Finger",
-    "palm_point",
-    "hand_pose",
-    "WRIST",
+    "KEYPOINTS",
     "PALM_CENTRE",
+    "PALM_KEYPOINTS",
+    "WRIST",
+    "Finger",
+    "HandPose",
+    "hand_pose",
+    "palm_point",
 ]
 
 KEYPOINTS = (
@@ -103,7 +103,7 @@ class HandPose:
         if not np.all(np.isfinite(self.flexion)) or not np.isfinite(self.wrist_pitch):
             raise InvalidInputError(f"HandPose angles must be finite, got {self.flexion}, {self.wrist_pitch}")
 
-    def blend(self, other: "HandPose", s: float) -> "HandPose":
+    def blend(self, other: HandPose, s: float) -> HandPose:
         """Linear interpolation in joint space, s in [0, 1]."""
         blended = object.__new__(HandPose)  # both ends are valid poses, so the blend is too
         object.__setattr__(blended, "flexion", tuple(a + (b - a) * s for a, b in zip(self.flexion, other.flexion)))

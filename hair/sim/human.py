@@ -17,7 +17,7 @@ import numpy as np
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
 from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
 
-__all__ = ["human_spec", "HMD_FOVY_DEG", "DEPTH_FOVY_DEG", "HEAD_HEIGHT", "SKIN", "SUIT"]
+__all__ = ["DEPTH_FOVY_DEG", "HEAD_HEIGHT", "HMD_FOVY_DEG", "SKIN", "SUIT", "human_spec"]
 
 HMD_FOVY_DEG = 29.0
 """Vertical field of view of the HMD camera [deg] (HoloLens 2: 43 x 29 degrees)."""

@@ -22,7 +22,7 @@ from hair.errors import InvalidInputError, UnknownNameError
 from hair.paths import data_dir
 from hair.types import Goal, as_vector3
 
-__all__ = ["GoalObject", "Layout", "load_layout", "layout_names", "SHAPES"]
+__all__ = ["SHAPES", "GoalObject", "Layout", "layout_names", "load_layout"]
 
 SHAPES = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "ellipsoid": 3}
 """Supported shapes and how many size values each takes."""

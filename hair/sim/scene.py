@@ -13,7 +13,7 @@ from hair.paths import data_dir
 from hair.sim.human import human_spec
 from hair.sim.layout import Layout
 
-__all__ = ["build_spec", "build_model", "SceneError", "ARM_PREFIX", "HUMAN_PREFIX", "GOAL_PREFIX", "GHOST_PREFIX"]
+__all__ = ["ARM_PREFIX", "GHOST_PREFIX", "GOAL_PREFIX", "HUMAN_PREFIX", "SceneError", "build_model", "build_spec"]
 
 ARM_PREFIX, HUMAN_PREFIX, GOAL_PREFIX, GHOST_PREFIX = "ur5/", "human/", "goal/", "ghost/"
 GHOST_RGBA = (0.35, 0.8, 1.0, 0.3)

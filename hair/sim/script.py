@@ -30,7 +30,7 @@ from hair.sim.hand import HAND_POSES, HandPose, hand_pose
 from hair.sim.layout import Layout
 from hair.sim.trajectory import Track, min_jerk
 
-__all__ = ["Script", "Motion", "HumanState", "Reach", "HEAD_OFFSET", "REST_HAND"]
+__all__ = ["HEAD_OFFSET", "REST_HAND", "HumanState", "Motion", "Reach", "Script"]
 
 HEAD_OFFSET = np.array([0.05, 0.0, 1.55])
 """HMD position in the body frame [m] (body frame: on the floor, x forward, z up)."""
@@ -200,13 +200,13 @@ class Script:
         self._gaze.move(t0, t0 + self.gaze_shift, direction / np.linalg.norm(direction))
 
     # -- actions ---------------------------------------------------------------------------------
-    def hold(self, duration: float) -> "Script":
+    def hold(self, duration: float) -> Script:
         """Stay still."""
         self.now += self._duration(duration)
         return self
 
     def reach(self, target, duration: float = 1.2, via=None, lift: float = 0.0, pose: str = "pre_grasp",
-              look: bool = True) -> "Script":
+              look: bool = True) -> Script:
         """Move the palm onto a goal (by name: its grasp point) or to a point, on a minimum-jerk path.
 
         The path curves through ``via`` (a goal name or point) if given, or, with ``lift`` > 0 [m],
@@ -230,7 +230,7 @@ class Script:
         self.now += duration
         return self
 
-    def point_at(self, target, distance: float = 0.3, duration: float = 1.0, look: bool = True) -> "Script":
+    def point_at(self, target, distance: float = 0.3, duration: float = 1.0, look: bool = True) -> Script:
         """Point the index finger at a goal (by name) or a point from ``distance`` [m] away, looking at
         it unless ``look`` is False: the hand moves onto the finger's ray behind the target and shapes
         the point pose. The worker reaches for nothing (no ground-truth goal)."""
@@ -251,7 +251,7 @@ class Script:
         self.now += duration
         return self
 
-    def lift(self, height: float = 0.12, duration: float = 0.35) -> "Script":
+    def lift(self, height: float = 0.12, duration: float = 0.35) -> Script:
         """Lift the hand straight up by ``height`` [m], off the object it rests on; between goals, so
         the worker heads for none."""
         duration = self._duration(duration)
@@ -263,7 +263,7 @@ class Script:
         return self
 
     def visit(self, goals, duration: float = 1.2, hold: float = 0.8, lift: float = 0.05,
-              lift_duration: float = 0.15) -> "Script":
+              lift_duration: float = 0.15) -> Script:
         """Reach each goal in turn and rest on it for ``hold``, lifting the hand ``lift`` [m] off each
         object before heading for the next (as a hand moving between objects does)."""
         for k, goal in enumerate(goals):
@@ -272,7 +272,7 @@ class Script:
             self.reach(goal, duration=duration).hold(hold)
         return self
 
-    def retract(self, duration: float = 1.0) -> "Script":
+    def retract(self, duration: float = 1.0) -> Script:
         """Bring the hand back to rest (no goal)."""
         duration = self._duration(duration)
         self._hand.move(self.now, self.now + duration, REST_HAND)
@@ -281,14 +281,14 @@ class Script:
         self.now += duration
         return self
 
-    def look_at(self, target, duration: float | None = None) -> "Script":
+    def look_at(self, target, duration: float | None = None) -> Script:
         """Turn the gaze to a goal or point now; takes ``duration`` (default: one gaze shift)."""
         point, _ = self._target(target)
         self._look(self.now, point)
         self.now = max(self.now + (duration or 0.0), self._gaze.end_time)
         return self
 
-    def turn_head(self, yaw: float, pitch: float = 0.5, duration: float = 0.6) -> "Script":
+    def turn_head(self, yaw: float, pitch: float = 0.5, duration: float = 0.6) -> Script:
         """Point the HMD at ``yaw`` left of the body's forward axis, ``pitch`` down [rad]."""
         duration = self._duration(duration)
         direction = yaw_pitch_matrix(yaw, pitch)[:, 0]
@@ -297,7 +297,7 @@ class Script:
         self.now = t0 + duration
         return self
 
-    def turn_body(self, angle: float, duration: float = 3.0) -> "Script":
+    def turn_body(self, angle: float, duration: float = 3.0) -> Script:
         """Turn on the spot by ``angle`` [rad] (positive: to the left), carrying hand and gaze; the worker
         heads for no goal while turning."""
         duration = self._duration(duration)
@@ -309,7 +309,7 @@ class Script:
         self.now += duration
         return self
 
-    def hand_pose(self, name: str, duration: float = 0.3) -> "Script":
+    def hand_pose(self, name: str, duration: float = 0.3) -> Script:
         """Change the hand's pose (open, pre_grasp, grasp, point, stop) over ``duration``."""
         duration = self._duration(duration)
         self._shape(name, self.now, self.now + duration)
@@ -323,7 +323,7 @@ class Script:
         self._pose_names.append(name)
         self._pose_name = name
 
-    def lose_tracking(self, duration: float, at: float | None = None) -> "Script":
+    def lose_tracking(self, duration: float, at: float | None = None) -> Script:
         """Hand tracking is lost for ``duration`` from ``at`` (default: now); the clock does not move,
         so the next actions happen while the hand is unseen."""
         duration = self._duration(duration)

@@ -14,7 +14,7 @@ from hair.sim.hand import palm_point
 from hair.sim.workcell import Workcell
 from hair.types import Observation
 
-__all__ = ["SensorConfig", "SensorSample", "HmdSensors"]
+__all__ = ["HmdSensors", "SensorConfig", "SensorSample"]
 
 
 @dataclass(frozen=True)

@@ -11,12 +11,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["min_jerk", "Track"]
+__all__ = ["Track", "min_jerk"]
 
 
 def min_jerk(tau: float) -> float:
     """Minimum-jerk progress in [0, 1] for normalised time tau (clipped to [0, 1])."""
-    tau = 0.0 if tau < 0.0 else 1.0 if tau > 1.0 else tau
+    tau = 0.0 if tau < 0.0 else min(tau, 1.0)
     return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
 
 
