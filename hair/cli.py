@@ -233,6 +233,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     if args.connect is not None:
         grpc_url(args.connect)  # fail on a malformed address before running
+    if args.spawn and _no_display():
+        raise InvalidInputError(f"{_NO_DISPLAY} for --spawn's viewer: run without it (the run is recorded) and "
+                                f"`hair view DIR --web`, or stream to a viewer elsewhere with --connect")
     params = parse_params(args.param)
     resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
     record_config = RecordConfig(images_hz=args.images_hz)
@@ -280,6 +283,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+_NO_DISPLAY = "no display here (DISPLAY and WAYLAND_DISPLAY are unset)"
+
+
+def _no_display() -> bool:
+    """Whether a native viewer window cannot open here (Linux without X11 or Wayland)."""
+    import os
+
+    return sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     import os
     import shutil
@@ -294,6 +307,10 @@ def _cmd_view(args: argparse.Namespace) -> int:
     viewer = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
     if not Path(viewer).exists():
         raise InvalidInputError("the Rerun viewer (the `rerun` command of rerun-sdk) is not installed")
+    if not args.web and _no_display():
+        raise InvalidInputError(f"{_NO_DISPLAY} for the native viewer: "
+                                f"`hair view {args.path} --web` serves it to a browser instead (e.g. through an ssh "
+                                f"tunnel), or copy {path} to a machine with a display and run `rerun {path.name}` there")
     command = [viewer, str(path)]
     if args.web:  # no display needed here: the viewer runs in a browser, e.g. through an ssh tunnel
         for name in ("web_port", "port"):

@@ -270,3 +270,17 @@ def test_the_pointing_ray_is_recorded_while_the_hand_points(tmp_path):
     pointing = [seg for seg in result.summary["actions"] if seg[2] == "point"]
     assert times and len(pointing) == 2
     assert all(any(a - 1e-6 <= x <= b + 1e-6 for a, b, _ in pointing) for x in times)  # only while pointing
+
+
+def test_a_viewer_window_without_a_display_is_refused_with_what_to_do_instead(tmp_path, monkeypatch, capsys):
+    (tmp_path / "recording.rrd").write_bytes(b"")
+    monkeypatch.setattr(sys, "platform", "linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "no display" in err and "--web" in err
+    assert main(["run", "paper_test1", "--spawn", "--out", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "no display" in err and "--connect" in err
+    assert not (tmp_path / "run").exists()  # refused before running
