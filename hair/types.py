@@ -19,10 +19,10 @@ __all__ = ["ACTIONS", "IRRATIONAL", "UNKNOWN", "Action", "Estimate", "Goal", "In
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
 IRRATIONAL = "irrational"
+"""Label of the state G_x: the worker moves towards no goal."""
 ACTIONS = ("open", "pre_grasp", "grasp", "point", "stop")
 """Hand actions the classifier names (the paper's: intention to grasp, grasped, pointing, stop; plus an
 open hand), in :attr:`Action.probs` order, then ``"unknown"``."""
-"""Label of the state G_x: the worker moves towards no goal."""
 
 
 def as_vector3(value: object, name: str) -> np.ndarray:
@@ -130,7 +130,8 @@ class Observation:
                 raise InvalidInputError(f"Observation.keypoints must be numbers, got {self.keypoints!r}") from exc
             if kp.shape != (21, 3):
                 raise InvalidInputError(f"Observation.keypoints must have shape (21, 3), got {kp.shape}")
-            if not np.isfinite(kp).all():
+            # The sum is finite exactly when every entry is (barring overflow, which the full check settles).
+            if not math.isfinite(float(kp.sum())) and not np.isfinite(kp).all():
                 bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
                 raise InvalidInputError(f"Observation.keypoints must be finite; keypoints {bad} are not")
             kp.setflags(write=False)

@@ -50,6 +50,7 @@ KEYPOINTS = (
     "little_mcp", "little_pip", "little_dip", "little_tip",
 )  # fmt: skip
 PALM_KEYPOINTS = (0, 5, 9, 13, 17)
+_PALM_INDEX = np.array(PALM_KEYPOINTS)
 BONES = tuple((0, 1 + 4 * f) for f in range(5)) + tuple(
     (1 + 4 * f + k, 2 + 4 * f + k) for f in range(5) for k in range(3)
 )
@@ -135,4 +136,4 @@ def hand_pose(name: str) -> HandPose:
 
 def palm_point(keypoints: np.ndarray) -> np.ndarray:
     """The estimator's hand point from keypoints of shape (21, 3): mean of PALM_KEYPOINTS."""
-    return keypoints[list(PALM_KEYPOINTS)].mean(axis=0)
+    return np.add.reduce(keypoints[_PALM_INDEX], axis=0) / len(PALM_KEYPOINTS)  # the mean, without np.mean's overhead

@@ -74,7 +74,7 @@ class HmdSensors:
         head = head + cfg.head_noise_m * z[:3]
         # Tilt the forward axis by a small random angle about the HMD's left and up axes.
         forward = rot[:, 0] + cfg.gaze_noise_rad * (z[3] * rot[:, 1] + z[4] * rot[:, 2])
-        forward /= np.linalg.norm(forward)
+        forward /= math.sqrt(forward @ forward)
         lost = (not tracked) or u < cfg.dropout
         keypoints = None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)
         hand = None if keypoints is None else palm_point(keypoints)
