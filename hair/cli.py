@@ -38,7 +38,7 @@ def _print_segments(estimates, file=None) -> None:
 
 
 def _cmd_estimate(args: argparse.Namespace) -> int:
-    from hair.estimation import GoalEstimator
+    from hair.estimation import GoalEstimator, TwoHandEstimator
     from hair.estimation.metrics import score_reaches
     from hair.trace import read_goals, read_reaches, read_trace, write_estimates
 
@@ -49,6 +49,9 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
             raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace)
+    hands = "both hands" if TwoHandEstimator.wanted(observations) else "one hand"
+    if hands == "both hands":
+        estimator = TwoHandEstimator.like(estimator)
     labelled = read_reaches(args.reaches) if args.reaches else None
     if labelled:
         unknown = sorted({r.goal for r in labelled} - set(estimator.goal_ids))
@@ -63,7 +66,8 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     if args.output:
         write_estimates(args.output, estimates, actions)
     updates = sum(e.updated for e in estimates)
-    print(f"{len(observations)} samples, {updates} updates, goals {list(estimator.goal_ids)}, preset {args.preset}")
+    print(f"{len(observations)} samples ({hands}), {updates} updates, goals {list(estimator.goal_ids)}, "
+          f"preset {args.preset}")
     _print_segments(estimates)
     if actions is not None:
         _print_actions(actions)

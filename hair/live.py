@@ -13,19 +13,20 @@ import itertools
 from collections.abc import Iterable
 from typing import TextIO
 
-from hair.estimation import ActionClassifier, GoalEstimator
-from hair.trace import KEYPOINT_COLUMNS, estimate_header, estimate_row, iter_trace
+from hair.estimation import ActionClassifier, GoalEstimator, TwoHandEstimator
+from hair.trace import KEYPOINT_COLUMNS, LEFT_HAND_COLUMNS, estimate_header, estimate_row, iter_trace
 from hair.types import Action, Estimate
 
 __all__ = ["stream_estimates"]
 
 
-def stream_estimates(lines: Iterable[str], estimator: GoalEstimator, out: TextIO, source: str = "<stream>",
+def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEstimator, out: TextIO, source: str = "<stream>",
                      estimates: list[Estimate] | None = None, actions: list[Action] | None = None) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
-    The header decides the columns: with the keypoint columns, each row also gets its hand action (a
-    last column ``action``). ``estimates`` and ``actions``, if given, collect what was produced, and keep
+    The header decides the columns: with the left-hand columns, a GoalEstimator becomes a
+    :class:`TwoHandEstimator` like it and each row names its hand (a column ``hand``); with the keypoint
+    columns, each row also gets its hand action (a last column ``action``). ``estimates`` and ``actions``, if given, collect what was produced, and keep
     it when a malformed row stops the stream (the error names ``source`` and the line)."""
     estimates = [] if estimates is None else estimates
     actions = [] if actions is None else actions
@@ -35,10 +36,13 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator, out: TextIO
         head.append(line)
         if line.strip() and not line.lstrip().startswith("#"):
             break
-    with_actions = bool(head) and KEYPOINT_COLUMNS[0] in [c.strip() for c in head[-1].split(",")]
+    header = [c.strip() for c in head[-1].split(",")] if head else []
+    with_actions = KEYPOINT_COLUMNS[0] in header
+    if LEFT_HAND_COLUMNS[0] in header and isinstance(estimator, GoalEstimator):
+        estimator = TwoHandEstimator.like(estimator)
     classifier = ActionClassifier() if with_actions else None
     writer = csv.writer(out)
-    writer.writerow(estimate_header(estimator.labels, with_actions))
+    writer.writerow(estimate_header(estimator.labels, with_actions, isinstance(estimator, TwoHandEstimator)))
     out.flush()
     for obs in iter_trace(itertools.chain(head, rows), source):
         estimates.append(estimator.update(obs))

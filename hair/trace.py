@@ -10,6 +10,10 @@ Trace CSV (one row per HMD sample, ``#`` lines are comments)::
 non-zero length, normalised on reading). Empty hand cells mean hand tracking was lost; empty head and
 gaze cells mean no HMD pose. A group of three is either all empty or all numbers.
 
+Optionally the left hand follows, ``left_x, left_y, left_z`` (then ``hand_*`` is the right hand; empty
+cells while the left hand is lost), for :class:`~hair.estimation.TwoHandEstimator`, which ``hair
+estimate`` uses when the columns are there.
+
 Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (order: hair.sim.hand), for
 the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them.
 
@@ -43,6 +47,7 @@ from hair.types import Action, Estimate, Goal, Observation
 
 __all__ = [
     "KEYPOINT_COLUMNS",
+    "LEFT_HAND_COLUMNS",
     "REACH_COLUMNS",
     "TRACE_COLUMNS",
     "LabelledReach",
@@ -61,9 +66,10 @@ __all__ = [
 TRACE_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "gaze_x", "gaze_y", "gaze_z", "hand_x", "hand_y", "hand_z",
 )
+LEFT_HAND_COLUMNS = ("left_x", "left_y", "left_z")
 KEYPOINT_COLUMNS = tuple(f"kp{i}_{axis}" for i in range(21) for axis in "xyz")
 _GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "hand": TRACE_COLUMNS[7:10],
-           "keypoints": KEYPOINT_COLUMNS}
+           "left_hand": LEFT_HAND_COLUMNS, "keypoints": KEYPOINT_COLUMNS}
 
 
 def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
@@ -119,7 +125,7 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
     """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
     errors name ``source`` and the line. Raises on a stream that ends before its header."""
     columns: list[str] | None = None
-    with_keypoints = False
+    with_keypoints = with_left = False
     last_t = -math.inf
     for number, line in enumerate(lines, 1):
         if not line.strip() or line.lstrip().startswith("#"):
@@ -136,6 +142,11 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
                 raise TraceFormatError(f"{where}: keypoint columns must be all 63 or none; lacks {lacking[:6]}"
                                        f"{' ...' if len(lacking) > 6 else ''}")
             with_keypoints = bool(present)
+            left = [c for c in LEFT_HAND_COLUMNS if c in columns]
+            if left and len(left) != len(LEFT_HAND_COLUMNS):
+                raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
+                                       f"got {left}")
+            with_left = bool(left)
             continue
         cells = next(csv.reader([line.rstrip("\r\n")]))
         if len(cells) != len(columns):
@@ -152,7 +163,8 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
         keypoints = _group(row, "keypoints", where) if with_keypoints else None
         try:
             yield Observation(t, _group(row, "hand", where), head, gaze,
-                              None if keypoints is None else np.reshape(keypoints, (21, 3)))
+                              None if keypoints is None else np.reshape(keypoints, (21, 3)),
+                              _group(row, "left_hand", where) if with_left else None)
         except HairError as exc:
             raise TraceFormatError(f"{where}: {exc}") from exc
     if columns is None:
@@ -164,15 +176,18 @@ def _fmt(values: Sequence[float] | None) -> list[str]:
 
 
 def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
-    """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the keypoint
-    columns when any observation has keypoints."""
+    """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the left-hand and
+    keypoint columns when any observation has a left hand or keypoints."""
+    with_left = any(o.left_hand is not None for o in observations)
     with_kp = any(o.keypoints is not None for o in observations)
     empty_kp = [""] * len(KEYPOINT_COLUMNS)
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(TRACE_COLUMNS + (KEYPOINT_COLUMNS if with_kp else ()))
+        writer.writerow(TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ()))
         for o in observations:
             row = [f"{o.t:.6f}", *_fmt(o.head), *_fmt(o.gaze), *_fmt(o.hand)]
+            if with_left:
+                row += _fmt(o.left_hand)
             if with_kp:
                 row += empty_kp if o.keypoints is None else [f"{x:.5f}" for x in o.keypoints.ravel()]
             writer.writerow(row)
@@ -211,15 +226,18 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     Path(path).write_text(json.dumps(data, indent=2) + "\n")
 
 
-def estimate_header(labels: Sequence[str], action: bool = False) -> list[str]:
-    """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, and the hand
-    action if there is one."""
-    return ["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["action"] if action else [])
+def estimate_header(labels: Sequence[str], action: bool = False, hand: bool = False) -> list[str]:
+    """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, the hand the
+    estimate is for (two-hand estimates), and the hand action if there is one."""
+    return (["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["hand"] if hand else [])
+            + (["action"] if action else []))
 
 
 def estimate_row(e: Estimate, action: Action | None = None) -> list[str]:
-    """One row of the estimate table (see :func:`estimate_header`)."""
+    """One row of the estimate table (see :func:`estimate_header`; the hand column when ``e.hand`` is set)."""
     row = [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
+    if e.hand is not None:
+        row.append(e.hand)
     return row if action is None else row + [action.label]
 
 
@@ -233,7 +251,7 @@ def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Se
     labels = estimates[0].labels
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels, actions is not None))
+        writer.writerow(estimate_header(labels, actions is not None, estimates[0].hand is not None))
         for k, e in enumerate(estimates):
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")

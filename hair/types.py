@@ -83,11 +83,15 @@ class Observation:
 
     Attributes:
         t: Sample time [s].
-        hand: Hand point (wrist/palm keypoint) [m], shape (3,); None while hand tracking is lost.
+        hand: Hand point (wrist/palm keypoint) [m], shape (3,); None while hand tracking is lost. With
+            both hands tracked, the right hand.
         head: HMD position [m], shape (3,); None when unavailable (then ``gaze`` is None too).
         gaze: HMD forward axis, shape (3,), normalised here; None when unavailable.
         keypoints: The 21 tracked hand joints [m], shape (21, 3) (order: hair.sim.hand), for the hand
             action; None when not tracked or not recorded. The goal estimator uses ``hand`` alone.
+        left_hand: The left hand's point [m], shape (3,), when both hands are tracked; None otherwise
+            (or while it is lost). :class:`~hair.estimation.TwoHandEstimator` uses it; GoalEstimator
+            does not.
     """
 
     t: float
@@ -95,6 +99,7 @@ class Observation:
     head: np.ndarray | None = None
     gaze: np.ndarray | None = None
     keypoints: np.ndarray | None = None
+    left_hand: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -106,6 +111,8 @@ class Observation:
         object.__setattr__(self, "t", t)
         if self.hand is not None:
             object.__setattr__(self, "hand", as_vector3(self.hand, "Observation.hand"))
+        if self.left_hand is not None:
+            object.__setattr__(self, "left_hand", as_vector3(self.left_hand, "Observation.left_hand"))
         if (self.head is None) != (self.gaze is None):
             raise InvalidInputError(
                 "Observation.head and Observation.gaze must be given together or both be None, "
@@ -151,6 +158,8 @@ class Estimate(NamedTuple):
         validation: The validation vector v of the last update, shape (g,); NaN for a goal added since
             (and for every goal before the first update).
         phi: Max over goals of the mean of v over the last m updates (the rationality indicator).
+        hand: Which hand the estimate is for, ``"right"`` or ``"left"``, from a
+            :class:`~hair.estimation.TwoHandEstimator`; None from a one-hand GoalEstimator.
     """
 
     t: float
@@ -160,6 +169,7 @@ class Estimate(NamedTuple):
     updated: bool
     validation: np.ndarray
     phi: float = 0.0
+    hand: str | None = None
 
     @property
     def labels(self) -> tuple[str, ...]:

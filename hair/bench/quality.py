@@ -19,7 +19,7 @@ from typing import Any
 
 from hair.bench.reaches import Reach
 from hair.errors import UnknownNameError
-from hair.estimation import GoalEstimator
+from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 
@@ -66,7 +66,9 @@ class Entry:
                  ) -> dict[float | None, list[str]]:
         """States at every sample of a trace: {None: states} for an HMM, {threshold: states} for a peer."""
         if self.preset is not None:
-            estimates = GoalEstimator(goals, preset=self.preset, **self.params).run(observations)
+            # A session that tracks both hands is read by both; the peers follow the (right) hand alone.
+            kind = TwoHandEstimator if TwoHandEstimator.wanted(observations) else GoalEstimator
+            estimates = kind(goals, preset=self.preset, **self.params).run(observations)
             return {None: [e.state for e in estimates]}
         post = PEERS[self.peer](**self.params).posteriors(goals, observations)
         return {thr: commit(post, [g.id for g in goals], thr) for thr in thresholds}

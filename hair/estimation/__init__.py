@@ -4,6 +4,7 @@ from hair.estimation.actions import ActionClassifier
 from hair.estimation.estimator import GoalEstimator
 from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
 from hair.estimation.params import PRESETS, EstimatorParams, resolve_params
+from hair.estimation.two_hands import TwoHandEstimator
 
 __all__ = [
     "PRESETS",
@@ -12,6 +13,7 @@ __all__ = [
     "ForwardFilter",
     "GoalEstimator",
     "Transition",
+    "TwoHandEstimator",
     "ViterbiDecoder",
     "resolve_params",
 ]

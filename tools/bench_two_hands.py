@@ -1,0 +1,70 @@
+"""Both hands on the reach suite: the same reaches made with the left hand or the right (seeded coin),
+the other hand resting at its side with the same tracking noise.
+
+Scores, on one split, the `hair` preset three ways: one hand on the original one-hand reaches (the
+reference), TwoHandEstimator on the two-hand version, and GoalEstimator on the two-hand version with
+only the right hand given (what a one-hand estimator sees when the left hand reaches).
+
+    python tools/bench_two_hands.py [--split held-out] [--seed 0]
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from hair.bench.quality import Entry, evaluate, summarise
+from hair.bench.reaches import REST, Reach, make_suite
+from hair.types import Observation
+
+REST_LEFT = REST * np.array([1.0, -1.0, 1.0])  # the left hand rests mirrored at the worker's left side
+
+
+def _two_handed(reach: Reach, left: bool, rng: np.random.Generator) -> tuple[Reach, Reach]:
+    """The reach made with the left hand (``left``) or the right, the other hand resting: once with both
+    hands given, once with the right hand alone."""
+    noise = reach.condition.noise
+    both, right_only = [], []
+    for o in reach.observations:
+        rest = (REST if left else REST_LEFT) + rng.normal(0.0, noise, 3)
+        right, other = (rest, o.hand) if left else (o.hand, rest)
+        both.append(Observation(o.t, right, o.head, o.gaze, left_hand=other))
+        right_only.append(Observation(o.t, right, o.head, o.gaze))
+    return reach._replace(observations=tuple(both)), reach._replace(observations=tuple(right_only))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--split", default="held-out", choices=("tune", "held-out"))
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    suite = make_suite(split=args.split)
+    rng = np.random.default_rng(args.seed)
+    lefts = rng.random(len(suite)) < 0.5
+    pairs = [_two_handed(r, bool(left), rng) for r, left in zip(suite, lefts)]
+    hair = Entry("hair", preset="hair")
+    runs = {
+        "one hand, original reaches": suite,
+        "TwoHandEstimator, either hand reaching": [both for both, _ in pairs],
+        "GoalEstimator, right hand only given": [right for _, right in pairs],
+    }
+    print(f"{args.split} half: {len(suite)} reaches, {int(lefts.sum())} of them with the left hand\n")
+    print("| estimator, reaches | reaches | final accuracy | median lock fraction | wrong commits |")
+    print("| --- | --- | --- | --- | --- |")
+    results = {}
+    for name, reaches in runs.items():
+        rows = results[name] = evaluate(reaches, [hair])
+        for group, picked in (("all", rows), ("left hand", [r for r, left in zip(rows, lefts) if left])):
+            s = summarise(picked)[0]
+            print(f"| {name}: {group} | {s['reaches']} | {s['final_accuracy']:.3f} | {s['median_lock_fraction']:.3f} "
+                  f"| {s['wrong_commits']:.3f} |")
+    keys = ("final", "lock_fraction", "wrong_commit")
+    one, two = results["one hand, original reaches"], results["TwoHandEstimator, either hand reaching"]
+    same = sum(all(a[k] == b[k] for k in keys) for a, b in zip(one, two))
+    print(f"\nreaches scored exactly as the one-hand original (final estimate, lock fraction, wrong commit): "
+          f"{same} of {len(one)}")
+
+
+if __name__ == "__main__":
+    main()
