@@ -154,3 +154,15 @@ def test_the_running_fit_is_the_least_squares_slope_after_hours_of_samples():
     assert t_value > MOVING_T  # 0.32 m/s under 1 cm of noise is plainly moving
     assert len(act._track) == window.sum()  # bounded by the window
     assert act.update(float(times[-1]) + 0.01, None) == (0.0, 0.0)  # a loss restarts the window
+
+
+def test_both_hands_reaches_are_labelled_in_time_order():
+    from hair.bench.labels import label_reaches
+
+    goals = arc_goals()
+    first = _hands(reach(RIGHT_REST, goals[2].position, 1.0), LEFT_REST, "right")
+    rest = [Observation(1.0 + k / 60, goals[2].position, left_hand=LEFT_REST) for k in range(1, 30)]
+    second = _hands(reach(LEFT_REST, goals[0].position, 1.0, t0=1.5), goals[2].position, "left")
+    labels = label_reaches(first + rest + second, goals)
+    assert [r.goal for r in labels] == ["sphere", "cylinder"]
+    assert labels[0].t_end < 1.1 and labels[1].t_start > 1.4

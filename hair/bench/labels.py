@@ -43,7 +43,8 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
     """The reaches of a trace: hand motions that end at rest within ``near_m`` of a goal.
 
     Args:
-        observations: The trace (samples without a hand are tracking losses).
+        observations: The trace (samples without a hand are tracking losses); in a two-hand trace, both
+            hands' reaches are labelled, in one time order.
         goals: The goal points.
         near_m: A motion that ends within this distance of a goal is a reach to it [m].
         speed_on: The hand moves while its speed exceeds this [m/s]; a reach spans the motion from where
@@ -63,12 +64,21 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
     ids = [g.id for g in goals]
     if len(set(ids)) != len(ids):
         raise InvalidInputError(f"goals must have distinct ids, got {ids}")
-    seen = [(o.t, o.hand) for o in observations if o.hand is not None]
-    if not seen or not goals:
+    if not goals:
         return []
-    t = np.array([s[0] for s in seen])
-    p = np.array([s[1] for s in seen], dtype=float)
     points = np.array([g.position for g in goals], dtype=float)
+    reaches: set[LabelledReach] = set()
+    for hand in ("hand", "left_hand"):  # the left hand's reaches too, in a two-hand trace
+        seen = [(o.t, getattr(o, hand)) for o in observations if getattr(o, hand) is not None]
+        if seen:
+            reaches.update(_hand_reaches(np.array([s[0] for s in seen]), np.array([s[1] for s in seen], dtype=float),
+                                         points, ids, near_m, speed_on, baseline_s, min_travel_m, max_gap_s))
+    return sorted(reaches)
+
+
+def _hand_reaches(t: np.ndarray, p: np.ndarray, points: np.ndarray, ids: list[str], near_m: float, speed_on: float,
+                  baseline_s: float, min_travel_m: float, max_gap_s: float) -> list[LabelledReach]:
+    """label_reaches for one hand's samples (times ``t``, points ``p``)."""
     out: list[LabelledReach] = []
     # Stretches of tracking without a gap longer than max_gap_s, each on its own.
     cuts = np.flatnonzero(np.diff(t) > max_gap_s) + 1
