@@ -45,8 +45,9 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
     if args.trace == "-":
-        if args.reaches:
-            raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
+        if args.reaches or args.record:
+            raise InvalidInputError(f"{'--reaches scores' if args.reaches else '--record records'} a trace file, "
+                                    f"not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace)
     hands = "both hands" if TwoHandEstimator.wanted(observations) else "one hand"
@@ -65,6 +66,11 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         actions = ActionClassifier().run([(o.t, o.keypoints, o.head) for o in observations])
     if args.output:
         write_estimates(args.output, estimates, actions)
+    if args.record:
+        from hair.record import record_trace
+
+        record_trace(args.record, estimator.goals, observations, estimates, actions, labelled,
+                     title=Path(args.trace).name)
     updates = sum(e.updated for e in estimates)
     print(f"{len(observations)} samples ({hands}), {updates} updates, goals {list(estimator.goal_ids)}, "
           f"preset {args.preset}")
@@ -73,8 +79,9 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         _print_actions(actions)
     if labelled is not None:
         _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled))
-    if args.output:
-        print(f"wrote {args.output}")
+    written = [p for p in (args.output, args.record) if p]
+    if written:
+        print(f"wrote {', '.join(written)}")
     return 0
 
 
@@ -434,6 +441,8 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--reaches", help="a reaches file (t_start,t_end,goal rows) to score the replay against: "
                                        "final estimate, lock fraction and wrong commit per reach")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
+    est.add_argument("--record", metavar="RRD", help="write a Rerun recording of the replay (what the HMD saw, the "
+                                                     "estimate, the labelled reaches) for `hair view` and `hair plot`")
     est.set_defaults(func=_cmd_estimate)
 
     lab = sub.add_parser("label", help="label the reaches of a trace from the hand's motion (a reaches file)")

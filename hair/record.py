@@ -20,6 +20,10 @@ Entity tree (timeline ``sim_time``; constant things are static)::
     truth/<goal>                               1 while the script heads for that goal
     robot/events, robot/goal                   the robot's event log and current goal
 
+A replayed HMD trace (:func:`record_trace`, ``hair estimate --record``) uses the same names for what a
+trace has (goals, head, gaze, hand keypoints, estimate, truth from labelled reaches), plus
+``world/human/hand_right/point``, ``world/human/hand_left/point`` and ``estimate/hand``.
+
 Per-sample values are buffered and sent with ``send_columns`` every few simulated seconds and on close
 (which a Ctrl-C or a failure still reaches), so recording costs little and an interrupted run keeps
 everything up to the interruption.
@@ -45,7 +49,7 @@ from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
 from hair.types import UNKNOWN, Estimate
 
-__all__ = ["TIMELINE", "RecordConfig", "Recorder", "wxyz_from_xyzw", "xyzw_from_wxyz"]
+__all__ = ["TIMELINE", "RecordConfig", "Recorder", "record_trace", "wxyz_from_xyzw", "xyzw_from_wxyz"]
 
 TIMELINE = "sim_time"
 _UNKNOWN_RGB, _IRRATIONAL_RGB = (120, 120, 120), (30, 30, 30)
@@ -443,3 +447,106 @@ class Recorder:
             print(f"hair: warning: the live stream to {self.live} was not taken within {LIVE_FLUSH_TIMEOUT_S:g} s "
                   f"(is a viewer listening?); dropped it ({exc})", file=sys.stderr)
         self.rec.disconnect()
+
+
+# -- recorded traces -------------------------------------------------------------------------------
+_PALETTE = ((46, 160, 44), (214, 39, 40), (31, 119, 180), (255, 127, 14), (148, 103, 189), (140, 86, 75),
+            (227, 119, 194), (188, 189, 34), (23, 190, 207))
+"""Goal colours of a trace recording (a trace's goals have no colours of their own)."""
+
+
+def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None, title: str = "") -> Path:
+    """A recording of a replayed HMD trace (``hair estimate --record``): what the HMD saw and what the
+    estimator made of it, on the run recordings' timeline (the trace's clock) and entity names, so the
+    viewer and ``hair plot`` read it alike.
+
+    Entities: ``world/goals/<goal>`` (points), ``world/human/head`` and ``world/human/gaze`` (the HMD
+    position and forward axis), ``world/human/hand_right/point`` and ``.../hand_left/point`` (the hand
+    points), ``world/human/hand_right/keypoints`` and ``/bones`` (with the 21 joints),
+    ``estimate/probability/<state>``, ``estimate/state``, ``estimate/hand`` (two-hand estimates),
+    ``estimate/action`` and ``estimate/tracking``, and ``truth/<goal>`` from labelled ``reaches``
+    (1 during a reach to that goal).
+    """
+    if len(estimates) != len(observations) or (actions is not None and len(actions) != len(observations)):
+        raise InvalidInputError(f"record_trace needs one estimate (and action) per observation, got "
+                                f"{len(observations)} observations, {len(estimates)} estimates"
+                                f"{'' if actions is None else f', {len(actions)} actions'}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rec = rr.RecordingStream("hair", recording_id=str(uuid.uuid4()))
+    rec.set_sinks(rr.FileSink(str(path)))
+    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    colours = {g.id: _PALETTE[k % len(_PALETTE)] for k, g in enumerate(goals)}
+    for g in goals:
+        rec.log(f"world/goals/{g.id}", rr.Points3D([g.position], radii=[0.03], colors=[colours[g.id]], labels=[g.id]),
+                static=True)
+    labels = estimates[0].labels if estimates else (*(g.id for g in goals), UNKNOWN, "irrational")
+    for label in labels:
+        colour = colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
+        rec.log(f"estimate/probability/{label}", rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+        if label in colours:
+            rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
+    rec.log("world/human/hand_right/point", rr.Points3D.from_fields(colors=[[255, 170, 60]], radii=[0.015]), static=True)
+    rec.log("world/human/hand_left/point", rr.Points3D.from_fields(colors=[[60, 170, 255]], radii=[0.015]), static=True)
+    rec.send_blueprint(rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(origin="world", name=title or "trace"),
+            rrb.Vertical(rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
+                         rrb.TimeSeriesView(origin="truth", name="labelled reaches"),
+                         rrb.Horizontal(rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
+                                        rrb.TextDocumentView(origin="estimate/hand", name="hand"),
+                                        rrb.TextDocumentView(origin="estimate/action", name="hand action")),
+                         row_shares=[3, 1, 1]),
+            column_shares=[3, 2]),
+        collapse_panels=True))
+    if observations:
+        t = rr.TimeColumn(TIMELINE, duration=np.array([o.t for o in observations]))
+
+        def points(entity: str, values: list) -> None:  # one point per sample that has one, none else
+            flat = np.array([v for v in values if v is not None], dtype=float).reshape(-1, 3)
+            rec.send_columns(entity, indexes=[t], columns=rr.Points3D.columns(positions=flat).partition(
+                [0 if v is None else 1 for v in values]))
+
+        points("world/human/head", [o.head for o in observations])
+        points("world/human/hand_right/point", [o.hand for o in observations])
+        if any(o.left_hand is not None for o in observations):
+            points("world/human/hand_left/point", [o.left_hand for o in observations])
+        rays = [None if o.head is None else np.stack([o.head, o.head + 1.5 * o.gaze]) for o in observations]
+        strips = np.array([r for r in rays if r is not None], dtype=float).reshape(-1, 2, 3)
+        rec.send_columns("world/human/gaze", indexes=[t], columns=rr.LineStrips3D.columns(strips=strips).partition(
+            [0 if r is None else 1 for r in rays]))
+        if any(o.keypoints is not None for o in observations):
+            kps = [o.keypoints for o in observations if o.keypoints is not None]
+            flat = np.concatenate(kps)
+            seen = [o.keypoints is not None for o in observations]
+            rec.send_columns("world/human/hand_right/keypoints", indexes=[t],
+                             columns=rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen]))
+            bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)
+            rec.send_columns("world/human/hand_right/bones", indexes=[t], columns=rr.LineStrips3D.columns(
+                strips=bones).partition([len(BONES) if s else 0 for s in seen]))
+        rec.send_columns("estimate/tracking", indexes=[t], columns=rr.Scalars.columns(
+            scalars=np.array([o.hand is not None for o in observations], dtype=float)))
+        if estimates:
+            probs = np.array([e.probs for e in estimates])
+            for k, label in enumerate(labels):
+                rec.send_columns(f"estimate/probability/{label}", indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
+        for entity, texts in (("estimate/state", [e.state for e in estimates]),
+                              ("estimate/hand", [e.hand for e in estimates]),
+                              ("estimate/action", [] if actions is None else [a.label for a in actions])):
+            last = None
+            for o, text in zip(observations, texts):
+                if text is not None and text != last:
+                    rec.set_time(TIMELINE, duration=o.t)
+                    rec.log(entity, rr.TextDocument(text))
+                    last = text
+        if reaches:
+            times = np.array([o.t for o in observations])
+            for goal in colours:
+                inside = np.zeros(times.size)
+                for r in reaches:
+                    if r.goal == goal:
+                        inside[(times >= r.t_start) & (times <= r.t_end)] = 1.0
+                rec.send_columns(f"truth/{goal}", indexes=[t], columns=rr.Scalars.columns(scalars=inside))
+    rec.flush(timeout_sec=1e38)
+    rec.disconnect()
+    return path

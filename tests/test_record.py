@@ -284,3 +284,39 @@ def test_a_viewer_window_without_a_display_is_refused_with_what_to_do_instead(tm
     err = capsys.readouterr().err
     assert "no display" in err and "--connect" in err
     assert not (tmp_path / "run").exists()  # refused before running
+
+
+def test_a_replayed_trace_is_recorded_for_the_viewer_and_hair_plot(paper_run, tmp_path):
+    from hair.estimation import TwoHandEstimator
+    from hair.record import record_trace
+    from hair.trace import read_goals, read_reaches, read_trace
+    from hair.types import Observation
+
+    result, rrd = paper_run
+    run = rrd.parent
+    goals, reaches = read_goals(run / "goals.json"), read_reaches(run / "reaches.csv")
+    # The run's own trace, with a left hand resting at the worker's left: a two-hand replay.
+    observations = [Observation(o.t, o.hand, o.head, o.gaze, o.keypoints, left_hand=[0.2, 0.3, 0.8])
+                    for o in read_trace(run / "trace.csv")]
+    estimates = TwoHandEstimator(goals).run(observations)
+    out = tmp_path / "replay.rrd"
+    assert main(["estimate", str(run / "trace.csv"), "--goals", str(run / "goals.json"), "--reaches",
+                 str(run / "reaches.csv"), "--record", str(out)]) == 0
+    entities = _entities(out)
+    for name in ("/world/goals/cube", "/world/human/head", "/world/human/gaze", "/world/human/hand_right/point",
+                 "/world/human/hand_right/keypoints", "/world/human/hand_right/bones", "/estimate/state",
+                 "/estimate/action", "/estimate/tracking", "/truth/cube", "/estimate/probability/irrational"):
+        assert name in entities, name
+    series = read_probabilities(out)
+    # The trace rounds to 1 um and 1e-6: the replay matches the run to that.
+    np.testing.assert_allclose(series["cube"].values, [e.probs[1] for e in result.estimates], atol=1e-4)
+    truth = read_series(out, "truth")["sphere"]
+    inside = (truth.t >= reaches[2].t_start) & (truth.t <= reaches[2].t_end)
+    assert truth.values[inside].min() == 1.0 and truth.values[~inside].max() == 0.0
+    # The library call, two hands: the left hand and the active hand are in it too.
+    two = record_trace(tmp_path / "two.rrd", goals, observations, estimates)
+    assert {"/world/human/hand_left/point", "/estimate/hand"} <= _entities(two)
+    assert [text for _, text in read_texts(two, "estimate/hand")] == ["right"]
+    with pytest.raises(ValueError, match="one estimate .* per observation"):
+        record_trace(tmp_path / "bad.rrd", goals, observations, estimates[:-1])
+    assert main(["estimate", "-", "--goals", str(run / "goals.json"), "--record", str(tmp_path / "x.rrd")]) == 2
