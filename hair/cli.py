@@ -59,24 +59,28 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         if unknown:
             raise InvalidInputError(f"{args.reaches}: unknown goal(s) {unknown}; goals: {list(estimator.goal_ids)}")
     estimates = estimator.run(observations)
-    actions = None
-    if any(o.keypoints is not None for o in observations):
-        from hair.estimation.actions import ActionClassifier
+    from hair.estimation.actions import ActionClassifier
 
+    actions = left_actions = None
+    if any(o.keypoints is not None for o in observations):
         actions = ActionClassifier().run([(o.t, o.keypoints, o.head) for o in observations])
+    if any(o.left_keypoints is not None for o in observations):
+        left_actions = ActionClassifier(hand="left").run([(o.t, o.left_keypoints, o.head) for o in observations])
     if args.output:
-        write_estimates(args.output, estimates, actions)
+        write_estimates(args.output, estimates, actions, left_actions)
     if args.record:
         from hair.record import record_trace
 
         record_trace(args.record, estimator.goals, observations, estimates, actions, labelled,
-                     title=Path(args.trace).name)
+                     title=Path(args.trace).name, left_actions=left_actions)
     updates = sum(e.updated for e in estimates)
     print(f"{len(observations)} samples ({hands}), {updates} updates, goals {list(estimator.goal_ids)}, "
           f"preset {args.preset}")
     _print_segments(estimates)
     if actions is not None:
-        _print_actions(actions)
+        _print_actions(actions, title="hand actions" if left_actions is None else "right hand actions")
+    if left_actions is not None:
+        _print_actions(left_actions, title="left hand actions")
     if labelled is not None:
         _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled))
     written = [p for p in (args.output, args.record) if p]
@@ -113,11 +117,11 @@ def _cmd_label(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_actions(actions, file=None) -> None:
+def _print_actions(actions, file=None, title: str = "hand actions") -> None:
     from hair.estimation.metrics import state_segments
 
     segments = state_segments([a.t for a in actions], [a.label for a in actions])
-    print("hand actions:", file=file)
+    print(f"{title}:", file=file)
     for seg in segments:
         print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state}", file=file)
 
@@ -128,9 +132,9 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
     from hair.live import stream_estimates
 
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
-    estimates, actions = [], []
+    estimates, actions, left_actions = [], [], []
     try:
-        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions)
+        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions)
     finally:
         if out is not sys.stdout:
             out.close()
@@ -138,7 +142,9 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
               f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
         _print_segments(estimates, file=sys.stderr)
         if actions:
-            _print_actions(actions, file=sys.stderr)
+            _print_actions(actions, file=sys.stderr, title="right hand actions" if left_actions else "hand actions")
+        if left_actions:
+            _print_actions(left_actions, file=sys.stderr, title="left hand actions")
     return 0
 
 

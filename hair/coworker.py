@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from hair.estimation.actions import pointed_goal
+from hair.estimation.actions import either_hand, pointed_goal
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.kinematics import ArmKinematics, downward_rotation
 from hair.robot.planning import JointState
@@ -92,10 +92,14 @@ class Coworker:
         grasp = self._goal_points[goal]
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
-    def decide(self, t: float, estimate: Estimate, action: Action | None = None) -> list:
+    def decide(self, t: float, estimate: Estimate, action: Action | None = None,
+               left_action: Action | None = None) -> list:
         """One HMD tick of the supervisor; returns the events it raised. With ``action``, the worker's
         stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
-        ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode)."""
+        ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode). With
+        ``left_action`` too (both hands tracked), either hand's gesture counts (:func:`either_hand`)."""
+        if action is not None and left_action is not None:
+            action = either_hand(action, left_action)
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)

@@ -14,22 +14,33 @@ from collections.abc import Iterable
 from typing import TextIO
 
 from hair.estimation import ActionClassifier, GoalEstimator, TwoHandEstimator
-from hair.trace import KEYPOINT_COLUMNS, LEFT_HAND_COLUMNS, estimate_header, estimate_row, iter_trace
+from hair.trace import (
+    KEYPOINT_COLUMNS,
+    LEFT_HAND_COLUMNS,
+    LEFT_KEYPOINT_COLUMNS,
+    estimate_header,
+    estimate_row,
+    iter_trace,
+)
 from hair.types import Action, Estimate
 
 __all__ = ["stream_estimates"]
 
 
 def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEstimator, out: TextIO, source: str = "<stream>",
-                     estimates: list[Estimate] | None = None, actions: list[Action] | None = None) -> None:
+                     estimates: list[Estimate] | None = None, actions: list[Action] | None = None,
+                     left_actions: list[Action] | None = None) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
     The header decides the columns: with the left-hand columns, a GoalEstimator becomes a
     :class:`TwoHandEstimator` like it and each row names its hand (a column ``hand``); with the keypoint
-    columns, each row also gets its hand action (a last column ``action``). ``estimates`` and ``actions``, if given, collect what was produced, and keep
-    it when a malformed row stops the stream (the error names ``source`` and the line)."""
+    columns, each row also gets its hand action (a column ``action``), and with the left hand's keypoint
+    columns the left hand's (a last column ``left_action``). ``estimates``, ``actions`` and
+    ``left_actions``, if given, collect what was produced, and keep it when a malformed row stops the
+    stream (the error names ``source`` and the line)."""
     estimates = [] if estimates is None else estimates
     actions = [] if actions is None else actions
+    left_actions = [] if left_actions is None else left_actions
     rows = iter(lines)
     head: list[str] = []  # the lines up to the header, given back to the parser (line numbers stay right)
     for line in rows:
@@ -41,13 +52,18 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     if LEFT_HAND_COLUMNS[0] in header and isinstance(estimator, GoalEstimator):
         estimator = TwoHandEstimator.like(estimator)
     classifier = ActionClassifier() if with_actions else None
+    left_classifier = ActionClassifier(hand="left") if LEFT_KEYPOINT_COLUMNS[0] in header else None
     writer = csv.writer(out)
-    writer.writerow(estimate_header(estimator.labels, with_actions, isinstance(estimator, TwoHandEstimator)))
+    writer.writerow(estimate_header(estimator.labels, with_actions, isinstance(estimator, TwoHandEstimator),
+                                    left_classifier is not None))
     out.flush()
     for obs in iter_trace(itertools.chain(head, rows), source):
         estimates.append(estimator.update(obs))
         action = None if classifier is None else classifier.update(obs.t, obs.keypoints, obs.head)
+        left = None if left_classifier is None else left_classifier.update(obs.t, obs.left_keypoints, obs.head)
         if action is not None:
             actions.append(action)
-        writer.writerow(estimate_row(estimates[-1], action))
+        if left is not None:
+            left_actions.append(left)
+        writer.writerow(estimate_row(estimates[-1], action, left))
         out.flush()

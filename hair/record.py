@@ -455,22 +455,24 @@ _PALETTE = ((46, 160, 44), (214, 39, 40), (31, 119, 180), (255, 127, 14), (148, 
 """Goal colours of a trace recording (a trace's goals have no colours of their own)."""
 
 
-def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None, title: str = "") -> Path:
+def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None, title: str = "",
+                 left_actions=None) -> Path:
     """A recording of a replayed HMD trace (``hair estimate --record``): what the HMD saw and what the
     estimator made of it, on the run recordings' timeline (the trace's clock) and entity names, so the
     viewer and ``hair plot`` read it alike.
 
     Entities: ``world/goals/<goal>`` (points), ``world/human/head`` and ``world/human/gaze`` (the HMD
     position and forward axis), ``world/human/hand_right/point`` and ``.../hand_left/point`` (the hand
-    points), ``world/human/hand_right/keypoints`` and ``/bones`` (with the 21 joints),
-    ``estimate/probability/<state>``, ``estimate/state``, ``estimate/hand`` (two-hand estimates),
-    ``estimate/action`` and ``estimate/tracking``, and ``truth/<goal>`` from labelled ``reaches``
-    (1 during a reach to that goal).
+    points), ``world/human/hand_right/keypoints`` and ``/bones`` (with the 21 joints; ``hand_left``
+    alike), ``estimate/probability/<state>``, ``estimate/state``, ``estimate/hand`` (two-hand
+    estimates), ``estimate/action``, ``estimate/left_action`` and ``estimate/tracking``, and
+    ``truth/<goal>`` from labelled ``reaches`` (1 during a reach to that goal).
     """
-    if len(estimates) != len(observations) or (actions is not None and len(actions) != len(observations)):
+    counts = {"estimates": estimates, "actions": actions, "left actions": left_actions}
+    if any(v is not None and len(v) != len(observations) for v in counts.values()):
         raise InvalidInputError(f"record_trace needs one estimate (and action) per observation, got "
-                                f"{len(observations)} observations, {len(estimates)} estimates"
-                                f"{'' if actions is None else f', {len(actions)} actions'}")
+                                f"{len(observations)} observations, "
+                                + ", ".join(f"{len(v)} {k}" for k, v in counts.items() if v is not None))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     rec = rr.RecordingStream("hair", recording_id=str(uuid.uuid4()))
@@ -495,7 +497,8 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
                          rrb.TimeSeriesView(origin="truth", name="labelled reaches"),
                          rrb.Horizontal(rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
                                         rrb.TextDocumentView(origin="estimate/hand", name="hand"),
-                                        rrb.TextDocumentView(origin="estimate/action", name="hand action")),
+                                        rrb.TextDocumentView(origin="estimate/action", name="hand action"),
+                                        rrb.TextDocumentView(origin="estimate/left_action", name="left hand action")),
                          row_shares=[3, 1, 1]),
             column_shares=[3, 2]),
         collapse_panels=True))
@@ -515,14 +518,16 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
         strips = np.array([r for r in rays if r is not None], dtype=float).reshape(-1, 2, 3)
         rec.send_columns("world/human/gaze", indexes=[t], columns=rr.LineStrips3D.columns(strips=strips).partition(
             [0 if r is None else 1 for r in rays]))
-        if any(o.keypoints is not None for o in observations):
-            kps = [o.keypoints for o in observations if o.keypoints is not None]
-            flat = np.concatenate(kps)
-            seen = [o.keypoints is not None for o in observations]
-            rec.send_columns("world/human/hand_right/keypoints", indexes=[t],
+        for side, joints in (("right", [o.keypoints for o in observations]),
+                             ("left", [o.left_keypoints for o in observations])):
+            seen = [j is not None for j in joints]
+            if not any(seen):
+                continue
+            flat = np.concatenate([j for j in joints if j is not None])
+            rec.send_columns(f"world/human/hand_{side}/keypoints", indexes=[t],
                              columns=rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen]))
             bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)
-            rec.send_columns("world/human/hand_right/bones", indexes=[t], columns=rr.LineStrips3D.columns(
+            rec.send_columns(f"world/human/hand_{side}/bones", indexes=[t], columns=rr.LineStrips3D.columns(
                 strips=bones).partition([len(BONES) if s else 0 for s in seen]))
         rec.send_columns("estimate/tracking", indexes=[t], columns=rr.Scalars.columns(
             scalars=np.array([o.hand is not None for o in observations], dtype=float)))
@@ -532,7 +537,8 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
                 rec.send_columns(f"estimate/probability/{label}", indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
         for entity, texts in (("estimate/state", [e.state for e in estimates]),
                               ("estimate/hand", [e.hand for e in estimates]),
-                              ("estimate/action", [] if actions is None else [a.label for a in actions])):
+                              ("estimate/action", [] if actions is None else [a.label for a in actions]),
+                              ("estimate/left_action", [] if left_actions is None else [a.label for a in left_actions])):
             last = None
             for o, text in zip(observations, texts):
                 if text is not None and text != last:

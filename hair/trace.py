@@ -15,7 +15,8 @@ cells while the left hand is lost), for :class:`~hair.estimation.TwoHandEstimato
 estimate`` uses when the columns are there.
 
 Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (order: hair.sim.hand), for
-the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them.
+the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them. The left
+hand's joints are ``lkp0_x ... lkp20_z`` alike (then ``kp*`` are the right hand's).
 
 Goals file, JSON (``{"goals": [{"id": "cube", "position": [x, y, z]}, ...]}``) or TOML
 (``[[goals]]`` tables with ``id`` and ``position``), chosen by the file extension.
@@ -48,6 +49,7 @@ from hair.types import Action, Estimate, Goal, Observation
 __all__ = [
     "KEYPOINT_COLUMNS",
     "LEFT_HAND_COLUMNS",
+    "LEFT_KEYPOINT_COLUMNS",
     "REACH_COLUMNS",
     "TRACE_COLUMNS",
     "LabelledReach",
@@ -68,8 +70,9 @@ TRACE_COLUMNS = (
 )
 LEFT_HAND_COLUMNS = ("left_x", "left_y", "left_z")
 KEYPOINT_COLUMNS = tuple(f"kp{i}_{axis}" for i in range(21) for axis in "xyz")
+LEFT_KEYPOINT_COLUMNS = tuple(f"l{c}" for c in KEYPOINT_COLUMNS)
 _GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "hand": TRACE_COLUMNS[7:10],
-           "left_hand": LEFT_HAND_COLUMNS, "keypoints": KEYPOINT_COLUMNS}
+           "left_hand": LEFT_HAND_COLUMNS, "keypoints": KEYPOINT_COLUMNS, "left_keypoints": LEFT_KEYPOINT_COLUMNS}
 
 
 def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
@@ -125,7 +128,7 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
     """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
     errors name ``source`` and the line. Raises on a stream that ends before its header."""
     columns: list[str] | None = None
-    with_keypoints = with_left = False
+    with_keypoints = with_left = with_left_kp = False
     last_t = -math.inf
     for number, line in enumerate(lines, 1):
         if not line.strip() or line.lstrip().startswith("#"):
@@ -136,12 +139,16 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
             missing = [c for c in TRACE_COLUMNS if c not in columns]
             if missing:
                 raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
-            present = [c for c in KEYPOINT_COLUMNS if c in columns]
-            if present and len(present) != len(KEYPOINT_COLUMNS):
-                lacking = [c for c in KEYPOINT_COLUMNS if c not in columns]
-                raise TraceFormatError(f"{where}: keypoint columns must be all 63 or none; lacks {lacking[:6]}"
-                                       f"{' ...' if len(lacking) > 6 else ''}")
-            with_keypoints = bool(present)
+            groups = {}
+            for group, names, what in (("keypoints", KEYPOINT_COLUMNS, "keypoint"),
+                                       ("left_keypoints", LEFT_KEYPOINT_COLUMNS, "left keypoint")):
+                present = [c for c in names if c in columns]
+                if present and len(present) != len(names):
+                    lacking = [c for c in names if c not in columns]
+                    raise TraceFormatError(f"{where}: {what} columns must be all 63 or none; lacks {lacking[:6]}"
+                                           f"{' ...' if len(lacking) > 6 else ''}")
+                groups[group] = bool(present)
+            with_keypoints, with_left_kp = groups["keypoints"], groups["left_keypoints"]
             left = [c for c in LEFT_HAND_COLUMNS if c in columns]
             if left and len(left) != len(LEFT_HAND_COLUMNS):
                 raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
@@ -161,10 +168,12 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
         last_t = t
         head, gaze = _group(row, "head", where), _group(row, "gaze", where)
         keypoints = _group(row, "keypoints", where) if with_keypoints else None
+        left_kp = _group(row, "left_keypoints", where) if with_left_kp else None
         try:
             yield Observation(t, _group(row, "hand", where), head, gaze,
                               None if keypoints is None else np.reshape(keypoints, (21, 3)),
-                              _group(row, "left_hand", where) if with_left else None)
+                              _group(row, "left_hand", where) if with_left else None,
+                              None if left_kp is None else np.reshape(left_kp, (21, 3)))
         except HairError as exc:
             raise TraceFormatError(f"{where}: {exc}") from exc
     if columns is None:
@@ -176,20 +185,23 @@ def _fmt(values: Sequence[float] | None) -> list[str]:
 
 
 def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
-    """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the left-hand and
-    keypoint columns when any observation has a left hand or keypoints."""
+    """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the left-hand,
+    keypoint and left-keypoint columns when any observation has them."""
     with_left = any(o.left_hand is not None for o in observations)
     with_kp = any(o.keypoints is not None for o in observations)
+    with_left_kp = any(o.left_keypoints is not None for o in observations)
     empty_kp = [""] * len(KEYPOINT_COLUMNS)
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ()))
+        writer.writerow(TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ())
+                        + (LEFT_KEYPOINT_COLUMNS if with_left_kp else ()))
         for o in observations:
             row = [f"{o.t:.6f}", *_fmt(o.head), *_fmt(o.gaze), *_fmt(o.hand)]
             if with_left:
                 row += _fmt(o.left_hand)
-            if with_kp:
-                row += empty_kp if o.keypoints is None else [f"{x:.5f}" for x in o.keypoints.ravel()]
+            for present, joints in ((with_kp, o.keypoints), (with_left_kp, o.left_keypoints)):
+                if present:
+                    row += empty_kp if joints is None else [f"{x:.5f}" for x in joints.ravel()]
             writer.writerow(row)
 
 
@@ -226,36 +238,42 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     Path(path).write_text(json.dumps(data, indent=2) + "\n")
 
 
-def estimate_header(labels: Sequence[str], action: bool = False, hand: bool = False) -> list[str]:
+def estimate_header(labels: Sequence[str], action: bool = False, hand: bool = False,
+                    left_action: bool = False) -> list[str]:
     """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, the hand the
-    estimate is for (two-hand estimates), and the hand action if there is one."""
+    estimate is for (two-hand estimates), and the hand actions if there are any (the right or only
+    hand's, then the left's)."""
     return (["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["hand"] if hand else [])
-            + (["action"] if action else []))
+            + (["action"] if action else []) + (["left_action"] if left_action else []))
 
 
-def estimate_row(e: Estimate, action: Action | None = None) -> list[str]:
+def estimate_row(e: Estimate, action: Action | None = None, left_action: Action | None = None) -> list[str]:
     """One row of the estimate table (see :func:`estimate_header`; the hand column when ``e.hand`` is set)."""
     row = [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
     if e.hand is not None:
         row.append(e.hand)
-    return row if action is None else row + [action.label]
+    return row + [a.label for a in (action, left_action) if a is not None]
 
 
-def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Sequence[Action] | None = None) -> None:
-    """Per-sample estimate table (:func:`estimate_header`); ``actions``, one per estimate, add a column."""
+def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Sequence[Action] | None = None,
+                    left_actions: Sequence[Action] | None = None) -> None:
+    """Per-sample estimate table (:func:`estimate_header`); ``actions`` (the right or only hand's) and
+    ``left_actions``, one per estimate, add a column each."""
     if not estimates:
         Path(path).write_text("t,updated,state,phi\n")
         return
-    if actions is not None and len(actions) != len(estimates):
-        raise HairError(f"{len(actions)} actions for {len(estimates)} estimates")
+    for name, acts in (("actions", actions), ("left actions", left_actions)):
+        if acts is not None and len(acts) != len(estimates):
+            raise HairError(f"{len(acts)} {name} for {len(estimates)} estimates")
     labels = estimates[0].labels
     with open(path, "w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels, actions is not None, estimates[0].hand is not None))
+        writer.writerow(estimate_header(labels, actions is not None, estimates[0].hand is not None, left_actions is not None))
         for k, e in enumerate(estimates):
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow(estimate_row(e, None if actions is None else actions[k]))
+            writer.writerow(estimate_row(e, None if actions is None else actions[k],
+                                         None if left_actions is None else left_actions[k]))
 
 
 REACH_COLUMNS = ("t_start", "t_end", "goal")

@@ -92,6 +92,8 @@ class Observation:
         left_hand: The left hand's point [m], shape (3,), when both hands are tracked; None otherwise
             (or while it is lost). :class:`~hair.estimation.TwoHandEstimator` uses it; GoalEstimator
             does not.
+        left_keypoints: The left hand's 21 joints, as ``keypoints`` (then ``keypoints`` are the right
+            hand's), for its hand action (``ActionClassifier(hand="left")``).
     """
 
     t: float
@@ -100,6 +102,7 @@ class Observation:
     gaze: np.ndarray | None = None
     keypoints: np.ndarray | None = None
     left_hand: np.ndarray | None = None
+    left_keypoints: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -130,19 +133,25 @@ class Observation:
             unit = gaze / norm
             unit.setflags(write=False)
             object.__setattr__(self, "gaze", unit)
-        if self.keypoints is not None:
-            try:
-                kp = np.array(self.keypoints, dtype=float)
-            except (TypeError, ValueError) as exc:
-                raise InvalidInputError(f"Observation.keypoints must be numbers, got {self.keypoints!r}") from exc
-            if kp.shape != (21, 3):
-                raise InvalidInputError(f"Observation.keypoints must have shape (21, 3), got {kp.shape}")
-            # The sum is finite exactly when every entry is (barring overflow, which the full check settles).
-            if not math.isfinite(float(kp.sum())) and not np.isfinite(kp).all():
-                bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
-                raise InvalidInputError(f"Observation.keypoints must be finite; keypoints {bad} are not")
-            kp.setflags(write=False)
-            object.__setattr__(self, "keypoints", kp)
+        for name in ("keypoints", "left_keypoints"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, _joints(getattr(self, name), f"Observation.{name}"))
+
+
+def _joints(value: object, name: str) -> np.ndarray:
+    """21 hand joints as a read-only (21, 3) float array, or an error naming ``name``."""
+    try:
+        kp = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be numbers, got {value!r}") from exc
+    if kp.shape != (21, 3):
+        raise InvalidInputError(f"{name} must have shape (21, 3), got {kp.shape}")
+    # The sum is finite exactly when every entry is (barring overflow, which the full check settles).
+    if not math.isfinite(float(kp.sum())) and not np.isfinite(kp).all():
+        bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
+        raise InvalidInputError(f"{name} must be finite; keypoints {bad} are not")
+    kp.setflags(write=False)
+    return kp
 
 
 class Estimate(NamedTuple):

@@ -36,6 +36,24 @@ def test_each_workcell_pose_is_classified_as_its_name(poses):
         assert probs[ACTIONS.index(name)] > 0.9
 
 
+def test_a_left_hand_is_classified_as_the_right_hand_it_mirrors(poses):
+    """The workcell's right hand mirrored in a vertical plane through the HMD is a left hand in the same
+    pose: the left-hand classifier names every pose (the stop gesture too: up, palm shown away), while
+    the right-hand one, reading it as a right hand, curls its fingers the wrong way."""
+    left, right = ActionClassifier(hand="left"), ActionClassifier()
+    wrong = 0
+    for name, (kp, head) in poses.items():
+        m = kp.copy()
+        m[:, 1] = 2 * head[1] - m[:, 1]  # head[1] is fixed by the plane through the HMD
+        probs = left.probabilities(m, head)
+        assert left.labels[int(np.argmax(probs))] == name and probs[ACTIONS.index(name)] > 0.9, (name, probs.round(3))
+        np.testing.assert_allclose(probs, ActionClassifier().probabilities(kp, head), atol=1e-9)
+        wrong += right.labels[int(np.argmax(right.probabilities(m, head)))] != name
+    assert wrong == 4  # all but the open hand, whose straight fingers read the same either way
+    with pytest.raises(InvalidInputError, match="hand must be 'right' or 'left', got 'both'"):
+        ActionClassifier(hand="both")
+
+
 @pytest.mark.parametrize("noise_m, at_least", [(0.003, 0.95), (0.005, 0.95), (0.0075, 0.9)])
 def test_classification_survives_keypoint_noise(poses, noise_m, at_least):
     """Signed curls keep noise from biasing straight fingers towards curled: the open hand and the stop
@@ -278,3 +296,64 @@ def test_any_hand_gives_finite_probabilities_and_a_known_label(hands, head):
         assert a.probs.sum() == pytest.approx(1.0)
         assert a.label in clf.labels
     assert clf.update(1.0, np.zeros((21, 3)), np.zeros(3)).probs.sum() == pytest.approx(1.0)
+
+
+def test_the_left_hands_stop_gesture_is_read_from_a_trace_file_and_a_live_stream(poses, tmp_path, capsys):
+    import io
+
+    from hair.cli import main
+    from hair.estimation import GoalEstimator
+    from hair.live import stream_estimates
+    from hair.trace import read_trace, write_goals, write_trace
+    from hair.types import Goal, Observation
+
+    open_kp, head = poses["open"]
+    stop_kp, _ = poses["stop"]
+    left_stop = stop_kp.copy()
+    left_stop[:, 1] = 2 * head[1] - left_stop[:, 1]  # the stop gesture, shown with the left hand
+    gaze = np.array([1.0, 0.0, -0.5])
+    obs = [Observation(k / 30, open_kp[0], head, gaze, open_kp, left_stop[0], None if k < 5 else left_stop)
+           for k in range(30)]
+    trace, goals = tmp_path / "trace.csv", tmp_path / "goals.json"
+    write_trace(trace, obs)
+    write_goals(goals, [Goal("cube", [0.5, 0.0, 0.85])])
+    back = read_trace(trace)
+    assert back[3].left_keypoints is None
+    np.testing.assert_allclose(back[-1].left_keypoints, left_stop, atol=1e-5)
+    out = tmp_path / "est.csv"
+    assert main(["estimate", str(trace), "--goals", str(goals), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "right hand actions:" in printed and "left hand actions:" in printed
+    header, *rows = out.read_text().splitlines()
+    names = header.split(",")
+    last = dict(zip(names, rows[-1].split(",")))
+    assert names[-2:] == ["action", "left_action"] and last["action"] == "open" and last["left_action"] == "stop"
+    sink = io.StringIO()
+    stream_estimates(trace.read_text().splitlines(True), GoalEstimator([Goal("cube", [0.5, 0.0, 0.85])]), sink)
+    assert sink.getvalue().splitlines()[-1] == rows[-1]
+
+
+def test_either_hands_stop_gesture_stops_the_arm_and_a_hand_out_of_view_keeps_it_stopped():
+    from hair.coworker import Coworker
+    from hair.estimation.actions import either_hand
+    from hair.robot.supervisor import RobotConfig
+    from hair.types import Action, Estimate
+
+    act = lambda t, label, seen=True, flinch=False: Action(t, label, np.zeros(6), seen, flinch)
+    assert either_hand(act(0, "open"), act(0, "stop")).label == "stop"
+    assert either_hand(act(0, "stop"), act(0, "stop", flinch=True)).flinch
+    assert either_hand(act(0, "grasp"), act(0, "point")).label == "point"
+    assert either_hand(act(0, "unknown", seen=False), act(0, "grasp")).label == "grasp"
+    assert either_hand(act(0, "open"), act(0, "grasp")).label == "open"
+    assert not either_hand(act(0, "open"), act(0, "unknown", seen=False)).seen
+    cell = Workcell(load_layout("paper_arc"), ghost=False)
+    cw = Coworker(cell, RobotConfig(behaviour="yield", release_s=0.2), np.random.default_rng(0))
+    idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
+    for k in range(60):  # the left hand shows the stop gesture, then drops out of view; the right stays open
+        t = k / 60
+        cw.decide(t, idle._replace(t=t), act(t, "open"), act(t, "stop") if k < 20 else act(t, "unknown", seen=False))
+    assert cw.gesture_stops == [0.0] and cw.supervisor.stopped
+    for k in range(60, 90):  # back in view, lowered: released after release_s
+        t = k / 60
+        cw.decide(t, idle._replace(t=t), act(t, "open"), act(t, "open"))
+    assert not cw.supervisor.stopped

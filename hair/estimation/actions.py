@@ -22,6 +22,11 @@ has led for ``hold_s``, so single noisy samples do not flip it.
 
 Keypoint order: hair.sim.hand (wrist; thumb CMC, MCP, IP, tip; index MCP, PIP, DIP, tip; middle; ring;
 little), the usual hand-tracking order.
+
+A left hand is classified as the right hand it mirrors to (``ActionClassifier(hand="left")``): the
+keypoints and the HMD position reflected in the world's x-z plane (y -> -y). A reflection keeps every
+angle and distance the features use ("up" along +z, the palm's facing and speed against the HMD) and
+turns a left hand into a right one.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["SHAPES", "ActionClassifier", "curls", "orientation", "pointed_goal"]
+__all__ = ["SHAPES", "ActionClassifier", "curls", "either_hand", "orientation", "pointed_goal"]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
@@ -152,6 +157,8 @@ class ActionClassifier:
             flinch, a sign of fright the paper wants read as a stop: ``stop`` at once, held for
             ``flinch_hold_s`` [s] (inf: off). Reaches stay well below it (about 1 m/s at peak).
         flinch_hold_s: See ``flinch_speed``.
+        hand: ``"right"`` or ``"left"``: which hand the keypoints are of (a left hand is mirrored into
+            a right one first, see the module docstring).
     """
 
     sigma: float = 0.3
@@ -161,8 +168,11 @@ class ActionClassifier:
     hold_s: float = 0.1
     flinch_speed: float = 1.6
     flinch_hold_s: float = 1.0
+    hand: str = "right"
 
     def __post_init__(self) -> None:
+        if self.hand not in ("right", "left"):
+            raise InvalidInputError(f"hand must be 'right' or 'left', got {self.hand!r}")
         if not (isinstance(self.flinch_speed, (int, float)) and self.flinch_speed > 0 and not math.isnan(self.flinch_speed)):
             raise InvalidInputError(f"flinch_speed must be a speed > 0 [m/s] (inf: off), got {self.flinch_speed!r}")
         for name in ("sigma", "unknown_sigmas", "hold_s", "flinch_hold_s"):
@@ -201,6 +211,9 @@ class ActionClassifier:
             return out, None, None if head is None else _head_point(head)
         points = _check_keypoints(keypoints).tolist()
         hp = None if head is None else _head_point(head)
+        if self.hand == "left":
+            points = [[x, -y, z] for x, y, z in points]
+            hp = None if hp is None else (hp[0], -hp[1], hp[2])
         c = _curls(points).tolist()
         up, facing = _orientation(points, hp)
         k = -0.5 / self.sigma**2
@@ -274,3 +287,18 @@ def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]], max_
     cos = to_goal @ direction / np.maximum(dist, 1e-12)
     k = int(np.argmax(cos))
     return names[k] if cos[k] >= math.cos(math.radians(max_angle_deg)) else None
+
+
+def either_hand(right: Action, left: Action) -> Action:
+    """One action for both hands, for a supervisor that takes one (``Coworker.decide``): a stop from
+    either hand (a flinch first) wins, then pointing with either (the right on a tie), else the right
+    hand's action, or the left's while the right is not seen. ``seen`` only while both hands are seen,
+    so a hand out of view keeps a gesture stop on, as one lost hand does."""
+    for label in ("stop", "point"):
+        picked = [a for a in (right, left) if a.label == label]
+        if picked:
+            action = max(picked, key=lambda a: a.flinch)  # a flinch over a shown stop; else the right
+            break
+    else:
+        action = right if right.seen or not left.seen else left
+    return action._replace(seen=right.seen and left.seen)
