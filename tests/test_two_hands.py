@@ -62,6 +62,11 @@ def test_the_active_hand_switches_to_the_one_that_sets_off():
     at_one = max(k for k, e in enumerate(out) if e.t <= 1.0)
     assert out[at_one].state == "sphere" and out[at_one].hand == "right"
     assert out[-1].state == "cylinder" and out[-1].hand == "left"
+    est = TwoHandEstimator(goals)
+    est.run(first + second)
+    assert est.active == "left" and est.estimate.state == "cylinder" and est.estimate.hand == "left"
+    np.testing.assert_array_equal(est.estimate.probs, out[-1].probs)
+    assert est.path() == est.estimators[1].path() and est.path()[-1] == "cylinder"
     switches = sum(a.hand != b.hand for a, b in itertools.pairwise(out))
     assert switches == 1
 

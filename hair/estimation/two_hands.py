@@ -115,8 +115,9 @@ class TwoHandEstimator:
         min_speed: Speed [m/s] the other hand must exceed to take over (>= 0).
         **params: Estimator parameter overrides, as for :class:`GoalEstimator`.
 
-    The interface is GoalEstimator's (``update``, ``run``, ``add_goal``, ``remove_goal``, ``reset``,
-    ``goal_ids``, ``labels``, ``estimate``); every Estimate names its hand (:attr:`Estimate.hand`).
+    The interface is GoalEstimator's (``update``, ``run``, ``path``, ``add_goal``, ``remove_goal``,
+    ``reset``, ``goal_ids``, ``labels``, ``estimate``); every Estimate names its hand
+    (:attr:`Estimate.hand`).
     """
 
     def __init__(self, goals: Iterable[Goal] = (), preset: str = "hair", window_s: float = 0.25,
@@ -167,6 +168,10 @@ class TwoHandEstimator:
     def estimate(self) -> Estimate:
         """The active hand's latest estimate."""
         return self.estimators[self._active].estimate._replace(hand=self.active)
+
+    def path(self) -> list[str]:
+        """The active hand's most probable state sequence (see :meth:`GoalEstimator.path`)."""
+        return self.estimators[self._active].path()
 
     def add_goal(self, goal: Goal) -> None:
         """Add a goal to both hands' estimators (see :meth:`GoalEstimator.add_goal`)."""
