@@ -44,8 +44,9 @@ class _Activity:
     window; a still hand's t value stays near 1.6, a moving hand's grows with its speed. 0 and 0 until
     the window is full, after the start and after every tracking loss.
 
-    The fit keeps running sums (O(1) per sample, plain floats), taken relative to a reference sample
-    that moves up, with the sums rebuilt, every ``_REBUILD`` samples so that rounding cannot pile up."""
+    The fit keeps running sums (O(1) per sample, plain floats) relative to a reference sample; every
+    ``_REBUILD`` samples the reference moves up to the window's oldest sample and the sums are rebuilt,
+    so that neither large times nor rounding over a long session can pile up."""
 
     _REBUILD = 512
 
@@ -197,11 +198,10 @@ class TwoHandEstimator:
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         right, left = self.estimators
         estimates = (right.update(obs), left.update(Observation(obs.t, obs.left_hand, obs.head, obs.gaze)))
-        (speed_r, t_r), (speed_l, t_l) = self._activity[0].update(obs.t, obs.hand), self._activity[1].update(obs.t, obs.left_hand)
-        speeds, moving = (speed_r, speed_l), (t_r > MOVING_T, t_l > MOVING_T)
-        other = 1 - self._active
-        if moving[other] and speeds[other] > max(self.min_speed, TAKE_OVER * speeds[self._active]):
-            self._active = other
+        motion = (self._activity[0].update(obs.t, obs.hand), self._activity[1].update(obs.t, obs.left_hand))
+        (mine, _), (speed, t_value) = motion[self._active], motion[1 - self._active]
+        if t_value > MOVING_T and speed > max(self.min_speed, TAKE_OVER * mine):
+            self._active = 1 - self._active
         return estimates[self._active]._replace(hand=self.active)
 
     def run(self, observations: Sequence[Observation]) -> list[Estimate]:
