@@ -114,6 +114,16 @@ _SHOULDER = np.array([0.0, -0.18, 1.36])  # right shoulder in the body frame (ha
 _ARM_M = 0.72  # shoulder-to-wrist length of a straight arm
 
 
+def _hand_columns(entity: str, joints: list) -> list[tuple[str, object]]:
+    """Column batches of a hand's keypoints and bones, one row per sample (none while ``joints[k]`` is
+    None, i.e. the hand is not tracked): [(entity/keypoints, ...), (entity/bones, ...)]."""
+    seen = [j is not None for j in joints]
+    flat = np.concatenate([j for j in joints if j is not None]) if any(seen) else np.zeros((0, 3))
+    bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)  # (tracked * bones, 2, 3)
+    return [(f"{entity}/keypoints", rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen])),
+            (f"{entity}/bones", rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))]
+
+
 def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list) -> np.ndarray:
     """Shoulder, elbow, wrist polylines of the worker's right arm for the recording (the rig itself has
     no arm): the elbow drops below the shoulder-wrist line so the two halves keep the arm's length (or
@@ -411,13 +421,8 @@ class Recorder:
             gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
             self._send("world/human/gaze", t, rr.LineStrips3D.columns(strips=gaze).partition([1] * len(rows)))
             seen = [r[7] is not None for r in rows]
-            kps = [r[7] for r in rows if r[7] is not None]
-            counts = [21 if s else 0 for s in seen]
-            flat = np.concatenate(kps) if kps else np.zeros((0, 3))
-            self._send("world/human/hand_right/keypoints", t, rr.Points3D.columns(positions=flat).partition(counts))
-            bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)  # (tracked * bones, 2, 3)
-            self._send("world/human/hand_right/bones", t,
-                       rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))
+            for entity, columns in _hand_columns("world/human/hand_right", [r[7] for r in rows]):
+                self._send(entity, t, columns)
             self._send("estimate/tracking", t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
             body_pos = pos[:, len(self._links)]
             body_rot = quat[:, len(self._links)]
@@ -520,15 +525,9 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
             [0 if r is None else 1 for r in rays]))
         for side, joints in (("right", [o.keypoints for o in observations]),
                              ("left", [o.left_keypoints for o in observations])):
-            seen = [j is not None for j in joints]
-            if not any(seen):
-                continue
-            flat = np.concatenate([j for j in joints if j is not None])
-            rec.send_columns(f"world/human/hand_{side}/keypoints", indexes=[t],
-                             columns=rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen]))
-            bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)
-            rec.send_columns(f"world/human/hand_{side}/bones", indexes=[t], columns=rr.LineStrips3D.columns(
-                strips=bones).partition([len(BONES) if s else 0 for s in seen]))
+            if any(j is not None for j in joints):
+                for entity, columns in _hand_columns(f"world/human/hand_{side}", joints):
+                    rec.send_columns(entity, indexes=[t], columns=columns)
         rec.send_columns("estimate/tracking", indexes=[t], columns=rr.Scalars.columns(
             scalars=np.array([o.hand is not None for o in observations], dtype=float)))
         if estimates:
