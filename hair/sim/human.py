@@ -1,12 +1,16 @@
-"""The worker's rig as its own MJCF part: a body, a head carrying the HMD camera, a right hand.
+"""The worker's rig as its own MJCF part: a body, a head carrying the HMD camera, a right hand, and
+optionally a left hand.
 
-All three are mocap bodies (posed by the script each HMD tick); the fingers hang off the hand on hinge
+All are mocap bodies (posed by the script each HMD tick); the fingers hang off the hand on hinge
 joints driven by position actuators towards the named hand poses. Nothing of the worker collides:
 the rig is what the HMD measures, not a physical obstacle.
 
 Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``; cameras
 ``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x
-axis; sites ``kp_<keypoint>`` in the order of :data:`hair.sim.hand.KEYPOINTS`; actuators named after :data:`hair.sim.hand.HAND_JOINTS`.
+axis; sites ``kp_<keypoint>`` in the order of :data:`hair.sim.hand.KEYPOINTS`; actuators named after
+:data:`hair.sim.hand.HAND_JOINTS`. The left hand is the right one mirrored (finger bases and yaws
+reflected across the hand's x-z plane; flexion about the same axis curls it towards its palm), its
+names prefixed ``left_`` (:data:`LEFT`).
 """
 
 from __future__ import annotations
@@ -17,7 +21,10 @@ import numpy as np
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
 from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
 
-__all__ = ["DEPTH_FOVY_DEG", "HEAD_HEIGHT", "HMD_FOVY_DEG", "SKIN", "SUIT", "human_spec"]
+__all__ = ["DEPTH_FOVY_DEG", "HEAD_HEIGHT", "HMD_FOVY_DEG", "LEFT", "SKIN", "SUIT", "human_spec"]
+
+LEFT = "left_"
+"""Name prefix of the left hand's bodies, joints, sites and actuators."""
 
 HMD_FOVY_DEG = 29.0
 """Vertical field of view of the HMD camera [deg] (HoloLens 2: 43 x 29 degrees)."""
@@ -55,37 +62,42 @@ def _head(spec: mujoco.MjSpec) -> None:
     head.add_camera(name="depth", xyaxes=[0, -1, 0, 0, 0, 1], fovy=DEPTH_FOVY_DEG)
 
 
-def _hand(spec: mujoco.MjSpec) -> None:
-    hand = spec.worldbody.add_body(name="hand", mocap=True, pos=[0.25, -0.2, 0.95])
-    centre = np.array(PALM_CENTRE)
-    hand.add_geom(name="palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.048, 0.04, 0.012],
+def _hand(spec: mujoco.MjSpec, left: bool = False) -> None:
+    p, mirror = (LEFT, -1.0) if left else ("", 1.0)
+    hand = spec.worldbody.add_body(name=f"{p}hand", mocap=True, pos=[0.25, -0.2 * mirror, 0.95])
+    centre = np.array(PALM_CENTRE) * [1.0, mirror, 1.0]
+    hand.add_geom(name=f"{p}palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.048, 0.04, 0.012],
                   pos=(np.array([0.0, 0.0, 0.0]) - centre).tolist(), rgba=SKIN, **_PASSIVE)
-    hand.add_site(name="kp_wrist", pos=(np.array(WRIST) - centre).tolist(), size=[0.006, 0, 0], group=4)
+    hand.add_site(name=f"{p}kp_wrist", pos=(np.array(WRIST) * [1.0, mirror, 1.0] - centre).tolist(), size=[0.006, 0, 0],
+                  group=4)
+    joints = []
     for finger in FINGERS:
         parent = hand
-        pos = (np.array(finger.base) - centre).tolist()
-        quat = quat_from_matrix(yaw_pitch_matrix(finger.yaw, finger.pitch))
+        pos = (np.array(finger.base) * [1.0, mirror, 1.0] - centre).tolist()
+        quat = quat_from_matrix(yaw_pitch_matrix(mirror * finger.yaw, finger.pitch))
         names = ("cmc", "mcp", "ip", "tip") if finger.name == "thumb" else ("mcp", "pip", "dip", "tip")
         for k, length in enumerate(finger.lengths):
-            seg = parent.add_body(name=f"{finger.name}_{k + 1}", pos=pos, quat=quat, gravcomp=1.0)
-            seg.add_joint(name=f"{finger.name}_j{k + 1}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0],
-                          range=[-0.3, 1.8], armature=1e-4, damping=[0.002, 0, 0])
-            seg.add_geom(name=f"{finger.name}_{k + 1}", type=_CAPSULE, fromto=[0, 0, 0, length, 0, 0],
+            seg = parent.add_body(name=f"{p}{finger.name}_{k + 1}", pos=pos, quat=quat, gravcomp=1.0)
+            joints.append(seg.add_joint(name=f"{p}{finger.name}_j{k + 1}", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0],
+                                        range=[-0.3, 1.8], armature=1e-4, damping=[0.002, 0, 0]))
+            seg.add_geom(name=f"{p}{finger.name}_{k + 1}", type=_CAPSULE, fromto=[0, 0, 0, length, 0, 0],
                          size=[0.009 - 0.0015 * k, 0, 0], rgba=SKIN, mass=0.01, **_PASSIVE)
-            seg.add_site(name=f"kp_{finger.name}_{names[k]}", size=[0.005, 0, 0], group=4)
+            seg.add_site(name=f"{p}kp_{finger.name}_{names[k]}", size=[0.005, 0, 0], group=4)
             parent, pos, quat = seg, [length, 0, 0], [1, 0, 0, 0]
-        parent.add_site(name=f"kp_{finger.name}_{names[3]}", pos=pos, size=[0.005, 0, 0], group=4)
-    for joint in spec.joints:
+        parent.add_site(name=f"{p}kp_{finger.name}_{names[3]}", pos=pos, size=[0.005, 0, 0], group=4)
+    for joint in joints:
         act = spec.add_actuator(name=joint.name, target=joint.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=FINGER_KP, dampratio=1.0)
 
 
-def human_spec() -> mujoco.MjSpec:
-    """A fresh spec of the worker's rig."""
+def human_spec(left_hand: bool = False) -> mujoco.MjSpec:
+    """A fresh spec of the worker's rig, with the left hand too if ``left_hand``."""
     spec = mujoco.MjSpec()
     spec.modelname = "human"
     spec.compiler.degree = False  # joint ranges below are in radians
     _body(spec)
     _head(spec)
     _hand(spec)
+    if left_hand:
+        _hand(spec, left=True)
     return spec

@@ -53,9 +53,9 @@ def _add_ghost(spec: mujoco.MjSpec, arm: mujoco.MjSpec) -> None:
                            rgba=list(GHOST_RGBA), contype=0, conaffinity=0, group=1)
 
 
-def build_spec(layout: Layout, ghost: bool = True) -> mujoco.MjSpec:
+def build_spec(layout: Layout, ghost: bool = True, left_hand: bool = False) -> mujoco.MjSpec:
     """The workcell's spec for ``layout`` (not yet compiled); with the ghost arm and the goal hologram
-    unless ``ghost`` is False."""
+    unless ``ghost`` is False, and the worker's left hand if ``left_hand``."""
     spec = _load(data_dir("scenes") / "workcell.xml")
     arm = _load(data_dir("robots") / "ur5" / "ur5.xml")
     spec.attach(arm, prefix=ARM_PREFIX, site=spec.site("arm_mount"))
@@ -71,7 +71,7 @@ def build_spec(layout: Layout, ghost: bool = True) -> mujoco.MjSpec:
         size = list(obj.size) + [0.0] * (3 - len(obj.size))
         body.add_geom(name=f"{GOAL_PREFIX}{obj.name}", type=_SHAPES[obj.shape], size=size, rgba=list(obj.rgba))
         body.add_site(name=f"{GOAL_PREFIX}{obj.name}", size=[0.005, 0, 0], group=4)
-    spec.attach(human_spec(), prefix=HUMAN_PREFIX, frame=spec.worldbody.add_frame())
+    spec.attach(human_spec(left_hand), prefix=HUMAN_PREFIX, frame=spec.worldbody.add_frame())
     _filter_contacts(spec)
     return spec
 
@@ -98,11 +98,11 @@ _OUT_OF_REACH = ("floor", "table_leg_1", "table_leg_2", "table_leg_3", "table_le
 """Environment geoms below the table top, which the arm on top of it cannot reach."""
 
 
-def build_model(layout: Layout, timestep: float = 0.001, ghost: bool = True) -> mujoco.MjModel:
+def build_model(layout: Layout, timestep: float = 0.001, ghost: bool = True, left_hand: bool = False) -> mujoco.MjModel:
     """Compile the workcell; physics step ``timestep`` [s]."""
     if not timestep > 0:
         raise SceneError(f"timestep must be > 0 s, got {timestep}")
-    spec = build_spec(layout, ghost)
+    spec = build_spec(layout, ghost, left_hand)
     spec.option.timestep = timestep
     try:
         return spec.compile()

@@ -30,7 +30,7 @@ from hair.sim.hand import HAND_POSES, HandPose, hand_pose
 from hair.sim.layout import Layout
 from hair.sim.trajectory import Track, min_jerk
 
-__all__ = ["HEAD_OFFSET", "REST_HAND", "HumanState", "Motion", "Reach", "Script"]
+__all__ = ["HANDS", "HEAD_OFFSET", "REST_HAND", "HandMotion", "HumanState", "Motion", "Reach", "Script"]
 
 HEAD_OFFSET = np.array([0.05, 0.0, 1.55])
 """HMD position in the body frame [m] (body frame: on the floor, x forward, z up)."""
@@ -38,16 +38,20 @@ SHOULDER = np.array([0.0, -0.18, 1.36])
 """Right shoulder in the body frame [m]; the hand's yaw follows the shoulder-to-hand direction."""
 REST_HAND = np.array([0.22, -0.22, 0.95])
 """Palm centre at rest, in the body frame [m]."""
+_MIRROR = np.array([1.0, -1.0, 1.0])
+HANDS = ("right", "left")
+"""The worker's hands; the right one acts unless an action names the left (``hand="left"``)."""
 HAND_PITCH = 0.35
 """Downward tilt of the fingers while reaching [rad]."""
 
 
 class Reach(NamedTuple):
-    """One scripted reach: the true goal (None for a point) and the hand motion's interval [s]."""
+    """One scripted reach: the true goal (None for a point), the hand motion's interval [s] and the hand."""
 
     goal: str | None
     t_start: float
     t_end: float
+    hand: str = "right"
 
 
 class HumanState(NamedTuple):
@@ -63,6 +67,10 @@ class HumanState(NamedTuple):
     pose: HandPose
     tracked: bool
     truth: str | None
+    left_pos: np.ndarray | None = None  # the left hand, when the script uses it
+    left_rot: np.ndarray | None = None
+    left_pose: HandPose | None = None
+    left_tracked: bool = False
 
 
 def _rz(yaw: float) -> np.ndarray:
@@ -70,9 +78,36 @@ def _rz(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+class HandMotion(NamedTuple):
+    """One hand's compiled timeline: its palm track (body frame), its pose changes (start, end, from,
+    to) with the target pose names, and its tracking losses."""
+
+    track: Track
+    poses: tuple[tuple[float, float, HandPose, HandPose], ...]
+    pose_names: tuple[str, ...]
+    lost: tuple[tuple[float, float], ...]
+
+    def pose_at(self, t: float) -> HandPose:
+        k = bisect.bisect_right([p[0] for p in self.poses], t) - 1
+        if k < 0:
+            return HAND_POSES["open"]
+        t0, t1, a, b = self.poses[k]
+        return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
+
+    def pose_name_at(self, t: float) -> str | None:
+        k = bisect.bisect_right([p[0] for p in self.poses], t) - 1
+        if k < 0:
+            return "open"
+        return self.pose_names[k] if t >= self.poses[k][1] else None
+
+    def tracked_at(self, t: float) -> bool:
+        return not any(t0 <= t < t1 for t0, t1 in self.lost)
+
+
 @dataclass(frozen=True)
 class Motion:
-    """A compiled script: the worker's state as a function of time."""
+    """A compiled script: the worker's state as a function of time (the right hand's timeline in
+    ``hand``, ``poses``, ``lost`` and ``pose_names``; the left's, if the script used it, in ``left``)."""
 
     duration: float
     body_pos: np.ndarray
@@ -84,6 +119,7 @@ class Motion:
     truth_changes: tuple[tuple[float, str | None], ...]
     reaches: tuple[Reach, ...]
     pose_names: tuple[str, ...] = ()  # the target pose of each entry of ``poses``
+    left: HandMotion | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_pose_starts", [p[0] for p in self.poses])
@@ -96,9 +132,11 @@ class Motion:
         t0, t1, a, b = self.poses[k]
         return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
 
-    def pose_name_at(self, t: float) -> str | None:
-        """The named hand pose held at ``t`` (the ground truth of the hand action), None while the hand
-        changes between two poses."""
+    def pose_name_at(self, t: float, hand: str = "right") -> str | None:
+        """The named pose the hand holds at ``t`` (the ground truth of the hand action), None while the
+        hand changes between two poses."""
+        if hand == "left":
+            return None if self.left is None else self.left.pose_name_at(t)
         k = bisect.bisect_right(self._pose_starts, t) - 1
         if k < 0:
             return "open"
@@ -122,10 +160,18 @@ class Motion:
         h = math.hypot(fx, fy) or 1e-12  # left = z x forward, horizontal; up = forward x left
         lx, ly = -fy / h, fx / h
         head_rot = np.array([[fx, lx, -fz * ly], [fy, ly, fz * lx], [fz, 0.0, fx * ly - fy * lx]])
-        return HumanState(
+        state = HumanState(
             t, self.body_pos, yaw, self.body_pos + rz @ HEAD_OFFSET, head_rot, self.body_pos + rz @ hand_b,
             hand_rot, pose, self.tracked_at(t), self.truth_at(t),
         )
+        if self.left is None:
+            return state
+        left_b = self.left.track(t)
+        left_pose = self.left.pose_at(t)
+        rel = left_b - SHOULDER * _MIRROR
+        left_rot = rz @ yaw_pitch_matrix(math.atan2(rel[1], rel[0]), HAND_PITCH + left_pose.wrist_pitch)
+        return state._replace(left_pos=self.body_pos + rz @ left_b, left_rot=left_rot, left_pose=left_pose,
+                              left_tracked=self.left.tracked_at(t))
 
     def truth_segments(self) -> list[tuple[float, float, str | None]]:
         """Ground truth as [t_start, t_end, goal or None] rows covering [0, duration]."""
@@ -137,8 +183,24 @@ class Motion:
         return rows
 
 
+class _HandScript:
+    """One hand's timeline while a script is written."""
+
+    def __init__(self, rest: np.ndarray) -> None:
+        self.rest = rest
+        self.track = Track(rest)
+        self.pose_name = "open"
+        self.poses: list[tuple[float, float, HandPose, HandPose]] = []
+        self.pose_names: list[str] = []
+        self.lost: list[tuple[float, float]] = []
+
+
 class Script:
     """Builder of a scripted worker on a running clock (:attr:`now` [s]).
+
+    The hand actions (``reach``, ``point_at``, ``lift``, ``visit``, ``retract``, ``hand_pose``,
+    ``lose_tracking``) move the right hand, or the left with ``hand="left"``; a script that uses the left
+    hand gives the worker one (its rest mirrors the right's).
 
     Args:
         layout: The goal objects; reach and look targets may be their names.
@@ -157,17 +219,21 @@ class Script:
         self.now = 0.0
         self._body_pos = np.asarray(body_pos, float)
         self._yaw = Track(np.zeros(1))
-        self._hand = Track(REST_HAND)
+        self._hands = {"right": _HandScript(REST_HAND)}
         start_look = np.array([1.2, 0.0, 1.1]) - HEAD_OFFSET  # straight across the table, at no goal
         self._gaze = Track(start_look / np.linalg.norm(start_look), normalise=True)
-        self._pose_name = "open"
-        self._poses: list[tuple[float, float, HandPose, HandPose]] = []
-        self._pose_names: list[str] = []
-        self._lost: list[tuple[float, float]] = []
         self._truth: list[tuple[float, str | None]] = [(0.0, None)]
         self._reaches: list[Reach] = []
 
     # -- helpers ---------------------------------------------------------------------------------
+    def _hand(self, hand: str) -> _HandScript:
+        """The timeline of ``hand`` ("right" or "left"; the left's begins on its first use)."""
+        if hand not in HANDS:
+            raise InvalidInputError(f"hand must be one of {list(HANDS)}, got {hand!r}")
+        if hand not in self._hands:
+            self._hands[hand] = _HandScript(REST_HAND * _MIRROR)
+        return self._hands[hand]
+
     @staticmethod
     def _duration(value: float, name: str = "duration") -> float:
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -206,7 +272,7 @@ class Script:
         return self
 
     def reach(self, target, duration: float = 1.2, via=None, lift: float = 0.0, pose: str = "pre_grasp",
-              look: bool = True) -> Script:
+              look: bool = True, hand: str = "right") -> Script:
         """Move the palm onto a goal (by name: its grasp point) or to a point, on a minimum-jerk path.
 
         The path curves through ``via`` (a goal name or point) if given, or, with ``lift`` > 0 [m],
@@ -214,23 +280,25 @@ class Script:
         between objects does). The hand shapes ``pose`` on the way; the gaze leads by ``gaze_lead``."""
         duration = self._duration(duration)
         end, goal = self._target(target)
+        h = self._hand(hand)
         if not (math.isfinite(lift) and lift >= 0):
             raise InvalidInputError(f"lift must be a finite height >= 0 m, got {lift!r}")
         via_b = None
         if via is not None:
             via_b = self._to_body(self._target(via)[0])
         elif lift > 0:
-            via_b = 0.5 * (self._hand.final() + self._to_body(end)) + np.array([0.0, 0.0, lift])
+            via_b = 0.5 * (h.track.final() + self._to_body(end)) + np.array([0.0, 0.0, lift])
         if look:
             self._look(self.now - self.gaze_lead, end)
-        self._hand.move(self.now, self.now + duration, self._to_body(end), via_b)
-        self._shape(pose, self.now, self.now + 0.6 * duration)
+        h.track.move(self.now, self.now + duration, self._to_body(end), via_b)
+        self._shape(pose, self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, goal)
-        self._reaches.append(Reach(goal, self.now, self.now + duration))
+        self._reaches.append(Reach(goal, self.now, self.now + duration, hand))
         self.now += duration
         return self
 
-    def point_at(self, target, distance: float = 0.3, duration: float = 1.0, look: bool = True) -> Script:
+    def point_at(self, target, distance: float = 0.3, duration: float = 1.0, look: bool = True,
+                 hand: str = "right") -> Script:
         """Point the index finger at a goal (by name) or a point from ``distance`` [m] away, looking at
         it unless ``look`` is False: the hand moves onto the finger's ray behind the target and shapes
         the point pose. The worker reaches for nothing (no ground-truth goal)."""
@@ -238,45 +306,48 @@ class Script:
         if not (isinstance(distance, (int, float)) and math.isfinite(distance) and distance > 0):
             raise InvalidInputError(f"distance must be a finite length > 0 m, got {distance!r}")
         end, _ = self._target(target)
-        shoulder = self._body_pos + _rz(float(self._yaw.final()[0])) @ SHOULDER
+        h = self._hand(hand)
+        shoulder = self._body_pos + _rz(float(self._yaw.final()[0])) @ (SHOULDER * (_MIRROR if hand == "left" else 1.0))
         u = end[:2] - shoulder[:2]
         u = u / (np.linalg.norm(u) or 1.0)
         c, s = math.cos(HAND_PITCH), math.sin(HAND_PITCH)  # the straight fingers' pitch below horizontal
-        hand = end - distance * np.array([c * u[0], c * u[1], -s])
+        palm = end - distance * np.array([c * u[0], c * u[1], -s])
         if look:
             self._look(self.now - self.gaze_lead, end)
-        self._hand.move(self.now, self.now + duration, self._to_body(hand))
-        self._shape("point", self.now, self.now + 0.6 * duration)
+        h.track.move(self.now, self.now + duration, self._to_body(palm))
+        self._shape("point", self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, None)
         self.now += duration
         return self
 
-    def lift(self, height: float = 0.12, duration: float = 0.35) -> Script:
+    def lift(self, height: float = 0.12, duration: float = 0.35, hand: str = "right") -> Script:
         """Lift the hand straight up by ``height`` [m], off the object it rests on; between goals, so
         the worker heads for none."""
         duration = self._duration(duration)
         if not (math.isfinite(height) and height > 0):
             raise InvalidInputError(f"height must be a finite height > 0 m, got {height!r}")
-        self._hand.move(self.now, self.now + duration, self._hand.final() + np.array([0.0, 0.0, height]))
+        h = self._hand(hand)
+        h.track.move(self.now, self.now + duration, h.track.final() + np.array([0.0, 0.0, height]))
         self._set_truth(self.now, None)
         self.now += duration
         return self
 
     def visit(self, goals, duration: float = 1.2, hold: float = 0.8, lift: float = 0.05,
-              lift_duration: float = 0.15) -> Script:
+              lift_duration: float = 0.15, hand: str = "right") -> Script:
         """Reach each goal in turn and rest on it for ``hold``, lifting the hand ``lift`` [m] off each
         object before heading for the next (as a hand moving between objects does)."""
         for k, goal in enumerate(goals):
             if k:
-                self.lift(lift, duration=lift_duration)
-            self.reach(goal, duration=duration).hold(hold)
+                self.lift(lift, duration=lift_duration, hand=hand)
+            self.reach(goal, duration=duration, hand=hand).hold(hold)
         return self
 
-    def retract(self, duration: float = 1.0) -> Script:
+    def retract(self, duration: float = 1.0, hand: str = "right") -> Script:
         """Bring the hand back to rest (no goal)."""
         duration = self._duration(duration)
-        self._hand.move(self.now, self.now + duration, REST_HAND)
-        self._shape("open", self.now, self.now + 0.6 * duration)
+        h = self._hand(hand)
+        h.track.move(self.now, self.now + duration, h.rest)
+        self._shape("open", self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, None)
         self.now += duration
         return self
@@ -309,30 +380,34 @@ class Script:
         self.now += duration
         return self
 
-    def hand_pose(self, name: str, duration: float = 0.3) -> Script:
+    def hand_pose(self, name: str, duration: float = 0.3, hand: str = "right") -> Script:
         """Change the hand's pose (open, pre_grasp, grasp, point, stop) over ``duration``."""
         duration = self._duration(duration)
-        self._shape(name, self.now, self.now + duration)
+        self._shape(name, self.now, self.now + duration, hand)
         self.now += duration
         return self
 
-    def _shape(self, name: str, t0: float, t1: float) -> None:
+    def _shape(self, name: str, t0: float, t1: float, hand: str = "right") -> None:
+        h = self._hand(hand)
         new = hand_pose(name)
-        old = hand_pose(self._pose_name)
-        self._poses.append((t0, t1, old, new))
-        self._pose_names.append(name)
-        self._pose_name = name
+        old = hand_pose(h.pose_name)
+        h.poses.append((t0, t1, old, new))
+        h.pose_names.append(name)
+        h.pose_name = name
 
-    def lose_tracking(self, duration: float, at: float | None = None) -> Script:
+    def lose_tracking(self, duration: float, at: float | None = None, hand: str = "right") -> Script:
         """Hand tracking is lost for ``duration`` from ``at`` (default: now); the clock does not move,
         so the next actions happen while the hand is unseen."""
         duration = self._duration(duration)
         start = self.now if at is None else float(at)
-        self._lost.append((start, start + duration))
+        self._hand(hand).lost.append((start, start + duration))
         return self
 
     def build(self) -> Motion:
         """The compiled motion, lasting until the last action ends."""
-        end = max(self.now, self._gaze.end_time, self._hand.end_time, self._yaw.end_time)
-        return Motion(end, self._body_pos.copy(), self._yaw, self._hand, self._gaze, tuple(self._poses),
-                      tuple(self._lost), tuple(self._truth), tuple(self._reaches), tuple(self._pose_names))
+        right, left = self._hands["right"], self._hands.get("left")
+        end = max(self.now, self._gaze.end_time, self._yaw.end_time, *(h.track.end_time for h in self._hands.values()))
+        left_motion = None if left is None else HandMotion(left.track, tuple(left.poses), tuple(left.pose_names),
+                                                           tuple(left.lost))
+        return Motion(end, self._body_pos.copy(), self._yaw, right.track, self._gaze, tuple(right.poses),
+                      tuple(right.lost), tuple(self._truth), tuple(self._reaches), tuple(right.pose_names), left_motion)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -9,6 +11,7 @@ from hair.robot.ur5 import ARM_JOINTS, HOME_QPOS
 from hair.sim.frames import quat_from_matrix
 from hair.sim.ghost import GhostArm
 from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS
+from hair.sim.human import LEFT
 from hair.sim.layout import Layout
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
 from hair.sim.script import HumanState, Script
@@ -26,18 +29,22 @@ class Workcell:
     Args:
         layout: The goal objects.
         timestep: Physics step [s] (1 ms by default).
+        ghost: With the ghost arm and the goal hologram.
+        left_hand: With the worker's left hand too (posed from ``HumanState.left_pos``).
     """
 
-    def __init__(self, layout: Layout, timestep: float = 0.001, ghost: bool = True) -> None:
+    def __init__(self, layout: Layout, timestep: float = 0.001, ghost: bool = True, left_hand: bool = False) -> None:
         self.layout = layout
-        self.model = build_model(layout, timestep, ghost)
+        self.left_hand = left_hand
+        self.model = build_model(layout, timestep, ghost, left_hand)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._mocap = {part: int(m.body_mocapid[self.id("body", HUMAN_PREFIX + part)]) for part in ("body", "head", "hand")}
-        self._fingers = np.array([self.id("actuator", HUMAN_PREFIX + j) for j in HAND_JOINTS])
-        self._keypoints = np.array([self.id("site", f"{HUMAN_PREFIX}kp_{k}") for k in KEYPOINTS])
+        parts = ("body", "head", "hand") + ((LEFT + "hand",) if left_hand else ())
+        self._mocap = {part: int(m.body_mocapid[self.id("body", HUMAN_PREFIX + part)]) for part in parts}
+        sides = ("",) + ((LEFT,) if left_hand else ())  # the right hand's names, then the left's
+        self._fingers = [np.array([self.id("actuator", HUMAN_PREFIX + p + j) for j in HAND_JOINTS]) for p in sides]
+        self._keypoints = [np.array([self.id("site", f"{HUMAN_PREFIX}{p}kp_{k}") for k in KEYPOINTS]) for p in sides]
         self._head = self.id("body", HUMAN_PREFIX + "head")
-        self._hand_body = self.id("body", HUMAN_PREFIX + "hand")
         self.arm_qpos = np.array([m.jnt_qposadr[self.id("joint", ARM_PREFIX + j)] for j in ARM_JOINTS])
         self.arm_actuators = np.array([self.id("actuator", ARM_PREFIX + j) for j in ARM_JOINTS])
         self.arm_dofs = np.array([m.jnt_dofadr[self.id("joint", ARM_PREFIX + j)] for j in ARM_JOINTS])
@@ -52,9 +59,11 @@ class Workcell:
         self.mount_rot = self.data.site_xmat[mount].reshape(3, 3).copy()
         self.ghost = GhostArm(m, self.mount_pos, self.mount_rot) if ghost else None
         self._hologram = int(m.body_mocapid[self.id("body", "hologram")]) if ghost else -1
-        hand_bodies = {self._hand_body} | {
-            self.id("body", f"{HUMAN_PREFIX}{f.name}_{k}") for f in FINGERS for k in (1, 2, 3)}
-        self._hand_geoms = np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in hand_bodies])
+        self._hands = []  # per hand: its palm body and its geoms (palm and fingers)
+        for p in sides:
+            palm = self.id("body", f"{HUMAN_PREFIX}{p}hand")
+            bodies = {palm} | {self.id("body", f"{HUMAN_PREFIX}{p}{f.name}_{k}") for f in FINGERS for k in (1, 2, 3)}
+            self._hands.append((palm, np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] in bodies])))
         arm_bodies = {m.body_rootid[self.id("body", ARM_PREFIX + "base_link")]}
         self._arm_geoms = np.array([g for g in range(m.ngeom) if m.geom_contype[g] and
                                     m.body_rootid[m.geom_bodyid[g]] in arm_bodies])
@@ -85,8 +94,12 @@ class Workcell:
         """Put the worker's mocap bodies and finger targets where the script says. Positions follow at
         the next physics step, or at once with ``forward`` (a kinematics pass)."""
         d = self.data
-        for part, pos, rot in (("body", state.body_pos, None), ("head", state.head_pos, state.head_rot),
-                               ("hand", state.hand_pos, state.hand_rot)):
+        parts = [("body", state.body_pos, None), ("head", state.head_pos, state.head_rot),
+                 ("hand", state.hand_pos, state.hand_rot)]
+        if self.left_hand and state.left_pos is not None:
+            parts.append((LEFT + "hand", state.left_pos, state.left_rot))
+            d.ctrl[self._fingers[1]] = state.left_pose.flexion
+        for part, pos, rot in parts:
             k = self._mocap[part]
             d.mocap_pos[k] = pos
             if rot is None:
@@ -94,7 +107,7 @@ class Workcell:
                 d.mocap_quat[k] = (np.cos(half), 0.0, 0.0, np.sin(half))
             else:
                 d.mocap_quat[k] = quat_from_matrix(rot)
-        d.ctrl[self._fingers] = state.pose.flexion
+        d.ctrl[self._fingers[0]] = state.pose.flexion
         if forward:
             mujoco.mj_kinematics(self.model, d)
 
@@ -103,9 +116,12 @@ class Workcell:
         if n > 0:
             mujoco.mj_step(self.model, self.data, nstep=n)
 
-    def keypoints(self) -> np.ndarray:
-        """The 21 hand keypoints in the world frame [m]. Shape (21, 3); a copy."""
-        return self.data.site_xpos[self._keypoints].copy()
+    def keypoints(self, left: bool = False) -> np.ndarray:
+        """The 21 keypoints of the right hand (or the ``left``) in the world frame [m]. Shape (21, 3); a
+        copy."""
+        if left and not self.left_hand:
+            raise SceneError("this workcell's worker has no left hand (Workcell(..., left_hand=True))")
+        return self.data.site_xpos[self._keypoints[1 if left else 0]].copy()
 
     def hmd_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """HMD position [m] and rotation (columns: forward, left, up) in the world frame; copies."""
@@ -130,16 +146,18 @@ class Workcell:
             self.data.mocap_pos[self._hologram] = (0.0, 0.0, -1.0) if position is None else position
 
     def hand_robot_distance(self, reach: float = 0.25) -> float:
-        """Distance [m] from the worker's hand (palm and finger geoms) to the arm's links, exact when
+        """Distance [m] from the worker's hands (palm and finger geoms) to the arm's links, exact when
         below ``reach`` and a lower bound (bounding spheres) above it."""
         m, d = self.model, self.data
-        palm = d.xpos[self._hand_body]
-        coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - palm, axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
-        near = self._arm_geoms[coarse < reach]
-        if near.size == 0:
-            return float(max(coarse.min(), reach))
-        return float(min(mujoco.mj_geomDistance(m, d, int(h), int(a), reach, self._fromto)
-                         for h in self._hand_geoms for a in near))
+        out = math.inf
+        for palm, geoms in self._hands:
+            coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - d.xpos[palm], axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
+            near = self._arm_geoms[coarse < reach]
+            if near.size == 0:
+                out = min(out, float(max(coarse.min(), reach)))
+                continue
+            out = min(out, min(mujoco.mj_geomDistance(m, d, int(h), int(a), reach, self._fromto) for h in geoms for a in near))
+        return float(out)
 
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""
