@@ -54,6 +54,15 @@ def test_a_left_hand_is_classified_as_the_right_hand_it_mirrors(poses):
         ActionClassifier(hand="both")
 
 
+def test_the_rigs_left_hand_shows_each_pose_to_the_left_hand_classifier():
+    layout = load_layout("paper_arc")
+    left = ActionClassifier(hand="left")
+    for name in ACTIONS:
+        kp, head = posed_hand(layout, name, over="cylinder", hand="left")
+        probs = left.probabilities(kp, head)
+        assert left.labels[int(np.argmax(probs))] == name and probs[ACTIONS.index(name)] > 0.9, (name, probs.round(3))
+
+
 @pytest.mark.parametrize("noise_m, at_least", [(0.003, 0.95), (0.005, 0.95), (0.0075, 0.9)])
 def test_classification_survives_keypoint_noise(poses, noise_m, at_least):
     """Signed curls keep noise from biasing straight fingers towards curled: the open hand and the stop

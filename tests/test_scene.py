@@ -48,9 +48,10 @@ def test_hmd_camera_looks_along_the_heads_forward_axis():
 
 
 def test_the_rig_has_21_keypoints_in_hand_tracking_order():
-    cell = Workcell(load_layout("paper_arc"))
-    names = [mujoco.mj_id2name(cell.model, mujoco.mjtObj.mjOBJ_SITE, int(i)) for i in cell._keypoints]
-    assert names == [f"human/kp_{k}" for k in KEYPOINTS]
+    cell = Workcell(load_layout("paper_arc"), left_hand=True)
+    right, left = ([mujoco.mj_id2name(cell.model, mujoco.mjtObj.mjOBJ_SITE, int(i)) for i in ids] for ids in cell._keypoints)
+    assert right == [f"human/kp_{k}" for k in KEYPOINTS]
+    assert left == [f"human/left_kp_{k}" for k in KEYPOINTS]
     assert len(KEYPOINTS) == 21 and KEYPOINTS[0] == "wrist" and KEYPOINTS[4] == "thumb_tip"
     assert KEYPOINTS[8] == "index_tip" and KEYPOINTS[20] == "little_tip"
 

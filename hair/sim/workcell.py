@@ -164,15 +164,16 @@ class Workcell:
         return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(self.data.warning) if w.number}
 
 
-def posed_hand(layout: Layout, pose: str, over: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The 21 keypoints and the HMD position of the worker's hand holding the named ``pose`` over the
-    goal ``over`` (default: the layout's first), the fingers' servos settled: reference hands for the
-    action classifier's tests and benchmark."""
-    cell = Workcell(layout, ghost=False)
+def posed_hand(layout: Layout, pose: str, over: str | None = None, hand: str = "right") -> tuple[np.ndarray, np.ndarray]:
+    """The 21 keypoints and the HMD position of the worker's hand (``hand``: right or left) holding the
+    named ``pose`` over the goal ``over`` (default: the layout's first), the fingers' servos settled:
+    reference hands for the action classifier's tests and benchmark."""
+    left = hand == "left"
+    cell = Workcell(layout, ghost=False, left_hand=left)
     script = Script(layout)
-    script.reach(over or layout.objects[0].name, duration=1.0).hand_pose(pose, 0.3).hold(0.3)
+    script.reach(over or layout.objects[0].name, duration=1.0, hand=hand).hand_pose(pose, 0.3, hand=hand).hold(0.3)
     state = script.build().state(1.6)
     cell.pose_human(state, forward=True)
     cell.step(400)
     cell.pose_human(state, forward=True)
-    return cell.keypoints(), state.head_pos.copy()
+    return cell.keypoints(left), state.head_pos.copy()
