@@ -164,8 +164,10 @@ class Coworker:
             cell.step(1)
             k += 1
 
-    def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palm: np.ndarray) -> RobotTick:
-        """After the physics reached ``t``: pose the ghost and the hologram, take the robot's measures."""
+    def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palm: np.ndarray,
+                left_palm: np.ndarray | None = None) -> RobotTick:
+        """After the physics reached ``t``: pose the ghost and the hologram, take the robot's measures
+        (a conflict is either hand at the arm's goal)."""
         cell = self.cell
         ghost_q = self.schedule.state(t + self.config.preview_s).q
         if cell.ghost is not None:
@@ -177,14 +179,14 @@ class Coworker:
         tick = RobotTick(t, q, self.schedule.state(t).q, ghost_q, cell.tool_position(), goal, holo,
                          None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance())
         self.ticks.append(tick)
-        self._check_conflicts(t, palm, tick.tool)
+        self._check_conflicts(t, [palm] if left_palm is None else [palm, left_palm], tick.tool)
         return tick
 
-    def _check_conflicts(self, t: float, palm: np.ndarray, tool: np.ndarray) -> None:
+    def _check_conflicts(self, t: float, palms: list[np.ndarray], tool: np.ndarray) -> None:
         r = self.config.conflict_radius_m
         for obj in self.cell.layout.objects:
             g = np.array(obj.grasp_point)
-            on = bool(np.linalg.norm(palm - g) < r and np.linalg.norm(tool - g) < r)
+            on = bool(np.linalg.norm(tool - g) < r and any(np.linalg.norm(p - g) < r for p in palms))
             if on and not self._conflict_on.get(obj.name, False):
                 self.conflicts.append({"t": round(t, 6), "goal": obj.name})
             self._conflict_on[obj.name] = on

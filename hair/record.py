@@ -124,16 +124,16 @@ def _hand_columns(entity: str, joints: list) -> list[tuple[str, object]]:
             (f"{entity}/bones", rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))]
 
 
-def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list) -> np.ndarray:
-    """Shoulder, elbow, wrist polylines of the worker's right arm for the recording (the rig itself has
-    no arm): the elbow drops below the shoulder-wrist line so the two halves keep the arm's length (or
-    the arm is straight when the hand is further). Shape (n, 3, 3); a lost hand folds the arm to the
-    shoulder."""
+def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, left: bool = False) -> np.ndarray:
+    """Shoulder, elbow, wrist polylines of the worker's right arm (or ``left``) for the recording (the rig
+    itself has no arm): the elbow drops below the shoulder-wrist line so the two halves keep the arm's
+    length (or the arm is straight when the hand is further). Shape (n, 3, 3); a lost hand folds the arm
+    to the shoulder."""
     x, y, z, w = body_xyzw[:, 0], body_xyzw[:, 1], body_xyzw[:, 2], body_xyzw[:, 3]
     yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
     c, s_ = np.cos(yaw), np.sin(yaw)
-    shoulder = body_pos + np.stack([c * _SHOULDER[0] - s_ * _SHOULDER[1], s_ * _SHOULDER[0] + c * _SHOULDER[1],
-                                    np.full_like(c, _SHOULDER[2])], axis=1)
+    sx, sy, sz = _SHOULDER[0], -_SHOULDER[1] if left else _SHOULDER[1], _SHOULDER[2]
+    shoulder = body_pos + np.stack([c * sx - s_ * sy, s_ * sx + c * sy, np.full_like(c, sz)], axis=1)
     wrist = np.array([shoulder[k] if kp is None else kp[0] for k, kp in enumerate(keypoints)])
     d = np.linalg.norm(wrist - shoulder, axis=1)
     drop = np.sqrt(np.maximum((_ARM_M / 2) ** 2 - (d / 2) ** 2, 0.0))
@@ -202,8 +202,10 @@ class Recorder:
         self._mocaps: np.ndarray | None = None
         self._last_flush = 0.0
         self._state: str | None = None
-        self._action: str | None = None
-        self._pointing = False
+        self._action: dict[str, str] = {}  # per hand, the last logged action
+        self._pointing: set[str] = set()  # the hands whose pointing ray is drawn
+        self._hand: str | None = None  # the active hand of a two-hand estimate
+        self._two_hands = False
         self._goal: object = ()
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
@@ -233,7 +235,9 @@ class Recorder:
         self._links = self._log_meshes(cell, ARM_PREFIX, "world/ur5", alpha=1.0)
         self._ghost = self._log_meshes(cell, GHOST_PREFIX, "world/ghost", alpha=0.3)
         # Static style only: static strips would hide the per-sample ones.
-        rec.log("world/human/arm_right", rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
+        self._two_hands = cell.left_hand
+        for side in ("right", "left") if cell.left_hand else ("right",):
+            rec.log(f"world/human/arm_{side}", rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
         if self._ghost:
             rec.log("world/hologram", rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
         cam = cell.id("camera", HUMAN_PREFIX + "hmd")
@@ -249,7 +253,7 @@ class Recorder:
                 rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
                 rec.log(f"estimate/validation/{label}", rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
         self._title = title
-        rec.send_blueprint(self.blueprint(title))
+        rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand))
 
     def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
         """Asset3D per link from the STL files the MuJoCo model loaded; returns (entity, body id)."""
@@ -275,9 +279,15 @@ class Recorder:
         return out
 
     @staticmethod
-    def blueprint(title: str = "", survey: bool = False) -> rrb.Blueprint:
+    def blueprint(title: str = "", survey: bool = False, two_hands: bool = False) -> rrb.Blueprint:
         """The 3-D view, the HMD's view, the probability plot and the event log on one screen; with
-        ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell."""
+        ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell; with
+        ``two_hands``, the active hand and the left hand's action beside the estimate."""
+        texts = [rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
+                 rrb.TextDocumentView(origin="estimate/action", name="hand action")]
+        if two_hands:
+            texts[1:1] = [rrb.TextDocumentView(origin="estimate/hand", name="hand")]
+            texts.append(rrb.TextDocumentView(origin="estimate/left_action", name="left hand action"))
         workcell = rrb.Spatial3DView(origin="world", name=title or "workcell",
                                      contents=["+ $origin/**", "- /world/survey/**"])
         if survey:
@@ -291,8 +301,7 @@ class Recorder:
                     rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
                     rrb.TimeSeriesView(origin="truth", name="ground truth"),
                     rrb.TextLogView(origin="robot/events", name="robot events"),
-                    rrb.Horizontal(rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
-                                   rrb.TextDocumentView(origin="estimate/action", name="hand action")),
+                    rrb.Horizontal(*texts),
                     row_shares=[3, 3, 1, 2, 1],
                 ),
                 column_shares=[3, 2],
@@ -302,7 +311,7 @@ class Recorder:
 
     # -- per sample ------------------------------------------------------------------------------
     def frame(self, t: float, cell: Workcell, head: np.ndarray, forward: np.ndarray, keypoints: np.ndarray | None,
-              estimate: Estimate, truth: str | None) -> None:
+              estimate: Estimate, truth: str | None, left_keypoints: np.ndarray | None = None) -> None:
         """Buffer one HMD sample: worker, arm, estimate and ground truth (one compact row; the columns are
         built at :meth:`flush`)."""
         d = cell.data
@@ -312,7 +321,7 @@ class Recorder:
         tracked = keypoints is not None
         ghost = (d.mocap_pos[self._mocaps], d.mocap_quat[self._mocaps]) if self._ghost else (None, None)
         self._rows.append((t, d.xpos[self._bodies], d.xquat[self._bodies], *ghost, head, forward, keypoints,
-                           estimate.probs, estimate.validation, estimate.phi, truth))
+                           estimate.probs, estimate.validation, estimate.phi, truth, left_keypoints))
         if tracked != self._tracked:
             if self._tracked is not None:
                 self.event(t, "hand tracking regained" if tracked else "hand tracking lost", "WARN")
@@ -321,26 +330,32 @@ class Recorder:
             self._state = estimate.state
             self.rec.set_time(TIMELINE, duration=t)
             self.rec.log("estimate/state", rr.TextDocument(estimate.state))
+        if estimate.hand is not None and estimate.hand != self._hand:
+            self._hand = estimate.hand
+            self.rec.set_time(TIMELINE, duration=t)
+            self.rec.log("estimate/hand", rr.TextDocument(estimate.hand))
         if t - self._last_flush >= self.config.flush_every_s:
             self.flush()
             self._last_flush = t
 
-    def action(self, t: float, label: str, ray: np.ndarray | None = None) -> None:
-        """The hand action, logged when it changes, and the pointing ray while the hand points (drawn
-        half a metre along the index finger; cleared when the pointing ends)."""
-        if label != self._action:
-            self._action = label
+    def action(self, t: float, label: str, ray: np.ndarray | None = None, hand: str = "right") -> None:
+        """A hand's action (``estimate/action``, the left hand's ``estimate/left_action``), logged when it
+        changes, and its pointing ray while it points (drawn half a metre along the index finger;
+        cleared when the pointing ends)."""
+        if label != self._action.get(hand):
+            self._action[hand] = label
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("estimate/action", rr.TextDocument(label))
+            self.rec.log("estimate/action" if hand == "right" else "estimate/left_action", rr.TextDocument(label))
+        entity = f"world/human/hand_{hand}/pointing"
         if ray is not None:
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("world/human/hand_right/pointing",
-                         rr.LineStrips3D([[ray[0], ray[0] + POINTING_RAY_M * ray[1]]], colors=[[255, 200, 40]], radii=[0.004]))
-            self._pointing = True
-        elif self._pointing:
+            self.rec.log(entity, rr.LineStrips3D([[ray[0], ray[0] + POINTING_RAY_M * ray[1]]], colors=[[255, 200, 40]],
+                                                 radii=[0.004]))
+            self._pointing.add(hand)
+        elif hand in self._pointing:
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("world/human/hand_right/pointing", rr.Clear(recursive=False))
-            self._pointing = False
+            self.rec.log(entity, rr.Clear(recursive=False))
+            self._pointing.discard(hand)
 
     def robot(self, t: float, goal: str | None, hologram: np.ndarray | None) -> None:
         """Buffer the robot's side of a sample: the hologram and the current goal."""
@@ -372,7 +387,7 @@ class Recorder:
         """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
-        rec.send_blueprint(self.blueprint(self._title, survey=True))
+        rec.send_blueprint(self.blueprint(self._title, survey=True, two_hands=self._two_hands))
         self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, survey.colours)
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"
@@ -428,6 +443,11 @@ class Recorder:
             body_rot = quat[:, len(self._links)]
             arms = _arm_strips(body_pos, body_rot, [r[7] for r in rows])
             self._send("world/human/arm_right", t, rr.LineStrips3D.columns(strips=arms).partition([1] * len(rows)))
+            if self._two_hands:
+                for entity, columns in _hand_columns("world/human/hand_left", [r[12] for r in rows]):
+                    self._send(entity, t, columns)
+                arms = _arm_strips(body_pos, body_rot, [r[12] for r in rows], left=True)
+                self._send("world/human/arm_left", t, rr.LineStrips3D.columns(strips=arms).partition([1] * len(rows)))
             probs = np.array([r[8] for r in rows])
             for k, label in enumerate(self._labels):
                 self._send(f"estimate/probability/{label}", t, rr.Scalars.columns(scalars=probs[:, k]))

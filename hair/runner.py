@@ -20,7 +20,7 @@ import numpy as np
 
 from hair.coworker import Coworker
 from hair.errors import InvalidInputError
-from hair.estimation import GoalEstimator
+from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
 from hair.record import RecordConfig, Recorder
@@ -55,6 +55,7 @@ class RunResult:
     coworker: Coworker | None = None
     actions: list[Action] = dataclasses.field(default_factory=list)
     goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
+    left_actions: list[Action] = dataclasses.field(default_factory=list)  # the left hand's, if the worker has one
 
 
 def _progress(k: int, n: int, start: float) -> None:
@@ -107,14 +108,16 @@ def run_scenario(
     try:
         layout = load_layout(scenario.layout)
         motion = scenario.motion(layout)
-        cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None)
+        two_hands = motion.left is not None
+        cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None, left_hand=two_hands)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
         sensor_seed, robot_seed, survey_seed = np.random.SeedSequence(seed).spawn(3)
         survey = survey if survey is not None else scenario.survey
         surveyed = None if survey is None else survey_cell(cell, survey, np.random.default_rng(survey_seed))
         goals = layout.goals if surveyed is None else surveyed.goals
-        estimator = GoalEstimator(goals, preset=preset, **(params or {}))
+        estimator = (TwoHandEstimator if two_hands else GoalEstimator)(goals, preset=preset, **(params or {}))
         classifier = ActionClassifier()
+        left_classifier = ActionClassifier(hand="left") if two_hands else None
         sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
         coworker = None
         if scenario.robot is not None:
@@ -147,6 +150,8 @@ def run_scenario(
     truth: list[str | None] = []
     actions: list[Action] = []
     action_truth: list[str | None] = []
+    left_actions: list[Action] = []
+    left_truth: list[str | None] = []
     status, error = "ok", None
     next_image = 0.0
     loop0 = clock()
@@ -161,11 +166,16 @@ def run_scenario(
         for k in range(n):
             t = step_at[k] * dt
             t1 = clock()
-            sample = sensors.read(t, cell, state.tracked)
+            sample = sensors.read(t, cell, state.tracked, state.left_tracked)
             t2 = clock()
             estimate = estimator.update(sample.observation)
             t2a = clock()
             action = classifier.update(t, sample.keypoints, sample.head)
+            left_action = None
+            if left_classifier is not None:
+                left_action = left_classifier.update(t, sample.left_keypoints, sample.head)
+                left_actions.append(left_action)
+                left_truth.append(motion.pose_name_at(t, "left"))
             estimates.append(estimate)
             observations.append(sample.observation)
             truth.append(state.truth)
@@ -174,8 +184,8 @@ def run_scenario(
             t3 = clock()
             if coworker is not None:
                 head, head_rot = cell.hmd_pose()
-                tick = coworker.observe(t, head, head_rot, state.hand_pos)
-                events = coworker.decide(t, estimate, action)
+                tick = coworker.observe(t, head, head_rot, state.hand_pos, state.left_pos)
+                events = coworker.decide(t, estimate, action, left_action)
                 if recorder is not None:
                     recorder.robot(t, tick.goal, tick.hologram)
                     for event in events:
@@ -184,8 +194,11 @@ def run_scenario(
                             recorder.plan(event.t, coworker.planned_tool_path())
             t4 = clock()
             if recorder is not None:
-                recorder.frame(t, cell, sample.head, sample.forward, sample.keypoints, estimate, state.truth)
+                recorder.frame(t, cell, sample.head, sample.forward, sample.keypoints, estimate, state.truth,
+                               sample.left_keypoints)
                 recorder.action(t, action.label, action.ray)
+                if left_action is not None:
+                    recorder.action(t, left_action.label, left_action.ray, hand="left")
                 if camera is not None and t >= next_image - 1e-9:
                     recorder.image(t, camera.render())
                     next_image = t + 1.0 / recorder.config.images_hz
@@ -229,6 +242,8 @@ def run_scenario(
         timing["other"] = wall - sum(timing.values())
         summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
         summary.update(_action_summary(actions, action_truth, motion))
+        if left_classifier is not None:
+            summary.update({f"left_{k}": v for k, v in _action_summary(left_actions, left_truth, motion, "left").items()})
         summary["status"] = status
         if error:
             summary["error"] = error
@@ -238,7 +253,7 @@ def run_scenario(
             summary["survey"] = surveyed.summary(layout)
         if coworker is not None and coworker.ticks:
             summary["robot"] = coworker.summary()
-        result = RunResult(estimates, observations, truth, summary, coworker, actions, estimator.goals)
+        result = RunResult(estimates, observations, truth, summary, coworker, actions, estimator.goals, left_actions)
         if out is not None:
             write_run(result, out)
     return result
@@ -284,7 +299,7 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
     }
 
 
-def _action_summary(actions: list[Action], truth: list[str | None], motion) -> dict[str, Any]:
+def _action_summary(actions: list[Action], truth: list[str | None], motion, hand: str = "right") -> dict[str, Any]:
     """The hand actions as segments; how often the label matched the scripted pose (samples where the
     hand was seen and held a named pose, not between two, and no flinch overrode the shape); the flinches;
     and per scripted pose change, the delay
@@ -294,7 +309,8 @@ def _action_summary(actions: list[Action], truth: list[str | None], motion) -> d
     scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None and not a.flinch]
     times = np.array([a.t for a in actions])
     latency: dict[str, list[float | None]] = defaultdict(list)
-    changes = [(p[0], name) for p, name in zip(motion.poses, motion.pose_names)]
+    timeline = motion if hand == "right" else motion.left
+    changes = [(p[0], name) for p, name in zip(timeline.poses, timeline.pose_names)]
     for k, (t0, name) in enumerate(changes):
         t_next = changes[k + 1][0] if k + 1 < len(changes) else math.inf
         hit = next((a.t for a in actions[int(np.searchsorted(times, t0 - 1e-9)):] if a.t >= t_next or a.label == name), None)
@@ -315,7 +331,7 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
-    write_estimates(out / "estimates.csv", result.estimates, result.actions or None)
+    write_estimates(out / "estimates.csv", result.estimates, result.actions or None, result.left_actions or None)
     write_trace(out / "trace.csv", result.observations)
     write_goals(out / "goals.json", result.goals)
     write_reaches(out / "reaches.csv", [LabelledReach(r["t_start"], r["t_end"], r["goal"])

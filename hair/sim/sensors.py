@@ -49,13 +49,15 @@ class SensorConfig:
 
 
 class SensorSample(NamedTuple):
-    """What the HMD measured at one sample; ``keypoints`` is None while the hand is not tracked."""
+    """What the HMD measured at one sample; ``keypoints`` is None while the hand is not tracked
+    (``left_keypoints`` likewise for the left hand, and always without one)."""
 
     t: float
     head: np.ndarray
     forward: np.ndarray
     keypoints: np.ndarray | None
     observation: Observation
+    left_keypoints: np.ndarray | None = None
 
 
 class HmdSensors:
@@ -65,7 +67,9 @@ class HmdSensors:
         self.config = config
         self._rng = rng
 
-    def read(self, t: float, cell: Workcell, tracked: bool) -> SensorSample:
+    def read(self, t: float, cell: Workcell, tracked: bool, left_tracked: bool = False) -> SensorSample:
+        """One HMD sample of ``cell`` at time ``t``; ``tracked`` (``left_tracked``): whether the script
+        lets the (left) hand be seen."""
         cfg, rng = self.config, self._rng
         head, rot = cell.hmd_pose()
         # One draw per sample, the same count whether or not the hand is seen: the stream stays aligned.
@@ -78,5 +82,11 @@ class HmdSensors:
         lost = (not tracked) or u < cfg.dropout
         keypoints = None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)
         hand = None if keypoints is None else palm_point(keypoints)
-        obs = Observation(t, hand, head, forward, keypoints) if cfg.gaze else Observation(t, hand, keypoints=keypoints)
-        return SensorSample(t, head, forward, keypoints, obs)
+        left = left_hand = None
+        if cell.left_hand:  # drawn after the right hand's, so a one-hand stream stays as it was
+            zl, ul = rng.standard_normal(63), rng.random()
+            if left_tracked and ul >= cfg.dropout:
+                left = cell.keypoints(left=True) + cfg.hand_noise_m * zl.reshape(21, 3)
+                left_hand = palm_point(left)
+        obs = Observation(t, hand, head if cfg.gaze else None, forward if cfg.gaze else None, keypoints, left_hand, left)
+        return SensorSample(t, head, forward, keypoints, obs, left)
