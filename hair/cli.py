@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -296,7 +297,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
             rest = ", ".join("never" if x is None else f"{x:.2f} s" for x in r["gesture_stop_latency_s"])
             print(f"  stop gestures or flinches at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")
     if s.get("action_accuracy") is not None:
-        print(f"  hand actions: {s['action_accuracy']:.1%} of samples with a held pose named right")
+        print(f"  hand actions: {s['action_accuracy']:.1%} of samples with a held pose named right"
+              + (f" (left hand: {s['left_action_accuracy']:.1%})" if s.get("left_action_accuracy") is not None else ""))
     return 0
 
 
@@ -305,13 +307,10 @@ _NO_DISPLAY = "no display here (DISPLAY and WAYLAND_DISPLAY are unset)"
 
 def _no_display() -> bool:
     """Whether a native viewer window cannot open here (Linux without X11 or Wayland)."""
-    import os
-
     return sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    import os
     import shutil
     import signal
     import subprocess
@@ -558,6 +557,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # the reader went away (e.g. `hair estimate ... | head`): not an error of ours
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - so the interpreter's final flush stays quiet
+        return 0
 
 
 if __name__ == "__main__":

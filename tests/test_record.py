@@ -320,3 +320,15 @@ def test_a_replayed_trace_is_recorded_for_the_viewer_and_hair_plot(paper_run, tm
     with pytest.raises(ValueError, match="one estimate .* per observation"):
         record_trace(tmp_path / "bad.rrd", goals, observations, estimates[:-1])
     assert main(["estimate", "-", "--goals", str(run / "goals.json"), "--record", str(tmp_path / "x.rrd")]) == 2
+
+
+def test_a_two_hand_run_records_both_hands(tmp_path):
+    result = run_scenario(load_scenario("two_hands"), out=tmp_path, record_config=RecordConfig(images_hz=0))
+    rrd = tmp_path / "recording.rrd"
+    entities = _entities(rrd)
+    for name in ("/world/human/hand_left/keypoints", "/world/human/hand_left/bones", "/world/human/arm_left",
+                 "/world/human/hand_right/keypoints", "/estimate/hand", "/estimate/left_action"):
+        assert name in entities, name
+    hands = [text for _, text in read_texts(rrd, "estimate/hand")]
+    assert hands[0] == "right" and "left" in hands
+    assert [text for _, text in read_texts(rrd, "estimate/left_action")][-1] == result.left_actions[-1].label

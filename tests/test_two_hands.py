@@ -171,3 +171,49 @@ def test_both_hands_reaches_are_labelled_in_time_order():
     labels = label_reaches(first + rest + second, goals)
     assert [r.goal for r in labels] == ["sphere", "cylinder"]
     assert labels[0].t_end < 1.1 and labels[1].t_start > 1.4
+
+
+# -- in the workcell ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def two_hands_run(tmp_path_factory):
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    out = tmp_path_factory.mktemp("two_hands")
+    return run_scenario(load_scenario("two_hands"), seed=0, out=out, record=False), out
+
+
+def test_the_workcell_worker_reaches_with_both_hands_and_the_estimate_follows_the_one_that_moves(two_hands_run):
+    from hair.estimation.metrics import Segment, remove_blips
+
+    result, out = two_hands_run
+    states = [s.state for s in remove_blips([Segment(*row) for row in result.summary["states"]], 0.2)]
+    assert states == ["unknown", "sphere", "cylinder", "cube"]
+    assert result.summary["metrics"]["final_accuracy"] == 1.0 and result.summary["metrics"]["wrong_commits"] == 0.0
+    hand_at = {e.t: e.hand for e in result.estimates}
+    reaches = result.summary["reaches"]
+    assert hand_at[min(hand_at, key=lambda t: abs(t - reaches[0]["t_end"]))] == "right"  # the sphere: right
+    for scored in reaches[1:]:  # the cylinder and the cube: the left hand, while the right rests or returns
+        assert hand_at[min(hand_at, key=lambda t: abs(t - scored["t_end"]))] == "left"
+    assert result.summary["left_action_accuracy"] > 0.95
+    # The run's trace carries both hands: replayed, it gives the run's estimate.
+    trace = read_trace(out / "trace.csv")
+    assert TwoHandEstimator.wanted(trace) and any(o.left_keypoints is not None for o in trace)
+    replay = TwoHandEstimator(result.goals).run(trace)
+    same = np.mean([a.state == b.state and a.hand == b.hand for a, b in zip(replay, result.estimates)])
+    assert same > 0.99  # the trace rounds to 1 um
+
+
+def test_the_left_hands_stop_gesture_stops_the_arm_in_the_workcell():
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    result = run_scenario(load_scenario("left_stop"), seed=0, record=False)
+    robot = result.summary["robot"]
+    assert len(robot["gesture_stops"]) == 1 and robot["gesture_stop_latency_s"][0] < 0.6
+    assert robot["conflicts"] == 0
+    kinds = [e.kind for e in result.coworker.supervisor.events]
+    assert "stopped" in kinds and "resumed" in kinds[kinds.index("stopped"):]
+    assert "stop" in [a.label for a in result.left_actions] and "stop" not in [a.label for a in result.actions]
