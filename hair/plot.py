@@ -109,16 +109,19 @@ ACTION_COLOURS = {"open": "#d9d9d9", "pre_grasp": "#fdd49e", "grasp": "#fc8d59",
 """Colours of the hand actions in the plots' action band."""
 
 
-def _action_band(ax, actions: list[tuple[float, str]], t_end: float) -> None:
-    """The hand actions as coloured spans along a thin axis, labelled where there is room."""
-    for k, (t0, label) in enumerate(actions):
-        t1 = actions[k + 1][0] if k + 1 < len(actions) else t_end
-        ax.broken_barh([(t0, t1 - t0)], (0, 1), facecolors=ACTION_COLOURS.get(label, "#ffffff"), edgecolor="none")
-        if t1 - t0 > 0.08 * t_end:
-            ax.text((t0 + t1) / 2, 0.5, label, ha="center", va="center", fontsize=6.5)
-    ax.set_ylim(0, 1)
-    ax.set_yticks([])
-    ax.set_ylabel("hand", fontsize=7, rotation=0, ha="right", va="center")
+def _action_band(ax, hands: list[tuple[str, list[tuple[float, str]]]], t_end: float) -> None:
+    """Each hand's actions as coloured spans along a thin axis, one row per hand (top first), labelled
+    where there is room."""
+    for row, (_, actions) in enumerate(hands):
+        y = len(hands) - 1 - row
+        for k, (t0, label) in enumerate(actions):
+            t1 = actions[k + 1][0] if k + 1 < len(actions) else t_end
+            ax.broken_barh([(t0, t1 - t0)], (y, 1), facecolors=ACTION_COLOURS.get(label, "#ffffff"), edgecolor="none")
+            if t1 - t0 > 0.08 * t_end:
+                ax.text((t0 + t1) / 2, y + 0.5, label, ha="center", va="center", fontsize=6.5)
+    ax.set_ylim(0, len(hands))
+    ax.set_yticks([len(hands) - 0.5 - row for row in range(len(hands))], [name for name, _ in hands], fontsize=7)
+    ax.tick_params(axis="y", length=0)
 
 
 def read_probabilities(path: str | Path) -> dict[str, Series]:
@@ -145,9 +148,11 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
     rows = (n + cols - 1) // cols
     series_of = [read_probabilities(p) for p in paths]
     actions_of = [read_texts(p, "estimate/action") for p in paths]
-    band = any(actions_of)
+    left_of = [read_texts(p, "estimate/left_action") for p in paths]
+    band = any(actions_of) or any(left_of)
     fig = plt.figure(figsize=(5.2 * cols, (3.5 if band else 3.2) * rows))
-    grid = fig.add_gridspec(rows * (2 if band else 1), cols, height_ratios=[6, 0.55] * rows if band else None)
+    strip = 1.0 if any(left_of) else 0.55  # two hands: two rows
+    grid = fig.add_gridspec(rows * (2 if band else 1), cols, height_ratios=[6, strip] * rows if band else None)
     axes = []
     for k, path in enumerate(paths):
         r, c = divmod(k, cols)
@@ -167,7 +172,8 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
         t_end = max(float(s.t[-1]) for s in series.values())
         if band:
             strip = fig.add_subplot(grid[r * 2 + 1, c], sharex=ax)
-            _action_band(strip, actions_of[k], t_end)
+            _action_band(strip, [("right", actions_of[k]), ("left", left_of[k])] if left_of[k] else
+                         [("hand", actions_of[k])], t_end)
             strip.set_xlabel("time [s]")
             ax.tick_params(labelbottom=False)
         else:

@@ -1,8 +1,9 @@
 """Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
 hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell
 (overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
-stop_gesture (the arm stopped by the worker's stop gesture), the probability plots with the hand
-action band of stop_gesture and flinch, and the HMD's survey of the cell (referencing and goal detection).
+stop_gesture (the arm stopped by the worker's stop gesture) and left_stop (by the left hand's), the
+probability plots with the hand action band of stop_gesture and flinch and of two_hands and left_stop,
+and the HMD's survey of the cell (referencing and goal detection).
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -39,8 +40,8 @@ def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, fil
 
     original = runner.Coworker.decide
 
-    def decide(self, t, estimate, action=None):  # grab the frames once the run reaches at_s
-        events = original(self, t, estimate, action)
+    def decide(self, t, estimate, *actions):  # grab the frames once the run reaches at_s
+        events = original(self, t, estimate, *actions)
         if t >= at_s and not frames:
             frames["overview"] = Camera(self.cell, "overview", 960, 540).render()
             frames["hmd"] = Camera(self.cell, "human/hmd", 960, 540).render()
@@ -137,11 +138,20 @@ def main() -> None:
         run_scenario(load_scenario(name), out=out, record_config=RecordConfig(images_hz=0))
         robot_runs.append(out / "recording.rrd")
     print("wrote", plot_recordings(robot_runs, args.out / "hand_actions.png", titles=["stop_gesture", "flinch"]))
+    both = []
+    for name in ("two_hands", "left_stop"):
+        out = args.runs / name
+        run_scenario(load_scenario(name), out=out, record_config=RecordConfig(images_hz=0))
+        both.append(out / "recording.rrd")
+    print("wrote", plot_recordings(both, args.out / "two_hands.png", titles=["two_hands", "left_stop"]))
     print("wrote", _render(args.out, "yield_random", 4.0,
                            "workcell at t = {t:.1f} s: ghost arm ahead of the real arm, goal hologram", "workcell.png"))
     print("wrote", _render(args.out, "stop_gesture", 2.6,
                            "stop_gesture at t = {t:.1f} s: the worker shows the stop gesture, the arm has stopped",
                            "stop_gesture.png"))
+    print("wrote", _render(args.out, "left_stop", 3.9,
+                           "left_stop at t = {t:.1f} s: the stop gesture with the left hand, the arm has stopped",
+                           "left_stop.png"))
     print("wrote", _render(args.out, "point_goal", 4.3,
                            "point_goal at t = {t:.1f} s: the worker points at the sphere, the arm has gone there",
                            "point_goal.png"))
