@@ -26,16 +26,21 @@ def parse_params(items: Sequence[str] | None) -> dict[str, str]:
 
 
 def _print_segments(estimates, file=None) -> None:
-    """The estimate timeline as segments, with each segment's peak probability."""
+    """The estimate timeline as segments, with each segment's peak probability (and, for two-hand
+    estimates, the hands it came from)."""
     from hair.estimation.metrics import estimate_segments
 
     k = 0
     for seg in estimate_segments(estimates):
         peak = 0.0
+        hands: list[str] = []
         while k < len(estimates) and estimates[k].t <= seg.t_end and (estimates[k].state == seg.state or peak == 0.0):
             peak = max(peak, estimates[k].prob(seg.state))
+            if estimates[k].hand is not None and (not hands or hands[-1] != estimates[k].hand):
+                hands.append(estimates[k].hand)
             k += 1
-        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state:<12} (peak p {peak:.2f})", file=file)
+        by = f", {' then '.join(hands)} hand" if hands else ""
+        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state:<12} (peak p {peak:.2f}{by})", file=file)
 
 
 def _cmd_estimate(args: argparse.Namespace) -> int:
