@@ -268,7 +268,11 @@ def _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, ti
     for seg in segments:
         per_state[seg.state] += seg.t_end - seg.t_start
     done = times[-1] if times else -1.0
-    reaches = score_reaches(times, states, [r for r in motion.reaches if r.t_end <= done + 1e-9])
+    done_reaches = [r for r in motion.reaches if r.t_end <= done + 1e-9]
+    reaches = score_reaches(times, states, done_reaches)
+    if motion.left is not None:  # which hand made each reach
+        for row, reach in zip(reaches, [r for r in done_reaches if r.goal is not None]):
+            row["hand"] = reach.hand
     g = len(estimator.goal_ids)
     leading = np.array([e.probs[:g] for e in estimates]).argmax(axis=1) if g and estimates else np.zeros(len(estimates))
     return {

@@ -194,6 +194,7 @@ def test_the_workcell_worker_reaches_with_both_hands_and_the_estimate_follows_th
     assert result.summary["metrics"]["final_accuracy"] == 1.0 and result.summary["metrics"]["wrong_commits"] == 0.0
     hand_at = {e.t: e.hand for e in result.estimates}
     reaches = result.summary["reaches"]
+    assert [r["hand"] for r in reaches] == ["right", "left", "left"]
     assert hand_at[min(hand_at, key=lambda t: abs(t - reaches[0]["t_end"]))] == "right"  # the sphere: right
     for scored in reaches[1:]:  # the cylinder and the cube: the left hand, while the right rests or returns
         assert hand_at[min(hand_at, key=lambda t: abs(t - scored["t_end"]))] == "left"
