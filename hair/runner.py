@@ -313,7 +313,7 @@ def _action_summary(actions: list[Action], truth: list[str | None], motion, hand
     scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None and not a.flinch]
     times = np.array([a.t for a in actions])
     latency: dict[str, list[float | None]] = defaultdict(list)
-    timeline = motion if hand == "right" else motion.left
+    timeline = motion.right if hand == "right" else motion.left
     changes = [(p[0], name) for p, name in zip(timeline.poses, timeline.pose_names)]
     for k, (t0, name) in enumerate(changes):
         t_next = changes[k + 1][0] if k + 1 < len(changes) else math.inf

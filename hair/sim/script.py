@@ -78,7 +78,8 @@ def _rz(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-class HandMotion(NamedTuple):
+@dataclass(frozen=True)
+class HandMotion:
     """One hand's compiled timeline: its palm track (body frame), its pose changes (start, end, from,
     to) with the target pose names, and its tracking losses."""
 
@@ -87,15 +88,20 @@ class HandMotion(NamedTuple):
     pose_names: tuple[str, ...]
     lost: tuple[tuple[float, float], ...]
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_starts", [p[0] for p in self.poses])
+
     def pose_at(self, t: float) -> HandPose:
-        k = bisect.bisect_right([p[0] for p in self.poses], t) - 1
+        k = bisect.bisect_right(self._starts, t) - 1
         if k < 0:
             return HAND_POSES["open"]
         t0, t1, a, b = self.poses[k]
         return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
 
     def pose_name_at(self, t: float) -> str | None:
-        k = bisect.bisect_right([p[0] for p in self.poses], t) - 1
+        """The named pose held at ``t`` (the ground truth of the hand action), None while the hand
+        changes between two poses."""
+        k = bisect.bisect_right(self._starts, t) - 1
         if k < 0:
             return "open"
         return self.pose_names[k] if t >= self.poses[k][1] else None
@@ -107,7 +113,8 @@ class HandMotion(NamedTuple):
 @dataclass(frozen=True)
 class Motion:
     """A compiled script: the worker's state as a function of time (the right hand's timeline in
-    ``hand``, ``poses``, ``lost`` and ``pose_names``; the left's, if the script used it, in ``left``)."""
+    ``hand``, ``poses``, ``lost`` and ``pose_names``, also as a :class:`HandMotion` ``right``; the left's,
+    if the script used it, in ``left``)."""
 
     duration: float
     body_pos: np.ndarray
@@ -122,32 +129,24 @@ class Motion:
     left: HandMotion | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "_pose_starts", [p[0] for p in self.poses])
+        object.__setattr__(self, "right", HandMotion(self.hand, self.poses, self.pose_names, self.lost))
         object.__setattr__(self, "_truth_starts", [c[0] for c in self.truth_changes])
 
     def pose_at(self, t: float) -> HandPose:
-        k = bisect.bisect_right(self._pose_starts, t) - 1
-        if k < 0:
-            return HAND_POSES["open"]
-        t0, t1, a, b = self.poses[k]
-        return b if t >= t1 else a.blend(b, min_jerk((t - t0) / (t1 - t0)))
+        return self.right.pose_at(t)
 
     def pose_name_at(self, t: float, hand: str = "right") -> str | None:
         """The named pose the hand holds at ``t`` (the ground truth of the hand action), None while the
-        hand changes between two poses."""
-        if hand == "left":
-            return None if self.left is None else self.left.pose_name_at(t)
-        k = bisect.bisect_right(self._pose_starts, t) - 1
-        if k < 0:
-            return "open"
-        return self.pose_names[k] if t >= self.poses[k][1] else None
+        hand changes between two poses (and for a left hand the script never used)."""
+        timeline = self.right if hand == "right" else self.left
+        return None if timeline is None else timeline.pose_name_at(t)
 
     def truth_at(self, t: float) -> str | None:
         k = bisect.bisect_right(self._truth_starts, t) - 1
         return self.truth_changes[k][1] if k >= 0 else None
 
     def tracked_at(self, t: float) -> bool:
-        return not any(t0 <= t < t1 for t0, t1 in self.lost)
+        return self.right.tracked_at(t)
 
     def state(self, t: float) -> HumanState:
         yaw = float(self.yaw(t)[0])
