@@ -106,6 +106,8 @@ def test_hand_poses_blend_over_their_duration(layout):
         (lambda s: s.reach([0, 0]), "a target must be a goal name or a 3-D point"),
         (lambda s: s.lift(-0.1), "height must be"),
         (lambda s: s.turn_body(float("inf")), "angle must be finite"),
+        (lambda s: s.reach("cube", hand="middle"), r"hand must be one of \['right', 'left'\], got 'middle'"),
+        (lambda s: s.hand_pose("grasp", hand=None), "hand must be one of"),
     ],
 )
 def test_bad_script_actions_are_clear_errors(layout, action, fragment):
@@ -125,3 +127,18 @@ def test_track_segments_may_not_overlap():
     track.move(0.0, 1.0, np.ones(3))
     with pytest.raises(ValueError, match="overlaps"):
         track.move(0.5, 2.0, np.zeros(3))
+
+
+def test_the_left_hand_has_its_own_timeline_and_only_a_script_that_uses_it_has_one(layout):
+    right_only = Script(layout).reach("cube", 1.0).build()
+    assert right_only.left is None and right_only.state(0.5).left_pos is None
+    s = Script(layout)
+    s.reach("cube", 1.0, hand="left").hand_pose("grasp", 0.3, hand="left")
+    s.lose_tracking(0.2, at=0.4, hand="left")
+    motion = s.build()
+    state = motion.state(1.0)
+    np.testing.assert_allclose(state.left_pos, layout.object("cube").grasp_point, atol=1e-12)
+    np.testing.assert_allclose(state.hand_pos, REST_HAND)  # the right hand stayed at rest
+    assert motion.pose_name_at(1.3, "left") == "grasp" and motion.pose_name_at(1.3) == "open"
+    assert not motion.state(0.5).left_tracked and motion.state(0.5).tracked and state.left_tracked
+    assert motion.reaches[0].hand == "left"

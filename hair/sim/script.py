@@ -279,9 +279,9 @@ class Script:
         between objects does). The hand shapes ``pose`` on the way; the gaze leads by ``gaze_lead``."""
         duration = self._duration(duration)
         end, goal = self._target(target)
-        h = self._hand(hand)
         if not (math.isfinite(lift) and lift >= 0):
             raise InvalidInputError(f"lift must be a finite height >= 0 m, got {lift!r}")
+        h = self._hand(hand)
         via_b = None
         if via is not None:
             via_b = self._to_body(self._target(via)[0])
