@@ -147,6 +147,25 @@ def test_goals_added_and_removed_mid_run(goals):
     assert estimates[-1].probs.shape == (4,)
 
 
+def test_a_moved_goal_keeps_its_mass_and_is_reached_where_it_now_is(goals):
+    est = GoalEstimator(goals)
+    est.run(reach(REST, goals[1].position, 1.0))
+    before = est.estimate.probs.copy()
+    moved = Goal("cube", goals[1].position + [0.0, -0.3, 0.0])  # the cube moved towards the sphere
+    est.move_goal(moved)
+    assert est.goal_ids == ("cylinder", "cube", "sphere") and est.estimate.state == "cube"
+    np.testing.assert_array_equal(est.estimate.probs, before)
+    second = reach(goals[1].position, moved.position, 1.0, t0=2.0, look=moved.position)
+    assert est.run(second)[-1].state == "cube"
+    unmoved = GoalEstimator(goals)  # the same hand and gaze, the cube where it was: the sphere
+    unmoved.run(reach(REST, goals[1].position, 1.0))
+    assert unmoved.run(second)[-1].state == "sphere"
+    with pytest.raises(UnknownNameError, match="no goal 'box' to move"):
+        est.move_goal(Goal("box", [0, 0, 0]))
+    with pytest.raises(InvalidInputError, match="move_goal expects a Goal"):
+        est.move_goal(("cube", [0, 0, 0]))
+
+
 def test_path_follows_the_map_state_and_is_bounded(goals):
     est = GoalEstimator(goals, lag=32)
     est.run(reach(REST, goals[0].position, 1.5))

@@ -218,3 +218,10 @@ def test_the_left_hands_stop_gesture_stops_the_arm_in_the_workcell():
     kinds = [e.kind for e in result.coworker.supervisor.events]
     assert "stopped" in kinds and "resumed" in kinds[kinds.index("stopped"):]
     assert "stop" in [a.label for a in result.left_actions] and "stop" not in [a.label for a in result.actions]
+
+
+def test_a_goal_moves_for_both_hands():
+    est = TwoHandEstimator(arc_goals())
+    est.move_goal(Goal("cube", [0.45, 0.05, 0.8]))
+    for hand in est.estimators:
+        np.testing.assert_allclose(hand.goals[1].position, [0.45, 0.05, 0.8])

@@ -126,6 +126,18 @@ class GoalEstimator:
         keep = [k for k in range(len(self._goals)) if k != i]
         self._change_goals(tuple(self._goals[k] for k in keep), keep, 0)
 
+    def move_goal(self, goal: Goal) -> None:
+        """Give an existing goal (by ``goal.id``) a new position between updates, e.g. a part the robot
+        or the worker moved, or a goal detected again: its probability and history stay; evidence from
+        the next update on is about the new position."""
+        if not isinstance(goal, Goal):
+            raise InvalidInputError(f"move_goal expects a Goal, got {goal!r}")
+        if goal.id not in self._ids:
+            raise UnknownNameError(f"no goal {goal.id!r} to move; goals: {list(self._ids)}")
+        i = self._ids.index(goal.id)
+        self._goals = (*self._goals[:i], goal, *self._goals[i + 1:])
+        self._refresh_goal_arrays()
+
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
         """Forget everything observed; keep the goals. The belief returns to Π (all unknown)."""

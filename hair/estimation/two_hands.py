@@ -117,7 +117,7 @@ class TwoHandEstimator:
         **params: Estimator parameter overrides, as for :class:`GoalEstimator`.
 
     The interface is GoalEstimator's (``update``, ``run``, ``path``, ``add_goal``, ``remove_goal``,
-    ``reset``, ``goal_ids``, ``labels``, ``estimate``); every Estimate names its hand
+    ``move_goal``, ``reset``, ``goal_ids``, ``labels``, ``estimate``); every Estimate names its hand
     (:attr:`Estimate.hand`).
     """
 
@@ -183,6 +183,11 @@ class TwoHandEstimator:
         """Remove a goal from both hands' estimators (see :meth:`GoalEstimator.remove_goal`)."""
         for est in self.estimators:
             est.remove_goal(goal_id)
+
+    def move_goal(self, goal: Goal) -> None:
+        """Move a goal for both hands' estimators (see :meth:`GoalEstimator.move_goal`)."""
+        for est in self.estimators:
+            est.move_goal(goal)
 
     def reset(self) -> None:
         """Forget everything observed, for both hands; the right hand is active again."""
