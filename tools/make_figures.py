@@ -117,6 +117,17 @@ def _survey_figure(out: Path) -> Path:
     return path
 
 
+def _plot_runs(args: argparse.Namespace, names: tuple[str, ...], figure: str, preset: str | None = None,
+               titles: list[str] | None = None) -> Path:
+    """Run the scenarios (recorded, images off; under ``runs/<name>[_<preset>]``) and plot them side by side."""
+    recordings = []
+    for name in names:
+        out = args.runs / (name if preset is None else f"{name}_{preset}")
+        run_scenario(load_scenario(name), preset=preset or "hair", out=out, record_config=RecordConfig(images_hz=0))
+        recordings.append(out / "recording.rrd")
+    return plot_recordings(recordings, args.out / figure, titles=titles or list(names))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", default="docs", type=Path)
@@ -125,25 +136,10 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     print("wrote", _survey_figure(args.out))
     for preset, figure in (("paper", "paper_tests.png"), ("hair", "paper_tests_hair.png")):
-        recordings = []
-        for name in ("paper_test1", "paper_test2", "paper_test3"):
-            out = args.runs / f"{name}_{preset}"
-            run_scenario(load_scenario(name), preset=preset, out=out, record_config=RecordConfig(images_hz=0))
-            recordings.append(out / "recording.rrd")
-        titles = [f"{n} ({preset} preset)" for n in ("paper_test1", "paper_test2", "paper_test3")]
-        print("wrote", plot_recordings(recordings, args.out / figure, titles=titles))
-    robot_runs = []
-    for name in ("stop_gesture", "flinch"):
-        out = args.runs / name
-        run_scenario(load_scenario(name), out=out, record_config=RecordConfig(images_hz=0))
-        robot_runs.append(out / "recording.rrd")
-    print("wrote", plot_recordings(robot_runs, args.out / "hand_actions.png", titles=["stop_gesture", "flinch"]))
-    both = []
-    for name in ("two_hands", "left_stop"):
-        out = args.runs / name
-        run_scenario(load_scenario(name), out=out, record_config=RecordConfig(images_hz=0))
-        both.append(out / "recording.rrd")
-    print("wrote", plot_recordings(both, args.out / "two_hands.png", titles=["two_hands", "left_stop"]))
+        names = ("paper_test1", "paper_test2", "paper_test3")
+        print("wrote", _plot_runs(args, names, figure, preset, [f"{n} ({preset} preset)" for n in names]))
+    print("wrote", _plot_runs(args, ("stop_gesture", "flinch"), "hand_actions.png"))
+    print("wrote", _plot_runs(args, ("two_hands", "left_stop"), "two_hands.png"))
     print("wrote", _render(args.out, "yield_random", 4.0,
                            "workcell at t = {t:.1f} s: ghost arm ahead of the real arm, goal hologram", "workcell.png"))
     print("wrote", _render(args.out, "stop_gesture", 2.6,
