@@ -3,7 +3,8 @@ the other hand resting at its side with the same tracking noise.
 
 Scores, on one split, the `hair` preset three ways: one hand on the original one-hand reaches (the
 reference), TwoHandEstimator on the two-hand version, and GoalEstimator on the two-hand version with
-only the right hand given (what a one-hand estimator sees when the left hand reaches).
+only the right hand given (what a one-hand estimator sees when the left hand reaches). Then the median
+time of one update, one hand against two, over 5,000 samples of a 60 Hz trace with gaze.
 
     python tools/bench_two_hands.py [--split held-out] [--seed 0]
 """
@@ -16,6 +17,7 @@ import numpy as np
 
 from hair.bench.quality import Entry, evaluate, summarise
 from hair.bench.reaches import REST, Reach, make_suite
+from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.types import Observation
 
 REST_LEFT = REST * np.array([1.0, -1.0, 1.0])  # the left hand rests mirrored at the worker's left side
@@ -64,6 +66,29 @@ def main() -> None:
     same = sum(all(a[k] == b[k] for k in keys) for a, b in zip(one, two))
     print(f"\nreaches scored exactly as the one-hand original (final estimate, lock fraction, wrong commit): "
           f"{same} of {len(one)}")
+    times = _update_times(suite[0].goals)
+    print(f"update, median of 5,000: GoalEstimator {times[0]:.1f} us, TwoHandEstimator {times[1]:.1f} us "
+          f"({times[1] / times[0]:.1f}x)")
+
+
+def _update_times(goals) -> tuple[float, float]:
+    """Median time of one update [us], one hand and two, on the same samples (both hands near rest)."""
+    import statistics
+    import time
+
+    rng = np.random.default_rng(0)
+    head, gaze = np.array([0.05, 0.0, 1.55]), np.array([1.0, 0.0, -0.5])
+    obs = [Observation(k / 60, REST + rng.normal(0, 0.005, 3), head, gaze, left_hand=REST_LEFT + rng.normal(0, 0.005, 3))
+           for k in range(5000)]
+    out = []
+    for cls in (GoalEstimator, TwoHandEstimator):
+        est, ts = cls(goals), []
+        for o in obs:
+            t0 = time.perf_counter()
+            est.update(o)
+            ts.append(time.perf_counter() - t0)
+        out.append(statistics.median(ts) * 1e6)
+    return out[0], out[1]
 
 
 if __name__ == "__main__":
