@@ -48,6 +48,10 @@ def test_observation_rejects_zero_gaze_with_its_value():
         (dict(head=[0, 0, 1], gaze=[1, np.inf, 0]), "Observation.gaze"),
         (dict(head=[0, 0], gaze=[1, 0, 0]), "Observation.head"),
         (dict(head=[0, 0, 1]), "given together"),
+        (dict(left_hand=[0, 0]), "Observation.left_hand must have shape"),
+        (dict(keypoints=np.zeros((20, 3))), r"Observation.keypoints must have shape \(21, 3\), got \(20, 3\)"),
+        (dict(left_keypoints=np.full((21, 3), np.nan)), r"Observation.left_keypoints must be finite; keypoints \[0, 1,"),
+        (dict(left_keypoints="abc"), "Observation.left_keypoints must be numbers"),
     ],
 )
 def test_observation_rejects_bad_vectors_naming_the_field(kwargs, field):
