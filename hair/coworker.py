@@ -7,6 +7,7 @@ This is glue between hair.robot (which never sees MuJoCo) and hair.sim (which ne
 from __future__ import annotations
 
 import statistics
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -93,19 +94,30 @@ class Coworker:
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
     def decide(self, t: float, estimate: Estimate, action: Action | None = None,
-               left_action: Action | None = None) -> list:
+               left_action: Action | None = None, hands: Sequence[np.ndarray | None] = ()) -> list:
         """One HMD tick of the supervisor; returns the events it raised. With ``action``, the worker's
         stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
         ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode). With
-        ``left_action`` too (both hands tracked), either hand's gesture counts (:func:`either_hand`)."""
+        ``left_action`` too (both hands tracked), either hand's gesture counts (:func:`either_hand`).
+        ``hands``: the hand points the HMD measured (None while lost); a goal a hand is within
+        ``conflict_radius_m`` of is occupied (``avoid_hands``), and ``yield`` keeps away from it as from
+        the estimated goal (a hand resting on a part while the gaze or the other hand moves on)."""
         if action is not None and left_action is not None:
             action = either_hand(action, left_action)
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
-        self.supervisor.tick(t, estimate, self._pointing(t, action))
+        self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands))
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
+
+    def _occupied(self, hands: Sequence[np.ndarray | None]) -> list[str]:
+        """The goals a measured hand is within the conflict radius of (none without ``avoid_hands``)."""
+        if not self.config.avoid_hands:
+            return []
+        r = self.config.conflict_radius_m
+        return [goal for goal, point in self._goal_points.items()
+                if any(h is not None and np.linalg.norm(h - point) < r for h in hands)]
 
     def _pointing(self, t: float, action: Action | None) -> str | None:
         """The goal the worker has pointed at for ``point_hold_s``, or None."""

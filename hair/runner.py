@@ -185,7 +185,8 @@ def run_scenario(
             if coworker is not None:
                 head, head_rot = cell.hmd_pose()
                 tick = coworker.observe(t, head, head_rot, state.hand_pos, state.left_pos)
-                events = coworker.decide(t, estimate, action, left_action)
+                obs = sample.observation
+                events = coworker.decide(t, estimate, action, left_action, (obs.hand, obs.left_hand))
                 if recorder is not None:
                     recorder.robot(t, tick.goal, tick.hologram)
                     for event in events:

@@ -117,3 +117,34 @@ def test_bad_robot_settings_are_rejected():
         RobotConfig(behaviour="dance")
     with pytest.raises(InvalidInputError, match="preview_s"):
         RobotConfig(preview_s=-1)
+
+
+def test_yield_keeps_away_from_a_goal_a_hand_is_at_whatever_the_estimate_says():
+    """The hand rests on the sphere, the estimate says unknown: the arm never picks the sphere while the
+    hand is there (avoid_hands), and does once it is gone or the rule is off."""
+    from hair.coworker import Coworker
+    from hair.errors import InvalidInputError
+    from hair.sim.layout import load_layout
+    from hair.sim.workcell import Workcell
+    from hair.types import Estimate
+
+    layout = load_layout("paper_arc")
+    sphere = np.array(layout.object("sphere").grasp_point)
+    unknown = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", True, np.zeros(3))
+
+    def chosen(avoid: bool, seed: int) -> list[str]:
+        cw = Coworker(Workcell(layout, ghost=False), RobotConfig(behaviour="yield", dwell_s=0.0, preview_s=0.0,
+                                                                 avoid_hands=avoid), np.random.default_rng(seed))
+        for k in range(600):  # ten seconds, the hand on the sphere (and the left hand lost)
+            cw.decide(k / 60, unknown._replace(t=k / 60), hands=(sphere, None))
+            cw.drive(k / 60, 17, 0.001)
+        return [e.goal for e in cw.supervisor.events if e.kind == "chosen"]
+
+    picks = [chosen(True, seed) for seed in range(3)]
+    assert all(len(p) >= 3 and "sphere" not in p for p in picks)
+    assert any("sphere" in chosen(False, seed) for seed in range(3))
+    cw = Coworker(Workcell(layout, ghost=False), RobotConfig(behaviour="yield"), np.random.default_rng(0))
+    with pytest.raises(InvalidInputError, match=r"occupied goal\(s\) \['box'\] are not among"):
+        cw.supervisor.tick(0.0, unknown, None, ["box"])
+    with pytest.raises(InvalidInputError, match="avoid_hands must be True or False"):
+        RobotConfig(avoid_hands=1)

@@ -225,3 +225,15 @@ def test_a_goal_moves_for_both_hands():
     est.move_goal(Goal("cube", [0.45, 0.05, 0.8]))
     for hand in est.estimators:
         np.testing.assert_allclose(hand.goals[1].position, [0.45, 0.05, 0.8])
+
+
+def test_with_both_hands_the_yielding_arm_keeps_away_from_either_hand():
+    import dataclasses
+
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    scenario = load_scenario("two_hands_yield")
+    blind = dataclasses.replace(scenario, robot=dataclasses.replace(scenario.robot, avoid_hands=False))
+    assert run_scenario(scenario, seed=0, record=False).summary["robot"]["conflicts"] == 0
+    assert run_scenario(blind, seed=0, record=False).summary["robot"]["conflicts"] >= 1  # the held sphere

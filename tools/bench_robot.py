@@ -1,5 +1,7 @@
 """The robot behaviours measured (issue 4): conflicts with and without the estimator, stop latency,
-assist latency, and the real-time factor of yield_random, over several seeds. Prints a Markdown table.
+assist latency, and the real-time factor of yield_random, over several seeds; and conflicts with both
+hands (two_hands_yield) with and without the arm keeping away from the goals a hand is at
+(``RobotConfig.avoid_hands``). Prints a Markdown table.
 
     python tools/bench_robot.py [--seeds 5]
 """
@@ -7,6 +9,7 @@ assist latency, and the real-time factor of yield_random, over several seeds. Pr
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 
 from hair.runner import run_scenario
@@ -24,8 +27,12 @@ def main() -> None:
     args = parser.parse_args()
     seeds = range(args.seeds)
     rows = {}
-    for name in ("yield_random", "ignore_baseline", "assist"):
-        sc = load_scenario(name)
+    both = load_scenario("two_hands_yield")
+    runs = {name: load_scenario(name) for name in ("yield_random", "ignore_baseline", "assist")}
+    runs["two_hands_yield"] = both
+    runs["two_hands_yield, hands not avoided"] = dataclasses.replace(
+        both, robot=dataclasses.replace(both.robot, avoid_hands=False))
+    for name, sc in runs.items():
         rows[name] = [run_scenario(sc, seed=s).summary for s in seeds]
         print(f"ran {name} x {args.seeds}", flush=True)
     conflicts = {n: [s["robot"]["conflicts"] for s in rows[n]] for n in rows}
@@ -37,6 +44,10 @@ def main() -> None:
     print("| measure | value |\n| --- | --- |")
     print(f"| conflicts, yield_random (estimator on), per seed | {conflicts['yield_random']} (total {sum(conflicts['yield_random'])}) |")
     print(f"| conflicts, ignore_baseline (blind arm), per seed | {conflicts['ignore_baseline']} (total {sum(conflicts['ignore_baseline'])}) |")
+    print(f"| conflicts with either hand, two_hands_yield, per seed | {conflicts['two_hands_yield']} "
+          f"(total {sum(conflicts['two_hands_yield'])}) |")
+    print(f"| the same, the arm blind to where the hands are (avoid_hands off) | "
+          f"{conflicts['two_hands_yield, hands not avoided']} (total {sum(conflicts['two_hands_yield, hands not avoided'])}) |")
     print(f"| closest hand-to-arm distance, yield / ignore | {min_dist['yield_random'] * 100:.1f} cm / {min_dist['ignore_baseline'] * 100:.1f} cm |")
     print(f"| stop latency (lock on the arm's goal -> arm at rest), median of {len([x for x in stop if x is not None])} | {_median(stop):.3f} s |")
     print(f"| assist latency (lock -> arm at the worker's goal, incl. {rows['assist'][0]['robot']['preview_s']} s preview), median of {len([x for x in assist if x is not None])} | {_median(assist):.3f} s |")

@@ -15,6 +15,7 @@ Motions start ``preview_s`` after they are decided, so the ghost can show them f
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -48,6 +49,9 @@ class RobotConfig:
             doing anything else for ``release_s``.
         release_s: See ``stop_gesture`` [s].
         point_hold_s: With ``assist``, pointing at a goal for this long [s] sends the arm there.
+        avoid_hands: With ``yield``, a goal a measured hand is within ``conflict_radius_m`` of is the
+            worker's too (``occupied``), whatever the estimate says: a hand resting on a part while the
+            gaze, or the other hand, has moved on.
     """
 
     behaviour: str = "yield"
@@ -61,12 +65,14 @@ class RobotConfig:
     stop_gesture: bool = True
     release_s: float = 0.5
     point_hold_s: float = 0.3
+    avoid_hands: bool = True
 
     def __post_init__(self) -> None:
         if self.behaviour not in BEHAVIOURS:
             raise InvalidInputError(f"behaviour must be one of {list(BEHAVIOURS)}, got {self.behaviour!r}")
-        if not isinstance(self.stop_gesture, bool):
-            raise InvalidInputError(f"stop_gesture must be True or False, got {self.stop_gesture!r}")
+        for name in ("stop_gesture", "avoid_hands"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m", "release_s",
                      "point_hold_s"):
             value = getattr(self, name)
@@ -194,9 +200,10 @@ class Supervisor:
         return self._stopped
 
     # -- the behaviour ---------------------------------------------------------------------------
-    def tick(self, t: float, estimate: Estimate, pointed: str | None = None) -> None:
+    def tick(self, t: float, estimate: Estimate, pointed: str | None = None, occupied: Iterable[str] = ()) -> None:
         """One HMD tick: look at the estimate (and, with ``assist``, the goal the worker points at)
-        and adjust the schedule."""
+        and adjust the schedule. ``occupied``: goals the worker's hands are at (see ``avoid_hands``;
+        the coworker measures them), which ``yield`` gives way to as to the estimated goal."""
         human = self.human_goal(t, estimate)
         if self._stopped:
             return
@@ -205,7 +212,10 @@ class Supervisor:
                 raise InvalidInputError(f"pointed goal {pointed!r} is not one of {self._ids}")
             self._assist(t, pointed or human, pointed is not None)
         else:
-            self._visit(t, human, react=self.config.behaviour == "yield")
+            unknown = sorted(set(occupied) - set(self.goal_q))
+            if unknown:
+                raise InvalidInputError(f"occupied goal(s) {unknown} are not among {self._ids}")
+            self._visit(t, human, react=self.config.behaviour == "yield", occupied=set(occupied))
 
     def _leave(self, t: float, zone: str, exclude: set[str]) -> None:
         """Get out of ``zone`` (a goal the worker heads for) at once: straight up to its retreat pose if
@@ -229,15 +239,17 @@ class Supervisor:
             return True
         return False
 
-    def _visit(self, t: float, human: str | None, react: bool) -> None:
+    def _visit(self, t: float, human: str | None, react: bool, occupied: set[str] | None = None) -> None:
         cfg = self.config
-        exclude = {human} if (react and human) else set()
-        if react and human is not None and self._clear_out(t, human, exclude):
-            return
+        claimed = ({human} if human else set()) | (occupied or set()) if react else set()
+        exclude = claimed
+        for goal in sorted(claimed, key=lambda g: g != human):  # the estimated goal first
+            if self._clear_out(t, goal, exclude):
+                return
         if self.mode == "idle":
             self._choose(t, exclude, cfg.preview_s)
         elif self.mode == "moving":
-            if react and human == self.goal:
+            if self.goal in claimed:
                 stop = plan_stop(self.schedule.state(t), cfg.limits)
                 if self._in_the_way(stop.final.q, self.goal):
                     # Stopping would leave the arm at the worker's goal: get out of its way at once.
@@ -251,7 +263,7 @@ class Supervisor:
                 self.mode, self._dwell_until = "dwelling", t + cfg.dwell_s
                 self._event(t, "reached", self.goal)
         elif self.mode == "dwelling":
-            if react and human == self.goal:
+            if self.goal in claimed:
                 self._event(t, "yielded", self.goal, "leaving at once: the worker heads for it")
                 self._leave(t, self.goal, exclude)
             elif t >= self._dwell_until:
