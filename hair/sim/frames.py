@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -16,11 +18,10 @@ def quat_from_matrix(rot: np.ndarray) -> np.ndarray:
 
 
 def yaw_pitch_matrix(yaw: float, pitch: float) -> np.ndarray:
-    """Rz(yaw) @ Ry(pitch): x turned left by yaw, then tilted down by pitch [rad]."""
-    cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    return rz @ ry
+    """Rz(yaw) @ Ry(pitch): x turned left by yaw, then tilted down by pitch [rad] (the product written
+    out: this runs twice per HMD sample)."""
+    cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    return np.array([[cy * cp, -sy, cy * sp], [sy * cp, cy, sy * sp], [-sp, 0.0, cp]])
 
 
 def look_matrix(forward: np.ndarray) -> np.ndarray:
