@@ -390,9 +390,10 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         summarise,
         write_csv,
     )
-    from hair.bench.reaches import make_suite
+    from hair.bench.reaches import make_suites, parse_seeds
     from hair.bench.sessions import load_sessions
 
+    seeds = parse_seeds(args.seed)
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
     if args.sessions:
         reaches, tag = load_sessions(args.sessions), "sessions"
@@ -400,11 +401,14 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         print(f"{len(reaches)} reaches of {len(args.sessions)} session(s); estimators {[e.name for e in entries]}")
     else:
         split = None if args.split == "all" else args.split
-        reaches, tag = make_suite(args.n, seed=args.seed, split=split), args.split
+        reaches, tag = make_suites(args.n, seeds, split), args.split
         title = f"reach suite, {args.split} half, {len(reaches)} reaches"
-        print(f"{len(reaches)} reaches ({args.split}), seed {args.seed}; estimators {[e.name for e in entries]}")
+        if len(seeds) > 1:
+            tag += "_seeds" + "-".join(map(str, seeds))
+            title += f" (suite seeds {', '.join(map(str, seeds))})"
+        print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {[e.name for e in entries]}")
     groups = tuple(reaches[0].condition.groups()) if reaches else ()
-    rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty())
+    rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty(), jobs=args.jobs)
     overall = summarise(rows)
     print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
     for r in overall:
@@ -511,7 +515,9 @@ def build_parser() -> argparse.ArgumentParser:
                               "goals.json and reaches.csv (every hair run folder is one)")
     quality.add_argument("--estimators", help="comma-separated names (default: all)")
     quality.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
-    quality.add_argument("--seed", type=int, default=0)
+    quality.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
+    quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                         help="worker processes (default: one per core; the figures do not depend on it)")
     quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
     quality.add_argument("--quiet", action="store_true")
     quality.set_defaults(func=_cmd_bench_quality)

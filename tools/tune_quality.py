@@ -25,17 +25,20 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 
 import numpy as np
 
 from hair.bench import quality
 from hair.bench.quality import Entry, evaluate, summarise
-from hair.bench.reaches import make_suite
+from hair.bench.reaches import make_suites, parse_seeds
 from hair.bench.sessions import load_sessions
 
 WRONG_WEIGHT = quality.WRONG_WEIGHT
 TARGETS = {"final_accuracy": 0.98, "median_lock_fraction": 0.30, "wrong_commits": 0.02}
 SHORTFALL = False
+JOBS = 1
+"""Worker processes for every evaluation (--jobs)."""
 FRONTIER: dict[str, float] = {}
 """With --dominance: the best value of each measure among the peers at their best thresholds."""
 
@@ -67,7 +70,7 @@ def _score(row: dict) -> float:
 def _frontier(reaches) -> dict[str, float]:
     """Each measure's best value among the default peers, each at its best threshold, on ``reaches``."""
     peers = [e for e in quality.ESTIMATORS.values() if e.peer is not None]
-    best = quality.best_threshold(summarise(evaluate(reaches, peers))).values()
+    best = quality.best_threshold(summarise(evaluate(reaches, peers, jobs=JOBS))).values()
     return {key: (max if sense > 0 else min)(row[key] for row in best) for key, sense in quality.MEASURES}
 
 
@@ -145,7 +148,7 @@ def _search(name, make_entry, space, reaches, trials, rng):
     best = None
     for k in range(trials):
         params = space(rng)
-        rows = evaluate(reaches, [make_entry(params)])
+        rows = evaluate(reaches, [make_entry(params)], jobs=JOBS)
         row = max(summarise(rows), key=_score) if rows else None
         if best is None or _score(row) > _score(best[1]):
             best = (params, row)
@@ -155,11 +158,13 @@ def _search(name, make_entry, space, reaches, trials, rng):
 
 
 COORDINATES = ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "min_step", "alpha", "beta",
-               "unknown_floor", "dwell", "hand_tau", "gaze_dt", "commit", "commit_no_gaze")
+               "unknown_floor", "dwell", "hand_tau", "gaze_dt", "gaze_cone", "commit", "commit_no_gaze")
+CONE_STEPS = (0.06, 0.08, 0.1, 0.12)
+"""--coordinate's candidates for ``gaze_cone`` [rad] while it is off (0 cannot be scaled)."""
 """The ``hair`` parameters --coordinate moves one at a time."""
 
 
-def _coordinate(reaches, passes: int) -> tuple[dict, dict]:
+def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, dict]:
     """Coordinate search from the current ``hair`` preset: each parameter in turn scaled by 0.7, 0.85,
     1.15 and 1.3 (commitment thresholds moved by -0.04 to +0.04), the others kept; a move is kept when it
     raises the score. The random search moves every parameter at once and rarely finds a single one's
@@ -168,10 +173,10 @@ def _coordinate(reaches, passes: int) -> tuple[dict, dict]:
 
     from hair.estimation.params import HAIR
 
-    params = dataclasses.asdict(HAIR)
+    params = {**dataclasses.asdict(HAIR), **(start or {})}
 
     def run(p: dict) -> dict:
-        return summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)]))[0]
+        return summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)], jobs=JOBS))[0]
 
     best_row = run(params)
     print(f"  start: score {_score(best_row):.3f}", flush=True)
@@ -180,6 +185,8 @@ def _coordinate(reaches, passes: int) -> tuple[dict, dict]:
         for key in COORDINATES:
             if key.startswith("commit"):
                 candidates = [round(min(0.99, max(0.5, params[key] + d)), 3) for d in (-0.04, -0.02, 0.02, 0.04)]
+            elif params[key] == 0 and key == "gaze_cone":
+                candidates = list(CONE_STEPS)
             else:
                 candidates = [round(params[key] * f, 4) for f in (0.7, 0.85, 1.15, 1.3)]
             for value in candidates:
@@ -217,24 +224,35 @@ def main() -> None:
     parser.add_argument("--dominance", action="store_true",
                         help="penalise 10 x the distance behind the best peer on each measure (peers at their "
                              "best thresholds, on the tuning half)")
+    parser.add_argument("--suite-seeds", default="0",
+                        help="tune on the tuning halves of these suites pooled (0,1,2,3 or 0-3; default 0)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes")
+    parser.add_argument("--start", nargs="+", default=[], metavar="K=V",
+                        help="with --coordinate: start from the preset with these parameters changed")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
-    global WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT
-    WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT = args.wrong_weight, args.shortfall, args.mean_weight
+    global WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT, JOBS
+    WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT, JOBS = args.wrong_weight, args.shortfall, args.mean_weight, args.jobs
     rng = np.random.default_rng(args.seed)
     if args.sessions:
         reaches = load_sessions(args.sessions)
         print(f"tuning on {len(reaches)} reaches of {len(args.sessions)} recorded session(s)")
     else:
-        reaches = make_suite(split="tune")
-        print(f"tuning on {len(reaches)} reaches of the tuning half")
+        seeds = parse_seeds(args.suite_seeds)
+        reaches = make_suites(seeds=seeds, split="tune")
+        print(f"tuning on {len(reaches)} reaches of the tuning half (suite seeds {seeds})")
     if args.dominance:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
     results = {}
     if args.coordinate:
-        results["hair"] = _coordinate(reaches, args.coordinate)
+        import dataclasses
+
+        from hair.estimation.params import resolve_params
+
+        start = dataclasses.asdict(resolve_params("hair", **dict(kv.partition("=")[::2] for kv in args.start)))
+        results["hair"] = _coordinate(reaches, args.coordinate, start)
     elif args.only in (None, "hair"):
         space = _around_hair if args.around else _hair_params
         results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), space, reaches, args.trials, rng)

@@ -8,6 +8,7 @@ goal once its posterior passes a threshold, and is reported at each threshold.
 from __future__ import annotations
 
 import csv
+import multiprocessing
 import statistics
 import sys
 import time
@@ -18,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from hair.bench.reaches import Reach
-from hair.errors import UnknownNameError
+from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
@@ -116,13 +117,54 @@ def _progress(done: int, total: int, start: float) -> None:
 
 
 def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool = False,
-             thresholds: Sequence[float] = THRESHOLDS) -> list[dict[str, Any]]:
+             thresholds: Sequence[float] = THRESHOLDS, jobs: int = 1) -> list[dict[str, Any]]:
     """One row per (estimator, threshold, reach): the reach's truth and scored time span, final_correct,
-    lock_fraction, wrong_commit, and its condition groups."""
-    rows = []
+    lock_fraction, wrong_commit, and its condition groups. ``jobs`` > 1 spreads the reaches over that
+    many forked worker processes (same rows, same order)."""
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InvalidInputError(f"jobs must be an integer >= 1, got {jobs!r}")
     start = time.perf_counter()
-    last: dict[int, tuple[Sequence, dict]] = {}  # per entry: the trace it last ran on, and its timeline
-    for k, reach in enumerate(reaches):
+    n = len(reaches)
+    if jobs == 1 or n < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        rows: list[dict[str, Any]] = []
+        cache: dict[int, tuple[Sequence, dict]] = {}
+        for a in range(0, n, 20):
+            rows += _evaluate_range(reaches, entries, thresholds, a, min(n, a + 20), cache)
+            if progress:
+                _progress(min(n, a + 20), n, start)
+        return rows
+    global _SHARED
+    _SHARED = (reaches, entries, thresholds)  # inherited by the forked workers, not pickled
+    step = max(1, min(20, n // (4 * jobs)))
+    spans = [(a, min(n, a + step)) for a in range(0, n, step)]
+    rows = []
+    try:
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            for a, b, chunk in pool.imap(_evaluate_shared, spans):
+                rows += chunk
+                if progress:
+                    _progress(b, n, start)
+    finally:
+        _SHARED = None
+    return rows
+
+
+_SHARED: tuple | None = None
+
+
+def _evaluate_shared(span: tuple[int, int]) -> tuple[int, int, list[dict[str, Any]]]:
+    reaches, entries, thresholds = _SHARED
+    return span[0], span[1], _evaluate_range(reaches, entries, thresholds, *span)
+
+
+def _evaluate_range(reaches: Sequence[Reach], entries: Sequence[Entry], thresholds: Sequence[float],
+                    first: int, stop: int, cache: dict[int, tuple[Sequence, dict]] | None = None) -> list[dict[str, Any]]:
+    """:func:`evaluate`'s rows for reaches[first:stop] (reach indices stay those of the whole list).
+    ``cache``: per entry, the trace it last ran on and its timeline, kept across calls."""
+    rows = []
+    last = {} if cache is None else cache
+    for k in range(first, stop):
+        reach = reaches[k]
         groups = reach.condition.groups()
         for i, entry in enumerate(entries):
             # Reaches of one recorded session share their trace: each estimator runs over it once.
@@ -140,8 +182,6 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
                     "wrong_commit": wrong_commit(states, reach.truth),
                     **groups,
                 })
-        if progress and (k % 20 == 0 or k == len(reaches) - 1):
-            _progress(k + 1, len(reaches), start)
     return rows
 
 

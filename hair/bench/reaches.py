@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -23,7 +24,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import Goal, Observation
 
-__all__ = ["SPLITS", "Condition", "Reach", "goal_layout", "make_reach", "make_suite"]
+__all__ = ["SPLITS", "Condition", "Reach", "goal_layout", "make_reach", "make_suite", "make_suites", "parse_seeds"]
 
 LAYOUTS = ("arc", "table")
 RATES = (20, 30, 60, 90)
@@ -171,3 +172,24 @@ def make_suite(n: int = 1200, seed: int = 0, split: str | None = None) -> list[R
         if split is None or cond.split == split:
             reaches.append(reach)
     return reaches
+
+
+def make_suites(n: int = 1200, seeds: Sequence[int] = (0,), split: str | None = None) -> list[Reach]:
+    """The reaches of several suites, one per seed, in seed order: more reaches of the same conditions
+    (e.g. the held-out conditions four times over), so a difference of a few reaches between two
+    estimators can be told from chance."""
+    return [r for seed in seeds for r in make_suite(n, seed, split)]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """Suite seeds from the command line: "0", "0,1,2,3" or a range "0-3"."""
+    seeds: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.strip().partition("-")
+            seeds += list(range(int(lo), int(hi) + 1)) if hi else [int(lo)]
+    except ValueError:
+        raise InvalidInputError(f"seeds must be integers like 0, 0,1,2 or 0-3, got {text!r}") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise InvalidInputError(f"seeds must be distinct and at least one, got {text!r}")
+    return seeds

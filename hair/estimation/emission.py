@@ -81,7 +81,7 @@ def emission_one(v: Sequence[float], phi: float, threshold: float = 0.5) -> list
 
 def likelihood_emission(m: np.ndarray, s: np.ndarray, phi: np.ndarray, threshold: float, kappa: float,
                         kappa_gaze: float, unknown_margin: float, extra: np.ndarray | None = None,
-                        unknown_floor: float = math.inf) -> np.ndarray:
+                        unknown_floor: float = math.inf, gaze_cone: float = 0.0) -> np.ndarray:
     """The ``likelihood`` emission (preset ``hair``): sharper evidence than tanh(v), in log space.
 
     If φ > threshold: log B_j = κ (m_j - 1) + κ_g (s_j - 1) for each goal and log B_? = max_j log B_j -
@@ -91,7 +91,10 @@ def likelihood_emission(m: np.ndarray, s: np.ndarray, phi: np.ndarray, threshold
     -inf. Otherwise the paper's second branch. ``extra`` (shape (n, g)) adds further log-evidence per
     goal (the proximity term of preset ``hair``). ``unknown_floor`` [nats] keeps log B_? at least at
     -unknown_floor: when even the best goal fits the update badly (the gaze points at none of them),
-    unknown stays likely. Rows are normalised. Shapes as :func:`emission`.
+    unknown stays likely. ``gaze_cone`` [rad] (0: off) makes unknown at least as likely as a goal that
+    fits the motion as well as the best one and lies ``gaze_cone`` off the gaze: log B_? >= max_j κ (m_j -
+    1) + κ_g (cos(gaze_cone) - 1), for rows whose s is not all 1 (they have a gaze). A gaze that rests
+    between goals, or sweeps past one, then names none. Rows are normalised. Shapes as :func:`emission`.
     """
     n, g = m.shape
     rational = phi > threshold
@@ -105,6 +108,9 @@ def likelihood_emission(m: np.ndarray, s: np.ndarray, phi: np.ndarray, threshold
         logb[:, :g] = goal
         gap = margin(goal) if g > 1 else np.full(n, unknown_margin)
         logb[:, g] = np.maximum(goal.max(axis=1) - np.minimum(gap, unknown_margin), -unknown_floor)
+        if gaze_cone > 0:
+            cone = kappa * (m.max(axis=1) - 1.0) + kappa_gaze * (math.cos(gaze_cone) - 1.0)
+            logb[:, g] = np.where((s != 1.0).any(axis=1), np.maximum(logb[:, g], cone), logb[:, g])
     logb = np.where(rational[:, None], logb, paper)
     logb -= logb.max(axis=1, keepdims=True)
     b = np.exp(logb)
@@ -113,7 +119,7 @@ def likelihood_emission(m: np.ndarray, s: np.ndarray, phi: np.ndarray, threshold
 
 def likelihood_emission_one(m: Sequence[float], s: Sequence[float], phi: float, threshold: float, kappa: float,
                             kappa_gaze: float, unknown_margin: float, extra: Sequence[float] | None = None,
-                            unknown_floor: float = math.inf) -> list[float]:
+                            unknown_floor: float = math.inf, gaze_cone: float = 0.0) -> list[float]:
     """:func:`likelihood_emission` for one update."""
     g = len(m)
     if not (phi > threshold) or g == 0:
@@ -123,8 +129,11 @@ def likelihood_emission_one(m: Sequence[float], s: Sequence[float], phi: float, 
         goal = [x + e for x, e in zip(goal, extra)]
     top = max(goal)
     gap = top - sorted(goal)[-2] if g > 1 else unknown_margin
+    unknown = max(top - min(gap, unknown_margin), -unknown_floor)
+    if gaze_cone > 0 and any(b != 1.0 for b in s):
+        unknown = max(unknown, kappa * (max(m) - 1.0) + kappa_gaze * (math.cos(gaze_cone) - 1.0))
     raw = [math.exp(x - top) for x in goal]
-    raw.append(math.exp(max(top - min(gap, unknown_margin), -unknown_floor) - top))
+    raw.append(math.exp(unknown - top))
     raw.append(0.0)
     total = sum(raw)
     return [x / total for x in raw]

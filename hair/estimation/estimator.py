@@ -272,7 +272,7 @@ class GoalEstimator:
         else:
             extra = self._near_evidence(hand, p.kappa_near) if (p.kappa_near > 0 and self._points) else None
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
-                                        p.unknown_floor)
+                                        p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
 
     def _gaze_input(self, obs: Observation) -> tuple[float, tuple[float, float, float] | None]:
@@ -329,7 +329,7 @@ class GoalEstimator:
         m = [1.0] * len(s)
         phi = self._push(v)
         b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, dwell,
-                                    unknown_floor=p.unknown_floor)
+                                    unknown_floor=p.unknown_floor, gaze_cone=p.gaze_cone)
         return self._fold_one(obs, b, _readonly(np.array(v)), phi)
 
     def _validate(self, prev: Sequence, cur: Sequence, head: Sequence, gaze: Sequence) -> tuple[np.ndarray, np.ndarray]:
@@ -368,7 +368,7 @@ class GoalEstimator:
                 at = (d == d.min(axis=1, keepdims=True)) & (d < p.near_m)
                 extra = np.where(at, p.kappa_near, 0.0)
             b_arr = likelihood_emission(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
-                                        p.unknown_floor)
+                                        p.unknown_floor, p.gaze_cone)
         with np.errstate(divide="ignore"):
             log_b = np.log(b_arr).tolist()
         n, g = v.shape

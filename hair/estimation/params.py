@@ -50,6 +50,9 @@ class EstimatorParams:
         gaze_dt: The gaze evidence is per ``gaze_dt`` seconds instead of per sample (0: per sample, as the
             paper): kappa_gaze is scaled by the time since the previous sample over gaze_dt (at most
             0.1 s), so a head dwelling 0.1 s near a goal weighs the same at 20 Hz and at 90 Hz.
+        gaze_cone: With the ``likelihood`` emission, unknown is at least as likely as a goal ``gaze_cone``
+            [rad] off the gaze (0: off): a gaze resting between goals, or sweeping past one, names none,
+            at any sample rate (the bound scales with kappa_gaze, unlike ``unknown_floor``).
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
@@ -83,6 +86,7 @@ class EstimatorParams:
     dwell: float = 0.0
     hand_tau: float = 0.0
     gaze_dt: float = 0.0
+    gaze_cone: float = 0.0
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
@@ -104,7 +108,7 @@ class EstimatorParams:
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
         for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau",
-                     "gaze_dt"):
+                     "gaze_dt", "gaze_cone"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
@@ -120,6 +124,8 @@ class EstimatorParams:
             raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
         if self.gaze_dt > 0 and self.emission != "likelihood":
             raise InvalidInputError(f"gaze_dt needs emission='likelihood', got gaze_dt={self.gaze_dt!r} with emission={self.emission!r}")
+        if self.gaze_cone > 0 and self.emission != "likelihood":
+            raise InvalidInputError(f"gaze_cone needs emission='likelihood', got gaze_cone={self.gaze_cone!r} with emission={self.emission!r}")
         if self.dwell > 0 and self.emission != "likelihood":
             raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
         for name in ("commit", "commit_no_gaze"):
