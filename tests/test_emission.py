@@ -71,3 +71,39 @@ def test_likelihood_emission_hand_computed():
     # Two goals the update cannot tell apart: unknown is as likely as either.
     tie = likelihood_emission(np.array([[1.0, 1.0]]), np.ones((1, 2)), np.array([0.9]), 0.5, 2.0, 10.0, 3.0)[0]
     assert tie[0] == pytest.approx(tie[2])
+
+
+def test_gaze_cone_makes_unknown_as_likely_as_a_goal_that_far_off_the_gaze():
+    from hair.estimation.emission import likelihood_emission, likelihood_emission_one
+
+    kappa, kappa_gaze, cone = 2.0, 100.0, 0.05
+    # The gaze 0.1 rad from goal 0 and 0.2 rad from goal 1 (both outside the cone), the motion fitting both.
+    m = np.array([[1.0, 0.9]])
+    s = np.cos(np.array([[0.1, 0.2]]))
+    b = likelihood_emission(m, s, np.array([0.9]), 0.5, kappa, kappa_gaze, 3.0, gaze_cone=cone)[0]
+    goal = kappa * (m[0] - 1) + kappa_gaze * (s[0] - 1)
+    unknown = kappa * 0.0 + kappa_gaze * (np.cos(cone) - 1)  # the best motion fit, the gaze cone off the gaze
+    raw = np.exp(np.r_[goal, unknown, -np.inf] - unknown)
+    np.testing.assert_allclose(b, raw / raw.sum())
+    assert b[2] > b[0] > b[1]
+    np.testing.assert_allclose(likelihood_emission_one(m[0], s[0], 0.9, 0.5, kappa, kappa_gaze, 3.0, gaze_cone=cone), b)
+    # Inside the cone the goal looked at leads unknown, by the difference of the two angles' cosines.
+    inside = np.cos(np.array([[0.01, 0.2]]))
+    on = likelihood_emission(m, inside, np.array([0.9]), 0.5, kappa, kappa_gaze, 3.0, gaze_cone=cone)[0]
+    assert on[0] > on[2] > on[1]
+    assert np.log(on[0] / on[2]) == pytest.approx(kappa_gaze * (np.cos(0.01) - np.cos(cone)))
+    # Without a gaze (s all 1) the cone does not apply.
+    none = np.ones((1, 2))
+    np.testing.assert_allclose(likelihood_emission(m, none, np.array([0.9]), 0.5, kappa, kappa_gaze, 3.0, gaze_cone=cone),
+                               likelihood_emission(m, none, np.array([0.9]), 0.5, kappa, kappa_gaze, 3.0))
+
+
+def test_gaze_cone_is_validated():
+    from hair.errors import InvalidInputError
+    from hair.estimation.params import resolve_params
+
+    with pytest.raises(InvalidInputError, match="gaze_cone must be a finite number >= 0, got -0.1"):
+        resolve_params("hair", gaze_cone=-0.1)
+    with pytest.raises(InvalidInputError, match="gaze_cone needs emission='likelihood'"):
+        resolve_params("paper", gaze_cone=0.1)
+    assert resolve_params("hair", gaze_cone="0.08").gaze_cone == 0.08

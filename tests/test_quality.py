@@ -97,3 +97,25 @@ def test_head_to_head_compares_against_each_best_threshold():
     }
     with pytest.raises(UnknownNameError, match="no estimator 'oracle'"):
         head_to_head(summary, name="oracle")
+
+
+def test_evaluate_gives_the_same_rows_in_worker_processes():
+    suite = make_suite(16, seed=6)
+    entries = [ESTIMATORS["hair"], ESTIMATORS["angle_filter_gaze"]]
+    serial = evaluate(suite, entries)
+    assert evaluate(suite, entries, jobs=2) == serial
+    assert [r["reach"] for r in serial] == sorted(r["reach"] for r in serial)
+    with pytest.raises(InvalidInputError, match="jobs must be an integer >= 1, got 0"):
+        evaluate(suite, entries, jobs=0)
+
+
+def test_suites_pool_over_seeds():
+    from hair.bench.reaches import make_suites, parse_seeds
+
+    assert parse_seeds("0-3") == [0, 1, 2, 3] and parse_seeds("2, 5") == [2, 5] and parse_seeds("7") == [7]
+    for bad in ("x", "1,1", "", "0-x"):
+        with pytest.raises(InvalidInputError, match="seeds must"):
+            parse_seeds(bad)
+    pooled = make_suites(30, [1, 2], split="tune")
+    parts = make_suite(30, 1, split="tune"), make_suite(30, 2, split="tune")
+    assert [r.condition for r in pooled] == [r.condition for r in parts[0] + parts[1]]
