@@ -489,3 +489,17 @@ def test_gaze_dt_makes_the_gaze_evidence_per_second(goals):
 def test_dwell_hand_tau_and_gaze_dt_reject_bad_values(goals, params, fragment):
     with pytest.raises(InvalidInputError, match=fragment):
         _GoalEstimator(goals, **params)
+
+
+def test_transition_dt_at_the_sample_interval_reproduces_per_update_transitions():
+    from hair.bench.reaches import make_suite
+
+    reach = next(r for r in make_suite(40, seed=2) if r.condition.gaze and r.condition.rate == 30)
+    plain = GoalEstimator(reach.goals, preset="hair", transition_dt=0.0).run(reach.observations)
+    timed = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 30).run(reach.observations)
+    np.testing.assert_allclose([e.probs for e in timed], [e.probs for e in plain], atol=1e-9)
+    # Stated per 1/60 s, the same probabilities mean more change per 1/30 s sample.
+    faster = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 60).run(reach.observations)
+    assert not np.allclose([e.probs for e in faster], [e.probs for e in plain], atol=1e-3)
+    with pytest.raises(InvalidInputError, match="transition_dt must be a finite number >= 0"):
+        GoalEstimator(reach.goals, transition_dt=-1.0)

@@ -111,3 +111,37 @@ def test_resize_keeps_mass_and_new_goal_starts_at_zero():
     after = dec.probs()
     assert after[1] == 0.0
     assert after[0] / after[2] == pytest.approx(before[1] / before[2])
+
+
+def test_time_scaled_terms_compose_like_a_continuous_time_chain():
+    from hair.estimation.hmm import _Terms
+
+    tr = Transition(0.1, 0.3, 0.05, 0.2, per_goal=True)
+    one, two = _Terms(tr, 2), _Terms(tr, 2, 2.0)
+    t = tr.matrix(2)
+    assert (one.stay, one.g2u, one.u2g, one.u2u, one.u2x, one.x2u) == pytest.approx(
+        (t[0, 0], t[0, 2], t[2, 0], t[2, 2], t[2, 3], t[3, 2]))
+    # Hand-computed for k = 2: staying probabilities square, unknown's exits keep their proportions.
+    assert two.stay == pytest.approx(0.81) and two.x2x == pytest.approx(0.64)
+    assert two.u2u == pytest.approx(0.65 ** 2)
+    assert two.u2g / two.u2x == pytest.approx(0.15 / 0.05)
+    assert 2 * two.u2g + two.u2x + two.u2u == pytest.approx(1.0)
+    # Holding probabilities compose over intervals: p(a) p(b) = p(a + b).
+    a, b, ab = _Terms(tr, 2, 0.3), _Terms(tr, 2, 1.2), _Terms(tr, 2, 1.5)
+    for name in ("stay", "u2u", "x2x"):
+        assert getattr(a, name) * getattr(b, name) == pytest.approx(getattr(ab, name))
+
+
+def test_decoders_follow_the_update_interval():
+    rng = np.random.default_rng(4)
+    rows = rng.uniform(0.05, 1.0, (30, 5))
+    tr = Transition(0.1, 0.3, 0.05, 0.2, per_goal=True)
+    plain, timed, doubled = ForwardFilter(tr, 3), ForwardFilter(tr, 3), ForwardFilter(tr, 3)
+    for row in rows:
+        plain.step(row)
+        timed.interval(1.0)
+        timed.step(row)
+        doubled.interval(2.0)
+        doubled.step(row)
+    assert timed.belief == plain.belief
+    assert not np.allclose(doubled.belief, plain.belief)

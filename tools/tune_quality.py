@@ -124,6 +124,12 @@ def _around_hair(rng) -> dict:
     else:
         value = base["gaze_dt"] * math.exp(rng.normal(0.0, 0.3)) if base["gaze_dt"] > 0 else _log_uniform(rng, 1 / 90, 1 / 20)
         out["gaze_dt"] = round(float(min(1 / 20, max(1 / 90, value))), 4)
+    # gaze_cone: off in a third of the draws, else near the current value (60-150 mrad when off).
+    if rng.random() < 1 / 3:
+        out["gaze_cone"] = 0.0
+    else:
+        value = base["gaze_cone"] * math.exp(rng.normal(0.0, 0.2)) if base["gaze_cone"] > 0 else rng.uniform(0.06, 0.15)
+        out["gaze_cone"] = round(float(min(0.3, value)), 4)
     return out
 
 
@@ -158,9 +164,9 @@ def _search(name, make_entry, space, reaches, trials, rng):
 
 
 COORDINATES = ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "min_step", "alpha", "beta",
-               "unknown_floor", "dwell", "hand_tau", "gaze_dt", "gaze_cone", "commit", "commit_no_gaze")
-CONE_STEPS = (0.06, 0.08, 0.1, 0.12)
-"""--coordinate's candidates for ``gaze_cone`` [rad] while it is off (0 cannot be scaled)."""
+               "unknown_floor", "dwell", "hand_tau", "gaze_dt", "gaze_cone", "transition_dt", "commit", "commit_no_gaze")
+FROM_OFF = {"gaze_cone": (0.06, 0.08, 0.1, 0.12), "transition_dt": (1 / 90, 1 / 60, 1 / 30, 1 / 20)}
+"""--coordinate's candidates for a parameter while it is off (0 cannot be scaled)."""
 """The ``hair`` parameters --coordinate moves one at a time."""
 
 
@@ -185,8 +191,8 @@ def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, 
         for key in COORDINATES:
             if key.startswith("commit"):
                 candidates = [round(min(0.99, max(0.5, params[key] + d)), 3) for d in (-0.04, -0.02, 0.02, 0.04)]
-            elif params[key] == 0 and key == "gaze_cone":
-                candidates = list(CONE_STEPS)
+            elif params[key] == 0 and key in FROM_OFF:
+                candidates = [round(v, 4) for v in FROM_OFF[key]]
             else:
                 candidates = [round(params[key] * f, 4) for f in (0.7, 0.85, 1.15, 1.3)]
             for value in candidates:

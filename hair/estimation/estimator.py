@@ -149,6 +149,7 @@ class GoalEstimator:
         self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
         self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
         self._t_obs: float | None = None  # time of the previous sample (gaze_dt)
+        self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
@@ -192,8 +193,15 @@ class GoalEstimator:
         return [labels[i] for i in self._viterbi.path()]
 
     # -- the recursion ---------------------------------------------------------------------------
-    def _step(self, b: Sequence[float]) -> bool:
-        """Fold one emission into the decoders; False if it zeroed every state (nothing changes then)."""
+    def _step(self, b: Sequence[float], t: float) -> bool:
+        """Fold one emission at time ``t`` into the decoders; False if it zeroed every state (nothing
+        changes then). Under ``transition_dt`` the transition spans the time since the previous update."""
+        tdt = self.params.transition_dt
+        if tdt > 0:
+            dt = tdt if self._t_update is None else min(max(t - self._t_update, 0.0), _MAX_DWELL_DT)
+            self._viterbi.interval(dt / tdt)
+            if self._forward is not None:
+                self._forward.interval(dt / tdt)
         ok = self._viterbi.step(log_list(b))
         if self._forward is not None:
             ok = self._forward.step(b)
@@ -307,7 +315,8 @@ class GoalEstimator:
     def _fold_one(self, obs: Observation, b: Sequence[float], v: np.ndarray, phi: float) -> Estimate:
         """Fold one emission into the decoders and make the sample's Estimate (the belief stands, with
         ``updated`` False, if the emission zeroed every state)."""
-        if self._step(b):
+        if self._step(b, obs.t):
+            self._t_update = obs.t
             self._last = self._belief(obs.t, True, v, phi, obs.gaze is not None)
         else:
             last = self._last
@@ -347,7 +356,7 @@ class GoalEstimator:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         p = self.params
-        if p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0:
+        if p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0:
             # Which samples update depends on the gaze, the dwell and the hand filter: the online path decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)

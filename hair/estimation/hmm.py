@@ -91,15 +91,26 @@ class Transition:
 
 
 class _Terms:
-    """Log and linear transition terms for one goal count, as plain floats for the per-update loop."""
+    """Log and linear transition terms for one goal count, as plain floats for the per-update loop.
 
-    def __init__(self, tr: Transition, g: int) -> None:
+    ``k`` > 0 scales time: the terms are those of k steps of the chain's continuous-time equivalent (a
+    state kept with probability p per step is kept with p**k; unknown's exits keep their proportions),
+    so the probabilities may be stated per unit of time and applied to updates of any interval."""
+
+    def __init__(self, tr: Transition, g: int, k: float = 1.0) -> None:
         tr.check(g)
         self.g = g
-        self.stay, self.g2u = 1.0 - tr.alpha, tr.alpha
-        self.u2g, self.u2x = tr.beta_each(g), tr.gamma
-        self.u2u = max(0.0, 1.0 - g * self.u2g - tr.gamma)
-        self.x2u, self.x2x = tr.delta, 1.0 - tr.delta
+        alpha, u2g, u2x, delta = tr.alpha, tr.beta_each(g), tr.gamma, tr.delta
+        if k != 1.0:
+            alpha, delta = 1.0 - (1.0 - alpha) ** k, 1.0 - (1.0 - delta) ** k
+            out = g * u2g + u2x
+            if out > 0.0:
+                scale = (1.0 - (1.0 - min(out, 1.0)) ** k) / out
+                u2g, u2x = u2g * scale, u2x * scale
+        self.stay, self.g2u = 1.0 - alpha, alpha
+        self.u2g, self.u2x = u2g, u2x
+        self.u2u = max(0.0, 1.0 - g * self.u2g - self.u2x)
+        self.x2u, self.x2x = delta, 1.0 - delta
         if tr.transposed:  # T[i][j] read as T[j][i]: the off-diagonal pairs swap
             self.g2u, self.u2g = self.u2g, self.g2u
             self.u2x, self.x2u = self.x2u, self.u2x
@@ -108,7 +119,31 @@ class _Terms:
         self.l_x2u, self.l_x2x = _log(self.x2u), _log(self.x2x)
 
 
-class ViterbiDecoder:
+class _Timed:
+    """The transition terms of a decoder, for the time scale of the next update (cached per scale)."""
+
+    def _timed(self, transition: Transition, g: int) -> None:
+        self._tr = transition
+        self._k = 1.0
+        self._cache: dict[float, _Terms] = {}
+        self._terms = _Terms(transition, g)
+
+    def interval(self, k: float) -> None:
+        """The next updates come ``k`` time units apart (1: the per-step T, as the paper)."""
+        if k != self._k:
+            if k not in self._cache:
+                if len(self._cache) > 64:
+                    self._cache.clear()
+                self._cache[k] = _Terms(self._tr, self._terms.g, k)
+            self._terms, self._k = self._cache[k], k
+
+    def _retime(self, g: int) -> None:
+        """New terms for g goals at the current time scale."""
+        self._cache.clear()
+        self._terms = _Terms(self._tr, g, self._k)
+
+
+class ViterbiDecoder(_Timed):
     """Online Viterbi in log space with O(1) memory per update.
 
     δ_1 = Π ⊙ B_1, δ_t(j) = max_k δ_{t-1}(k) T_kj B_t(j). δ is renormalised (max log δ = 0) after every
@@ -122,9 +157,8 @@ class ViterbiDecoder:
     def __init__(self, transition: Transition, g: int, lag: int = 256) -> None:
         if isinstance(lag, bool) or not isinstance(lag, int) or lag < 1:
             raise InvalidInputError(f"lag must be a positive integer, got {lag!r}")
-        self._tr = transition
         self._lag = lag
-        self._terms = _Terms(transition, g)
+        self._timed(transition, g)
         self.reset()
 
     @property
@@ -233,7 +267,7 @@ class ViterbiDecoder:
         The path history restarts, since old back-pointers index the old states."""
         g_old = self._terms.g
         old, started = self.log_delta, self._started
-        self._terms = _Terms(self._tr, len(keep) + added)
+        self._retime(len(keep) + added)
         self.reset()
         if started:
             ld = [old[k] for k in keep] + [_NEG_INF] * added + [old[g_old], old[g_old + 1]]
@@ -244,12 +278,11 @@ class ViterbiDecoder:
             self._started = True
 
 
-class ForwardFilter:
+class ForwardFilter(_Timed):
     """Forward filter: the posterior P(state_t | B_1..B_t), normalised every update, O(g) per update."""
 
     def __init__(self, transition: Transition, g: int) -> None:
-        self._tr = transition
-        self._terms = _Terms(transition, g)
+        self._timed(transition, g)
         self.reset()
 
     def reset(self) -> None:
@@ -287,7 +320,7 @@ class ForwardFilter:
         """As :meth:`ViterbiDecoder.resize`, for the belief."""
         g_old = self._terms.g
         old, started = self.belief, self._started
-        self._terms = _Terms(self._tr, len(keep) + added)
+        self._retime(len(keep) + added)
         self.reset()
         if started:
             a = [old[k] for k in keep] + [0.0] * added + [old[g_old], old[g_old + 1]]

@@ -53,6 +53,10 @@ class EstimatorParams:
         gaze_cone: With the ``likelihood`` emission, unknown is at least as likely as a goal ``gaze_cone``
             [rad] off the gaze (0: off): a gaze resting between goals, or sweeping past one, names none,
             at any sample rate (the bound scales with kappa_gaze, unlike ``unknown_floor``).
+        transition_dt: alpha, beta, gamma and delta are probabilities per ``transition_dt`` seconds
+            instead of per update (0: per update, the paper): each update's transition spans the time since
+            the previous one (at most 0.1 s), as in the chain's continuous-time equivalent, so a change of
+            mind is as likely per second at 20 Hz as at 90 Hz.
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
@@ -87,6 +91,7 @@ class EstimatorParams:
     hand_tau: float = 0.0
     gaze_dt: float = 0.0
     gaze_cone: float = 0.0
+    transition_dt: float = 0.0
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
@@ -108,7 +113,7 @@ class EstimatorParams:
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
         for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau",
-                     "gaze_dt", "gaze_cone"):
+                     "gaze_dt", "gaze_cone", "transition_dt"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
@@ -154,9 +159,9 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=5.5233, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
-    alpha=0.0172, beta=0.4753, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
-    hand_tau=0.0525, gaze_dt=0.0209,
+    kappa=3.8663, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
+    alpha=0.0172, beta=0.3434, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
+    hand_tau=0.0525, gaze_dt=0.0209, gaze_cone=0.12,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
@@ -171,14 +176,17 @@ changes from ``paper`` and why:
   in particular does not pick the least-bad one;
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
   ``gaze_dt`` 21 ms: its evidence is per second, not per sample, so a head passing a neighbour weighs the
-  same at 20 and 90 Hz;
+  same at 20 and 90 Hz; ``gaze_cone`` 0.12 rad (7 degrees): unknown is as likely as a goal that far off
+  the gaze, so a head resting between goals or sweeping past a neighbour on its way names none (the
+  8-nat floor could not do this at 90 Hz, where one sample's gaze evidence is a few nats at most);
 - ``dwell`` 19 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
   still hand, so a reach whose motion could not single out its goal ended "unknown");
 - ``decoder="forward"``, ``commit`` 0.845 and ``commit_no_gaze`` 0.895: the filtered posterior, naming a
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
-- alpha 0.017 and beta 0.48 as tuned; m 10 as the paper (the reach suite does not depend on it, and the
+- alpha 0.017 and beta 0.34 as tuned (with kappa 3.9 and the gaze cone, on the tuning halves of four
+  suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
   longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
   phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
 """
