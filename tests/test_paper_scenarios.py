@@ -97,17 +97,19 @@ def test_time_in_unknown_shrinks_as_beta_grows(name):
 
 
 @pytest.mark.parametrize("name", list(ORDER))
-def test_the_hair_preset_keeps_the_papers_goals_irrational_and_return_but_follows_the_gaze(name):
-    """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order, every reach
-    ending on its goal, irrational while facing away, the return to the sphere. It deliberately drops the
-    unknown spell between consecutive goals: its estimate follows the gaze, which turns to the next goal
-    before the hand sets off, so it switches goal to goal (earlier, and with no wrong commit)."""
+def test_the_hair_preset_keeps_the_papers_goals_unknown_between_them_irrational_and_return(name):
+    """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order with unknown
+    between them, every reach ending on its goal, irrational while facing away, the return to the
+    sphere. Its unknown spells are shorter than the paper's (about 0.12 s between goals, against 0.3 to
+    0.9 s): its estimate follows the gaze, which turns to the next goal before the hand sets off, and the
+    gaze cone holds unknown only while the gaze is between the two goals."""
     result = _run(name, preset="hair")
     s = result.summary
     withdraw = next((t0 for t0, t1, g in s["ground_truth"] if g is None and t0 > 1.0 and t1 - t0 > 0.5), math.inf)
-    states = _states(s, until=withdraw)
-    assert states[0] == "unknown"
-    assert [x for x in states if x not in ("unknown", "irrational")] == ORDER[name]
+    segs = [Segment(*row) for row in s["states"] if row[0] < withdraw]
+    assert [x.state for x in remove_blips(segs, 0.05)] == _expected(ORDER[name])
+    between = [x.t_end - x.t_start for x in segs[1:] if x.state == "unknown"]
+    assert between and all(0.05 <= d < 0.3 for d in between)
     assert all(r["final_estimate"] == r["goal"] for r in s["reaches"])
     assert s["metrics"]["wrong_commits"] == 0.0
     if name == "paper_test3":
@@ -117,8 +119,6 @@ def test_the_hair_preset_keeps_the_papers_goals_irrational_and_return_but_follow
         # see the side goals at 60-90 degrees and hold the rationality indicator near its threshold).
         assert sum(e.state == "irrational" for e in away) >= 0.1 * len(away)
         assert result.estimates[-1].state == "sphere"
-    else:
-        assert "unknown" not in states[1:]  # the deliberate change: goal to goal
 
 
 @pytest.mark.parametrize("name", list(ORDER))

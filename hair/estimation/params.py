@@ -159,9 +159,9 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=3.8663, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
-    alpha=0.0172, beta=0.3434, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
-    hand_tau=0.0525, gaze_dt=0.0209, gaze_cone=0.12,
+    kappa=2.7064, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
+    alpha=0.012, beta=0.3434, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
+    hand_tau=0.0525, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
@@ -185,8 +185,11 @@ changes from ``paper`` and why:
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
-- alpha 0.017 and beta 0.34 as tuned (with kappa 3.9 and the gaze cone, on the tuning halves of four
-  suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
+- ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
+  worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
+  moved mass between goals 4.5 times as fast as a 20 Hz one);
+- alpha 0.012 per 38 ms, beta 0.34 and kappa 2.7 as tuned (with the gaze cone and transition_dt, on the
+  tuning halves of four suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
   longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
   phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
 """
