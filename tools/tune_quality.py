@@ -7,14 +7,16 @@ targets (--shortfall). Prints the best parameters found; they are copied by hand
 hair/estimation/params.py (``hair``) and hair/bench/quality.py (the peers), so the held-out half never
 informs them.
 
-The current ``hair`` preset came from ``--only hair --around --shortfall --dominance --trials 80 --seed 11``
-(around the preset before it, which came from ``--around --shortfall --trials 100 --seed 5``); a second
-round around it (``--trials 150 --seed 12``) found none better. The peers came from ``--only peers
---peer-trials 60 --seed 2`` (every estimator by the same score; the shortfall term is zero at the
-``hair`` optimum). ``--dominance`` also penalises the distance behind the best peer on each measure;
-``--mean-weight`` charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time
-from the preset instead: its best on the tuning half (1.000 / 0.020 / 0.000) committed wrongly in 7
-held-out reaches and was not adopted (see the README).
+The current ``hair`` preset came from two coordinate searches on the tuning halves of suites 0-3
+pooled: ``--coordinate 3 --shortfall --dominance --suite-seeds 0-3`` from the preset before (which
+came from ``--only hair --around --shortfall --dominance --trials 80 --seed 11`` on suite 0), finding
+the gaze cone, kappa and beta, then the same with ``--start transition_dt=0.0333``, finding the
+transition time step, kappa and alpha. The peers came from ``--only peers --peer-trials 60 --seed 2``
+(every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
+``--dominance`` also penalises the distance behind the best peer on each measure; ``--mean-weight``
+charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time from the preset
+(``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
+difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
     python tools/tune_quality.py [--trials 150] [--seed 1] [--sessions DIR ...]
 
@@ -130,6 +132,12 @@ def _around_hair(rng) -> dict:
     else:
         value = base["gaze_cone"] * math.exp(rng.normal(0.0, 0.2)) if base["gaze_cone"] > 0 else rng.uniform(0.06, 0.15)
         out["gaze_cone"] = round(float(min(0.3, value)), 4)
+    # transition_dt: off in a third of the draws, else near the current value (1/90 to 1/20 s when off).
+    if rng.random() < 1 / 3:
+        out["transition_dt"] = 0.0
+    else:
+        value = base["transition_dt"] * math.exp(rng.normal(0.0, 0.2)) if base["transition_dt"] > 0 else _log_uniform(rng, 1 / 90, 1 / 20)
+        out["transition_dt"] = round(float(value), 4)
     return out
 
 
