@@ -11,7 +11,8 @@ The current ``hair`` preset came from two coordinate searches on the tuning halv
 pooled: ``--coordinate 3 --shortfall --dominance --suite-seeds 0-3`` from the preset before (which
 came from ``--only hair --around --shortfall --dominance --trials 80 --seed 11`` on suite 0), finding
 the gaze cone, kappa and beta, then the same with ``--start transition_dt=0.0333``, finding the
-transition time step, kappa and alpha. The peers came from ``--only peers --peer-trials 60 --seed 2``
+transition time step, kappa and alpha; a random round around it (``--only hair --around --shortfall
+--dominance --trials 80 --seed 21 --suite-seeds 0-3``) found none better. The peers came from ``--only peers --peer-trials 60 --seed 2``
 (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
 ``--dominance`` also penalises the distance behind the best peer on each measure; ``--mean-weight``
 charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time from the preset
