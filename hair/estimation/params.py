@@ -159,14 +159,14 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=2.7064, kappa_gaze=191.3329, unknown_margin=2.201, kappa_near=1.0825, near_m=0.0344, min_step=0.0743,
-    alpha=0.012, beta=0.3434, commit=0.845, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=19.3518,
-    hand_tau=0.0525, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
+    kappa=3.5793, kappa_gaze=191.3329, unknown_margin=2.8613, kappa_near=0.9201, near_m=0.0344, min_step=0.052,
+    alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=13.5463,
+    hand_tau=0.0312, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
 
-- ``hand_tau`` 53 ms and ``min_step`` 7.4 cm: the hand point is low-passed, and an update comes only once
+- ``hand_tau`` 31 ms and ``min_step`` 5.2 cm: the hand point is low-passed, and an update comes only once
   it moved that far from the last update's position, so the motion direction is measured over a baseline
   longer than the tracking noise (up to 2 cm per sample);
 - ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
@@ -179,16 +179,16 @@ changes from ``paper`` and why:
   same at 20 and 90 Hz; ``gaze_cone`` 0.12 rad (7 degrees): unknown is as likely as a goal that far off
   the gaze, so a head resting between goals or sweeping past a neighbour on its way names none (the
   8-nat floor could not do this at 90 Hz, where one sample's gaze evidence is a few nats at most);
-- ``dwell`` 19 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
+- ``dwell`` 14 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
   still hand, so a reach whose motion could not single out its goal ended "unknown");
-- ``decoder="forward"``, ``commit`` 0.845 and ``commit_no_gaze`` 0.895: the filtered posterior, naming a
+- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.895: the filtered posterior, naming a
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
   worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
   moved mass between goals 4.5 times as fast as a 20 Hz one);
-- alpha 0.012 per 38 ms, beta 0.34 and kappa 2.7 as tuned (with the gaze cone and transition_dt, on the
+- alpha 0.0084 per 38 ms, beta 0.34 and kappa 3.6 as tuned (with the gaze cone and transition_dt, on the
   tuning halves of four suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
   longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
   phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
