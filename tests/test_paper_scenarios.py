@@ -100,7 +100,7 @@ def test_time_in_unknown_shrinks_as_beta_grows(name):
 def test_the_hair_preset_keeps_the_papers_goals_unknown_between_them_irrational_and_return(name):
     """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order with unknown
     between them, every reach ending on its goal, irrational while facing away, the return to the
-    sphere. Its unknown spells are shorter than the paper's (about 0.12 s between goals, against 0.3 to
+    sphere. Its unknown spells are shorter than the paper's (0.10 to 0.12 s between goals, against 0.3 to
     0.9 s): its estimate follows the gaze, which turns to the next goal before the hand sets off, and the
     gaze cone holds unknown only while the gaze is between the two goals."""
     result = _run(name, preset="hair")
