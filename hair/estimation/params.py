@@ -191,7 +191,8 @@ changes from ``paper`` and why:
 - alpha 0.0084 per 38 ms, beta 0.34 and kappa 3.6 as tuned (with the gaze cone and transition_dt, on the
   tuning halves of four suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
   longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
-  phi_threshold stay the paper's, so facing away from every goal still reads as irrational.
+  phi_threshold keep the paper's values (gamma and delta per 38 ms), so facing away from every goal
+  still reads as irrational.
 """
 
 UNITY = EstimatorParams(phi_mode="mean", phi_threshold=0.2, transpose_T=True, smooth=5)
