@@ -199,9 +199,10 @@ class GoalEstimator:
         tdt = self.params.transition_dt
         if tdt > 0:
             dt = tdt if self._t_update is None else min(max(t - self._t_update, 0.0), _MAX_DWELL_DT)
-            self._viterbi.interval(dt / tdt)
+            k = round(dt / tdt, 6)  # time stamps jitter in their last bits: keep the decoders' cached terms
+            self._viterbi.interval(k)
             if self._forward is not None:
-                self._forward.interval(dt / tdt)
+                self._forward.interval(k)
         ok = self._viterbi.step(log_list(b))
         if self._forward is not None:
             ok = self._forward.step(b)
