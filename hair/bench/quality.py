@@ -125,7 +125,9 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
         raise InvalidInputError(f"jobs must be an integer >= 1, got {jobs!r}")
     start = time.perf_counter()
     n = len(reaches)
-    if jobs == 1 or n < 2 or "fork" not in multiprocessing.get_all_start_methods():
+    # Workers are forked (they inherit the reaches instead of unpickling them); where forking is not
+    # available or not safe (macOS system libraries), the reaches are evaluated here.
+    if jobs == 1 or n < 2 or sys.platform == "darwin" or "fork" not in multiprocessing.get_all_start_methods():
         rows: list[dict[str, Any]] = []
         cache: dict[int, tuple[Sequence, dict]] = {}
         for a in range(0, n, 20):
