@@ -7,12 +7,14 @@ targets (--shortfall). Prints the best parameters found; they are copied by hand
 hair/estimation/params.py (``hair``) and hair/bench/quality.py (the peers), so the held-out half never
 informs them.
 
-The current ``hair`` preset came from two coordinate searches on the tuning halves of suites 0-3
+The current ``hair`` preset came from three coordinate searches on the tuning halves of suites 0-3
 pooled: ``--coordinate 3 --shortfall --dominance --suite-seeds 0-3`` from the preset before (which
 came from ``--only hair --around --shortfall --dominance --trials 80 --seed 11`` on suite 0), finding
 the gaze cone, kappa and beta, then the same with ``--start transition_dt=0.0333``, finding the
 transition time step, kappa and alpha; a random round around it (``--only hair --around --shortfall
---dominance --trials 80 --seed 21 --suite-seeds 0-3``) found none better. The peers came from ``--only peers --peer-trials 60 --seed 2``
+--dominance --trials 80 --seed 21 --suite-seeds 0-3``) found none better; then ``--coordinate 2
+--shortfall --dominance --mean-weight 1 --suite-seeds 0-3`` found a point equal on the three measures
+and earlier on the mean lock, which was taken. The peers came from ``--only peers --peer-trials 60 --seed 2``
 (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
 ``--dominance`` also penalises the distance behind the best peer on each measure; ``--mean-weight``
 charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time from the preset
@@ -105,6 +107,15 @@ def _hair_params(rng) -> dict:
     }
 
 
+def _near_or_off(rng, current: float, sigma: float, fresh, lo: float = 0.0, hi: float = math.inf) -> float:
+    """0 in a third of the draws; else ``current`` scaled by exp(N(0, sigma)), or ``fresh()`` while it
+    is 0; clipped to [lo, hi] and rounded."""
+    if rng.random() < 1 / 3:
+        return 0.0
+    value = current * math.exp(rng.normal(0.0, sigma)) if current > 0 else fresh()
+    return round(float(min(hi, max(lo, value))), 4)
+
+
 def _around_hair(rng) -> dict:
     """A random neighbour of the current ``hair`` preset (multiplicative steps of about 30%)."""
     import dataclasses
@@ -121,24 +132,10 @@ def _around_hair(rng) -> dict:
     for key in ("commit", "commit_no_gaze"):
         start = base[key] if base[key] is not None else base["commit"]
         out[key] = round(float(min(0.97, max(0.5, start + rng.normal(0.0, 0.05)))), 3)
-    # gaze_dt: off in a third of the draws, else near the current value (anywhere from 1/90 to 1/20 s when off).
-    if rng.random() < 1 / 3:
-        out["gaze_dt"] = 0.0
-    else:
-        value = base["gaze_dt"] * math.exp(rng.normal(0.0, 0.3)) if base["gaze_dt"] > 0 else _log_uniform(rng, 1 / 90, 1 / 20)
-        out["gaze_dt"] = round(float(min(1 / 20, max(1 / 90, value))), 4)
-    # gaze_cone: off in a third of the draws, else near the current value (60-150 mrad when off).
-    if rng.random() < 1 / 3:
-        out["gaze_cone"] = 0.0
-    else:
-        value = base["gaze_cone"] * math.exp(rng.normal(0.0, 0.2)) if base["gaze_cone"] > 0 else rng.uniform(0.06, 0.15)
-        out["gaze_cone"] = round(float(min(0.3, value)), 4)
-    # transition_dt: off in a third of the draws, else near the current value (1/90 to 1/20 s when off).
-    if rng.random() < 1 / 3:
-        out["transition_dt"] = 0.0
-    else:
-        value = base["transition_dt"] * math.exp(rng.normal(0.0, 0.2)) if base["transition_dt"] > 0 else _log_uniform(rng, 1 / 90, 1 / 20)
-        out["transition_dt"] = round(float(value), 4)
+    # Each off in a third of the draws, else near its current value (drawn afresh when it is off).
+    out["gaze_dt"] = _near_or_off(rng, base["gaze_dt"], 0.3, lambda: _log_uniform(rng, 1 / 90, 1 / 20), 1 / 90, 1 / 20)
+    out["gaze_cone"] = _near_or_off(rng, base["gaze_cone"], 0.2, lambda: rng.uniform(0.06, 0.15), hi=0.3)
+    out["transition_dt"] = _near_or_off(rng, base["transition_dt"], 0.2, lambda: _log_uniform(rng, 1 / 90, 1 / 20))
     return out
 
 
@@ -188,7 +185,7 @@ def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, 
 
     from hair.estimation.params import HAIR
 
-    params = {**dataclasses.asdict(HAIR), **(start or {})}
+    params = start or dataclasses.asdict(HAIR)
 
     def run(p: dict) -> dict:
         return summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)], jobs=JOBS))[0]
