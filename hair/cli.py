@@ -378,8 +378,19 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _noise(rows: list, mine: str, other: str, key: str) -> str:
+    """Whether the difference on ``key`` is one the reaches can tell from chance (hair.bench.quality.significant)."""
+    from hair.bench.quality import MEASURES, paired_bootstrap, significant
+
+    sense = dict(MEASURES)[key]
+    _, lo, hi = paired_bootstrap(rows, mine, other, key)
+    verdict = significant(rows, mine, other, key, sense)
+    return f"difference 95% interval [{lo:+.3f}, {hi:+.3f}]: " + ("significant" if verdict != "within noise" else verdict)
+
+
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
     from hair.bench.quality import (
+        MEASURES,
         best_threshold,
         evaluate,
         head_to_head,
@@ -387,6 +398,7 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         plot_summary,
         plot_tradeoff,
         resolve,
+        significant,
         summarise,
         write_csv,
     )
@@ -431,8 +443,13 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         for other, verdicts in head_to_head(overall).items():
             worse = [k for k, v in verdicts.items() if v != "better"]
             tail = "better on all three" if not worse else "not better on " + ", ".join(
-                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f})" for k in worse)
-            print(f"  vs {other:<22} " + " / ".join(verdicts.values()) + f"  -> {tail}")
+                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f}, "
+                f"{_noise(rows, 'hair', other, k)})" for k in worse)
+            marked = [v + ("*" if significant(rows, "hair", other, k, dict(MEASURES)[k]) != "within noise" else "")
+                      for k, v in verdicts.items()]
+            print(f"  vs {other:<22} " + " / ".join(marked) + f"  -> {tail}")
+        print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
+              "   otherwise the reaches cannot tell the two apart on that measure)")
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
     per_reach = write_csv([{"estimator": label(r), **{k: v for k, v in r.items() if k not in ("estimator", "threshold")}}

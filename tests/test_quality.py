@@ -99,6 +99,49 @@ def test_head_to_head_compares_against_each_best_threshold():
         head_to_head(summary, name="oracle")
 
 
+def _reach_rows(name, correct, locks, wrong, threshold=None):
+    return [{"estimator": name, "threshold": threshold, "reach": k, "final_correct": c, "lock_fraction": f,
+             "wrong_commit": w} for k, (c, f, w) in enumerate(zip(correct, locks, wrong))]
+
+
+def test_paired_bootstrap_tells_a_real_difference_from_chance():
+    from hair.bench.quality import paired_bootstrap, significant
+
+    n = 200
+    sure = _reach_rows("a", [True] * n, [0.1] * n, [False] * n)
+    # b is wrong at the end of every reach, locks later and commits wrongly in half of them.
+    bad = _reach_rows("b", [False] * n, [0.5] * n, [k % 2 == 0 for k in range(n)], threshold=0.7)
+    rows = sure + bad
+    diff, lo, hi = paired_bootstrap(rows, "a", "b@0.7", "final_accuracy")
+    assert (diff, lo, hi) == (1.0, 1.0, 1.0)
+    diff, lo, hi = paired_bootstrap(rows, "a", "b@0.7", "median_lock_fraction")
+    assert diff == pytest.approx(-0.4) and hi < 0
+    assert significant(rows, "a", "b@0.7", "median_lock_fraction", -1.0) == "better"
+    assert significant(rows, "b@0.7", "a", "wrong_commits", -1.0) == "worse"
+    # One reach in 200 apart is within noise, in either direction.
+    near = _reach_rows("c", [k != 3 for k in range(n)], [0.1] * n, [False] * n)
+    diff, lo, hi = paired_bootstrap(sure + near, "a", "c", "final_accuracy")
+    assert diff == pytest.approx(1 / n) and lo <= 0 <= hi
+    assert significant(sure + near, "a", "c", "final_accuracy", 1.0) == "within noise"
+    # The same resamples for both: identical estimators differ by exactly 0.
+    twin = _reach_rows("d", [True] * n, [0.1] * n, [False] * n)
+    assert paired_bootstrap(sure + twin, "a", "d", "median_lock_fraction") == (0.0, 0.0, 0.0)
+
+
+def test_paired_bootstrap_rejects_bad_arguments():
+    from hair.bench.quality import paired_bootstrap
+
+    rows = _reach_rows("a", [True] * 5, [0.1] * 5, [False] * 5) + _reach_rows("b", [True] * 5, [0.2] * 5, [False] * 5)
+    with pytest.raises(UnknownNameError, match="unknown measure 'speed'"):
+        paired_bootstrap(rows, "a", "b", "speed")
+    with pytest.raises(UnknownNameError, match="no estimator 'z'.*estimators: \\['a', 'b'\\]"):
+        paired_bootstrap(rows, "a", "z", "final_accuracy")
+    with pytest.raises(InvalidInputError, match="n_boot must be an integer >= 1, got 0"):
+        paired_bootstrap(rows, "a", "b", "final_accuracy", n_boot=0)
+    with pytest.raises(InvalidInputError, match="level must lie in"):
+        paired_bootstrap(rows, "a", "b", "final_accuracy", level=1.5)
+
+
 def test_evaluate_gives_the_same_rows_in_worker_processes():
     suite = make_suite(16, seed=6)
     entries = [ESTIMATORS["hair"], ESTIMATORS["angle_filter_gaze"]]

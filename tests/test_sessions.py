@@ -66,6 +66,8 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
                  "--out", str(tmp_path), "--quiet"]) == 0
     printed = capsys.readouterr().out
     assert "3 reaches of 1 session(s)" in printed and "by session" in printed
+    # The head-to-head says which differences three reaches can tell from chance (none of the ties).
+    assert "vs paper" in printed and "paired-bootstrap" in printed and "within noise" in printed
     with open(tmp_path / "quality_sessions.csv") as fh:
         rows = {(r["estimator"], r["group"]): r for r in csv.DictReader(fh)}
     assert float(rows[("hair", "all")]["final_accuracy"]) == 1.0

@@ -65,17 +65,49 @@ MEAN_WEIGHT = 0.0
 by the gaze reaches and never sees how late the reaches without gaze lock)."""
 
 
+DOMINANCE_WEIGHT = 10.0
+"""With --dominance: how many points each unit behind the best peer costs (--dominance-weight)."""
+RESAMPLED = False
+"""With --resampled-median: the median lock fraction is replaced by its expectation over resampled suites."""
+
+
+def resampled_median(values) -> float:
+    """The expected median of ``values`` over bootstrap resamples of the reaches: the order statistics
+    weighted by the (normal approximation of the) chance that the resampled median falls on each, a
+    band of about +-sqrt(n) ranks around the middle. With half the reaches locking at once (gaze) and
+    half late, the plain median sits on the border between the two, at a rank that moves with the share
+    of gaze reaches in the suite; the expectation sees both sides of that border, as the held-out half
+    (with its own share) will."""
+    x = np.sort(np.asarray(list(values), dtype=float))
+    n = x.size
+    k = np.arange(n) + 0.5
+    w = np.exp(-((k - n / 2) ** 2) / (n / 2))  # rank of the resampled median ~ N(n/2, n/4)
+    return float(w @ x / w.sum())
+
+
+def _summarise(rows) -> list[dict]:
+    """summarise(), with --resampled-median's median lock fraction."""
+    out = summarise(rows)
+    if RESAMPLED:
+        locks: dict[str, list[float]] = {}
+        for r in rows:
+            locks.setdefault(quality.label(r), []).append(r["lock_fraction"])
+        for row in out:
+            row["median_lock_fraction"] = resampled_median(locks[row["estimator"]])
+    return out
+
+
 def _score(row: dict) -> float:
     base = quality.score(row, WRONG_WEIGHT) - MEAN_WEIGHT * row["mean_lock_fraction"]
     if SHORTFALL:
         base -= 10.0 * shortfall(row)
-    return base - 10.0 * behind_frontier(row) if FRONTIER else base
+    return base - DOMINANCE_WEIGHT * behind_frontier(row) if FRONTIER else base
 
 
 def _frontier(reaches) -> dict[str, float]:
     """Each measure's best value among the default peers, each at its best threshold, on ``reaches``."""
     peers = [e for e in quality.ESTIMATORS.values() if e.peer is not None]
-    best = quality.best_threshold(summarise(evaluate(reaches, peers, jobs=JOBS))).values()
+    best = quality.best_threshold(_summarise(evaluate(reaches, peers, jobs=JOBS))).values()
     return {key: (max if sense > 0 else min)(row[key] for row in best) for key, sense in quality.MEASURES}
 
 
@@ -161,7 +193,7 @@ def _search(name, make_entry, space, reaches, trials, rng):
     for k in range(trials):
         params = space(rng)
         rows = evaluate(reaches, [make_entry(params)], jobs=JOBS)
-        row = max(summarise(rows), key=_score) if rows else None
+        row = max(_summarise(rows), key=_score) if rows else None
         if best is None or _score(row) > _score(best[1]):
             best = (params, row)
             print(f"  {name} trial {k}: score {_score(row):.3f}  acc {row['final_accuracy']:.3f} lock "
@@ -188,7 +220,7 @@ def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, 
     params = start or dataclasses.asdict(HAIR)
 
     def run(p: dict) -> dict:
-        return summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)], jobs=JOBS))[0]
+        return _summarise(evaluate(reaches, [Entry("hair", preset="paper", params=p)], jobs=JOBS))[0]
 
     best_row = run(params)
     print(f"  start: score {_score(best_row):.3f}", flush=True)
@@ -241,11 +273,16 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes")
     parser.add_argument("--start", nargs="+", default=[], metavar="K=V",
                         help="with --coordinate: start from the preset with these parameters changed")
+    parser.add_argument("--dominance-weight", type=float, default=10.0,
+                        help="with --dominance: the weight of the distance behind the best peers (default 10)")
+    parser.add_argument("--resampled-median", action="store_true",
+                        help="score the median lock fraction as its expectation over resampled suites")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
-    global WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT, JOBS
+    global WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT, JOBS, RESAMPLED, DOMINANCE_WEIGHT
     WRONG_WEIGHT, SHORTFALL, MEAN_WEIGHT, JOBS = args.wrong_weight, args.shortfall, args.mean_weight, args.jobs
+    RESAMPLED, DOMINANCE_WEIGHT = args.resampled_median, args.dominance_weight
     rng = np.random.default_rng(args.seed)
     if args.sessions:
         reaches = load_sessions(args.sessions)

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
@@ -34,10 +36,12 @@ __all__ = [
     "evaluate",
     "head_to_head",
     "label",
+    "paired_bootstrap",
     "plot_summary",
     "plot_tradeoff",
     "resolve",
     "score",
+    "significant",
     "summarise",
     "write_csv",
 ]
@@ -243,6 +247,56 @@ def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: 
             verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
         out[row["estimator"]] = verdicts
     return out
+
+
+_PER_REACH = {"final_accuracy": ("final_correct", "mean"), "median_lock_fraction": ("lock_fraction", "median"),
+              "wrong_commits": ("wrong_commit", "mean")}
+
+
+def paired_bootstrap(rows: Sequence[dict[str, Any]], a: str, b: str, key: str, n_boot: int = 2000, seed: int = 0,
+                     level: float = 0.95) -> tuple[float, float, float]:
+    """How far estimator ``a`` is from ``b`` on the measure ``key`` (one of MEASURES), and how sure that is:
+    the difference a - b on the reaches both ran, and its ``level`` interval over ``n_boot`` resamples of
+    those reaches (the same resampled reaches for both, so the interval is that of the difference, not of
+    two separate figures). ``a`` and ``b`` are labels as :func:`label` makes them (``peer@0.7``).
+
+    An interval that holds 0 means the suite cannot tell the two apart on that measure: a difference of
+    a reach or two, or a median that sits on the border between the reaches with gaze and those without.
+    """
+    if key not in _PER_REACH:
+        raise UnknownNameError(f"unknown measure {key!r}; measures: {list(_PER_REACH)}")
+    if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 1:
+        raise InvalidInputError(f"n_boot must be an integer >= 1, got {n_boot!r}")
+    if not 0.0 < level < 1.0:
+        raise InvalidInputError(f"level must lie in (0, 1), got {level!r}")
+    field, stat = _PER_REACH[key]
+    values: dict[str, dict[int, float]] = {a: {}, b: {}}
+    for row in rows:
+        name = label(row)
+        if name in values:
+            values[name][row["reach"]] = float(row[field])
+    for name, got in values.items():
+        if not got:
+            raise UnknownNameError(f"no estimator {name!r} in the rows; estimators: {sorted({label(r) for r in rows})}")
+    reaches = sorted(set(values[a]) & set(values[b]))
+    if not reaches:
+        raise InvalidInputError(f"estimators {a!r} and {b!r} share no reach")
+    x = np.array([[values[a][k], values[b][k]] for k in reaches])
+    reduce = np.median if stat == "median" else np.mean
+    diff = float(reduce(x[:, 0]) - reduce(x[:, 1]))
+    idx = np.random.default_rng(seed).integers(0, len(reaches), (n_boot, len(reaches)))
+    sample = x[idx]  # (n_boot, n, 2)
+    boot = reduce(sample[..., 0], axis=1) - reduce(sample[..., 1], axis=1)
+    lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
+    return diff, float(lo), float(hi)
+
+
+def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
+    """"better" or "worse" when :func:`paired_bootstrap`'s 95% interval of mine - other lies on one side
+    of 0 (``sense`` +1: higher is better), else "within noise"."""
+    _, lo, hi = paired_bootstrap(rows, mine, other, key)
+    lo, hi = sorted((sense * lo, sense * hi))
+    return "better" if lo > 0 else "worse" if hi < 0 else "within noise"
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
