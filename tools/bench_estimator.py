@@ -23,7 +23,14 @@ def _goals(g: int, rng: np.random.Generator) -> list[Goal]:
 
 
 def _stream(n: int, rng: np.random.Generator) -> list[Observation]:
-    hands = np.array([0.3, 0.0, 0.95]) + np.cumsum(rng.normal(0, 0.005, (n, 3)), axis=0)
+    """A hand wandering about a point in front of the goals (mean-reverting, so the 1,000 updates before
+    1e2 and before 1e5 see the same kind of motion and only the run's length differs), and a gaze."""
+    centre, step = np.array([0.3, 0.0, 0.95]), rng.normal(0, 0.005, (n, 3))
+    hands = np.empty((n, 3))
+    h = centre.copy()
+    for k in range(n):
+        h = h + 0.02 * (centre - h) + step[k]
+        hands[k] = h
     gaze = rng.normal(size=(n, 3)) + [1.0, 0.0, -0.5]
     return [Observation(k / 60, h, [0.0, 0.0, 1.5], f) for k, (h, f) in enumerate(zip(hands, gaze))]
 
