@@ -279,9 +279,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         return 130
     s = result.summary
     print(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s ({s['real_time_factor']}x real time)")
-    for t0, t1, state in s["states"]:
-        if t1 - t0 >= args.min_segment:
-            print(f"  {t0:7.3f} - {t1:7.3f} s  {state}")
+    for t0, t1, state in long_segments(s["states"], args.min_segment):
+        print(f"  {t0:7.3f} - {t1:7.3f} s  {state}")
     m = s["metrics"]
     if s["reaches"]:
         print(f"  reaches: final accuracy {m['final_accuracy']:.2f}, median lock fraction "
@@ -366,6 +365,12 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     out = plot_recordings(paths, args.output, titles=args.title)
     print(f"wrote {out}")
     return 0
+
+
+def long_segments(states: list, min_segment: float) -> list:
+    """The ``[t_start, t_end, state]`` rows lasting at least ``min_segment`` seconds. The summary's times
+    are rounded to the millisecond, so 4.717 - 4.617 is a hair under 0.1: compare at that precision."""
+    return [row for row in states if round(row[1] - row[0], 6) >= min_segment]
 
 
 def _cmd_list(args: argparse.Namespace) -> int:

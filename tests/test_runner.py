@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from hair.cli import main
+from hair.cli import long_segments, main
 from hair.errors import UnknownNameError
 from hair.runner import run_scenario
 from hair.scenario import load_scenario, scenario_names
@@ -55,7 +55,14 @@ def test_unknown_scenario_lists_the_scenarios():
 def test_cli_run_writes_the_summary_and_list_names_every_scenario(tmp_path, capsys):
     assert main(["run", "tracking_loss", "--out", str(tmp_path / "r"), "--quiet"]) == 0
     assert (tmp_path / "r" / "summary.json").is_file()
-    assert "final accuracy 1.00" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "final accuracy 1.00" in printed
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    for t0, t1, state in summary["states"]:
+        assert (f"{t0:7.3f} - {t1:7.3f} s  {state}" in printed) == (round(t1 - t0, 3) >= 0.1), (t0, t1, state)
+    # A segment of exactly --min-segment (0.1 s) is printed, though 4.717 - 4.617 < 0.1 in floating point.
+    rows = [[2.467, 2.567, "unknown"], [4.617, 4.717, "unknown"], [4.717, 4.8, "sphere"]]
+    assert long_segments(rows, 0.1) == rows[:2]
     assert main(["list"]) == 0
     listed = capsys.readouterr().out
     assert all(name in listed for name in scenario_names())
