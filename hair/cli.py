@@ -383,27 +383,18 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _noise(rows: list, mine: str, other: str, key: str) -> str:
-    """Whether the difference on ``key`` is one the reaches can tell from chance (hair.bench.quality.significant)."""
-    from hair.bench.quality import MEASURES, paired_bootstrap, significant
-
-    sense = dict(MEASURES)[key]
-    _, lo, hi = paired_bootstrap(rows, mine, other, key)
-    verdict = significant(rows, mine, other, key, sense)
-    return f"difference 95% interval [{lo:+.3f}, {hi:+.3f}]: " + ("significant" if verdict != "within noise" else verdict)
-
-
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
     from hair.bench.quality import (
         MEASURES,
         best_threshold,
         evaluate,
         head_to_head,
+        interval_verdict,
         label,
+        paired_bootstrap,
         plot_summary,
         plot_tradeoff,
         resolve,
-        significant,
         summarise,
         write_csv,
     )
@@ -446,13 +437,15 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
     if "hair" in best and len(best) > 1:
         print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
         for other, verdicts in head_to_head(overall).items():
+            # How sure each verdict is: the 95% paired-bootstrap interval of hair - other on the same reaches.
+            intervals = {k: paired_bootstrap(rows, "hair", other, k)[1:] for k in verdicts}
+            sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k]) != "within noise" for k in verdicts}
             worse = [k for k, v in verdicts.items() if v != "better"]
             tail = "better on all three" if not worse else "not better on " + ", ".join(
-                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f}, "
-                f"{_noise(rows, 'hair', other, k)})" for k in worse)
-            marked = [v + ("*" if significant(rows, "hair", other, k, dict(MEASURES)[k]) != "within noise" else "")
-                      for k, v in verdicts.items()]
-            print(f"  vs {other:<22} " + " / ".join(marked) + f"  -> {tail}")
+                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f}, difference 95% "
+                f"interval [{intervals[k][0]:+.3f}, {intervals[k][1]:+.3f}]: {'significant' if sure[k] else 'within noise'})"
+                for k in worse)
+            print(f"  vs {other:<22} " + " / ".join(v + "*" * sure[k] for k, v in verdicts.items()) + f"  -> {tail}")
         print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
               "   otherwise the reaches cannot tell the two apart on that measure)")
     out = Path(args.out)

@@ -35,6 +35,7 @@ __all__ = [
     "best_threshold",
     "evaluate",
     "head_to_head",
+    "interval_verdict",
     "label",
     "paired_bootstrap",
     "plot_summary",
@@ -281,22 +282,31 @@ def paired_bootstrap(rows: Sequence[dict[str, Any]], a: str, b: str, key: str, n
     reaches = sorted(set(values[a]) & set(values[b]))
     if not reaches:
         raise InvalidInputError(f"estimators {a!r} and {b!r} share no reach")
-    x = np.array([[values[a][k], values[b][k]] for k in reaches])
+    xa = np.array([values[a][k] for k in reaches])
+    xb = np.array([values[b][k] for k in reaches])
     reduce = np.median if stat == "median" else np.mean
-    diff = float(reduce(x[:, 0]) - reduce(x[:, 1]))
-    idx = np.random.default_rng(seed).integers(0, len(reaches), (n_boot, len(reaches)))
-    sample = x[idx]  # (n_boot, n, 2)
-    boot = reduce(sample[..., 0], axis=1) - reduce(sample[..., 1], axis=1)
+    diff = float(reduce(xa) - reduce(xb))
+    rng = np.random.default_rng(seed)
+    boot = np.empty(n_boot)
+    block = max(1, 500_000 // len(reaches))  # resamples at a time: a few MB, whatever the suite's size
+    for first in range(0, n_boot, block):
+        idx = rng.integers(0, len(reaches), (min(block, n_boot - first), len(reaches)))
+        boot[first:first + len(idx)] = reduce(xa[idx], axis=1) - reduce(xb[idx], axis=1)
     lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
     return diff, float(lo), float(hi)
 
 
-def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
-    """"better" or "worse" when :func:`paired_bootstrap`'s 95% interval of mine - other lies on one side
-    of 0 (``sense`` +1: higher is better), else "within noise"."""
-    _, lo, hi = paired_bootstrap(rows, mine, other, key)
+def interval_verdict(lo: float, hi: float, sense: float) -> str:
+    """"better" or "worse" when the interval [lo, hi] of a difference lies on one side of 0 (``sense`` +1:
+    higher is better, -1: lower is), else "within noise"."""
     lo, hi = sorted((sense * lo, sense * hi))
     return "better" if lo > 0 else "worse" if hi < 0 else "within noise"
+
+
+def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
+    """:func:`interval_verdict` of :func:`paired_bootstrap`'s 95% interval of mine - other on ``key``."""
+    _, lo, hi = paired_bootstrap(rows, mine, other, key)
+    return interval_verdict(lo, hi, sense)
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
