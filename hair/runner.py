@@ -103,6 +103,8 @@ def run_scenario(
     with the error, and closes the recording with everything up to that moment; then it is re-raised.
     """
     wall0 = time.perf_counter()
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidInputError(f"seed must be an integer >= 0, got {seed!r}")
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
     try:

@@ -75,3 +75,7 @@ def test_cli_run_rejects_unknown_parameters_before_running(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown estimator parameter(s) ['gama']" in err
     assert not (tmp_path / "summary.json").exists()
+    # A negative seed is named, not a traceback from numpy's generator.
+    assert main(["run", "paper_test1", "--seed", "-1", "--out", str(tmp_path), "--no-record"]) == 2
+    assert "seed must be an integer >= 0, got -1" in capsys.readouterr().err
+    assert not (tmp_path / "summary.json").exists()
