@@ -398,21 +398,17 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         summarise,
         write_csv,
     )
-    from hair.bench.reaches import make_suites, parse_seeds
-    from hair.bench.sessions import load_sessions
+    from hair.bench.reaches import parse_seeds
 
-    seeds = parse_seeds(args.seed)
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
+    reaches, tag = _bench_reaches(args)
     if args.sessions:
-        reaches, tag = load_sessions(args.sessions), "sessions"
         title = f"{len(args.sessions)} recorded session(s), {len(reaches)} reaches"
         print(f"{len(reaches)} reaches of {len(args.sessions)} session(s); estimators {[e.name for e in entries]}")
     else:
-        split = None if args.split == "all" else args.split
-        reaches, tag = make_suites(args.n, seeds, split), args.split
+        seeds = parse_seeds(args.seed)
         title = f"reach suite, {args.split} half, {len(reaches)} reaches"
         if len(seeds) > 1:
-            tag += "_seeds" + "-".join(map(str, seeds))
             title += f" (suite seeds {', '.join(map(str, seeds))})"
         print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {[e.name for e in entries]}")
     groups = tuple(reaches[0].condition.groups()) if reaches else ()
@@ -456,6 +452,46 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
     tradeoff = plot_tradeoff(overall, out / f"quality_{tag}_tradeoff.png", title=title)
     print(f"\nwrote {csv_path}, {per_reach} (every reach), {png} and {tradeoff}")
     return 0
+
+
+def _bench_reaches(args: argparse.Namespace):
+    """The reaches ``hair bench quality`` scores for these arguments, and the tag of its file names."""
+    from hair.bench.reaches import make_suites, parse_seeds
+    from hair.bench.sessions import load_sessions
+
+    if args.sessions:
+        return load_sessions(args.sessions), "sessions"
+    seeds = parse_seeds(args.seed)
+    tag = args.split + ("_seeds" + "-".join(map(str, seeds)) if len(seeds) > 1 else "")
+    return make_suites(args.n, seeds, None if args.split == "all" else args.split), tag
+
+
+def _cmd_bench_reach(args: argparse.Namespace) -> int:
+    from hair.bench.quality import resolve
+    from hair.bench.reach_plot import pick, plot_reach, scores
+
+    reaches, tag = _bench_reaches(args)
+    reach = pick(reaches, args.index)
+    entries = resolve([n.strip() for n in args.estimators.split(",")])
+    print(f"reach {args.index} of {len(reaches)} ({tag}): truth {reach.truth}; "
+          + ", ".join(f"{k} {v}" for k, v in reach.condition.groups().items()))
+    for entry in entries:
+        for thr, (lock, wrong) in scores(entry, reach).items():
+            name = entry.name if thr is None else f"{entry.name}@{thr:g}"
+            print(f"  {name:<24} lock fraction {lock:.3f}" + ("  wrong commit" if wrong else ""))
+    out = Path(args.o) if args.o else Path("runs/bench") / f"reach_{tag}_{args.index}.png"
+    print(f"wrote {plot_reach(reach, entries, out)}")
+    return 0
+
+
+def _reach_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that pick the benchmark's reaches (``hair bench quality`` and ``hair bench reach``)."""
+    parser.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
+    parser.add_argument("--sessions", nargs="+", metavar="DIR",
+                        help="recorded sessions instead of the reach suite: folders with trace.csv, "
+                             "goals.json and reaches.csv (every hair run folder is one)")
+    parser.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
+    parser.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -524,18 +560,20 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks")
     bench_sub = bench.add_subparsers(dest="bench", required=True)
     quality = bench_sub.add_parser("quality", help="estimators side by side on the reach suite")
-    quality.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
-    quality.add_argument("--sessions", nargs="+", metavar="DIR",
-                         help="score on recorded sessions instead of the reach suite: folders with trace.csv, "
-                              "goals.json and reaches.csv (every hair run folder is one)")
+    _reach_arguments(quality)
     quality.add_argument("--estimators", help="comma-separated names (default: all)")
-    quality.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
-    quality.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
     quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                          help="worker processes (default: one per core; the figures do not depend on it)")
     quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
     quality.add_argument("--quiet", action="store_true")
     quality.set_defaults(func=_cmd_bench_quality)
+    reach = bench_sub.add_parser("reach", help="draw the estimators' probabilities over one reach of the benchmark")
+    reach.add_argument("index", type=int, help="the reach's index (column reach of quality_<split>_reaches.csv)")
+    _reach_arguments(reach)
+    reach.add_argument("--estimators", default="hair,angle_filter_gaze,cost_inference",
+                       help="comma-separated names (default: hair,angle_filter_gaze,cost_inference)")
+    reach.add_argument("-o", help="figure file (.png, .svg, .pdf; default runs/bench/reach_<split>_<index>.png)")
+    reach.set_defaults(func=_cmd_bench_reach)
 
     ref = sub.add_parser("reference", help="reference the arm in an HMD point cloud from a rough guess")
     ref.add_argument("cloud", help="the HMD's point cloud (.ply, .npy, .csv/.xyz/.txt; metres, z up)")

@@ -162,3 +162,31 @@ def test_suites_pool_over_seeds():
     pooled = make_suites(30, [1, 2], split="tune")
     parts = make_suite(30, 1, split="tune"), make_suite(30, 2, split="tune")
     assert [r.condition for r in pooled] == [r.condition for r in parts[0] + parts[1]]
+
+
+def test_bench_reach_draws_one_reach_with_the_benchmarks_own_figures(tmp_path, capsys):
+    from PIL import Image
+
+    from hair.bench.reach_plot import pick, scores
+    from hair.cli import main
+
+    suite = make_suite(30, seed=5, split="held-out")
+    entries = [ESTIMATORS["hair"], ESTIMATORS["cost_inference"]]
+    rows = evaluate(suite, entries)
+    k = 4
+    # The same reach and the same lock fractions as the benchmark's per-reach rows of that index.
+    for entry in entries:
+        for thr, (lock, wrong) in scores(entry, pick(suite, k)).items():
+            row = next(r for r in rows if r["reach"] == k and r["estimator"] == entry.name and r["threshold"] == thr)
+            assert (lock, wrong) == (row["lock_fraction"], row["wrong_commit"])
+    out = tmp_path / "reach.png"
+    assert main(["bench", "reach", str(k), "--n", "30", "--seed", "5", "--estimators", "hair,cost_inference",
+                 "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"reach {k} of {len(suite)} (held-out): truth {suite[k].truth}" in printed
+    assert "cost_inference@0.9" in printed and f"wrote {out}" in printed
+    with Image.open(out) as image:
+        assert image.size[0] > 600 and image.size[1] > 400
+    # An index outside the reaches is a clear error naming the range.
+    assert main(["bench", "reach", "30", "--n", "30", "--seed", "5", "-o", str(out)]) == 2
+    assert f"reach index must be an integer in [0, {len(suite) - 1}], got 30" in capsys.readouterr().err

@@ -25,6 +25,7 @@ from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = [
     "ESTIMATORS",
@@ -78,6 +79,15 @@ class Entry:
             return {None: [e.state for e in estimates]}
         post = PEERS[self.peer](**self.params).posteriors(goals, observations)
         return {thr: commit(post, [g.id for g in goals], thr) for thr in thresholds}
+
+    def probabilities(self, goals: Sequence, observations: Sequence) -> tuple[np.ndarray, list[str]]:
+        """Per sample, the probability of each state (n, k) and the states' names: the goals, unknown and
+        irrational for an HMM; the goals for a peer (whose "unknown" is its posterior under a threshold)."""
+        if self.preset is not None:
+            kind = TwoHandEstimator if TwoHandEstimator.wanted(observations) else GoalEstimator
+            estimates = kind(goals, preset=self.preset, **self.params).run(observations)
+            return np.array([e.probs for e in estimates]), [*(g.id for g in goals), UNKNOWN, IRRATIONAL]
+        return PEERS[self.peer](**self.params).posteriors(goals, observations), [g.id for g in goals]
 
     def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
         """Scored states of one reach (its samples from ``start`` to ``end``)."""

@@ -1,0 +1,88 @@
+"""One reach of the benchmark, drawn: each estimator's probabilities over the reach, to see why it locks
+late or commits wrongly where the table only says that it does.
+
+The reach is picked by its index in the benchmark's per-reach CSV (``quality_<split>_reaches.csv``,
+column ``reach``), out of the same reaches ``hair bench quality`` scored (suite split and seeds, or
+recorded sessions).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from hair.bench.quality import THRESHOLDS, Entry
+from hair.bench.reaches import Reach
+from hair.errors import InvalidInputError
+from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.plot import save_figure
+from hair.types import IRRATIONAL, UNKNOWN
+
+__all__ = ["pick", "plot_reach", "scores"]
+
+
+def pick(reaches: Sequence[Reach], index: int) -> Reach:
+    """The reach with this index (as the per-reach CSV numbers them), or a clear error."""
+    if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(reaches):
+        raise InvalidInputError(f"reach index must be an integer in [0, {len(reaches) - 1}], got {index!r}")
+    return reaches[index]
+
+
+def scores(entry: Entry, reach: Reach) -> dict[float | None, tuple[float, bool]]:
+    """Lock fraction and wrong commit of ``entry`` on ``reach``: {None: ...} for an HMM preset, one per
+    threshold for a peer (the benchmark's figures for that reach)."""
+    return {thr: (lock_fraction(states, reach.truth), wrong_commit(states, reach.truth))
+            for thr, states in entry.states(reach).items()}
+
+
+def _condition_text(reach: Reach) -> str:
+    groups = reach.condition.groups()
+    return ", ".join(f"{v}" for v in groups.values())
+
+
+def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: str = "") -> Path:
+    """Each estimator's probabilities over the trace of ``reach`` (one panel per estimator): the true
+    goal thick and black, the other goals thin, unknown and irrational dashed, the unscored samples
+    before the hand sets off shaded, a peer's commitment thresholds dotted; each panel's title gives
+    its lock fraction and whether it committed wrongly. Saved to ``out`` (PNG, SVG or PDF)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if not entries:
+        raise InvalidInputError("plot_reach: give at least one estimator")
+    obs = reach.observations
+    t = [o.t for o in obs]
+    t_start = t[reach.start]
+    t_end = t[-1] if reach.end is None else t[reach.end - 1]
+    fig, axes = plt.subplots(len(entries), 1, figsize=(8.0, 2.3 * len(entries) + 0.6), sharex=True, squeeze=False)
+    cmap = plt.get_cmap("tab10")
+    for ax, entry in zip(axes[:, 0], entries):
+        probs, names = entry.probabilities(reach.goals, obs)
+        others = 0
+        for k, name in enumerate(names):
+            if name == reach.truth:
+                ax.plot(t, probs[:, k], color="black", linewidth=2.2, label=f"{name} (true)", zorder=3)
+            elif name in (UNKNOWN, IRRATIONAL):
+                ax.plot(t, probs[:, k], "--", color="0.55" if name == UNKNOWN else "0.15", linewidth=1.3, label=name)
+            else:
+                ax.plot(t, probs[:, k], color=cmap(others % 10), linewidth=1.0, alpha=0.8, label=name)
+                others += 1
+        marks = scores(entry, reach)
+        if entry.peer is not None:
+            for thr in THRESHOLDS:
+                ax.axhline(thr, color="0.7", linestyle=":", linewidth=0.8)
+        text = "; ".join(("" if thr is None else f"@{thr:g} ") + f"lock {lock:.2f}" + (", wrong commit" if wrong else "")
+                         for thr, (lock, wrong) in marks.items())
+        ax.set_title(f"{entry.name}: {text}", fontsize=9, loc="left")
+        ax.axvspan(t[0], t_start, color="0.92", zorder=0)
+        ax.axvline(t_end, color="0.6", linewidth=0.8)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_ylabel("P")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    axes[-1, 0].set_xlabel("time [s] (shaded: before the hand sets off, not scored)")
+    fig.suptitle(title or f"truth {reach.truth}: {_condition_text(reach)}", fontsize=10)
+    fig.tight_layout()
+    return save_figure(fig, out, dpi=120)
