@@ -386,6 +386,7 @@ def _cmd_list(args: argparse.Namespace) -> int:
 def _cmd_bench_quality(args: argparse.Namespace) -> int:
     from hair.bench.quality import (
         MEASURES,
+        MIN_REACHES,
         best_threshold,
         evaluate,
         head_to_head,
@@ -430,12 +431,16 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
             print(f"{name:<24}" + "".join(
                 f"{cells[v]['final_accuracy']:>8.2f}/{cells[v]['median_lock_fraction']:.2f}/{cells[v]['wrong_commits']:.2f}"
                 if v in cells else f"{'':>20}" for v in values))
+    verdict_rows = []
     if "hair" in best and len(best) > 1:
         print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
         for other, verdicts in head_to_head(overall).items():
             # How sure each verdict is: the 95% paired-bootstrap interval of hair - other on the same reaches.
             intervals = {k: paired_bootstrap(rows, "hair", other, k)[1:] for k in verdicts}
-            sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k]) != "within noise" for k in verdicts}
+            sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], len(reaches)) != "within noise" for k in verdicts}
+            verdict_rows += [{"estimator": "hair", "against": other, "measure": k, "hair": best["hair"][k],
+                              "other": best[other.split("@")[0]][k], "verdict": v, "interval_low": intervals[k][0],
+                              "interval_high": intervals[k][1], "significant": sure[k]} for k, v in verdicts.items()]
             worse = [k for k, v in verdicts.items() if v != "better"]
             tail = "better on all three" if not worse else "not better on " + ", ".join(
                 f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f}, difference 95% "
@@ -443,14 +448,16 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
                 for k in worse)
             print(f"  vs {other:<22} " + " / ".join(v + "*" * sure[k] for k, v in verdicts.items()) + f"  -> {tail}")
         print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
-              "   otherwise the reaches cannot tell the two apart on that measure)")
+              f"   otherwise the reaches cannot tell the two apart on that measure; never with under {MIN_REACHES} reaches)")
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
     per_reach = write_csv([{"estimator": label(r), **{k: v for k, v in r.items() if k not in ("estimator", "threshold")}}
                            for r in rows], out / f"quality_{tag}_reaches.csv")
     png = plot_summary(overall, out / f"quality_{tag}.png", title=title)
     tradeoff = plot_tradeoff(overall, out / f"quality_{tag}_tradeoff.png", title=title)
-    print(f"\nwrote {csv_path}, {per_reach} (every reach), {png} and {tradeoff}")
+    verdicts_csv = write_csv(verdict_rows, out / f"quality_{tag}_verdicts.csv") if verdict_rows else None
+    print(f"\nwrote {csv_path}, {per_reach} (every reach), "
+          + (f"{verdicts_csv} (hair's verdicts with their intervals), " if verdicts_csv else "") + f"{png} and {tradeoff}")
     return 0
 
 

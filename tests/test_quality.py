@@ -123,6 +123,11 @@ def test_paired_bootstrap_tells_a_real_difference_from_chance():
     diff, lo, hi = paired_bootstrap(sure + near, "a", "c", "final_accuracy")
     assert diff == pytest.approx(1 / n) and lo <= 0 <= hi
     assert significant(sure + near, "a", "c", "final_accuracy", 1.0) == "within noise"
+    # Three reaches that all agree are too few to tell anything from chance, though the bootstrap's
+    # interval excludes 0.
+    few = sure[:3] + bad[:3]
+    _, lo, hi = paired_bootstrap(few, "a", "b@0.7", "final_accuracy")
+    assert lo > 0 and significant(few, "a", "b@0.7", "final_accuracy", 1.0) == "within noise"
     # The same resamples for both: identical estimators differ by exactly 0.
     twin = _reach_rows("d", [True] * n, [0.1] * n, [False] * n)
     assert paired_bootstrap(sure + twin, "a", "d", "median_lock_fraction") == (0.0, 0.0, 0.0)

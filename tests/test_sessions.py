@@ -68,6 +68,12 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
     assert "3 reaches of 1 session(s)" in printed and "by session" in printed
     # The head-to-head says which differences three reaches can tell from chance (none of the ties).
     assert "vs paper" in printed and "paired-bootstrap" in printed and "within noise" in printed
+    with open(tmp_path / "quality_sessions_verdicts.csv") as fh:
+        verdicts = list(csv.DictReader(fh))
+    assert {(v["against"], v["measure"]) for v in verdicts} >= {("paper", "final_accuracy"), ("paper", "wrong_commits")}
+    for v in verdicts:  # each verdict's interval holds its difference; none is significant on three reaches
+        assert float(v["interval_low"]) <= float(v["hair"]) - float(v["other"]) <= float(v["interval_high"])
+        assert v["significant"] == "False"
     with open(tmp_path / "quality_sessions.csv") as fh:
         rows = {(r["estimator"], r["group"]): r for r in csv.DictReader(fh)}
     assert float(rows[("hair", "all")]["final_accuracy"]) == 1.0

@@ -30,6 +30,7 @@ from hair.types import IRRATIONAL, UNKNOWN
 __all__ = [
     "ESTIMATORS",
     "MEASURES",
+    "MIN_REACHES",
     "THRESHOLDS",
     "WRONG_WEIGHT",
     "Entry",
@@ -306,17 +307,25 @@ def paired_bootstrap(rows: Sequence[dict[str, Any]], a: str, b: str, key: str, n
     return diff, float(lo), float(hi)
 
 
-def interval_verdict(lo: float, hi: float, sense: float) -> str:
-    """"better" or "worse" when the interval [lo, hi] of a difference lies on one side of 0 (``sense`` +1:
-    higher is better, -1: lower is), else "within noise"."""
+MIN_REACHES = 30
+"""Fewer reaches than this and no difference counts as significant: a bootstrap of a handful of reaches
+(three that all agree, say) gives an interval far narrower than the truth."""
+
+
+def interval_verdict(lo: float, hi: float, sense: float, n: int) -> str:
+    """"better" or "worse" when the interval [lo, hi] of a difference over ``n`` reaches lies on one side
+    of 0 (``sense`` +1: higher is better, -1: lower is), else "within noise" (always below MIN_REACHES)."""
     lo, hi = sorted((sense * lo, sense * hi))
+    if n < MIN_REACHES:
+        return "within noise"
     return "better" if lo > 0 else "worse" if hi < 0 else "within noise"
 
 
 def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
     """:func:`interval_verdict` of :func:`paired_bootstrap`'s 95% interval of mine - other on ``key``."""
     _, lo, hi = paired_bootstrap(rows, mine, other, key)
-    return interval_verdict(lo, hi, sense)
+    n = len({r["reach"] for r in rows if label(r) == mine} & {r["reach"] for r in rows if label(r) == other})
+    return interval_verdict(lo, hi, sense, n)
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
