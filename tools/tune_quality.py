@@ -16,8 +16,11 @@ transition time step, kappa and alpha; a random round around it (``--only hair -
 --shortfall --dominance --mean-weight 1 --suite-seeds 0-3`` found a point equal on the three measures
 and earlier on the mean lock, which was taken. The peers came from ``--only peers --peer-trials 60 --seed 2``
 (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
-``--dominance`` also penalises the distance behind the best peer on each measure; ``--mean-weight``
-charges the mean lock fraction too. ``--coordinate N`` moves one parameter at a time from the preset
+``--dominance`` also penalises the distance behind the best peer on each measure (``--dominance-weight``
+points per unit, 10 by default); ``--mean-weight`` charges the mean lock fraction too;
+``--resampled-median`` scores the median lock fraction as its expectation over resampled suites (see
+:func:`resampled_median`; tried, with ``--dominance-weight 1000 --suite-seeds 0-7``, and not taken: see
+the README). ``--coordinate N`` moves one parameter at a time from the preset
 (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
 difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
