@@ -44,6 +44,22 @@ def test_the_left_hands_reach_is_followed_while_the_right_rests():
     assert GoalEstimator(goals).run(obs)[-1].state == "unknown"
 
 
+def test_peers_of_the_benchmark_follow_the_same_active_hand():
+    from hair.bench.quality import ESTIMATORS
+    from hair.estimation.two_hands import HandSelector
+
+    goals = arc_goals()
+    obs = _hands(reach(LEFT_REST, goals[0].position, 1.2), RIGHT_REST, "left")
+    active = HandSelector().run(obs)
+    assert active[0] == 0 and active[-1] == 1  # the left hand takes over once it moves
+    assert [e.hand for e in TwoHandEstimator(goals).run(obs)] == ["right" if a == 0 else "left" for a in active]
+    peer = ESTIMATORS["nearest_goal"]
+    post, names = peer.probabilities(goals, obs)
+    # Nearest goal of the left hand, which ends on the cylinder; the resting right hand is nearest none.
+    assert names[int(post[-1].argmax())] == "cylinder" and post[-1].max() > 0.9
+    assert peer.timeline(goals, obs)[0.5][-1] == "cylinder"
+
+
 def test_a_hand_resting_on_a_goal_does_not_mask_the_other_hands_reach():
     goals = arc_goals()
     est = TwoHandEstimator(goals)

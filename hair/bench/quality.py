@@ -25,6 +25,7 @@ from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.estimation.two_hands import HandSelector, left_view
 from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = [
@@ -74,21 +75,28 @@ class Entry:
                  ) -> dict[float | None, list[str]]:
         """States at every sample of a trace: {None: states} for an HMM, {threshold: states} for a peer."""
         if self.preset is not None:
-            # A session that tracks both hands is read by both; the peers follow the (right) hand alone.
-            kind = TwoHandEstimator if TwoHandEstimator.wanted(observations) else GoalEstimator
-            estimates = kind(goals, preset=self.preset, **self.params).run(observations)
-            return {None: [e.state for e in estimates]}
-        post = PEERS[self.peer](**self.params).posteriors(goals, observations)
+            return {None: [e.state for e in self._estimates(goals, observations)]}
+        post, _ = self.probabilities(goals, observations)
         return {thr: commit(post, [g.id for g in goals], thr) for thr in thresholds}
+
+    def _estimates(self, goals: Sequence, observations: Sequence) -> list:
+        """An HMM preset's estimates over a trace; one that tracks both hands is read by both, reported
+        for the active one."""
+        kind = TwoHandEstimator if TwoHandEstimator.wanted(observations) else GoalEstimator
+        return kind(goals, preset=self.preset, **self.params).run(observations)
 
     def probabilities(self, goals: Sequence, observations: Sequence) -> tuple[np.ndarray, list[str]]:
         """Per sample, the probability of each state (n, k) and the states' names: the goals, unknown and
         irrational for an HMM; the goals for a peer (whose "unknown" is its posterior under a threshold)."""
         if self.preset is not None:
-            kind = TwoHandEstimator if TwoHandEstimator.wanted(observations) else GoalEstimator
-            estimates = kind(goals, preset=self.preset, **self.params).run(observations)
+            estimates = self._estimates(goals, observations)
             return np.array([e.probs for e in estimates]), [*(g.id for g in goals), UNKNOWN, IRRATIONAL]
-        return PEERS[self.peer](**self.params).posteriors(goals, observations), [g.id for g in goals]
+        peer = PEERS[self.peer](**self.params)
+        post = peer.posteriors(goals, observations)
+        if TwoHandEstimator.wanted(observations):  # the peer follows the same active hand as the HMM
+            left = peer.posteriors(goals, [left_view(o) for o in observations])
+            post = np.where(HandSelector().run(observations)[:, None] == 1, left, post)
+        return post, [g.id for g in goals]
 
     def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
         """Scored states of one reach (its samples from ``start`` to ``end``)."""

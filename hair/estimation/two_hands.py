@@ -24,7 +24,7 @@ from hair.estimation.estimator import GoalEstimator
 from hair.estimation.params import EstimatorParams
 from hair.types import Estimate, Goal, Observation, check_number
 
-__all__ = ["HANDS", "MOVING_T", "TAKE_OVER", "TwoHandEstimator"]
+__all__ = ["HANDS", "MOVING_T", "TAKE_OVER", "HandSelector", "TwoHandEstimator", "left_view"]
 
 TAKE_OVER = 1.5
 """How many times faster than the active hand the other must move to take over."""
@@ -106,6 +106,44 @@ class _Activity:
         return speed, speed / math.sqrt(sigma2 / sxx) if sigma2 > 0.0 else math.inf
 
 
+def left_view(obs: Observation) -> Observation:
+    """The observation as the left hand's: its point in ``hand``, the same HMD pose and gaze."""
+    return Observation(obs.t, obs.left_hand, obs.head, obs.gaze)
+
+
+class HandSelector:
+    """Which hand is the active one, sample by sample: the take-over rule of :class:`TwoHandEstimator`
+    on its own, so that anything that reads one hand (a peer estimator, say) can follow the same hand.
+
+    Args:
+        window_s: Time span [s] over which a hand's speed is measured (> 0).
+        min_speed: Speed [m/s] the other hand must exceed to take over (>= 0).
+    """
+
+    def __init__(self, window_s: float = 0.25, min_speed: float = 0.1) -> None:
+        self.window_s = check_number(window_s, "window_s", 0.0, low_open=True)
+        self.min_speed = check_number(min_speed, "min_speed", 0.0)
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget both hands' motion; the right hand is active again."""
+        self._activity = (_Activity(self.window_s), _Activity(self.window_s))
+        self.active = 0
+
+    def update(self, t: float, right: np.ndarray | None, left: np.ndarray | None) -> int:
+        """Fold in both hands' points at time ``t`` (None: that hand is lost) and return the index of the
+        active hand in :data:`HANDS` (0 right, 1 left)."""
+        motion = (self._activity[0].update(t, right), self._activity[1].update(t, left))
+        (mine, _), (speed, t_value) = motion[self.active], motion[1 - self.active]
+        if t_value > MOVING_T and speed > max(self.min_speed, TAKE_OVER * mine):
+            self.active = 1 - self.active
+        return self.active
+
+    def run(self, observations: Sequence[Observation]) -> np.ndarray:
+        """The active hand's index at every sample of a trace (``hand`` right, ``left_hand`` left)."""
+        return np.array([self.update(o.t, o.hand, o.left_hand) for o in observations], dtype=int)
+
+
 class TwoHandEstimator:
     """Goal estimates for both hands, reported for the active one (the module docstring says which).
 
@@ -123,8 +161,8 @@ class TwoHandEstimator:
 
     def __init__(self, goals: Iterable[Goal] = (), preset: str = "hair", window_s: float = 0.25,
                  min_speed: float = 0.1, **params: Any) -> None:
-        self.window_s = check_number(window_s, "window_s", 0.0, low_open=True)
-        self.min_speed = check_number(min_speed, "min_speed", 0.0)
+        self._selector = HandSelector(window_s, min_speed)
+        self.window_s, self.min_speed = self._selector.window_s, self._selector.min_speed
         goals = tuple(goals)
         self.estimators: tuple[GoalEstimator, GoalEstimator] = (
             GoalEstimator(goals, preset, **params), GoalEstimator(goals, preset, **params))
@@ -163,16 +201,16 @@ class TwoHandEstimator:
     @property
     def active(self) -> str:
         """The hand whose estimate is reported: ``"right"`` or ``"left"``."""
-        return HANDS[self._active]
+        return HANDS[self._selector.active]
 
     @property
     def estimate(self) -> Estimate:
         """The active hand's latest estimate."""
-        return self.estimators[self._active].estimate._replace(hand=self.active)
+        return self.estimators[self._selector.active].estimate._replace(hand=self.active)
 
     def path(self) -> list[str]:
         """The active hand's most probable state sequence (see :meth:`GoalEstimator.path`)."""
-        return self.estimators[self._active].path()
+        return self.estimators[self._selector.active].path()
 
     def add_goal(self, goal: Goal) -> None:
         """Add a goal to both hands' estimators (see :meth:`GoalEstimator.add_goal`)."""
@@ -193,8 +231,7 @@ class TwoHandEstimator:
         """Forget everything observed, for both hands; the right hand is active again."""
         for est in self.estimators:
             est.reset()
-        self._activity = (_Activity(self.window_s), _Activity(self.window_s))
-        self._active = 0
+        self._selector.reset()
 
     def update(self, obs: Observation) -> Estimate:
         """Fold in one observation (``hand`` the right hand, ``left_hand`` the left) for both hands and
@@ -202,12 +239,8 @@ class TwoHandEstimator:
         if not isinstance(obs, Observation):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         right, left = self.estimators
-        estimates = (right.update(obs), left.update(Observation(obs.t, obs.left_hand, obs.head, obs.gaze)))
-        motion = (self._activity[0].update(obs.t, obs.hand), self._activity[1].update(obs.t, obs.left_hand))
-        (mine, _), (speed, t_value) = motion[self._active], motion[1 - self._active]
-        if t_value > MOVING_T and speed > max(self.min_speed, TAKE_OVER * mine):
-            self._active = 1 - self._active
-        return estimates[self._active]._replace(hand=self.active)
+        estimates = (right.update(obs), left.update(left_view(obs)))
+        return estimates[self._selector.update(obs.t, obs.hand, obs.left_hand)]._replace(hand=self.active)
 
     def run(self, observations: Sequence[Observation]) -> list[Estimate]:
         """:meth:`update` over a whole trace."""
