@@ -43,7 +43,7 @@ def _condition_text(reach: Reach) -> str:
 def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: str = "") -> Path:
     """Each estimator's probabilities over the trace of ``reach`` (one panel per estimator): the true
     goal thick and black, the other goals thin, unknown and irrational dashed, the unscored samples
-    before the hand sets off shaded, a peer's commitment thresholds dotted; each panel's title gives
+    (before the hand sets off, and after the reach in a session) shaded, a peer's commitment thresholds dotted; each panel's title gives
     its lock fraction and whether it committed wrongly. Saved to ``out`` (PNG, SVG or PDF)."""
     import matplotlib
 
@@ -77,12 +77,14 @@ def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: s
                          for thr, (lock, wrong) in marks.items())
         ax.set_title(f"{entry.name}: {text}", fontsize=9, loc="left")
         ax.axvspan(t[0], t_start, color="0.92", zorder=0)
-        ax.axvline(t_end, color="0.6", linewidth=0.8)
+        ax.axvspan(t_end, t[-1], color="0.92", zorder=0)
         ax.set_ylim(-0.02, 1.02)
         ax.set_ylabel("P")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
-    axes[-1, 0].set_xlabel("time [s] (shaded: before the hand sets off, not scored)")
+    # A session's trace holds every reach: show this one, with a second before it and half after.
+    axes[-1, 0].set_xlim(max(t[0], t_start - 1.0), min(t[-1], t_end + 0.5))
+    axes[-1, 0].set_xlabel("time [s] (shaded: outside the reach, not scored)")
     fig.suptitle(title or f"truth {reach.truth}: {_condition_text(reach)}", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, out, dpi=120)
