@@ -3,7 +3,7 @@ assist latency, and the real-time factor of yield_random, over several seeds; an
 hands (two_hands_yield) with and without the arm keeping away from the goals a hand is at
 (``RobotConfig.avoid_hands``). Prints a Markdown table.
 
-    python tools/bench_robot.py [--seeds 5]
+    python tools/bench_robot.py [--seeds 20]
 """
 
 from __future__ import annotations
@@ -21,9 +21,17 @@ def _median(values):
     return statistics.median(values) if values else float("nan")
 
 
+def _spread(values) -> str:
+    """Median, count and range of the measured values (None: not measured), as the table prints them."""
+    values = [v for v in values if v is not None]
+    if not values:
+        return "none measured"
+    return f"{statistics.median(values):.3f} s (median of {len(values)}; {min(values):.3f} to {max(values):.3f} s)"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=20)
     args = parser.parse_args()
     seeds = range(args.seeds)
     rows = {}
@@ -49,8 +57,8 @@ def main() -> None:
     print(f"| the same, the arm blind to where the hands are (avoid_hands off) | "
           f"{conflicts['two_hands_yield, hands not avoided']} (total {sum(conflicts['two_hands_yield, hands not avoided'])}) |")
     print(f"| closest hand-to-arm distance, yield / ignore | {min_dist['yield_random'] * 100:.1f} cm / {min_dist['ignore_baseline'] * 100:.1f} cm |")
-    print(f"| stop latency (lock on the arm's goal -> arm at rest), median of {len([x for x in stop if x is not None])} | {_median(stop):.3f} s |")
-    print(f"| assist latency (lock -> arm at the worker's goal, incl. {rows['assist'][0]['robot']['preview_s']} s preview), median of {len([x for x in assist if x is not None])} | {_median(assist):.3f} s |")
+    print(f"| stop latency (lock on the arm's goal -> arm at rest) | {_spread(stop)} |")
+    print(f"| assist latency (lock -> arm at the worker's goal, incl. {rows['assist'][0]['robot']['preview_s']} s preview) | {_spread(assist)} |")
     print(f"| real-time factor of yield_random, median | {statistics.median(rtf):.1f}x |")
     print(f"| tracking error max (yield_random) | {max(s['robot']['tracking_error_max_rad'] for s in rows['yield_random']) * 1e3:.1f} mrad, "
           f"{max(s['robot']['tool_tracking_error_max_m'] for s in rows['yield_random']) * 1e3:.1f} mm at the tool |")
