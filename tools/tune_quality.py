@@ -14,7 +14,7 @@ the gaze cone, kappa and beta, then the same with ``--start transition_dt=0.0333
 transition time step, kappa and alpha; a random round around it (``--only hair --around --shortfall
 --dominance --trials 80 --seed 21 --suite-seeds 0-3``) found none better; then ``--coordinate 2
 --shortfall --dominance --mean-weight 1 --suite-seeds 0-3`` found a point equal on the three measures
-and earlier on the mean lock, which was taken. The peers came from ``--only peers --peer-trials 60 --seed 2``
+and earlier on the mean lock, which was taken. The peers came from ``--only peers --peer-trials 60 --seed 2 --suite-seeds 0-3``
 (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
 ``--dominance`` also penalises the distance behind the best peer on each measure (``--dominance-weight``
 points per unit, 10 by default); ``--mean-weight`` charges the mean lock fraction too;

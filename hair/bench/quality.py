@@ -108,16 +108,16 @@ ESTIMATORS: dict[str, Entry] = {
     "paper_sphere": Entry("paper_sphere", preset="paper", params={"validation": "sphere"}),
     "unity": Entry("unity", preset="unity"),
     "hair": Entry("hair", preset="hair"),
-    # Peers with their parameters tuned on the tuning half, by the same score as ``hair``
-    # (tools/tune_quality.py --only peers --peer-trials 60 --seed 2).
-    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 28.64, "hand_tau": 0.106}),
+    # Peers with their parameters tuned on the same tuning halves as ``hair`` (suites 0-3 pooled), by the
+    # same score (tools/tune_quality.py --only peers --peer-trials 60 --seed 2 --suite-seeds 0-3).
+    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 41.229, "hand_tau": 0.136}),
     "angle_filter": Entry("angle_filter", peer="angle_filter",
                           params={"kappa": 0.203, "switch": 0.0099, "min_speed": 0.157, "hand_tau": 0.145}),
     "angle_filter_gaze": Entry("angle_filter_gaze", peer="angle_filter_gaze",
                                params={"kappa": 0.196, "switch": 0.0394, "min_speed": 0.016, "kappa_gaze": 277.943,
                                        "hand_tau": 0.11}),
-    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1823}),
-    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 409.252}),
+    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1047}),
+    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 305.225}),
 }
 """The estimators compared by default (peers with their tuned parameters, see tools/tune_quality.py)."""
 
