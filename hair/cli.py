@@ -55,7 +55,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
             raise InvalidInputError(f"{'--reaches scores' if args.reaches else '--record records'} a trace file, "
                                     f"not a live stream (trace -)")
         return _estimate_live(estimator, args)
-    observations = read_trace(args.trace)
+    observations = read_trace(args.trace, _bad_rows(args))
     hands = "both hands" if TwoHandEstimator.wanted(observations) else "one hand"
     if hands == "both hands":
         estimator = TwoHandEstimator.like(estimator)
@@ -132,6 +132,18 @@ def _print_actions(actions, file=None, title: str = "hand actions") -> None:
         print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state}", file=file)
 
 
+def _bad_rows(args: argparse.Namespace):
+    """With ``--skip-bad-rows``: a callback that reports a malformed trace row on stderr (the estimate
+    goes on without it); otherwise None, and the first malformed row stops the run."""
+    if not args.skip_bad_rows:
+        return None
+
+    def report(exc: Exception) -> None:
+        print(f"hair: skipped {exc}", file=sys.stderr)
+
+    return report
+
+
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
     """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live``), to ``-o``
     or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row)."""
@@ -140,7 +152,7 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
     estimates, actions, left_actions = [], [], []
     try:
-        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions)
+        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions, _bad_rows(args))
     finally:
         if out is not sys.stdout:
             out.close()
@@ -513,6 +525,9 @@ def build_parser() -> argparse.ArgumentParser:
     est.add_argument("--reaches", help="a reaches file (t_start,t_end,goal rows) to score the replay against: "
                                        "final estimate, lock fraction and wrong commit per reach")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
+    est.add_argument("--skip-bad-rows", action="store_true",
+                     help="report a malformed trace row on stderr and go on without it (default: stop there; a "
+                          "bad header always stops)")
     est.add_argument("--record", metavar="RRD", help="write a Rerun recording of the replay (what the HMD saw, the "
                                                      "estimate, the labelled reaches) for `hair view` and `hair plot`")
     est.set_defaults(func=_cmd_estimate)

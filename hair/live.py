@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import csv
 import itertools
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import TextIO
 
+from hair.errors import TraceFormatError
 from hair.estimation import ActionClassifier, GoalEstimator, TwoHandEstimator
 from hair.trace import (
     KEYPOINT_COLUMNS,
@@ -29,7 +30,8 @@ __all__ = ["stream_estimates"]
 
 def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEstimator, out: TextIO, source: str = "<stream>",
                      estimates: list[Estimate] | None = None, actions: list[Action] | None = None,
-                     left_actions: list[Action] | None = None) -> None:
+                     left_actions: list[Action] | None = None,
+                     on_bad_row: Callable[[TraceFormatError], None] | None = None) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
     The header decides the columns: with the left-hand columns, a GoalEstimator becomes a
@@ -37,7 +39,8 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     columns, each row also gets its hand action (a column ``action``), and with the left hand's keypoint
     columns the left hand's (a last column ``left_action``). ``estimates``, ``actions`` and
     ``left_actions``, if given, collect what was produced, and keep it when a malformed row stops the
-    stream (the error names ``source`` and the line)."""
+    stream (the error names ``source`` and the line). With ``on_bad_row``, a malformed row is handed to
+    it and skipped instead, and the stream goes on."""
     estimates = [] if estimates is None else estimates
     actions = [] if actions is None else actions
     left_actions = [] if left_actions is None else left_actions
@@ -57,7 +60,7 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     writer.writerow(estimate_header(estimator.labels, with_actions, isinstance(estimator, TwoHandEstimator),
                                     left_classifier is not None))
     out.flush()
-    for obs in iter_trace(itertools.chain(head, rows), source):
+    for obs in iter_trace(itertools.chain(head, rows), source, on_bad_row):
         estimates.append(estimator.update(obs))
         action = None if classifier is None else classifier.update(obs.t, obs.keypoints, obs.head)
         left = None if left_classifier is None else left_classifier.update(obs.t, obs.left_keypoints, obs.head)

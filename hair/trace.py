@@ -37,7 +37,7 @@ import io
 import json
 import math
 import tomllib
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -101,10 +101,11 @@ def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
     return values
 
 
-def read_trace(path: str | Path) -> list[Observation]:
-    """Read a trace CSV into Observations; errors name the file and line."""
+def read_trace(path: str | Path, on_bad_row: Callable[[TraceFormatError], None] | None = None) -> list[Observation]:
+    """Read a trace CSV into Observations; errors name the file and line (``on_bad_row``: skip malformed
+    rows instead, as :func:`iter_trace`)."""
     path = Path(path)
-    return list(iter_trace(_read_text(path, "trace").splitlines(), str(path)))
+    return list(iter_trace(_read_text(path, "trace").splitlines(), str(path), on_bad_row))
 
 
 def _read(path: Path, what: str) -> bytes:
@@ -124,9 +125,12 @@ def _read_text(path: Path, what: str) -> str:
         raise TraceFormatError(f"{what} {path} is not UTF-8 text: {exc}") from exc
 
 
-def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Observation]:
+def iter_trace(lines: Iterable[str], source: str = "<stream>",
+               on_bad_row: Callable[[TraceFormatError], None] | None = None) -> Iterator[Observation]:
     """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
-    errors name ``source`` and the line. Raises on a stream that ends before its header."""
+    errors name ``source`` and the line. Raises on a stream that ends before its header. A malformed row
+    raises too, unless ``on_bad_row`` is given: then it gets the error and the row is skipped (a live
+    HMD stream goes on past one garbled sample); a bad header always raises."""
     columns: list[str] | None = None
     with_keypoints = with_left = with_left_kp = False
     last_t = -math.inf
@@ -155,29 +159,42 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>") -> Iterator[Obser
                                        f"got {left}")
             with_left = bool(left)
             continue
-        cells = next(csv.reader([line.rstrip("\r\n")]))
-        if len(cells) != len(columns):
-            raise TraceFormatError(f"{where}: expected {len(columns)} cells, got {len(cells)}: {line.rstrip()!r}")
-        row = dict(zip(columns, cells))
         try:
-            t = float(row["t"])
-        except ValueError as exc:
-            raise TraceFormatError(f"{where}: t must be a number, got {row['t']!r}") from exc
-        if not math.isfinite(t) or t < last_t:
-            raise TraceFormatError(f"{where}: t must be finite and non-decreasing, got {t} after {last_t}")
-        last_t = t
-        head, gaze = _group(row, "head", where), _group(row, "gaze", where)
-        keypoints = _group(row, "keypoints", where) if with_keypoints else None
-        left_kp = _group(row, "left_keypoints", where) if with_left_kp else None
-        try:
-            yield Observation(t, _group(row, "hand", where), head, gaze,
-                              None if keypoints is None else np.reshape(keypoints, (21, 3)),
-                              _group(row, "left_hand", where) if with_left else None,
-                              None if left_kp is None else np.reshape(left_kp, (21, 3)))
-        except HairError as exc:
-            raise TraceFormatError(f"{where}: {exc}") from exc
+            obs = _row(line, columns, where, last_t, with_keypoints, with_left, with_left_kp)
+        except TraceFormatError as exc:
+            if on_bad_row is None:
+                raise
+            on_bad_row(exc)
+            continue
+        last_t = obs.t
+        yield obs
     if columns is None:
         raise TraceFormatError(f"{source}: no header; expected columns {','.join(TRACE_COLUMNS)}")
+
+
+def _row(line: str, columns: list[str], where: str, last_t: float, with_keypoints: bool, with_left: bool,
+         with_left_kp: bool) -> Observation:
+    """One data row of a trace as an Observation, or a TraceFormatError naming ``where``."""
+    cells = next(csv.reader([line.rstrip("\r\n")]))
+    if len(cells) != len(columns):
+        raise TraceFormatError(f"{where}: expected {len(columns)} cells, got {len(cells)}: {line.rstrip()!r}")
+    row = dict(zip(columns, cells))
+    try:
+        t = float(row["t"])
+    except ValueError as exc:
+        raise TraceFormatError(f"{where}: t must be a number, got {row['t']!r}") from exc
+    if not math.isfinite(t) or t < last_t:
+        raise TraceFormatError(f"{where}: t must be finite and non-decreasing, got {t} after {last_t}")
+    head, gaze = _group(row, "head", where), _group(row, "gaze", where)
+    keypoints = _group(row, "keypoints", where) if with_keypoints else None
+    left_kp = _group(row, "left_keypoints", where) if with_left_kp else None
+    try:
+        return Observation(t, _group(row, "hand", where), head, gaze,
+                           None if keypoints is None else np.reshape(keypoints, (21, 3)),
+                           _group(row, "left_hand", where) if with_left else None,
+                           None if left_kp is None else np.reshape(left_kp, (21, 3)))
+    except HairError as exc:
+        raise TraceFormatError(f"{where}: {exc}") from exc
 
 
 def _fmt(values: Sequence[float] | None) -> list[str]:

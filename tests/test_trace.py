@@ -9,7 +9,7 @@ import pytest
 from hair.cli import main
 from hair.errors import TraceFormatError
 from hair.estimation import GoalEstimator
-from hair.trace import TRACE_COLUMNS, read_goals, read_trace, write_goals, write_trace
+from hair.trace import TRACE_COLUMNS, iter_trace, read_goals, read_trace, write_goals, write_trace
 from hair.types import Goal, Observation
 
 HEADER = ",".join(TRACE_COLUMNS)
@@ -148,6 +148,33 @@ def test_live_estimate_stops_at_a_malformed_row_keeping_what_was_written(tmp_pat
     assert proc.returncode == 2
     assert "<stdin>:12: hand cells must be numbers" in err
     assert len(out.read_text().splitlines()) == 1 + 10  # the header and the ten rows before the bad one
+
+
+def test_skip_bad_rows_reports_each_and_goes_on_past_it(tmp_path, capsys):
+    lines = Path(SWEEP).read_text().splitlines()
+    # Row 12 garbled, row 15 going back in time: both skipped, the rest estimated as the clean trace.
+    bad = lines[:11] + ["0.5,0,0,1.5,1,0,0,0.2,oops,0.9"] + lines[11:13] + ["0.0," + lines[13].split(",", 1)[1]] + lines[13:40]
+    skipped = []
+    obs = list(iter_trace(bad, "<test>", skipped.append))
+    assert [str(e).split(":")[1] for e in skipped] == ["12", "15"]
+    assert "hand cells must be numbers" in str(skipped[0]) and "non-decreasing" in str(skipped[1])
+    clean = read_trace(SWEEP)[:39]
+    assert [o.t for o in obs] == [o.t for o in clean]
+    path = tmp_path / "bad.csv"
+    path.write_text("\n".join(bad) + "\n")
+    out = tmp_path / "est.csv"
+    assert main(["estimate", str(path), "--goals", SWEEP_GOALS, "-o", str(out), "--skip-bad-rows"]) == 0
+    err = capsys.readouterr().err
+    assert "skipped" in err and "bad.csv:12: hand cells must be numbers" in err and "bad.csv:15:" in err
+    assert len(out.read_text().splitlines()) == 1 + 39
+    # Without the flag the first bad row stops the run, naming it.
+    assert main(["estimate", str(path), "--goals", SWEEP_GOALS, "-o", str(out)]) == 2
+    assert "bad.csv:12: hand cells must be numbers" in capsys.readouterr().err
+    # Live, the same: the stream goes on past the bad row.
+    proc = _live(["-o", str(out), "--skip-bad-rows"])
+    _, err = proc.communicate("\n".join(bad) + "\n", timeout=30)
+    assert proc.returncode == 0 and "<stdin>:12: hand cells must be numbers" in err
+    assert len(out.read_text().splitlines()) == 1 + 39
 
 
 def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path, capsys):
