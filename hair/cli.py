@@ -409,11 +409,16 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         plot_tradeoff,
         resolve,
         summarise,
+        variant,
         write_csv,
     )
     from hair.bench.reaches import parse_seeds
 
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
+    entries += [variant(v) for v in args.variant or ()]
+    names = [e.name for e in entries]
+    if len(set(names)) != len(names):
+        raise InvalidInputError(f"estimator names must differ, got {names}")
     reaches, tag = _bench_reaches(args)
     if args.sessions:
         title = f"{len(args.sessions)} recorded session(s), {len(reaches)} reaches"
@@ -584,6 +589,9 @@ def build_parser() -> argparse.ArgumentParser:
     quality = bench_sub.add_parser("quality", help="estimators side by side on the reach suite")
     _reach_arguments(quality)
     quality.add_argument("--estimators", help="comma-separated names (default: all)")
+    quality.add_argument("--variant", action="append", metavar="NAME=BASE[:K=V,...]",
+                         help="also an estimator BASE with these parameters, under NAME (repeatable), e.g. "
+                              "fast=hair:commit=0.7,kappa_gaze=300")
     quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                          help="worker processes (default: one per core; the figures do not depend on it)")
     quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")

@@ -195,3 +195,39 @@ def test_bench_reach_draws_one_reach_with_the_benchmarks_own_figures(tmp_path, c
     # An index outside the reaches is a clear error naming the range.
     assert main(["bench", "reach", "30", "--n", "30", "--seed", "5", "-o", str(out)]) == 2
     assert f"reach index must be an integer in [0, {len(suite) - 1}], got 30" in capsys.readouterr().err
+
+
+def test_variants_are_estimators_with_parameters_changed(tmp_path, capsys):
+    from hair.bench.quality import variant
+    from hair.cli import main
+
+    fast = variant("fast=hair:commit=0.7,kappa_gaze=300")
+    assert (fast.name, fast.preset) == ("fast", "hair")
+    assert fast.params["commit"] == 0.7 and fast.params["kappa_gaze"] == 300.0
+    sharp = variant("sharp=gaze_only:kappa=600")
+    assert (sharp.peer, sharp.params) == ("gaze_only", {"kappa": 600.0})
+    # A peer's tuned parameters are kept unless changed.
+    cost = variant("c=cost_inference:beta=10")
+    assert cost.params == {**ESTIMATORS["cost_inference"].params, "beta": 10.0}
+    # The variant runs what it says: the same states as the preset given those parameters.
+    suite = make_suite(12, seed=2)
+    same = Entry("x", preset="hair", params={"commit": 0.7, "kappa_gaze": 300.0})
+    assert [fast.timeline(r.goals, r.observations) for r in suite] == [same.timeline(r.goals, r.observations) for r in suite]
+    for spec, error, fragment in [
+        ("fast", InvalidInputError, "NAME=BASE"),
+        ("hair=paper", InvalidInputError, "is taken"),
+        ("x=oracle", UnknownNameError, "unknown estimator 'oracle'"),
+        ("x=hair:gama=0.1", UnknownNameError, "unknown estimator parameter"),
+        ("x=hair:commit=2", InvalidInputError, "commit must be None or a probability"),
+        ("x=gaze_only:tau=1", UnknownNameError, "gaze_only has no parameter among \\['tau'\\]"),
+        ("x=gaze_only:kappa=big", InvalidInputError, "kappa must be a number, got 'big'"),
+        ("x=gaze_only:kappa", InvalidInputError, "must look like K=V"),
+    ]:
+        with pytest.raises(error, match=fragment):
+            variant(spec)
+    assert main(["bench", "quality", "--n", "30", "--seed", "5", "--estimators", "hair", "--variant",
+                 "fast=hair:commit=0.7", "--out", str(tmp_path), "--quiet", "--jobs", "1"]) == 0
+    assert "vs fast" in capsys.readouterr().out
+    assert main(["bench", "quality", "--n", "30", "--estimators", "hair", "--variant", "fast=hair",
+                 "--variant", "fast=paper", "--out", str(tmp_path), "--quiet"]) == 2
+    assert "estimator names must differ" in capsys.readouterr().err

@@ -47,6 +47,7 @@ __all__ = [
     "score",
     "significant",
     "summarise",
+    "variant",
     "write_csv",
 ]
 
@@ -120,6 +121,46 @@ ESTIMATORS: dict[str, Entry] = {
     "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 305.225}),
 }
 """The estimators compared by default (peers with their tuned parameters, see tools/tune_quality.py)."""
+
+
+def variant(spec: str) -> Entry:
+    """An estimator of the comparison from the command line: ``NAME=BASE[:K=V,K=V...]``, the entry
+    ``BASE`` of :data:`ESTIMATORS` (an HMM preset or a peer) with these parameters changed, under its own
+    name, e.g. ``fast=hair:commit=0.7,kappa_gaze=300`` or ``sharp=gaze_only:kappa=600``; so a change is
+    measured, with its significance, against ``hair`` and the rest on the same reaches."""
+    name, sep, rest = spec.partition("=")
+    base, _, assignments = rest.partition(":")
+    name, base = name.strip(), base.strip()
+    if not sep or not name or not base:
+        raise InvalidInputError(f"a variant must look like NAME=BASE[:K=V,...], got {spec!r}")
+    if name in ESTIMATORS or "@" in name:
+        raise InvalidInputError(f"variant name {name!r} is taken or has an @; choose another (estimators: {list(ESTIMATORS)})")
+    if base not in ESTIMATORS:
+        raise UnknownNameError(f"unknown estimator {base!r} in variant {spec!r}; estimators: {list(ESTIMATORS)}")
+    changes: dict[str, str] = {}
+    for item in filter(None, (a.strip() for a in assignments.split(","))):
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise InvalidInputError(f"variant {name!r}: parameters must look like K=V, got {item!r}")
+        changes[key.strip()] = value.strip()
+    entry = ESTIMATORS[base]
+    if entry.preset is not None:
+        from hair.estimation.params import resolve_params
+
+        typed = resolve_params(entry.preset, **entry.params, **changes)  # validates names, types and values
+        params = {**entry.params, **{k: getattr(typed, k) for k in changes}}
+        return Entry(name, preset=entry.preset, params=params)
+    params = dict(entry.params)
+    for key, value in changes.items():
+        try:
+            params[key] = float(value)
+        except ValueError:
+            raise InvalidInputError(f"variant {name!r}: {key} must be a number, got {value!r}") from None
+    try:
+        PEERS[entry.peer](**params)  # validates them
+    except TypeError as exc:
+        raise UnknownNameError(f"variant {name!r}: {entry.peer} has no parameter among {sorted(changes)} ({exc})") from None
+    return Entry(name, peer=entry.peer, params=params)
 
 
 def resolve(names: Sequence[str] | None) -> list[Entry]:
