@@ -35,16 +35,12 @@ def scores(entry: Entry, reach: Reach) -> dict[float | None, tuple[float, bool]]
             for thr, states in entry.states(reach).items()}
 
 
-def _condition_text(reach: Reach) -> str:
-    groups = reach.condition.groups()
-    return ", ".join(f"{v}" for v in groups.values())
-
-
 def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: str = "") -> Path:
     """Each estimator's probabilities over the trace of ``reach`` (one panel per estimator): the true
     goal thick and black, the other goals thin, unknown and irrational dashed, the unscored samples
-    (before the hand sets off, and after the reach in a session) shaded, a peer's commitment thresholds dotted; each panel's title gives
-    its lock fraction and whether it committed wrongly. Saved to ``out`` (PNG, SVG or PDF)."""
+    (before the hand sets off, and after the reach in a session) shaded, a peer's commitment
+    thresholds dotted; each panel's title gives its lock fraction and whether it committed wrongly.
+    Saved to ``out`` (PNG, SVG or PDF)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -85,6 +81,6 @@ def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: s
     # A session's trace holds every reach: show this one, with a second before it and half after.
     axes[-1, 0].set_xlim(max(t[0], t_start - 1.0), min(t[-1], t_end + 0.5))
     axes[-1, 0].set_xlabel("time [s] (shaded: outside the reach, not scored)")
-    fig.suptitle(title or f"truth {reach.truth}: {_condition_text(reach)}", fontsize=10)
+    fig.suptitle(title or f"truth {reach.truth}: {', '.join(reach.condition.groups().values())}", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, out, dpi=120)
