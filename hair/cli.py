@@ -455,12 +455,13 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
             # How sure each verdict is: the 95% paired-bootstrap interval of hair - other on the same reaches.
             intervals = {k: paired_bootstrap(rows, "hair", other, k)[1:] for k in verdicts}
             sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], len(reaches)) != "within noise" for k in verdicts}
-            verdict_rows += [{"estimator": "hair", "against": other, "measure": k, "hair": best["hair"][k],
-                              "other": best[other.split("@")[0]][k], "verdict": v, "interval_low": intervals[k][0],
-                              "interval_high": intervals[k][1], "significant": sure[k]} for k, v in verdicts.items()]
+            mine, theirs = best["hair"], best[other.split("@")[0]]
+            verdict_rows += [{"estimator": "hair", "against": other, "measure": k, "hair": mine[k], "other": theirs[k],
+                              "verdict": v, "interval_low": intervals[k][0], "interval_high": intervals[k][1],
+                              "significant": sure[k]} for k, v in verdicts.items()]
             worse = [k for k, v in verdicts.items() if v != "better"]
             tail = "better on all three" if not worse else "not better on " + ", ".join(
-                f"{k} ({verdicts[k]}: {best['hair'][k]:.3f} vs {best[other.split('@')[0]][k]:.3f}, difference 95% "
+                f"{k} ({verdicts[k]}: {mine[k]:.3f} vs {theirs[k]:.3f}, difference 95% "
                 f"interval [{intervals[k][0]:+.3f}, {intervals[k][1]:+.3f}]: {'significant' if sure[k] else 'within noise'})"
                 for k in worse)
             print(f"  vs {other:<22} " + " / ".join(v + "*" * sure[k] for k, v in verdicts.items()) + f"  -> {tail}")
