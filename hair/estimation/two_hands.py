@@ -162,7 +162,6 @@ class TwoHandEstimator:
     def __init__(self, goals: Iterable[Goal] = (), preset: str = "hair", window_s: float = 0.25,
                  min_speed: float = 0.1, **params: Any) -> None:
         self._selector = HandSelector(window_s, min_speed)
-        self.window_s, self.min_speed = self._selector.window_s, self._selector.min_speed
         goals = tuple(goals)
         self.estimators: tuple[GoalEstimator, GoalEstimator] = (
             GoalEstimator(goals, preset, **params), GoalEstimator(goals, preset, **params))
@@ -180,6 +179,16 @@ class TwoHandEstimator:
     def wanted(observations: Iterable[Observation]) -> bool:
         """Whether a trace tracks the left hand (then a TwoHandEstimator reads it whole)."""
         return any(o.left_hand is not None for o in observations)
+
+    @property
+    def window_s(self) -> float:
+        """Time span [s] over which a hand's speed is measured."""
+        return self._selector.window_s
+
+    @property
+    def min_speed(self) -> float:
+        """Speed [m/s] the other hand must exceed to take over."""
+        return self._selector.min_speed
 
     @property
     def params(self) -> EstimatorParams:
