@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -211,11 +212,12 @@ FROM_OFF = {"gaze_cone": (0.06, 0.08, 0.1, 0.12), "transition_dt": (1 / 90, 1 / 
 """The ``hair`` parameters --coordinate moves one at a time."""
 
 
-def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, dict]:
+def _coordinate(reaches, passes: int, start: dict | None = None, keys: Sequence[str] = COORDINATES
+                ) -> tuple[dict, dict]:
     """Coordinate search from the current ``hair`` preset: each parameter in turn scaled by 0.7, 0.85,
     1.15 and 1.3 (commitment thresholds moved by -0.04 to +0.04), the others kept; a move is kept when it
     raises the score. The random search moves every parameter at once and rarely finds a single one's
-    better value."""
+    better value. ``keys``: the parameters moved (default: all of :data:`COORDINATES`)."""
     import dataclasses
 
     from hair.estimation.params import HAIR
@@ -229,7 +231,7 @@ def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, 
     print(f"  start: score {_score(best_row):.3f}", flush=True)
     for k in range(passes):
         moved = False
-        for key in COORDINATES:
+        for key in keys:
             if key.startswith("commit"):
                 candidates = [round(min(0.99, max(0.5, params[key] + d)), 3) for d in (-0.04, -0.02, 0.02, 0.04)]
             elif params[key] == 0 and key in FROM_OFF:
@@ -250,6 +252,15 @@ def _coordinate(reaches, passes: int, start: dict | None = None) -> tuple[dict, 
         if not moved:
             break
     return params, best_row
+
+
+def _coordinates(text: str) -> tuple[str, ...]:
+    """--params: a comma-separated subset of :data:`COORDINATES`, or a clear error naming the unknown."""
+    keys = tuple(k.strip() for k in text.split(",") if k.strip())
+    unknown = [k for k in keys if k not in COORDINATES]
+    if not keys or unknown:
+        raise argparse.ArgumentTypeError(f"--params must name parameters of {list(COORDINATES)}, got {text!r}")
+    return keys
 
 
 def main() -> None:
@@ -280,6 +291,8 @@ def main() -> None:
                         help="with --dominance: the weight of the distance behind the best peers (default 10)")
     parser.add_argument("--resampled-median", action="store_true",
                         help="score the median lock fraction as its expectation over resampled suites")
+    parser.add_argument("--params", type=_coordinates, default=COORDINATES, metavar="K,K,...",
+                        help="with --coordinate: move only these parameters (default: all of them)")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
@@ -304,7 +317,7 @@ def main() -> None:
         from hair.estimation.params import resolve_params
 
         start = dataclasses.asdict(resolve_params("hair", **dict(kv.partition("=")[::2] for kv in args.start)))
-        results["hair"] = _coordinate(reaches, args.coordinate, start)
+        results["hair"] = _coordinate(reaches, args.coordinate, start, args.params)
     elif args.only in (None, "hair"):
         space = _around_hair if args.around else _hair_params
         results["hair"] = _search("hair", lambda p: Entry("hair", preset="paper", params=p), space, reaches, args.trials, rng)

@@ -160,7 +160,7 @@ class EstimatorParams:
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=3.5793, kappa_gaze=191.3329, unknown_margin=2.8613, kappa_near=0.9201, near_m=0.0344, min_step=0.052,
-    alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.895, m=10, unknown_floor=8.0467, dwell=13.5463,
+    alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.935, m=10, unknown_floor=8.0467, dwell=13.5463,
     hand_tau=0.0312, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
@@ -181,9 +181,10 @@ changes from ``paper`` and why:
   8-nat floor could not do this at 90 Hz, where one sample's gaze evidence is a few nats at most);
 - ``dwell`` 14 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
   still hand, so a reach whose motion could not single out its goal ended "unknown");
-- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.895: the filtered posterior, naming a
+- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.935: the filtered posterior, naming a
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
-  irrational;
+  irrational; ``commit_no_gaze`` was retuned alone on the tuning halves of eight suites (``--coordinate 3
+  --params commit_no_gaze``), where four halves had too few hand-only wrong commits to see it;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
   worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
