@@ -493,19 +493,20 @@ def _bench_reaches(args: argparse.Namespace):
 
 def _cmd_bench_reach(args: argparse.Namespace) -> int:
     from hair.bench.quality import resolve
-    from hair.bench.reach_plot import pick, plot_reach, scores
+    from hair.bench.reach_plot import pick, plot_reach, run
 
     reaches, tag = _bench_reaches(args)
     reach = pick(reaches, args.index)
     entries = resolve([n.strip() for n in args.estimators.split(",")])
     print(f"reach {args.index} of {len(reaches)} ({tag}): truth {reach.truth}; "
           + ", ".join(f"{k} {v}" for k, v in reach.condition.groups().items()))
-    for entry in entries:
-        for thr, (lock, wrong) in scores(entry, reach).items():
+    runs = [run(entry, reach) for entry in entries]
+    for entry, one in zip(entries, runs):
+        for thr, (lock, wrong) in one.marks.items():
             name = entry.name if thr is None else f"{entry.name}@{thr:g}"
             print(f"  {name:<24} lock fraction {lock:.3f}" + ("  wrong commit" if wrong else ""))
     out = Path(args.o) if args.o else Path("runs/bench") / f"reach_{tag}_{args.index}.png"
-    print(f"wrote {plot_reach(reach, entries, out)}")
+    print(f"wrote {plot_reach(reach, entries, out, runs=runs)}")
     return 0
 
 

@@ -172,7 +172,7 @@ def test_suites_pool_over_seeds():
 def test_bench_reach_draws_one_reach_with_the_benchmarks_own_figures(tmp_path, capsys):
     from PIL import Image
 
-    from hair.bench.reach_plot import pick, scores
+    from hair.bench.reach_plot import pick, plot_reach, run, scores
     from hair.cli import main
 
     suite = make_suite(30, seed=5, split="held-out")
@@ -192,6 +192,15 @@ def test_bench_reach_draws_one_reach_with_the_benchmarks_own_figures(tmp_path, c
     assert "cost_inference@0.9" in printed and f"wrote {out}" in printed
     with Image.open(out) as image:
         assert image.size[0] > 600 and image.size[1] > 400
+    # One run gives what the plot draws and what the benchmark scored: the probabilities of the
+    # estimator's own run, the HMM's rows summing to one over goals, unknown and irrational.
+    one = run(entries[0], pick(suite, k))
+    probs, names = entries[0].probabilities(suite[k].goals, suite[k].observations)
+    np.testing.assert_array_equal(one.probs, probs)
+    assert one.names == names == [*(g.id for g in suite[k].goals), "unknown", "irrational"]
+    np.testing.assert_allclose(one.probs.sum(axis=1), 1.0)
+    with pytest.raises(InvalidInputError, match="1 runs for 2 estimators"):
+        plot_reach(suite[k], entries, tmp_path / "bad.png", runs=[one])
     # An index outside the reaches is a clear error naming the range.
     assert main(["bench", "reach", "30", "--n", "30", "--seed", "5", "-o", str(out)]) == 2
     assert f"reach index must be an integer in [0, {len(suite) - 1}], got 30" in capsys.readouterr().err

@@ -14,13 +14,18 @@ the gaze cone, kappa and beta, then the same with ``--start transition_dt=0.0333
 transition time step, kappa and alpha; a random round around it (``--only hair --around --shortfall
 --dominance --trials 80 --seed 21 --suite-seeds 0-3``) found none better; then ``--coordinate 2
 --shortfall --dominance --mean-weight 1 --suite-seeds 0-3`` found a point equal on the three measures
-and earlier on the mean lock, which was taken. The peers came from ``--only peers --peer-trials 60 --seed 2 --suite-seeds 0-3``
+and earlier on the mean lock, which was taken; last, ``--coordinate 3 --params commit_no_gaze --shortfall
+--dominance --mean-weight 1 --suite-seeds 0-7`` moved the threshold for samples without gaze alone
+(``--params`` restricts the coordinate search), on eight halves, which hold enough hand-only wrong
+commits to weigh it. The peers came from ``--only peers --peer-trials 60 --seed 2 --suite-seeds 0-3``
 (every estimator by the same score; the shortfall term is zero at the ``hair`` optimum).
 ``--dominance`` also penalises the distance behind the best peer on each measure (``--dominance-weight``
 points per unit, 10 by default); ``--mean-weight`` charges the mean lock fraction too;
 ``--resampled-median`` scores the median lock fraction as its expectation over resampled suites (see
 :func:`resampled_median`; tried, with ``--dominance-weight 1000 --suite-seeds 0-7``, and not taken: see
-the README). ``--coordinate N`` moves one parameter at a time from the preset
+the README). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N times on the gaze reaches
+alone and prints their wrong commits against the tail of their lock fractions (the preset was on that
+front; see the README). ``--coordinate N`` moves one parameter at a time from the preset
 (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
 difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
@@ -254,6 +259,42 @@ def _coordinate(reaches, passes: int, start: dict | None = None, keys: Sequence[
     return params, best_row
 
 
+def _gaze_space(rng) -> dict:
+    """A draw of the six parameters the gaze reaches depend on at once (--gaze-tail)."""
+    return {"kappa_gaze": round(_log_uniform(rng, 120, 600), 1),
+            "gaze_dt": float(rng.choice([0.0, 0.011, 0.0167, 0.0209, 0.0333])),
+            "gaze_cone": round(float(rng.uniform(0.07, 0.15)), 3),
+            "commit": round(float(rng.uniform(0.7, 0.9)), 3),
+            "transition_dt": float(rng.choice([0.0, 0.0167, 0.0383, 0.06])),
+            "unknown_margin": round(float(rng.uniform(1.5, 4.5)), 3)}
+
+
+def _gaze_tail(reaches, trials: int, rng) -> None:
+    """--gaze-tail: the ``hair`` preset and ``trials`` random draws of :func:`_gaze_space` on the gaze
+    reaches only, each printed with its wrong commits and the 95th to 99.5th percentiles of its lock
+    fraction (the tail in which a suite's median lock falls), then the front: per number of wrong
+    commits, the draw with the earliest 99th percentile among those with no more."""
+    gaze = [r for r in reaches if r.condition.gaze]
+    print(f"{len(gaze)} gaze reaches")
+    draws = []
+    for k in range(trials + 1):
+        params = {} if k == 0 else _gaze_space(rng)
+        rows = evaluate(gaze, [Entry("hair", preset="hair", params=params)], jobs=JOBS)
+        lock = np.array([r["lock_fraction"] for r in rows])
+        wrong = sum(r["wrong_commit"] for r in rows)
+        accurate = all(r["final_correct"] for r in rows)
+        q = np.quantile(lock, [0.95, 0.97, 0.99, 0.995])
+        draws.append((wrong, float(q[2]), accurate, params))
+        print(f"  {'preset' if k == 0 else f'draw {k}'}: wrong {wrong}, lock p95/p97/p99/p99.5 "
+              + "/".join(f"{x:.3f}" for x in q) + ("" if accurate else ", not all final-correct") + f"  {params}",
+              flush=True)
+    print("front (at most this many wrong commits: earliest 99th percentile):")
+    for w in sorted({d[0] for d in draws}):
+        best = min((d for d in draws if d[0] <= w and d[2]), key=lambda d: d[1], default=None)
+        if best is not None:
+            print(f"  <= {w}: p99 {best[1]:.3f}  {best[3] or 'the preset'}")
+
+
 def _coordinates(text: str) -> tuple[str, ...]:
     """--params: a comma-separated subset of :data:`COORDINATES`, or a clear error naming the unknown."""
     keys = tuple(k.strip() for k in text.split(",") if k.strip())
@@ -293,6 +334,9 @@ def main() -> None:
                         help="score the median lock fraction as its expectation over resampled suites")
     parser.add_argument("--params", type=_coordinates, default=COORDINATES, metavar="K,K,...",
                         help="with --coordinate: move only these parameters (default: all of them)")
+    parser.add_argument("--gaze-tail", type=int, default=0, metavar="TRIALS",
+                        help="instead: random draws of the gaze parameters on the gaze reaches only, their "
+                             "wrong commits against the tail of their lock fractions")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
@@ -310,6 +354,9 @@ def main() -> None:
     if args.dominance:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
+    if args.gaze_tail:
+        _gaze_tail(reaches, args.gaze_tail, rng)
+        return
     results = {}
     if args.coordinate:
         import dataclasses

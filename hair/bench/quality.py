@@ -72,13 +72,28 @@ class Entry:
     params: dict[str, Any] = field(default_factory=dict)
     peer: str | None = None
 
+    def trace(self, goals: Sequence, observations: Sequence, thresholds: Sequence[float] = THRESHOLDS
+              ) -> tuple[np.ndarray, list[str], dict[float | None, list[str]]]:
+        """One run over a trace: per sample the probability of each state (n, k), the states' names (the
+        goals, unknown and irrational for an HMM; the goals for a peer, whose "unknown" is its posterior
+        under a threshold), and the states reported at every sample ({None: states} for an HMM,
+        {threshold: states} for a peer)."""
+        ids = [g.id for g in goals]
+        if self.preset is not None:
+            estimates = self._estimates(goals, observations)
+            probs = np.array([e.probs for e in estimates])
+            return probs, [*ids, UNKNOWN, IRRATIONAL], {None: [e.state for e in estimates]}
+        peer = PEERS[self.peer](**self.params)
+        post = peer.posteriors(goals, observations)
+        if TwoHandEstimator.wanted(observations):  # the peer follows the same active hand as the HMM
+            left = peer.posteriors(goals, [left_view(o) for o in observations])
+            post = np.where(HandSelector().run(observations)[:, None] == 1, left, post)
+        return post, ids, {thr: commit(post, ids, thr) for thr in thresholds}
+
     def timeline(self, goals: Sequence, observations: Sequence, thresholds: Sequence[float] = THRESHOLDS
                  ) -> dict[float | None, list[str]]:
         """States at every sample of a trace: {None: states} for an HMM, {threshold: states} for a peer."""
-        if self.preset is not None:
-            return {None: [e.state for e in self._estimates(goals, observations)]}
-        post, _ = self.probabilities(goals, observations)
-        return {thr: commit(post, [g.id for g in goals], thr) for thr in thresholds}
+        return self.trace(goals, observations, thresholds)[2]
 
     def _estimates(self, goals: Sequence, observations: Sequence) -> list:
         """An HMM preset's estimates over a trace; one that tracks both hands is read by both, reported
@@ -87,17 +102,9 @@ class Entry:
         return kind(goals, preset=self.preset, **self.params).run(observations)
 
     def probabilities(self, goals: Sequence, observations: Sequence) -> tuple[np.ndarray, list[str]]:
-        """Per sample, the probability of each state (n, k) and the states' names: the goals, unknown and
-        irrational for an HMM; the goals for a peer (whose "unknown" is its posterior under a threshold)."""
-        if self.preset is not None:
-            estimates = self._estimates(goals, observations)
-            return np.array([e.probs for e in estimates]), [*(g.id for g in goals), UNKNOWN, IRRATIONAL]
-        peer = PEERS[self.peer](**self.params)
-        post = peer.posteriors(goals, observations)
-        if TwoHandEstimator.wanted(observations):  # the peer follows the same active hand as the HMM
-            left = peer.posteriors(goals, [left_view(o) for o in observations])
-            post = np.where(HandSelector().run(observations)[:, None] == 1, left, post)
-        return post, [g.id for g in goals]
+        """Per sample, the probability of each state (n, k) and the states' names (see :meth:`trace`)."""
+        probs, names, _ = self.trace(goals, observations, ())
+        return probs, names
 
     def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
         """Scored states of one reach (its samples from ``start`` to ``end``)."""

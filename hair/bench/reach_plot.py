@@ -10,6 +10,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
 
 from hair.bench.quality import THRESHOLDS, Entry
 from hair.bench.reaches import Reach
@@ -18,7 +21,7 @@ from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.plot import save_figure
 from hair.types import IRRATIONAL, UNKNOWN
 
-__all__ = ["pick", "plot_reach", "scores"]
+__all__ = ["Run", "pick", "plot_reach", "run", "scores"]
 
 
 def pick(reaches: Sequence[Reach], index: int) -> Reach:
@@ -28,19 +31,38 @@ def pick(reaches: Sequence[Reach], index: int) -> Reach:
     return reaches[index]
 
 
+class Run(NamedTuple):
+    """One estimator's run over a reach's trace: per-sample probabilities, the states' names, and the
+    benchmark's lock fraction and wrong commit ({None: ...} for an HMM preset, one per threshold for a
+    peer)."""
+
+    probs: np.ndarray
+    names: list[str]
+    marks: dict[float | None, tuple[float, bool]]
+
+
+def run(entry: Entry, reach: Reach) -> Run:
+    """``entry`` over the trace of ``reach``, once: what :func:`plot_reach` draws and the figures the
+    benchmark scored for that reach."""
+    probs, names, timeline = entry.trace(reach.goals, reach.observations)
+    marks = {thr: (lock_fraction(states[reach.start:reach.end], reach.truth),
+                   wrong_commit(states[reach.start:reach.end], reach.truth)) for thr, states in timeline.items()}
+    return Run(probs, names, marks)
+
+
 def scores(entry: Entry, reach: Reach) -> dict[float | None, tuple[float, bool]]:
     """Lock fraction and wrong commit of ``entry`` on ``reach``: {None: ...} for an HMM preset, one per
     threshold for a peer (the benchmark's figures for that reach)."""
-    return {thr: (lock_fraction(states, reach.truth), wrong_commit(states, reach.truth))
-            for thr, states in entry.states(reach).items()}
+    return run(entry, reach).marks
 
 
-def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: str = "") -> Path:
+def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: str = "",
+               runs: Sequence[Run] | None = None) -> Path:
     """Each estimator's probabilities over the trace of ``reach`` (one panel per estimator): the true
     goal thick and black, the other goals thin, unknown and irrational dashed, the unscored samples
     (before the hand sets off, and after the reach in a session) shaded, a peer's commitment
     thresholds dotted; each panel's title gives its lock fraction and whether it committed wrongly.
-    Saved to ``out`` (PNG, SVG or PDF)."""
+    ``runs``: the entries' :func:`run` s, when already made. Saved to ``out`` (PNG, SVG or PDF)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -48,14 +70,17 @@ def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: s
 
     if not entries:
         raise InvalidInputError("plot_reach: give at least one estimator")
+    if runs is None:
+        runs = [run(entry, reach) for entry in entries]
+    if len(runs) != len(entries):
+        raise InvalidInputError(f"plot_reach: {len(runs)} runs for {len(entries)} estimators")
     obs = reach.observations
     t = [o.t for o in obs]
     t_start = t[reach.start]
     t_end = t[-1] if reach.end is None else t[reach.end - 1]
     fig, axes = plt.subplots(len(entries), 1, figsize=(8.0, 2.3 * len(entries) + 0.6), sharex=True, squeeze=False)
     cmap = plt.get_cmap("tab10")
-    for ax, entry in zip(axes[:, 0], entries):
-        probs, names = entry.probabilities(reach.goals, obs)
+    for ax, entry, (probs, names, marks) in zip(axes[:, 0], entries, runs):
         others = 0
         for k, name in enumerate(names):
             if name == reach.truth:
@@ -65,7 +90,6 @@ def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: s
             else:
                 ax.plot(t, probs[:, k], color=cmap(others % 10), linewidth=1.0, alpha=0.8, label=name)
                 others += 1
-        marks = scores(entry, reach)
         if entry.peer is not None:
             for thr in THRESHOLDS:
                 ax.axhline(thr, color="0.7", linestyle=":", linewidth=0.8)
