@@ -1,4 +1,6 @@
 import functools
+import math
+import re
 import tracemalloc
 
 import numpy as np
@@ -331,6 +333,50 @@ def test_commit_no_gaze_is_stricter_only_without_gaze(goals):
     assert first(_GoalEstimator(goals, commit_no_gaze=0.999).run(trace)) == first(_GoalEstimator(goals).run(trace))
     with pytest.raises(InvalidInputError, match="commit_no_gaze must be None or a probability"):
         _GoalEstimator(goals, commit_no_gaze=1.5)
+
+
+def _gaze_at(goals, target, times, turn=0.0):
+    """A still hand and a gaze from HEAD at ``target``, turned by ``turn`` rad/s about the vertical."""
+    ahead = target - HEAD
+    out = []
+    for t in times:
+        c, s = math.cos(turn * t), math.sin(turn * t)
+        g = np.array([c * ahead[0] - s * ahead[1], s * ahead[0] + c * ahead[1], ahead[2]])
+        out.append(Observation(float(t), REST, HEAD, g / np.linalg.norm(g)))
+    return out
+
+
+def test_commit_fixation_names_the_goal_a_resting_gaze_is_on_sooner(goals):
+    trace = _gaze_at(goals, goals[1].position, np.arange(1, 60) / 60)
+    first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))
+    plain, fixed = _GoalEstimator(goals).run(trace), _GoalEstimator(goals, commit_fixation=0.6).run(trace)
+    assert first(fixed) < first(plain) < len(trace)
+    # It is a reading of the same belief: the probabilities do not change.
+    np.testing.assert_array_equal([e.probs for e in fixed], [e.probs for e in plain])
+    # The gaze must be at rest: a gaze still turning faster than fixation_speed commits as before.
+    assert [e.state for e in _GoalEstimator(goals, commit_fixation=0.6, fixation_speed=1e-9).run(
+        _gaze_at(goals, goals[1].position, np.arange(1, 60) / 60, turn=1e-3))] == [e.state for e in plain]
+
+
+def test_a_sweeping_gaze_is_not_a_fixation(goals):
+    # The gaze sweeps across all three goals at 1.5 rad/s: the gate never opens.
+    trace = _gaze_at(goals, goals[0].position, np.arange(1, 60) / 60, turn=-1.5)
+    plain = [e.state for e in _GoalEstimator(goals).run(trace)]
+    assert [e.state for e in _GoalEstimator(goals, commit_fixation=0.3).run(trace)] == plain
+    # (a gate that let any speed through would name goals the sweep passes)
+    assert [e.state for e in _GoalEstimator(goals, commit_fixation=0.3, fixation_speed=100.0).run(trace)] != plain
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("commit_fixation", 1.5, "commit_fixation must be None or a probability in (0, 1], got 1.5"),
+    ("fixation_window", 0.0, "fixation_window must be a finite number > 0, got 0.0"),
+    ("fixation_speed", float("nan"), "fixation_speed must be a finite number > 0, got nan"),
+])
+def test_bad_fixation_parameters_are_named(goals, field, value, message):
+    with pytest.raises(InvalidInputError, match=re.escape(message)):
+        _GoalEstimator(goals, **{field: value})
+    with pytest.raises(InvalidInputError, match="commit_fixation needs a commit threshold"):
+        GoalEstimator(goals, commit_fixation=0.6)
 
 
 # -- the authors' Unity code, as explicit options ---------------------------------------------------

@@ -37,6 +37,7 @@ With ``--sessions``, the search runs on your own recorded sessions (see hair.ben
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import os
 from collections.abc import Sequence
@@ -269,28 +270,33 @@ def _gaze_space(rng) -> dict:
             "unknown_margin": round(float(rng.uniform(1.5, 4.5)), 3)}
 
 
-def _gaze_tail(reaches, trials: int, rng) -> None:
-    """--gaze-tail: the ``hair`` preset and ``trials`` random draws of :func:`_gaze_space` on the gaze
+FIXATION_GRID = {"fixation_window": (0.1, 0.16, 0.25), "commit_fixation": (0.6, 0.65, 0.7),
+                 "fixation_speed": (0.4, 0.6, 0.8)}
+"""--fixation-grid's candidates: every combination, on the gaze reaches."""
+
+
+def _gaze_tail(reaches, draws: list[dict]) -> None:
+    """The ``hair`` preset with each of ``draws`` (parameter changes; {} is the preset) on the gaze
     reaches only, each printed with its wrong commits and the 95th to 99.5th percentiles of its lock
-    fraction (the tail in which a suite's median lock falls), then the front: per number of wrong
-    commits, the draw with the earliest 99th percentile among those with no more."""
+    fraction (the tail in which a suite's median lock falls: about half of a suite's reaches have gaze,
+    and those without lock later than any of them), then the front: per number of wrong commits, the
+    draw with the earliest 99th percentile among those with no more."""
     gaze = [r for r in reaches if r.condition.gaze]
     print(f"{len(gaze)} gaze reaches")
-    draws = []
-    for k in range(trials + 1):
-        params = {} if k == 0 else _gaze_space(rng)
+    results = []
+    for k, params in enumerate(draws):
         rows = evaluate(gaze, [Entry("hair", preset="hair", params=params)], jobs=JOBS)
         lock = np.array([r["lock_fraction"] for r in rows])
         wrong = sum(r["wrong_commit"] for r in rows)
         accurate = all(r["final_correct"] for r in rows)
         q = np.quantile(lock, [0.95, 0.97, 0.99, 0.995])
-        draws.append((wrong, float(q[2]), accurate, params))
-        print(f"  {'preset' if k == 0 else f'draw {k}'}: wrong {wrong}, lock p95/p97/p99/p99.5 "
+        results.append((wrong, float(q[2]), accurate, params))
+        print(f"  {'preset' if not params else f'draw {k}'}: wrong {wrong}, lock p95/p97/p99/p99.5 "
               + "/".join(f"{x:.3f}" for x in q) + ("" if accurate else ", not all final-correct") + f"  {params}",
               flush=True)
     print("front (at most this many wrong commits: earliest 99th percentile):")
-    for w in sorted({d[0] for d in draws}):
-        best = min((d for d in draws if d[0] <= w and d[2]), key=lambda d: d[1], default=None)
+    for w in sorted({d[0] for d in results}):
+        best = min((d for d in results if d[0] <= w and d[2]), key=lambda d: d[1], default=None)
         if best is not None:
             print(f"  <= {w}: p99 {best[1]:.3f}  {best[3] or 'the preset'}")
 
@@ -337,6 +343,8 @@ def main() -> None:
     parser.add_argument("--gaze-tail", type=int, default=0, metavar="TRIALS",
                         help="instead: random draws of the gaze parameters on the gaze reaches only, their "
                              "wrong commits against the tail of their lock fractions")
+    parser.add_argument("--fixation-grid", action="store_true",
+                        help="instead: the fixation commitment's grid (FIXATION_GRID) on the gaze reaches only")
     parser.add_argument("--shortfall", action="store_true",
                         help="penalise the distance from the issue's targets (10 x shortfall) in the score")
     args = parser.parse_args()
@@ -354,8 +362,13 @@ def main() -> None:
     if args.dominance:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
-    if args.gaze_tail:
-        _gaze_tail(reaches, args.gaze_tail, rng)
+    if args.gaze_tail or args.fixation_grid:
+        draws = [{}] + [_gaze_space(rng) for _ in range(args.gaze_tail)]
+        if args.fixation_grid:
+            keys = list(FIXATION_GRID)
+            draws = [{}, {"commit_fixation": None}] + [dict(zip(keys, values)) for values in
+                                                       itertools.product(*FIXATION_GRID.values())]
+        _gaze_tail(reaches, draws)
         return
     results = {}
     if args.coordinate:

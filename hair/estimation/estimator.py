@@ -18,6 +18,7 @@ from hair.estimation.emission import (
     log_list,
     window_means,
 )
+from hair.estimation.fixation import GazeSpeed
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams, resolve_params
 from hair.estimation.validation import (
@@ -152,12 +153,15 @@ class GoalEstimator:
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
+        # the gaze's recent speed (commit_fixation)
+        self._gaze_speed = GazeSpeed(self.params.fixation_window) if self.params.commit_fixation is not None else None
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
         self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
 
     def _state_index(self, probs: Sequence[float], map_index: int, gaze: bool = True) -> int:
         """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough
-        (``commit_no_gaze`` instead for a sample without gaze, whose evidence is weaker)."""
+        (``commit_no_gaze`` instead for a sample without gaze, whose evidence is weaker;
+        ``commit_fixation`` for one whose gaze is at rest)."""
         p = self.params
         commit = p.commit if (gaze or p.commit_no_gaze is None) else p.commit_no_gaze
         if commit is None:
@@ -166,6 +170,9 @@ class GoalEstimator:
         if g:
             k = max(range(g), key=probs.__getitem__)
             if probs[k] >= commit:
+                return k
+            if (gaze and self._gaze_speed is not None and probs[k] >= p.commit_fixation
+                    and self._gaze_speed.speed() <= p.fixation_speed):
                 return k
         return g if probs[g] >= probs[g + 1] else g + 1
 
@@ -242,6 +249,8 @@ class GoalEstimator:
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
         kappa_gaze, gaze = self._gaze_input(obs)
+        if self._gaze_speed is not None:
+            self._gaze_speed.push(obs.t, gaze)
         moved = False
         hand = None
         dt = 0.0
@@ -357,8 +366,10 @@ class GoalEstimator:
             if not isinstance(o, Observation):
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         p = self.params
-        if p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0:
-            # Which samples update depends on the gaze, the dwell and the hand filter: the online path decides.
+        if (p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0
+                or p.commit_fixation is not None):
+            # Which samples update depends on the gaze, the dwell and the hand filter (and the state on the
+            # gaze's recent speed): the online path decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:

@@ -64,6 +64,11 @@ class EstimatorParams:
             probable goal once its probability reaches ``commit``, else the likelier of unknown and
             irrational.
         commit_no_gaze: The ``commit`` threshold for samples without gaze (None: ``commit``).
+        commit_fixation: A lower ``commit`` threshold for samples whose gaze is at rest (None: off): the top
+            goal is named once its probability reaches it while the gaze turns slower than
+            ``fixation_speed`` [rad/s], measured over the last ``fixation_window`` [s]
+            (:class:`~hair.estimation.fixation.GazeSpeed`). A head that has come to rest on a goal names
+            it sooner; one sweeping past a neighbour is moving, so the neighbour needs the full ``commit``.
         phi_mode: ``"max"``: φ is the max over goals of the window means (the paper); ``"mean"``: their
             mean over goals (the authors' Unity code, with phi_threshold 0.2).
         transpose_T: Use T transposed, as the Unity code does (see :class:`Transition`).
@@ -96,6 +101,9 @@ class EstimatorParams:
     gaze_updates: bool = False
     commit: float | None = None
     commit_no_gaze: float | None = None
+    commit_fixation: float | None = None
+    fixation_window: float = 0.16
+    fixation_speed: float = 0.6
     phi_mode: Literal["max", "mean"] = "max"
     transpose_T: bool = False
     smooth: int = 0
@@ -133,10 +141,17 @@ class EstimatorParams:
             raise InvalidInputError(f"gaze_cone needs emission='likelihood', got gaze_cone={self.gaze_cone!r} with emission={self.emission!r}")
         if self.dwell > 0 and self.emission != "likelihood":
             raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
-        for name in ("commit", "commit_no_gaze"):
+        for name in ("commit", "commit_no_gaze", "commit_fixation"):
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
                 raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
+        if self.commit_fixation is not None and self.commit is None:
+            raise InvalidInputError(f"commit_fixation needs a commit threshold, got commit_fixation="
+                                    f"{self.commit_fixation!r} with commit=None")
+        for name in ("fixation_window", "fixation_speed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise InvalidInputError(f"{name} must be a finite number > 0, got {value!r}")
         if self.decoder not in ("viterbi", "forward"):
             raise InvalidInputError(f"decoder must be 'viterbi' or 'forward', got {self.decoder!r}")
         if not isinstance(self.min_step, (int, float)) or not math.isfinite(self.min_step) or self.min_step < 0:
@@ -214,9 +229,9 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     """Turn a command-line string into the type of the preset's value for ``name``."""
     if not isinstance(raw, str):
         return raw
-    if raw.lower() == "none" and name in ("commit", "commit_no_gaze"):
+    if raw.lower() == "none" and name in ("commit", "commit_no_gaze", "commit_fixation"):
         return None
-    if name in ("commit", "commit_no_gaze"):
+    if name in ("commit", "commit_no_gaze", "commit_fixation"):
         like = 0.5
     try:
         if isinstance(like, bool):
