@@ -349,7 +349,8 @@ def _gaze_at(goals, target, times, turn=0.0):
 def test_commit_fixation_names_the_goal_a_resting_gaze_is_on_sooner(goals):
     trace = _gaze_at(goals, goals[1].position, np.arange(1, 60) / 60)
     first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))
-    plain, fixed = _GoalEstimator(goals).run(trace), _GoalEstimator(goals, commit_fixation=0.6).run(trace)
+    plain = _GoalEstimator(goals, commit_fixation=None).run(trace)
+    fixed = _GoalEstimator(goals, commit_fixation=0.6).run(trace)
     assert first(fixed) < first(plain) < len(trace)
     # It is a reading of the same belief: the probabilities do not change.
     np.testing.assert_array_equal([e.probs for e in fixed], [e.probs for e in plain])
@@ -361,7 +362,7 @@ def test_commit_fixation_names_the_goal_a_resting_gaze_is_on_sooner(goals):
 def test_a_sweeping_gaze_is_not_a_fixation(goals):
     # The gaze sweeps across all three goals at 1.5 rad/s: the gate never opens.
     trace = _gaze_at(goals, goals[0].position, np.arange(1, 60) / 60, turn=-1.5)
-    plain = [e.state for e in _GoalEstimator(goals).run(trace)]
+    plain = [e.state for e in _GoalEstimator(goals, commit_fixation=None).run(trace)]
     assert [e.state for e in _GoalEstimator(goals, commit_fixation=0.3).run(trace)] == plain
     # (a gate that let any speed through would name goals the sweep passes)
     assert [e.state for e in _GoalEstimator(goals, commit_fixation=0.3, fixation_speed=100.0).run(trace)] != plain
@@ -375,8 +376,10 @@ def test_a_sweeping_gaze_is_not_a_fixation(goals):
 def test_bad_fixation_parameters_are_named(goals, field, value, message):
     with pytest.raises(InvalidInputError, match=re.escape(message)):
         _GoalEstimator(goals, **{field: value})
-    with pytest.raises(InvalidInputError, match="commit_fixation needs a commit threshold"):
-        GoalEstimator(goals, commit_fixation=0.6)
+    # Without a commitment threshold (the MAP state) it has nothing to lower, and changes nothing.
+    trace = _gaze_at(goals, goals[1].position, np.arange(1, 30) / 60)
+    assert ([e.state for e in _GoalEstimator(goals, commit=None).run(trace)]
+            == [e.state for e in _GoalEstimator(goals, commit=None, commit_fixation=None).run(trace)])
 
 
 # -- the authors' Unity code, as explicit options ---------------------------------------------------

@@ -69,6 +69,7 @@ class EstimatorParams:
             ``fixation_speed`` [rad/s], measured over the last ``fixation_window`` [s]
             (:class:`~hair.estimation.fixation.GazeSpeed`). A head that has come to rest on a goal names
             it sooner; one sweeping past a neighbour is moving, so the neighbour needs the full ``commit``.
+            Without ``commit`` (the MAP state) it has no effect.
         phi_mode: ``"max"``: φ is the max over goals of the window means (the paper); ``"mean"``: their
             mean over goals (the authors' Unity code, with phi_threshold 0.2).
         transpose_T: Use T transposed, as the Unity code does (see :class:`Transition`).
@@ -145,9 +146,6 @@ class EstimatorParams:
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
                 raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
-        if self.commit_fixation is not None and self.commit is None:
-            raise InvalidInputError(f"commit_fixation needs a commit threshold, got commit_fixation="
-                                    f"{self.commit_fixation!r} with commit=None")
         for name in ("fixation_window", "fixation_speed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
@@ -177,6 +175,7 @@ HAIR = EstimatorParams(
     kappa=3.5793, kappa_gaze=191.3329, unknown_margin=2.8613, kappa_near=0.9201, near_m=0.0344, min_step=0.052,
     alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.935, m=10, unknown_floor=8.0467, dwell=13.5463,
     hand_tau=0.0312, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
+    commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
@@ -200,6 +199,11 @@ changes from ``paper`` and why:
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational; ``commit_no_gaze`` was retuned alone on the tuning halves of eight suites (``--coordinate 3
   --params commit_no_gaze``), where four halves had too few hand-only wrong commits to see it;
+- ``commit_fixation`` 0.65 while the gaze turns slower than 0.6 rad/s over the last 0.16 s: a head that has
+  come to rest on a goal names it at 0.65 rather than 0.825, while a head sweeping past a neighbour is
+  still turning and needs the full threshold. The commitment threshold alone could not be lowered (the
+  sweeps commit wrongly); with the gate, 99% of the tuning halves' gaze reaches lock within 3.9% of the reach instead of
+  5.9%, with no wrong commit more (``tools/tune_quality.py --fixation-grid --suite-seeds 0-7``);
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
   worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
