@@ -24,8 +24,10 @@ points per unit, 10 by default); ``--mean-weight`` charges the mean lock fractio
 ``--resampled-median`` scores the median lock fraction as its expectation over resampled suites (see
 :func:`resampled_median`; tried, with ``--dominance-weight 1000 --suite-seeds 0-7``, and not taken: see
 the README). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N times on the gaze reaches
-alone and prints their wrong commits against the tail of their lock fractions (the preset was on that
-front; see the README). ``--coordinate N`` moves one parameter at a time from the preset
+alone and prints their wrong commits against the tail of their lock fractions (the preset without the
+fixation gate, ``--start commit_fixation=none``, was on that front; see the README);
+``--fixation-grid`` tries the gate's grid (:data:`FIXATION_GRID`) the same way, which chose it
+(``--fixation-grid --suite-seeds 0-7``). ``--coordinate N`` moves one parameter at a time from the preset
 (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
 difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
@@ -275,8 +277,9 @@ FIXATION_GRID = {"fixation_window": (0.1, 0.16, 0.25), "commit_fixation": (0.6, 
 """--fixation-grid's candidates: every combination, on the gaze reaches."""
 
 
-def _gaze_tail(reaches, draws: list[dict]) -> None:
-    """The ``hair`` preset with each of ``draws`` (parameter changes; {} is the preset) on the gaze
+def _gaze_tail(reaches, draws: list[dict], base: dict | None = None) -> None:
+    """The ``hair`` preset (with ``base`` changed, e.g. from --start) with each of ``draws`` (parameter
+    changes; {} is the preset) on the gaze
     reaches only, each printed with its wrong commits and the 95th to 99.5th percentiles of its lock
     fraction (the tail in which a suite's median lock falls: about half of a suite's reaches have gaze,
     and those without lock later than any of them), then the front: per number of wrong commits, the
@@ -285,7 +288,7 @@ def _gaze_tail(reaches, draws: list[dict]) -> None:
     print(f"{len(gaze)} gaze reaches")
     results = []
     for k, params in enumerate(draws):
-        rows = evaluate(gaze, [Entry("hair", preset="hair", params=params)], jobs=JOBS)
+        rows = evaluate(gaze, [Entry("hair", preset="hair", params={**(base or {}), **params})], jobs=JOBS)
         lock = np.array([r["lock_fraction"] for r in rows])
         wrong = sum(r["wrong_commit"] for r in rows)
         accurate = all(r["final_correct"] for r in rows)
@@ -333,7 +336,8 @@ def main() -> None:
                         help="tune on the tuning halves of these suites pooled (0,1,2,3 or 0-3; default 0)")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes")
     parser.add_argument("--start", nargs="+", default=[], metavar="K=V",
-                        help="with --coordinate: start from the preset with these parameters changed")
+                        help="with --coordinate, --gaze-tail or --fixation-grid: start from the preset with "
+                             "these parameters changed")
     parser.add_argument("--dominance-weight", type=float, default=10.0,
                         help="with --dominance: the weight of the distance behind the best peers (default 10)")
     parser.add_argument("--resampled-median", action="store_true",
@@ -368,7 +372,7 @@ def main() -> None:
             keys = list(FIXATION_GRID)
             draws = [{}, {"commit_fixation": None}] + [dict(zip(keys, values)) for values in
                                                        itertools.product(*FIXATION_GRID.values())]
-        _gaze_tail(reaches, draws)
+        _gaze_tail(reaches, draws, dict(kv.partition("=")[::2] for kv in args.start))
         return
     results = {}
     if args.coordinate:
