@@ -42,6 +42,5 @@ def test_too_few_samples_in_the_window_is_no_speed_at_all():
     # Samples without gaze move the window on: after 0.2 s of none, the old samples are gone.
     speed.push(0.25, None)
     assert speed.speed() == math.inf
-    speed.reset()
     speed.push(1.0, (1.0, 0.0, 0.0))
     assert speed.speed() == math.inf

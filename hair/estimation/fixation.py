@@ -25,9 +25,6 @@ class GazeSpeed:
         self.window = window
         self._samples: deque[tuple[float, float, float, float]] = deque()
 
-    def reset(self) -> None:
-        self._samples.clear()
-
     def push(self, t: float, gaze: tuple[float, float, float] | None) -> None:
         """Record the sample at time ``t`` (None: no gaze, only the window moves on)."""
         samples = self._samples

@@ -22,6 +22,10 @@ __all__ = ["PRESETS", "Decoder", "EstimatorParams", "resolve_params"]
 Decoder = Literal["viterbi", "forward"]
 
 
+_COMMITS = ("commit", "commit_no_gaze", "commit_fixation")
+"""The commitment thresholds: each None (off) or a probability."""
+
+
 @dataclass(frozen=True)
 class EstimatorParams:
     """Every knob of :class:`~hair.estimation.GoalEstimator`, validated on construction.
@@ -142,7 +146,7 @@ class EstimatorParams:
             raise InvalidInputError(f"gaze_cone needs emission='likelihood', got gaze_cone={self.gaze_cone!r} with emission={self.emission!r}")
         if self.dwell > 0 and self.emission != "likelihood":
             raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
-        for name in ("commit", "commit_no_gaze", "commit_fixation"):
+        for name in _COMMITS:
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
                 raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
@@ -202,8 +206,9 @@ changes from ``paper`` and why:
 - ``commit_fixation`` 0.65 while the gaze turns slower than 0.6 rad/s over the last 0.16 s: a head that has
   come to rest on a goal names it at 0.65 rather than 0.825, while a head sweeping past a neighbour is
   still turning and needs the full threshold. The commitment threshold alone could not be lowered (the
-  sweeps commit wrongly); with the gate, 99% of the tuning halves' gaze reaches lock within 3.9% of the reach instead of
-  5.9%, with no wrong commit more (``tools/tune_quality.py --fixation-grid --suite-seeds 0-7``);
+  sweeps commit wrongly); with the gate, 99% of the tuning halves' gaze reaches lock within 3.9% of the
+  reach instead of 5.9%, with no wrong commit more (``tools/tune_quality.py --fixation-grid
+  --suite-seeds 0-7``);
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
   worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
@@ -233,9 +238,9 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     """Turn a command-line string into the type of the preset's value for ``name``."""
     if not isinstance(raw, str):
         return raw
-    if raw.lower() == "none" and name in ("commit", "commit_no_gaze", "commit_fixation"):
-        return None
-    if name in ("commit", "commit_no_gaze", "commit_fixation"):
+    if name in _COMMITS:  # None or a probability
+        if raw.lower() == "none":
+            return None
         like = 0.5
     try:
         if isinstance(like, bool):
