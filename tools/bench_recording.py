@@ -1,7 +1,10 @@
 """What recording costs (issue 5): the wall time of paper_test3 with no recording, with a recording
-without HMD images, and with images at 10 Hz, in one run of this tool (alternating, median of N).
+without HMD images, and with images at 10 Hz, in one run of this tool (alternating, median of N). The
+added share is paired: each round's recording against that round's run without, so a machine that
+slows down or speeds up between rounds (a shared VM) moves both; its median and range over the rounds
+are printed.
 
-    python tools/bench_recording.py [--scenario paper_test3] [--runs 5]
+    python tools/bench_recording.py [--scenario paper_test3] [--runs 9]
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from hair.scenario import load_scenario
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", default="paper_test3")
-    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--runs", type=int, default=9)
     args = parser.parse_args()
     sc = load_scenario(args.scenario)
     tmp = Path(tempfile.mkdtemp())
@@ -35,12 +38,15 @@ def main() -> None:
             s = run_scenario(sc, seed=0, **kwargs).summary
             walls[mode].append(s["wall_time_s"])
             sim = s["sim_time_s"]
-    base = statistics.median(walls["no recording"])
+    base = walls["no recording"]
     print(f"{args.scenario}: {sim:.2f} s simulated; median of {args.runs} alternating runs\n")
-    print("| mode | wall time | real-time factor | added wall time |\n| --- | --- | --- | --- |")
+    print("| mode | wall time | real-time factor | added wall time (median, range over the rounds) |\n"
+          "| --- | --- | --- | --- |")
     for mode, w in walls.items():
         m = statistics.median(w)
-        print(f"| {mode} | {m * 1e3:.0f} ms | {sim / m:.1f}x | {100 * (m - base) / base:+.0f}% |")
+        shares = [100 * (a - b) / b for a, b in zip(w, base)]
+        print(f"| {mode} | {m * 1e3:.0f} ms | {sim / m:.1f}x | {statistics.median(shares):+.0f}% "
+              f"({min(shares):+.0f}% to {max(shares):+.0f}%) |")
     size = {p.name: p.stat().st_size for p in tmp.glob("*.rrd")}
     print(f"\nrecording sizes: images off {size.get('a.rrd', 0) / 1e6:.1f} MB, images on {size.get('b.rrd', 0) / 1e6:.1f} MB")
 
