@@ -279,8 +279,8 @@ FIXATION_GRID = {"fixation_window": (0.1, 0.16, 0.25), "commit_fixation": (0.6, 
 
 def _gaze_tail(reaches, draws: list[dict], base: dict | None = None) -> None:
     """The ``hair`` preset (with ``base`` changed, e.g. from --start) with each of ``draws`` (parameter
-    changes; {} is the preset) on the gaze
-    reaches only, each printed with its wrong commits and the 95th to 99.5th percentiles of its lock
+    changes; {} is the preset) on the gaze reaches only, each printed with its wrong commits and the
+    95th to 99.5th percentiles of its lock
     fraction (the tail in which a suite's median lock falls: about half of a suite's reaches have gaze,
     and those without lock later than any of them), then the front: per number of wrong commits, the
     draw with the earliest 99th percentile among those with no more."""
@@ -366,13 +366,15 @@ def main() -> None:
     if args.dominance:
         FRONTIER.update(_frontier(reaches))
         print("best peer values to beat:", {k: round(v, 3) for k, v in FRONTIER.items()})
+    overrides = dict(kv.partition("=")[::2] for kv in args.start)
     if args.gaze_tail or args.fixation_grid:
-        draws = [{}] + [_gaze_space(rng) for _ in range(args.gaze_tail)]
         if args.fixation_grid:
             keys = list(FIXATION_GRID)
             draws = [{}, {"commit_fixation": None}] + [dict(zip(keys, values)) for values in
                                                        itertools.product(*FIXATION_GRID.values())]
-        _gaze_tail(reaches, draws, dict(kv.partition("=")[::2] for kv in args.start))
+        else:
+            draws = [{}] + [_gaze_space(rng) for _ in range(args.gaze_tail)]
+        _gaze_tail(reaches, draws, overrides)
         return
     results = {}
     if args.coordinate:
@@ -380,7 +382,7 @@ def main() -> None:
 
         from hair.estimation.params import resolve_params
 
-        start = dataclasses.asdict(resolve_params("hair", **dict(kv.partition("=")[::2] for kv in args.start)))
+        start = dataclasses.asdict(resolve_params("hair", **overrides))
         results["hair"] = _coordinate(reaches, args.coordinate, start, args.params)
     elif args.only in (None, "hair"):
         space = _around_hair if args.around else _hair_params

@@ -154,7 +154,7 @@ class GoalEstimator:
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
         # the gaze's recent speed (commit_fixation)
-        self._gaze_speed = GazeSpeed(self.params.fixation_window) if self.params.commit_fixation is not None else None
+        self._gaze_speed = GazeSpeed(self.params.fixation_window) if self.params.fixation_gate else None
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
         self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
 
@@ -367,7 +367,7 @@ class GoalEstimator:
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         p = self.params
         if (p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0
-                or p.commit_fixation is not None):
+                or p.fixation_gate):
             # Which samples update depends on the gaze, the dwell and the hand filter (and the state on the
             # gaze's recent speed): the online path decides.
             return [self.update(o) for o in obs]

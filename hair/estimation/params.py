@@ -169,6 +169,11 @@ class EstimatorParams:
     def transition(self) -> Transition:
         return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal, self.transpose_T)
 
+    @property
+    def fixation_gate(self) -> bool:
+        """Whether ``commit_fixation`` applies: it lowers a commitment threshold, so it needs ``commit``."""
+        return self.commit is not None and self.commit_fixation is not None
+
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in dataclasses.fields(cls))
