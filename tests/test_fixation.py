@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from hair.estimation.fixation import GazeSpeed
+from hair.estimation.fixation import GazeMotion
 
 
 def _turning(omega: float, rate: float, duration: float, scale: float = 1.0):
@@ -14,7 +14,7 @@ def _turning(omega: float, rate: float, duration: float, scale: float = 1.0):
 
 @pytest.mark.parametrize("rate", [20, 60, 90])
 def test_the_speed_of_a_turning_gaze_is_its_angular_rate(rate):
-    speed = GazeSpeed(0.16)
+    speed = GazeMotion(0.16)
     for t, g in _turning(1.5, rate, 0.5):
         speed.push(t, g)
     # The slope of a unit vector turning at omega has length omega (less a chord's worth over 0.16 s).
@@ -22,7 +22,7 @@ def test_the_speed_of_a_turning_gaze_is_its_angular_rate(rate):
 
 
 def test_a_resting_gaze_has_no_speed_and_the_length_of_the_gaze_vector_does_not_matter():
-    rest, scaled = GazeSpeed(0.16), GazeSpeed(0.16)
+    rest, scaled = GazeMotion(0.16), GazeMotion(0.16)
     for k in range(10):
         rest.push(k / 60, (0.0, 1.0, 0.0))
     assert rest.speed() == pytest.approx(0.0, abs=1e-12)
@@ -33,7 +33,7 @@ def test_a_resting_gaze_has_no_speed_and_the_length_of_the_gaze_vector_does_not_
 
 
 def test_too_few_samples_in_the_window_is_no_speed_at_all():
-    speed = GazeSpeed(0.1)
+    speed = GazeMotion(0.1)
     assert speed.speed() == math.inf
     speed.push(0.0, (1.0, 0.0, 0.0))
     assert speed.speed() == math.inf
@@ -44,3 +44,18 @@ def test_too_few_samples_in_the_window_is_no_speed_at_all():
     assert speed.speed() == math.inf
     speed.push(1.0, (1.0, 0.0, 0.0))
     assert speed.speed() == math.inf
+
+
+def test_a_turning_gaze_is_extrapolated_along_its_turn():
+    motion = GazeMotion(0.16)
+    samples = _turning(1.5, 60, 0.5)
+    for t, g in samples:
+        motion.push(t, g)
+    t_last = samples[-1][0]
+    # 0.1 s ahead at 1.5 rad/s: 0.15 rad further round (the chord's shortening is a second-order term).
+    ahead = motion.ahead(0.1)
+    angle = math.atan2(ahead[1], ahead[0])
+    assert angle == pytest.approx(1.5 * t_last + 0.15, abs=0.01)
+    assert math.hypot(*ahead) == pytest.approx(1.0)
+    assert motion.ahead(0.0) == pytest.approx(samples[-1][1])
+    assert GazeMotion(0.16).ahead(0.1) is None  # no samples, no velocity

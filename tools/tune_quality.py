@@ -272,15 +272,15 @@ def _gaze_space(rng) -> dict:
             "unknown_margin": round(float(rng.uniform(1.5, 4.5)), 3)}
 
 
-FIXATION_GRID = {"fixation_window": (0.1, 0.16, 0.25), "commit_fixation": (0.6, 0.65, 0.7),
-                 "fixation_speed": (0.4, 0.6, 0.8)}
+FIXATION_GRID = {"fixation_window": (0.1, 0.16), "fixation_lead": (0.0, 0.03, 0.05, 0.08),
+                 "commit_fixation": (0.55, 0.6, 0.65)}
 """--fixation-grid's candidates: every combination, on the gaze reaches."""
 
 
 def _gaze_tail(reaches, draws: list[dict], base: dict | None = None) -> None:
     """The ``hair`` preset (with ``base`` changed, e.g. from --start) with each of ``draws`` (parameter
     changes; {} is the preset) on the gaze reaches only, each printed with its wrong commits and the
-    95th to 99.5th percentiles of its lock
+    number that lock late (after the hand sets off) and the 95th to 99.5th percentiles of its lock
     fraction (the tail in which a suite's median lock falls: about half of a suite's reaches have gaze,
     and those without lock later than any of them), then the front: per number of wrong commits, the
     draw with the earliest 99th percentile among those with no more."""
@@ -294,7 +294,8 @@ def _gaze_tail(reaches, draws: list[dict], base: dict | None = None) -> None:
         accurate = all(r["final_correct"] for r in rows)
         q = np.quantile(lock, [0.95, 0.97, 0.99, 0.995])
         results.append((wrong, float(q[2]), accurate, params))
-        print(f"  {'preset' if not params else f'draw {k}'}: wrong {wrong}, lock p95/p97/p99/p99.5 "
+        print(f"  {'preset' if not params else f'draw {k}'}: wrong {wrong}, late {int((lock > 0).sum())}, "
+              "lock p95/p97/p99/p99.5 "
               + "/".join(f"{x:.3f}" for x in q) + ("" if accurate else ", not all final-correct") + f"  {params}",
               flush=True)
     print("front (at most this many wrong commits: earliest 99th percentile):")

@@ -18,7 +18,7 @@ from hair.estimation.emission import (
     log_list,
     window_means,
 )
-from hair.estimation.fixation import GazeSpeed
+from hair.estimation.fixation import GazeMotion
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams, resolve_params
 from hair.estimation.validation import (
@@ -97,6 +97,7 @@ class GoalEstimator:
         self._labels = (*self._ids, UNKNOWN, IRRATIONAL)
         self._positions = np.array([goal.position for goal in self._goals], dtype=float).reshape(-1, 3)
         self._points = [tuple(p) for p in self._positions.tolist()]
+        self._heading = None  # an index into the old goal order means nothing now
 
     def _change_goals(self, goals: tuple[Goal, ...], keep: list[int], added: int) -> None:
         self._goals = goals
@@ -153,8 +154,9 @@ class GoalEstimator:
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
-        # the gaze's recent speed (commit_fixation)
-        self._gaze_speed = GazeSpeed(self.params.fixation_window) if self.params.fixation_gate else None
+        # the gaze's recent motion, and the goal it is heading for (commit_fixation)
+        self._gaze_motion = GazeMotion(self.params.fixation_window) if self.params.fixation_gate else None
+        self._heading: int | None = None
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
         self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
 
@@ -171,8 +173,7 @@ class GoalEstimator:
             k = max(range(g), key=probs.__getitem__)
             if probs[k] >= commit:
                 return k
-            if (gaze and self._gaze_speed is not None and probs[k] >= p.commit_fixation
-                    and self._gaze_speed.speed() <= p.fixation_speed):
+            if gaze and p.fixation_gate and probs[k] >= p.commit_fixation and self._heading == k:
                 return k
         return g if probs[g] >= probs[g + 1] else g + 1
 
@@ -249,8 +250,8 @@ class GoalEstimator:
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
         kappa_gaze, gaze = self._gaze_input(obs)
-        if self._gaze_speed is not None:
-            self._gaze_speed.push(obs.t, gaze)
+        if self._gaze_motion is not None:
+            self._heading = self._heading_goal(obs, gaze)
         moved = False
         hand = None
         dt = 0.0
@@ -292,6 +293,18 @@ class GoalEstimator:
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
+
+    def _heading_goal(self, obs: Observation, gaze: tuple[float, float, float] | None) -> int | None:
+        """The goal the gaze is heading for: nearest (by angle from the head) to the gaze extrapolated
+        ``fixation_lead`` ahead; None without gaze, head, goals or a velocity."""
+        motion = self._gaze_motion
+        motion.push(obs.t, gaze)
+        ahead = motion.ahead(self.params.fixation_lead) if (gaze is not None and obs.head is not None) else None
+        if ahead is None or not self._points:
+            return None
+        s = gaze_validation_one(tuple(obs.head.tolist()), ahead, self._points)
+        k = max(range(len(s)), key=s.__getitem__)
+        return k if s[k] > 0.0 else None
 
     def _gaze_input(self, obs: Observation) -> tuple[float, tuple[float, float, float] | None]:
         """The gaze weight kappa_gaze for this sample (scaled by its time step under ``gaze_dt``) and the
