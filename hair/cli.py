@@ -459,8 +459,11 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
             verdict_rows += [{"estimator": "hair", "against": other, "measure": k, "hair": mine[k], "other": theirs[k],
                               "verdict": v, "interval_low": intervals[k][0], "interval_high": intervals[k][1],
                               "significant": sure[k]} for k, v in verdicts.items()]
-            worse = [k for k, v in verdicts.items() if v != "better"]
-            tail = "better on all three" if not worse else "not better on " + ", ".join(
+            worse = [k for k, v in verdicts.items() if v not in ("better", "best")]
+            at_best = [k for k, v in verdicts.items() if v == "best"]
+            tail = ("better on all three" if not at_best else "better on " + ", ".join(
+                k for k in verdicts if k not in at_best) + ", and as good as can be on " + ", ".join(
+                f"{k} ({mine[k]:.3f} each)" for k in at_best)) if not worse else "not better on " + ", ".join(
                 f"{k} ({verdicts[k]}: {mine[k]:.3f} vs {theirs[k]:.3f}, difference 95% "
                 f"interval [{intervals[k][0]:+.3f}, {intervals[k][1]:+.3f}]: {'significant' if sure[k] else 'within noise'})"
                 for k in worse)

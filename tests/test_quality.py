@@ -88,13 +88,18 @@ def test_head_to_head_compares_against_each_best_threshold():
                 "median_lock_fraction": lock, "wrong_commits": wrong}
 
     summary = [row("hair", 0.99, 0.2, 0.01), row("peer@0.5", 0.9, 0.1, 0.3), row("peer@0.9", 0.5, 0.5, 0.0),
-               row("other", 0.5, 0.2, 0.02)]
+               row("other", 0.5, 0.2, 0.02), row("clean", 0.6, 1.0, 0.01)]
     verdicts = head_to_head(summary)
     # peer's best threshold by the tuning score is 0.9 (0.5 - 0.5 - 0 beats 0.9 - 0.1 - 1.2).
     assert verdicts == {
         "peer@0.9": {"final_accuracy": "better", "median_lock_fraction": "better", "wrong_commits": "worse"},
         "other": {"final_accuracy": "better", "median_lock_fraction": "tie", "wrong_commits": "better"},
+        "clean": {"final_accuracy": "better", "median_lock_fraction": "better", "wrong_commits": "tie"},
     }
+    # A tie at a measure's best possible value (no wrong commit for either) is "best": nothing beats it.
+    summary[0] = row("hair", 0.99, 0.2, 0.0)
+    assert head_to_head(summary)["peer@0.9"]["wrong_commits"] == "best"
+    assert head_to_head(summary)["clean"]["wrong_commits"] == "better"
     with pytest.raises(UnknownNameError, match="no estimator 'oracle'"):
         head_to_head(summary, name="oracle")
 

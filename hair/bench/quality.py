@@ -295,11 +295,15 @@ def best_threshold(summary: Sequence[dict[str, Any]], key: Callable[[dict], floa
 
 MEASURES = (("final_accuracy", 1.0), ("median_lock_fraction", -1.0), ("wrong_commits", -1.0))
 """The three measures and their sense (+1: higher is better)."""
+IDEAL = {"final_accuracy": 1.0, "median_lock_fraction": 0.0, "wrong_commits": 0.0}
+"""Each measure's best possible value: two estimators tied there cannot be told apart by any estimator."""
 
 
 def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: int = 3) -> dict[str, dict[str, str]]:
     """``name`` against every other estimator at its best threshold (overall rows): per opponent and
-    measure, "better", "tie" or "worse" (compared at ``digits`` decimals, as the table prints them)."""
+    measure, "better", "tie", "worse" (compared at ``digits`` decimals, as the table prints them), or
+    "best" for a tie at the measure's best possible value (:data:`IDEAL`, e.g. no wrong commit for
+    either): nothing can be better there."""
     overall = [r for r in summary if r["group"] == "all"]
     best = best_threshold(overall)
     if name not in best:
@@ -312,7 +316,10 @@ def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: 
         verdicts = {}
         for key, sense in MEASURES:
             diff = sense * (round(mine[key], digits) - round(row[key], digits))
-            verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
+            if diff == 0 and round(mine[key], digits) == IDEAL[key]:
+                verdicts[key] = "best"
+            else:
+                verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
         out[row["estimator"]] = verdicts
     return out
 
