@@ -349,11 +349,23 @@ def _gaze_at(goals, target, times, turn=0.0):
 def test_commit_fixation_names_the_goal_a_resting_gaze_is_on_sooner(goals):
     trace = _gaze_at(goals, goals[1].position, np.arange(1, 60) / 60)
     first = lambda es: next((k for k, e in enumerate(es) if e.state == "cube"), len(es))
-    plain = _GoalEstimator(goals, commit_fixation=None).run(trace)
-    fixed = _GoalEstimator(goals, commit_fixation=0.6).run(trace)
+    plain = _GoalEstimator(goals, commit_heading=None, commit_fixation=None).run(trace)
+    fixed = _GoalEstimator(goals, commit_heading=None, commit_fixation=0.6).run(trace)
     assert first(fixed) < first(plain) < len(trace)
     # It is a reading of the same belief: the probabilities do not change.
     np.testing.assert_array_equal([e.probs for e in fixed], [e.probs for e in plain])
+    # The gaze must be at rest: a gaze still turning faster than fixation_speed commits as before.
+    assert [e.state for e in _GoalEstimator(goals, commit_heading=None, commit_fixation=0.6, fixation_speed=1e-9).run(
+        _gaze_at(goals, goals[1].position, np.arange(1, 60) / 60, turn=1e-3))] == [e.state for e in plain]
+
+
+def test_a_sweeping_gaze_is_not_a_fixation(goals):
+    # The gaze sweeps across all three goals at 1.5 rad/s: the gate never opens.
+    trace = _gaze_at(goals, goals[0].position, np.arange(1, 60) / 60, turn=-1.5)
+    plain = [e.state for e in _GoalEstimator(goals, commit_heading=None, commit_fixation=None).run(trace)]
+    assert [e.state for e in _GoalEstimator(goals, commit_heading=None, commit_fixation=0.3).run(trace)] == plain
+    # (a gate that let any speed through would name goals the sweep passes)
+    assert [e.state for e in _GoalEstimator(goals, commit_heading=None, commit_fixation=0.3, fixation_speed=100.0).run(trace)] != plain
 
 
 def test_a_sweeping_gaze_does_not_hold_the_goals_it_heads_past(goals):
@@ -361,9 +373,9 @@ def test_a_sweeping_gaze_does_not_hold_the_goals_it_heads_past(goals):
     # goal it passes no later than the plain threshold does (and heads for the next sooner)...
     trace = _gaze_at(goals, goals[0].position, np.arange(1, 60) / 60, turn=-1.5)
     last = lambda states, goal: max(k for k, s in enumerate(states) if s == goal)
-    plain = [e.state for e in _GoalEstimator(goals, commit_fixation=None).run(trace)]
-    ahead = [e.state for e in _GoalEstimator(goals, commit_fixation=0.3, fixation_lead=0.5).run(trace)]
-    now = [e.state for e in _GoalEstimator(goals, commit_fixation=0.3, fixation_lead=0.0).run(trace)]
+    plain = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=None).run(trace)]
+    ahead = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.5).run(trace)]
+    now = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.0).run(trace)]
     for goal in ("cylinder", "cube"):
         assert last(ahead, goal) <= last(plain, goal)
         # ...while read where it points now (no lead), the lower threshold holds a goal it is leaving.
@@ -372,7 +384,7 @@ def test_a_sweeping_gaze_does_not_hold_the_goals_it_heads_past(goals):
 
 def test_the_gate_names_only_the_goal_the_gaze_heads_for(goals):
     # The gaze rests on the cube: a belief whose top goal is another never passes the lower threshold.
-    est = _GoalEstimator(goals, commit_fixation=0.01)
+    est = _GoalEstimator(goals, commit_fixation=None, commit_heading=0.01)
     for o in _gaze_at(goals, goals[1].position, np.arange(1, 20) / 60):
         est.update(o)
     assert est._heading == 1
@@ -385,7 +397,9 @@ def test_the_gate_names_only_the_goal_the_gaze_heads_for(goals):
 
 @pytest.mark.parametrize("field, value, message", [
     ("commit_fixation", 1.5, "commit_fixation must be None or a probability in (0, 1], got 1.5"),
+    ("commit_heading", 0.0, "commit_heading must be None or a probability in (0, 1], got 0.0"),
     ("fixation_window", 0.0, "fixation_window must be a finite number > 0 [s], got 0.0"),
+    ("fixation_speed", float("nan"), "fixation_speed must be a finite number > 0 [rad/s], got nan"),
     ("fixation_lead", float("nan"), "fixation_lead must be a finite number >= 0 [s], got nan"),
     ("fixation_lead", -0.1, "fixation_lead must be a finite number >= 0 [s], got -0.1"),
 ])
@@ -395,7 +409,7 @@ def test_bad_fixation_parameters_are_named(goals, field, value, message):
     # Without a commitment threshold (the MAP state) it has nothing to lower, and changes nothing.
     trace = _gaze_at(goals, goals[1].position, np.arange(1, 30) / 60)
     assert ([e.state for e in _GoalEstimator(goals, commit=None).run(trace)]
-            == [e.state for e in _GoalEstimator(goals, commit=None, commit_fixation=None).run(trace)])
+            == [e.state for e in _GoalEstimator(goals, commit=None, commit_fixation=None, commit_heading=None).run(trace)])
 
 
 # -- the authors' Unity code, as explicit options ---------------------------------------------------

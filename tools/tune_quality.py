@@ -272,9 +272,10 @@ def _gaze_space(rng) -> dict:
             "unknown_margin": round(float(rng.uniform(1.5, 4.5)), 3)}
 
 
-FIXATION_GRID = {"fixation_window": (0.1, 0.16), "fixation_lead": (0.0, 0.03, 0.05, 0.08),
-                 "commit_fixation": (0.55, 0.6, 0.65)}
-"""--fixation-grid's candidates: every combination, on the gaze reaches."""
+FIXATION_GRID = {"commit_heading": (0.55, 0.6, 0.65), "fixation_lead": (0.0, 0.03, 0.05, 0.08)}
+"""--fixation-grid's candidates for the heading gate (the rest gate as in the preset; it came from the grid
+window (0.1, 0.16, 0.25) s x commit_fixation (0.6, 0.65, 0.7) x speed (0.4, 0.6, 0.8) rad/s before the
+heading gate existed): every combination, on the gaze reaches."""
 
 
 def _gaze_tail(reaches, draws: list[dict], base: dict | None = None) -> None:
@@ -371,7 +372,8 @@ def main() -> None:
     if args.gaze_tail or args.fixation_grid:
         if args.fixation_grid:
             keys = list(FIXATION_GRID)
-            draws = [{}, {"commit_fixation": None}] + [dict(zip(keys, values)) for values in
+            draws = [{}, {"commit_heading": None}, {"commit_fixation": None}, {"commit_fixation": None, "commit_heading": None}] + [
+                dict(zip(keys, values)) for values in
                                                        itertools.product(*FIXATION_GRID.values())]
         else:
             draws = [{}] + [_gaze_space(rng) for _ in range(args.gaze_tail)]

@@ -154,8 +154,10 @@ class GoalEstimator:
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
-        # the gaze's recent motion, and the goal it is heading for (commit_fixation)
+        # the gaze's recent motion: whether it rests, and the goal it is heading for (commit_fixation,
+        # commit_heading)
         self._gaze_motion = GazeMotion(self.params.fixation_window) if self.params.fixation_gate else None
+        self._resting = False
         self._heading: int | None = None
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
         self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
@@ -163,7 +165,7 @@ class GoalEstimator:
     def _state_index(self, probs: Sequence[float], map_index: int, gaze: bool = True) -> int:
         """The reported state: the MAP state, or under ``commit`` the top goal once it is probable enough
         (``commit_no_gaze`` instead for a sample without gaze, whose evidence is weaker;
-        ``commit_fixation`` for one whose gaze is at rest)."""
+        ``commit_fixation`` for one whose gaze is at rest, ``commit_heading`` for the goal it heads for)."""
         p = self.params
         commit = p.commit if (gaze or p.commit_no_gaze is None) else p.commit_no_gaze
         if commit is None:
@@ -173,7 +175,9 @@ class GoalEstimator:
             k = max(range(g), key=probs.__getitem__)
             if probs[k] >= commit:
                 return k
-            if gaze and p.fixation_gate and probs[k] >= p.commit_fixation and self._heading == k:
+            if gaze and p.fixation_gate and (
+                    (p.commit_fixation is not None and probs[k] >= p.commit_fixation and self._resting)
+                    or (p.commit_heading is not None and probs[k] >= p.commit_heading and self._heading == k)):
                 return k
         return g if probs[g] >= probs[g + 1] else g + 1
 
@@ -251,7 +255,7 @@ class GoalEstimator:
         p = self.params
         kappa_gaze, gaze = self._gaze_input(obs)
         if self._gaze_motion is not None:
-            self._heading = self._heading_goal(obs, gaze)
+            self._follow_gaze(obs, gaze)
         moved = False
         hand = None
         dt = 0.0
@@ -294,17 +298,21 @@ class GoalEstimator:
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
 
-    def _heading_goal(self, obs: Observation, gaze: tuple[float, float, float] | None) -> int | None:
-        """The goal the gaze is heading for: nearest (by angle from the head) to the gaze extrapolated
-        ``fixation_lead`` ahead; None without gaze, head, goals or a velocity."""
-        motion = self._gaze_motion
+    def _follow_gaze(self, obs: Observation, gaze: tuple[float, float, float] | None) -> None:
+        """Update the gaze's motion with this sample: whether it rests (slower than ``fixation_speed``) and
+        the goal it is heading for (nearest, by angle from the head, to the gaze extrapolated
+        ``fixation_lead`` ahead; None without gaze, head, goals or a velocity)."""
+        p, motion = self.params, self._gaze_motion
         motion.push(obs.t, gaze)
-        ahead = motion.ahead(self.params.fixation_lead) if (gaze is not None and obs.head is not None) else None
-        if ahead is None or not self._points:
-            return None
-        s = gaze_validation_one(tuple(obs.head.tolist()), ahead, self._points)
-        k = max(range(len(s)), key=s.__getitem__)
-        return k if s[k] > 0.0 else None
+        self._resting = p.commit_fixation is not None and motion.speed() <= p.fixation_speed
+        self._heading = None
+        if p.commit_heading is None or gaze is None or obs.head is None or not self._points:
+            return
+        ahead = motion.ahead(p.fixation_lead)
+        if ahead is not None:
+            s = gaze_validation_one(tuple(obs.head.tolist()), ahead, self._points)
+            k = max(range(len(s)), key=s.__getitem__)
+            self._heading = k if s[k] > 0.0 else None
 
     def _gaze_input(self, obs: Observation) -> tuple[float, tuple[float, float, float] | None]:
         """The gaze weight kappa_gaze for this sample (scaled by its time step under ``gaze_dt``) and the

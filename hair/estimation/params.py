@@ -22,7 +22,7 @@ __all__ = ["PRESETS", "Decoder", "EstimatorParams", "resolve_params"]
 Decoder = Literal["viterbi", "forward"]
 
 
-_COMMITS = ("commit", "commit_no_gaze", "commit_fixation")
+_COMMITS = ("commit", "commit_no_gaze", "commit_fixation", "commit_heading")
 """The commitment thresholds: each None (off) or a probability."""
 
 
@@ -68,13 +68,17 @@ class EstimatorParams:
             probable goal once its probability reaches ``commit``, else the likelier of unknown and
             irrational.
         commit_no_gaze: The ``commit`` threshold for samples without gaze (None: ``commit``).
-        commit_fixation: A lower ``commit`` threshold for samples whose gaze is heading for the top goal
-            (None: off): the top goal is named once its probability reaches it while the gaze,
-            extrapolated ``fixation_lead`` [s] ahead at its angular velocity over the last
-            ``fixation_window`` [s] (:class:`~hair.estimation.fixation.GazeMotion`), points nearer that goal
-            than any other. A head coming to rest on a goal names it sooner; one sweeping past a neighbour
-            is heading beyond it, so the neighbour needs the full ``commit``. Without ``commit`` (the MAP
-            state) it has no effect.
+        commit_fixation: A lower ``commit`` threshold for samples whose gaze is at rest (None: off): the top
+            goal is named once its probability reaches it while the gaze turns slower than
+            ``fixation_speed`` [rad/s], measured over the last ``fixation_window`` [s]
+            (:class:`~hair.estimation.fixation.GazeMotion`). A head that has come to rest on a goal names
+            it sooner; one sweeping past a neighbour is moving, so the neighbour needs the full ``commit``.
+        commit_heading: A lower ``commit`` threshold for the goal the gaze is heading for (None: off): the
+            top goal is named once its probability reaches it while the gaze, extrapolated
+            ``fixation_lead`` [s] ahead at its angular velocity over the last ``fixation_window``, points
+            nearer that goal than any other. A head turn decelerates onto its target, so this names the
+            target while the head is still arriving; a head sweeping past a neighbour is heading beyond it.
+            Neither lower threshold has an effect without ``commit`` (the MAP state).
         phi_mode: ``"max"``: φ is the max over goals of the window means (the paper); ``"mean"``: their
             mean over goals (the authors' Unity code, with phi_threshold 0.2).
         transpose_T: Use T transposed, as the Unity code does (see :class:`Transition`).
@@ -109,6 +113,8 @@ class EstimatorParams:
     commit_no_gaze: float | None = None
     commit_fixation: float | None = None
     fixation_window: float = 0.16
+    fixation_speed: float = 0.6
+    commit_heading: float | None = None
     fixation_lead: float = 0.05
     phi_mode: Literal["max", "mean"] = "max"
     transpose_T: bool = False
@@ -151,11 +157,12 @@ class EstimatorParams:
             value = getattr(self, name)
             if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
                 raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
-        for name, low in (("fixation_window", "> 0"), ("fixation_lead", ">= 0")):
+        for name, low in (("fixation_window", "> 0"), ("fixation_speed", "> 0"), ("fixation_lead", ">= 0")):
             value = getattr(self, name)
             if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
                     or value < 0 or (value == 0 and low == "> 0")):
-                raise InvalidInputError(f"{name} must be a finite number {low} [s], got {value!r}")
+                unit = "rad/s" if name == "fixation_speed" else "s"
+                raise InvalidInputError(f"{name} must be a finite number {low} [{unit}], got {value!r}")
         if self.decoder not in ("viterbi", "forward"):
             raise InvalidInputError(f"decoder must be 'viterbi' or 'forward', got {self.decoder!r}")
         if not isinstance(self.min_step, (int, float)) or not math.isfinite(self.min_step) or self.min_step < 0:
@@ -173,8 +180,9 @@ class EstimatorParams:
 
     @property
     def fixation_gate(self) -> bool:
-        """Whether ``commit_fixation`` applies: it lowers a commitment threshold, so it needs ``commit``."""
-        return self.commit is not None and self.commit_fixation is not None
+        """Whether ``commit_fixation`` or ``commit_heading`` applies: each lowers a commitment threshold,
+        so it needs ``commit``."""
+        return self.commit is not None and (self.commit_fixation is not None or self.commit_heading is not None)
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
@@ -186,7 +194,7 @@ HAIR = EstimatorParams(
     kappa=3.5793, kappa_gaze=191.3329, unknown_margin=2.8613, kappa_near=0.9201, near_m=0.0344, min_step=0.052,
     alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.935, m=10, unknown_floor=8.0467, dwell=13.5463,
     hand_tau=0.0312, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
-    commit_fixation=0.6, fixation_window=0.16, fixation_lead=0.05,
+    commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
 changes from ``paper`` and why:
@@ -210,15 +218,15 @@ changes from ``paper`` and why:
   goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
   irrational; ``commit_no_gaze`` was retuned alone on the tuning halves of eight suites (``--coordinate 3
   --params commit_no_gaze``), where four halves had too few hand-only wrong commits to see it;
-- ``commit_fixation`` 0.6 for the goal the gaze is heading for: the gaze extrapolated 50 ms ahead at its
-  angular velocity (the least-squares slope over the last 0.16 s) points nearer that goal than any other.
-  A head turn decelerates onto its target, so the extrapolated gaze lies on the target while the head
-  is still arriving, and past a neighbour the head sweeps over, which needs the full 0.825. The
-  commitment threshold alone could not be lowered (the sweeps commit wrongly); a gate on a gaze at rest
-  (turning slower than 0.6 rad/s, the preset before) opened only once the head had stopped: on the
-  tuning halves of eight suites, the heading gate leaves 154 of 2,404 gaze reaches locking after the
-  hand sets off, the rest-gate 225 and no gate 252, each with 3 wrong commits
-  (``tools/tune_quality.py --fixation-grid --suite-seeds 0-7``);
+- ``commit_fixation`` 0.65 while the gaze turns slower than 0.6 rad/s over the last 0.16 s, and
+  ``commit_heading`` 0.6 for the goal the gaze is heading for (extrapolated 50 ms ahead at that
+  velocity, it points nearer that goal than any other): a head that has come to rest on a goal, or is
+  decelerating onto it, names it sooner, while a head sweeping past a neighbour is still turning and
+  heading beyond it, so the neighbour needs the full 0.825. The commitment threshold alone could not be
+  lowered (the sweeps commit wrongly). On the gaze reaches of eight tuning halves (2,404), 137 lock after
+  the hand sets off with both gates, 225 with the rest gate alone, 154 with the heading gate alone and
+  252 with neither, each with 3 wrong commits (``tools/tune_quality.py --fixation-grid --suite-seeds
+  0-7``);
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
   worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
