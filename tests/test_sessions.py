@@ -66,8 +66,10 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
                  "--out", str(tmp_path), "--quiet"]) == 0
     printed = capsys.readouterr().out
     assert "3 reaches of 1 session(s)" in printed and "by session" in printed
-    # The head-to-head says which differences three reaches can tell from chance (none of the ties).
-    assert "vs paper" in printed and "paired-bootstrap" in printed and "within noise" in printed
+    # The head-to-head says which differences three reaches can tell from chance: none (no verdict starred).
+    lines = [line for line in printed.splitlines() if line.strip().startswith("vs ")]
+    assert any(line.strip().startswith("vs paper") for line in lines) and "paired-bootstrap" in printed
+    assert all("*" not in line.split("->")[0] for line in lines)
     with open(tmp_path / "quality_sessions_verdicts.csv") as fh:
         verdicts = list(csv.DictReader(fh))
     assert {(v["against"], v["measure"]) for v in verdicts} >= {("paper", "final_accuracy"), ("paper", "wrong_commits")}
