@@ -302,8 +302,8 @@ IDEAL = {"final_accuracy": 1.0, "median_lock_fraction": 0.0, "wrong_commits": 0.
 def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: int = 3) -> dict[str, dict[str, str]]:
     """``name`` against every other estimator at its best threshold (overall rows): per opponent and
     measure, "better", "tie", "worse" (compared at ``digits`` decimals, as the table prints them), or
-    "best" for a tie at the measure's best possible value (:data:`IDEAL`, e.g. no wrong commit for
-    either): nothing can be better there."""
+    "best" when both hold the measure's best possible value exactly (:data:`IDEAL`, e.g. no wrong commit
+    for either): nothing can be better there."""
     overall = [r for r in summary if r["group"] == "all"]
     best = best_threshold(overall)
     if name not in best:
@@ -316,7 +316,7 @@ def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: 
         verdicts = {}
         for key, sense in MEASURES:
             diff = sense * (round(mine[key], digits) - round(row[key], digits))
-            if diff == 0 and round(mine[key], digits) == IDEAL[key]:
+            if mine[key] == row[key] == IDEAL[key]:  # exactly, not as printed: 1 wrong in 2,413 is not none
                 verdicts[key] = "best"
             else:
                 verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
