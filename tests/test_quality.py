@@ -100,8 +100,8 @@ def test_head_to_head_compares_against_each_best_threshold():
     summary[0] = row("hair", 0.99, 0.2, 0.0)
     assert head_to_head(summary)["peer@0.9"]["wrong_commits"] == "best"
     assert head_to_head(summary)["clean"]["wrong_commits"] == "better"
-    # Exactly, not as printed: one wrong commit in 2,000 reaches prints as 0.000 but is a tie, not "best".
-    summary[0] = row("hair", 0.99, 0.2, 0.0005)
+    # Exactly, not as printed: one wrong commit in 2,500 reaches prints as 0.000 but is a tie, not "best".
+    summary[0] = row("hair", 0.99, 0.2, 0.0004)
     assert head_to_head(summary)["peer@0.9"]["wrong_commits"] == "tie"
     with pytest.raises(UnknownNameError, match="no estimator 'oracle'"):
         head_to_head(summary, name="oracle")
