@@ -66,6 +66,11 @@ def main() -> None:
     same = sum(all(a[k] == b[k] for k in keys) for a, b in zip(one, two))
     print(f"\nreaches scored exactly as the one-hand original (final estimate, lock fraction, wrong commit): "
           f"{same} of {len(one)}")
+    for k, (a, b) in enumerate(zip(one, two)):
+        if any(a[key] != b[key] for key in keys):
+            print(f"  reach {k} ({'left' if lefts[k] else 'right'} hand): one hand {a['final']} lock {a['lock_fraction']:.2f}"
+                  f"{' wrong' * a['wrong_commit']}, two hands {b['final']} lock {b['lock_fraction']:.2f}"
+                  f"{' wrong' * b['wrong_commit']}")
     times = _update_times(suite[0].goals)
     print(f"update, median of 5,000: GoalEstimator {times[0]:.1f} us, TwoHandEstimator {times[1]:.1f} us "
           f"({times[1] / times[0]:.1f}x)")

@@ -28,6 +28,8 @@ class GazeMotion:
     def __init__(self, window: float) -> None:
         self.window = window
         self._samples: deque[tuple[float, float, float, float]] = deque()
+        self._velocity: Vector | None = None
+        self._fresh = False  # whether _velocity is that of the samples now in the window
 
     def push(self, t: float, gaze: Vector | None) -> None:
         """Record the sample at time ``t`` (None: no gaze, only the window moves on)."""
@@ -37,19 +39,38 @@ class GazeMotion:
         if gaze is not None:
             n = math.hypot(*gaze)
             samples.append((t, gaze[0] / n, gaze[1] / n, gaze[2] / n))
+        self._fresh = False
 
     def velocity(self) -> Vector | None:
         """The slope of the unit gaze vector [1/s] (its length is the angular speed in rad/s); None with
-        fewer than two samples in the window (e.g. right after the gaze was lost)."""
+        fewer than two samples in the window (e.g. right after the gaze was lost). Computed once per sample."""
+        if not self._fresh:
+            self._velocity, self._fresh = self._slope(), True
+        return self._velocity
+
+    def _slope(self) -> Vector | None:
+        """The least-squares slope, in one pass (times taken from the newest sample's, so they stay small)."""
         samples = self._samples
         n = len(samples)
         if n < 2:
             return None
-        t0 = sum(s[0] for s in samples) / n
-        var = sum((s[0] - t0) ** 2 for s in samples)
+        t_ref = samples[-1][0]
+        st = stt = sx = sy = sz = stx = sty = stz = 0.0
+        for t, x, y, z in samples:
+            d = t - t_ref
+            st += d
+            stt += d * d
+            sx += x
+            sy += y
+            sz += z
+            stx += d * x
+            sty += d * y
+            stz += d * z
+        mean = st / n
+        var = stt - mean * st
         if var <= 0.0:
             return None
-        return tuple(sum((s[0] - t0) * s[k] for s in samples) / var for k in (1, 2, 3))  # type: ignore[return-value]
+        return (stx - mean * sx) / var, (sty - mean * sy) / var, (stz - mean * sz) / var
 
     def speed(self) -> float:
         """The angular speed [rad/s]; inf without a velocity."""
