@@ -59,6 +59,9 @@ def main() -> None:
     # passes, so that another process on this 2-core machine does not pass for a trend.
     medians: dict[str, float] = {}
     for validation in ("circle", "sphere"):
+        # A throwaway estimator first: Python specialises the update's code over its first calls, and
+        # that warm-up belongs to the interpreter, not to the run length of a fresh estimator.
+        _update_times(GoalEstimator(goals3, preset="paper", validation=validation), obs[:2000])
         passes = [_update_times(GoalEstimator(goals3, preset="paper", validation=validation), obs) for _ in range(3)]
         med = {n: min(statistics.median(t[max(1, n - 1000) : n]) for t in passes) for n in (100, 10_000, 100_000)}
         for n, value in med.items():
