@@ -387,7 +387,7 @@ def test_the_gate_names_only_the_goal_the_gaze_heads_for(goals):
     est = _GoalEstimator(goals, commit_fixation=None, commit_heading=0.01)
     for o in _gaze_at(goals, goals[1].position, np.arange(1, 20) / 60):
         est.update(o)
-    assert est._heading == 1
+    assert est._heading_goal() == 1
     probs = np.zeros(len(goals) + 2)
     probs[0], probs[-2] = 0.5, 0.5
     assert est._state_index(probs, 0) == len(goals)  # unknown, not goals[0]

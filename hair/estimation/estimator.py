@@ -97,7 +97,6 @@ class GoalEstimator:
         self._labels = (*self._ids, UNKNOWN, IRRATIONAL)
         self._positions = np.array([goal.position for goal in self._goals], dtype=float).reshape(-1, 3)
         self._points = [tuple(p) for p in self._positions.tolist()]
-        self._heading = None  # an index into the old goal order means nothing now
 
     def _change_goals(self, goals: tuple[Goal, ...], keep: list[int], added: int) -> None:
         self._goals = goals
@@ -154,11 +153,9 @@ class GoalEstimator:
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
         self._counts = [0] * g  # updates each goal has in the window, capped at m - 1
-        # the gaze's recent motion: whether it rests, and the goal it is heading for (commit_fixation,
-        # commit_heading)
+        # the gaze's recent motion and the latest head position (commit_fixation, commit_heading)
         self._gaze_motion = GazeMotion(self.params.fixation_window) if self.params.fixation_gate else None
-        self._resting = False
-        self._heading: int | None = None
+        self._head: np.ndarray | None = None
         self._last = self._belief(0.0, False, np.full(g, np.nan), 0.0)
         self._recent: deque[str] = deque(maxlen=max(self.params.smooth, 1))
 
@@ -175,9 +172,10 @@ class GoalEstimator:
             k = max(range(g), key=probs.__getitem__)
             if probs[k] >= commit:
                 return k
+            # The gaze gates, read only for a top goal between their threshold and ``commit``.
             if gaze and p.fixation_gate and (
-                    (p.commit_fixation is not None and probs[k] >= p.commit_fixation and self._resting)
-                    or (p.commit_heading is not None and probs[k] >= p.commit_heading and self._heading == k)):
+                    (p.commit_fixation is not None and probs[k] >= p.commit_fixation and self._gaze_resting())
+                    or (p.commit_heading is not None and probs[k] >= p.commit_heading and self._heading_goal() == k)):
                 return k
         return g if probs[g] >= probs[g + 1] else g + 1
 
@@ -299,20 +297,25 @@ class GoalEstimator:
         return self._fold_one(obs, b, varr, phi)
 
     def _follow_gaze(self, obs: Observation, gaze: tuple[float, float, float] | None) -> None:
-        """Update the gaze's motion with this sample: whether it rests (slower than ``fixation_speed``) and
-        the goal it is heading for (nearest, by angle from the head, to the gaze extrapolated
-        ``fixation_lead`` ahead; None without gaze, head, goals or a velocity)."""
-        p, motion = self.params, self._gaze_motion
-        motion.push(obs.t, gaze)
-        self._resting = p.commit_fixation is not None and motion.speed() <= p.fixation_speed
-        self._heading = None
-        if p.commit_heading is None or gaze is None or obs.head is None or not self._points:
-            return
-        ahead = motion.ahead(p.fixation_lead)
-        if ahead is not None:
-            s = gaze_validation_one(tuple(obs.head.tolist()), ahead, self._points)
-            k = max(range(len(s)), key=s.__getitem__)
-            self._heading = k if s[k] > 0.0 else None
+        """Fold this sample into the gaze's motion, and keep the head position the heading is seen from."""
+        self._gaze_motion.push(obs.t, gaze)
+        self._head = obs.head
+
+    def _gaze_resting(self) -> bool:
+        """Whether the gaze turns slower than ``fixation_speed`` (commit_fixation)."""
+        return self._gaze_motion.speed() <= self.params.fixation_speed
+
+    def _heading_goal(self) -> int | None:
+        """The goal the gaze is heading for (commit_heading): nearest, by angle from the head, to the gaze
+        extrapolated ``fixation_lead`` ahead; None without head, goals or a velocity."""
+        if self._head is None or not self._points:
+            return None
+        ahead = self._gaze_motion.ahead(self.params.fixation_lead)
+        if ahead is None:
+            return None
+        s = gaze_validation_one(tuple(self._head.tolist()), ahead, self._points)
+        k = max(range(len(s)), key=s.__getitem__)
+        return k if s[k] > 0.0 else None
 
     def _gaze_input(self, obs: Observation) -> tuple[float, tuple[float, float, float] | None]:
         """The gaze weight kappa_gaze for this sample (scaled by its time step under ``gaze_dt``) and the
