@@ -461,12 +461,16 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
                               "significant": sure[k]} for k, v in verdicts.items()]
             worse = [k for k, v in verdicts.items() if v not in ("better", "best")]
             at_best = [k for k, v in verdicts.items() if v == "best"]
-            tail = ("better on all three" if not at_best else "better on " + ", ".join(
-                k for k in verdicts if k not in at_best) + ", and as good as can be on " + ", ".join(
-                f"{k} ({mine[k]:.3f} each)" for k in at_best)) if not worse else "not better on " + ", ".join(
-                f"{k} ({verdicts[k]}: {mine[k]:.3f} vs {theirs[k]:.3f}, difference 95% "
-                f"interval [{intervals[k][0]:+.3f}, {intervals[k][1]:+.3f}]: {'significant' if sure[k] else 'within noise'})"
-                for k in worse)
+            if worse:
+                tail = "not better on " + ", ".join(
+                    f"{k} ({verdicts[k]}: {mine[k]:.3f} vs {theirs[k]:.3f}, difference 95% interval "
+                    f"[{intervals[k][0]:+.3f}, {intervals[k][1]:+.3f}]: {'significant' if sure[k] else 'within noise'})"
+                    for k in worse)
+            elif at_best:
+                tail = ("better on " + ", ".join(k for k in verdicts if k not in at_best) + ", and as good as can be on "
+                        + ", ".join(f"{k} ({mine[k]:.3f} each)" for k in at_best))
+            else:
+                tail = "better on all three"
             print(f"  vs {other:<22} " + " / ".join(v + "*" * sure[k] for k, v in verdicts.items()) + f"  -> {tail}")
         print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
               f"   otherwise the reaches cannot tell the two apart on that measure; never with under {MIN_REACHES} reaches)")
