@@ -25,9 +25,9 @@ points per unit, 10 by default); ``--mean-weight`` charges the mean lock fractio
 :func:`resampled_median`; tried, with ``--dominance-weight 1000 --suite-seeds 0-7``, and not taken: see
 the README). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N times on the gaze reaches
 alone and prints their wrong commits against the tail of their lock fractions (the preset without the
-fixation gate, ``--start commit_fixation=none``, was on that front; see the README);
-``--fixation-grid`` tries the gate's grid (:data:`FIXATION_GRID`) the same way, which chose it
-(``--fixation-grid --suite-seeds 0-7``). ``--coordinate N`` moves one parameter at a time from the preset
+gaze gates, ``--start commit_fixation=none commit_heading=none``, was on that front; see the README);
+``--fixation-grid`` tries the heading gate's grid (:data:`FIXATION_GRID`) the same way, with the preset,
+each gate off and both off for reference, which chose it (``--fixation-grid --suite-seeds 0-7``). ``--coordinate N`` moves one parameter at a time from the preset
 (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
 difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
