@@ -40,6 +40,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -114,6 +115,20 @@ _SHOULDER = np.array([0.0, -0.18, 1.36])  # right shoulder in the body frame (ha
 _ARM_M = 0.72  # shoulder-to-wrist length of a straight arm
 
 
+_STRIP_TYPE = rr.components.LineStrip3DBatch([[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]]).as_arrow_array().type
+"""The Arrow type of a batch of 3-D line strips, as rerun-sdk builds it."""
+
+
+def _strips(strips: np.ndarray) -> pa.Array:
+    """Line strips of equal length, shape (n, k, 3), as the Arrow array rerun-sdk would build from them,
+    in one vectorised step (the SDK's own conversion loops over the strips in Python, which was the
+    largest part of a flush: a hand's 20 bones per sample)."""
+    n, k = strips.shape[:2]
+    flat = pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1))
+    points = pa.FixedSizeListArray.from_arrays(flat, type=_STRIP_TYPE.value_type)
+    return pa.ListArray.from_arrays(pa.array(np.arange(n + 1, dtype=np.int32) * k), points, type=_STRIP_TYPE)
+
+
 def _hand_columns(entity: str, joints: list) -> list[tuple[str, object]]:
     """Column batches of a hand's keypoints and bones, one row per sample (none while ``joints[k]`` is
     None, i.e. the hand is not tracked): [(entity/keypoints, ...), (entity/bones, ...)]."""
@@ -121,7 +136,7 @@ def _hand_columns(entity: str, joints: list) -> list[tuple[str, object]]:
     flat = np.concatenate([j for j in joints if j is not None]) if any(seen) else np.zeros((0, 3))
     bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)  # (tracked * bones, 2, 3)
     return [(f"{entity}/keypoints", rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen])),
-            (f"{entity}/bones", rr.LineStrips3D.columns(strips=bones).partition([len(BONES) if s else 0 for s in seen]))]
+            (f"{entity}/bones", rr.LineStrips3D.columns(strips=_strips(bones)).partition([len(BONES) if s else 0 for s in seen]))]
 
 
 def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, left: bool = False) -> np.ndarray:
@@ -434,7 +449,7 @@ class Recorder:
                     self._send(entity, t, rr.Transform3D.columns(translation=gpos[:, k], quaternion=gquat[:, k]))
             head = np.array([r[5] for r in rows])
             gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
-            self._send("world/human/gaze", t, rr.LineStrips3D.columns(strips=gaze).partition([1] * len(rows)))
+            self._send("world/human/gaze", t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
             seen = [r[7] is not None for r in rows]
             for entity, columns in _hand_columns("world/human/hand_right", [r[7] for r in rows]):
                 self._send(entity, t, columns)
@@ -442,12 +457,12 @@ class Recorder:
             body_pos = pos[:, len(self._links)]
             body_rot = quat[:, len(self._links)]
             arms = _arm_strips(body_pos, body_rot, [r[7] for r in rows])
-            self._send("world/human/arm_right", t, rr.LineStrips3D.columns(strips=arms).partition([1] * len(rows)))
+            self._send("world/human/arm_right", t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
             if self._two_hands:
                 for entity, columns in _hand_columns("world/human/hand_left", [r[12] for r in rows]):
                     self._send(entity, t, columns)
                 arms = _arm_strips(body_pos, body_rot, [r[12] for r in rows], left=True)
-                self._send("world/human/arm_left", t, rr.LineStrips3D.columns(strips=arms).partition([1] * len(rows)))
+                self._send("world/human/arm_left", t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
             probs = np.array([r[8] for r in rows])
             for k, label in enumerate(self._labels):
                 self._send(f"estimate/probability/{label}", t, rr.Scalars.columns(scalars=probs[:, k]))
@@ -541,7 +556,7 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
             points("world/human/hand_left/point", [o.left_hand for o in observations])
         rays = [None if o.head is None else np.stack([o.head, o.head + 1.5 * o.gaze]) for o in observations]
         strips = np.array([r for r in rays if r is not None], dtype=float).reshape(-1, 2, 3)
-        rec.send_columns("world/human/gaze", indexes=[t], columns=rr.LineStrips3D.columns(strips=strips).partition(
+        rec.send_columns("world/human/gaze", indexes=[t], columns=rr.LineStrips3D.columns(strips=_strips(strips)).partition(
             [0 if r is None else 1 for r in rays]))
         for side, joints in (("right", [o.keypoints for o in observations]),
                              ("left", [o.left_keypoints for o in observations])):
