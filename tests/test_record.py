@@ -336,3 +336,15 @@ def test_a_two_hand_run_records_both_hands(tmp_path):
 
     figure = plot_recordings([rrd], tmp_path / "two.png")  # a row per hand in the action band
     assert figure.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("shape", [(5, 2, 3), (4, 3, 3), (0, 2, 3)])
+def test_line_strips_are_built_as_the_sdk_builds_them(shape):
+    # hair.record builds equal-length strips as one Arrow array; it must be the SDK's own array.
+    import rerun as rr
+
+    from hair.record import _strips
+
+    strips = np.random.default_rng(0).random(shape)
+    expected = rr.components.LineStrip3DBatch(strips if len(strips) else []).as_arrow_array()
+    assert _strips(strips).equals(expected)
