@@ -15,7 +15,7 @@ from rerun.chunk import RrdReader
 from hair.cli import main
 from hair.estimation import GoalEstimator
 from hair.plot import read_probabilities, read_series, read_texts
-from hair.record import RecordConfig, wxyz_from_xyzw, xyzw_from_wxyz
+from hair.record import RecordConfig, _strips, wxyz_from_xyzw, xyzw_from_wxyz
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 
@@ -341,10 +341,6 @@ def test_a_two_hand_run_records_both_hands(tmp_path):
 @pytest.mark.parametrize("shape", [(5, 2, 3), (4, 3, 3), (0, 2, 3)])
 def test_line_strips_are_built_as_the_sdk_builds_them(shape):
     # hair.record builds equal-length strips as one Arrow array; it must be the SDK's own array.
-    import rerun as rr
-
-    from hair.record import _strips
-
     strips = np.random.default_rng(0).random(shape)
     expected = rr.components.LineStrip3DBatch(strips if len(strips) else []).as_arrow_array()
     assert _strips(strips).equals(expected)
