@@ -582,3 +582,26 @@ def test_transition_dt_at_the_sample_interval_reproduces_per_update_transitions(
     assert not np.allclose([e.probs for e in faster], [e.probs for e in plain], atol=1e-3)
     with pytest.raises(InvalidInputError, match="transition_dt must be a finite number >= 0"):
         GoalEstimator(reach.goals, transition_dt=-1.0)
+
+
+@pytest.mark.parametrize("rate", [30, 60, 90])
+def test_the_heading_gate_names_a_goal_the_head_lands_on_sooner_and_no_goal_it_sweeps_past(rate):
+    # A 0.4 s minimum-jerk head turn from g0 to g5, across g1..g4 (8 cm apart), the hand at rest.
+    from hair.bench.reaches import HEAD as SUITE_HEAD
+    from hair.bench.reaches import REST as SUITE_REST
+    from hair.bench.reaches import goal_layout
+
+    goals = goal_layout("arc", 8, 0.08)
+    start, end = (g.position - SUITE_HEAD for g in (goals[0], goals[5]))
+    t = np.arange(0.0, 1.0, 1.0 / rate)
+    s = np.clip((t - 0.3) / 0.4, 0.0, 1.0)[:, None]
+    w = s ** 3 * (10 - 15 * s + 6 * s ** 2)
+    forward = (1 - w) * start / np.linalg.norm(start) + w * end / np.linalg.norm(end)
+    trace = [Observation(float(tt), SUITE_REST, SUITE_HEAD, f / np.linalg.norm(f)) for tt, f in zip(t, forward)]
+    first = {}
+    for name, kw in (("heading", {}), ("rest only", {"commit_heading": None})):
+        states = [e.state for e in GoalEstimator(goals, preset="hair", **kw).run(trace)]
+        assert not {"g1", "g2", "g3", "g4"} & set(states)  # swept past: never named
+        first[name] = next(k for k, st in enumerate(states) if st == "g5")
+    assert first["heading"] < first["rest only"]
+    assert t[first["heading"]] <= 0.7 + 1e-9  # named by the time the head lands
