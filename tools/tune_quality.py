@@ -27,8 +27,8 @@ the README). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N tim
 alone and prints their wrong commits against the tail of their lock fractions (the preset without the
 gaze gates, ``--start commit_fixation=none commit_heading=none``, was on that front; see the README);
 ``--fixation-grid`` tries the heading gate's grid (:data:`FIXATION_GRID`) the same way, with the preset,
-each gate off and both off for reference, which chose it (``--fixation-grid --suite-seeds 0-7``). ``--coordinate N`` moves one parameter at a time from the preset
-(``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
+each gate off and both off for reference, which chose it (``--fixation-grid --suite-seeds 0-7``).
+``--coordinate N`` moves one parameter at a time from the preset (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a
 difference of a wrong commit or two is not chance; ``--jobs`` spreads each evaluation over processes.
 
     python tools/tune_quality.py [--trials 150] [--seed 1] [--sessions DIR ...]
@@ -372,9 +372,8 @@ def main() -> None:
     if args.gaze_tail or args.fixation_grid:
         if args.fixation_grid:
             keys = list(FIXATION_GRID)
-            draws = [{}, {"commit_heading": None}, {"commit_fixation": None}, {"commit_fixation": None, "commit_heading": None}] + [
-                dict(zip(keys, values)) for values in
-                                                       itertools.product(*FIXATION_GRID.values())]
+            off = [{"commit_heading": None}, {"commit_fixation": None}, {"commit_fixation": None, "commit_heading": None}]
+            draws = [{}, *off] + [dict(zip(keys, values)) for values in itertools.product(*FIXATION_GRID.values())]
         else:
             draws = [{}] + [_gaze_space(rng) for _ in range(args.gaze_tail)]
         _gaze_tail(reaches, draws, overrides)
