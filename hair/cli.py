@@ -645,6 +645,9 @@ def build_parser() -> argparse.ArgumentParser:
     det.add_argument("-o", "--output", required=True, help="goals file to write (.json), for hair estimate --goals")
     det.set_defaults(func=_cmd_detect)
 
+    from hair.importers.command import add_import_parser
+
+    add_import_parser(sub)
     lst = sub.add_parser("list", help="list the scenarios")
     lst.set_defaults(func=_cmd_list)
     return parser
