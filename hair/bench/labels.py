@@ -39,7 +39,7 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], near_m: float = 0.05,
                   speed_on: float = 0.15, baseline_s: float = 0.1, min_travel_m: float = 0.05,
-                  max_gap_s: float = 1.0) -> list[LabelledReach]:
+                  max_gap_s: float = 1.0, stop_speed: float | None = None) -> list[LabelledReach]:
     """The reaches of a trace: hand motions that end at rest within ``near_m`` of a goal.
 
     Args:
@@ -52,6 +52,10 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
         baseline_s: Speeds are measured over this time [s].
         min_travel_m: Shorter motions (from start to end) are no reaches [m].
         max_gap_s: A tracking loss longer than this ends a motion [s].
+        stop_speed: The motion ends where the speed falls below this [m/s] (default a third of
+            ``speed_on``). Real hands rarely come to a full stop between sub-movements (a hand that
+            grasps a block and carries it on slows to 5-10 cm/s), so recordings of people need a higher
+            one than the simulator's minimum-jerk reaches: the importers use 0.1.
 
     Returns:
         The reaches in time order, each with its start and end time and its goal.
@@ -61,6 +65,9 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
     check_number(baseline_s, "baseline_s", 0.0, low_open=True)
     check_number(min_travel_m, "min_travel_m", 0.0)
     check_number(max_gap_s, "max_gap_s", 0.0, low_open=True)
+    stop = speed_on / 3.0 if stop_speed is None else check_number(stop_speed, "stop_speed", 0.0, low_open=True)
+    if stop > speed_on:
+        raise InvalidInputError(f"stop_speed must not exceed speed_on ({speed_on}), got {stop}")
     ids = [g.id for g in goals]
     if len(set(ids)) != len(ids):
         raise InvalidInputError(f"goals must have distinct ids, got {ids}")
@@ -72,12 +79,13 @@ def label_reaches(observations: Sequence[Observation], goals: Sequence[Goal], ne
         seen = [(o.t, getattr(o, hand)) for o in observations if getattr(o, hand) is not None]
         if seen:
             reaches.update(_hand_reaches(np.array([s[0] for s in seen]), np.array([s[1] for s in seen], dtype=float),
-                                         points, ids, near_m, speed_on, baseline_s, min_travel_m, max_gap_s))
+                                         points, ids, near_m, speed_on, baseline_s, min_travel_m, max_gap_s,
+                                                       stop))
     return sorted(reaches)
 
 
 def _hand_reaches(t: np.ndarray, p: np.ndarray, points: np.ndarray, ids: list[str], near_m: float, speed_on: float,
-                  baseline_s: float, min_travel_m: float, max_gap_s: float) -> list[LabelledReach]:
+                  baseline_s: float, min_travel_m: float, max_gap_s: float, stop: float) -> list[LabelledReach]:
     """label_reaches for one hand's samples (times ``t``, points ``p``)."""
     out: list[LabelledReach] = []
     # Stretches of tracking without a gap longer than max_gap_s, each on its own.
@@ -85,7 +93,7 @@ def _hand_reaches(t: np.ndarray, p: np.ndarray, points: np.ndarray, ids: list[st
     for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [t.size]])):
         ts, ps = t[lo:hi], p[lo:hi]
         speed = _speeds(ts, ps, baseline_s)
-        moving = speed > speed_on / 3.0  # still moving, if slowly
+        moving = speed > stop  # still moving, if slowly
         for a, b in _runs(speed > speed_on):
             # Widen to where the hand is slow again. The speed looks back over the baseline, so it rises
             # late at the onset (shift the start back by half the baseline) and falls as the hand stops.

@@ -338,11 +338,13 @@ class GoalEstimator:
         return self._smoothed
 
     def _near_evidence(self, hand: tuple[float, float, float], nats: float) -> list[float] | None:
-        """At-goal evidence: ``nats`` for the goal nearest the hand if it lies within ``near_m``, else
-        None (no goal is near, or no evidence)."""
+        """At-goal evidence: ``nats`` for the goal nearest the hand if it lies within ``near_m`` and
+        within ``near_ratio`` of the distance to the next nearest, else None (no goal is near, or no
+        evidence)."""
         d = [math.hypot(hand[0] - x, hand[1] - y, hand[2] - z) for x, y, z in self._points]
         k = d.index(min(d))
-        if d[k] >= self.params.near_m or nats <= 0.0:
+        second = min((x for j, x in enumerate(d) if j != k), default=math.inf)
+        if d[k] >= self.params.near_m or d[k] > self.params.near_ratio * second or nats <= 0.0:
             return None
         return [nats if j == k else 0.0 for j in range(len(d))]
 
@@ -410,7 +412,9 @@ class GoalEstimator:
             extra = None
             if p.kappa_near > 0 and len(self._points):
                 d = np.linalg.norm(np.asarray(curs, float)[:, None, :] - self._positions[None], axis=2)
-                at = (d == d.min(axis=1, keepdims=True)) & (d < p.near_m)
+                ordered = np.sort(d, axis=1)
+                second = ordered[:, 1:2] if d.shape[1] > 1 else np.full_like(ordered[:, :1], np.inf)
+                at = (d == ordered[:, :1]) & (d < p.near_m) & (d <= p.near_ratio * second)
                 extra = np.where(at, p.kappa_near, 0.0)
             b_arr = likelihood_emission(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)

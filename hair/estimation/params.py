@@ -45,6 +45,10 @@ class EstimatorParams:
             update that fits no goal well (e.g. the gaze points at none) leaves unknown likely (inf: off).
         kappa_near, near_m: At-goal evidence of the ``likelihood`` emission: the goal nearest the hand
             gains kappa_near nats while the hand is within near_m [m] of it (0: none).
+        near_ratio: ... and no farther than near_ratio times the distance to the next nearest goal (1:
+            any nearest goal; below 1, a hand resting between two goals names neither, so near_m can be as
+            wide as real hands' rests, which end a median 5 cm from the goal point, without naming the
+            neighbour of a goal 13 cm away).
         dwell: At-goal evidence while the hand rests [nats per second] (``likelihood`` only): a sample whose
             hand did not move beyond ``min_step`` but lies within ``near_m`` of a goal still updates, the
             nearest goal gaining dwell x (time since the previous hand sample, at most 0.1 s); 0: off
@@ -101,6 +105,7 @@ class EstimatorParams:
     unknown_margin: float = 1.0
     kappa_near: float = 0.0
     near_m: float = 0.05
+    near_ratio: float = 1.0
     unknown_floor: float = math.inf
     dwell: float = 0.0
     hand_tau: float = 0.0
@@ -132,8 +137,8 @@ class EstimatorParams:
             )
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
-        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "unknown_floor", "dwell", "hand_tau",
-                     "gaze_dt", "gaze_cone", "transition_dt"):
+        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor", "dwell",
+                     "hand_tau", "gaze_dt", "gaze_cone", "transition_dt"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):

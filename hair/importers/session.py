@@ -45,6 +45,7 @@ class SessionOptions:
         min_reach_m: Rests nearer the head than this horizontally are no goal [m].
         near_m: A motion that ends within this of a goal is a reach to it [m] (label_reaches).
         speed_on: The hand moves while faster than this [m/s] (label_reaches).
+        stop_speed: A reach ends where the hand is slower than this [m/s] (label_reaches).
     """
 
     rate: float | None = None
@@ -56,9 +57,10 @@ class SessionOptions:
     min_reach_m: float = 0.0
     near_m: float = 0.08
     speed_on: float = 0.15
+    stop_speed: float = 0.1
 
     def __post_init__(self) -> None:
-        for name in ("rest_speed", "rest_s", "eps", "near_m", "speed_on"):
+        for name in ("rest_speed", "rest_s", "eps", "near_m", "speed_on", "stop_speed"):
             check_number(getattr(self, name), name, 0.0, low_open=True)
         check_number(self.min_reach_m, "min_reach_m", 0.0)
         if self.rate is not None:
@@ -122,7 +124,8 @@ def find_goals(motions: Sequence[Motion], options: SessionOptions = SessionOptio
 def _write_session(out: Path, motion: Motion, goals: Sequence[Goal], options: SessionOptions) -> list[LabelledReach]:
     """One session folder, written under a temporary name and renamed once complete."""
     observations = motion.observations()
-    reaches = label_reaches(observations, goals, near_m=options.near_m, speed_on=options.speed_on)
+    reaches = label_reaches(observations, goals, near_m=options.near_m, speed_on=options.speed_on,
+                             stop_speed=options.stop_speed)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
         write_trace(tmp / "trace.csv", observations)
