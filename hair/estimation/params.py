@@ -196,9 +196,9 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=3.5793, kappa_gaze=191.3329, unknown_margin=2.8613, kappa_near=0.9201, near_m=0.0344, min_step=0.052,
-    alpha=0.0084, beta=0.3434, commit=0.825, commit_no_gaze=0.935, m=10, unknown_floor=8.0467, dwell=13.5463,
-    hand_tau=0.0312, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
+    kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.06, near_ratio=0.6,
+    min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
+    dwell=15.6265, hand_tau=0.0063, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
