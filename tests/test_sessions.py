@@ -50,7 +50,7 @@ def test_scoring_a_session_gives_what_the_run_measured(session):
     out, summary = session
     reaches = load_session(out)
     assert [r.truth for r in reaches] == ["cylinder", "cube", "sphere"]
-    assert all(r.condition.groups() == {"session": out.name, "gaze": "gaze"} for r in reaches)
+    assert all(r.condition.groups() == {"source": out.parent.name, "session": out.name, "gaze": "gaze"} for r in reaches)
     for reach, scored in zip(reaches, summary["reaches"]):
         states = ESTIMATORS["paper"].states(reach)[None]
         assert states[-1] == scored["final_estimate"]
@@ -212,3 +212,16 @@ def test_hair_label_writes_a_reaches_file_a_session_reads(session, tmp_path, cap
                  "-o", str(folder / "reaches.csv")]) == 0
     assert "3 reaches" in capsys.readouterr().out
     assert [r.truth for r in load_session(folder)] == ["cylinder", "cube", "sphere"]
+
+
+def test_a_folder_of_sessions_stands_for_the_sessions_in_it(session, tmp_path):
+    import shutil
+
+    from hair.bench.sessions import session_folders
+
+    out, _ = session
+    for name in ("b", "a"):
+        shutil.copytree(out, tmp_path / "cell" / name)
+    assert [p.name for p in session_folders([tmp_path / "cell"])] == ["a", "b"]
+    reaches = load_sessions([tmp_path / "cell"])
+    assert len(reaches) == 6 and {r.condition.groups()["source"] for r in reaches} == {"cell"}

@@ -20,18 +20,20 @@ from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.trace import read_goals, read_reaches, read_trace
 
-__all__ = ["SessionCondition", "load_session", "load_sessions"]
+__all__ = ["SessionCondition", "load_session", "load_sessions", "session_folders"]
 
 
 class SessionCondition(NamedTuple):
-    """The condition of a recorded reach: which session it is from, and whether the HMD saw the gaze."""
+    """The condition of a recorded reach: which session it is from, whether the HMD saw the gaze, and its
+    source (the folder that holds the session: one import, one cell)."""
 
     session: str
     gaze: bool
+    source: str = ""
 
     def groups(self) -> dict[str, str]:
         """The groups a report breaks results down by (as :meth:`hair.bench.reaches.Condition.groups`)."""
-        return {"session": self.session, "gaze": "gaze" if self.gaze else "no gaze"}
+        return {"source": self.source, "session": self.session, "gaze": "gaze" if self.gaze else "no gaze"}
 
 
 def _goals_file(folder: Path) -> Path:
@@ -70,15 +72,26 @@ def load_session(folder: str | Path) -> list[Reach]:
             span = f"{times[0]:g}-{times[-1]:g} s" if times.size else "empty"
             raise TraceFormatError(f"{where}: no trace sample in it (the trace spans {span})")
         gaze = any(o.gaze is not None for o in trace[start:end])
-        out.append(Reach(SessionCondition(folder.name, gaze), goals, lab.goal, trace, start, end))
+        out.append(Reach(SessionCondition(folder.name, gaze, folder.parent.name), goals, lab.goal, trace, start, end))
+    return out
+
+
+def session_folders(folders: Sequence[str | Path]) -> list[Path]:
+    """The session folders among ``folders``: each one that holds a trace.csv, and for one that does not,
+    the session folders directly inside it (what ``hair import ... -o DIR`` writes), in name order."""
+    out = []
+    for folder in map(Path, folders):
+        inner = sorted(p for p in folder.iterdir() if (p / "trace.csv").is_file()) if folder.is_dir() else []
+        out += inner if inner and not (folder / "trace.csv").exists() else [folder]
     return out
 
 
 def load_sessions(folders: Sequence[str | Path]) -> list[Reach]:
-    """:func:`load_session` of each folder, in order; at least one reach in all."""
+    """:func:`load_session` of each folder (a folder of sessions stands for those in it,
+    :func:`session_folders`), in order; at least one reach in all."""
     if not folders:
         raise InvalidInputError("sessions: give at least one session folder")
-    reaches = [r for folder in folders for r in load_session(folder)]
+    reaches = [r for folder in session_folders(folders) for r in load_session(folder)]
     if not reaches:
         raise InvalidInputError(f"sessions {[str(f) for f in folders]} hold no labelled reach")
     return reaches
