@@ -333,3 +333,24 @@ def test_a_higher_stop_speed_ends_a_reach_where_a_real_hand_only_slows_down():
     assert [r.goal for r in label_reaches(obs, goals, stop_speed=0.1)] == ["a", "b"]
     with pytest.raises(InvalidInputError, match="stop_speed must not exceed speed_on"):
         label_reaches(obs, goals, stop_speed=0.2)
+
+
+def test_a_head_pointing_between_goals_is_read_as_no_gaze_and_one_facing_away_still_counts():
+    from hair.estimation import GoalEstimator
+    from hair.types import Goal, Observation
+
+    goals = [Goal("a", [0.5, 0.1, 0.8]), Goal("b", [0.5, -0.1, 0.8])]
+    head = np.array([0.0, 0.0, 1.4])
+    off = np.array([0.5, 0.4, 0.8]) - head  # 25 degrees and more from both goals, within 90 of them
+    away = np.array([-1.0, 0.0, 0.0])
+    est = GoalEstimator(goals, preset="hair")
+    assert est._off_goals(Observation(t=0.0, hand=None, head=head, gaze=off))
+    assert not est._off_goals(Observation(t=0.0, hand=None, head=head, gaze=away))
+    assert not est._off_goals(Observation(t=0.0, hand=None, head=head, gaze=goals[0].position - head))
+    # The reach to b with the head 25 degrees off ends on b, as without gaze; with the gate off it does not.
+    path = [np.array([0.1, 0.0, 0.8]) + (goals[1].position - [0.1, 0.0, 0.8]) * s for s in np.linspace(0, 1, 30)]
+    path += [goals[1].position + [0.0, 0.03, 0.0]] * 30
+    for gate, expected in ((0.17, "b"), (0.0, None)):
+        est = GoalEstimator(goals, preset="hair", gaze_off_goals=gate)
+        states = [est.update(Observation(t=k / 30, hand=p, head=head, gaze=off)).state for k, p in enumerate(path)]
+        assert (states[-1] == "b") is (expected == "b"), (gate, states[-1])

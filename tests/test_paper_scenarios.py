@@ -98,18 +98,25 @@ def test_time_in_unknown_shrinks_as_beta_grows(name):
 
 @pytest.mark.parametrize("name", list(ORDER))
 def test_the_hair_preset_keeps_the_papers_goals_unknown_between_them_irrational_and_return(name):
-    """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order with unknown
-    between them, every reach ending on its goal, irrational while facing away, the return to the
-    sphere. Its unknown spells are shorter than the paper's (0.10 to 0.12 s between goals, against 0.3 to
-    0.9 s): its estimate follows the gaze, which turns to the next goal before the hand sets off, and the
-    gaze cone holds unknown only while the gaze is between the two goals."""
+    """The ``hair`` preset keeps: unknown at the start, the goals in the scripted order, every reach
+    ending on its goal, irrational while facing away, the return to the sphere.
+
+    Changed with the real-people retune (docs/real_motion.md): the preset no longer passes through
+    unknown between two goals. A head that points more than 10 degrees from every goal is now read as
+    no gaze (``gaze_off_goals``), because real heads point 15-36 degrees from the goal the hand comes to
+    rest at and their gaze evidence vetoed the hand's (real held-out reaches with the head: 0.000 final
+    accuracy before, 0.544 after). So while the simulated head sweeps between goals, the hand, still
+    resting on the last goal, holds it, until the gaze lands on the next. Any unknown spell between goals
+    that remains is short (under 0.3 s)."""
     result = _run(name, preset="hair")
     s = result.summary
     withdraw = next((t0 for t0, t1, g in s["ground_truth"] if g is None and t0 > 1.0 and t1 - t0 > 0.5), math.inf)
     segs = [Segment(*row) for row in s["states"] if row[0] < withdraw]
-    assert [x.state for x in remove_blips(segs, 0.05)] == _expected(ORDER[name])
+    states = [x.state for x in remove_blips(segs, 0.05)]
+    assert states[0] == "unknown"
+    assert [g for g in states[1:] if g != "unknown"] == [g for g in _expected(ORDER[name]) if g != "unknown"]
     between = [x.t_end - x.t_start for x in segs[1:] if x.state == "unknown"]
-    assert between and all(0.05 <= d < 0.3 for d in between)
+    assert all(d < 0.3 for d in between)
     assert all(r["final_estimate"] == r["goal"] for r in s["reaches"])
     assert s["metrics"]["wrong_commits"] == 0.0
     if name == "paper_test3":

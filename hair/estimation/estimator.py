@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from collections import deque
 from collections.abc import Iterable, Sequence
@@ -251,6 +253,8 @@ class GoalEstimator:
         if not isinstance(obs, Observation):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
+        if p.gaze_off_goals > 0 and obs.gaze is not None and self._points and self._off_goals(obs):
+            obs = dataclasses.replace(obs, head=None, gaze=None)
         kappa_gaze, gaze = self._gaze_input(obs)
         if self._gaze_motion is not None:
             self._follow_gaze(obs, gaze)
@@ -295,6 +299,14 @@ class GoalEstimator:
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
+
+    def _off_goals(self, obs: Observation) -> bool:
+        """Whether the gaze points farther than ``gaze_off_goals`` from every goal, though within 90
+        degrees of one (``gaze_off_goals``): such a head names no goal, and the sample is read as one
+        without gaze. A head turned away from every goal still counts (it says: none of them)."""
+        s = gaze_validation_one(tuple(obs.head.tolist()), tuple(obs.gaze.tolist()), self._points)
+        best = max(s)
+        return 0.0 < best < math.cos(self.params.gaze_off_goals)
 
     def _follow_gaze(self, obs: Observation, gaze: tuple[float, float, float] | None) -> None:
         """Fold this sample into the gaze's motion, and keep the head position the heading is seen from."""
@@ -393,7 +405,7 @@ class GoalEstimator:
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         p = self.params
         if (p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0
-                or p.fixation_gate):
+                or p.fixation_gate or p.gaze_off_goals > 0):
             # Which samples update depends on the gaze, the dwell and the hand filter (and the state on the
             # gaze's recent speed): the online path decides.
             return [self.update(o) for o in obs]

@@ -45,6 +45,11 @@ class EstimatorParams:
             update that fits no goal well (e.g. the gaze points at none) leaves unknown likely (inf: off).
         kappa_near, near_m: At-goal evidence of the ``likelihood`` emission: the goal nearest the hand
             gains kappa_near nats while the hand is within near_m [m] of it (0: none).
+        gaze_off_goals: A sample whose gaze lies farther than this [rad] from every goal (but within 90
+            degrees of one) is read as one without gaze (0: off). A real head points 15-36 degrees
+            (quartiles) from where the hand comes to rest (docs/real_motion.md), where the simulator's
+            points within 2: such a head cannot name one of goals 13 cm apart, and its evidence would
+            veto the hand's.
         near_ratio: ... and no farther than near_ratio times the distance to the next nearest goal (1:
             any nearest goal; below 1, a hand resting between two goals names neither, so near_m can be as
             wide as real hands' rests, which end a median 5 cm from the goal point, without naming the
@@ -111,6 +116,7 @@ class EstimatorParams:
     hand_tau: float = 0.0
     gaze_dt: float = 0.0
     gaze_cone: float = 0.0
+    gaze_off_goals: float = 0.0
     transition_dt: float = 0.0
     beta_per_goal: bool = False
     gaze_updates: bool = False
@@ -138,7 +144,7 @@ class EstimatorParams:
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
         for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor", "dwell",
-                     "hand_tau", "gaze_dt", "gaze_cone", "transition_dt"):
+                     "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
                     math.isinf(value) and name != "unknown_floor"):
@@ -198,7 +204,7 @@ HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.06, near_ratio=0.6,
     min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
-    dwell=15.6265, hand_tau=0.0063, gaze_dt=0.0209, gaze_cone=0.12, transition_dt=0.0383,
+    dwell=15.6265, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.17, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
 """The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it

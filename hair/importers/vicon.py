@@ -23,7 +23,7 @@ import numpy as np
 from hair.errors import TraceFormatError
 from hair.importers.motion import Motion
 
-__all__ = ["CONVENTION", "FORWARD", "read_vicon", "rotations", "fit_head_axes"]
+__all__ = ["CONVENTION", "FORWARD", "fit_head_axes", "read_vicon", "rotations"]
 
 CONVENTION = "xyz"
 """scipy's name of the measured convention: extrinsic rotations about x, then y, then z."""
