@@ -33,20 +33,18 @@ def _names(paths: list[Path]) -> list[str]:
 
 def _read(args: argparse.Namespace, path: Path) -> Motion:
     hands = {h: seg for h, seg in (("right", args.right), ("left", args.left)) if seg}
+    forward = {"forward": args.forward} if args.forward else {}
     if args.format == "vicon":
         from hair.importers.vicon import read_vicon
 
-        kwargs = {"forward": args.forward} if args.forward else {}
-        return read_vicon(path, head=args.head, hands=hands or None, **kwargs)
+        return read_vicon(path, head=args.head, hands=hands or None, **forward)
     if args.format == "bvh":
         from hair.importers.bvh import read_bvh
 
-        kwargs = {"forward": args.forward} if args.forward else {}
-        return read_bvh(path, head=args.head, hands=hands or None, up=args.up, scale=args.scale, **kwargs)
+        return read_bvh(path, head=args.head, hands=hands or None, up=args.up, scale=args.scale, **forward)
     from hair.importers.rosbag import read_rosbag
 
-    kwargs = {"forward": args.forward} if args.forward else {}
-    return read_rosbag(path, head=args.head or None, hands=hands, **kwargs)
+    return read_rosbag(path, head=args.head or None, hands=hands, **forward)
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
