@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from hair.errors import HairError, InvalidInputError
+from hair.human_model import HUMANS
 
 __all__ = ["main", "parse_params"]
 
@@ -421,15 +422,17 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"estimator names must differ, got {names}")
     reaches, tag = _bench_reaches(args)
     if args.sessions:
-        title = f"{len(args.sessions)} recorded session(s), {len(reaches)} reaches"
-        print(f"{len(reaches)} reaches of {len(args.sessions)} session(s); estimators {[e.name for e in entries]}")
+        title = f"{len(args.sessions)} recorded session folder(s)" + (" and the reach suite" if args.suite else "") \
+            + f", {len(reaches)} reaches"
+        print(f"{len(reaches)} reaches of {len(args.sessions)} session folder(s)" + (" and the reach suite, pooled and "
+              "by source" if args.suite else "") + f"; estimators {[e.name for e in entries]}")
     else:
         seeds = parse_seeds(args.seed)
         title = f"reach suite, {args.split} half, {len(reaches)} reaches"
         if len(seeds) > 1:
             title += f" (suite seeds {', '.join(map(str, seeds))})"
         print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {[e.name for e in entries]}")
-    groups = tuple(reaches[0].condition.groups()) if reaches else ()
+    groups = tuple(dict.fromkeys(g for r in reaches for g in r.condition.groups()))  # every source's
     rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty(), jobs=args.jobs)
     overall = summarise(rows)
     print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
@@ -441,13 +444,14 @@ def _cmd_bench_quality(args: argparse.Namespace) -> int:
     by_group = [r for g in groups for r in summarise([x for x in rows if label(x) in keep], by=g)]
     for g in groups:
         print(f"\nby {g} (peers at their best threshold): final acc / median lock / wrong")
-        values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows}})
-        print(f"{'':<24}" + "".join(f"{v:>20}" for v in values))
+        values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows if g in x}})
+        width = max([20, *(len(v) + 2 for v in values)])
+        print(f"{'':<24}" + "".join(f"{v:>{width}}" for v in values))
         for name in sorted(keep):
             cells = {r["group"]: r for r in by_group if r["estimator"] == name and r["group"] in values}
             print(f"{name:<24}" + "".join(
-                f"{cells[v]['final_accuracy']:>8.2f}/{cells[v]['median_lock_fraction']:.2f}/{cells[v]['wrong_commits']:.2f}"
-                if v in cells else f"{'':>20}" for v in values))
+                f"{cells[v]['final_accuracy']:>{width - 12}.2f}/{cells[v]['median_lock_fraction']:.2f}/"
+                f"{cells[v]['wrong_commits']:.2f}" if v in cells else f"{'':>{width}}" for v in values))
     verdict_rows = []
     if "hair" in best and len(best) > 1:
         print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
@@ -491,11 +495,15 @@ def _bench_reaches(args: argparse.Namespace):
     from hair.bench.reaches import make_suites, parse_seeds
     from hair.bench.sessions import load_sessions
 
-    if args.sessions:
-        return load_sessions(args.sessions), "sessions"
     seeds = parse_seeds(args.seed)
     tag = args.split + ("_seeds" + "-".join(map(str, seeds)) if len(seeds) > 1 else "")
-    return make_suites(args.n, seeds, None if args.split == "all" else args.split), tag
+    if args.human != "measured":
+        tag += f"_{args.human}"
+    suite = (make_suites(args.n, seeds, None if args.split == "all" else args.split, args.human)
+             if args.suite or not args.sessions else [])
+    if args.sessions:
+        return load_sessions(args.sessions) + suite, "sessions" + (f"_and_{tag}" if suite else "")
+    return suite, tag
 
 
 def _cmd_bench_reach(args: argparse.Namespace) -> int:
@@ -522,7 +530,13 @@ def _reach_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
     parser.add_argument("--sessions", nargs="+", metavar="DIR",
                         help="recorded sessions instead of the reach suite: folders with trace.csv, "
-                             "goals.json and reaches.csv (every hair run folder is one)")
+                             "goals.json and reaches.csv (every hair run folder is one; a folder of them, as "
+                             "hair import writes, stands for those in it)")
+    parser.add_argument("--suite", action="store_true",
+                        help="with --sessions: score the reach suite too, reported by source and pooled")
+    parser.add_argument("--human", choices=sorted(HUMANS), default="measured",
+                        help="the reach suite's worker: measured on real people (default) or ideal (the model "
+                             "of the earlier figures)")
     parser.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
     parser.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
 

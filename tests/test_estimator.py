@@ -573,7 +573,7 @@ def test_dwell_hand_tau_and_gaze_dt_reject_bad_values(goals, params, fragment):
 def test_transition_dt_at_the_sample_interval_reproduces_per_update_transitions():
     from hair.bench.reaches import make_suite
 
-    reach = next(r for r in make_suite(40, seed=2) if r.condition.gaze and r.condition.rate == 30)
+    reach = next(r for r in make_suite(40, seed=2, human="ideal") if r.condition.gaze and r.condition.rate == 30)
     plain = GoalEstimator(reach.goals, preset="hair", transition_dt=0.0).run(reach.observations)
     timed = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 30).run(reach.observations)
     np.testing.assert_allclose([e.probs for e in timed], [e.probs for e in plain], atol=1e-9)

@@ -38,8 +38,8 @@ def test_layouts_space_neighbours_as_asked():
         assert nearest == pytest.approx(0.15, abs=1e-9)
 
 
-def test_every_reach_starts_at_rest_and_ends_at_its_goal():
-    for reach in make_suite(30, seed=1):
+def test_every_ideal_reach_starts_at_rest_and_ends_at_its_goal():
+    for reach in make_suite(30, seed=1, human="ideal"):
         if reach.condition.noise:
             continue
         goal = next(g for g in reach.goals if g.id == reach.truth)

@@ -265,10 +265,11 @@ def label(row: dict[str, Any]) -> str:
 
 
 def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dict[str, Any]]:
-    """Metrics per estimator (and per value of the condition group ``by``)."""
+    """Metrics per estimator (and per value of the condition group ``by``, over the rows that have it)."""
     buckets: dict[tuple, list] = defaultdict(list)
     for row in rows:
-        buckets[(label(row), row[by] if by else "all")].append(row)
+        if by is None or by in row:  # reaches of another source may lack the group
+            buckets[(label(row), row[by] if by else "all")].append(row)
     out = []
     for (name, group), items in buckets.items():
         out.append({
