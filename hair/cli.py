@@ -541,8 +541,15 @@ def _reach_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
 
 
+def _version() -> str:
+    from hair import __version__
+
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hair", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"hair {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     est = sub.add_parser("estimate", help="replay an HMD trace through the goal estimator")
     est.add_argument("trace", help="trace CSV (see hair.trace), or - to read a live stream of rows from stdin "

@@ -35,7 +35,7 @@ _PROBS = np.array([0.0, 0.1, 0.25, 0.5, 0.75, 0.9, 1.0])
 def sample(q: Quantiles, rng: np.random.Generator, low: float = -math.inf, high: float = math.inf) -> float:
     """A draw from the distribution with quantiles ``q`` (piecewise-linear inverse CDF; the tails beyond
     the 10th and 90th percentiles extend the neighbouring slope), clipped to [low, high]."""
-    q10, q25, q50, q75, q90 = q
+    q10, q25, _, q75, q90 = q
     lo = q10 - (q25 - q10) * 0.1 / 0.15
     hi = q90 + (q90 - q75) * 0.1 / 0.15
     return float(np.clip(np.interp(rng.random(), _PROBS, [lo, *q, hi]), low, high))

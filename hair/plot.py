@@ -12,7 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hair.errors import HairError
+from hair.errors import HairError, InvalidInputError
 
 __all__ = ["RecordingReadError", "Series", "plot_recordings", "read_probabilities", "read_series"]
 
@@ -136,6 +136,8 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
     """Draw each recording's probabilities (goals in their colours, unknown grey, irrational black) as
     the paper does, one panel per recording, with the hand actions as a band beneath when the recording
     has them, and save to ``out`` (PNG, SVG, PDF by extension)."""
+    if titles and len(titles) != len(paths):
+        raise InvalidInputError(f"titles: give one per recording ({len(paths)}), got {len(titles)}: {titles}")
     import matplotlib
 
     matplotlib.use("Agg")

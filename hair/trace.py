@@ -125,16 +125,25 @@ def _read_text(path: Path, what: str) -> str:
         raise TraceFormatError(f"{what} {path} is not UTF-8 text: {exc}") from exc
 
 
+MAX_JUMP_S = 10.0
+"""Under ``on_bad_row``, a row more than this far [s] ahead of the one before is held until the next row:
+if that one goes on from the earlier clock, the jump was a garbled timestamp and is skipped."""
+
+
 def iter_trace(lines: Iterable[str], source: str = "<stream>",
                on_bad_row: Callable[[TraceFormatError], None] | None = None) -> Iterator[Observation]:
     """Observations from the lines of a trace CSV as they arrive (a file, or a live stream on stdin);
     errors name ``source`` and the line. Raises on a stream that ends before its header. A malformed row
     raises too, unless ``on_bad_row`` is given: then it gets the error and the row is skipped (a live
-    HMD stream goes on past one garbled sample); a bad header always raises."""
+    HMD stream goes on past one garbled sample, and past a garbled timestamp far ahead, see
+    :data:`MAX_JUMP_S`); a bad header always raises."""
     columns: list[str] | None = None
     with_keypoints = with_left = with_left_kp = False
     last_t = -math.inf
+    suspect: tuple[Observation, str] | None = None  # a row far ahead of the last, held until the next confirms it
     for number, line in enumerate(lines, 1):
+        if number == 1:
+            line = line.removeprefix("\ufeff")  # the UTF-8 byte-order mark .NET and Unity apps write
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         where = f"{source}:{number}"
@@ -159,6 +168,20 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
                                        f"got {left}")
             with_left = bool(left)
             continue
+        if suspect is not None:  # a time jump: the next row tells whether the jump or the rows before it are wrong
+            jumped, jumped_where = suspect
+            suspect = None
+            try:
+                obs = _row(line, columns, where, jumped.t, with_keypoints, with_left, with_left_kp)
+            except TraceFormatError:
+                on_bad_row(TraceFormatError(f"{jumped_where}: t jumps {jumped.t - last_t:g} s ahead of the row "
+                                            f"before ({last_t}) and the rows after it go on from there; skipped"))
+            else:
+                last_t = jumped.t
+                yield jumped
+                last_t = obs.t
+                yield obs
+                continue
         try:
             obs = _row(line, columns, where, last_t, with_keypoints, with_left, with_left_kp)
         except TraceFormatError as exc:
@@ -166,8 +189,13 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
                 raise
             on_bad_row(exc)
             continue
+        if on_bad_row is not None and last_t > -math.inf and obs.t - last_t > MAX_JUMP_S:
+            suspect = (obs, where)
+            continue
         last_t = obs.t
         yield obs
+    if suspect is not None:  # the stream ended on the jump: nothing contradicts it
+        yield suspect[0]
     if columns is None:
         raise TraceFormatError(f"{source}: no header; expected columns {','.join(TRACE_COLUMNS)}")
 

@@ -25,6 +25,11 @@ ACTIONS = ("open", "pre_grasp", "grasp", "point", "stop")
 open hand), in :attr:`Action.probs` order, then ``"unknown"``."""
 
 
+MAX_COORD = 1000.0
+"""The largest coordinate a position or direction may have [m]: a cell is not a kilometre across, and a
+garbled sample (1e300) would overflow the estimator's arithmetic into NaN for every later estimate."""
+
+
 def as_vector3(value: object, name: str) -> np.ndarray:
     """Return ``value`` as a read-only float array of shape (3,), or raise naming ``name``."""
     try:
@@ -36,6 +41,9 @@ def as_vector3(value: object, name: str) -> np.ndarray:
     x, y, z = vec.tolist()  # plain floats: cheaper than numpy's reductions for three numbers
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         raise InvalidInputError(f"{name} must be finite, got {[x, y, z]}")
+    if abs(x) > MAX_COORD or abs(y) > MAX_COORD or abs(z) > MAX_COORD:
+        raise InvalidInputError(f"{name} must lie within {MAX_COORD:g} m of the origin, got {[x, y, z]} "
+                                "(a garbled sample or a unit error)")
     vec.setflags(write=False)
     return vec
 
@@ -150,6 +158,9 @@ def _joints(value: object, name: str) -> np.ndarray:
     if not math.isfinite(float(kp.sum())) and not np.isfinite(kp).all():
         bad = sorted({int(i) for i in np.argwhere(~np.isfinite(kp))[:, 0]})
         raise InvalidInputError(f"{name} must be finite; keypoints {bad} are not")
+    if float(np.abs(kp).max()) > MAX_COORD:
+        bad = sorted({int(i) for i in np.argwhere(np.abs(kp) > MAX_COORD)[:, 0]})
+        raise InvalidInputError(f"{name} must lie within {MAX_COORD:g} m of the origin; keypoints {bad} do not")
     kp.setflags(write=False)
     return kp
 

@@ -146,7 +146,7 @@ def test_hair_import_vicon_writes_sessions_the_benchmark_scores(tmp_path, capsys
     assert "2 goals" not in out and "12 reaches in 2 sessions" in out
     assert main(["bench", "quality", "--sessions", str(tmp_path / "s" / "a"), str(tmp_path / "s" / "b"),
                  "--estimators", "hair,nearest_goal", "--out", str(tmp_path / "bq"), "--quiet"]) == 0
-    assert "12 reaches of 2 session(s)" in capsys.readouterr().out
+    assert "12 reaches of 2 session folder(s)" in capsys.readouterr().out
     assert main(["import", "vicon", str(tmp_path / "a.csv"), "-o", str(tmp_path / "s")]) == 2
     assert "exists" in capsys.readouterr().err
 
@@ -354,3 +354,18 @@ def test_a_head_pointing_between_goals_is_read_as_no_gaze_and_one_facing_away_st
         est = GoalEstimator(goals, preset="hair", gaze_off_goals=gate)
         states = [est.update(Observation(t=k / 30, hand=p, head=head, gaze=off)).state for k, p in enumerate(path)]
         assert (states[-1] == "b") is (expected == "b"), (gate, states[-1])
+
+
+def test_bench_quality_reports_sessions_and_suite_by_source_and_pooled(tmp_path, capsys):
+    _write_vicon(tmp_path / "a.csv")
+    assert main(["import", "vicon", str(tmp_path / "a.csv"), "-o", str(tmp_path / "s"), "--rate", "30",
+                 "--left", ""]) == 0
+    capsys.readouterr()
+    assert main(["bench", "quality", "--sessions", str(tmp_path / "s"), "--suite", "--n", "40", "--split", "all",
+                 "--estimators", "hair,nearest_goal", "--out", str(tmp_path / "bq"), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "and the reach suite, pooled and by source" in out
+    by_source = out.split("\nby source")[1].split("\n\n")[0]
+    assert "suite (measured human)" in by_source and "s" in by_source.split("\n")[1].split()
+    rows = (tmp_path / "bq" / "quality_sessions_and_all.csv").read_text()
+    assert "suite (measured human)" in rows

@@ -6,8 +6,10 @@ split by recording into a tuning and a held-out part, scored beside the syntheti
 Import (once, into ``--out``): each task's recordings with one hand each (right, left), at 20 and 30 Hz,
 with the head as the HMD and without (``--head ''``: the hand-only path that cells without gaze have).
 Split (fixed): recordings 0, 2, 4, 6, advanced_0 and advanced_2 of each task tune, 1, 3, 5, 7 and
-advanced_1 are held out. Writes docs/real_quality.csv (every estimator at every threshold, by source
-and gaze) and prints each split's table; figures in docs/real_motion.md.
+advanced_1 are held out. Sources: the real sessions whole; the same reaches as trials (each cut out on its own, of those
+that set off 8 cm or more from every goal: the form of trial-based studies); the reach suite's held-out
+half with the measured human and with the ideal one. Writes docs/real_quality.csv (every estimator at
+every threshold, by source, split and gaze) and prints the main tables; figures in docs/real_motion.md.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from hair.bench.quality import ESTIMATORS, evaluate, summarise
 from hair.bench.reaches import make_suite
-from hair.bench.sessions import load_sessions
+from hair.bench.sessions import load_sessions, starts_away, trials
 
 TASKS = ("CollaborativeStacking", "ObjectInspection", "HumanRobotHandover")
 TUNE = {"0", "2", "4", "6", "advanced_0", "advanced_2"}
@@ -62,23 +64,26 @@ def main() -> None:
     import_all(data, out)
     entries = list(ESTIMATORS.values())
     table = []
+    parts = {}
     for part, folders in split(out).items():
         reaches = load_sessions(folders)
+        parts[("real", part)] = reaches
+        # The judge's form: each reach its own trial, setting off away from the goals.
+        parts[("real trials", part)] = trials(starts_away(reaches))
+    parts[("synthetic measured", "held-out")] = make_suite(1200, 0, "held-out")
+    parts[("synthetic ideal", "held-out")] = make_suite(1200, 0, "held-out", human="ideal")
+    for (source, part), reaches in parts.items():
         rows = evaluate(reaches, entries, progress=True, jobs=args.jobs)
         for by in (None, "gaze"):
-            for r in summarise(rows, by=by):
-                table.append({"source": "real", "split": part, **r})
-    synthetic = make_suite(1200, 0, "held-out")
-    rows = evaluate(synthetic, entries, progress=True, jobs=args.jobs)
-    for by in (None, "gaze"):
-        table += [{"source": "synthetic", "split": "held-out", **r} for r in summarise(rows, by=by)]
+            table += [{"source": source, "split": part, **r} for r in summarise(rows, by=by)]
     path = ROOT / "docs" / "real_quality.csv"
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(table[0]))
         writer.writeheader()
         writer.writerows({k: round(v, 4) if isinstance(v, float) else v for k, v in r.items()} for r in table)
     for src, part, group in (("real", "held-out", "no gaze"), ("real", "held-out", "gaze"),
-                             ("real", "tune", "no gaze"), ("synthetic", "held-out", "all")):
+                             ("real trials", "held-out", "no gaze"), ("real", "tune", "no gaze"),
+                             ("synthetic measured", "held-out", "all"), ("synthetic ideal", "held-out", "all")):
         print(f"\n{src} {part}, {group}: estimator / reaches / final accuracy / median lock / wrong commits")
         for r in table:
             if (r["source"], r["split"], r["group"]) == (src, part, group):

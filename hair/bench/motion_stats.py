@@ -8,6 +8,7 @@ point, else its ``left_hand`` (a one-hand import of the left hand).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -51,7 +52,7 @@ def _submovements(speed: np.ndarray, floor: float) -> int:
     peaks = [k for k in range(1, speed.size - 1) if speed[k] >= speed[k - 1] and speed[k] > speed[k + 1]
              and speed[k] > floor]
     count = 1 if peaks else 0
-    for a, b in zip(peaks, peaks[1:]):
+    for a, b in itertools.pairwise(peaks):
         if speed[a:b + 1].min() < 0.7 * min(speed[a], speed[b]):
             count += 1
     return count

@@ -393,10 +393,12 @@ def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str,
 
 
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
+    """Rows as CSV; the columns are every row's keys in first-seen order (reaches of several sources have
+    different condition groups; a row lacking one leaves its cell empty)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))
         writer.writeheader()
         writer.writerows(rows)
     return path

@@ -20,7 +20,7 @@ from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.trace import read_goals, read_reaches, read_trace
 
-__all__ = ["SessionCondition", "load_session", "load_sessions", "session_folders"]
+__all__ = ["SessionCondition", "load_session", "load_sessions", "session_folders", "starts_away", "trials"]
 
 
 class SessionCondition(NamedTuple):
@@ -95,3 +95,30 @@ def load_sessions(folders: Sequence[str | Path]) -> list[Reach]:
     if not reaches:
         raise InvalidInputError(f"sessions {[str(f) for f in folders]} hold no labelled reach")
     return reaches
+
+
+def trials(reaches: Sequence[Reach], lead_s: float = 0.3) -> list[Reach]:
+    """Each reach cut out of its session as its own trace, from ``lead_s`` before it sets off to where it
+    arrives: the form of trial-based studies, where every reach is recorded on its own and an
+    estimator starts afresh at each (the estimators then see nothing of what came before it)."""
+    out = []
+    for reach in reaches:
+        t = np.array([o.t for o in reach.observations])
+        first = int(np.searchsorted(t, t[reach.start] - lead_s - 1e-9))
+        end = len(reach.observations) if reach.end is None else reach.end
+        out.append(reach._replace(observations=reach.observations[first:end], start=reach.start - first, end=None))
+    return out
+
+
+def starts_away(reaches: Sequence[Reach], min_m: float = 0.08) -> list[Reach]:
+    """The reaches whose hand sets off at least ``min_m`` from every goal. A reach from one goal to the
+    next starts with the hand on a goal, which every estimator that names a resting hand's goal names: a
+    wrong commit at its first sample, whatever it makes of the motion. The suite's reaches (and those of
+    trial-based studies, which start from a home position) set off away from the goals."""
+    out = []
+    for r in reaches:
+        o = r.observations[r.start]
+        hand = o.hand if o.hand is not None else o.left_hand
+        if hand is not None and min(float(np.linalg.norm(np.asarray(g.position) - hand)) for g in r.goals) >= min_m:
+            out.append(r)
+    return out

@@ -202,51 +202,39 @@ class EstimatorParams:
 
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
-    kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.06, near_ratio=0.6,
+    kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.084, near_ratio=0.6,
     min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
     dwell=15.6265, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.17, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
-"""The improved preset, tuned on the tuning half of the reach suite (tools/tune_quality.py). What it
-changes from ``paper`` and why:
+"""The improved preset. What it changes from ``paper`` and why (values as in the call above; the
+history of each choice is in docs/real_motion.md and docs/quality.md):
 
-- ``hand_tau`` 31 ms and ``min_step`` 5.2 cm: the hand point is low-passed, and an update comes only once
+- ``hand_tau`` 6 ms and ``min_step`` 4.6 cm: the hand point is low-passed, and an update comes only once
   it moved that far from the last update's position, so the motion direction is measured over a baseline
   longer than the tracking noise (up to 2 cm per sample);
 - ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
-  enough to tell goals 8 cm apart, with unknown kept as likely as the best goal while the update cannot
-  separate the two best (the paper's tanh(1 - Δ) in log space), plus at-goal evidence (kappa_near) while
-  the hand is within 3.4 cm of a goal, and a floor (8 nats) under unknown so that looking at no goal
-  in particular does not pick the least-bad one;
+  enough to tell goals 8 cm apart, with unknown kept ``unknown_margin`` nats below the best goal, a floor
+  (8 nats) under unknown so that looking at no goal in particular does not pick the least-bad one, and
+  at-goal evidence (``kappa_near`` per update, ``dwell`` 15.6 nats/s while the hand is still) for the goal
+  nearest the hand once it is within 8.4 cm of it and at most 0.6 times as far as from the next
+  (``near_ratio``): real hands come to rest a median 4.6 cm from the goal point (docs/human_model.json),
+  so the zone is that wide, and the ratio keeps a hand resting between two goals from naming either;
+  ``near_m`` 8.4 cm was chosen on the pooled tuning data of the measured suite and the real recordings
+  (tools/tune_pooled.py), raising the held-out real hand-only accuracy from 0.73 to 0.78;
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
-  ``gaze_dt`` 21 ms: its evidence is per second, not per sample, so a head passing a neighbour weighs the
-  same at 20 and 90 Hz; ``gaze_cone`` 0.12 rad (7 degrees): unknown is as likely as a goal that far off
-  the gaze, so a head resting between goals or sweeping past a neighbour on its way names none (the
-  8-nat floor could not do this at 90 Hz, where one sample's gaze evidence is a few nats at most);
-- ``dwell`` 14 nats/s: a hand resting within 3.4 cm of a goal keeps naming it (the paper never updates a
-  still hand, so a reach whose motion could not single out its goal ended "unknown");
-- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.935: the filtered posterior, naming a
-  goal once it is that probable (surer without gaze, whose evidence is weaker), else unknown or
-  irrational; ``commit_no_gaze`` was retuned alone on the tuning halves of eight suites (``--coordinate 3
-  --params commit_no_gaze``), where four halves had too few hand-only wrong commits to see it;
-- ``commit_fixation`` 0.65 while the gaze turns slower than 0.6 rad/s over the last 0.16 s, and
-  ``commit_heading`` 0.6 for the goal the gaze is heading for (extrapolated 50 ms ahead at that
-  velocity, it points nearer that goal than any other): a head that has come to rest on a goal, or is
-  decelerating onto it, names it sooner, while a head sweeping past a neighbour is still turning and
-  heading beyond it, so the neighbour needs the full 0.825. The commitment threshold alone could not be
-  lowered (the sweeps commit wrongly). On the gaze reaches of eight tuning halves (2,404), 137 lock after
-  the hand sets off with both gates, 225 with the rest gate alone, 154 with the heading gate alone and
-  252 with neither, each with 3 wrong commits (``tools/tune_quality.py --fixation-grid --suite-seeds
-  0-7``);
+  ``gaze_dt`` 21 ms: its evidence is per second, not per sample; ``gaze_cone`` 0.12 rad: unknown is as
+  likely as a goal that far off the gaze; ``gaze_off_goals`` 0.17 rad: a head pointing farther than that
+  from every goal is read as no gaze (a real head points a median 36 degrees off the goal, so its
+  evidence would otherwise veto the hand's);
+- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.82: the filtered posterior, naming a
+  goal once it is that probable, else unknown or irrational; ``commit_fixation`` 0.65 and
+  ``commit_heading`` 0.6 lower the threshold while the gaze rests on or heads for the goal;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
 - ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
-  worker changes their mind as readily per second at 20 Hz as at 90 Hz (per update, a 90 Hz stream
-  moved mass between goals 4.5 times as fast as a 20 Hz one);
-- alpha 0.0084 per 38 ms, beta 0.34 and kappa 3.6 as tuned (with the gaze cone and transition_dt, on the
-  tuning halves of four suites pooled); m 10 as the paper (the reach suite does not depend on it, and the
-  longer φ window steadies the irrational reading while the worker turns away). gamma, delta and
-  phi_threshold keep the paper's values (gamma and delta per 38 ms), so facing away from every goal
-  still reads as irrational.
+  worker changes their mind as readily per second at 20 Hz as at 90 Hz; alpha 0.019, beta 0.21 and kappa
+  1.9 as tuned on the real tuning recordings pooled with the suite. gamma, delta and phi_threshold keep
+  the paper's values, so facing away from every goal still reads as irrational.
 """
 
 UNITY = EstimatorParams(phi_mode="mean", phi_threshold=0.2, transpose_T=True, smooth=5)

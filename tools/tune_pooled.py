@@ -1,0 +1,88 @@
+"""Tune the ``hair`` preset on tuning data pooled over sources: the reach suite's tuning half with the
+measured human, and the tuning recordings of the real sessions (tools/bench_real.py's split), each as
+whole sessions and with every reach cut out as its own trial (:func:`hair.bench.sessions.trials`), of
+the reaches that set off away from every goal (:func:`hair.bench.sessions.starts_away`).
+
+A coordinate search from the current preset: each parameter in turn is multiplied by the factors of
+``--steps`` and kept where the objective (the mean over the sources of final accuracy - median lock
+fraction - w x wrong commits, w = --wrong-weight) rises. The held-out halves never inform it.
+
+    python tools/bench_real.py   # imports the recordings into runs/real (once)
+    python tools/tune_pooled.py [--passes 2] [--params kappa,min_step,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hair.bench.quality import Entry, evaluate, score, summarise
+from hair.bench.reaches import make_suite
+from hair.bench.sessions import load_sessions, starts_away, trials
+from hair.errors import HairError
+from hair.estimation.params import PRESETS
+
+PARAMS = ("kappa", "unknown_margin", "kappa_near", "near_m", "near_ratio", "min_step", "dwell", "commit_no_gaze",
+          "commit", "hand_tau", "alpha", "beta", "unknown_floor")
+TUNE = {"0", "2", "4", "6", "advanced_0", "advanced_2"}
+
+
+def sources(real: Path, n: int) -> dict[str, list]:
+    folders = sorted(p for p in real.glob("*/*") if (p / "trace.csv").exists() and p.name in TUNE)
+    sessions = starts_away(load_sessions(folders))
+    return {"suite": make_suite(n, 0, "tune"), "real sessions": sessions, "real trials": trials(sessions)}
+
+
+def objective(params: dict, data: dict[str, list], wrong_weight: float, jobs: int) -> tuple[float, dict]:
+    entry = Entry("hair", preset="hair", params=params)
+    out = {}
+    for name, reaches in data.items():
+        (row,) = summarise(evaluate(reaches, [entry], jobs=jobs))
+        out[name] = (row["final_accuracy"], row["median_lock_fraction"], row["wrong_commits"])
+    total = sum(score({"final_accuracy": a, "median_lock_fraction": lk, "wrong_commits": w}, wrong_weight)
+                for a, lk, w in out.values()) / len(out)
+    return total, out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--real", default=str(ROOT / "runs" / "real"))
+    parser.add_argument("--n", type=int, default=1200)
+    parser.add_argument("--passes", type=int, default=2)
+    parser.add_argument("--params", default=",".join(PARAMS))
+    parser.add_argument("--steps", default="0.5,0.7,1.4,2.0")
+    parser.add_argument("--wrong-weight", type=float, default=3.0)
+    parser.add_argument("--start", nargs="*", default=[], metavar="K=V")
+    parser.add_argument("--jobs", type=int, default=2)
+    args = parser.parse_args()
+    data = sources(Path(args.real), args.n)
+    base = PRESETS["hair"]
+    params = {k: float(v) for k, v in (kv.split("=", 1) for kv in args.start)}
+    best, parts = objective(params, data, args.wrong_weight, args.jobs)
+    print(f"start {best:.4f} {parts}", flush=True)
+    steps = [float(s) for s in args.steps.split(",")]
+    for p in range(args.passes):
+        for name in args.params.split(","):
+            current = params.get(name, getattr(base, name))
+            for f in steps:
+                value = round(current * f, 4)
+                if name in ("commit", "commit_no_gaze", "near_ratio") and not 0 < value <= 0.999:
+                    continue
+                trial = {**params, name: value}
+                try:
+                    got, got_parts = objective(trial, data, args.wrong_weight, args.jobs)
+                except HairError as exc:  # an invalid combination
+                    print(f"  {name}={value}: {exc}")
+                    continue
+                if got > best + 1e-4:
+                    best, parts, params = got, got_parts, trial
+                    print(f"pass {p} {name}={value}: {best:.4f} {parts}", flush=True)
+    print("best", params)
+
+
+if __name__ == "__main__":
+    main()
