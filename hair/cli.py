@@ -5,12 +5,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
 from hair.errors import HairError, InvalidInputError
 from hair.human_model import HUMANS
+from hair.outputs import atomic_write_text, check_output_dir, check_output_file, prepare_run_dir
 
 __all__ = ["main", "parse_params"]
 
@@ -217,7 +220,7 @@ def _cmd_reference(args: argparse.Namespace) -> int:
           f"{math.degrees(fit.correction_rad):.1f} deg")
     if args.output:
         Path(args.output).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.output).write_text(json.dumps(out, indent=2) + "\n")
+        atomic_write_text(args.output, json.dumps(out, indent=2) + "\n")
         print(f"wrote {args.output}")
     if args.rrd:
         from hair.record import Recorder
@@ -280,7 +283,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from hair.survey import SurveyConfig
 
         survey = SurveyConfig(guess_m=args.survey[0], guess_deg=args.survey[1])
-    out = Path(args.out) if args.out else Path("runs") / scenario.name
+    # The default folder is the tool's own (runs/SCENARIO): a rerun replaces it. A folder the user named is
+    # theirs: another run's files in it are refused unless --force.
+    out = prepare_run_dir(Path(args.out) if args.out else Path("runs") / scenario.name, "--out",
+                          force=args.force or not args.out)
     print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}) -> {out}")
     try:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
@@ -565,7 +571,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "bad header always stops)")
     est.add_argument("--record", metavar="RRD", help="write a Rerun recording of the replay (what the HMD saw, the "
                                                      "estimate, the labelled reaches) for `hair view` and `hair plot`")
-    est.set_defaults(func=_cmd_estimate)
+    est.set_defaults(func=_cmd_estimate, outputs=[("output", "file", "-o"), ("record", ".rrd", "--record")])
 
     lab = sub.add_parser("label", help="label the reaches of a trace from the hand's motion (a reaches file)")
     lab.add_argument("trace", help="trace CSV (see hair.trace)")
@@ -575,12 +581,15 @@ def build_parser() -> argparse.ArgumentParser:
     lab.add_argument("--speed-on", type=float, default=0.15,
                      help="the hand moves while faster than this [m/s] (default 0.15)")
     lab.add_argument("-o", "--output", help="write the reaches file (t_start,t_end,goal) here")
-    lab.set_defaults(func=_cmd_label)
+    lab.set_defaults(func=_cmd_label, outputs=[("output", "file", "-o")])
 
     run = sub.add_parser("run", help="run a scenario headless and write its summary")
     run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
     run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     run.add_argument("--out", help="output folder (default runs/SCENARIO)")
+    run.add_argument("--force", action="store_true",
+                     help="clear the --out folder of an earlier run's files first (without it, such a folder is refused; "
+                          "the default runs/SCENARIO is always replaced)")
     run.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     run.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -612,7 +621,7 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("recordings", nargs="+", help="recording.rrd files or run folders")
     plot.add_argument("-o", "--output", required=True, help="figure file (.png, .svg, .pdf)")
     plot.add_argument("--title", action="append", help="panel title (once per recording)")
-    plot.set_defaults(func=_cmd_plot)
+    plot.set_defaults(func=_cmd_plot, outputs=[("output", "image", "-o")])
 
     bench = sub.add_parser("bench", help="benchmarks")
     bench_sub = bench.add_subparsers(dest="bench", required=True)
@@ -626,14 +635,14 @@ def build_parser() -> argparse.ArgumentParser:
                          help="worker processes (default: one per core; the figures do not depend on it)")
     quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
     quality.add_argument("--quiet", action="store_true")
-    quality.set_defaults(func=_cmd_bench_quality)
+    quality.set_defaults(func=_cmd_bench_quality, outputs=[("out", "dir", "--out")])
     reach = bench_sub.add_parser("reach", help="draw the estimators' probabilities over one reach of the benchmark")
     reach.add_argument("index", type=int, help="the reach's index (column reach of quality_<split>_reaches.csv)")
     _reach_arguments(reach)
     reach.add_argument("--estimators", default="hair,angle_filter_gaze,cost_inference",
                        help="comma-separated names (default: hair,angle_filter_gaze,cost_inference)")
     reach.add_argument("-o", help="figure file (.png, .svg, .pdf; default runs/bench/reach_<split>_<index>.png)")
-    reach.set_defaults(func=_cmd_bench_reach)
+    reach.set_defaults(func=_cmd_bench_reach, outputs=[("o", "image", "-o")])
 
     ref = sub.add_parser("reference", help="reference the arm in an HMD point cloud from a rough guess")
     ref.add_argument("cloud", help="the HMD's point cloud (.ply, .npy, .csv/.xyz/.txt; metres, z up)")
@@ -649,7 +658,7 @@ def build_parser() -> argparse.ArgumentParser:
                           "is nearly symmetric about its vertical axis)")
     ref.add_argument("--rrd", help="also record the cloud and the arm at the guess and as referenced to this .rrd")
     ref.add_argument("-o", "--output", help="write the result (T_cloud_base and fit figures) to this JSON file")
-    ref.set_defaults(func=_cmd_reference)
+    ref.set_defaults(func=_cmd_reference, outputs=[("output", "file", "-o"), ("rrd", ".rrd", "--rrd")])
 
     det = sub.add_parser("detect", help="detect the goal objects in an RGB-D frame and write a goals file")
     det.add_argument("--rgb", required=True, help="colour image (.png, .jpg or an (h, w, 3) uint8 .npy)")
@@ -664,7 +673,7 @@ def build_parser() -> argparse.ArgumentParser:
     det.add_argument("--layout", required=True,
                      help="the goal objects to look for: a layout name (see scenes/layouts) or a layout .json")
     det.add_argument("-o", "--output", required=True, help="goals file to write (.json), for hair estimate --goals")
-    det.set_defaults(func=_cmd_detect)
+    det.set_defaults(func=_cmd_detect, outputs=[("output", "file", "-o")])
 
     from hair.importers.command import add_import_parser
 
@@ -674,10 +683,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_IMAGES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuse, before any work, every output path of the command that cannot be written
+    (:mod:`hair.outputs`): ``args.outputs`` lists (attribute, kind, option) with kind ``file``, ``image``,
+    ``dir`` or a file suffix such as ``.rrd``."""
+    for attr, kind, option in getattr(args, "outputs", ()):
+        value = getattr(args, attr, None)
+        if not value or value == "-":
+            continue
+        if kind == "dir":
+            check_output_dir(value, option)
+        else:
+            check_output_file(value, option, _IMAGES if kind == "image" else None if kind == "file" else (kind,))
+
+
+def _terminate(signum, frame) -> None:
+    """SIGTERM (``timeout``, a scheduler, ``kill``) ends a command as Ctrl-C does: summaries written and
+    marked interrupted, recordings closed, children ended."""
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
+        check_outputs(args)
         return int(args.func(args))
     except HairError as exc:
         print(f"hair: error: {exc}", file=sys.stderr)

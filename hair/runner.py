@@ -23,6 +23,7 @@ from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
+from hair.outputs import atomic_write_text
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
 from hair.scenario import Scenario
@@ -126,22 +127,19 @@ def run_scenario(
             perceived = {} if surveyed is None else {
                 "T_world_base": surveyed.T_world_base, "goal_points": {g.id: g.position for g in surveyed.goals}}
             coworker = Coworker(cell, scenario.robot, np.random.default_rng(robot_seed), **perceived)
-    except Exception as exc:
-        if out is not None:  # say what failed even when nothing ran
+    except (Exception, KeyboardInterrupt) as exc:
+        if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
             Path(out).mkdir(parents=True, exist_ok=True)
-            failed = {"status": "failed", "error": f"{type(exc).__name__}: {exc}", "scenario": scenario.name, "seed": seed}
-            (Path(out) / "summary.json").write_text(json.dumps(failed, indent=2) + "\n")
+            failed = ({"status": "interrupted", "error": "interrupted while setting up"}
+                      if isinstance(exc, KeyboardInterrupt) else {"status": "failed", "error": f"{type(exc).__name__}: {exc}"})
+            failed.update({"scenario": scenario.name, "seed": seed})
+            atomic_write_text(Path(out) / "summary.json", json.dumps(failed, indent=2) + "\n")
         raise
     rrd = None
     if record is not False and record is not None:
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
     live = spawn or connect is not None
-    recorder = Recorder(rrd, spawn=spawn, config=record_config, connect=connect) if (rrd is not None or live) else None
-    camera = None
-    if recorder is not None:
-        recorder.scene(cell, estimator.labels, title=scenario.name)
-        if recorder.config.images_hz > 0:
-            camera = Camera(cell, "human/hmd", *recorder.config.image_size)
+    recorder = camera = None
     rate, dt = scenario.sensors.rate_hz, scenario.physics_dt
     n = math.floor(motion.duration * rate + 1e-9) + 1
     step_at = [round(k / rate / dt) for k in range(n + 1)]  # physics step index of each HMD sample
@@ -157,7 +155,13 @@ def run_scenario(
     status, error = "ok", None
     next_image = 0.0
     loop0 = clock()
-    try:
+    try:  # from here on, an interruption or failure still writes the summary and closes the recording
+        if rrd is not None or live:
+            recorder = Recorder(rrd, spawn=spawn, config=record_config, connect=connect)
+            recorder.scene(cell, estimator.labels, title=scenario.name)
+            if recorder.config.images_hz > 0:
+                camera = Camera(cell, "human/hmd", *recorder.config.image_size)
+            loop0 = clock()  # --pace counts from the first sample
         # Sample k is read at physics step step_at[k]. The worker is posed for the next sample before the
         # physics advances to it; the last substep's forward pass then leaves every site where the HMD
         # reads it (the fingers' joint angles lag by one substep, 1 ms by default).
@@ -337,7 +341,7 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     arm, cue.wav (the goal hologram's spatial sound as the worker first heard it) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(result.summary, indent=2) + "\n")
+    atomic_write_text(out / "summary.json", json.dumps(result.summary, indent=2) + "\n")
     write_estimates(out / "estimates.csv", result.estimates, result.actions or None, result.left_actions or None)
     write_trace(out / "trace.csv", result.observations)
     write_goals(out / "goals.json", result.goals)

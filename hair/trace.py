@@ -44,6 +44,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import HairError, TraceFormatError
+from hair.outputs import atomic_open, atomic_write_text
 from hair.types import Action, Estimate, Goal, Observation
 
 __all__ = [
@@ -236,7 +237,7 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
     with_kp = any(o.keypoints is not None for o in observations)
     with_left_kp = any(o.left_keypoints is not None for o in observations)
     empty_kp = [""] * len(KEYPOINT_COLUMNS)
-    with open(path, "w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ())
                         + (LEFT_KEYPOINT_COLUMNS if with_left_kp else ()))
@@ -280,7 +281,7 @@ def read_goals(path: str | Path) -> list[Goal]:
 def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     """Write goals as JSON."""
     data = {"goals": [{"id": g.id, "position": [round(x, 6) for x in g.position.tolist()]} for g in goals]}
-    Path(path).write_text(json.dumps(data, indent=2) + "\n")
+    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
 
 
 def estimate_header(labels: Sequence[str], action: bool = False, hand: bool = False,
@@ -305,13 +306,13 @@ def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Se
     """Per-sample estimate table (:func:`estimate_header`); ``actions`` (the right or only hand's) and
     ``left_actions``, one per estimate, add a column each."""
     if not estimates:
-        Path(path).write_text("t,updated,state,phi\n")
+        atomic_write_text(path, "t,updated,state,phi\n")
         return
     for name, acts in (("actions", actions), ("left actions", left_actions)):
         if acts is not None and len(acts) != len(estimates):
             raise HairError(f"{len(acts)} {name} for {len(estimates)} estimates")
     labels = estimates[0].labels
-    with open(path, "w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(estimate_header(labels, actions is not None, estimates[0].hand is not None, left_actions is not None))
         for k, e in enumerate(estimates):
@@ -361,7 +362,7 @@ def read_reaches(path: str | Path) -> list[LabelledReach]:
 def write_reaches(path: str | Path, reaches: Sequence[LabelledReach]) -> Path:
     """Write a reaches file that :func:`read_reaches` reads."""
     path = Path(path)
-    with open(path, "w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(REACH_COLUMNS)
         for r in reaches:

@@ -82,3 +82,79 @@ def test_trace_errors_are_the_projects_own():
     with pytest.raises(HairError):
         list(iter_trace(["t,hand_x\n"], "x"))
     assert issubclass(TraceFormatError, HairError)
+
+
+SWEEP_GOALS = ROOT / "scenarios" / "traces" / "sweep_goals.json"
+
+
+def _hair(*args, **kw):
+    return subprocess.run([sys.executable, "-m", "hair.cli", *map(str, args)], capture_output=True, text=True, **kw)
+
+
+@pytest.mark.parametrize("argv", [
+    ["run", "tracking_loss", "--out", "{file}"],
+    ["run", "tracking_loss", "--out", "/proc/x"],
+    ["estimate", SWEEP, "--goals", SWEEP_GOALS, "-o", "{dir}"],
+    ["estimate", SWEEP, "--goals", SWEEP_GOALS, "-o", "/proc/x/out.csv"],
+    ["estimate", "-", "--goals", SWEEP_GOALS, "-o", "/proc/x/out.csv"],
+    ["estimate", SWEEP, "--goals", SWEEP_GOALS, "--record", "/proc/x.rrd"],
+    ["plot", "a.rrd", "-o", "/proc/x.png"],
+    ["plot", "a.rrd", "-o", "x.txt"],
+    ["label", SWEEP, "--goals", SWEEP_GOALS, "-o", "/proc/x.csv"],
+    ["bench", "reach", "3", "-o", "/proc/x.png"],
+])
+def test_an_output_that_cannot_be_written_is_refused_before_any_work(tmp_path, argv):
+    (tmp_path / "file").write_text("x")
+    argv = [str(a).format(file=tmp_path / "file", dir=tmp_path) for a in argv]
+    out = _hair(*argv, input="", timeout=60)
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.startswith("hair: error: ") and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+    assert out.stdout == ""  # nothing ran
+
+
+def test_a_run_folder_holding_another_run_is_refused_unless_force(tmp_path):
+    from hair.cli import main
+
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "trace.csv").write_text("old")
+    (folder / "cue.wav").write_text("old")
+    (folder / "notes.txt").write_text("mine")
+    assert main(["run", "tracking_loss", "--out", str(folder), "--quiet", "--no-record"]) == 2
+    assert (folder / "trace.csv").read_text() == "old"
+    assert main(["run", "tracking_loss", "--out", str(folder), "--quiet", "--no-record", "--force"]) == 0
+    assert not (folder / "cue.wav").exists()  # the old run's files are gone, the user's own stay
+    assert (folder / "notes.txt").read_text() == "mine"
+    assert (folder / "trace.csv").read_text().startswith("t,")
+
+
+def test_atomic_write_leaves_the_old_file_when_interrupted(tmp_path):
+    from hair.outputs import atomic_open
+
+    target = tmp_path / "a.csv"
+    target.write_text("old\n")
+    with pytest.raises(KeyboardInterrupt), atomic_open(target) as fh:
+        fh.write("half of a new")
+        raise KeyboardInterrupt
+    assert target.read_text() == "old\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
+
+
+@pytest.mark.parametrize("sig, after", [("SIGINT", 0.0), ("SIGTERM", 0.0), ("SIGTERM", 2.0)])
+def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig, after):
+    """Signalled as soon as the run says it is running (while it builds the workcell), or later."""
+    import json
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "run", "paper_test3", "--out", str(out), "--quiet",
+                             "--no-record", "--pace", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().startswith("running paper_test3")
+    time.sleep(after)
+    proc.send_signal(getattr(signal, sig))
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"

@@ -20,6 +20,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import numpy as np
+
 from hair.bench.quality import Entry, evaluate, score, summarise
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
@@ -32,9 +34,16 @@ TUNE = {"0", "2", "4", "6", "advanced_0", "advanced_2"}
 
 
 def sources(real: Path, n: int) -> dict[str, list]:
+    """The tuning data by source: the suite's tuning half (measured human; its hand-only reaches with goals
+    15 cm or more apart on their own too, the form of the table-top studies), the ideal suite's (so the
+    simulator's scripted worker keeps working), the real tuning sessions and their trials."""
     folders = sorted(p for p in real.glob("*/*") if (p / "trace.csv").exists() and p.name in TUNE)
     sessions = starts_away(load_sessions(folders))
-    return {"suite": make_suite(n, 0, "tune"), "real sessions": sessions, "real trials": trials(sessions)}
+    suite = make_suite(n, 0, "tune")
+    return {"suite": suite, "suite, hand only, 15+ cm": [r for r in suite if not r.condition.gaze
+                                                           and r.condition.spacing >= 0.15],
+            "ideal suite": make_suite(n, 0, "tune", human="ideal"),
+            "real sessions": sessions, "real trials": trials(sessions)}
 
 
 def objective(params: dict, data: dict[str, list], wrong_weight: float, jobs: int) -> tuple[float, dict]:
@@ -48,6 +57,10 @@ def objective(params: dict, data: dict[str, list], wrong_weight: float, jobs: in
     return total, out
 
 
+def _fmt(parts: dict) -> str:
+    return "; ".join(f"{k} {a:.3f}/{lk:.2f}/{w:.3f}" for k, (a, lk, w) in parts.items())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--real", default=str(ROOT / "runs" / "real"))
@@ -58,12 +71,32 @@ def main() -> None:
     parser.add_argument("--wrong-weight", type=float, default=3.0)
     parser.add_argument("--start", nargs="*", default=[], metavar="K=V")
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--random", type=int, default=0, help="random draws before the coordinate passes")
+    parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     data = sources(Path(args.real), args.n)
     base = PRESETS["hair"]
     params = {k: float(v) for k, v in (kv.split("=", 1) for kv in args.start)}
     best, parts = objective(params, data, args.wrong_weight, args.jobs)
-    print(f"start {best:.4f} {parts}", flush=True)
+    print(f"start {best:.4f} {_fmt(parts)}", flush=True)
+    rng = np.random.default_rng(args.seed)
+    for k in range(args.random):  # log-uniform draws around the best so far, each parameter by up to 2x
+        trial = dict(params)
+        for name in args.params.split(","):
+            current = trial.get(name, getattr(base, name))
+            value = round(current * float(np.exp(rng.uniform(-0.7, 0.7))), 4)
+            if name in ("commit", "commit_no_gaze", "near_ratio"):
+                value = min(value, 0.99)
+            trial[name] = value
+        try:
+            got, got_parts = objective(trial, data, args.wrong_weight, args.jobs)
+        except HairError as exc:
+            print(f"  draw {k}: {exc}")
+            continue
+        print(f"draw {k}: {got:.4f} {_fmt(got_parts)}", flush=True)
+        if got > best + 1e-4:
+            best, parts, params = got, got_parts, trial
+            print(f"  best {params}", flush=True)
     steps = [float(s) for s in args.steps.split(",")]
     for p in range(args.passes):
         for name in args.params.split(","):
@@ -80,7 +113,7 @@ def main() -> None:
                     continue
                 if got > best + 1e-4:
                     best, parts, params = got, got_parts, trial
-                    print(f"pass {p} {name}={value}: {best:.4f} {parts}", flush=True)
+                    print(f"pass {p} {name}={value}: {best:.4f} {_fmt(parts)}", flush=True)
     print("best", params)
 
 

@@ -22,6 +22,7 @@ import numpy as np
 
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, UnknownNameError
+from hair.outputs import atomic_open
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
@@ -397,7 +398,7 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     different condition groups; a row lacking one leaves its cell empty)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
+    with atomic_open(path, newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))
         writer.writeheader()
         writer.writerows(rows)

@@ -39,6 +39,8 @@ overhead dominates for a handful of goals); above it, with the batched numpy for
 
 _NAN3 = (float("nan"),) * 3
 _MAX_DWELL_DT = 0.1
+_SPEED_BASELINE_S = 0.1
+"""The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 """Dwell evidence accrues over at most this long a gap between hand samples [s] (so a hand that reappears
 after a tracking loss does not bring the whole gap's evidence at once)."""
 
@@ -151,6 +153,7 @@ class GoalEstimator:
         self._prev: tuple[float, float, float] | None = None  # l': hand position of the previous update
         self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
         self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
+        self._recent_hand: deque[tuple[float, tuple[float, float, float]]] = deque()  # (t, point), dwell_speed
         self._t_obs: float | None = None  # time of the previous sample (gaze_dt)
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
@@ -260,9 +263,10 @@ class GoalEstimator:
             self._follow_gaze(obs, gaze)
         moved = False
         hand = None
-        dt = 0.0
+        dt = speed = 0.0
         if obs.hand is None:
             self._smoothed = None
+            self._recent_hand.clear()
         else:
             hand = tuple(obs.hand.tolist())
             prev = self._prev
@@ -271,13 +275,16 @@ class GoalEstimator:
             self._t_hand = obs.t
             if p.hand_tau > 0:
                 hand = self._smooth_hand(hand, dt)
+            if not math.isinf(p.dwell_speed):
+                speed = self._hand_speed(obs.t, hand)
             if prev is None:
                 self._prev = hand
             elif math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > p.min_step:
                 moved = True
         if not moved:
             if p.emission == "likelihood" and self._points:
-                dwell = self._near_evidence(hand, p.dwell * dt) if (hand is not None and p.dwell > 0) else None
+                dwell = (self._near_evidence(hand, p.dwell * dt)
+                         if (hand is not None and p.dwell > 0 and speed < p.dwell_speed) else None)
                 if (p.gaze_updates and gaze is not None) or dwell is not None:
                     return self._still_update(obs, dwell, gaze, kappa_gaze)
             return self._stand(obs.t)
@@ -337,6 +344,17 @@ class GoalEstimator:
         self._t_obs = obs.t
         kappa_gaze = p.kappa_gaze * dt / p.gaze_dt if p.gaze_dt > 0 else p.kappa_gaze
         return kappa_gaze, None if obs.gaze is None else tuple(obs.gaze.tolist())
+
+    def _hand_speed(self, t: float, hand: tuple[float, float, float]) -> float:
+        """The hand's speed [m/s] from the earliest of its samples of the last :data:`_SPEED_BASELINE_S`
+        (0 at the first sample after a loss), for ``dwell_speed``: a hand coming to rest at a goal dwells
+        there, one passing over it on its way does not."""
+        recent = self._recent_hand
+        recent.append((t, hand))
+        while len(recent) > 2 and t - recent[1][0] >= _SPEED_BASELINE_S:
+            recent.popleft()
+        t0, p0 = recent[0]
+        return math.hypot(hand[0] - p0[0], hand[1] - p0[1], hand[2] - p0[2]) / (t - t0) if t > t0 else 0.0
 
     def _smooth_hand(self, hand: tuple[float, float, float], dt: float) -> tuple[float, float, float]:
         """First-order low-pass of the hand point with time constant ``hand_tau`` (restarts after a

@@ -58,6 +58,10 @@ class EstimatorParams:
             hand did not move beyond ``min_step`` but lies within ``near_m`` of a goal still updates, the
             nearest goal gaining dwell x (time since the previous hand sample, at most 0.1 s); 0: off
             (the paper never updates a still hand).
+        dwell_speed: ... and only while the hand moves slower than this [m/s], measured over the last 0.1
+            s (inf: at any speed). "Did not move beyond min_step since the last update" is true of a hand
+            passing over a goal at 0.3-0.5 m/s on two samples of three at 20 Hz; real hands pass over other
+            goals on their way (goals 13 cm apart), and come to rest on theirs.
         hand_tau: Time constant [s] of a first-order low-pass on the hand point before anything else (0:
             off, the paper): tracking noise averages out before the motion direction is taken.
         gaze_dt: The gaze evidence is per ``gaze_dt`` seconds instead of per sample (0: per sample, as the
@@ -113,6 +117,7 @@ class EstimatorParams:
     near_ratio: float = 1.0
     unknown_floor: float = math.inf
     dwell: float = 0.0
+    dwell_speed: float = math.inf
     hand_tau: float = 0.0
     gaze_dt: float = 0.0
     gaze_cone: float = 0.0
@@ -144,10 +149,10 @@ class EstimatorParams:
         if self.emission not in ("paper", "likelihood"):
             raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
         for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor", "dwell",
-                     "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt"):
+                     "dwell_speed", "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
-                    math.isinf(value) and name != "unknown_floor"):
+                    math.isinf(value) and name not in ("unknown_floor", "dwell_speed")):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
         if self.phi_mode not in ("max", "mean"):
             raise InvalidInputError(f"phi_mode must be 'max' or 'mean', got {self.phi_mode!r}")
