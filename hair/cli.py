@@ -68,6 +68,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         unknown = sorted({r.goal for r in labelled} - set(estimator.goal_ids))
         if unknown:
             raise InvalidInputError(f"{args.reaches}: unknown goal(s) {unknown}; goals: {list(estimator.goal_ids)}")
+        _check_reach_times(labelled, observations, args.reaches, args.trace)
     estimates = estimator.run(observations)
     from hair.estimation.actions import ActionClassifier
 
@@ -111,6 +112,21 @@ def _print_scores(scored: list[dict]) -> None:
         m = reach_metrics(scored)
         print(f"  {len(scored)} reaches: final accuracy {m['final_accuracy']:.3f}, median lock fraction "
               f"{m['median_lock_fraction']:.3f}, wrong commits {m['wrong_commits']:.3f}")
+
+
+def _check_reach_times(labelled, observations, reaches_path: str, trace_path: str) -> None:
+    """A reach with no trace sample in it would score as a miss: none in any (a reaches file on another
+    clock) is an error, some is a warning naming them."""
+    times = [o.t for o in observations]
+    lo, hi = times[0], times[-1]
+    outside = [r for r in labelled if not any(r.t_start - 1e-9 <= t <= r.t_end + 1e-9 for t in times)]
+    if outside and len(outside) == len(labelled):
+        raise InvalidInputError(f"{reaches_path}: no reach has a sample of {trace_path} in it (the trace spans "
+                                f"{lo:g}-{hi:g} s; the reaches {labelled[0].t_start:g}-{labelled[-1].t_end:g} s): "
+                                "another clock?")
+    for r in outside:
+        print(f"warning: {reaches_path}: reach {r.t_start:g}-{r.t_end:g} s ({r.goal}) has no sample of the trace "
+              f"({lo:g}-{hi:g} s); it scores as a miss", file=sys.stderr)
 
 
 def _cmd_label(args: argparse.Namespace) -> int:

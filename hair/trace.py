@@ -106,7 +106,11 @@ def read_trace(path: str | Path, on_bad_row: Callable[[TraceFormatError], None] 
     """Read a trace CSV into Observations; errors name the file and line (``on_bad_row``: skip malformed
     rows instead, as :func:`iter_trace`)."""
     path = Path(path)
-    return list(iter_trace(_read_text(path, "trace").splitlines(), str(path), on_bad_row))
+    observations = list(iter_trace(_read_text(path, "trace").splitlines(), str(path), on_bad_row))
+    if not observations:
+        raise TraceFormatError(f"trace {path} holds a header but no sample" +
+                               (" that could be read" if on_bad_row is not None else ""))
+    return observations
 
 
 def _read(path: Path, what: str) -> bytes:
@@ -251,8 +255,12 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
             writer.writerow(row)
 
 
+SAME_POINT_M = 0.001
+"""Two goals closer than this [m] are one point: a goals file that has them is refused."""
+
+
 def read_goals(path: str | Path) -> list[Goal]:
-    """Read a goals file (.json or .toml)."""
+    """Read a goals file (.json or .toml): at least one goal, distinct ids, no two at one point."""
     path = Path(path)
     raw = _read(path, "goals file")
     try:
@@ -275,6 +283,16 @@ def read_goals(path: str | Path) -> list[Goal]:
             goals.append(Goal(entry["id"], entry["position"]))
         except HairError as exc:
             raise TraceFormatError(f"goals file {path}: entry {i}: {exc}") from exc
+    if not goals:
+        raise TraceFormatError(f"goals file {path} holds no goal (an estimate needs at least one)")
+    for i, a in enumerate(goals):
+        for b in goals[i + 1:]:
+            if a.id == b.id:
+                raise TraceFormatError(f"goals file {path}: two goals are called {a.id!r}")
+            gap = float(np.linalg.norm(np.asarray(a.position) - np.asarray(b.position)))
+            if gap < SAME_POINT_M:
+                raise TraceFormatError(f"goals file {path}: goals {a.id!r} and {b.id!r} are {gap * 1000:.2f} mm apart "
+                                       f"(at {list(a.position)}): no hand motion can tell them apart")
     return goals
 
 

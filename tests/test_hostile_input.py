@@ -158,3 +158,39 @@ def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig,
     assert proc.returncode == 130, err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted"
+
+
+@pytest.mark.parametrize("goals, match", [
+    ([], "holds no goal"),
+    ([{"id": "a", "position": [0.5, 0, 0.8]}, {"id": "b", "position": [0.5, 0.0002, 0.8]}], "0.20 mm apart"),
+    ([{"id": "a", "position": [0.5, 0, 0.8]}, {"id": "a", "position": [0.5, 0.2, 0.8]}], "two goals are called 'a'"),
+])
+def test_goals_files_that_no_estimate_can_use_are_refused(tmp_path, goals, match):
+    import json
+
+    from hair.trace import read_goals
+
+    path = tmp_path / "goals.json"
+    path.write_text(json.dumps({"goals": goals}))
+    with pytest.raises(TraceFormatError, match=match):
+        read_goals(path)
+
+
+def test_a_header_only_trace_is_refused(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text(SWEEP.read_text().splitlines()[0] + "\n")
+    with pytest.raises(TraceFormatError, match="holds a header but no sample"):
+        read_trace(path)
+
+
+def test_reaches_outside_the_trace_are_an_error_or_a_warning(tmp_path, capsys):
+    from hair.cli import main
+
+    whole = read_trace(SWEEP)
+    (tmp_path / "other_clock.csv").write_text("t_start,t_end,goal\n1000,1001,cube\n2000,2001,cube\n")
+    assert main(["estimate", str(SWEEP), "--goals", str(SWEEP_GOALS), "--reaches", str(tmp_path / "other_clock.csv")]) == 2
+    assert "another clock?" in capsys.readouterr().err
+    (tmp_path / "some.csv").write_text(f"t_start,t_end,goal\n{whole[5].t},{whole[20].t},cube\n1000,1001,cube\n")
+    assert main(["estimate", str(SWEEP), "--goals", str(SWEEP_GOALS), "--reaches", str(tmp_path / "some.csv")]) == 0
+    err = capsys.readouterr().err
+    assert "reach 1000-1001 s (cube) has no sample" in err and err.count("warning") == 1

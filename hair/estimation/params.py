@@ -209,7 +209,7 @@ HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.084, near_ratio=0.6,
     min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
-    dwell=15.6265, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.17, gaze_cone=0.12, transition_dt=0.0383,
+    dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.17, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
 """The improved preset. What it changes from ``paper`` and why (values as in the call above; the
@@ -221,12 +221,14 @@ history of each choice is in docs/real_motion.md and docs/quality.md):
 - ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
   enough to tell goals 8 cm apart, with unknown kept ``unknown_margin`` nats below the best goal, a floor
   (8 nats) under unknown so that looking at no goal in particular does not pick the least-bad one, and
-  at-goal evidence (``kappa_near`` per update, ``dwell`` 15.6 nats/s while the hand is still) for the goal
+  at-goal evidence (``kappa_near`` per update, ``dwell`` 40 nats/s while the hand is still) for the goal
   nearest the hand once it is within 8.4 cm of it and at most 0.6 times as far as from the next
   (``near_ratio``): real hands come to rest a median 4.6 cm from the goal point (docs/human_model.json),
   so the zone is that wide, and the ratio keeps a hand resting between two goals from naming either;
   ``near_m`` 8.4 cm was chosen on the pooled tuning data of the measured suite and the real recordings
-  (tools/tune_pooled.py), raising the held-out real hand-only accuracy from 0.73 to 0.78;
+  (tools/tune_pooled.py), raising the held-out real hand-only accuracy from 0.73 to 0.78, and ``dwell``
+  15.6 -> 40 nats/s on the same data, to 0.86 (real hands end their reach while still slowing down, so the
+  evidence has little time: the estimate ended "unknown" with the true goal near 0.8);
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
   ``gaze_dt`` 21 ms: its evidence is per second, not per sample; ``gaze_cone`` 0.12 rad: unknown is as
   likely as a goal that far off the gaze; ``gaze_off_goals`` 0.17 rad: a head pointing farther than that
