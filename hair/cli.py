@@ -303,12 +303,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     # theirs: another run's files in it are refused unless --force.
     out = prepare_run_dir(Path(args.out) if args.out else Path("runs") / scenario.name, "--out",
                           force=args.force or not args.out)
-    print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}) -> {out}")
+    print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}"
+          + (f", {args.human} human" if args.human else "") + f") -> {out}")
     try:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
                               progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
-                              connect=args.connect, survey=survey)
+                              connect=args.connect, survey=survey, human=args.human)
     except KeyboardInterrupt:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
@@ -603,6 +604,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
     run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     run.add_argument("--out", help="output folder (default runs/SCENARIO)")
+    run.add_argument("--human", choices=sorted(HUMANS), default=None,
+                     help="how the worker moves: ideal (the scripted paths exactly) or measured (as real people "
+                          "reach; see docs/real_motion.md); default: the scenario's (ideal for the paper's tests)")
     run.add_argument("--force", action="store_true",
                      help="clear the --out folder of an earlier run's files first (without it, such a folder is refused; "
                           "the default runs/SCENARIO is always replaced)")

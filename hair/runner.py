@@ -23,6 +23,7 @@ from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
+from hair.human_model import resolve_human
 from hair.outputs import atomic_write_text
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
@@ -82,6 +83,7 @@ def run_scenario(
     pace: float | None = None,
     connect: str | int | None = None,
     survey: SurveyConfig | None = None,
+    human: str | None = None,
 ) -> RunResult:
     """Run ``scenario`` headless.
 
@@ -99,6 +101,8 @@ def run_scenario(
         survey: Survey the cell first (:mod:`hair.survey`) and run on what the HMD perceived: detected
             goals for the estimator, the referenced base and detected goals for the arm. Default: the
             scenario's own ``survey`` (None: the true poses).
+        human: How the worker moves, ``ideal`` or ``measured`` (:mod:`hair.human_model`); None: the
+            scenario's own.
 
     An interruption (Ctrl-C) or a failure still writes the summary, marked ``interrupted`` or ``failed``
     with the error, and closes the recording with everything up to that moment; then it is re-raised.
@@ -110,11 +114,12 @@ def run_scenario(
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
     try:
         layout = load_layout(scenario.layout)
-        motion = scenario.motion(layout)
+        # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
+        sensor_seed, robot_seed, survey_seed, human_seed = np.random.SeedSequence(seed).spawn(4)
+        human = resolve_human(scenario.human if human is None else human).name
+        motion = scenario.motion(layout, human, np.random.default_rng(human_seed))
         two_hands = motion.left is not None
         cell = Workcell(layout, scenario.physics_dt, ghost=scenario.robot is not None, left_hand=two_hands)
-        # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
-        sensor_seed, robot_seed, survey_seed = np.random.SeedSequence(seed).spawn(3)
         survey = survey if survey is not None else scenario.survey
         surveyed = None if survey is None else survey_cell(cell, survey, np.random.default_rng(survey_seed))
         goals = layout.goals if surveyed is None else surveyed.goals
@@ -252,6 +257,7 @@ def run_scenario(
         if left_classifier is not None:
             summary.update({f"left_{k}": v for k, v in _action_summary(left_actions, left_truth, motion, "left").items()})
         summary["status"] = status
+        summary["human"] = human
         if error:
             summary["error"] = error
         if rrd is not None:

@@ -12,7 +12,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from hair.errors import HairError, InvalidInputError, UnknownNameError
+from hair.human_model import HumanModel
 from hair.paths import data_dir
 from hair.robot.supervisor import RobotConfig
 from hair.sim.layout import Layout
@@ -38,6 +41,8 @@ class Scenario:
         robot: The arm's behaviour; None: the arm holds its home pose.
         survey: Survey the cell first and run on what the HMD perceived (:mod:`hair.survey`); None:
             the estimator and the arm use the true goal and base poses.
+        human: How the worker moves (:mod:`hair.human_model`): ``ideal`` (the scripted paths exactly,
+            as the paper's tests), or ``measured`` (as real people do; ``hair run --human``).
     """
 
     name: str
@@ -49,13 +54,16 @@ class Scenario:
     gaze_lead: float = 0.3
     robot: RobotConfig | None = None
     survey: SurveyConfig | None = None
+    human: str = "ideal"
 
     @property
     def summary_line(self) -> str:
         return (self.description or "").strip().splitlines()[0] if self.description else ""
 
-    def motion(self, layout: Layout) -> Motion:
-        s = Script(layout, gaze_lead=self.gaze_lead)
+    def motion(self, layout: Layout, human: HumanModel | str | None = None,
+               rng: np.random.Generator | None = None) -> Motion:
+        """The scripted worker's motion, moving as ``human`` (default: the scenario's) with draws from ``rng``."""
+        s = Script(layout, gaze_lead=self.gaze_lead, human=self.human if human is None else human, rng=rng)
         self.script(s)
         return s.build()
 

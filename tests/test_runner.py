@@ -79,3 +79,16 @@ def test_cli_run_rejects_unknown_parameters_before_running(tmp_path, capsys):
     assert main(["run", "paper_test1", "--seed", "-1", "--out", str(tmp_path), "--no-record"]) == 2
     assert "seed must be an integer >= 0, got -1" in capsys.readouterr().err
     assert not (tmp_path / "summary.json").exists()
+
+
+def test_a_run_with_the_measured_human_says_so_and_differs_from_the_ideal(tmp_path):
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    scenario = load_scenario("tracking_loss")
+    ideal = run_scenario(scenario, seed=1, record=False)
+    measured = run_scenario(scenario, seed=1, record=False, human="measured")
+    again = run_scenario(scenario, seed=1, record=False, human="measured")
+    assert ideal.summary["human"] == "ideal" and measured.summary["human"] == "measured"
+    hands = [[o.hand for o in r.observations if o.hand is not None][-1] for r in (ideal, measured, again)]
+    assert not np.allclose(hands[0], hands[1]) and np.array_equal(hands[1], hands[2])  # seeded

@@ -142,3 +142,30 @@ def test_the_left_hand_has_its_own_timeline_and_only_a_script_that_uses_it_has_o
     assert motion.pose_name_at(1.3, "left") == "grasp" and motion.pose_name_at(1.3) == "open"
     assert not motion.state(0.5).left_tracked and motion.state(0.5).tracked and state.left_tracked
     assert motion.reaches[0].hand == "left"
+
+
+def test_the_measured_worker_rests_off_the_goal_and_points_the_head_off_it(layout):
+    """The workcell's scripted worker moves as the same measured model as the reach suite
+    (docs/human_model.json: rests a median 4.6 cm off the goal point, the head 36 degrees off it)."""
+    from hair.human_model import MEASURED
+
+    s = Script(layout, human="measured", rng=np.random.default_rng(3))
+    names = [o.name for o in layout.objects]
+    arrivals = []
+    for k in range(90):
+        name = names[k % len(names)]
+        s.reach(name, duration=1.0)
+        arrivals.append((s.now, name))
+        s.hold(0.3)
+    motion = s.build()
+    offsets, angles = [], []
+    for t, name in arrivals:
+        state = motion.state(t)
+        goal = np.asarray(layout.object(name).grasp_point)
+        offsets.append(np.linalg.norm(state.hand_pos - goal))
+        to = goal - state.head_pos
+        angles.append(math.degrees(math.acos(np.clip(state.head_rot[:, 0] @ to / np.linalg.norm(to), -1, 1))))
+    assert np.median(offsets) == pytest.approx(MEASURED.rest_offset_m[2], abs=0.01)
+    assert np.median(angles) == pytest.approx(MEASURED.head_arrival_deg[2], abs=6.0)
+    ideal = Script(layout).reach(names[0], duration=1.0).build()
+    assert np.linalg.norm(ideal.state(1.0).hand_pos - np.asarray(layout.object(names[0]).grasp_point)) < 1e-6

@@ -22,11 +22,11 @@ import numpy as np
 
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.outputs import atomic_open
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.estimation.two_hands import HandSelector, left_view
+from hair.outputs import atomic_open
 from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = [

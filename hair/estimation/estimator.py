@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-
 import math
 from collections import deque
 from collections.abc import Iterable, Sequence

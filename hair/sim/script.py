@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError
+from hair.human_model import IDEAL, HumanModel, resolve_human, sample
 from hair.sim.frames import yaw_pitch_matrix
 from hair.sim.hand import HAND_POSES, HandPose, hand_pose
 from hair.sim.layout import Layout
@@ -206,14 +207,23 @@ class Script:
         gaze_lead: How long before the hand sets off the gaze turns to a reach's target [s].
         gaze_shift: Duration of a gaze shift (eyes and head) [s].
         body_pos: Where the worker stands, on the floor [m].
+        human: How the worker reaches (:mod:`hair.human_model`): ``ideal`` (the default: the palm ends on
+            the grasp point, the head turns to point at it ``gaze_lead`` before the hand sets off) or
+            ``measured`` (the palm comes to rest off the grasp point, the head ends up pointing off the
+            goal and turns towards it only in some reaches, when it does ``head_lead_s`` before the hand
+            arrives; in the others it points there as the hand sets off), drawn from ``rng``.
+        rng: The measured worker's draws (default: seed 0).
     """
 
     def __init__(self, layout: Layout, gaze_lead: float = 0.3, gaze_shift: float = 0.25,
-                 body_pos=(0.0, 0.0, 0.0)) -> None:
+                 body_pos=(0.0, 0.0, 0.0), human: HumanModel | str = IDEAL,
+                 rng: np.random.Generator | None = None) -> None:
         for name, value in (("gaze_lead", gaze_lead), ("gaze_shift", gaze_shift)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"{name} must be a finite duration >= 0 s, got {value!r}")
         self.layout = layout
+        self.human = resolve_human(human)
+        self._rng = rng if rng is not None else np.random.default_rng(0)
         self.gaze_lead, self.gaze_shift = float(gaze_lead), max(float(gaze_shift), 1e-3)
         self.now = 0.0
         self._body_pos = np.asarray(body_pos, float)
@@ -264,6 +274,21 @@ class Script:
         t0 = max(t0, self._gaze.end_time)
         self._gaze.move(t0, t0 + self.gaze_shift, direction / np.linalg.norm(direction))
 
+    def _look_as_measured(self, end: np.ndarray, arrival: float) -> None:
+        """The measured worker's head for a reach to ``end`` arriving at ``arrival``: it ends up pointing
+        ``head_arrival_deg`` off the target; in ``head_turned_share`` of the reaches it turns there, half
+        way ``head_lead_s`` before the hand arrives, in the others it is already pointing there (it turns
+        as the hand sets off)."""
+        m = self.human
+        head_world = self._body_pos + _rz(float(self._yaw.final()[0])) @ HEAD_OFFSET
+        aim = m.head_aim(end - head_world, self._rng)
+        point = head_world + aim * float(np.linalg.norm(end - head_world))
+        if self._rng.random() < m.head_turned_share and m.head_lead_s is not None:
+            t0 = arrival - sample(m.head_lead_s, self._rng, 0.0) - self.gaze_shift / 2
+        else:  # already pointing there as the hand sets off
+            t0 = self.now - self.gaze_shift
+        self._look(t0, point)
+
     # -- actions ---------------------------------------------------------------------------------
     def hold(self, duration: float) -> Script:
         """Stay still."""
@@ -287,8 +312,13 @@ class Script:
             via_b = self._to_body(self._target(via)[0])
         elif lift > 0:
             via_b = 0.5 * (h.track.final() + self._to_body(end)) + np.array([0.0, 0.0, lift])
-        if look:
-            self._look(self.now - self.gaze_lead, end)
+        if self.human.ideal:
+            if look:
+                self._look(self.now - self.gaze_lead, end)
+        else:
+            if look:
+                self._look_as_measured(end, self.now + duration)
+            end = end + self.human.rest_offset(self._rng)
         h.track.move(self.now, self.now + duration, self._to_body(end), via_b)
         self._shape(pose, self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, goal)
