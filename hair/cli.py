@@ -281,13 +281,13 @@ def _cmd_detect(args: argparse.Namespace) -> int:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from hair.estimation import resolve_params
-    from hair.record import RecordConfig, grpc_url
+    from hair.record import RecordConfig, check_reachable, grpc_url
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     if args.connect is not None:
-        grpc_url(args.connect)  # fail on a malformed address before running
+        check_reachable(grpc_url(args.connect))  # fail on a malformed or dead address before running
     if args.spawn and _no_display():
         raise InvalidInputError(f"{_NO_DISPLAY} for --spawn's viewer: run without it (the run is recorded) and "
                                 f"`hair view DIR --web`, or stream to a viewer elsewhere with --connect")
@@ -350,6 +350,26 @@ def _no_display() -> bool:
     return sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def _check_port_free(host: str, port: int) -> None:
+    """Refuse a port something already listens on (e.g. a viewer left running), rather than say we serve
+    and then exit."""
+    import socket
+
+    if port == 0:
+        return
+    try:
+        infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
+    except socket.gaierror as exc:
+        raise InvalidInputError(f"--bind {host}: not an address here ({exc})") from None
+    family, kind, _, _, address = infos[0]
+    with socket.socket(family, kind) as sock:
+        try:
+            sock.bind(address)
+        except OSError:
+            raise InvalidInputError(f"port {port} on {host} is in use (another viewer still serving? `hair view` "
+                                    "stops its own on Ctrl-C or SIGTERM); give another with --web-port/--port") from None
+
+
 def _cmd_view(args: argparse.Namespace) -> int:
     import shutil
     import signal
@@ -373,8 +393,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
             value = getattr(args, name)
             if not 0 <= value < 65536:
                 raise InvalidInputError(f"--{name.replace('_', '-')} must lie in 0..65535, got {value}")
-        command += ["--web-viewer", "--web-viewer-port", str(args.web_port), "--port", str(args.port)]
-        print(f"serving the web viewer at http://127.0.0.1:{args.web_port} (Ctrl-C stops it)", flush=True)
+        for port in (args.web_port, args.port):
+            _check_port_free(args.bind, port)
+        command += ["--web-viewer", "--web-viewer-port", str(args.web_port), "--port", str(args.port),
+                    "--bind", args.bind]
+        print(f"serving the web viewer at http://{args.bind}:{args.web_port} (Ctrl-C stops it)", flush=True)
     # Its own process group: the `rerun` command is a launcher whose viewer process would outlive it.
     posix = hasattr(os, "killpg")
     viewer_proc = subprocess.Popen(command, start_new_session=posix)
@@ -635,6 +658,9 @@ def build_parser() -> argparse.ArgumentParser:
                       help="serve the viewer to a browser over HTTP instead of opening a window (headless machines)")
     view.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer (default 9090)")
     view.add_argument("--port", type=int, default=9876, help="gRPC port the web viewer reads from (default 9876)")
+    view.add_argument("--bind", default="127.0.0.1",
+                      help="address the web viewer listens on (default 127.0.0.1, this machine only; 0.0.0.0 for "
+                           "every interface)")
     view.set_defaults(func=_cmd_view)
 
     plot = sub.add_parser("plot", help="draw the probability plot of one or more recordings")

@@ -50,7 +50,7 @@ from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
 from hair.types import UNKNOWN, Estimate
 
-__all__ = ["TIMELINE", "RecordConfig", "Recorder", "record_trace", "wxyz_from_xyzw", "xyzw_from_wxyz"]
+__all__ = ["TIMELINE", "RecordConfig", "Recorder", "check_reachable", "record_trace", "wxyz_from_xyzw", "xyzw_from_wxyz"]
 
 TIMELINE = "sim_time"
 _UNKNOWN_RGB, _IRRATIONAL_RGB = (120, 120, 120), (30, 30, 30)
@@ -179,6 +179,22 @@ def grpc_url(target: str | int) -> str:
             f"connect must be a port or a URL like rerun+http://127.0.0.1:9876/proxy (schemes {list(_GRPC_SCHEMES)}, "
             f"path /proxy), got {target!r}")
     return text
+
+
+def check_reachable(url: str, timeout_s: float = 2.0) -> None:
+    """Refuse a gRPC URL nothing listens at: the SDK would retry for half a minute and print errors, and
+    the run would stream into nothing."""
+    import socket
+    from urllib.parse import urlparse
+
+    parsed = urlparse(url.replace("rerun+", "", 1))
+    host, port = parsed.hostname or "127.0.0.1", parsed.port or (443 if parsed.scheme == "https" else 80)
+    try:
+        socket.create_connection((host, port), timeout=timeout_s).close()
+    except OSError as exc:
+        raise InvalidInputError(f"--connect {url}: no viewer or server listens at {host}:{port} ({exc.strerror or exc}); "
+                                "start one first (`rerun`, or `rerun --serve-web`), or record to a file and "
+                                "`hair view` it") from None
 
 
 class Recorder:

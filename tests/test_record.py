@@ -344,3 +344,49 @@ def test_line_strips_are_built_as_the_sdk_builds_them(shape):
     strips = np.random.default_rng(0).random(shape)
     expected = rr.components.LineStrip3DBatch(strips if len(strips) else []).as_arrow_array()
     assert _strips(strips).equals(expected)
+
+
+def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_run, tmp_path):
+    """SIGTERM (as `timeout` sends) stops the viewer with `hair view`; the next one can serve again."""
+    import socket
+    import urllib.request
+
+    _, rrd = paper_run
+    web, grpc = _free_port(), _free_port()
+    argv = [sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web), "--port", str(grpc)]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=dict(os.environ, BROWSER="true"))
+    status, deadline = None, time.time() + 30
+    while status != 200 and time.time() < deadline and proc.poll() is None:
+        try:
+            status = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=2).status
+        except OSError:
+            time.sleep(0.2)
+    assert status == 200
+    assert proc.stdout.readline().decode().startswith(f"serving the web viewer at http://127.0.0.1:{web}")
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=20) == 130
+    deadline = time.time() + 10
+    while time.time() < deadline:  # the viewer's processes are gone: both ports bind again
+        try:
+            for port in (web, grpc):
+                with socket.socket() as sock:
+                    sock.bind(("127.0.0.1", port))
+            break
+        except OSError:
+            time.sleep(0.2)
+    else:
+        pytest.fail("the viewer still holds its ports after SIGTERM")
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", web))
+        busy.listen()
+        out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+    assert out.returncode == 2 and f"port {web} on 127.0.0.1 is in use" in out.stderr
+
+
+def test_connect_to_a_port_nothing_listens_on_is_refused_at_once(tmp_path, capsys):
+    port = _free_port()
+    started = time.monotonic()
+    assert main(["run", "tracking_loss", "--out", str(tmp_path / "run"), "--connect", str(port)]) == 2
+    assert f"no viewer or server listens at 127.0.0.1:{port}" in capsys.readouterr().err
+    assert time.monotonic() - started < 20  # not the SDK's half-minute of retries
+    assert not (tmp_path / "run").exists()

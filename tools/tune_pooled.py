@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np
 
-from hair.bench.quality import Entry, evaluate, score, summarise
+from hair.bench.quality import ESTIMATORS, Entry, evaluate, score, summarise
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
 from hair.errors import HairError
@@ -46,15 +46,24 @@ def sources(real: Path, n: int) -> dict[str, list]:
             "real sessions": sessions, "real trials": trials(sessions)}
 
 
-def objective(params: dict, data: dict[str, list], wrong_weight: float, jobs: int) -> tuple[float, dict]:
-    entry = Entry("hair", preset="hair", params=params)
+def objective(params: dict, data: dict[str, list], wrong_weight: float, jobs: int,
+              peer: str | None = None) -> tuple[float, dict]:
+    """The mean over the sources of final accuracy - median lock - w x wrong commits, for ``hair`` with
+    ``params`` changed, or for the peer ``peer`` with these parameters at its best threshold per source."""
+    entry = (Entry("hair", preset="hair", params=params) if peer is None
+             else Entry(peer, peer=ESTIMATORS[peer].peer, params={**ESTIMATORS[peer].params, **params}))
     out = {}
     for name, reaches in data.items():
-        (row,) = summarise(evaluate(reaches, [entry], jobs=jobs))
+        rows = summarise(evaluate(reaches, [entry], jobs=jobs))
+        row = max(rows, key=lambda r: score(r, wrong_weight))
         out[name] = (row["final_accuracy"], row["median_lock_fraction"], row["wrong_commits"])
     total = sum(score({"final_accuracy": a, "median_lock_fraction": lk, "wrong_commits": w}, wrong_weight)
                 for a, lk, w in out.values()) / len(out)
     return total, out
+
+
+def _current(base, peer: str | None, name: str) -> float:
+    return getattr(base, name) if peer is None else ESTIMATORS[peer].params[name]
 
 
 def _fmt(parts: dict) -> str:
@@ -73,23 +82,27 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--random", type=int, default=0, help="random draws before the coordinate passes")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--peer", choices=[k for k, e in ESTIMATORS.items() if e.peer], default=None,
+                        help="tune this peer's parameters instead of hair's (from its current ones)")
     args = parser.parse_args()
     data = sources(Path(args.real), args.n)
-    base = PRESETS["hair"]
+    base = PRESETS["hair"] if args.peer is None else None
+    if args.peer is not None and args.params == ",".join(PARAMS):
+        args.params = ",".join(ESTIMATORS[args.peer].params)
     params = {k: float(v) for k, v in (kv.split("=", 1) for kv in args.start)}
-    best, parts = objective(params, data, args.wrong_weight, args.jobs)
+    best, parts = objective(params, data, args.wrong_weight, args.jobs, args.peer)
     print(f"start {best:.4f} {_fmt(parts)}", flush=True)
     rng = np.random.default_rng(args.seed)
     for k in range(args.random):  # log-uniform draws around the best so far, each parameter by up to 2x
         trial = dict(params)
         for name in args.params.split(","):
-            current = trial.get(name, getattr(base, name))
+            current = trial.get(name, _current(base, args.peer, name))
             value = round(current * float(np.exp(rng.uniform(-0.7, 0.7))), 4)
             if name in ("commit", "commit_no_gaze", "near_ratio"):
                 value = min(value, 0.99)
             trial[name] = value
         try:
-            got, got_parts = objective(trial, data, args.wrong_weight, args.jobs)
+            got, got_parts = objective(trial, data, args.wrong_weight, args.jobs, args.peer)
         except HairError as exc:
             print(f"  draw {k}: {exc}")
             continue
@@ -100,14 +113,14 @@ def main() -> None:
     steps = [float(s) for s in args.steps.split(",")]
     for p in range(args.passes):
         for name in args.params.split(","):
-            current = params.get(name, getattr(base, name))
+            current = params.get(name, _current(base, args.peer, name))
             for f in steps:
                 value = round(current * f, 4)
-                if name in ("commit", "commit_no_gaze", "near_ratio") and not 0 < value <= 0.999:
+                if name in ("commit", "commit_no_gaze", "near_ratio", "switch") and not 0 < value <= 0.999:
                     continue
                 trial = {**params, name: value}
                 try:
-                    got, got_parts = objective(trial, data, args.wrong_weight, args.jobs)
+                    got, got_parts = objective(trial, data, args.wrong_weight, args.jobs, args.peer)
                 except HairError as exc:  # an invalid combination
                     print(f"  {name}={value}: {exc}")
                     continue
