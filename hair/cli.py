@@ -8,6 +8,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -55,9 +56,8 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
     if args.trace == "-":
-        if args.reaches or args.record:
-            raise InvalidInputError(f"{'--reaches scores' if args.reaches else '--record records'} a trace file, "
-                                    f"not a live stream (trace -)")
+        if args.reaches:
+            raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace, _bad_rows(args))
     hands = "both hands" if TwoHandEstimator.wanted(observations) else "one hand"
@@ -166,16 +166,26 @@ def _bad_rows(args: argparse.Namespace):
 
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
     """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live``), to ``-o``
-    or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row)."""
+    or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row), and with
+    ``--record`` the session's recording is written then."""
     from hair.live import stream_estimates
 
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
     estimates, actions, left_actions = [], [], []
+    observations = [] if args.record else None
     try:
-        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions, _bad_rows(args))
+        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions, _bad_rows(args),
+                         observations)
     finally:
         if out is not sys.stdout:
             out.close()
+        if args.record:  # what arrived, however the stream ended (its end, a bad row, Ctrl-C or SIGTERM)
+            from hair.record import record_trace
+
+            record_trace(args.record, estimator.goals, observations, estimates[:len(observations)],
+                         actions[:len(observations)] or None, None, title="live stream",
+                         left_actions=left_actions[:len(observations)] or None)
+            print(f"recorded {len(observations)} samples to {args.record}", file=sys.stderr)
         print(f"{len(estimates)} samples, {sum(e.updated for e in estimates)} updates, goals "
               f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
         _print_segments(estimates, file=sys.stderr)
@@ -746,6 +756,11 @@ def check_outputs(args: argparse.Namespace) -> None:
             check_output_file(value, option, _IMAGES if kind == "image" else None if kind == "file" else (kind,))
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings as one line on stderr (``warning: ...``), not Python's two with a source line."""
+    print(f"warning: {message}", file=sys.stderr)
+
+
 def _terminate(signum, frame) -> None:
     """SIGTERM (``timeout``, a scheduler, ``kill``) ends a command as Ctrl-C does: summaries written and
     marked interrupted, recordings closed, children ended."""
@@ -757,6 +772,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminate)
+    warnings.showwarning = _show_warning
     try:
         check_outputs(args)
         return int(args.func(args))

@@ -7,6 +7,8 @@ needed). :func:`read_series` is the reader the tests use to check a recording ag
 
 from __future__ import annotations
 
+import re
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
@@ -14,7 +16,7 @@ import numpy as np
 
 from hair.errors import HairError, InvalidInputError
 
-__all__ = ["RecordingReadError", "Series", "plot_recordings", "read_probabilities", "read_series"]
+__all__ = ["RecordingReadError", "Series", "TruncatedRecordingWarning", "plot_recordings", "read_probabilities", "read_series"]
 
 
 class RecordingReadError(HairError):
@@ -32,25 +34,56 @@ class Series(NamedTuple):
 def _chunks(path: Path):
     """Every chunk of a recording. Files written by ``hair run`` carry a footer that indexes them;
     files saved from a live stream (``rerun --save``) do not and are read with one whole-file scan."""
-    import warnings
-
     from rerun.chunk import RrdReader
 
     if not path.is_file():
         raise RecordingReadError(f"no recording at {path}")
     try:
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="RRD file has no footer")
-            reader = RrdReader(str(path))
-        try:
-            store = reader.store()
-        except Exception as exc:
-            if "without footer" not in str(exc):
-                raise
-            store = reader.stream().collect()
-        return list(store.stream())
+        return _read_chunks(RrdReader, path)
     except Exception as exc:  # the reader raises its own error types for broken files
-        raise RecordingReadError(f"cannot read recording {path}: {exc}") from exc
+        cut = _TRUNCATED.search(str(exc))
+        if cut is None:
+            raise RecordingReadError(f"cannot read recording {path}: {exc}") from exc
+    # A recording cut short (a killed run, a full disk, a copy in progress): read the messages before the
+    # incomplete one. The reader names where that one starts; its frame header is the 16 bytes before.
+    import tempfile
+
+    keep = max(int(cut.group(1)) - _FRAME_HEADER, 0)
+    with tempfile.TemporaryDirectory() as tmp:
+        head = Path(tmp) / path.name
+        with open(path, "rb") as src:
+            head.write_bytes(src.read(keep))
+        try:
+            chunks = _read_chunks(RrdReader, head)
+        except Exception as exc:
+            raise RecordingReadError(f"cannot read recording {path} (truncated at byte {path.stat().st_size}): {exc}") from exc
+    if (str(path), path.stat().st_size) not in _WARNED:  # once per file, not once per series read from it
+        _WARNED.add((str(path), path.stat().st_size))
+        warnings.warn(f"recording {path} is truncated: read its first {keep} of {path.stat().st_size} bytes "
+                      f"({len(chunks)} chunks); the rest is lost", TruncatedRecordingWarning, stacklevel=3)
+    return chunks
+
+
+_TRUNCATED = re.compile(r"Message payload \(start (\d+), length \d+\) exceeds file size")
+_FRAME_HEADER = 16
+_WARNED: set[tuple[str, int]] = set()
+
+
+class TruncatedRecordingWarning(UserWarning):
+    """A recording was read only as far as it goes."""
+
+
+def _read_chunks(reader_type, path: Path) -> list:
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="RRD file has no footer")
+        reader = reader_type(str(path))
+    try:
+        store = reader.store()
+    except Exception as exc:
+        if "without footer" not in str(exc):
+            raise
+        store = reader.stream().collect()
+    return list(store.stream())
 
 
 def read_series(path: str | Path, prefix: str) -> dict[str, Series]:

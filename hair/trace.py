@@ -208,7 +208,10 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
 def _row(line: str, columns: list[str], where: str, last_t: float, with_keypoints: bool, with_left: bool,
          with_left_kp: bool) -> Observation:
     """One data row of a trace as an Observation, or a TraceFormatError naming ``where``."""
-    cells = next(csv.reader([line.rstrip("\r\n")]))
+    try:
+        cells = next(csv.reader([line.rstrip("\r\n")]))
+    except csv.Error as exc:  # e.g. a stray carriage return inside the row
+        raise TraceFormatError(f"{where}: not a CSV row ({exc}): {line.rstrip()!r}") from None
     if len(cells) != len(columns):
         raise TraceFormatError(f"{where}: expected {len(columns)} cells, got {len(cells)}: {line.rstrip()!r}")
     row = dict(zip(columns, cells))
@@ -360,8 +363,11 @@ def read_reaches(path: str | Path) -> list[LabelledReach]:
         raise TraceFormatError(f"reaches file {path}: the first line must be the header {','.join(REACH_COLUMNS)}")
     out = []
     for k, line in rows[1:]:
-        cells = next(csv.reader(io.StringIO(line)))
         where = f"reaches file {path}, line {k}"
+        try:
+            cells = next(csv.reader(io.StringIO(line)))
+        except csv.Error as exc:
+            raise TraceFormatError(f"{where}: not a CSV row ({exc}): {line!r}") from None
         if len(cells) != 3:
             raise TraceFormatError(f"{where}: expected 3 cells (t_start,t_end,goal), got {len(cells)}: {line!r}")
         try:

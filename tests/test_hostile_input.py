@@ -194,3 +194,54 @@ def test_reaches_outside_the_trace_are_an_error_or_a_warning(tmp_path, capsys):
     assert main(["estimate", str(SWEEP), "--goals", str(SWEEP_GOALS), "--reaches", str(tmp_path / "some.csv")]) == 0
     err = capsys.readouterr().err
     assert "reach 1000-1001 s (cube) has no sample" in err and err.count("warning") == 1
+
+
+def test_a_live_stream_is_recorded_even_when_it_is_interrupted(tmp_path):
+    import signal
+    import time
+
+    from hair.plot import read_probabilities
+
+    rrd = tmp_path / "live.rrd"
+    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
+                             "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    lines = SWEEP.read_text().splitlines(keepends=True)
+    proc.stdin.write("".join(lines[:101]))  # the header and 100 samples, then the stream stalls
+    proc.stdin.flush()
+    for _ in range(101):  # the estimate rows come back as the samples arrive
+        proc.stdout.readline()
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "recorded 100 samples" in err
+    probs = read_probabilities(rrd)
+    assert len(probs["cube"].values) == 100
+
+
+def test_a_truncated_recording_is_read_as_far_as_it_goes(tmp_path):
+    import warnings
+
+    from hair.plot import TruncatedRecordingWarning, read_probabilities
+    from hair.record import record_trace
+
+    goals = [Goal("a", (0.5, 0.2, 0.8)), Goal("b", (0.5, -0.2, 0.8))]
+    obs = read_trace(SWEEP)
+    est = GoalEstimator(goals, preset="hair").run(obs)
+    whole = tmp_path / "whole.rrd"
+    record_trace(whole, goals, obs, est)
+    data = whole.read_bytes()
+    cut = tmp_path / "cut.rrd"
+    cut.write_bytes(data[: int(len(data) * 0.98)])
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        probs = read_probabilities(cut)
+    assert any(issubclass(w.category, TruncatedRecordingWarning) for w in seen)
+    assert len(probs["a"].values) == len(obs)  # the probabilities came before the cut
+    cut.write_bytes(b"not a recording at all")
+    from hair.plot import RecordingReadError
+
+    with pytest.raises(RecordingReadError, match="cannot read recording"):
+        read_probabilities(cut)
+

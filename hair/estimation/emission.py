@@ -132,8 +132,9 @@ def likelihood_emission_one(m: Sequence[float], s: Sequence[float], phi: float, 
     unknown = max(top - min(gap, unknown_margin), -unknown_floor)
     if gaze_cone > 0 and any(b != 1.0 for b in s):
         unknown = max(unknown, kappa * (max(m) - 1.0) + kappa_gaze * (math.cos(gaze_cone) - 1.0))
-    raw = [math.exp(x - top) for x in goal]
-    raw.append(math.exp(unknown - top))
+    ref = max(top, unknown)  # the floor can lift unknown far above every goal (a gaze far off them all)
+    raw = [math.exp(x - ref) for x in goal]
+    raw.append(math.exp(unknown - ref))
     raw.append(0.0)
     total = sum(raw)
     return [x / total for x in raw]
