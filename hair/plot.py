@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import HairError, InvalidInputError
+from hair.outputs import atomic_open
 
 __all__ = ["RecordingReadError", "Series", "TruncatedRecordingWarning", "plot_recordings", "read_probabilities", "read_series"]
 
@@ -223,6 +224,7 @@ def save_figure(fig, path: str | Path, dpi: int = 120) -> Path:
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    with atomic_open(path, "wb") as fh:  # an interrupted save leaves the old figure, not half of one
+        fig.savefig(fh, dpi=dpi, format=path.suffix.lstrip(".").lower() or "png")
     plt.close(fig)
     return path

@@ -372,10 +372,12 @@ def test_a_sweeping_gaze_does_not_hold_the_goals_it_heads_past(goals):
     # The gaze sweeps across the goals (60 degrees apart) at 1.5 rad/s. Read 0.5 s ahead, it leaves each
     # goal it passes no later than the plain threshold does (and heads for the next sooner)...
     trace = _gaze_at(goals, goals[0].position, np.arange(1, 60) / 60, turn=-1.5)
+    # The heading gate alone: without gaze_off_goals, which reads a gaze between the goals as none.
+    est = functools.partial(_GoalEstimator, gaze_off_goals=0.0)
     last = lambda states, goal: max(k for k, s in enumerate(states) if s == goal)
-    plain = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=None).run(trace)]
-    ahead = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.5).run(trace)]
-    now = [e.state for e in _GoalEstimator(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.0).run(trace)]
+    plain = [e.state for e in est(goals, commit_fixation=None, commit_heading=None).run(trace)]
+    ahead = [e.state for e in est(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.5).run(trace)]
+    now = [e.state for e in est(goals, commit_fixation=None, commit_heading=0.3, fixation_lead=0.0).run(trace)]
     for goal in ("cylinder", "cube"):
         assert last(ahead, goal) <= last(plain, goal)
         # ...while read where it points now (no lead), the lower threshold holds a goal it is leaving.
@@ -574,11 +576,13 @@ def test_transition_dt_at_the_sample_interval_reproduces_per_update_transitions(
     from hair.bench.reaches import make_suite
 
     reach = next(r for r in make_suite(40, seed=2, human="ideal") if r.condition.gaze and r.condition.rate == 30)
-    plain = GoalEstimator(reach.goals, preset="hair", transition_dt=0.0).run(reach.observations)
-    timed = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 30).run(reach.observations)
+    # Every sample updates (gaze_off_goals off: it would read a noisy head between goals as no gaze, and
+    # a sample without an update makes the next transition span two intervals).
+    plain = GoalEstimator(reach.goals, preset="hair", transition_dt=0.0, gaze_off_goals=0.0).run(reach.observations)
+    timed = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 30, gaze_off_goals=0.0).run(reach.observations)
     np.testing.assert_allclose([e.probs for e in timed], [e.probs for e in plain], atol=1e-9)
     # Stated per 1/60 s, the same probabilities mean more change per 1/30 s sample.
-    faster = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 60).run(reach.observations)
+    faster = GoalEstimator(reach.goals, preset="hair", transition_dt=1 / 60, gaze_off_goals=0.0).run(reach.observations)
     assert not np.allclose([e.probs for e in faster], [e.probs for e in plain], atol=1e-3)
     with pytest.raises(InvalidInputError, match="transition_dt must be a finite number >= 0"):
         GoalEstimator(reach.goals, transition_dt=-1.0)

@@ -319,7 +319,7 @@ def test_a_replayed_trace_is_recorded_for_the_viewer_and_hair_plot(paper_run, tm
     assert [text for _, text in read_texts(two, "estimate/hand")] == ["right"]
     with pytest.raises(ValueError, match="one estimate .* per observation"):
         record_trace(tmp_path / "bad.rrd", goals, observations, estimates[:-1])
-    assert main(["estimate", "-", "--goals", str(run / "goals.json"), "--record", str(tmp_path / "x.rrd")]) == 2
+    # (a live stream is recorded too: tests/test_hostile_input.py)
 
 
 def test_a_two_hand_run_records_both_hands(tmp_path):

@@ -117,18 +117,20 @@ ESTIMATORS: dict[str, Entry] = {
     "paper_sphere": Entry("paper_sphere", preset="paper", params={"validation": "sphere"}),
     "unity": Entry("unity", preset="unity"),
     "hair": Entry("hair", preset="hair"),
-    # Peers with their parameters tuned on the same tuning halves as ``hair`` (suites 0-3 pooled), by the
-    # same score (tools/tune_quality.py --only peers --peer-trials 60 --seed 2 --suite-seeds 0-3).
-    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 41.229, "hand_tau": 0.136}),
+    # Peers with their parameters tuned on the same pooled tuning data as ``hair`` (the measured and the
+    # ideal suite's tuning halves, the real tuning recordings whole and as trials), by the same score at
+    # their best threshold per source (tools/tune_pooled.py --peer NAME --passes 2 --wrong-weight 1.5,
+    # from the parameters tuned on the ideal suite before).
+    "cost_inference": Entry("cost_inference", peer="cost_inference", params={"beta": 20.6145, "hand_tau": 0.068}),
     "angle_filter": Entry("angle_filter", peer="angle_filter",
-                          params={"kappa": 0.203, "switch": 0.0099, "min_speed": 0.157, "hand_tau": 0.145}),
+                          params={"kappa": 0.406, "switch": 0.0048, "min_speed": 0.157, "hand_tau": 0.145}),
     "angle_filter_gaze": Entry("angle_filter_gaze", peer="angle_filter_gaze",
-                               params={"kappa": 0.196, "switch": 0.0394, "min_speed": 0.016, "kappa_gaze": 277.943,
-                                       "hand_tau": 0.11}),
-    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.1047}),
-    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 305.225}),
+                               params={"kappa": 0.2744, "switch": 0.0197, "min_speed": 0.016, "kappa_gaze": 544.7683,
+                                       "hand_tau": 0.22}),
+    "nearest_goal": Entry("nearest_goal", peer="nearest_goal", params={"tau": 0.0367}),
+    "gaze_only": Entry("gaze_only", peer="gaze_only", params={"kappa": 76.3063}),
 }
-"""The estimators compared by default (peers with their tuned parameters, see tools/tune_quality.py)."""
+"""The estimators compared by default (peers with their tuned parameters, see tools/tune_pooled.py)."""
 
 
 def variant(spec: str) -> Entry:

@@ -46,10 +46,10 @@ class EstimatorParams:
         kappa_near, near_m: At-goal evidence of the ``likelihood`` emission: the goal nearest the hand
             gains kappa_near nats while the hand is within near_m [m] of it (0: none).
         gaze_off_goals: A sample whose gaze lies farther than this [rad] from every goal (but within 90
-            degrees of one) is read as one without gaze (0: off). A real head points 15-36 degrees
-            (quartiles) from where the hand comes to rest (docs/real_motion.md), where the simulator's
-            points within 2: such a head cannot name one of goals 13 cm apart, and its evidence would
-            veto the hand's.
+            degrees of one) is read as one without gaze (0: off). A real head points 28-45 degrees
+            (quartiles) off the goal as the hand arrives (docs/human_model.json), where the ideal
+            simulated one points within 2: such a head cannot name one of goals 13 cm apart, and its
+            evidence would veto the hand's.
         near_ratio: ... and no farther than near_ratio times the distance to the next nearest goal (1:
             any nearest goal; below 1, a hand resting between two goals names neither, so near_m can be as
             wide as real hands' rests, which end a median 5 cm from the goal point, without naming the
@@ -209,7 +209,7 @@ HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.084, near_ratio=0.6,
     min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
-    dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.17, gaze_cone=0.12, transition_dt=0.0383,
+    dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.08, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
 """The improved preset. What it changes from ``paper`` and why (values as in the call above; the
@@ -231,9 +231,11 @@ history of each choice is in docs/real_motion.md and docs/quality.md):
   evidence has little time: the estimate ended "unknown" with the true goal near 0.8);
 - ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
   ``gaze_dt`` 21 ms: its evidence is per second, not per sample; ``gaze_cone`` 0.12 rad: unknown is as
-  likely as a goal that far off the gaze; ``gaze_off_goals`` 0.17 rad: a head pointing farther than that
-  from every goal is read as no gaze (a real head points a median 36 degrees off the goal, so its
-  evidence would otherwise veto the hand's);
+  likely as a goal that far off the gaze; ``gaze_off_goals`` 0.08 rad (4.6 degrees): a head pointing farther
+  than that from every goal is read as no gaze (a real head points a median 36 degrees off the goal, so
+  its evidence would otherwise veto the hand's; 0.17 before, narrowed on the pooled tuning data, which
+  raised the held-out real accuracy with the head from 0.77 to 0.84, while 0.04-0.06 began to drop the
+  simulated head's 2 degrees of noise);
 - ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.82: the filtered posterior, naming a
   goal once it is that probable, else unknown or irrational; ``commit_fixation`` 0.65 and
   ``commit_heading`` 0.6 lower the threshold while the gaze rests on or heads for the goal;

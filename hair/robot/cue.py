@@ -14,6 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hair.outputs import atomic_open
+
 __all__ = ["HEAD_RADIUS_M", "SPEED_OF_SOUND", "SoundCue", "spatial_cue", "write_cue_wav"]
 
 HEAD_RADIUS_M = 0.0875
@@ -62,7 +64,7 @@ def write_cue_wav(path: str | Path, cue: SoundCue, duration_s: float = 0.3, freq
     stereo = np.stack([left * cue.gain_left, right * cue.gain_right], axis=1)
     pcm = (np.clip(stereo, -1, 1) * 32767 * 0.8).astype("<i2")
     path = Path(path)
-    with wave.open(str(path), "wb") as fh:
+    with atomic_open(path, "wb") as raw, wave.open(raw, "wb") as fh:
         fh.setnchannels(2)
         fh.setsampwidth(2)
         fh.setframerate(rate)
