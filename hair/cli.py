@@ -166,26 +166,26 @@ def _bad_rows(args: argparse.Namespace):
 
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
     """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live``), to ``-o``
-    or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row), and with
-    ``--record`` the session's recording is written then."""
+    or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row); with
+    ``--record``, the session is recorded as it arrives."""
     from hair.live import stream_estimates
 
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
     estimates, actions, left_actions = [], [], []
-    observations = [] if args.record else None
+    recorder = None
+    if args.record:  # written as the samples arrive; closed however the stream ends
+        from hair.record import LiveTraceRecorder
+
+        recorder = LiveTraceRecorder(args.record, estimator.goals, estimator.labels)
     try:
         stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions, _bad_rows(args),
-                         observations)
+                         None if recorder is None else recorder.add)
     finally:
         if out is not sys.stdout:
             out.close()
-        if args.record:  # what arrived, however the stream ended (its end, a bad row, Ctrl-C or SIGTERM)
-            from hair.record import record_trace
-
-            record_trace(args.record, estimator.goals, observations, estimates[:len(observations)],
-                         actions[:len(observations)] or None, None, title="live stream",
-                         left_actions=left_actions[:len(observations)] or None)
-            print(f"recorded {len(observations)} samples to {args.record}", file=sys.stderr)
+        if recorder is not None:
+            recorder.close()
+            print(f"recorded {recorder.samples} samples to {args.record}", file=sys.stderr)
         print(f"{len(estimates)} samples, {sum(e.updated for e in estimates)} updates, goals "
               f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
         _print_segments(estimates, file=sys.stderr)

@@ -32,7 +32,8 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
                      estimates: list[Estimate] | None = None, actions: list[Action] | None = None,
                      left_actions: list[Action] | None = None,
                      on_bad_row: Callable[[TraceFormatError], None] | None = None,
-                     observations: list[Observation] | None = None) -> None:
+                     on_sample: Callable[[Observation, Estimate, Action | None, Action | None], None] | None = None,
+                     ) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
     The header decides the columns: with the left-hand columns, a GoalEstimator becomes a
@@ -41,8 +42,8 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     columns the left hand's (a last column ``left_action``). ``estimates``, ``actions`` and
     ``left_actions``, if given, collect what was produced, and keep it when a malformed row stops the
     stream (the error names ``source`` and the line). With ``on_bad_row``, a malformed row is handed to
-    it and skipped instead, and the stream goes on. ``observations``, if given, collects the samples read
-    (for a recording of the session)."""
+    it and skipped instead, and the stream goes on. ``on_sample``, if given, gets every sample with its
+    estimate and hand actions as it is estimated (e.g. :class:`hair.record.LiveTraceRecorder`)."""
     estimates = [] if estimates is None else estimates
     actions = [] if actions is None else actions
     left_actions = [] if left_actions is None else left_actions
@@ -64,13 +65,13 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     out.flush()
     for obs in iter_trace(itertools.chain(head, rows), source, on_bad_row):
         estimates.append(estimator.update(obs))
-        if observations is not None:
-            observations.append(obs)
         action = None if classifier is None else classifier.update(obs.t, obs.keypoints, obs.head)
         left = None if left_classifier is None else left_classifier.update(obs.t, obs.left_keypoints, obs.head)
         if action is not None:
             actions.append(action)
         if left is not None:
             left_actions.append(left)
+        if on_sample is not None:
+            on_sample(obs, estimates[-1], action, left)
         writer.writerow(estimate_row(estimates[-1], action, left))
         out.flush()

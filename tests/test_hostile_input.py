@@ -245,3 +245,28 @@ def test_a_truncated_recording_is_read_as_far_as_it_goes(tmp_path):
     with pytest.raises(RecordingReadError, match="cannot read recording"):
         read_probabilities(cut)
 
+
+
+def test_a_killed_live_stream_keeps_its_recording_up_to_the_last_batch(tmp_path):
+    import signal
+    import time
+    import warnings
+
+    from hair.plot import read_probabilities
+
+    rrd = tmp_path / "live.rrd"
+    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
+                             "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    lines = SWEEP.read_text().splitlines(keepends=True)
+    proc.stdin.write("".join(lines[:101]))
+    proc.stdin.flush()
+    for _ in range(101):
+        proc.stdout.readline()
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGKILL)  # no handler runs: only what was written as it arrived is there
+    proc.wait(timeout=30)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        probs = read_probabilities(rrd)
+    assert len(probs["cube"].values) == 90  # three batches of 30 samples
