@@ -196,6 +196,19 @@ def test_reaches_outside_the_trace_are_an_error_or_a_warning(tmp_path, capsys):
     assert "reach 1000-1001 s (cube) has no sample" in err and err.count("warning") == 1
 
 
+def _live_stream(rrd):
+    """``hair estimate - --record rrd`` fed the header and 100 samples of the sweep, which then stalls;
+    returns once the 100 estimate rows came back (as the samples arrived)."""
+    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
+                             "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    proc.stdin.write("".join(SWEEP.read_text().splitlines(keepends=True)[:101]))
+    proc.stdin.flush()
+    for _ in range(101):
+        proc.stdout.readline()
+    return proc
+
+
 def test_a_live_stream_is_recorded_even_when_it_is_interrupted(tmp_path):
     import signal
     import time
@@ -203,14 +216,7 @@ def test_a_live_stream_is_recorded_even_when_it_is_interrupted(tmp_path):
     from hair.plot import read_probabilities
 
     rrd = tmp_path / "live.rrd"
-    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
-                             "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    lines = SWEEP.read_text().splitlines(keepends=True)
-    proc.stdin.write("".join(lines[:101]))  # the header and 100 samples, then the stream stalls
-    proc.stdin.flush()
-    for _ in range(101):  # the estimate rows come back as the samples arrive
-        proc.stdout.readline()
+    proc = _live_stream(rrd)
     time.sleep(0.2)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
@@ -255,14 +261,7 @@ def test_a_killed_live_stream_keeps_its_recording_up_to_the_last_batch(tmp_path)
     from hair.plot import read_probabilities
 
     rrd = tmp_path / "live.rrd"
-    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
-                             "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
-    lines = SWEEP.read_text().splitlines(keepends=True)
-    proc.stdin.write("".join(lines[:101]))
-    proc.stdin.flush()
-    for _ in range(101):
-        proc.stdout.readline()
+    proc = _live_stream(rrd)
     time.sleep(0.5)
     proc.send_signal(signal.SIGKILL)  # no handler runs: only what was written as it arrived is there
     proc.wait(timeout=30)
