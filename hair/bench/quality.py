@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import multiprocessing
+import signal
 import statistics
 import sys
 import time
@@ -216,7 +217,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     spans = [(a, min(n, a + step)) for a in range(0, n, step)]
     rows = []
     try:
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+        with multiprocessing.get_context("fork").Pool(jobs, initializer=_quiet_worker) as pool:
             for a, b, chunk in pool.imap(_evaluate_shared, spans):
                 rows += chunk
                 if progress:
@@ -227,6 +228,13 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
 
 
 _SHARED: tuple | None = None
+
+
+def _quiet_worker() -> None:
+    """A worker leaves Ctrl-C and SIGTERM to the parent, which ends the pool (a terminal's Ctrl-C and
+    ``pkill`` reach every process of the group; without this each worker printed its own traceback)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _evaluate_shared(span: tuple[int, int]) -> tuple[int, int, list[dict[str, Any]]]:
