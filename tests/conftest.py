@@ -39,3 +39,18 @@ def goals() -> list[Goal]:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+def _default_sigint() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+def popen(*args, **kwargs):
+    """subprocess.Popen for a child the test may Ctrl-C: a process started in the background of a
+    non-interactive shell (e.g. ``.ci/run &``) inherits SIGINT ignored, and Python then never raises
+    KeyboardInterrupt; the child gets the default a terminal would give it."""
+    import subprocess
+
+    return subprocess.Popen(*args, preexec_fn=_default_sigint, **kwargs)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import popen
 
 from hair.errors import HairError, InvalidInputError, TraceFormatError
 from hair.estimation import GoalEstimator
@@ -16,6 +17,7 @@ from hair.types import Goal, Observation
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEP = ROOT / "scenarios" / "traces" / "sweep.csv"
+
 
 
 def test_a_garbled_timestamp_under_skip_bad_rows_skips_that_row_only():
@@ -149,7 +151,7 @@ def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig,
     import time
 
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "run", "paper_test3", "--out", str(out), "--quiet",
+    proc = popen([sys.executable, "-m", "hair.cli", "run", "paper_test3", "--out", str(out), "--quiet",
                              "--no-record", "--pace", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     assert proc.stdout.readline().startswith("running paper_test3")
     time.sleep(after)
@@ -199,7 +201,7 @@ def test_reaches_outside_the_trace_are_an_error_or_a_warning(tmp_path, capsys):
 def _live_stream(rrd):
     """``hair estimate - --record rrd`` fed the header and 100 samples of the sweep, which then stalls;
     returns once the 100 estimate rows came back (as the samples arrived)."""
-    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
+    proc = popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(SWEEP_GOALS),
                              "--record", str(rrd)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     proc.stdin.write("".join(SWEEP.read_text().splitlines(keepends=True)[:101]))

@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 import rerun as rr
+from conftest import popen
 from rerun.chunk import RrdReader
 
 from hair.cli import main
@@ -115,7 +116,7 @@ def test_a_failing_run_still_leaves_its_recording_and_says_what_failed(tmp_path,
 def test_sigint_leaves_a_readable_recording_and_an_interrupted_summary(tmp_path):
     out = tmp_path / "run"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
-    proc = subprocess.Popen(
+    proc = popen(
         [sys.executable, "-m", "hair.cli", "run", "paper_test3", "--out", str(out), "--pace", "2",
          "--images-hz", "0", "--quiet"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 60
@@ -178,7 +179,7 @@ def test_connect_streams_the_run_live_to_a_rerun_server(tmp_path):
     rerun_cli = shutil.which("rerun", path=os.path.dirname(sys.executable)) or shutil.which("rerun")
     assert rerun_cli, "the rerun CLI comes with rerun-sdk"
     port, live = _free_port(), tmp_path / "live.rrd"
-    server = subprocess.Popen([rerun_cli, "--port", str(port), "--save", str(live)],
+    server = popen([rerun_cli, "--port", str(port), "--save", str(live)],
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         deadline = time.time() + 30
@@ -219,7 +220,7 @@ def test_view_web_serves_the_recording_to_a_browser_without_a_display(paper_run)
 
     _, rrd = paper_run
     web, grpc = _free_port(), _free_port()
-    proc = subprocess.Popen([sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web),
+    proc = popen([sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web),
                              "--port", str(grpc)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             env=dict(os.environ, BROWSER="true"))
     try:
@@ -354,7 +355,7 @@ def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_ru
     _, rrd = paper_run
     web, grpc = _free_port(), _free_port()
     argv = [sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web), "--port", str(grpc)]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=dict(os.environ, BROWSER="true"))
+    proc = popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=dict(os.environ, BROWSER="true"))
     status, deadline = None, time.time() + 30
     while status != 200 and time.time() < deadline and proc.poll() is None:
         try:

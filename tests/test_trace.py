@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import popen
 
 from hair.cli import main
 from hair.errors import TraceFormatError
@@ -15,6 +16,7 @@ from hair.types import Goal, Observation
 HEADER = ",".join(TRACE_COLUMNS)
 TRACES = Path(__file__).resolve().parents[1] / "scenarios" / "traces"
 SWEEP, SWEEP_GOALS = str(TRACES / "sweep.csv"), str(TRACES / "sweep_goals.json")
+
 
 
 def test_trace_round_trip_keeps_lost_hands_and_missing_gaze(tmp_path):
@@ -115,7 +117,7 @@ def test_cli_parameters_are_typed_by_the_preset(capsys):
 
 
 def _live(args):
-    return subprocess.Popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", SWEEP_GOALS, *args],
+    return popen([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", SWEEP_GOALS, *args],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
 
 
