@@ -101,7 +101,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
 
 
 def _print_scores(scored: list[dict]) -> None:
-    """Per labelled reach and overall: final estimate, lock fraction, wrong commit (DESIGN.md)."""
+    """Per labelled reach and overall: final estimate, lock fraction, wrong commit (docs/design.md)."""
     from hair.estimation.metrics import reach_metrics
 
     print("reaches (final estimate, lock fraction, wrong commit):")

@@ -133,7 +133,7 @@ def test_the_hair_preset_gives_the_same_states_on_the_goals_the_hmd_detected(nam
     """Run on the surveyed cell (goals detected from the HMD's RGB-D, a few millimetres off), the hair
     preset gives the same state sequence as on the true goal points. (The paper preset does not: with
     the hand resting a few millimetres from a detected goal point, its direction test reads the hand's
-    small motions as leaving the goal; README, "Perception".)"""
+    small motions as leaving the goal; docs/perception.md.)"""
     from hair.survey import SurveyConfig
 
     true = _run(name, preset="hair")

@@ -1,6 +1,6 @@
 """Hand actions measured: per-sample accuracy of the classifier on the workcell hand's poses under
 keypoint noise, the stop gesture's latencies over seeds, and false stop gestures in the other scenarios.
-Prints Markdown tables for the README.
+Prints Markdown tables for docs/robot.md (hand actions).
 
     python tools/bench_actions.py [--samples 500] [--seeds 5]
 """

@@ -1,6 +1,6 @@
 """Benchmark of the goal estimator (issue 2): per-update cost, flatness in the run's length, the gain
 over re-decoding the whole sequence (the paper's expandable emission matrix), run() throughput, and
-scaling in the number of goals. Prints a Markdown table for the README.
+scaling in the number of goals. Prints a Markdown table for docs/benchmarks.md.
 
     python tools/bench_estimator.py
 """

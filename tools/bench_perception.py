@@ -1,6 +1,6 @@
 """Perception measured: how far off a user's guess of the arm may be for the referencing to recover it,
 how close it gets, what it costs; how close the detected goals are; what a whole survey costs.
-Prints Markdown tables for the README.
+Prints Markdown tables for docs/perception.md.
 
     python tools/bench_perception.py [--trials 20] [--seeds 5]
 

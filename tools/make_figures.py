@@ -1,4 +1,4 @@
-"""Make the README's figures: the paper-style probability plots of paper_test1..3 (paper preset, then
+"""Make the figures of the README and docs/: the paper-style probability plots of paper_test1..3 (paper preset, then
 hair preset), read back out of their recordings as `hair plot` does, and rendered views of the workcell
 (overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
 stop_gesture (the arm stopped by the worker's stop gesture) and left_stop (by the left hand's), the

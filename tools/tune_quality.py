@@ -23,9 +23,9 @@ commits to weigh it. The peers came from ``--only peers --peer-trials 60 --seed 
 points per unit, 10 by default); ``--mean-weight`` charges the mean lock fraction too;
 ``--resampled-median`` scores the median lock fraction as its expectation over resampled suites (see
 :func:`resampled_median`; tried, with ``--dominance-weight 1000 --suite-seeds 0-7``, and not taken: see
-the README). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N times on the gaze reaches
+docs/quality.md). ``--gaze-tail N --suite-seeds 0-7`` draws the gaze parameters N times on the gaze reaches
 alone and prints their wrong commits against the tail of their lock fractions (the preset without the
-gaze gates, ``--start commit_fixation=none commit_heading=none``, was on that front; see the README);
+gaze gates, ``--start commit_fixation=none commit_heading=none``, was on that front; see docs/quality.md);
 ``--fixation-grid`` tries the heading gate's grid (:data:`FIXATION_GRID`) the same way, with the preset,
 each gate off and both off for reference, which chose it (``--fixation-grid --suite-seeds 0-7``).
 ``--coordinate N`` moves one parameter at a time from the preset (``--start k=v`` changes it first); ``--suite-seeds`` pools the tuning halves of several suites, so a

@@ -1,5 +1,5 @@
 """Estimators side by side on the reach suite: final accuracy, median lock fraction, wrong commits
-(DESIGN.md, "Measuring an estimator"), overall and per condition group.
+(docs/design.md, "Measuring an estimator"), overall and per condition group.
 
 HMM presets commit through their own states (a goal, or unknown / irrational); a peer commits to its top
 goal once its posterior passes a threshold, and is reported at each threshold.

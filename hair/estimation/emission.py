@@ -1,4 +1,4 @@
-"""Emission vectors B from validation vectors v, and the rationality indicator φ (DESIGN.md, steps 5-6).
+"""Emission vectors B from validation vectors v, and the rationality indicator φ (docs/design.md, steps 5-6).
 
 Batched forms take v of shape (n, g) and return shape (n, g + 2) in the state order goals, unknown,
 irrational; ``*_one`` forms do one update on Python floats, for the online path.

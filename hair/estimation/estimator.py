@@ -1,4 +1,4 @@
-"""GoalEstimator: goals in, Observations in, Estimates out (DESIGN.md, "The estimator, exactly")."""
+"""GoalEstimator: goals in, Observations in, Estimates out (docs/design.md, "The estimator, exactly")."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """The HMM over states S = {G_1..G_g, G_?, G_x}: transition model, online Viterbi and forward filter.
 
-The transition matrix T (row = from, column = to) is sparse and structured (DESIGN.md, step 7), so both
+The transition matrix T (row = from, column = to) is sparse and structured (docs/design.md, step 7), so both
 recursions run in O(g) per update instead of O(g^2) and never build T; :meth:`Transition.matrix` builds
 it for inspection and for comparing against a generic decoder.
 """

@@ -1,4 +1,4 @@
-"""Timelines of estimates and the measures of DESIGN.md ("Measuring an estimator")."""
+"""Timelines of estimates and the measures of docs/design.md ("Measuring an estimator")."""
 
 from __future__ import annotations
 
@@ -79,7 +79,7 @@ def wrong_commit(states: Sequence[str], truth: str) -> bool:
 
 def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
     """Per reach with a true goal: the final estimate, the lock fraction and whether it wrongly
-    committed, over the samples of the hand's motion (DESIGN.md, "Measuring an estimator").
+    committed, over the samples of the hand's motion (docs/design.md, "Measuring an estimator").
 
     ``reaches``: anything with ``goal`` (None: not scored), ``t_start`` and ``t_end`` [s], e.g. the
     scripted reaches of a run or the :class:`hair.trace.LabelledReach` es of a reaches file."""

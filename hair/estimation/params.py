@@ -1,6 +1,6 @@
 """Estimator parameters and the named presets.
 
-``paper`` is the HAIR paper's estimator exactly (DESIGN.md): alpha = 0.3, beta = 0.05, gamma = 0.05,
+``paper`` is the HAIR paper's estimator exactly (docs/design.md): alpha = 0.3, beta = 0.05, gamma = 0.05,
 delta = 0.1, circle validation, an update whenever the hand moved at all, Viterbi probabilities.
 The paper leaves the window m of the rationality indicator φ open; we use m = 10 updates, 1/6 s at the
 HMD's 60 Hz: long enough that a few noisy steps do not declare the worker irrational, short enough that
@@ -257,7 +257,7 @@ PRESETS: dict[str, EstimatorParams] = {
     "unity": UNITY,
 }
 """Named parameter sets. ``paper`` reproduces the HAIR paper and must never change; ``hair`` is the
-improved preset (see the README, "Estimator quality")."""
+improved preset (see docs/quality.md and docs/real_motion.md)."""
 
 
 def _coerce(name: str, raw: Any, like: Any) -> Any:

@@ -65,7 +65,7 @@ def circle_validation(prev: np.ndarray, cur: np.ndarray, goals: np.ndarray) -> n
 
     The circle has centre ``prev`` and radius r = |cur - prev| in the world's horizontal plane;
     |p_i - o|^2 = |l' - o|^2 + r^2 + 2 r (cos θ_i (l' - o)_x + sin θ_i (l' - o)_y). The ratio leaves
-    [0, 1] when the hand moves vertically; it is clipped (DESIGN.md, step 2).
+    [0, 1] when the hand moves vertically; it is clipped (docs/design.md, step 2).
 
     Args:
         prev: Previous update's hand positions l' [m]. Shape (n, 3).
