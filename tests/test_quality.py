@@ -248,3 +248,16 @@ def test_variants_are_estimators_with_parameters_changed(tmp_path, capsys):
     assert main(["bench", "quality", "--n", "30", "--estimators", "hair", "--variant", "fast=hair",
                  "--variant", "fast=paper", "--out", str(tmp_path), "--quiet"]) == 2
     assert "estimator names must differ" in capsys.readouterr().err
+
+
+def test_verdicts_are_library_calls_without_the_command_line():
+    from hair.bench.quality import ESTIMATORS, evaluate, summarise, verdicts_against
+
+    suite = make_suite(40, seed=7, human="ideal")
+    rows = evaluate(suite, [ESTIMATORS["hair"], ESTIMATORS["nearest_goal"]])
+    (v,) = verdicts_against(rows, summarise(rows), len(suite))
+    assert v.against.startswith("nearest_goal@") and set(v.verdicts) == {"final_accuracy", "median_lock_fraction",
+                                                                           "wrong_commits"}
+    assert all(lo <= hi for lo, hi in v.intervals.values())
+    assert len(v.rows()) == 3 and v.rows()[0]["hair"] == v.mine[v.rows()[0]["measure"]]
+    assert v.summary().startswith(("better on", "not better on"))

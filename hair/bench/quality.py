@@ -403,6 +403,54 @@ def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str,
     return interval_verdict(lo, hi, sense, n)
 
 
+@dataclass(frozen=True)
+class Verdict:
+    """``name`` against one other estimator at its best threshold: per measure the verdict
+    (:func:`head_to_head`), the 95% paired-bootstrap interval of ``name`` - other on the same reaches,
+    whether it is significant, and both values."""
+
+    name: str
+    against: str
+    verdicts: dict[str, str]
+    intervals: dict[str, tuple[float, float]]
+    sure: dict[str, bool]
+    mine: dict[str, Any]
+    theirs: dict[str, Any]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per measure, for the verdicts CSV."""
+        return [{"estimator": self.name, "against": self.against, "measure": k, self.name: self.mine[k],
+                 "other": self.theirs[k], "verdict": v, "interval_low": self.intervals[k][0],
+                 "interval_high": self.intervals[k][1], "significant": self.sure[k]} for k, v in self.verdicts.items()]
+
+    def summary(self) -> str:
+        """One clause: better on all three, or where it is not better and how sure that is."""
+        worse = [k for k, v in self.verdicts.items() if v not in ("better", "best")]
+        at_best = [k for k, v in self.verdicts.items() if v == "best"]
+        if worse:
+            return "not better on " + ", ".join(
+                f"{k} ({self.verdicts[k]}: {self.mine[k]:.3f} vs {self.theirs[k]:.3f}, difference 95% interval "
+                f"[{self.intervals[k][0]:+.3f}, {self.intervals[k][1]:+.3f}]: "
+                f"{'significant' if self.sure[k] else 'within noise'})" for k in worse)
+        if at_best:
+            return ("better on " + ", ".join(k for k in self.verdicts if k not in at_best) + ", and as good as can be on "
+                    + ", ".join(f"{k} ({self.mine[k]:.3f} each)" for k in at_best))
+        return "better on all three"
+
+
+def verdicts_against(rows: Sequence[dict[str, Any]], overall: Sequence[dict[str, Any]], n_reaches: int,
+                     name: str = "hair") -> list[Verdict]:
+    """``name``'s :class:`Verdict` against every other estimator at its best threshold, from the
+    :func:`evaluate` rows and their :func:`summarise` summary."""
+    best = best_threshold(overall)
+    out = []
+    for other, verdicts in head_to_head(overall, name).items():
+        intervals = {k: paired_bootstrap(rows, name, other, k)[1:] for k in verdicts}
+        sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) != "within noise" for k in verdicts}
+        out.append(Verdict(name, other, verdicts, intervals, sure, best[name], best[other.split("@")[0]]))
+    return out
+
+
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     """Rows as CSV; the columns are every row's keys in first-seen order (reaches of several sources have
     different condition groups; a row lacking one leaves its cell empty)."""

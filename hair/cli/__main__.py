@@ -1,0 +1,7 @@
+"""``python -m hair.cli``."""
+
+import sys
+
+from hair.cli import main
+
+sys.exit(main())

@@ -1,0 +1,160 @@
+"""``hair bench quality`` and ``hair bench reach``: estimators side by side, one reach drawn."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from hair.errors import InvalidInputError
+from hair.human_model import HUMANS
+
+
+def cmd_bench_quality(args: argparse.Namespace) -> int:
+    from hair.bench.quality import (
+        MIN_REACHES,
+        best_threshold,
+        evaluate,
+        label,
+        plot_summary,
+        plot_tradeoff,
+        resolve,
+        summarise,
+        variant,
+        verdicts_against,
+        write_csv,
+    )
+    from hair.bench.reaches import parse_seeds
+
+    entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
+    entries += [variant(v) for v in args.variant or ()]
+    names = [e.name for e in entries]
+    if len(set(names)) != len(names):
+        raise InvalidInputError(f"estimator names must differ, got {names}")
+    reaches, tag = _bench_reaches(args)
+    if args.sessions:
+        title = f"{len(args.sessions)} recorded session folder(s)" + (" and the reach suite" if args.suite else "") \
+            + f", {len(reaches)} reaches"
+        print(f"{len(reaches)} reaches of {len(args.sessions)} session folder(s)" + (" and the reach suite, pooled and "
+              "by source" if args.suite else "") + f"; estimators {[e.name for e in entries]}")
+    else:
+        seeds = parse_seeds(args.seed)
+        title = f"reach suite, {args.split} half, {len(reaches)} reaches"
+        if len(seeds) > 1:
+            title += f" (suite seeds {', '.join(map(str, seeds))})"
+        print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {[e.name for e in entries]}")
+    groups = tuple(dict.fromkeys(g for r in reaches for g in r.condition.groups()))  # every source's
+    rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty(), jobs=args.jobs)
+    overall = summarise(rows)
+    print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
+    for r in overall:
+        print(f"{r['estimator']:<24}{r['final_accuracy']:>10.3f}{r['median_lock_fraction']:>13.3f}"
+              f"{r['wrong_commits']:>8.3f}{r['mean_lock_fraction']:>11.3f}")
+    best = best_threshold(overall)
+    keep = {r["estimator"] for r in best.values()}
+    by_group = [r for g in groups for r in summarise([x for x in rows if label(x) in keep], by=g)]
+    for g in groups:
+        print(f"\nby {g} (peers at their best threshold): final acc / median lock / wrong")
+        values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows if g in x}})
+        width = max([20, *(len(v) + 2 for v in values)])
+        print(f"{'':<24}" + "".join(f"{v:>{width}}" for v in values))
+        for name in sorted(keep):
+            cells = {r["group"]: r for r in by_group if r["estimator"] == name and r["group"] in values}
+            print(f"{name:<24}" + "".join(
+                f"{cells[v]['final_accuracy']:>{width - 12}.2f}/{cells[v]['median_lock_fraction']:.2f}/"
+                f"{cells[v]['wrong_commits']:.2f}" if v in cells else f"{'':>{width}}" for v in values))
+    verdict_rows = []
+    if "hair" in best and len(best) > 1:
+        print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
+        for v in verdicts_against(rows, overall, len(reaches)):
+            verdict_rows += v.rows()
+            print(f"  vs {v.against:<22} " + " / ".join(x + "*" * v.sure[k] for k, x in v.verdicts.items())
+                  + f"  -> {v.summary()}")
+        print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
+              f"   otherwise the reaches cannot tell the two apart on that measure; never with under {MIN_REACHES} reaches)")
+    out = Path(args.out)
+    csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
+    per_reach = write_csv([{"estimator": label(r), **{k: v for k, v in r.items() if k not in ("estimator", "threshold")}}
+                           for r in rows], out / f"quality_{tag}_reaches.csv")
+    png = plot_summary(overall, out / f"quality_{tag}.png", title=title)
+    tradeoff = plot_tradeoff(overall, out / f"quality_{tag}_tradeoff.png", title=title)
+    verdicts_csv = write_csv(verdict_rows, out / f"quality_{tag}_verdicts.csv") if verdict_rows else None
+    print(f"\nwrote {csv_path}, {per_reach} (every reach), "
+          + (f"{verdicts_csv} (hair's verdicts with their intervals), " if verdicts_csv else "") + f"{png} and {tradeoff}")
+    return 0
+
+
+def _bench_reaches(args: argparse.Namespace):
+    """The reaches ``hair bench quality`` scores for these arguments, and the tag of its file names."""
+    from hair.bench.reaches import make_suites, parse_seeds
+    from hair.bench.sessions import load_sessions
+
+    seeds = parse_seeds(args.seed)
+    tag = args.split + ("_seeds" + "-".join(map(str, seeds)) if len(seeds) > 1 else "")
+    if args.human != "measured":
+        tag += f"_{args.human}"
+    suite = (make_suites(args.n, seeds, None if args.split == "all" else args.split, args.human)
+             if args.suite or not args.sessions else [])
+    if args.sessions:
+        return load_sessions(args.sessions) + suite, "sessions" + (f"_and_{tag}" if suite else "")
+    return suite, tag
+
+
+def cmd_bench_reach(args: argparse.Namespace) -> int:
+    from hair.bench.quality import resolve
+    from hair.bench.reach_plot import pick, plot_reach, run
+
+    reaches, tag = _bench_reaches(args)
+    reach = pick(reaches, args.index)
+    entries = resolve([n.strip() for n in args.estimators.split(",")])
+    print(f"reach {args.index} of {len(reaches)} ({tag}): truth {reach.truth}; "
+          + ", ".join(f"{k} {v}" for k, v in reach.condition.groups().items()))
+    runs = [run(entry, reach) for entry in entries]
+    for entry, one in zip(entries, runs):
+        for thr, (lock, wrong) in one.marks.items():
+            name = entry.name if thr is None else f"{entry.name}@{thr:g}"
+            print(f"  {name:<24} lock fraction {lock:.3f}" + ("  wrong commit" if wrong else ""))
+    out = Path(args.o) if args.o else Path("runs/bench") / f"reach_{tag}_{args.index}.png"
+    print(f"wrote {plot_reach(reach, entries, out, runs=runs)}")
+    return 0
+
+
+def _reach_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options that pick the benchmark's reaches (``hair bench quality`` and ``hair bench reach``)."""
+    parser.add_argument("--split", choices=["tune", "held-out", "all"], default="held-out")
+    parser.add_argument("--sessions", nargs="+", metavar="DIR",
+                        help="recorded sessions instead of the reach suite: folders with trace.csv, "
+                             "goals.json and reaches.csv (every hair run folder is one; a folder of them, as "
+                             "hair import writes, stands for those in it)")
+    parser.add_argument("--suite", action="store_true",
+                        help="with --sessions: score the reach suite too, reported by source and pooled")
+    parser.add_argument("--human", choices=sorted(HUMANS), default="measured",
+                        help="the reach suite's worker: measured on real people (default) or ideal (the model "
+                             "of the earlier figures)")
+    parser.add_argument("--n", type=int, default=1200, help="reaches generated before the split (default 1200)")
+    parser.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
+
+
+def add_parser(sub) -> None:
+    """The ``bench`` command's flags."""
+    bench = sub.add_parser("bench", help="benchmarks")
+    bench_sub = bench.add_subparsers(dest="bench", required=True)
+    quality = bench_sub.add_parser("quality", help="estimators side by side on the reach suite")
+    _reach_arguments(quality)
+    quality.add_argument("--estimators", help="comma-separated names (default: all)")
+    quality.add_argument("--variant", action="append", metavar="NAME=BASE[:K=V,...]",
+                         help="also an estimator BASE with these parameters, under NAME (repeatable), e.g. "
+                              "fast=hair:commit=0.7,kappa_gaze=300")
+    quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                         help="worker processes (default: one per core; the figures do not depend on it)")
+    quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
+    quality.add_argument("--quiet", action="store_true")
+    quality.set_defaults(func=cmd_bench_quality, outputs=[("out", "dir", "--out")])
+    reach = bench_sub.add_parser("reach", help="draw the estimators' probabilities over one reach of the benchmark")
+    reach.add_argument("index", type=int, help="the reach's index (column reach of quality_<split>_reaches.csv)")
+    _reach_arguments(reach)
+    reach.add_argument("--estimators", default="hair,angle_filter_gaze,cost_inference",
+                       help="comma-separated names (default: hair,angle_filter_gaze,cost_inference)")
+    reach.add_argument("-o", help="figure file (.png, .svg, .pdf; default runs/bench/reach_<split>_<index>.png)")
+    reach.set_defaults(func=cmd_bench_reach, outputs=[("o", "image", "-o")])

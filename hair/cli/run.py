@@ -1,0 +1,110 @@
+"""``hair run``: a scenario headless, its summary, trace and recording."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from hair.cli.common import NO_DISPLAY, long_segments, no_display, numbers, parse_params
+from hair.errors import InvalidInputError
+from hair.human_model import HUMANS
+from hair.outputs import prepare_run_dir
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from hair.estimation import resolve_params
+    from hair.record import RecordConfig, check_reachable, grpc_url
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.connect is not None:
+        check_reachable(grpc_url(args.connect))  # fail on a malformed or dead address before running
+    if args.spawn and no_display():
+        raise InvalidInputError(f"{NO_DISPLAY} for --spawn's viewer: run without it (the run is recorded) and "
+                                f"`hair view DIR --web`, or stream to a viewer elsewhere with --connect")
+    params = parse_params(args.param)
+    resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
+    record_config = RecordConfig(images_hz=args.images_hz)
+    survey = None
+    if args.survey is not None:
+        from hair.survey import SurveyConfig
+
+        survey = SurveyConfig(guess_m=args.survey[0], guess_deg=args.survey[1])
+    # The default folder is the tool's own (runs/SCENARIO): a rerun replaces it. A folder the user named is
+    # theirs: another run's files in it are refused unless --force.
+    out = prepare_run_dir(Path(args.out) if args.out else Path("runs") / scenario.name, "--out",
+                          force=args.force or not args.out)
+    print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}"
+          + (f", {args.human} human" if args.human else "") + f") -> {out}")
+    try:
+        result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
+                              progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
+                              record_config=record_config, spawn=args.spawn, pace=args.pace,
+                              connect=args.connect, survey=survey, human=args.human)
+    except KeyboardInterrupt:
+        print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
+        return 130
+    s = result.summary
+    print(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s ({s['real_time_factor']}x real time)")
+    for t0, t1, state in long_segments(s["states"], args.min_segment):
+        print(f"  {t0:7.3f} - {t1:7.3f} s  {state}")
+    m = s["metrics"]
+    if s["reaches"]:
+        print(f"  reaches: final accuracy {m['final_accuracy']:.2f}, median lock fraction "
+              f"{m['median_lock_fraction']:.2f}, wrong commits {m['wrong_commits']:.2f}")
+    written = ["summary.json", "estimates.csv", "trace.csv", "goals.json", "reaches.csv"]
+    written += (["cue.wav"] if (out / "cue.wav").exists() and "robot" in s else []) + (["recording.rrd"] if "recording" in s else [])
+    print(f"wrote {', '.join(str(out / w) for w in written)}")
+    if "survey" in s:
+        v = s["survey"]
+        print(f"  survey: arm referenced to {v['base_error_m'] * 1000:.1f} mm / {v['base_error_deg']:.2f} deg from a guess "
+              f"off by {v['guess_error_m'] * 100:.0f} cm / {v['guess_error_deg']:.0f} deg; goals detected within "
+              f"{v['max_goal_error_m'] * 1000:.1f} mm")
+    if "robot" in s:
+        r = s["robot"]
+        print(f"  robot ({r['behaviour']}): {r['conflicts']} conflicts, goals {r['goals_chosen']}, "
+              f"abandoned {[a['goal'] for a in r['abandoned']]}")
+        if r.get("gesture_stops"):
+            rest = ", ".join("never" if x is None else f"{x:.2f} s" for x in r["gesture_stop_latency_s"])
+            print(f"  stop gestures or flinches at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")
+    if s.get("action_accuracy") is not None:
+        print(f"  hand actions: {s['action_accuracy']:.1%} of samples with a held pose named right"
+              + (f" (left hand: {s['left_action_accuracy']:.1%})" if s.get("left_action_accuracy") is not None else ""))
+    return 0
+
+
+_guess = numbers(2, "--survey", "M,DEG", non_negative=True)
+
+
+def add_parser(sub) -> None:
+    """The ``run`` command's flags."""
+    run = sub.add_parser("run", help="run a scenario headless and write its summary")
+    run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
+    run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    run.add_argument("--out", help="output folder (default runs/SCENARIO)")
+    run.add_argument("--human", choices=sorted(HUMANS), default=None,
+                     help="how the worker moves: ideal (the scripted paths exactly) or measured (as real people "
+                          "reach; see docs/real_motion.md); default: the scenario's (ideal for the paper's tests)")
+    run.add_argument("--force", action="store_true",
+                     help="clear the --out folder of an earlier run's files first (without it, such a folder is refused; "
+                          "the default runs/SCENARIO is always replaced)")
+    run.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
+    run.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--min-segment", type=float, default=0.1, metavar="S",
+                     help="print state segments at least this long [s] (default 0.1; all are in summary.json)")
+    run.add_argument("--no-record", action="store_true", help="do not write recording.rrd")
+    run.add_argument("--images-hz", type=float, default=10.0, metavar="HZ",
+                     help="rate of the HMD's rendered view in the recording (default 10; 0: off)")
+    run.add_argument("--spawn", action="store_true", help="stream the run to a spawned Rerun viewer")
+    run.add_argument("--connect", metavar="URL|PORT", default=None,
+                     help="stream the run to a running Rerun viewer or `rerun --save` server "
+                          "(e.g. rerun+http://127.0.0.1:9876/proxy, or a local port)")
+    run.add_argument("--survey", nargs="?", const="0.05,5", default=None, type=_guess, metavar="M,DEG",
+                     help="survey the cell first (reference the arm, detect the goals) and run on what the HMD "
+                          "perceived; the user's guess of the arm is off by M metres and DEG degrees (default 0.05,5)")
+    run.add_argument("--pace", type=float, metavar="X",
+                     help="run at most X times faster than real time (1: real time, to watch with --spawn)")
+    run.set_defaults(func=cmd_run)
