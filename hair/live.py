@@ -14,7 +14,8 @@ from collections.abc import Callable, Iterable
 from typing import TextIO
 
 from hair.errors import TraceFormatError
-from hair.estimation import ActionClassifier, GoalEstimator, TwoHandEstimator
+from hair.estimation import GoalEstimator, TwoHandEstimator
+from hair.estimation.reader import HmdReader
 from hair.trace import (
     KEYPOINT_COLUMNS,
     LEFT_HAND_COLUMNS,
@@ -36,8 +37,9 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
                      ) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
-    The header decides the columns: with the left-hand columns, a GoalEstimator becomes a
-    :class:`TwoHandEstimator` like it and each row names its hand (a column ``hand``); with the keypoint
+    The header decides the columns and the :class:`~hair.estimation.reader.HmdReader`: with the
+    left-hand columns, a GoalEstimator becomes a :class:`TwoHandEstimator` like it and each row names its
+    hand (a column ``hand``); with the keypoint
     columns, each row also gets its hand action (a column ``action``), and with the left hand's keypoint
     columns the left hand's (a last column ``left_action``). ``estimates``, ``actions`` and
     ``left_actions``, if given, collect what was produced, and keep it when a malformed row stops the
@@ -54,19 +56,16 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
         if line.strip() and not line.lstrip().startswith("#"):
             break
     header = [c.strip() for c in head[-1].split(",")] if head else []
-    with_actions = KEYPOINT_COLUMNS[0] in header
-    if LEFT_HAND_COLUMNS[0] in header and isinstance(estimator, GoalEstimator):
-        estimator = TwoHandEstimator.like(estimator)
-    classifier = ActionClassifier() if with_actions else None
-    left_classifier = ActionClassifier(hand="left") if LEFT_KEYPOINT_COLUMNS[0] in header else None
+    reader = HmdReader(estimator, LEFT_HAND_COLUMNS[0] in header,
+                       [h for h, cols in (("right", KEYPOINT_COLUMNS), ("left", LEFT_KEYPOINT_COLUMNS)) if cols[0] in header])
     writer = csv.writer(out)
-    writer.writerow(estimate_header(estimator.labels, with_actions, isinstance(estimator, TwoHandEstimator),
-                                    left_classifier is not None))
+    writer.writerow(estimate_header(reader.labels, "right" in reader.classifiers,
+                                    isinstance(reader.estimator, TwoHandEstimator), "left" in reader.classifiers))
     out.flush()
     for obs in iter_trace(itertools.chain(head, rows), source, on_bad_row):
-        estimates.append(estimator.update(obs))
-        action = None if classifier is None else classifier.update(obs.t, obs.keypoints, obs.head)
-        left = None if left_classifier is None else left_classifier.update(obs.t, obs.left_keypoints, obs.head)
+        reading = reader.update(obs)
+        estimates.append(reading.estimate)
+        action, left = reading.actions.get("right"), reading.actions.get("left")
         if action is not None:
             actions.append(action)
         if left is not None:

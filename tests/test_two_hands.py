@@ -253,3 +253,24 @@ def test_with_both_hands_the_yielding_arm_keeps_away_from_either_hand():
     blind = dataclasses.replace(scenario, robot=dataclasses.replace(scenario.robot, avoid_hands=False))
     assert run_scenario(scenario, seed=0, record=False).summary["robot"]["conflicts"] == 0
     assert run_scenario(blind, seed=0, record=False).summary["robot"]["conflicts"] >= 1  # the held sphere
+
+
+def test_the_hmd_reader_reads_one_sample_as_a_trace_does():
+    """HmdReader: the goal estimate and each hand's action, sample by sample or as a batch, alike."""
+    from hair.estimation import GoalEstimator, HmdReader, TwoHandEstimator
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    result = run_scenario(load_scenario("two_hands"), record=False)
+    observations = result.observations
+    batch = HmdReader.for_trace(GoalEstimator(result.goals), observations)
+    assert isinstance(batch.estimator, TwoHandEstimator) and set(batch.classifiers) == {"right", "left"}
+    one = HmdReader(GoalEstimator(result.goals), two_hands=True, actions=("right", "left"))
+    stepwise = [one.update(o) for o in observations]
+    for a, b in zip(batch.run(observations), stepwise):
+        np.testing.assert_allclose(a.estimate.probs, b.estimate.probs, atol=1e-9)
+        assert a.estimate.state == b.estimate.state
+        assert {h: x.label for h, x in a.actions.items()} == {h: x.label for h, x in b.actions.items()}
+    assert [r.estimate.state for r in stepwise] == [e.state for e in result.estimates]
+    with pytest.raises(InvalidInputError, match="hands must be among"):
+        HmdReader(GoalEstimator(result.goals), actions=("middle",))

@@ -13,6 +13,7 @@ from hair.errors import InvalidInputError
 def cmd_estimate(args: argparse.Namespace) -> int:
     from hair.estimation import GoalEstimator, TwoHandEstimator
     from hair.estimation.metrics import score_reaches
+    from hair.estimation.reader import HmdReader
     from hair.trace import read_goals, read_reaches, read_trace, write_estimates
 
     goals = read_goals(args.goals)
@@ -22,23 +23,19 @@ def cmd_estimate(args: argparse.Namespace) -> int:
             raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace, bad_rows(args))
-    hands = "both hands" if TwoHandEstimator.wanted(observations) else "one hand"
-    if hands == "both hands":
-        estimator = TwoHandEstimator.like(estimator)
+    reader = HmdReader.for_trace(estimator, observations)
+    estimator = reader.estimator
+    hands = "both hands" if isinstance(estimator, TwoHandEstimator) else "one hand"
     labelled = read_reaches(args.reaches) if args.reaches else None
     if labelled:
         unknown = sorted({r.goal for r in labelled} - set(estimator.goal_ids))
         if unknown:
             raise InvalidInputError(f"{args.reaches}: unknown goal(s) {unknown}; goals: {list(estimator.goal_ids)}")
         _check_reach_times(labelled, observations, args.reaches, args.trace)
-    estimates = estimator.run(observations)
-    from hair.estimation.actions import ActionClassifier
-
-    actions = left_actions = None
-    if any(o.keypoints is not None for o in observations):
-        actions = ActionClassifier().run([(o.t, o.keypoints, o.head) for o in observations])
-    if any(o.left_keypoints is not None for o in observations):
-        left_actions = ActionClassifier(hand="left").run([(o.t, o.left_keypoints, o.head) for o in observations])
+    readings = reader.run(observations)
+    estimates = [r.estimate for r in readings]
+    actions, left_actions = ([r.actions[h] for r in readings] if h in reader.classifiers else None
+                             for h in ("right", "left"))
     if args.output:
         write_estimates(args.output, estimates, actions, left_actions)
     if args.record:

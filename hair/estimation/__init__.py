@@ -4,6 +4,7 @@ from hair.estimation.actions import ActionClassifier
 from hair.estimation.estimator import GoalEstimator
 from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
 from hair.estimation.params import PRESETS, EstimatorParams, resolve_params
+from hair.estimation.reader import HmdReader, Reading
 from hair.estimation.two_hands import TwoHandEstimator
 
 __all__ = [
@@ -12,6 +13,8 @@ __all__ = [
     "EstimatorParams",
     "ForwardFilter",
     "GoalEstimator",
+    "HmdReader",
+    "Reading",
     "Transition",
     "TwoHandEstimator",
     "ViterbiDecoder",
