@@ -20,8 +20,7 @@ import numpy as np
 
 from hair.coworker import Coworker
 from hair.errors import InvalidInputError
-from hair.estimation import GoalEstimator, TwoHandEstimator
-from hair.estimation.actions import ActionClassifier
+from hair.estimation import GoalEstimator, HmdReader
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
 from hair.human_model import resolve_human
 from hair.outputs import atomic_write_text
@@ -123,9 +122,9 @@ def run_scenario(
         survey = survey if survey is not None else scenario.survey
         surveyed = None if survey is None else survey_cell(cell, survey, np.random.default_rng(survey_seed))
         goals = layout.goals if surveyed is None else surveyed.goals
-        estimator = (TwoHandEstimator if two_hands else GoalEstimator)(goals, preset=preset, **(params or {}))
-        classifier = ActionClassifier()
-        left_classifier = ActionClassifier(hand="left") if two_hands else None
+        reader = HmdReader(GoalEstimator(goals, preset=preset, **(params or {})), two_hands,
+                           ("right", "left") if two_hands else ("right",))
+        estimator = reader.estimator
         sensors = HmdSensors(scenario.sensors, np.random.default_rng(sensor_seed))
         coworker = None
         if scenario.robot is not None:
@@ -179,12 +178,9 @@ def run_scenario(
             t1 = clock()
             sample = sensors.read(t, cell, state.tracked, state.left_tracked)
             t2 = clock()
-            estimate = estimator.update(sample.observation)
-            t2a = clock()
-            action = classifier.update(t, sample.keypoints, sample.head)
-            left_action = None
-            if left_classifier is not None:
-                left_action = left_classifier.update(t, sample.left_keypoints, sample.head)
+            reading = reader.update(sample.observation, head=sample.head)  # the hand actions see the head always
+            estimate, action, left_action = reading.estimate, reading.actions["right"], reading.actions.get("left")
+            if left_action is not None:
                 left_actions.append(left_action)
                 left_truth.append(motion.pose_name_at(t, "left"))
             estimates.append(estimate)
@@ -225,8 +221,7 @@ def run_scenario(
                 coworker.drive(t, step_at[k + 1] - step_at[k], dt)
             t7 = clock()
             timing["sensors"] += t2 - t1
-            timing["estimator"] += t2a - t2
-            timing["actions"] += t3 - t2a
+            timing["estimator"] += t3 - t2  # the goal estimate and the hand actions (HmdReader)
             timing["robot"] += t4 - t3
             timing["recording"] += t5 - t4
             timing["script"] += t6 - t5
@@ -254,7 +249,7 @@ def run_scenario(
         timing["other"] = wall - sum(timing.values())
         summary = _summary(scenario, seed, estimator, motion, estimates, truth, cell, wall, dict(timing))
         summary.update(_action_summary(actions, action_truth, motion))
-        if left_classifier is not None:
+        if two_hands:
             summary.update({f"left_{k}": v for k, v in _action_summary(left_actions, left_truth, motion, "left").items()})
         summary["status"] = status
         summary["human"] = human

@@ -31,7 +31,7 @@ def test_summary_holds_what_a_run_needs(tmp_path):
     assert s["physics_dt_s"] == 0.001 and s["sensors"]["rate_hz"] == 60.0
     assert sum(s["time_in_state_s"].values()) == pytest.approx(s["states"][-1][1])
     assert [r["goal"] for r in s["reaches"]] == ["cylinder", "cube", "sphere"]
-    assert set(s["timing_s"]) == {"physics", "sensors", "estimator", "actions", "robot", "recording", "script", "other"}
+    assert set(s["timing_s"]) == {"physics", "sensors", "estimator", "robot", "recording", "script", "other"}
     # The trace the HMD saw replays offline to the same estimates.
     from hair.estimation import GoalEstimator
     from hair.sim.layout import load_layout
