@@ -16,6 +16,7 @@ import numpy as np
 
 from hair.errors import HairError, InvalidInputError
 from hair.outputs import atomic_open
+from hair.record import entities as E
 
 __all__ = ["RecordingReadError", "Series", "TruncatedRecordingWarning", "plot_recordings", "read_probabilities", "read_series"]
 
@@ -160,7 +161,7 @@ def _action_band(ax, hands: list[tuple[str, list[tuple[float, str]]]], t_end: fl
 
 def read_probabilities(path: str | Path) -> dict[str, Series]:
     """The per-state probability series of a recording."""
-    series = read_series(path, "estimate/probability")
+    series = read_series(path, E.PROBABILITY)
     if not series:
         raise RecordingReadError(f"{path} holds no estimate/probability series")
     return series
@@ -183,8 +184,8 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
     cols = min(columns, n)
     rows = (n + cols - 1) // cols
     series_of = [read_probabilities(p) for p in paths]
-    actions_of = [read_texts(p, "estimate/action") for p in paths]
-    left_of = [read_texts(p, "estimate/left_action") for p in paths]
+    actions_of = [read_texts(p, E.ACTION) for p in paths]
+    left_of = [read_texts(p, E.LEFT_ACTION) for p in paths]
     band = any(actions_of) or any(left_of)
     fig = plt.figure(figsize=(5.2 * cols, (3.5 if band else 3.2) * rows))
     strip = 1.0 if any(left_of) else 0.55  # two hands: two rows

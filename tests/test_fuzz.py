@@ -92,7 +92,8 @@ def test_estimator_update_on_extreme_observations(samples, preset):
     t = 0.0
     for hand, with_head, head, gaze in samples:
         t += 0.02
-        obs = _works_or_own_error(lambda: Observation(t, hand, head if with_head else None, gaze if with_head else None))
+        obs = _works_or_own_error(lambda t=t, hand=hand, head=head, gaze=gaze, with_head=with_head: Observation(
+            t, hand, head if with_head else None, gaze if with_head else None))
         if obs is None:
             continue
         e = est.update(obs)

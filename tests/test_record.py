@@ -16,7 +16,8 @@ from rerun.chunk import RrdReader
 from hair.cli import main
 from hair.estimation import GoalEstimator
 from hair.plot import read_probabilities, read_series, read_texts
-from hair.record import RecordConfig, _strips, wxyz_from_xyzw, xyzw_from_wxyz
+from hair.record import RecordConfig, wxyz_from_xyzw, xyzw_from_wxyz
+from hair.record.columns import _strips
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 

@@ -1,5 +1,7 @@
 """The supervisor's state machine on its own: estimates in, scheduled motions and events out; no MuJoCo."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -47,7 +49,7 @@ def test_yield_chooses_a_goal_reaches_it_dwells_and_moves_on():
     assert kinds[0] == "chosen" and "reached" in kinds
     assert kinds.count("chosen") >= 2  # after the dwell, the next goal
     chosen = [g for k, g in _kinds(sup) if k == "chosen"]
-    assert all(a != b for a, b in zip(chosen, chosen[1:]))  # never the same goal twice in a row
+    assert all(a != b for a, b in itertools.pairwise(chosen))  # never the same goal twice in a row
     assert sup.schedule.state(t).q.shape == (6,)
 
 

@@ -1,34 +1,5 @@
-"""Every Rerun call of HAIR: the recording of a run (entity tree, blueprint, batched columns).
-
-Entity tree (timeline ``sim_time``; constant things are static)::
-
-    world/table, world/goals/<goal>            table and goal objects (shapes, colours)
-    world/ur5/<link>/mesh                      the arm's link meshes (the STLs MuJoCo uses), posed per sample
-    world/ghost/<link>/mesh                    the ghost arm, translucent
-    world/ur5/plan                             the planned tool path of the latest plan
-    world/hologram                             the goal hologram
-    world/human/body, world/human/head         the worker; head carries the HMD
-    world/human/head/hmd                       pinhole camera and the HMD's rendered view
-    world/human/gaze                           the gaze ray
-    world/human/hand_right/keypoints, /bones   the 21 tracked keypoints (empty while tracking is lost)
-    world/human/arm_right                      the worker's arm, shoulder-elbow-wrist (drawn, not simulated)
-    estimate/probability/<state>               P(goal..., unknown, irrational): the paper's plot
-    estimate/validation/<goal>, estimate/phi   the validation vector and the rationality indicator
-    estimate/state, estimate/tracking          the MAP state as text; 1 while the hand is tracked, 0 lost
-    estimate/action                            the hand action (open, pre_grasp, grasp, point, stop) as text
-    world/human/hand_right/pointing            the index finger's ray while the hand points
-    truth/<goal>                               1 while the script heads for that goal
-    robot/events, robot/goal                   the robot's event log and current goal
-
-A replayed HMD trace (:func:`record_trace`, ``hair estimate --record``) uses the same names for what a
-trace has (goals, head, gaze, hand keypoints, estimate, truth from labelled reaches), plus
-``world/human/hand_right/point``, ``world/human/hand_left/point`` and ``estimate/hand``.
-
-Per-sample values are buffered and sent with ``send_columns`` every few simulated seconds and on close
-(which a Ctrl-C or a failure still reaches), so recording costs little and an interrupted run keeps
-everything up to the interruption.
-MuJoCo quaternions are wxyz, Rerun's xyzw: :func:`xyzw_from_wxyz` is the one conversion.
-"""
+"""The recording of a run: the workcell's meshes, the worker, the estimate and the robot, batched into
+columns (see :mod:`hair.record`)."""
 
 from __future__ import annotations
 
@@ -40,34 +11,26 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
 from hair.errors import InvalidInputError
-from hair.sim.hand import BONES
+from hair.paths import data_dir
+from hair.record import entities as E
+from hair.record.columns import (
+    _IRRATIONAL_RGB,
+    _UNKNOWN_RGB,
+    _hand_columns,
+    _strips,
+    xyzw_from_wxyz,
+)
+from hair.record.connect import LIVE_FLUSH_TIMEOUT_S, grpc_url
+from hair.record.entities import TIMELINE
 from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
 from hair.types import UNKNOWN, Estimate
 
-__all__ = ["TIMELINE", "LiveTraceRecorder", "RecordConfig", "Recorder", "check_reachable", "record_trace", "wxyz_from_xyzw", "xyzw_from_wxyz"]
-
-TIMELINE = "sim_time"
-_UNKNOWN_RGB, _IRRATIONAL_RGB = (120, 120, 120), (30, 30, 30)
-_BONE_INDEX = np.array(BONES)  # (bones, 2) keypoint indices
 _G = mujoco.mjtGeom
-
-
-def xyzw_from_wxyz(q: np.ndarray) -> np.ndarray:
-    """MuJoCo (w, x, y, z) -> Rerun (x, y, z, w); works on shape (4,) and (n, 4)."""
-    q = np.asarray(q, float)
-    return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
-
-
-def wxyz_from_xyzw(q: np.ndarray) -> np.ndarray:
-    """Rerun (x, y, z, w) -> MuJoCo (w, x, y, z)."""
-    q = np.asarray(q, float)
-    return np.concatenate([q[..., 3:], q[..., :3]], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -112,31 +75,9 @@ def _geom_archetype(m: mujoco.MjModel, g: int):
 
 
 _SHOULDER = np.array([0.0, -0.18, 1.36])  # right shoulder in the body frame (hair.sim.script.SHOULDER)
+
+
 _ARM_M = 0.72  # shoulder-to-wrist length of a straight arm
-
-
-_STRIP_TYPE = rr.components.LineStrip3DBatch([[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]]).as_arrow_array().type
-"""The Arrow type of a batch of 3-D line strips, as rerun-sdk builds it."""
-
-
-def _strips(strips: np.ndarray) -> pa.Array:
-    """Line strips of equal length, shape (n, k, 3), as the Arrow array rerun-sdk would build from them,
-    in one vectorised step (the SDK's own conversion loops over the strips in Python, which was the
-    largest part of a flush: a hand's 20 bones per sample)."""
-    n, k = strips.shape[:2]
-    flat = pa.array(np.ascontiguousarray(strips, dtype=np.float32).reshape(-1))
-    points = pa.FixedSizeListArray.from_arrays(flat, type=_STRIP_TYPE.value_type)
-    return pa.ListArray.from_arrays(pa.array(np.arange(n + 1, dtype=np.int32) * k), points, type=_STRIP_TYPE)
-
-
-def _hand_columns(entity: str, joints: list) -> list[tuple[str, object]]:
-    """Column batches of a hand's keypoints and bones, one row per sample (none while ``joints[k]`` is
-    None, i.e. the hand is not tracked): [(entity/keypoints, ...), (entity/bones, ...)]."""
-    seen = [j is not None for j in joints]
-    flat = np.concatenate([j for j in joints if j is not None]) if any(seen) else np.zeros((0, 3))
-    bones = flat.reshape(-1, 21, 3)[:, _BONE_INDEX].reshape(-1, 2, 3)  # (tracked * bones, 2, 3)
-    return [(f"{entity}/keypoints", rr.Points3D.columns(positions=flat).partition([21 if s else 0 for s in seen])),
-            (f"{entity}/bones", rr.LineStrips3D.columns(strips=_strips(bones)).partition([len(BONES) if s else 0 for s in seen]))]
 
 
 def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, left: bool = False) -> np.ndarray:
@@ -158,43 +99,6 @@ def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, le
 
 POINTING_RAY_M = 0.5
 """Length of the drawn pointing ray [m]."""
-
-LIVE_FLUSH_TIMEOUT_S = 10.0
-"""How long closing a recording waits for a live viewer to take the rest of the stream."""
-
-_GRPC_SCHEMES = ("rerun://", "rerun+http://", "rerun+https://")
-
-
-def grpc_url(target: str | int) -> str:
-    """A Rerun gRPC proxy URL from a URL or a port, as the ``rerun`` CLI reads ``--connect``: a port
-    expands to ``rerun+http://127.0.0.1:<port>/proxy``; a URL needs a rerun scheme and the ``/proxy`` path."""
-    text = str(target).strip()
-    if text.isdigit():
-        port = int(text)
-        if not 0 < port < 65536:
-            raise InvalidInputError(f"connect port must lie in 1..65535, got {target!r}")
-        return f"rerun+http://127.0.0.1:{port}/proxy"
-    if not text.startswith(_GRPC_SCHEMES) or not text.rstrip("/").endswith("/proxy"):
-        raise InvalidInputError(
-            f"connect must be a port or a URL like rerun+http://127.0.0.1:9876/proxy (schemes {list(_GRPC_SCHEMES)}, "
-            f"path /proxy), got {target!r}")
-    return text
-
-
-def check_reachable(url: str, timeout_s: float = 2.0) -> None:
-    """Refuse a gRPC URL nothing listens at: the SDK would retry for half a minute and print errors, and
-    the run would stream into nothing."""
-    import socket
-    from urllib.parse import urlparse
-
-    parsed = urlparse(url.replace("rerun+", "", 1))
-    host, port = parsed.hostname or "127.0.0.1", parsed.port or (443 if parsed.scheme == "https" else 80)
-    try:
-        socket.create_connection((host, port), timeout=timeout_s).close()
-    except OSError as exc:
-        raise InvalidInputError(f"--connect {url}: no viewer or server listens at {host}:{port} ({exc.strerror or exc}); "
-                                "start one first (`rerun`, or `rerun --serve-web`), or record to a file and "
-                                "`hair view` it") from None
 
 
 class Recorder:
@@ -253,7 +157,7 @@ class Recorder:
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
             body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, int(m.geom_bodyid[g])) or ""
             if body == "table" or name.startswith(GOAL_PREFIX):
-                entity = f"world/table/{name}" if body == "table" else f"world/goals/{name[len(GOAL_PREFIX):]}"
+                entity = f"world/table/{name}" if body == "table" else E.goal(name[len(GOAL_PREFIX):])
                 rec.log(entity, rr.Transform3D(translation=cell.data.geom_xpos[g],
                                                mat3x3=cell.data.geom_xmat[g].reshape(3, 3)), static=True)
                 rec.log(entity, _geom_archetype(m, g), static=True)
@@ -264,32 +168,32 @@ class Recorder:
                     rec.log(entity, rr.Transform3D(translation=m.geom_pos[g], quaternion=xyzw_from_wxyz(m.geom_quat[g])), static=True)
                     rec.log(entity, arch, static=True)
         self._links = self._log_meshes(cell, ARM_PREFIX, "world/ur5", alpha=1.0)
-        self._ghost = self._log_meshes(cell, GHOST_PREFIX, "world/ghost", alpha=0.3)
+        self._ghost = self._log_meshes(cell, GHOST_PREFIX, E.GHOST, alpha=0.3)
         # Static style only: static strips would hide the per-sample ones.
         self._two_hands = cell.left_hand
         for side in ("right", "left") if cell.left_hand else ("right",):
-            rec.log(f"world/human/arm_{side}", rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
+            rec.log(E.arm(side), rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
         if self._ghost:
-            rec.log("world/hologram", rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
+            rec.log(E.HOLOGRAM, rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
         cam = cell.id("camera", HUMAN_PREFIX + "hmd")
         w, h = self.config.image_size
-        rec.log("world/human/head/hmd", rr.Pinhole(fov_y=float(np.radians(m.cam_fovy[cam])), aspect_ratio=w / h,
+        rec.log(E.HMD, rr.Pinhole(fov_y=float(np.radians(m.cam_fovy[cam])), aspect_ratio=w / h,
                                                    camera_xyz=rr.ViewCoordinates.FLU, image_plane_distance=0.15), static=True)
         self._labels = labels
         goal_colours = {o.name: _rgb(o.rgba) for o in cell.layout.objects}
         for label in labels:
             colour = goal_colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
-            rec.log(f"estimate/probability/{label}", rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+            rec.log(E.probability(label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
             if label in goal_colours:
-                rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
-                rec.log(f"estimate/validation/{label}", rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
+                rec.log(E.truth(label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
+                rec.log(E.validation(label), rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
         self._title = title
         rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand))
 
     def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
         """Asset3D per link from the STL files the MuJoCo model loaded; returns (entity, body id)."""
         m, out = cell.model, []
-        assets = Path(__file__).resolve().parents[1] / "robots" / "ur5" / "assets"
+        assets = data_dir("robots") / "ur5" / "assets"
         for b in range(m.nbody):
             name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or ""
             if not name.startswith(prefix):
@@ -314,11 +218,11 @@ class Recorder:
         """The 3-D view, the HMD's view, the probability plot and the event log on one screen; with
         ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell; with
         ``two_hands``, the active hand and the left hand's action beside the estimate."""
-        texts = [rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
-                 rrb.TextDocumentView(origin="estimate/action", name="hand action")]
+        texts = [rrb.TextDocumentView(origin=E.STATE, name="goal estimate"),
+                 rrb.TextDocumentView(origin=E.ACTION, name="hand action")]
         if two_hands:
-            texts[1:1] = [rrb.TextDocumentView(origin="estimate/hand", name="hand")]
-            texts.append(rrb.TextDocumentView(origin="estimate/left_action", name="left hand action"))
+            texts[1:1] = [rrb.TextDocumentView(origin=E.HAND, name="hand")]
+            texts.append(rrb.TextDocumentView(origin=E.LEFT_ACTION, name="left hand action"))
         workcell = rrb.Spatial3DView(origin="world", name=title or "workcell",
                                      contents=["+ $origin/**", "- /world/survey/**"])
         if survey:
@@ -328,10 +232,10 @@ class Recorder:
             rrb.Horizontal(
                 workcell,
                 rrb.Vertical(
-                    rrb.Spatial2DView(origin="world/human/head/hmd", name="HMD view"),
-                    rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
-                    rrb.TimeSeriesView(origin="truth", name="ground truth"),
-                    rrb.TextLogView(origin="robot/events", name="robot events"),
+                    rrb.Spatial2DView(origin=E.HMD, name="HMD view"),
+                    rrb.TimeSeriesView(origin=E.PROBABILITY, name="P(goal)"),
+                    rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"),
+                    rrb.TextLogView(origin=E.ROBOT_EVENTS, name="robot events"),
                     rrb.Horizontal(*texts),
                     row_shares=[3, 3, 1, 2, 1],
                 ),
@@ -360,11 +264,11 @@ class Recorder:
         if estimate.state != self._state:
             self._state = estimate.state
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("estimate/state", rr.TextDocument(estimate.state))
+            self.rec.log(E.STATE, rr.TextDocument(estimate.state))
         if estimate.hand is not None and estimate.hand != self._hand:
             self._hand = estimate.hand
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("estimate/hand", rr.TextDocument(estimate.hand))
+            self.rec.log(E.HAND, rr.TextDocument(estimate.hand))
         if t - self._last_flush >= self.config.flush_every_s:
             self.flush()
             self._last_flush = t
@@ -376,8 +280,8 @@ class Recorder:
         if label != self._action.get(hand):
             self._action[hand] = label
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("estimate/action" if hand == "right" else "estimate/left_action", rr.TextDocument(label))
-        entity = f"world/human/hand_{hand}/pointing"
+            self.rec.log(E.ACTION if hand == "right" else E.LEFT_ACTION, rr.TextDocument(label))
+        entity = f"{E.hand(hand)}/pointing"
         if ray is not None:
             self.rec.set_time(TIMELINE, duration=t)
             self.rec.log(entity, rr.LineStrips3D([[ray[0], ray[0] + POINTING_RAY_M * ray[1]]], colors=[[255, 200, 40]],
@@ -394,7 +298,7 @@ class Recorder:
         if goal != self._goal:
             self._goal = goal
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log("robot/goal", rr.TextDocument(goal or "none"))
+            self.rec.log(E.ROBOT_GOAL, rr.TextDocument(goal or "none"))
 
     def plan(self, t: float, tool_path: np.ndarray) -> None:
         """The tool path of a new plan [m], shape (n, 3)."""
@@ -436,12 +340,12 @@ class Recorder:
 
     def event(self, t: float, text: str, level: str = "INFO") -> None:
         self.rec.set_time(TIMELINE, duration=t)
-        self.rec.log("robot/events", rr.TextLog(text, level=level))
+        self.rec.log(E.ROBOT_EVENTS, rr.TextLog(text, level=level))
 
     def image(self, t: float, rgb: np.ndarray) -> None:
         """The HMD's rendered view at time t (JPEG-compressed)."""
         self.rec.set_time(TIMELINE, duration=t)
-        self.rec.log("world/human/head/hmd", rr.Image(rgb).compress(jpeg_quality=85))
+        self.rec.log(E.HMD, rr.Image(rgb).compress(jpeg_quality=85))
 
     # -- sending ---------------------------------------------------------------------------------
     def _send(self, entity: str, t, columns) -> None:
@@ -456,7 +360,7 @@ class Recorder:
             t = rr.TimeColumn(TIMELINE, duration=np.array([r[0] for r in rows]))
             pos = np.array([r[1] for r in rows])  # (n, bodies, 3)
             quat = xyzw_from_wxyz(np.array([r[2] for r in rows]))
-            names = [e for e, _ in self._links] + ["world/human/body", "world/human/head"]
+            names = [e for e, _ in self._links] + ["world/human/body", E.HEAD]
             for k, entity in enumerate(names):
                 self._send(entity, t, rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]))
             if self._ghost:
@@ -465,33 +369,33 @@ class Recorder:
                     self._send(entity, t, rr.Transform3D.columns(translation=gpos[:, k], quaternion=gquat[:, k]))
             head = np.array([r[5] for r in rows])
             gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
-            self._send("world/human/gaze", t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
+            self._send(E.GAZE, t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
             seen = [r[7] is not None for r in rows]
-            for entity, columns in _hand_columns("world/human/hand_right", [r[7] for r in rows]):
+            for entity, columns in _hand_columns(E.hand("right"), [r[7] for r in rows]):
                 self._send(entity, t, columns)
-            self._send("estimate/tracking", t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
+            self._send(E.TRACKING, t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
             body_pos = pos[:, len(self._links)]
             body_rot = quat[:, len(self._links)]
             arms = _arm_strips(body_pos, body_rot, [r[7] for r in rows])
-            self._send("world/human/arm_right", t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
+            self._send(E.arm("right"), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
             if self._two_hands:
-                for entity, columns in _hand_columns("world/human/hand_left", [r[12] for r in rows]):
+                for entity, columns in _hand_columns(E.hand("left"), [r[12] for r in rows]):
                     self._send(entity, t, columns)
                 arms = _arm_strips(body_pos, body_rot, [r[12] for r in rows], left=True)
-                self._send("world/human/arm_left", t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
+                self._send(E.arm("left"), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
             probs = np.array([r[8] for r in rows])
             for k, label in enumerate(self._labels):
-                self._send(f"estimate/probability/{label}", t, rr.Scalars.columns(scalars=probs[:, k]))
+                self._send(E.probability(label), t, rr.Scalars.columns(scalars=probs[:, k]))
             goals = self._labels[:-2]
             if goals:
                 val = np.array([r[9] for r in rows])
                 for k, goal in enumerate(goals):
-                    self._send(f"estimate/validation/{goal}", t, rr.Scalars.columns(scalars=val[:, k]))
-                    self._send(f"truth/{goal}", t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
-            self._send("estimate/phi", t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
+                    self._send(E.validation(goal), t, rr.Scalars.columns(scalars=val[:, k]))
+                    self._send(E.truth(goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
+            self._send(E.PHI, t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
         holo, self._holo = self._holo, []
         if holo:
-            self._send("world/hologram", np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))
+            self._send(E.HOLOGRAM, np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))
 
     def close(self) -> None:
         """Send what is buffered and close the sinks. A live stream nobody takes (no viewer at the
@@ -503,158 +407,3 @@ class Recorder:
             print(f"hair: warning: the live stream to {self.live} was not taken within {LIVE_FLUSH_TIMEOUT_S:g} s "
                   f"(is a viewer listening?); dropped it ({exc})", file=sys.stderr)
         self.rec.disconnect()
-
-
-# -- recorded traces -------------------------------------------------------------------------------
-_PALETTE = ((46, 160, 44), (214, 39, 40), (31, 119, 180), (255, 127, 14), (148, 103, 189), (140, 86, 75),
-            (227, 119, 194), (188, 189, 34), (23, 190, 207))
-"""Goal colours of a trace recording (a trace's goals have no colours of their own)."""
-
-
-def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None, title: str = "",
-                 left_actions=None) -> Path:
-    """A recording of a replayed HMD trace (``hair estimate --record``): what the HMD saw and what the
-    estimator made of it, on the run recordings' timeline (the trace's clock) and entity names, so the
-    viewer and ``hair plot`` read it alike.
-
-    Entities: ``world/goals/<goal>`` (points), ``world/human/head`` and ``world/human/gaze`` (the HMD
-    position and forward axis), ``world/human/hand_right/point`` and ``.../hand_left/point`` (the hand
-    points), ``world/human/hand_right/keypoints`` and ``/bones`` (with the 21 joints; ``hand_left``
-    alike), ``estimate/probability/<state>``, ``estimate/state``, ``estimate/hand`` (two-hand
-    estimates), ``estimate/action``, ``estimate/left_action`` and ``estimate/tracking``, and
-    ``truth/<goal>`` from labelled ``reaches`` (1 during a reach to that goal).
-    """
-    counts = {"estimates": estimates, "actions": actions, "left actions": left_actions}
-    if any(v is not None and len(v) != len(observations) for v in counts.values()):
-        raise InvalidInputError(f"record_trace needs one estimate (and action) per observation, got "
-                                f"{len(observations)} observations, "
-                                + ", ".join(f"{len(v)} {k}" for k, v in counts.items() if v is not None))
-    labels = estimates[0].labels if estimates else (*(g.id for g in goals), UNKNOWN, "irrational")
-    rec, colours = _trace_stream(path, goals, labels, title)
-    if observations:
-        _trace_columns(rec, labels, observations, estimates, actions, left_actions, {})
-        if reaches:
-            t = rr.TimeColumn(TIMELINE, duration=np.array([o.t for o in observations]))
-            times = np.array([o.t for o in observations])
-            for goal in colours:
-                inside = np.zeros(times.size)
-                for r in reaches:
-                    if r.goal == goal:
-                        inside[(times >= r.t_start) & (times <= r.t_end)] = 1.0
-                rec.send_columns(f"truth/{goal}", indexes=[t], columns=rr.Scalars.columns(scalars=inside))
-    rec.flush(timeout_sec=1e38)
-    rec.disconnect()
-    return Path(path)
-
-
-class LiveTraceRecorder:
-    """:func:`record_trace` as a live stream arrives: the samples go to the file every ``batch`` samples
-    (and on :meth:`close`), so a stream that is killed keeps its recording up to the last batch
-    (``hair estimate - --record``). Same entities and blueprint as :func:`record_trace`."""
-
-    def __init__(self, path: str | Path, goals, labels, title: str = "live stream", batch: int = 30) -> None:
-        self.path = Path(path)
-        self._labels = tuple(labels)
-        self._rec, _ = _trace_stream(self.path, goals, self._labels, title)
-        self._batch = max(int(batch), 1)
-        self._pending: list[tuple] = []
-        self._last_text: dict[str, str | None] = {}
-        self.samples = 0
-
-    def add(self, observation, estimate, action=None, left_action=None) -> None:
-        """One sample: what the HMD saw, the estimate and the hand actions (None: no classifier)."""
-        self._pending.append((observation, estimate, action, left_action))
-        self.samples += 1
-        if len(self._pending) >= self._batch:
-            self._send()
-
-    def _send(self) -> None:
-        if not self._pending:
-            return
-        obs, est, act, left = (list(x) for x in zip(*self._pending))
-        self._pending = []
-        _trace_columns(self._rec, self._labels, obs, est, None if act[0] is None else act,
-                       None if left[0] is None else left, self._last_text)
-        self._rec.flush(timeout_sec=10.0)
-
-    def close(self) -> Path:
-        self._send()
-        self._rec.flush(timeout_sec=1e38)
-        self._rec.disconnect()
-        return self.path
-
-
-def _trace_stream(path: str | Path, goals, labels, title: str):
-    """A recording stream to ``path`` with a trace recording's static part (goals, series styles, the
-    blueprint); returns it and the goals' colours."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    rec = rr.RecordingStream("hair", recording_id=str(uuid.uuid4()))
-    rec.set_sinks(rr.FileSink(str(path)))
-    rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    colours = {g.id: _PALETTE[k % len(_PALETTE)] for k, g in enumerate(goals)}
-    for g in goals:
-        rec.log(f"world/goals/{g.id}", rr.Points3D([g.position], radii=[0.03], colors=[colours[g.id]], labels=[g.id]),
-                static=True)
-    for label in labels:
-        colour = colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
-        rec.log(f"estimate/probability/{label}", rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
-        if label in colours:
-            rec.log(f"truth/{label}", rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
-    rec.log("world/human/hand_right/point", rr.Points3D.from_fields(colors=[[255, 170, 60]], radii=[0.015]), static=True)
-    rec.log("world/human/hand_left/point", rr.Points3D.from_fields(colors=[[60, 170, 255]], radii=[0.015]), static=True)
-    rec.send_blueprint(rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(origin="world", name=title or "trace"),
-            rrb.Vertical(rrb.TimeSeriesView(origin="estimate/probability", name="P(goal)"),
-                         rrb.TimeSeriesView(origin="truth", name="labelled reaches"),
-                         rrb.Horizontal(rrb.TextDocumentView(origin="estimate/state", name="goal estimate"),
-                                        rrb.TextDocumentView(origin="estimate/hand", name="hand"),
-                                        rrb.TextDocumentView(origin="estimate/action", name="hand action"),
-                                        rrb.TextDocumentView(origin="estimate/left_action", name="left hand action")),
-                         row_shares=[3, 1, 1]),
-            column_shares=[3, 2]),
-        collapse_panels=True))
-    return rec, colours
-
-
-def _trace_columns(rec, labels, observations, estimates, actions, left_actions, last_text: dict) -> None:
-    """Send one stretch of a trace recording as columns (``last_text``: the last text per text entity,
-    carried from stretch to stretch so that a text is logged only when it changes)."""
-    t = rr.TimeColumn(TIMELINE, duration=np.array([o.t for o in observations]))
-
-    def points(entity: str, values: list) -> None:  # one point per sample that has one, none else
-        flat = np.array([v for v in values if v is not None], dtype=float).reshape(-1, 3)
-        rec.send_columns(entity, indexes=[t], columns=rr.Points3D.columns(positions=flat).partition(
-            [0 if v is None else 1 for v in values]))
-
-    points("world/human/head", [o.head for o in observations])
-    points("world/human/hand_right/point", [o.hand for o in observations])
-    if any(o.left_hand is not None for o in observations):
-        points("world/human/hand_left/point", [o.left_hand for o in observations])
-    rays = [None if o.head is None else np.stack([o.head, o.head + 1.5 * o.gaze]) for o in observations]
-    strips = np.array([r for r in rays if r is not None], dtype=float).reshape(-1, 2, 3)
-    rec.send_columns("world/human/gaze", indexes=[t], columns=rr.LineStrips3D.columns(strips=_strips(strips)).partition(
-        [0 if r is None else 1 for r in rays]))
-    for side, joints in (("right", [o.keypoints for o in observations]),
-                         ("left", [o.left_keypoints for o in observations])):
-        if any(j is not None for j in joints):
-            for entity, columns in _hand_columns(f"world/human/hand_{side}", joints):
-                rec.send_columns(entity, indexes=[t], columns=columns)
-    rec.send_columns("estimate/tracking", indexes=[t], columns=rr.Scalars.columns(
-        scalars=np.array([o.hand is not None for o in observations], dtype=float)))
-    if estimates:
-        probs = np.array([e.probs for e in estimates])
-        for k, label in enumerate(labels):
-            rec.send_columns(f"estimate/probability/{label}", indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
-    for entity, texts in (("estimate/state", [e.state for e in estimates]),
-                          ("estimate/hand", [e.hand for e in estimates]),
-                          ("estimate/action", [] if actions is None else [a.label for a in actions]),
-                          ("estimate/left_action", [] if left_actions is None else [a.label for a in left_actions])):
-        last = last_text.get(entity)
-        for o, text in zip(observations, texts):
-            if text is not None and text != last:
-                rec.set_time(TIMELINE, duration=o.t)
-                rec.log(entity, rr.TextDocument(text))
-                last = text
-        last_text[entity] = last

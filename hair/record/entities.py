@@ -1,0 +1,94 @@
+"""The entity tree of every HAIR recording, in one place: the paths the run recorder, the trace
+recorders and ``hair plot`` (which reads them back) share.
+
+    world/goals/<goal>                   goal points (trace recordings)
+    world/human/head, .../head/hmd       the HMD position; its camera (runs)
+    world/human/gaze                     the HMD's forward axis as a ray
+    world/human/hand_<side>/point        the hand point; .../keypoints, .../bones: the 21 joints
+    world/human/hand_<side>/pointing     the pointing ray while the hand points (runs)
+    world/human/arm_<side>               shoulder-elbow-wrist line (runs)
+    world/hologram, world/ghost          the robot's goal hologram and ghost arm (runs)
+    estimate/probability/<state>         P(state) over time
+    estimate/validation/<goal>, /phi     the validation vector v and the rationality indicator φ (runs)
+    estimate/state, /hand, /action, /left_action, /tracking
+    truth/<goal>                         1 during a scripted or labelled reach to that goal
+    robot/events, robot/goal             the supervisor's log and its current goal (runs)
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "ACTION",
+    "GAZE",
+    "GHOST",
+    "HAND",
+    "HEAD",
+    "HMD",
+    "HOLOGRAM",
+    "LEFT_ACTION",
+    "PHI",
+    "PROBABILITY",
+    "ROBOT_EVENTS",
+    "ROBOT_GOAL",
+    "STATE",
+    "TIMELINE",
+    "TRACKING",
+    "TRUTH",
+    "VALIDATION",
+    "arm",
+    "goal",
+    "hand",
+    "hand_point",
+    "probability",
+    "truth",
+    "validation",
+]
+
+TIMELINE = "sim_time"
+"""The timeline every recording is on: the run's (or the trace's) clock [s]."""
+
+HEAD = "world/human/head"
+HMD = "world/human/head/hmd"
+GAZE = "world/human/gaze"
+HOLOGRAM = "world/hologram"
+GHOST = "world/ghost"
+PROBABILITY = "estimate/probability"
+VALIDATION = "estimate/validation"
+PHI = "estimate/phi"
+STATE = "estimate/state"
+HAND = "estimate/hand"
+ACTION = "estimate/action"
+LEFT_ACTION = "estimate/left_action"
+TRACKING = "estimate/tracking"
+TRUTH = "truth"
+ROBOT_EVENTS = "robot/events"
+ROBOT_GOAL = "robot/goal"
+
+
+def goal(goal_id: str) -> str:
+    return f"world/goals/{goal_id}"
+
+
+def hand(side: str) -> str:
+    """The hand's subtree, ``side`` "right" or "left"."""
+    return f"world/human/hand_{side}"
+
+
+def hand_point(side: str) -> str:
+    return f"{hand(side)}/point"
+
+
+def arm(side: str) -> str:
+    return f"world/human/arm_{side}"
+
+
+def probability(state: str) -> str:
+    return f"{PROBABILITY}/{state}"
+
+
+def validation(goal_id: str) -> str:
+    return f"{VALIDATION}/{goal_id}"
+
+
+def truth(goal_id: str) -> str:
+    return f"{TRUTH}/{goal_id}"
