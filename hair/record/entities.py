@@ -39,9 +39,7 @@ __all__ = [
     "goal",
     "hand",
     "hand_point",
-    "probability",
-    "truth",
-    "validation",
+    "under",
 ]
 
 TIMELINE = "sim_time"
@@ -82,13 +80,6 @@ def arm(side: str) -> str:
     return f"world/human/arm_{side}"
 
 
-def probability(state: str) -> str:
-    return f"{PROBABILITY}/{state}"
-
-
-def validation(goal_id: str) -> str:
-    return f"{VALIDATION}/{goal_id}"
-
-
-def truth(goal_id: str) -> str:
-    return f"{TRUTH}/{goal_id}"
+def under(parent: str, name: str) -> str:
+    """The entity ``name`` under ``parent``, e.g. ``under(PROBABILITY, "cube")``."""
+    return f"{parent}/{name}"

@@ -183,10 +183,10 @@ class Recorder:
         goal_colours = {o.name: _rgb(o.rgba) for o in cell.layout.objects}
         for label in labels:
             colour = goal_colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
-            rec.log(E.probability(label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+            rec.log(E.under(E.PROBABILITY, label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
             if label in goal_colours:
-                rec.log(E.truth(label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
-                rec.log(E.validation(label), rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
+                rec.log(E.under(E.TRUTH, label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
+                rec.log(E.under(E.VALIDATION, label), rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
         self._title = title
         rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand))
 
@@ -385,13 +385,13 @@ class Recorder:
                 self._send(E.arm("left"), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
             probs = np.array([r[8] for r in rows])
             for k, label in enumerate(self._labels):
-                self._send(E.probability(label), t, rr.Scalars.columns(scalars=probs[:, k]))
+                self._send(E.under(E.PROBABILITY, label), t, rr.Scalars.columns(scalars=probs[:, k]))
             goals = self._labels[:-2]
             if goals:
                 val = np.array([r[9] for r in rows])
                 for k, goal in enumerate(goals):
-                    self._send(E.validation(goal), t, rr.Scalars.columns(scalars=val[:, k]))
-                    self._send(E.truth(goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
+                    self._send(E.under(E.VALIDATION, goal), t, rr.Scalars.columns(scalars=val[:, k]))
+                    self._send(E.under(E.TRUTH, goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
             self._send(E.PHI, t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
         holo, self._holo = self._holo, []
         if holo:

@@ -53,7 +53,7 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
                 for r in reaches:
                     if r.goal == goal:
                         inside[(times >= r.t_start) & (times <= r.t_end)] = 1.0
-                rec.send_columns(E.truth(goal), indexes=[t], columns=rr.Scalars.columns(scalars=inside))
+                rec.send_columns(E.under(E.TRUTH, goal), indexes=[t], columns=rr.Scalars.columns(scalars=inside))
     rec.flush(timeout_sec=1e38)
     rec.disconnect()
     return Path(path)
@@ -110,9 +110,9 @@ def _trace_stream(path: str | Path, goals, labels, title: str):
                 static=True)
     for label in labels:
         colour = colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
-        rec.log(E.probability(label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+        rec.log(E.under(E.PROBABILITY, label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
         if label in colours:
-            rec.log(E.truth(label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
+            rec.log(E.under(E.TRUTH, label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
     rec.log(E.hand_point("right"), rr.Points3D.from_fields(colors=[[255, 170, 60]], radii=[0.015]), static=True)
     rec.log(E.hand_point("left"), rr.Points3D.from_fields(colors=[[60, 170, 255]], radii=[0.015]), static=True)
     rec.send_blueprint(rrb.Blueprint(
@@ -158,7 +158,7 @@ def _trace_columns(rec, labels, observations, estimates, actions, left_actions, 
     if estimates:
         probs = np.array([e.probs for e in estimates])
         for k, label in enumerate(labels):
-            rec.send_columns(E.probability(label), indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
+            rec.send_columns(E.under(E.PROBABILITY, label), indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
     for entity, texts in ((E.STATE, [e.state for e in estimates]),
                           (E.HAND, [e.hand for e in estimates]),
                           (E.ACTION, [] if actions is None else [a.label for a in actions]),
