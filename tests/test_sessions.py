@@ -225,3 +225,22 @@ def test_a_folder_of_sessions_stands_for_the_sessions_in_it(session, tmp_path):
     assert [p.name for p in session_folders([tmp_path / "cell"])] == ["a", "b"]
     reaches = load_sessions([tmp_path / "cell"])
     assert len(reaches) == 6 and {r.condition.groups()["source"] for r in reaches} == {"cell"}
+
+
+def test_trials_cut_each_reach_out_of_its_session(tmp_path):
+    from hair.bench.sessions import trials
+    from hair.errors import InvalidInputError
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    out = tmp_path / "run"
+    run_scenario(load_scenario("paper_test1"), out=out, record=False)
+    whole = load_session(out)
+    cut = trials(whole, 0.3)
+    assert len(cut) == len(whole) == 3
+    for w, c in zip(whole, cut):
+        t0 = w.observations[w.start].t
+        assert c.observations[c.start].t == t0 and c.observations[-1].t == w.observations[w.end - 1].t
+        assert c.observations[0].t >= t0 - 0.3 - 1e-9 and c.end is None
+    with pytest.raises(InvalidInputError, match="lead_s must be a finite time"):
+        trials(whole, -1.0)

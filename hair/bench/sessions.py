@@ -10,6 +10,7 @@ would live, and each reach is scored on its own samples, as ``hair run`` scores 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NamedTuple
@@ -101,6 +102,8 @@ def trials(reaches: Sequence[Reach], lead_s: float = 0.3) -> list[Reach]:
     """Each reach cut out of its session as its own trace, from ``lead_s`` before it sets off to where it
     arrives: the form of trial-based studies, where every reach is recorded on its own and an
     estimator starts afresh at each (the estimators then see nothing of what came before it)."""
+    if not (isinstance(lead_s, (int, float)) and math.isfinite(lead_s) and lead_s >= 0):
+        raise InvalidInputError(f"trials: lead_s must be a finite time >= 0 [s], got {lead_s!r}")
     out = []
     for reach in reaches:
         t = np.array([o.t for o in reach.observations])

@@ -88,7 +88,7 @@ def cmd_bench_quality(args: argparse.Namespace) -> int:
 def _bench_reaches(args: argparse.Namespace):
     """The reaches ``hair bench quality`` scores for these arguments, and the tag of its file names."""
     from hair.bench.reaches import make_suites, parse_seeds
-    from hair.bench.sessions import load_sessions
+    from hair.bench.sessions import load_sessions, trials
 
     seeds = parse_seeds(args.seed)
     tag = args.split + ("_seeds" + "-".join(map(str, seeds)) if len(seeds) > 1 else "")
@@ -97,7 +97,12 @@ def _bench_reaches(args: argparse.Namespace):
     suite = (make_suites(args.n, seeds, None if args.split == "all" else args.split, args.human)
              if args.suite or not args.sessions else [])
     if args.sessions:
-        return load_sessions(args.sessions) + suite, "sessions" + (f"_and_{tag}" if suite else "")
+        sessions = load_sessions(args.sessions)
+        if args.trials:
+            sessions = trials(sessions, args.trials)
+        return sessions + suite, ("trials" if args.trials else "sessions") + (f"_and_{tag}" if suite else "")
+    if args.trials:
+        raise InvalidInputError("--trials cuts recorded sessions into trials: give --sessions too")
     return suite, tag
 
 
@@ -127,6 +132,9 @@ def _reach_arguments(parser: argparse.ArgumentParser) -> None:
                         help="recorded sessions instead of the reach suite: folders with trace.csv, "
                              "goals.json and reaches.csv (every hair run folder is one; a folder of them, as "
                              "hair import writes, stands for those in it)")
+    parser.add_argument("--trials", type=float, nargs="?", const=0.3, default=None, metavar="LEAD_S",
+                        help="with --sessions: score each reach on its own, cut out of its session from LEAD_S "
+                             "before it sets off (default 0.3 s), as trial-based studies record them")
     parser.add_argument("--suite", action="store_true",
                         help="with --sessions: score the reach suite too, reported by source and pooled")
     parser.add_argument("--human", choices=sorted(HUMANS), default="measured",
