@@ -215,22 +215,33 @@ def test_a_malformed_connect_address_is_refused_before_running(tmp_path, capsys,
     assert grpc_url(9876) == "rerun+http://127.0.0.1:9876/proxy"
 
 
+def _view_web_argv(rrd, web: int, grpc: int) -> list[str]:
+    return [sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web), "--port", str(grpc)]
+
+
+def _serve_web(rrd, web: int, grpc: int):
+    """`hair view RRD --web` started, polled until its page answers (30 s at most): the process and the
+    last HTTP status (None if it never answered)."""
+    import urllib.request
+
+    proc = popen(_view_web_argv(rrd, web, grpc), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                 env=dict(os.environ, BROWSER="true"))
+    status, deadline = None, time.time() + 30
+    while status != 200 and time.time() < deadline and proc.poll() is None:
+        try:
+            status = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=2).status
+        except OSError:
+            time.sleep(0.2)
+    return proc, status
+
+
 def test_view_web_serves_the_recording_to_a_browser_without_a_display(paper_run):
     """`hair view --web` needs no display: the viewer is served over HTTP."""
-    import urllib.request
 
     _, rrd = paper_run
     web, grpc = _free_port(), _free_port()
-    proc = popen([sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web),
-                             "--port", str(grpc)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            env=dict(os.environ, BROWSER="true"))
+    proc, status = _serve_web(rrd, web, grpc)
     try:
-        status, deadline = None, time.time() + 30
-        while status != 200 and time.time() < deadline and proc.poll() is None:
-            try:
-                status = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=2).status
-            except OSError:
-                time.sleep(0.2)
         assert status == 200, proc.stdout.read1().decode() if proc.poll() is not None else "no answer"
     finally:
         proc.send_signal(signal.SIGINT)
@@ -351,18 +362,10 @@ def test_line_strips_are_built_as_the_sdk_builds_them(shape):
 def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_run, tmp_path):
     """SIGTERM (as `timeout` sends) stops the viewer with `hair view`; the next one can serve again."""
     import socket
-    import urllib.request
 
     _, rrd = paper_run
     web, grpc = _free_port(), _free_port()
-    argv = [sys.executable, "-m", "hair.cli", "view", str(rrd), "--web", "--web-port", str(web), "--port", str(grpc)]
-    proc = popen(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=dict(os.environ, BROWSER="true"))
-    status, deadline = None, time.time() + 30
-    while status != 200 and time.time() < deadline and proc.poll() is None:
-        try:
-            status = urllib.request.urlopen(f"http://127.0.0.1:{web}/", timeout=2).status
-        except OSError:
-            time.sleep(0.2)
+    proc, status = _serve_web(rrd, web, grpc)
     assert status == 200
     assert proc.stdout.readline().decode().startswith(f"serving the web viewer at http://127.0.0.1:{web}")
     proc.send_signal(signal.SIGTERM)
@@ -381,7 +384,7 @@ def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_ru
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", web))
         busy.listen()
-        out = subprocess.run(argv, capture_output=True, text=True, timeout=30)
+        out = subprocess.run(_view_web_argv(rrd, web, grpc), capture_output=True, text=True, timeout=30)
     assert out.returncode == 2 and f"port {web} on 127.0.0.1 is in use" in out.stderr
 
 

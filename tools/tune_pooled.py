@@ -28,17 +28,18 @@ from hair.bench.sessions import load_sessions, starts_away, trials
 from hair.errors import HairError
 from hair.estimation.params import PRESETS
 
+sys.path.insert(0, str(ROOT / "tools"))
+from bench_real import split  # the fixed split by recording
+
 PARAMS = ("kappa", "unknown_margin", "kappa_near", "near_m", "near_ratio", "min_step", "dwell", "commit_no_gaze",
           "commit", "hand_tau", "alpha", "beta", "unknown_floor")
-TUNE = {"0", "2", "4", "6", "advanced_0", "advanced_2"}
 
 
 def sources(real: Path, n: int) -> dict[str, list]:
     """The tuning data by source: the suite's tuning half (measured human; its hand-only reaches with goals
     15 cm or more apart on their own too, the form of the table-top studies), the ideal suite's (so the
     simulator's scripted worker keeps working), the real tuning sessions and their trials."""
-    folders = sorted(p for p in real.glob("*/*") if (p / "trace.csv").exists() and p.name in TUNE)
-    sessions = starts_away(load_sessions(folders))
+    sessions = starts_away(load_sessions(split(real)["tune"]))
     suite = make_suite(n, 0, "tune")
     return {"suite": suite, "suite, hand only, 15+ cm": [r for r in suite if not r.condition.gaze
                                                            and r.condition.spacing >= 0.15],
