@@ -6,17 +6,21 @@ This is glue between hair.robot (which never sees MuJoCo) and hair.sim (which ne
 
 from __future__ import annotations
 
+import dataclasses
 import statistics
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from hair.errors import UnknownNameError
 from hair.estimation.actions import either_hand, pointed_goal
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.kinematics import ArmKinematics, downward_rotation
 from hair.robot.planning import JointState
+from hair.robot.safety import SafetyLayer, SafetyTick
 from hair.robot.schedule import ArmSchedule, Hold
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
@@ -55,6 +59,7 @@ class Coworker:
     ticks: list[RobotTick] = field(default_factory=list)
     T_world_base: np.ndarray | None = None  # the base pose the arm plans with (None: the true mount)
     goal_points: dict[str, np.ndarray] | None = None  # goal points it plans to (None: the layout's)
+    rate_hz: float = 60.0  # the HMD's sample rate (the safety layer's period)
 
     def __post_init__(self) -> None:
         if self.T_world_base is None:
@@ -65,6 +70,12 @@ class Coworker:
         points = self.goal_points or {o.name: np.array(o.grasp_point) for o in self.cell.layout.objects}
         self._goal_points = {name: np.asarray(p, float) for name, p in points.items()}
         self.hover = {name: p + [0.0, 0.0, self.config.hover_m] for name, p in self._goal_points.items()}
+        work = self.config.goals
+        if work is not None:
+            unknown = sorted(set(work) - set(self.hover))
+            if unknown:
+                raise UnknownNameError(f"robot goals {unknown} are not in the layout; goals: {sorted(self.hover)}")
+            self.hover = {name: self.hover[name] for name in work}
         self.goal_q = {
             name: self.kinematics.ik(p, downward_rotation(p - base), q0=HOME_QPOS).q
             for name, p in self.hover.items()
@@ -86,6 +97,18 @@ class Coworker:
         self._point_since = 0.0
         self._conflict_on: dict[str, bool] = {}
         self.conflicts: list[dict[str, Any]] = []
+        # The safety layer acts on what the HMD measured, with the base pose the arm plans with; a twin
+        # in mode "off" judges it against the true poses (no latency, no tracking error, the true base).
+        hands = ("right", "left") if self.cell.left_hand else ("right",)
+        cfg = self.config.safety
+        self.safety = SafetyLayer(cfg, self.config.limits, self.rate_hz, self.T_world_base, hands)
+        true_base = np.eye(4)
+        true_base[:3, :3], true_base[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
+        self._judge = SafetyLayer(dataclasses.replace(cfg, mode="off"), self.config.limits, self.rate_hz, true_base, hands)
+        self.safety_ticks: list[SafetyTick] = []
+        self.safety_truth: list[tuple[float, float, float, bool]] = []  # t, true d, true margin, violation
+        self.safety_cost_s: list[float] = []
+        self.contact_samples: list[float] = []
 
     def _in_the_way(self, q: np.ndarray, goal: str) -> bool:
         """Whether the tool at joint angles q lies within the conflict zone of ``goal``."""
@@ -107,21 +130,35 @@ class Coworker:
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
-        self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands))
+        self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands, estimate))
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
 
-    def _occupied(self, hands: Sequence[np.ndarray | None]) -> list[str]:
-        """The goals a measured hand is within the conflict radius of (none without ``avoid_hands``)."""
-        if not self.config.avoid_hands:
-            return []
-        r = self.config.conflict_radius_m
-        return [goal for goal, point in self._goal_points.items()
-                if any(h is not None and np.linalg.norm(h - point) < r for h in hands)]
+    def _occupied(self, hands: Sequence[np.ndarray | None], estimate: Estimate | None = None) -> list[str]:
+        """The goals a measured hand is within the conflict radius of (none without ``avoid_hands``),
+        and with ``keep_clear_m`` those near the path from a hand to the estimated goal."""
+        cfg = self.config
+        out = []
+        if cfg.avoid_hands:
+            r = cfg.conflict_radius_m
+            out = [goal for goal, point in self._goal_points.items()
+                   if any(h is not None and np.linalg.norm(h - point) < r for h in hands)]
+        target = None if estimate is None else self._goal_points.get(estimate.goal or "")
+        if cfg.keep_clear_m > 0 and target is not None:
+            for h in hands:
+                if h is None:
+                    continue
+                seg = target - h
+                for goal, point in self._goal_points.items():
+                    u = min(max(float((point - h) @ seg) / max(float(seg @ seg), 1e-12), 0.0), 1.0)
+                    if goal not in out and np.linalg.norm(point - (h + u * seg)) < cfg.keep_clear_m:
+                        out.append(goal)
+        return [goal for goal in out if goal in self.goal_q]  # the supervisor weighs only goals it works at
 
     def _pointing(self, t: float, action: Action | None) -> str | None:
         """The goal the worker has pointed at for ``point_hold_s``, or None."""
-        goal = None if action is None else pointed_goal(action.ray, self._goal_points)
+        goal = None if action is None else pointed_goal(action.ray, {g: p for g, p in self._goal_points.items()
+                                                                     if g in self.goal_q})
         if goal != self._point_candidate:
             self._point_candidate, self._point_since = goal, t
         if goal is not None and t - self._point_since >= self.config.point_hold_s - 1e-9:
@@ -150,6 +187,47 @@ class Coworker:
             self._gesture_stop = False
             self._release_since = None
             self.supervisor.resume(t)
+
+    def guard(self, t: float, head: np.ndarray, forward: np.ndarray,
+              keypoints: dict[str, np.ndarray | None]) -> SafetyTick:
+        """The safety layer's turn, after the supervisor's: measure the separation from what the HMD
+        measured (``keypoints`` by hand, None while lost) against the plan, and stop, resume or re-scale
+        the arm. The layer has the last word: nothing the supervisor plans escapes it."""
+        t0 = time.perf_counter()
+        layer = self.safety
+        body, speed = layer.body(t, head, forward, keypoints)
+        state = self.schedule.state(t)
+        tick = layer.update(t, state, self.schedule.state(t + layer.period).q, body, speed)
+        sup = self.supervisor
+        if tick.action == "stop":
+            sup.stop(t, tick.reason, by="safety", limits=layer.stop_limits)
+        elif tick.action == "resume":
+            sup.set_speed(t, tick.scale)
+            sup.resume(t, by="safety")
+        elif tick.action == "scale":
+            sup.set_speed(t, tick.scale)
+        self.safety_cost_s.append(time.perf_counter() - t0)
+        self.safety_ticks.append(tick)
+        return tick
+
+    def _judge_separation(self, t: float) -> None:
+        """The separation from the true poses (the simulator's worker and arm), and whether it is a
+        violation: a negative margin while the arm moves outside a protective stop."""
+        cell, judge = self.cell, self._judge
+        head, rot = cell.hmd_pose()
+        hands = {"right": cell.keypoints()}
+        if cell.left_hand:
+            hands["left"] = cell.keypoints(left=True)
+        body, speed = judge.body(t, head, rot[:, 0], hands)
+        q, dq = cell.arm_state()
+        ref = self.schedule.state(t)
+        nxt = self.schedule.state(t + judge.period).q
+        sep = judge.separation(JointState(q, dq, ref.ddq), q + (nxt - ref.q), body, speed,
+                               reaction=judge.reaction - judge.config.latency_s, tracking=0.0)
+        _start, seg = self.schedule.segment(t)
+        braking = self.supervisor.stopped_by("safety") and seg.kind in ("stop", "hold")
+        moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
+        self.safety_truth.append((t, sep.least_d, sep.margin, bool(sep.margin < 0 and moving and not braking)))
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
@@ -192,6 +270,9 @@ class Coworker:
                          None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance())
         self.ticks.append(tick)
         self._check_conflicts(t, [palm] if left_palm is None else [palm, left_palm], tick.tool)
+        self._judge_separation(t)
+        if min(tick.hand_distance, cell.forearm_arm_distance()) < 0.0:  # MuJoCo's narrow phase: a contact
+            self.contact_samples.append(t)
         return tick
 
     def _check_conflicts(self, t: float, palms: list[np.ndarray], tool: np.ndarray) -> None:
@@ -255,4 +336,36 @@ class Coworker:
             "tracking_error_max_rad": round(float(np.abs(err).max()), 6) if len(err) else None,
             "tracking_error_rms_rad": round(float(np.sqrt((err ** 2).mean())), 6) if len(err) else None,
             "tool_tracking_error_max_m": round(float(max(tool_err)), 6) if tool_err else None,
+        }
+
+    def safety_summary(self) -> dict[str, Any]:
+        """The safety measures of the run: the layer's own view (margin, stops, slowing, its cost), the
+        judge's from the true poses (violations, least separation), MuJoCo's contacts, the throughput."""
+        ticks, truth = self.safety_ticks, self.safety_truth
+        period = self.safety.period
+        stops = [tk.t for tk in ticks if tk.action == "stop"]
+        contacts = self.contact_samples
+        episodes = sum(1 for k, t in enumerate(contacts) if k == 0 or t - contacts[k - 1] > 1.5 * period)
+        reached = sum(1 for e in self.supervisor.events if e.kind == "reached")
+        duration = self.ticks[-1].t - self.ticks[0].t + period if self.ticks else 0.0
+        cost = np.array(self.safety_cost_s) * 1e6
+        first_violation = next((t for t, _d, _m, v in truth if v), None)
+        return {
+            "mode": self.config.safety.mode,
+            "least_margin_m": round(min(tk.separation.margin for tk in ticks), 4) if ticks else None,
+            "least_true_margin_m": round(min(m for _t, _d, m, _v in truth), 4) if truth else None,
+            "least_separation_m": round(min(d for _t, d, _m, _v in truth), 4) if truth else None,
+            "least_hand_arm_distance_m": round(min(tk.hand_distance for tk in self.ticks), 4) if self.ticks else None,
+            "violations": sum(1 for *_x, v in truth if v),
+            "first_violation_s": first_violation,
+            "contacts": episodes,
+            "contact_time_s": round(len(contacts) * period, 4),
+            "protective_stops": len(stops),
+            "protective_stop_times_s": [round(t, 6) for t in stops],
+            "time_stopped_s": round(period * sum(1 for tk in ticks if tk.stopped), 4),
+            "time_slowed_s": round(period * sum(1 for tk in ticks if not tk.stopped and tk.scale < 1.0), 4),
+            "goals_reached": reached,
+            "throughput_per_min": round(60.0 * reached / duration, 3) if duration > 0 else None,
+            "layer_cost_us_mean": round(float(cost.mean()), 1) if cost.size else None,
+            "layer_cost_us_p95": round(float(np.percentile(cost, 95)), 1) if cost.size else None,
         }

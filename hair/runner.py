@@ -83,6 +83,7 @@ def run_scenario(
     connect: str | int | None = None,
     survey: SurveyConfig | None = None,
     human: str | None = None,
+    safety: str | None = None,
 ) -> RunResult:
     """Run ``scenario`` headless.
 
@@ -102,6 +103,8 @@ def run_scenario(
             scenario's own ``survey`` (None: the true poses).
         human: How the worker moves, ``ideal`` or ``measured`` (:mod:`hair.human_model`); None: the
             scenario's own.
+        safety: The safety layer's mode (``off``, ``stop``, ``scale``: :mod:`hair.robot.safety`); None:
+            the scenario's own. Only for scenarios with an arm.
 
     An interruption (Ctrl-C) or a failure still writes the summary, marked ``interrupted`` or ``failed``
     with the error, and closes the recording with everything up to that moment; then it is re-raised.
@@ -111,6 +114,12 @@ def run_scenario(
         raise InvalidInputError(f"seed must be an integer >= 0, got {seed!r}")
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
+    if safety is not None:
+        if scenario.robot is None:
+            raise InvalidInputError(f"safety {safety!r}: scenario {scenario.name!r} has no arm")
+        robot = scenario.robot
+        scenario = dataclasses.replace(scenario, robot=dataclasses.replace(
+            robot, safety=dataclasses.replace(robot.safety, mode=safety)))
     try:
         layout = load_layout(scenario.layout)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
@@ -130,7 +139,8 @@ def run_scenario(
         if scenario.robot is not None:
             perceived = {} if surveyed is None else {
                 "T_world_base": surveyed.T_world_base, "goal_points": {g.id: g.position for g in surveyed.goals}}
-            coworker = Coworker(cell, scenario.robot, np.random.default_rng(robot_seed), **perceived)
+            coworker = Coworker(cell, scenario.robot, np.random.default_rng(robot_seed), rate_hz=scenario.sensors.rate_hz,
+                                **perceived)
     except (Exception, KeyboardInterrupt) as exc:
         if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
             Path(out).mkdir(parents=True, exist_ok=True)
@@ -162,7 +172,7 @@ def run_scenario(
     try:  # from here on, an interruption or failure still writes the summary and closes the recording
         if rrd is not None or live:
             recorder = Recorder(rrd, spawn=spawn, config=record_config, connect=connect)
-            recorder.scene(cell, estimator.labels, title=scenario.name)
+            recorder.scene(cell, estimator.labels, title=scenario.name, safety=coworker is not None)
             if recorder.config.images_hz > 0:
                 camera = Camera(cell, "human/hmd", *recorder.config.image_size)
             loop0 = clock()  # --pace counts from the first sample
@@ -194,8 +204,13 @@ def run_scenario(
                 tick = coworker.observe(t, head, head_rot, state.hand_pos, state.left_pos)
                 obs = sample.observation
                 events = coworker.decide(t, estimate, action, left_action, (obs.hand, obs.left_hand))
+                before = len(coworker.supervisor.events)
+                guard = coworker.guard(t, sample.head, sample.forward,
+                                       {"right": sample.keypoints, "left": sample.left_keypoints})
+                events = events + coworker.supervisor.events[before:]
                 if recorder is not None:
                     recorder.robot(t, tick.goal, tick.hologram)
+                    recorder.safety(t, guard.separation, guard.scale)
                     for event in events:
                         recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
                         if event.kind in ("chosen", "yielded", "cleared", "held", "stopped"):
@@ -261,6 +276,7 @@ def run_scenario(
             summary["survey"] = surveyed.summary(layout)
         if coworker is not None and coworker.ticks:
             summary["robot"] = coworker.summary()
+            summary["safety"] = coworker.safety_summary()
         result = RunResult(estimates, observations, truth, summary, coworker, actions, estimator.goals, left_actions)
         if out is not None:
             write_run(result, out)

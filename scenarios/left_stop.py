@@ -6,6 +6,7 @@ gesture stops the arm (``either_hand``); the summary's ``robot.gesture_stops`` a
 ``left_action_latency_s`` measure it.
 """
 
+from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
@@ -21,4 +22,4 @@ def script(s):
 
 
 SCENARIO = Scenario("left_stop", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield"))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))

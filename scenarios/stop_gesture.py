@@ -9,6 +9,7 @@ the arm is under way and once while it dwells, and reaches the cube in between. 
 ``action_latency_s`` (gesture shown -> classified) measure it.
 """
 
+from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
@@ -27,4 +28,4 @@ def script(s):
 
 
 SCENARIO = Scenario("stop_gesture", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield"))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))

@@ -5,6 +5,7 @@ worker heads for the arm's goal, the arm stops and picks another. Compare ignore
 same seed, an arm blind to the estimate).
 """
 
+from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
@@ -17,4 +18,4 @@ def script(s):
 
 
 SCENARIO = Scenario("yield_random", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="yield"))
+                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))

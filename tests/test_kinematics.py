@@ -40,7 +40,8 @@ def test_ik_reaches_every_goal_pose_within_a_millimetre_in_mujoco(cell):
         assert np.linalg.norm(data.site_xpos[site] - target) < 1e-3
         z_tool = data.site_xmat[site].reshape(3, 3)[:, 2]
         assert z_tool @ [0, 0, -1] > 0.9999  # pointing down
-        assert np.linalg.norm(res.q - HOME_QPOS) < 3.0  # the home branch, not folded over
+        # The home branch, not folded over (the base may turn: shared_bench's feeders lie behind it).
+        assert np.linalg.norm((res.q - HOME_QPOS)[1:]) < 3.0
 
 
 def test_an_unreachable_pose_is_an_error_with_its_residual(cell):

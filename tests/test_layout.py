@@ -13,7 +13,7 @@ def test_grasp_point_sits_on_top_of_the_object():
 
 
 def test_unknown_layout_and_goal_list_what_exists():
-    with pytest.raises(UnknownNameError, match=r"layouts: \['paper_arc', 'table_six'\]"):
+    with pytest.raises(UnknownNameError, match=r"layouts: \['paper_arc', 'shared_bench', 'table_six'\]"):
         load_layout("nope")
     with pytest.raises(UnknownNameError, match=r"goals: \['cylinder', 'cube', 'sphere'\]"):
         load_layout("paper_arc").object("ball")

@@ -10,6 +10,7 @@ from hair.cli.common import NO_DISPLAY, long_segments, no_display, numbers, pars
 from hair.errors import InvalidInputError
 from hair.human_model import HUMANS
 from hair.outputs import prepare_run_dir
+from hair.robot.safety import MODES
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -42,7 +43,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
                               progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
-                              connect=args.connect, survey=survey, human=args.human)
+                              connect=args.connect, survey=survey, human=args.human, safety=args.safety)
     except KeyboardInterrupt:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
@@ -66,6 +67,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         r = s["robot"]
         print(f"  robot ({r['behaviour']}): {r['conflicts']} conflicts, goals {r['goals_chosen']}, "
               f"abandoned {[a['goal'] for a in r['abandoned']]}")
+        f = s["safety"]
+        print(f"  safety ({f['mode']}): least separation {f['least_separation_m']:.3f} m, least margin "
+              f"{f['least_true_margin_m']:+.3f} m, {f['violations']} violations, {f['contacts']} contacts, "
+              f"{f['protective_stops']} protective stops ({f['time_stopped_s']:.1f} s), slowed {f['time_slowed_s']:.1f} s, "
+              f"{f['throughput_per_min']:.1f} goals/min")
         if r.get("gesture_stops"):
             rest = ", ".join("never" if x is None else f"{x:.2f} s" for x in r["gesture_stop_latency_s"])
             print(f"  stop gestures or flinches at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")
@@ -90,6 +96,9 @@ def add_parser(sub) -> None:
     run.add_argument("--force", action="store_true",
                      help="clear the --out folder of an earlier run's files first (without it, such a folder is refused; "
                           "the default runs/SCENARIO is always replaced)")
+    run.add_argument("--safety", choices=MODES, default=None,
+                     help="the safety layer's mode (ISO/TS 15066 speed and separation monitoring; docs/safety.md): "
+                          "off (measure only), stop or scale; default: the scenario's")
     run.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
     run.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     run.add_argument("--quiet", action="store_true", help="no progress bar")

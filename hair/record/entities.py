@@ -13,6 +13,9 @@ recorders and ``hair plot`` (which reads them back) share.
     estimate/state, /hand, /action, /left_action, /tracking
     truth/<goal>                         1 during a scripted or labelled reach to that goal
     robot/events, robot/goal             the supervisor's log and its current goal (runs)
+    safety/d, /S_p, /margin, /scale      the safety layer's separation, protective distance, their
+                                         difference and its speed scale (runs with an arm)
+    world/safety/closest                 the closest pair of worker and arm points as a line
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ __all__ = [
     "PROBABILITY",
     "ROBOT_EVENTS",
     "ROBOT_GOAL",
+    "SAFETY",
+    "SAFETY_PAIR",
     "STATE",
     "TIMELINE",
     "TRACKING",
@@ -61,6 +66,9 @@ TRACKING = "estimate/tracking"
 TRUTH = "truth"
 ROBOT_EVENTS = "robot/events"
 ROBOT_GOAL = "robot/goal"
+SAFETY = "safety"
+SAFETY_PAIR = "world/safety/closest"
+SAFETY_SERIES = ("d", "S_p", "margin", "scale")
 
 
 def goal(goal_id: str) -> str:

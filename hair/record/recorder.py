@@ -133,6 +133,7 @@ class Recorder:
             self.rec.set_sinks(*sinks)
         self._rows: list[tuple] = []  # one compact row per HMD sample, turned into columns at flush
         self._holo: list[tuple[float, np.ndarray]] = []
+        self._safety: list[tuple] = []  # t, d, S_p, margin, scale, worker point, arm point
         self._bodies: np.ndarray | None = None
         self._mocaps: np.ndarray | None = None
         self._last_flush = 0.0
@@ -145,12 +146,14 @@ class Recorder:
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
         self._title = ""
+        self._with_safety = False
         self._links: list[tuple[str, int]] = []
         self._ghost: list[tuple[str, int]] = []
 
     # -- static ----------------------------------------------------------------------------------
-    def scene(self, cell: Workcell, labels: tuple[str, ...], title: str = "") -> None:
-        """Log what does not change: table, goals, meshes, camera, series styles; and the blueprint."""
+    def scene(self, cell: Workcell, labels: tuple[str, ...], title: str = "", safety: bool = False) -> None:
+        """Log what does not change: table, goals, meshes, camera, series styles; and the blueprint (with
+        ``safety``, the safety layer's plots)."""
         m, rec = cell.model, self.rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         for g in range(m.ngeom):
@@ -188,7 +191,14 @@ class Recorder:
                 rec.log(E.under(E.TRUTH, label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
                 rec.log(E.under(E.VALIDATION, label), rr.SeriesLines(colors=[colour], names=[f"v {label}"]), static=True)
         self._title = title
-        rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand))
+        self._with_safety = safety
+        if safety:
+            styles = {"d": ([60, 160, 255], "d"), "S_p": ([255, 150, 40], "S_p"), "margin": ([220, 50, 50], "d - S_p"),
+                      "scale": ([120, 200, 90], "speed scale")}
+            for name, (colour, label) in styles.items():
+                rec.log(E.under(E.SAFETY, name), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
+            rec.log(E.SAFETY_PAIR, rr.LineStrips3D.from_fields(colors=[[230, 40, 40]], radii=[0.004]), static=True)
+        rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand, safety=safety))
 
     def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
         """Asset3D per link from the STL files the MuJoCo model loaded; returns (entity, body id)."""
@@ -214,10 +224,11 @@ class Recorder:
         return out
 
     @staticmethod
-    def blueprint(title: str = "", survey: bool = False, two_hands: bool = False) -> rrb.Blueprint:
+    def blueprint(title: str = "", survey: bool = False, two_hands: bool = False, safety: bool = False) -> rrb.Blueprint:
         """The 3-D view, the HMD's view, the probability plot and the event log on one screen; with
         ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell; with
-        ``two_hands``, the active hand and the left hand's action beside the estimate."""
+        ``two_hands``, the active hand and the left hand's action beside the estimate; with ``safety``,
+        the separation plot (d, S_p, margin, speed scale) in a tab beside the ground truth."""
         texts = [rrb.TextDocumentView(origin=E.STATE, name="goal estimate"),
                  rrb.TextDocumentView(origin=E.ACTION, name="hand action")]
         if two_hands:
@@ -234,7 +245,9 @@ class Recorder:
                 rrb.Vertical(
                     rrb.Spatial2DView(origin=E.HMD, name="HMD view"),
                     rrb.TimeSeriesView(origin=E.PROBABILITY, name="P(goal)"),
-                    rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"),
+                    rrb.Tabs(rrb.TimeSeriesView(origin=E.SAFETY, name="separation"),
+                             rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"))
+                    if safety else rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"),
                     rrb.TextLogView(origin=E.ROBOT_EVENTS, name="robot events"),
                     rrb.Horizontal(*texts),
                     row_shares=[3, 3, 1, 2, 1],
@@ -300,6 +313,11 @@ class Recorder:
             self.rec.set_time(TIMELINE, duration=t)
             self.rec.log(E.ROBOT_GOAL, rr.TextDocument(goal or "none"))
 
+    def safety(self, t: float, separation, scale: float) -> None:
+        """Buffer the safety layer's view of a sample (a :class:`hair.robot.safety.Separation`)."""
+        self._safety.append((t, separation.d, separation.protective, separation.margin, scale,
+                             separation.human_point, separation.arm_point))
+
     def plan(self, t: float, tool_path: np.ndarray) -> None:
         """The tool path of a new plan [m], shape (n, 3)."""
         self.rec.set_time(TIMELINE, duration=t)
@@ -322,7 +340,7 @@ class Recorder:
         """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
-        rec.send_blueprint(self.blueprint(self._title, survey=True, two_hands=self._two_hands))
+        rec.send_blueprint(self.blueprint(self._title, survey=True, two_hands=self._two_hands, safety=self._with_safety))
         self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, survey.colours)
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"
@@ -393,6 +411,13 @@ class Recorder:
                     self._send(E.under(E.VALIDATION, goal), t, rr.Scalars.columns(scalars=val[:, k]))
                     self._send(E.under(E.TRUTH, goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
             self._send(E.PHI, t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
+        safety, self._safety = self._safety, []
+        if safety:
+            ts = np.array([r[0] for r in safety])
+            for k, name in enumerate(E.SAFETY_SERIES):
+                self._send(E.under(E.SAFETY, name), ts, rr.Scalars.columns(scalars=np.array([r[1 + k] for r in safety])))
+            pairs = np.array([[r[5], r[6]] for r in safety])  # (n, 2, 3)
+            self._send(E.SAFETY_PAIR, ts, rr.LineStrips3D.columns(strips=_strips(pairs)).partition([1] * len(safety)))
         holo, self._holo = self._holo, []
         if holo:
             self._send(E.HOLOGRAM, np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))

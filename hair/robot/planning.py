@@ -22,7 +22,7 @@ from ruckig import (
 from hair.errors import HairError, InvalidInputError
 from hair.robot.ur5 import ARM_JOINTS
 
-__all__ = ["JointLimits", "JointState", "JointTrajectory", "PlanningError", "plan_move", "plan_stop"]
+__all__ = ["JointLimits", "JointState", "JointTrajectory", "PlanningError", "StopPredictor", "plan_move", "plan_stop"]
 
 DOF = len(ARM_JOINTS)
 
@@ -55,6 +55,12 @@ class JointLimits:
     def __post_init__(self) -> None:
         for name in ("velocity", "acceleration", "jerk"):
             object.__setattr__(self, name, _vec(getattr(self, name), f"JointLimits.{name}"))
+
+    def slowed(self, scale: float) -> JointLimits:
+        """These limits with the velocity limit times ``scale`` (in (0, 1]): the safety layer's speed scaling."""
+        if not (isinstance(scale, (int, float)) and 0.0 < scale <= 1.0):
+            raise InvalidInputError(f"speed scale must be in (0, 1], got {scale!r}")
+        return self if scale == 1.0 else JointLimits(self.velocity * scale, self.acceleration, self.jerk)
 
 
 class JointState(NamedTuple):
@@ -121,6 +127,33 @@ def plan_move(start: JointState, target_q, limits: JointLimits) -> JointTrajecto
     inp.target_velocity = [0.0] * DOF
     inp.target_acceleration = [0.0] * DOF
     return _calculate(inp, "move")
+
+
+class StopPredictor:
+    """Ruckig's jerk-limited stop from a state, its duration and where it ends, without building a
+    trajectory object per call: the safety layer asks at every HMD sample. The same stop as
+    :func:`plan_stop`."""
+
+    def __init__(self, limits: JointLimits) -> None:
+        self._inp = _input(JointState.at_rest(np.zeros(DOF)), limits)
+        self._inp.control_interface = ControlInterface.Velocity
+        self._inp.target_velocity = [0.0] * DOF
+        self._inp.target_acceleration = [0.0] * DOF
+        self._ruckig, self._traj = Ruckig(DOF), Trajectory(DOF)
+
+    def __call__(self, state: JointState) -> tuple[float, np.ndarray]:
+        """Duration [s] of the stop from ``state`` and the joint angles it ends at [rad]."""
+        inp = self._inp
+        inp.current_position, inp.current_velocity, inp.current_acceleration = state.q, state.dq, state.ddq
+        result = self._ruckig.calculate(inp, self._traj)
+        if result not in (Result.Working, Result.Finished):
+            raise PlanningError(f"Ruckig could not plan the stop: {result.name}")
+        duration = float(self._traj.duration)
+        return duration, np.asarray(self._traj.at_time(duration)[0])
+
+    def at(self, t: float) -> np.ndarray:
+        """The joint angles [rad] ``t`` seconds into the latest stop."""
+        return np.asarray(self._traj.at_time(min(max(t, 0.0), float(self._traj.duration)))[0])
 
 
 def plan_stop(start: JointState, limits: JointLimits) -> JointTrajectory:

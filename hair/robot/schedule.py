@@ -45,6 +45,11 @@ class ArmSchedule:
         k = self._index(t)
         return self._starts[k], self._segments[k]
 
+    def after(self, t: float) -> list[tuple[float, JointTrajectory | Hold]]:
+        """The trajectories scheduled to start after ``t``, with their start times."""
+        k = bisect.bisect_right(self._starts, t)
+        return list(zip(self._starts[k:], self._segments[k:]))
+
     def end_time(self) -> float:
         """When the last scheduled trajectory ends (the arm is at rest from then on)."""
         return self._starts[-1] + self._segments[-1].duration

@@ -23,6 +23,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.robot.planning import JointLimits, plan_move, plan_stop
+from hair.robot.safety import SafetyConfig
 from hair.robot.schedule import ArmSchedule, Hold
 from hair.types import Estimate
 
@@ -52,6 +53,13 @@ class RobotConfig:
         avoid_hands: With ``yield``, a goal a measured hand is within ``conflict_radius_m`` of is the
             worker's too (``occupied``), whatever the estimate says: a hand resting on a part while the
             gaze, or the other hand, has moved on.
+        keep_clear_m: With ``yield``, a goal within this distance [m] of the worker's predicted path
+            (the measured hand to the estimated goal) is the worker's too: the arm picks work away from
+            where the worker will be, so the safety layer has to slow or stop it less. 0: off.
+        safety: The safety layer between this supervisor and the arm (:mod:`hair.robot.safety`);
+            mode ``off`` measures without acting.
+        goals: The goals the arm works at (None: every goal of the layout); the worker's estimate
+            covers every goal all the same.
     """
 
     behaviour: str = "yield"
@@ -66,15 +74,23 @@ class RobotConfig:
     release_s: float = 0.5
     point_hold_s: float = 0.3
     avoid_hands: bool = True
+    keep_clear_m: float = 0.0
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
+    goals: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
+        if self.goals is not None and (not isinstance(self.goals, tuple) or not self.goals
+                                       or not all(isinstance(g, str) for g in self.goals)):
+            raise InvalidInputError(f"goals must be None or a non-empty tuple of goal names, got {self.goals!r}")
         if self.behaviour not in BEHAVIOURS:
             raise InvalidInputError(f"behaviour must be one of {list(BEHAVIOURS)}, got {self.behaviour!r}")
         for name in ("stop_gesture", "avoid_hands"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if not isinstance(self.safety, SafetyConfig):
+            raise InvalidInputError(f"safety must be a SafetyConfig, got {self.safety!r}")
         for name in ("preview_s", "hover_m", "dwell_s", "lock_hold_s", "conflict_radius_m", "release_s",
-                     "point_hold_s"):
+                     "point_hold_s", "keep_clear_m"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -115,7 +131,8 @@ class Supervisor:
         self.goal: str | None = None  # the goal the arm is moving to or dwelling at
         self.mode = "idle"  # idle, moving, dwelling, stopping, holding, retreating
         self._dwell_until = 0.0
-        self._stopped = False
+        self._stops: dict[str, str] = {}  # who holds the arm stopped -> why (operator, gesture, safety)
+        self.speed = 1.0  # the safety layer's scale of the velocity limits
         self._candidate: str | None = None
         self._candidate_since = 0.0
         self._last_drawn: str | None = None
@@ -144,19 +161,23 @@ class Supervisor:
     def _event(self, t: float, kind: str, goal: str | None, detail: str = "") -> None:
         self.events.append(RobotEvent(round(t, 6), kind, goal, detail))
 
+    def limits(self) -> JointLimits:
+        """The limits moves are planned with now: the configured ones, slowed by :attr:`speed`."""
+        return self.config.limits.slowed(self.speed)
+
     def _move_to(self, t: float, goal: str, preview: float, kind: str = "chosen") -> None:
         t0 = t + preview
-        traj = plan_move(self.schedule.state(t0), self.goal_q[goal], self.config.limits)
+        traj = plan_move(self.schedule.state(t0), self.goal_q[goal], self.limits())
         self.schedule.schedule(t0, traj)
         self.goal, self.mode = goal, "moving"
         self._event(t, kind, goal, f"starts at {t0:.3f} s, takes {traj.duration:.2f} s")
 
-    def _halt(self, t: float, mode: str) -> None:
+    def _halt(self, t: float, mode: str, limits: JointLimits | None = None) -> None:
         state = self.schedule.state(t)
         if np.max(np.abs(state.dq)) < 1e-9 and np.max(np.abs(state.ddq)) < 1e-9:
             self.schedule.schedule(t, Hold(state))
         else:
-            self.schedule.schedule(t, plan_stop(state, self.config.limits))
+            self.schedule.schedule(t, plan_stop(state, limits or self.config.limits))
         self.mode = mode
 
     def _next_random(self, exclude: set[str]) -> str | None:
@@ -178,26 +199,50 @@ class Supervisor:
         self._move_to(t, goal, preview)
 
     # -- external control ------------------------------------------------------------------------
-    def stop(self, t: float, reason: str = "") -> None:
-        """Stop now (jerk-limited) and stay stopped until :meth:`resume`."""
-        if self._stopped:
+    def stop(self, t: float, reason: str = "", by: str = "operator", limits: JointLimits | None = None) -> None:
+        """Stop now (jerk-limited, with ``limits`` if given: a protective stop brakes harder than a move
+        accelerates) and stay stopped until every stopper (``by``: operator, gesture, safety) resumed."""
+        if by in self._stops:
             return
-        self._stopped = True
-        self._halt(t, self.mode if self.mode in ("dwelling", "holding", "idle") else "stopping")
+        first = not self._stops
+        self._stops[by] = reason
+        if first:
+            self._halt(t, self.mode if self.mode in ("dwelling", "holding", "idle") else "stopping", limits)
         self._event(t, "stopped", self.goal, reason)
 
-    def resume(self, t: float) -> None:
-        """Carry on after :meth:`stop`: back to the goal the arm was heading for (after the preview)."""
-        if not self._stopped:
+    def resume(self, t: float, by: str = "operator") -> None:
+        """Carry on after :meth:`stop` by ``by`` once no one else holds the arm stopped: back to the goal
+        the arm was heading for (after the preview)."""
+        if self._stops.pop(by, None) is None or self._stops:
             return
-        self._stopped = False
         self._event(t, "resumed", self.goal)
         if self.goal is not None and self.mode in ("moving", "stopping"):
             self._move_to(t, self.goal, self.config.preview_s, kind="chosen")
 
     @property
     def stopped(self) -> bool:
-        return self._stopped
+        return bool(self._stops)
+
+    def stopped_by(self, by: str) -> bool:
+        return by in self._stops
+
+    def set_speed(self, t: float, scale: float) -> None:
+        """Scale the velocity limits by ``scale`` (in (0, 1]) from ``t`` on: the move running at ``t`` and
+        those scheduled after it are re-planned (Ruckig, from the state they start in, to the same
+        targets), so the arm slows down or speeds up without a jump; stops are not re-planned."""
+        self.config.limits.slowed(scale)  # checks the value
+        if abs(scale - self.speed) < 1e-12:
+            return
+        self.speed = float(scale)
+        later = self.schedule.after(t)
+        start, seg = self.schedule.segment(t)
+        if seg.kind == "move" and t < start + seg.duration:
+            self.schedule.schedule(t, plan_move(self.schedule.state(t), seg.final.q, self.limits()))
+        for t0, trajectory in later:
+            if trajectory.kind == "move":
+                self.schedule.schedule(t0, plan_move(self.schedule.state(t0), trajectory.final.q, self.limits()))
+            else:
+                self.schedule.schedule(t0, trajectory)
 
     # -- the behaviour ---------------------------------------------------------------------------
     def tick(self, t: float, estimate: Estimate, pointed: str | None = None, occupied: Iterable[str] = ()) -> None:
@@ -205,7 +250,7 @@ class Supervisor:
         and adjust the schedule. ``occupied``: goals the worker's hands are at (see ``avoid_hands``;
         the coworker measures them), which ``yield`` gives way to as to the estimated goal."""
         human = self.human_goal(t, estimate)
-        if self._stopped:
+        if self._stops:
             return
         if self.config.behaviour == "assist":
             if pointed is not None and pointed not in self.goal_q:
@@ -221,7 +266,7 @@ class Supervisor:
         """Get out of ``zone`` (a goal the worker heads for) at once: straight up to its retreat pose if
         there is one, then on to another goal; else directly to another goal."""
         if zone in self.retreat_q:
-            traj = plan_move(self.schedule.state(t), self.retreat_q[zone], self.config.limits)
+            traj = plan_move(self.schedule.state(t), self.retreat_q[zone], self.limits())
             self.schedule.schedule(t, traj)
             self.mode = "retreating"
         else:

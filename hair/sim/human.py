@@ -2,10 +2,12 @@
 optionally a left hand.
 
 All are mocap bodies (posed by the script each HMD tick); the fingers hang off the hand on hinge
-joints driven by position actuators towards the named hand poses. Nothing of the worker collides:
-the rig is what the HMD measures, not a physical obstacle.
+joints driven by position actuators towards the named hand poses. Nothing of the worker pushes
+anything: the rig is what the HMD measures, not a physical obstacle. The hands and forearms have
+collision geometry whose contacts with the arm MuJoCo detects but never resolves (the measure the
+safety layer is judged by).
 
-Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``; cameras
+Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``, ``forearm``; cameras
 ``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x
 axis; sites ``kp_<keypoint>`` in the order of :data:`hair.sim.hand.KEYPOINTS`; actuators named after
 :data:`hair.sim.hand.HAND_JOINTS`. The left hand is the right one mirrored (finger bases and yaws
@@ -18,6 +20,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
 from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
 
@@ -68,6 +71,10 @@ def _hand(spec: mujoco.MjSpec, left: bool = False) -> None:
     centre = np.array(PALM_CENTRE) * [1.0, mirror, 1.0]
     hand.add_geom(name=f"{p}palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.048, 0.04, 0.012],
                   pos=(np.array([0.0, 0.0, 0.0]) - centre).tolist(), rgba=SKIN, **_PASSIVE)
+    # The forearm, from the wrist towards the elbow along its +x (posed from hair.robot.worker's elbow).
+    forearm = spec.worldbody.add_body(name=f"{p}forearm", mocap=True, pos=[0.0, 0.0, -1.0])
+    forearm.add_geom(name=f"{p}forearm", type=_CAPSULE, fromto=[0, 0, 0, FOREARM_M, 0, 0], size=[FOREARM_RADIUS_M, 0, 0],
+                     rgba=SKIN, **_PASSIVE)
     hand.add_site(name=f"{p}kp_wrist", pos=(np.array(WRIST) * [1.0, mirror, 1.0] - centre).tolist(), size=[0.006, 0, 0],
                   group=4)
     joints = []

@@ -6,6 +6,10 @@ A layout file (``scenes/layouts/<name>.json``)::
      "goals": [{"name": "cube", "shape": "box", "size": [0.03, 0.03, 0.03],
                 "rgba": [0.8, 0.15, 0.15, 1], "position": [0.55, 0.0, 0.78]}, ...]}
 
+Optional: ``"arm_mount": [x, y]``, where the arm's base stands on the table top (default: the scene's,
+0.85 m from the worker), and ``"table_far_x"``, the table's far edge [m] (default 1.1), for cells with
+the arm further away.
+
 ``size`` follows MuJoCo's geom sizes for the shape (half extents, radius, radius and half height).
 ``position`` is the object's centre in the world frame [m]. The goal point the estimator uses, and
 where a reaching palm ends, is the object's grasp point: the centre of its top face, raised by half a
@@ -15,6 +19,7 @@ palm's thickness (a hand resting on the object).
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -72,8 +77,18 @@ class Layout:
     name: str
     description: str
     objects: tuple[GoalObject, ...]
+    arm_mount: tuple[float, float] | None = None
+    table_far_x: float | None = None
 
     def __post_init__(self) -> None:
+        if self.arm_mount is not None:
+            mount = tuple(float(v) for v in self.arm_mount)
+            if len(mount) != 2 or not all(math.isfinite(v) for v in mount):
+                raise InvalidInputError(f"layout {self.name!r}: arm_mount must be [x, y] in metres, got {self.arm_mount!r}")
+            object.__setattr__(self, "arm_mount", mount)
+        if self.table_far_x is not None and not (isinstance(self.table_far_x, (int, float))
+                                                 and math.isfinite(self.table_far_x) and 0.6 <= self.table_far_x <= 3.0):
+            raise InvalidInputError(f"layout {self.name!r}: table_far_x must be in [0.6, 3] m, got {self.table_far_x!r}")
         names = [o.name for o in self.objects]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
@@ -107,6 +122,7 @@ def load_layout(name_or_path: str | Path) -> Layout:
             GoalObject(g["name"], g["shape"], tuple(g["size"]), tuple(g["rgba"]), tuple(g["position"]))
             for g in data["goals"]
         )
-        return Layout(data.get("name", path.stem), data.get("description", ""), objects)
+        return Layout(data.get("name", path.stem), data.get("description", ""), objects,
+                      None if data.get("arm_mount") is None else tuple(data["arm_mount"]), data.get("table_far_x"))
     except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
         raise InvalidInputError(f"layout file {path} is broken: {exc!r}") from exc

@@ -57,6 +57,7 @@ def build_spec(layout: Layout, ghost: bool = True, left_hand: bool = False) -> m
     """The workcell's spec for ``layout`` (not yet compiled); with the ghost arm and the goal hologram
     unless ``ghost`` is False, and the worker's left hand if ``left_hand``."""
     spec = _load(data_dir("scenes") / "workcell.xml")
+    _fit_table(spec, layout)
     arm = _load(data_dir("robots") / "ur5" / "ur5.xml")
     spec.attach(arm, prefix=ARM_PREFIX, site=spec.site("arm_mount"))
     if ghost:
@@ -74,6 +75,27 @@ def build_spec(layout: Layout, ghost: bool = True, left_hand: bool = False) -> m
     spec.attach(human_spec(left_hand), prefix=HUMAN_PREFIX, frame=spec.worldbody.add_frame())
     _filter_contacts(spec)
     return spec
+
+
+TABLE_NEAR_X = 0.2
+"""The table's near edge [m] (scenes/workcell.xml), where the worker stands."""
+
+
+def _fit_table(spec: mujoco.MjSpec, layout: Layout) -> None:
+    """Move the arm's mount and stretch the table to the layout's ``arm_mount`` and ``table_far_x``."""
+    if layout.arm_mount is not None:
+        site = spec.site("arm_mount")
+        site.pos = [layout.arm_mount[0], layout.arm_mount[1], site.pos[2]]
+    if layout.table_far_x is not None:
+        table = spec.body("table")
+        half = 0.5 * (layout.table_far_x - TABLE_NEAR_X)
+        centre = TABLE_NEAR_X + half - table.pos[0]  # in the table body's frame
+        top = spec.geom("table_top")
+        top.size = [half, top.size[1], top.size[2]]
+        top.pos = [centre, top.pos[1], top.pos[2]]
+        for k in range(1, 5):
+            leg = spec.geom(f"table_leg_{k}")
+            leg.pos = [centre + (half - 0.05) * (1 if leg.pos[0] > 0 else -1), leg.pos[1], leg.pos[2]]
 
 
 def _filter_contacts(spec: mujoco.MjSpec) -> None:

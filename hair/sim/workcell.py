@@ -8,9 +8,10 @@ import mujoco
 import numpy as np
 
 from hair.robot.ur5 import ARM_JOINTS, HOME_QPOS
+from hair.robot.worker import elbow, shoulder
 from hair.sim.frames import quat_from_matrix
 from hair.sim.ghost import GhostArm
-from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS
+from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS, PALM_CENTRE, WRIST
 from hair.sim.human import LEFT
 from hair.sim.layout import Layout
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
@@ -39,7 +40,7 @@ class Workcell:
         self.model = build_model(layout, timestep, ghost, left_hand)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        parts = ("body", "head", "hand") + ((LEFT + "hand",) if left_hand else ())
+        parts = ("body", "head", "hand", "forearm") + ((LEFT + "hand", LEFT + "forearm") if left_hand else ())
         self._mocap = {part: int(m.body_mocapid[self.id("body", HUMAN_PREFIX + part)]) for part in parts}
         sides = ("",) + ((LEFT,) if left_hand else ())  # the right hand's names, then the left's
         self._fingers = [np.array([self.id("actuator", HUMAN_PREFIX + p + j) for j in HAND_JOINTS]) for p in sides]
@@ -68,6 +69,11 @@ class Workcell:
         self._arm_geoms = np.array([g for g in range(m.ngeom) if m.geom_contype[g] and
                                     m.body_rootid[m.geom_bodyid[g]] in arm_bodies])
         self._fromto = np.zeros(6)
+        # Per forearm, its body and its capsule: with the hands', the worker's contact geometry.
+        self._forearms = [(self.id("body", f"{HUMAN_PREFIX}{p}forearm"),
+                           np.array([self.id("body", f"{HUMAN_PREFIX}{p}forearm")])) for p in sides]
+        self._forearms = [(b, np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] == b])) for b, _ in self._forearms]
+        self._forearm_bodies = {b for b, _ in self._forearms}
         if ghost:
             self.ghost.pose(self.data, HOME_QPOS)
 
@@ -99,6 +105,17 @@ class Workcell:
         if self.left_hand and state.left_pos is not None:
             parts.append((LEFT + "hand", state.left_pos, state.left_rot))
             d.ctrl[self._fingers[1]] = state.left_pose.flexion
+        sides = [("", "right", state.hand_pos, state.hand_rot, 1.0)]
+        if self.left_hand and state.left_pos is not None:
+            sides.append((LEFT, "left", state.left_pos, state.left_rot, -1.0))
+        gaze = state.head_rot[:, 0]
+        for prefix, side, pos, rot, mirror in sides:
+            centre = np.array(PALM_CENTRE) * (1.0, mirror, 1.0)
+            wrist = pos + rot @ (np.array(WRIST) * (1.0, mirror, 1.0) - centre)
+            axis = elbow(shoulder(state.head_pos, gaze, side), wrist, side) - wrist
+            k = self._mocap[prefix + "forearm"]
+            d.mocap_pos[k] = wrist
+            d.mocap_quat[k] = _x_towards(axis)
         for part, pos, rot in parts:
             k = self._mocap[part]
             d.mocap_pos[k] = pos
@@ -148,10 +165,21 @@ class Workcell:
     def hand_robot_distance(self, reach: float = 0.25) -> float:
         """Distance [m] from the worker's hands (palm and finger geoms) to the arm's links, exact when
         below ``reach`` and a lower bound (bounding spheres) above it."""
+        return self._distance(self._hands, reach)
+
+    def forearm_arm_distance(self, reach: float = 0.25) -> float:
+        """Distance [m] from the worker's forearms to the arm's links (MuJoCo's narrow phase, negative when
+        they overlap: with :meth:`hand_robot_distance`, the contact measure), exact below ``reach``, a
+        lower bound above it."""
+        return self._distance(self._forearms, reach)
+
+    def _distance(self, parts, reach: float) -> float:
         m, d = self.model, self.data
         out = math.inf
-        for palm, geoms in self._hands:
-            coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - d.xpos[palm], axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
+        for body, geoms in parts:
+            coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - d.xpos[body], axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
+            if body in self._forearm_bodies:
+                coarse -= m.geom_rbound[geoms].max()  # the forearm's body sits at the wrist, its capsule beyond
             near = self._arm_geoms[coarse < reach]
             if near.size == 0:
                 out = min(out, float(max(coarse.min(), reach)))
@@ -162,6 +190,19 @@ class Workcell:
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far, by name."""
         return {mujoco.mjtWarning(i).name: int(w.number) for i, w in enumerate(self.data.warning) if w.number}
+
+
+def _x_towards(axis: np.ndarray) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) of the shortest turn of +x onto ``axis`` (the forearm capsule
+    lies along its body's x)."""
+    ax, ay, az = (float(v) for v in axis)
+    n = math.sqrt(ax * ax + ay * ay + az * az) or 1.0
+    ax, ay, az = ax / n, ay / n, az / n
+    w = 1.0 + ax  # q = (1 + x.a, x cross a), normalised
+    if w < 1e-9:
+        return np.array([0.0, 0.0, 0.0, 1.0])  # pointing along -x: half a turn about z
+    q = np.array([w, 0.0, -az, ay])
+    return q / math.sqrt(w * w + az * az + ay * ay)
 
 
 def posed_hand(layout: Layout, pose: str, over: str | None = None, hand: str = "right") -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,411 @@
+"""Speed and separation monitoring (ISO/TS 15066, 5.5.4) between the supervisor and the arm.
+
+At every HMD sample the layer measures the separation d between the worker (both hands' keypoints,
+the inferred forearms, the head: :mod:`hair.robot.worker`) and the arm (its link capsules:
+:mod:`hair.robot.capsules`), and the protective separation distance of ISO/TS 15066 (5.5.4.2.3)::
+
+    S_p = v_h (T_r + T_s) + v_r T_r + S_s + C + Z_d + Z_r
+
+- v_h: the worker's speed towards the arm: 2.0 m/s for hands and forearms, 1.6 m/s for the body
+  (ISO 13855);
+- v_r: the arm's speed towards the worker at its closest point (over the next HMD period, as planned);
+- T_s, S_s: time and distance of the jerk-limited stop from the arm's current state (Ruckig);
+- T_r: the reaction time: the controller's, the HMD's sample period and its latency;
+- C: intrusion (the body beyond the tracked points); Z_d: tracking uncertainty; Z_r: the arm's.
+
+Each body point has its own v_h and d, so the margin is ``min(d_i - S_p_i)``. Modes:
+
+- ``stop``: a protective stop while the margin is negative; the arm resumes after the margin has been
+  at least ``resume_margin_m`` for ``release_s``;
+- ``scale``: the arm's velocity limits are scaled down to the speed the closed-form SSM bound allows
+  (v = sqrt(v_h^2 + (a T_r)^2 - 2 a C' + 2 a d) - (a T_r + v_h), as in CNR-STIIMA's ssm_safety) and
+  the remaining motion re-planned (Ruckig); a protective stop when the margin is negative or no
+  speed above ``min_scale`` is safe;
+- ``off``: measure only (the unsafe reference).
+
+A hand that is not tracked is not absent: for t seconds unseen it may be anywhere within v_h t of
+where it was last seen, and never further than an arm's length from its shoulder; never seen, it is
+anywhere within that arm's length. The layer never reads the intention estimate. Numpy, Pinocchio
+and Ruckig only, no MuJoCo: it runs beside a real controller as well.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.robot.capsules import ArmCapsules
+from hair.robot.planning import JointLimits, JointState, StopPredictor
+from hair.robot.worker import (
+    FOREARM_M,
+    FOREARM_RADIUS_M,
+    HEAD_RADIUS_M,
+    PARTS,
+    UPPER_ARM_M,
+    BodyPoints,
+    hand_points,
+    head_centre,
+    shoulder,
+)
+
+__all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig", "SafetyLayer", "SafetyTick", "Separation"]
+
+MODES = ("off", "stop", "scale")
+HAND_LENGTH_M = 0.20
+"""Wrist to fingertip, with margin [m]: with the arm's two links, how far a hand reaches from its shoulder."""
+_REACH_M = UPPER_ARM_M + FOREARM_M + HAND_LENGTH_M + FOREARM_RADIUS_M
+MOVING_RAD_S = 1e-4  # below this joint speed (and no planned motion) the arm is at rest
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """The safety layer's mode and the terms of S_p (ISO/TS 15066, 5.5.4.2.3).
+
+    Attributes:
+        mode: ``stop``, ``scale`` or ``off`` (measure, never act).
+        reaction_s: The robot's safety controller from detection to the start of braking [s] (a safety
+            PLC's cycle and the drives'; ssm_safety assumes 0.15 s); T_r adds the HMD's sample period
+            and ``latency_s``.
+        latency_s: The HMD's tracking latency [s] (45 ms measured for HoloLens-class hand tracking,
+            Abdlkarim et al. 2024).
+        hand_speed_m_s: v_h of hands and forearms [m/s] (ISO 13855: 2.0).
+        body_speed_m_s: v_h of the head and body [m/s] (ISO 13855: 1.6).
+        intrusion_m: C: body beyond the tracked points [m] (the fingers' half thickness and skin).
+        tracking_m: Z_d: the HMD's position uncertainty [m] (hand keypoints about 1 cm; two sigma).
+        robot_m: Z_r: the arm's position uncertainty [m] (servo tracking error and the capsules' fit).
+        release_s: How long the margin must hold before a protective stop ends [s].
+        resume_margin_m: The margin [m] that must hold for ``release_s`` (hysteresis: no chatter).
+        speed_floor_m_s: The least speed towards the worker [m/s] ``scale`` assumes the unscaled arm has
+            (it sets the velocity limits to the allowed speed over the arm's own).
+        decel_m_s2: The arm's deceleration in a protective stop [m/s^2], the ``a`` of the speed bound
+            (10 rad/s^2 at half a metre's lever is 5 m/s^2).
+        min_scale: Below this speed scale the arm stops instead (``scale``).
+        stop_acceleration: The protective stop's joint deceleration limit [rad/s^2]: a stop brakes
+            harder than a move accelerates (a UR5 stops from full speed in some 0.2-0.3 s).
+        stop_jerk: The protective stop's jerk limit [rad/s^3].
+    """
+
+    mode: str = "scale"
+    reaction_s: float = 0.10
+    latency_s: float = 0.045
+    hand_speed_m_s: float = 2.0
+    body_speed_m_s: float = 1.6
+    intrusion_m: float = 0.02
+    tracking_m: float = 0.02
+    robot_m: float = 0.01
+    release_s: float = 0.5
+    resume_margin_m: float = 0.05
+    speed_floor_m_s: float = 0.5
+    decel_m_s2: float = 4.0
+    min_scale: float = 0.1
+    stop_acceleration: float = 10.0
+    stop_jerk: float = 500.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise InvalidInputError(f"safety mode must be one of {list(MODES)}, got {self.mode!r}")
+        for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
+                     "robot_m", "release_s", "resume_margin_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(f"safety {name} must be a finite number >= 0, got {value!r}")
+        for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(f"safety {name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.min_scale, (int, float)) and 0.0 < self.min_scale <= 1.0):
+            raise InvalidInputError(f"safety min_scale must be in (0, 1], got {self.min_scale!r}")
+
+    @property
+    def constant_m(self) -> float:
+        """C + Z_d + Z_r [m]."""
+        return self.intrusion_m + self.tracking_m + self.robot_m
+
+
+AS_THE_PAPER = SafetyConfig(mode="off")
+"""The paper's interaction tests ran without speed and separation monitoring, and their cell (the arm
+0.85 m from the worker, the goals between) is too small for it: the protective distance for a hand at
+2 m/s is 0.37 m with the arm at rest and 0.5-0.7 m with it moving, while the worker's resting hand is
+0.3 m from the arm at home. Their scenarios keep the layer measuring (``off``: the summary's ``safety``
+says what it would have found); ``hair run NAME --safety scale`` runs them under it."""
+
+
+class Separation(NamedTuple):
+    """The separation at one instant, at the body point with the least margin."""
+
+    d: float  # separation [m] (surface to surface; negative: overlapping)
+    protective: float  # S_p [m]
+    margin: float  # d - S_p [m]
+    human_point: np.ndarray  # the body point [m]
+    arm_point: np.ndarray  # the closest point on the arm's capsule axis [m]
+    part: str  # "right", "left" or "head"
+    v_r: float  # the arm's speed towards the worker there [m/s]
+    stop_distance: float  # S_s [m]
+    stop_time: float  # T_s [s]
+    least_d: float  # the least separation over all body points [m] (may be another point's)
+    exact: bool = True  # False: v_r and S_s are the cheap upper bounds (enough to show the margin holds)
+
+
+class SafetyTick(NamedTuple):
+    """The layer's view and decision at one HMD sample. ``action``: ``stop``, ``resume``, ``scale`` or None."""
+
+    t: float
+    separation: Separation
+    scale: float
+    stopped: bool
+    action: str | None
+    reason: str = ""
+
+
+@numba.njit(cache=True)
+def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, v_bound, const, exact,
+             slower, span):
+    """Per body point: the surface distance d to the nearest capsule, the arm's speed v_r towards the
+    point there, and S_p. v_h is the point's ``speed``, except that where that gives S_p > ``span`` and
+    ``slower`` is less, S_p uses ``slower`` but stays >= ``span`` (ISO 13855's 2.0 / 1.6 m/s rule).
+    With ``exact`` False, v_r is ``v_bound`` (a bound); else the closest point's velocity over the next
+    period from the ends a1, b1 then. Returns d, v_r, S_p (each (N,)), the closest arm points (N, 3)."""
+    n, k = points.shape[0], a.shape[0]
+    d = np.empty(n)
+    v_r = np.empty(n)
+    sp = np.empty(n)
+    arm = np.empty((n, 3))
+    for i in range(n):
+        best, best_u, best_k = 1e300, 0.0, 0
+        px, py, pz = points[i, 0], points[i, 1], points[i, 2]
+        for j in range(k):
+            sx, sy, sz = b[j, 0] - a[j, 0], b[j, 1] - a[j, 1], b[j, 2] - a[j, 2]
+            wx, wy, wz = px - a[j, 0], py - a[j, 1], pz - a[j, 2]
+            ss = sx * sx + sy * sy + sz * sz
+            u = (wx * sx + wy * sy + wz * sz) / ss if ss > 1e-12 else 0.0
+            u = min(max(u, 0.0), 1.0)
+            dx, dy, dz = wx - u * sx, wy - u * sy, wz - u * sz
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz) - cap_r[j]
+            if dist < best:
+                best, best_u, best_k = dist, u, j
+        j = best_k
+        for m in range(3):
+            arm[i, m] = a[j, m] + best_u * (b[j, m] - a[j, m])
+        d[i] = best - radius[i]
+        if exact:
+            tx, ty, tz = px - arm[i, 0], py - arm[i, 1], pz - arm[i, 2]
+            vx = ((1 - best_u) * (a1[j, 0] - a[j, 0]) + best_u * (b1[j, 0] - b[j, 0])) / period
+            vy = ((1 - best_u) * (a1[j, 1] - a[j, 1]) + best_u * (b1[j, 1] - b[j, 1])) / period
+            vz = ((1 - best_u) * (a1[j, 2] - a[j, 2]) + best_u * (b1[j, 2] - b[j, 2])) / period
+            norm = math.sqrt(tx * tx + ty * ty + tz * tz)
+            if norm > 1e-9:
+                v_r[i] = max((vx * tx + vy * ty + vz * tz) / norm, 0.0)
+            else:
+                v_r[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
+        else:
+            v_r[i] = v_bound
+        rest = v_r[i] * t_r + s_s + const
+        sp[i] = speed[i] * (t_r + t_s) + rest
+        if sp[i] > span and slower < speed[i]:
+            sp[i] = max(slower * (t_r + t_s) + rest, span)
+    return d, v_r, sp, arm
+
+
+_ISO_SPAN = 0.5
+"""ISO 13855: a separation computed with 2.0 m/s that comes out above 0.5 m may use 1.6 m/s, not below 0.5 m."""
+
+
+def _speed(sep: Separation, config: SafetyConfig) -> float:
+    """v_h of the body part at the least margin."""
+    return config.body_speed_m_s if sep.part == "head" else config.hand_speed_m_s
+
+
+class SafetyLayer:
+    """Speed and separation monitoring of one arm against one worker.
+
+    Args:
+        config: Mode and S_p terms.
+        limits: The arm's joint limits (its protective stops keep the velocity limit and brake with
+            the config's ``stop_acceleration`` and ``stop_jerk``: :attr:`stop_limits`).
+        rate_hz: The HMD's sample rate [Hz].
+        T_world_base: The arm base's pose (4x4).
+        hands: The worker's hands the layer guards ("right", "left").
+    """
+
+    def __init__(self, config: SafetyConfig, limits: JointLimits, rate_hz: float,
+                 T_world_base: np.ndarray | None = None, hands: tuple[str, ...] = ("right", "left")) -> None:
+        if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
+            raise InvalidInputError(f"rate_hz must be > 0, got {rate_hz!r}")
+        unknown = [h for h in hands if h not in ("right", "left")]
+        if unknown or not hands:
+            raise InvalidInputError(f"hands must be some of ['right', 'left'], got {list(hands)!r}")
+        self.config = config
+        self.limits = limits
+        self.stop_limits = JointLimits(limits.velocity, config.stop_acceleration, config.stop_jerk)
+        self.period = 1.0 / float(rate_hz)
+        self.reaction = config.reaction_s + self.period + config.latency_s  # T_r
+        self.hands = tuple(hands)
+        self.capsules = ArmCapsules(T_world_base)
+        self._stopper = StopPredictor(self.stop_limits)
+        self._lever = self._levers()
+        self._seen: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}  # side -> (t, points, radii) last seen
+        self._cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+        self.scale = 1.0
+        self.stopped = False
+        self._clear_since: float | None = None
+
+    # -- geometry --------------------------------------------------------------------------------
+    def _levers(self) -> np.ndarray:
+        """Per joint, an upper bound of any arm point's distance from its axis [m], whatever q: the chain's
+        link offsets beyond it plus the farthest capsule end and radius (the triangle inequality)."""
+        model = self.capsules.model
+        offsets = [float(np.linalg.norm(model.jointPlacements[j].translation)) for j in range(1, model.njoints)]
+        local = self.capsules._local[:, :3, :]  # (K, 3, 2)
+        reach = np.linalg.norm(local, axis=1).max(axis=1) + self.capsules.radii
+        levers = []
+        for j in range(1, model.njoints):
+            beyond = self.capsules.joints >= j
+            levers.append(sum(offsets[j:]) + float(reach[beyond].max()))
+        return np.array(levers)
+
+    def _ends(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The capsules' ends at q; the last few kept (the arm at rest, and the next sample's q that
+        becomes the current one)."""
+        key = q.tobytes()
+        hit = self._cache.get(key)
+        if hit is None:
+            hit = self.capsules.ends(q)
+            if len(self._cache) > 4:
+                self._cache.clear()
+            self._cache[key] = hit
+        return hit
+
+    def body(self, t: float, head, forward, hands: dict[str, np.ndarray | None]) -> tuple[BodyPoints, np.ndarray]:
+        """The guarded body points at ``t`` from the HMD pose and the hands' keypoints (None: not tracked
+        now), and each point's v_h [m/s]. An untracked hand is its last seen points grown by v_h times
+        the time unseen, or (never seen, or grown past it) a sphere of an arm's length about its shoulder."""
+        head, forward = np.asarray(head, float), np.asarray(forward, float)
+        if head.shape != (3,) or forward.shape != (3,) or not (np.isfinite(head).all() and np.isfinite(forward).all()):
+            raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
+        cfg = self.config
+        pts, rad, part = [head_centre(head, forward)[None]], [np.array([HEAD_RADIUS_M])], [0]
+        for side in self.hands:
+            kp = hands.get(side)
+            code = PARTS.index(side)
+            if kp is not None:
+                kp = np.asarray(kp, float)
+                if kp.shape != (21, 3) or not np.isfinite(kp).all():
+                    raise InvalidInputError(f"the {side} hand's keypoints must be 21 finite 3-D points, got shape {kp.shape}")
+                p, r = hand_points(head, forward, side, kp)
+                self._seen[side] = (t, p, r)
+            else:
+                last = self._seen.get(side)
+                grow = math.inf if last is None else cfg.hand_speed_m_s * max(t - last[0], 0.0)
+                if grow < _REACH_M:
+                    p, r = last[1], last[2] + grow
+                else:
+                    p, r = shoulder(head, forward, side)[None], np.array([_REACH_M])
+            pts.append(p)
+            rad.append(r)
+            part += [code] * len(r)
+        part_arr = np.array(part)
+        speed = np.where(part_arr == 0, cfg.body_speed_m_s, cfg.hand_speed_m_s)
+        return BodyPoints(np.concatenate(pts), np.concatenate(rad), part_arr), speed
+
+    # -- the measure -----------------------------------------------------------------------------
+    def separation(self, state: JointState, next_q, body: BodyPoints, speed: np.ndarray,
+                   reaction: float | None = None, tracking: float | None = None) -> Separation:
+        """d, S_p and the margin for the arm at ``state`` (reference q, dq, ddq) that will be at
+        ``next_q`` one HMD period later, and the worker's ``body`` with per-point speeds ``speed``.
+        ``reaction``, ``tracking``: T_r and Z_d if not the layer's (the evaluation against true poses
+        has no latency and no tracking error)."""
+        cfg = self.config
+        t_r = self.reaction if reaction is None else reaction
+        const = cfg.constant_m - (0.0 if tracking is None else cfg.tracking_m - tracking)
+        slower = cfg.body_speed_m_s
+        q = np.asarray(state.q, float)
+        next_q = np.asarray(next_q, float)
+        a, b = self._ends(q)
+        moving = bool(np.abs(state.dq).max() > MOVING_RAD_S or np.abs(next_q - q).max() > MOVING_RAD_S * self.period)
+        t_s = s_s = v_bound = 0.0
+        if moving:
+            t_s, q_stop = self._stopper(state)
+            dq = np.abs(state.dq)
+            # Cheap bounds first: no arm point moves faster than sum |dq_j| r_j, nor further over the stop
+            # than each joint's peak speed times the stop's time times its lever.
+            v_bound = float(np.maximum(dq, np.abs(next_q - q) / self.period) @ self._lever)
+            peak = dq + np.asarray(state.ddq) ** 2 / (2 * self.stop_limits.jerk)
+            s_bound = float((peak * t_s) @ self._lever)
+            d, v_r, sp, arm = _margins(body.points, body.radius, speed, a, b, self.capsules.radii, a, b,
+                                       self.period, t_r, t_s, s_bound, v_bound, const, False, slower, _ISO_SPAN)
+            if (d - sp).min() >= 0.0:
+                return self._result(d, v_r, sp, arm, body, speed, s_bound, t_s)._replace(exact=False)
+            # Exact: the closest points' velocity over the next period, and the stop's path (through its
+            # middle) of every capsule end.
+            a1, b1 = self._ends(next_q)
+            ends = np.concatenate([a, b])
+            mid = np.concatenate(self._ends(self._stopper.at(0.5 * t_s)))
+            last = np.concatenate(self._ends(q_stop))
+            s_s = float((np.sqrt(((mid - ends) ** 2).sum(1)) + np.sqrt(((last - mid) ** 2).sum(1))).max())
+        else:
+            a1, b1 = a, b
+        d, v_r, sp, arm = _margins(body.points, body.radius, speed, a, b, self.capsules.radii, a1, b1,
+                                   self.period, t_r, t_s, s_s, v_bound, const, moving, slower, _ISO_SPAN)
+        return self._result(d, v_r, sp, arm, body, speed, s_s, t_s)
+
+    def _result(self, d, v_r, sp, arm, body: BodyPoints, speed, s_s: float, t_s: float) -> Separation:
+        protective = sp
+        margin = d - protective
+        i = int(margin.argmin())
+        return Separation(float(d[i]), float(protective[i]), float(margin[i]), body.points[i], arm[i],
+                          PARTS[int(body.part[i])], float(v_r[i]), s_s, t_s, float(d.min()))
+
+    # -- the decision ----------------------------------------------------------------------------
+    def allowed_scale(self, sep: Separation, v_h: float) -> float:
+        """The speed scale that keeps the arm's speed towards the worker within the closed-form SSM bound
+        at separation ``sep.d``: the bound over the speed the arm would have there unscaled (its speed
+        towards the worker now over the current scale, and at least ``speed_floor_m_s``, so an arm
+        about to set off towards the worker is not let go at full speed). 0 when no speed is safe."""
+        cfg = self.config
+        a, t_r = cfg.decel_m_s2, self.reaction
+        inner = v_h**2 + (a * t_r) ** 2 - 2 * a * cfg.constant_m + 2 * a * sep.d
+        v = math.sqrt(inner) - (a * t_r + v_h) if inner > 0 else 0.0
+        unscaled = max(sep.v_r / max(self.scale, 1e-9) if sep.exact else 0.0, cfg.speed_floor_m_s)
+        return min(max(v, 0.0) / unscaled, 1.0)
+
+    def update(self, t: float, state: JointState, next_q, body: BodyPoints, speed: np.ndarray) -> SafetyTick:
+        """Measure, then decide: a protective stop, its end, or a new speed scale (None: carry on)."""
+        cfg = self.config
+        sep = self.separation(state, next_q, body, speed)
+        if cfg.mode == "off":
+            return SafetyTick(t, sep, 1.0, False, None)
+        if self.stopped:
+            allowed = self.allowed_scale(sep, _speed(sep, cfg)) if cfg.mode == "scale" else 1.0
+            if sep.margin >= cfg.resume_margin_m and allowed >= cfg.min_scale:
+                self._clear_since = t if self._clear_since is None else self._clear_since
+            else:
+                self._clear_since = None
+            if self._clear_since is not None and t - self._clear_since >= cfg.release_s - 1e-9:
+                self.stopped, self._clear_since = False, None
+                self.scale = self._quantised(allowed)
+                return SafetyTick(t, sep, self.scale, False, "resume", f"clear for {cfg.release_s:g} s")
+            return SafetyTick(t, sep, self.scale, True, None)
+        if sep.margin < 0.0:
+            return self._stop(t, sep, f"d {sep.d:.3f} m < S_p {sep.protective:.3f} m ({sep.part})")
+        if cfg.mode == "scale":
+            allowed = self.allowed_scale(sep, _speed(sep, cfg))
+            if allowed < cfg.min_scale:
+                return self._stop(t, sep, f"no safe speed at d {sep.d:.3f} m ({sep.part})")
+            new = self._quantised(allowed)
+            if new < self.scale or new >= self.scale + 0.1 - 1e-9:  # slow down at once, speed up in steps
+                self.scale = new
+                return SafetyTick(t, sep, new, False, "scale", f"speed x{new:.2f} at d {sep.d:.3f} m")
+        return SafetyTick(t, sep, self.scale, False, None)
+
+    def _stop(self, t: float, sep: Separation, reason: str) -> SafetyTick:
+        self.stopped, self._clear_since = True, None
+        return SafetyTick(t, sep, self.scale, True, "stop", "protective stop: " + reason)
+
+    def _quantised(self, scale: float) -> float:
+        """Down to a multiple of 0.05 (fewer re-plans), at most 1 and at least ``min_scale``."""
+        return max(min(math.floor(scale * 20 + 1e-9) / 20, 1.0), self.config.min_scale)

@@ -1,0 +1,152 @@
+"""The worker's body as the safety layer guards it: the hands' keypoints, the forearms and the head,
+from what an HMD measures (its pose and the hand keypoints) alone. Compiled with numba: the safety
+layer asks at every HMD sample.
+
+An HMD tracks the head and the hands, not the arms, so each forearm is inferred: the shoulder sits at a
+fixed offset from the HMD in the head's heading, the elbow where a two-link arm (upper arm, forearm)
+from that shoulder to the measured wrist bends down and out. The simulator poses the worker's forearm
+collision capsules with the same function, so the layer and the contacts it is judged by agree on
+where a forearm is.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+__all__ = [
+    "FOREARM_M",
+    "FOREARM_RADIUS_M",
+    "HEAD_RADIUS_M",
+    "SIDES",
+    "UPPER_ARM_M",
+    "PARTS",
+    "BodyPoints",
+    "body_points",
+    "hand_points",
+    "elbow",
+    "head_centre",
+    "shoulder",
+]
+
+SIDES = ("right", "left")
+UPPER_ARM_M = 0.30
+FOREARM_M = 0.27
+FOREARM_RADIUS_M = 0.045
+"""Half the thickness of a forearm [m] (a 50th-percentile forearm is some 8-9 cm across)."""
+HEAD_RADIUS_M = 0.12
+"""Radius of a sphere about the head's centre that holds the head and the HMD [m]."""
+_SHOULDER = (-0.10, 0.19, -0.19)  # the left shoulder from the HMD, in the head's heading frame (x forward, y left)
+_HEAD_CENTRE = (-0.09, 0.0, 0.0)  # the skull's centre behind the HMD
+FOREARM_SAMPLES = 7
+WRIST_KEYPOINT = 0
+
+
+@numba.njit(cache=True)
+def _offset(head, forward, x, y, z):
+    """head + the offset (x forward, y left, z up) turned to the heading of ``forward`` (x if level)."""
+    fx, fy = forward[0], forward[1]
+    h = math.sqrt(fx * fx + fy * fy)
+    c, s = (fx / h, fy / h) if h > 1e-9 else (1.0, 0.0)
+    out = np.empty(3)
+    out[0] = head[0] + c * x - s * y
+    out[1] = head[1] + s * x + c * y
+    out[2] = head[2] + z
+    return out
+
+
+@numba.njit(cache=True)
+def _shoulder(head, forward, left):
+    return _offset(head, forward, _SHOULDER[0], _SHOULDER[1] if left else -_SHOULDER[1], _SHOULDER[2])
+
+
+@numba.njit(cache=True)
+def _elbow(s, w, left):
+    v = w - s
+    length = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if length < 1e-6:
+        out = s.copy()
+        out[2] -= UPPER_ARM_M
+        return out
+    u = v / length
+    if length >= UPPER_ARM_M + FOREARM_M:
+        return s + UPPER_ARM_M * u
+    cos_a = min(max((UPPER_ARM_M**2 + length**2 - FOREARM_M**2) / (2 * UPPER_ARM_M * length), -1.0), 1.0)
+    out_dir = np.array([0.0, 0.5 if left else -0.5, -1.0])  # the elbow hangs down, a little out
+    n = out_dir - (out_dir[0] * u[0] + out_dir[1] * u[1] + out_dir[2] * u[2]) * u
+    nn = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    if nn < 1e-6:
+        n = np.array([1.0, 0.0, 0.0]) - u[0] * u
+        nn = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+    return s + UPPER_ARM_M * (cos_a * u + (math.sqrt(1.0 - cos_a * cos_a) / nn) * n)
+
+
+@numba.njit(cache=True)
+def _hand_points(head, forward, keypoints, left):
+    n = keypoints.shape[0]
+    pts = np.empty((n + FOREARM_SAMPLES, 3))
+    radius = np.zeros(n + FOREARM_SAMPLES)
+    pts[:n] = keypoints
+    wrist = keypoints[WRIST_KEYPOINT].copy()
+    e = _elbow(_shoulder(head, forward, left), wrist, left)
+    d = e - wrist
+    step = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / (FOREARM_SAMPLES - 1)
+    # Spheres this big about points this far apart hold the whole capsule between them.
+    r = math.sqrt(FOREARM_RADIUS_M**2 + (0.5 * step) ** 2)
+    for k in range(FOREARM_SAMPLES):
+        f = k / (FOREARM_SAMPLES - 1)
+        pts[n + k] = wrist + f * d
+        radius[n + k] = r
+    return pts, radius
+
+
+def shoulder(head: np.ndarray, forward: np.ndarray, side: str) -> np.ndarray:
+    """The ``side`` ("right" or "left") shoulder joint [m] from the HMD position and forward axis."""
+    return _shoulder(np.asarray(head, float), np.asarray(forward, float), side == "left")
+
+
+def head_centre(head: np.ndarray, forward: np.ndarray) -> np.ndarray:
+    """The centre of the head [m], behind the HMD."""
+    return _offset(np.asarray(head, float), np.asarray(forward, float), *_HEAD_CENTRE)
+
+
+def elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, side: str) -> np.ndarray:
+    """The elbow [m] of a two-link arm from ``shoulder_pos`` to ``wrist``, bent down and out (on the
+    line between them when the wrist is out of reach)."""
+    return _elbow(np.asarray(shoulder_pos, float), np.asarray(wrist, float), side == "left")
+
+
+PARTS = ("head", "right", "left")
+"""Body part codes of :class:`BodyPoints` (``part`` holds indices into this)."""
+
+
+class BodyPoints(NamedTuple):
+    """Points on the worker with the radius of body about each [m] and the part each belongs to (an
+    index into :data:`PARTS`)."""
+
+    points: np.ndarray  # (n, 3)
+    radius: np.ndarray  # (n,)
+    part: np.ndarray  # (n,) int
+
+
+def hand_points(head: np.ndarray, forward: np.ndarray, side: str, keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One hand's guarded points (its 21 keypoints, then points along its forearm from the wrist to the
+    inferred elbow) and their radii: 0 for keypoints, and for the forearm spheres that together hold a
+    capsule of radius :data:`FOREARM_RADIUS_M`."""
+    return _hand_points(np.asarray(head, float), np.asarray(forward, float), np.asarray(keypoints, float), side == "left")
+
+
+def body_points(head: np.ndarray, forward: np.ndarray, hands: dict[str, np.ndarray]) -> BodyPoints:
+    """The guarded points of a worker whose HMD is at ``head`` looking along ``forward``, with the
+    tracked ``hands`` (side -> 21 keypoints, world frame): the head's centre (radius
+    :data:`HEAD_RADIUS_M`), then each hand's :func:`hand_points`."""
+    pts, rad, part = [head_centre(head, forward)[None]], [np.array([HEAD_RADIUS_M])], [np.zeros(1, int)]
+    for side, kp in hands.items():
+        p, r = hand_points(head, forward, side, kp)
+        pts.append(p)
+        rad.append(r)
+        part.append(np.full(len(r), PARTS.index(side)))
+    return BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part))
