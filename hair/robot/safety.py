@@ -301,10 +301,15 @@ class SafetyLayer:
             else:
                 last = self._seen.get(side)
                 grow = math.inf if last is None else cfg.hand_speed_m_s * max(t - last[0], 0.0)
-                if grow < _REACH_M:
-                    p, r = last[1], last[2] + grow
+                arm = shoulder(head, forward, side)
+                # The arm's reach about the shoulder, once the grown spheres hold all of it and it holds the
+                # hand where last seen (so losing a hand never makes the layer less cautious than seeing it;
+                # a hand seen beyond the body model's reach keeps growing instead).
+                far = float(np.sqrt(((last[1] - arm) ** 2).sum(axis=1)).max()) if last is not None else 0.0
+                if last is None or (grow >= far + _REACH_M and far + float(last[2].max()) <= _REACH_M):
+                    p, r = arm[None], np.array([_REACH_M])
                 else:
-                    p, r = shoulder(head, forward, side)[None], np.array([_REACH_M])
+                    p, r = last[1], last[2] + grow
             pts.append(p)
             rad.append(r)
             part += [code] * len(r)
