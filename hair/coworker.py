@@ -189,15 +189,16 @@ class Coworker:
             self.supervisor.resume(t)
 
     def guard(self, t: float, head: np.ndarray, forward: np.ndarray,
-              keypoints: dict[str, np.ndarray | None]) -> SafetyTick:
+              keypoints: dict[str, np.ndarray | None], next_t: float | None = None) -> SafetyTick:
         """The safety layer's turn, after the supervisor's: measure the separation from what the HMD
-        measured (``keypoints`` by hand, None while lost) against the plan, and stop, resume or re-scale
-        the arm. The layer has the last word: nothing the supervisor plans escapes it."""
+        measured (``keypoints`` by hand, None while lost) against the plan up to the next sample
+        (``next_t``, default one HMD period on), and stop, resume or re-scale the arm. The layer has the
+        last word: nothing the supervisor plans escapes it."""
         t0 = time.perf_counter()
         layer = self.safety
         body, speed = layer.body(t, head, forward, keypoints)
         state = self.schedule.state(t)
-        tick = layer.update(t, state, self.schedule.state(t + layer.period).q, body, speed)
+        tick = layer.update(t, state, self.schedule.state(t + layer.period if next_t is None else next_t).q, body, speed)
         sup = self.supervisor
         if tick.action == "stop":
             sup.stop(t, tick.reason, by="safety", limits=layer.stop_limits)

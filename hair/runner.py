@@ -206,7 +206,8 @@ def run_scenario(
                 events = coworker.decide(t, estimate, action, left_action, (obs.hand, obs.left_hand))
                 before = len(coworker.supervisor.events)
                 guard = coworker.guard(t, sample.head, sample.forward,
-                                       {"right": sample.keypoints, "left": sample.left_keypoints})
+                                       {"right": sample.keypoints, "left": sample.left_keypoints},
+                                       next_t=step_at[k + 1] * dt)
                 events = events + coworker.supervisor.events[before:]
                 if recorder is not None:
                     recorder.robot(t, tick.goal, tick.hologram)

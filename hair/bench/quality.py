@@ -183,10 +183,13 @@ def resolve(names: Sequence[str] | None) -> list[Entry]:
     return [ESTIMATORS[n] for n in names]
 
 
-def _progress(done: int, total: int, start: float) -> None:
+def _progress(done: int, total: int, start: float, unit: str = "reaches") -> None:
+    """A one-line progress bar on stderr: done of total, time so far and, part way, the time left."""
     width = 30
     filled = int(width * done / total)
-    sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} reaches, {time.perf_counter() - start:.0f} s")
+    spent = time.perf_counter() - start
+    left = f", {spent * (total - done) / done:.0f} s left" if 0 < done < total else ""
+    sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} {unit}, {spent:.0f} s{left}   ")
     if done == total:
         sys.stderr.write("\n")
     sys.stderr.flush()

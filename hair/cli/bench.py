@@ -144,6 +144,39 @@ def _reach_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", default="0", help="suite seed, or several pooled: 0,1,2,3 or 0-3 (default 0)")
 
 
+def cmd_bench_safety(args: argparse.Namespace) -> int:
+    import json
+
+    from hair.bench.quality import write_csv
+    from hair.bench.reaches import parse_seeds
+    from hair.bench.safety import CONFIGS, SCENARIOS, bench_safety, plot_safety, summarise_safety
+    from hair.outputs import atomic_write_text
+
+    scenarios = [n.strip() for n in args.scenarios.split(",")] if args.scenarios else list(SCENARIOS)
+    seeds = parse_seeds(args.seeds)
+    out = Path(args.out)
+    print(f"{len(scenarios)} scenarios x {len(CONFIGS)} behaviour/mode pairs x {len(seeds)} seeds "
+          f"= {len(scenarios) * len(CONFIGS) * len(seeds)} runs on {args.jobs} process(es)")
+    rows = bench_safety(scenarios, seeds, CONFIGS, jobs=args.jobs, progress=not args.quiet and sys.stderr.isatty())
+    summary = summarise_safety(rows)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, out / "safety_runs.csv")
+    atomic_write_text(out / "safety_summary.json", json.dumps(summary, indent=2) + "\n")
+    plot_safety(rows, out / "safety_throughput.png")
+    print(f"\n{'behaviour':<10}{'layer':<7}{'runs':>5}{'contacts':>9}{'violations':>11}{'least margin':>13}"
+          f"{'stopped s':>10}{'slowed s':>9}{'goals/min':>10}{'cost us':>9}")
+    for r in summary["configs"]:
+        print(f"{r['behaviour']:<10}{r['mode']:<7}{r['runs']:>5}{r['contacts']:>9}{r['violations']:>11}"
+              f"{r['least_true_margin_m']:>13.3f}{r['time_stopped_s']:>10.2f}{r['time_slowed_s']:>9.2f}"
+              f"{r['throughput_per_min']:>10.2f}{r['layer_cost_us_mean']:>9.1f}")
+    print()
+    for name, target in summary["targets"].items():
+        print(f"  {'met    ' if target['met'] else 'NOT met'}  {name}: "
+              + ", ".join(f"{k} {v}" for k, v in target.items() if k != "met"))
+    print(f"wrote {out / 'safety_runs.csv'}, {out / 'safety_summary.json'}, {out / 'safety_throughput.png'}")
+    return 0
+
+
 def add_parser(sub) -> None:
     """The ``bench`` command's flags."""
     bench = sub.add_parser("bench", help="benchmarks")
@@ -166,3 +199,12 @@ def add_parser(sub) -> None:
                        help="comma-separated names (default: hair,angle_filter_gaze,cost_inference)")
     reach.add_argument("-o", help="figure file (.png, .svg, .pdf; default runs/bench/reach_<split>_<index>.png)")
     reach.set_defaults(func=cmd_bench_reach, outputs=[("o", "image", "-o")])
+    safety = bench_sub.add_parser("safety", help="behaviours x safety modes x scenarios x seeds: contacts, "
+                                                 "violations, margins and throughput (docs/safety.md)")
+    safety.add_argument("--scenarios", help="comma-separated scenarios with an arm (default: the shared bench's "
+                                            "three and four of the paper cell's)")
+    safety.add_argument("--seeds", default="0-19", help="seeds: 0-19 (default), 0,1,2 or 3")
+    safety.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: one per core)")
+    safety.add_argument("--out", default="runs/bench", help="folder for the table, the summary and the figure")
+    safety.add_argument("--quiet", action="store_true")
+    safety.set_defaults(func=cmd_bench_safety, outputs=[("out", "dir", "--out")])

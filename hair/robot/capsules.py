@@ -9,6 +9,7 @@ therefore never inside the arm's surface; distances to them are lower bounds of 
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -88,7 +89,7 @@ class ArmCapsules:
     def ends(self, q) -> tuple[np.ndarray, np.ndarray]:
         """The capsules' segment ends in the world frame [m] for joint angles ``q``: two (K, 3) arrays."""
         q = np.asarray(q, float)
-        if q.shape != (self.model.nq,) or not np.isfinite(q).all():
+        if q.shape != (self.model.nq,) or not math.isfinite(float(q.sum())):
             raise InvalidInputError(f"q must be {self.model.nq} finite joint angles, got {q.tolist() if q.ndim <= 1 else q.shape}")
         pin.forwardKinematics(self.model, self.data, q)
         oMi = self.data.oMi

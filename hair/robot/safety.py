@@ -285,7 +285,7 @@ class SafetyLayer:
         now), and each point's v_h [m/s]. An untracked hand is its last seen points grown by v_h times
         the time unseen, or (never seen, or grown past it) a sphere of an arm's length about its shoulder."""
         head, forward = np.asarray(head, float), np.asarray(forward, float)
-        if head.shape != (3,) or forward.shape != (3,) or not (np.isfinite(head).all() and np.isfinite(forward).all()):
+        if head.shape != (3,) or forward.shape != (3,) or not math.isfinite(float(head.sum() + forward.sum())):
             raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
         cfg = self.config
         pts, rad, part = [head_centre(head, forward)[None]], [np.array([HEAD_RADIUS_M])], [0]
@@ -294,7 +294,7 @@ class SafetyLayer:
             code = PARTS.index(side)
             if kp is not None:
                 kp = np.asarray(kp, float)
-                if kp.shape != (21, 3) or not np.isfinite(kp).all():
+                if kp.shape != (21, 3) or not math.isfinite(float(kp.sum())):
                     raise InvalidInputError(f"the {side} hand's keypoints must be 21 finite 3-D points, got shape {kp.shape}")
                 p, r = hand_points(head, forward, side, kp)
                 self._seen[side] = (t, p, r)

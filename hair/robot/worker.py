@@ -110,7 +110,8 @@ def shoulder(head: np.ndarray, forward: np.ndarray, side: str) -> np.ndarray:
 
 def head_centre(head: np.ndarray, forward: np.ndarray) -> np.ndarray:
     """The centre of the head [m], behind the HMD."""
-    return _offset(np.asarray(head, float), np.asarray(forward, float), *_HEAD_CENTRE)
+    x, y, z = _HEAD_CENTRE
+    return _offset(np.asarray(head, float), np.asarray(forward, float), x, y, z)
 
 
 def elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, side: str) -> np.ndarray:
