@@ -106,7 +106,8 @@ class Coworker:
         true_base[:3, :3], true_base[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
         self._judge = SafetyLayer(dataclasses.replace(cfg, mode="off"), self.config.limits, self.rate_hz, true_base, hands)
         self.safety_ticks: list[SafetyTick] = []
-        self.safety_truth: list[tuple[float, float, float, bool]] = []  # t, true d, true margin, violation
+        # Per sample, from the true poses: t, d, margin, whether the arm moved outside a protective stop.
+        self.safety_truth: list[tuple[float, float, float, bool]] = []
         self.safety_cost_s: list[float] = []
         self.contact_samples: list[float] = []
 
@@ -228,7 +229,7 @@ class Coworker:
         _start, seg = self.schedule.segment(t)
         braking = self.supervisor.stopped_by("safety") and seg.kind in ("stop", "hold")
         moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
-        self.safety_truth.append((t, sep.least_d, sep.margin, bool(sep.margin < 0 and moving and not braking)))
+        self.safety_truth.append((t, sep.least_d, sep.margin, bool(moving and not braking)))
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
@@ -350,15 +351,17 @@ class Coworker:
         reached = sum(1 for e in self.supervisor.events if e.kind == "reached")
         duration = self.ticks[-1].t - self.ticks[0].t + period if self.ticks else 0.0
         cost = np.array(self.safety_cost_s) * 1e6
-        first_violation = next((t for t, _d, _m, v in truth if v), None)
+        free = [m for _t, _d, m, unguarded in truth if unguarded]  # the arm moving, no protective stop on
+        violations = [t for t, _d, m, unguarded in truth if unguarded and m < 0]
         return {
             "mode": self.config.safety.mode,
             "least_margin_m": round(min(tk.separation.margin for tk in ticks), 4) if ticks else None,
             "least_true_margin_m": round(min(m for _t, _d, m, _v in truth), 4) if truth else None,
+            "least_moving_margin_m": round(min(free), 4) if free else None,
             "least_separation_m": round(min(d for _t, d, _m, _v in truth), 4) if truth else None,
             "least_hand_arm_distance_m": round(min(tk.hand_distance for tk in self.ticks), 4) if self.ticks else None,
-            "violations": sum(1 for *_x, v in truth if v),
-            "first_violation_s": first_violation,
+            "violations": len(violations),
+            "first_violation_s": violations[0] if violations else None,
             "contacts": episodes,
             "contact_time_s": round(len(contacts) * period, 4),
             "protective_stops": len(stops),

@@ -2,6 +2,7 @@
 measures a run reports; the layer alone, without MuJoCo, and in the closed loop."""
 
 import dataclasses
+import itertools
 import json
 import math
 import subprocess
@@ -85,7 +86,7 @@ def test_the_stopping_time_and_distance_are_the_ruckig_stop_replayed():
     assert sep.stop_time == pytest.approx(stop.duration)
     # The longest path any capsule end travels over the stop, replayed finely.
     ends = [np.concatenate(layer.capsules.ends(stop.at(t).q)) for t in np.linspace(0.0, stop.duration, 200)]
-    path = sum(np.linalg.norm(b - a, axis=1) for a, b in zip(ends, ends[1:])).max()
+    path = sum(np.linalg.norm(b - a, axis=1) for a, b in itertools.pairwise(ends)).max()
     assert path * 0.99 <= sep.stop_distance <= path * 1.01
 
 
@@ -281,7 +282,7 @@ for k in range(len(d["t"])):
 assert "mujoco" not in sys.modules, "the safety layer imported MuJoCo"
 print(json.dumps(actions))
 """
-    out = subprocess.run([sys.executable, "-c", replay], capture_output=True, text=True, timeout=300)
+    out = subprocess.run([sys.executable, "-c", replay], check=False, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) == [a for *_x, a in recorded]
 

@@ -31,6 +31,7 @@ SCENARIOS = SSM_SCENARIOS + ("yield_random", "flinch", "stop_gesture", "two_hand
 """Every scenario of the benchmark: the shared bench's and the paper cell's (where the layer has to keep
 the arm nearly still: the cell is smaller than the protective distance)."""
 MEASURES = ("throughput_per_min", "goals_reached", "violations", "contacts", "least_margin_m", "least_true_margin_m",
+            "least_moving_margin_m",
             "least_separation_m", "least_hand_arm_distance_m", "protective_stops", "time_stopped_s", "time_slowed_s",
             "layer_cost_us_mean", "layer_cost_us_p95")
 
@@ -103,6 +104,8 @@ def summarise_safety(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "contacts": sum(r["contacts"] for r in mine), "violations": sum(r["violations"] for r in mine),
             "runs_with_contact": sum(1 for r in mine if r["contacts"]),
             "least_true_margin_m": min(r["least_true_margin_m"] for r in mine),
+            "least_moving_margin_m": min((r["least_moving_margin_m"] for r in mine
+                                          if r["least_moving_margin_m"] is not None), default=None),
             "least_separation_m": min(r["least_separation_m"] for r in mine),
             "least_hand_arm_distance_m": min(r["least_hand_arm_distance_m"] for r in mine),
             "protective_stops": sum(r["protective_stops"] for r in mine),
@@ -138,7 +141,8 @@ def summarise_safety(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def plot_safety(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Throughput against least margin, one point per run of the shared bench, a colour per config."""
+    """Throughput against the least margin while the arm moved outside a protective stop (from the true
+    poses; negative is a violation), one point per run of the shared bench, a colour per config."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -150,13 +154,14 @@ def plot_safety(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
                ("ignore", "stop"): "#ff7f0e", ("ignore", "scale"): "#bcbd22"}
     fig, ax = plt.subplots(figsize=(7.5, 4.8), dpi=120)
     for config in dict.fromkeys((r["behaviour"], r["mode"]) for r in rows):
-        mine = [r for r in rows if (r["behaviour"], r["mode"]) == config and r["scenario"] in SSM_SCENARIOS]
+        mine = [r for r in rows if (r["behaviour"], r["mode"]) == config and r["scenario"] in SSM_SCENARIOS
+                and r["least_moving_margin_m"] is not None]
         if not mine:
             continue
-        ax.scatter([r["least_true_margin_m"] for r in mine], [r["throughput_per_min"] for r in mine], s=16, alpha=0.7,
+        ax.scatter([r["least_moving_margin_m"] for r in mine], [r["throughput_per_min"] for r in mine], s=16, alpha=0.7,
                    color=colours.get(config), label=f"{config[0]}, layer {config[1]}")
     ax.axvline(0.0, color="grey", lw=0.8, ls="--")
-    ax.set_xlabel("least margin d - S_p over the run, from the true poses [m]")
+    ax.set_xlabel("least margin d - S_p while the arm moves (no protective stop), true poses [m]")
     ax.set_ylabel("goals reached per minute")
     ax.set_title("shared bench: throughput against the least protective margin (one point per run)")
     ax.legend(fontsize=8)

@@ -163,11 +163,11 @@ def cmd_bench_safety(args: argparse.Namespace) -> int:
     write_csv(rows, out / "safety_runs.csv")
     atomic_write_text(out / "safety_summary.json", json.dumps(summary, indent=2) + "\n")
     plot_safety(rows, out / "safety_throughput.png")
-    print(f"\n{'behaviour':<10}{'layer':<7}{'runs':>5}{'contacts':>9}{'violations':>11}{'least margin':>13}"
+    print(f"\n{'behaviour':<10}{'layer':<7}{'runs':>5}{'contacts':>9}{'violations':>11}{'moving margin':>14}"
           f"{'stopped s':>10}{'slowed s':>9}{'goals/min':>10}{'cost us':>9}")
     for r in summary["configs"]:
         print(f"{r['behaviour']:<10}{r['mode']:<7}{r['runs']:>5}{r['contacts']:>9}{r['violations']:>11}"
-              f"{r['least_true_margin_m']:>13.3f}{r['time_stopped_s']:>10.2f}{r['time_slowed_s']:>9.2f}"
+              f"{r['least_moving_margin_m']:>14.3f}{r['time_stopped_s']:>10.2f}{r['time_slowed_s']:>9.2f}"
               f"{r['throughput_per_min']:>10.2f}{r['layer_cost_us_mean']:>9.1f}")
     print()
     for name, target in summary["targets"].items():

@@ -17,7 +17,7 @@ import pinocchio as pin
 
 from hair.errors import InvalidInputError
 
-__all__ = ["ArmCapsules", "PAD_M"]
+__all__ = ["PAD_M", "ArmCapsules"]
 
 PAD_M = 0.005
 """Added to each fitted radius [m]: covers the surface between the 5 mm samples."""

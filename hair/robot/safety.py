@@ -41,17 +41,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.robot.capsules import ArmCapsules
 from hair.robot.planning import JointLimits, JointState, StopPredictor
-from hair.robot.worker import (
-    FOREARM_M,
-    FOREARM_RADIUS_M,
-    HEAD_RADIUS_M,
-    PARTS,
-    UPPER_ARM_M,
-    BodyPoints,
-    hand_points,
-    head_centre,
-    shoulder,
-)
+from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M, PARTS, UPPER_ARM_M, BodyPoints, _body, shoulder
 
 __all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig", "SafetyLayer", "SafetyTick", "Separation"]
 
@@ -208,7 +198,33 @@ def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, 
         sp[i] = speed[i] * (t_r + t_s) + rest
         if sp[i] > span and slower < speed[i]:
             sp[i] = max(slower * (t_r + t_s) + rest, span)
-    return d, v_r, sp, arm
+    return d, v_r, sp, arm, int(np.argmin(d - sp))
+
+
+@numba.njit(cache=True)
+def _bounds(q, dq, ddq, next_q, period, lever, jerk, t_s):
+    """Upper bounds of any arm point's speed (sum over joints of the speed, now or over the next period,
+    times the lever) and of its path over a stop of ``t_s`` (each joint's peak speed, raised by what
+    its acceleration adds before the jerk limit turns it, times ``t_s`` times the lever)."""
+    v = 0.0
+    s = 0.0
+    for j in range(q.shape[0]):
+        speed = max(abs(dq[j]), abs(next_q[j] - q[j]) / period)
+        v += speed * lever[j]
+        s += (abs(dq[j]) + ddq[j] * ddq[j] / (2.0 * jerk[j])) * t_s * lever[j]
+    return v, s
+
+
+@numba.njit(cache=True)
+def _path(a, b, am, bm, ae, be):
+    """The longest path over now -> middle -> end of any capsule end."""
+    out = 0.0
+    for k in range(a.shape[0]):
+        for p0, p1, p2 in ((a[k], am[k], ae[k]), (b[k], bm[k], be[k])):
+            d1 = math.sqrt((p1[0] - p0[0]) ** 2 + (p1[1] - p0[1]) ** 2 + (p1[2] - p0[2]) ** 2)
+            d2 = math.sqrt((p2[0] - p1[0]) ** 2 + (p2[1] - p1[1]) ** 2 + (p2[2] - p1[2]) ** 2)
+            out = max(out, d1 + d2)
+    return out
 
 
 _ISO_SPAN = 0.5
@@ -249,6 +265,7 @@ class SafetyLayer:
         self._stopper = StopPredictor(self.stop_limits)
         self._lever = self._levers()
         self._seen: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}  # side -> (t, points, radii) last seen
+        self._lefts = {len(self.hands): np.array([s == "left" for s in self.hands], dtype=np.bool_)}
         self._cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self.scale = 1.0
         self.stopped = False
@@ -285,20 +302,32 @@ class SafetyLayer:
         now), and each point's v_h [m/s]. An untracked hand is its last seen points grown by v_h times
         the time unseen, or (never seen, or grown past it) a sphere of an arm's length about its shoulder."""
         head, forward = np.asarray(head, float), np.asarray(forward, float)
-        if head.shape != (3,) or forward.shape != (3,) or not math.isfinite(float(head.sum() + forward.sum())):
-            raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
         cfg = self.config
-        pts, rad, part = [head_centre(head, forward)[None]], [np.array([HEAD_RADIUS_M])], [0]
-        for side in self.hands:
-            kp = hands.get(side)
-            code = PARTS.index(side)
-            if kp is not None:
-                kp = np.asarray(kp, float)
-                if kp.shape != (21, 3) or not math.isfinite(float(kp.sum())):
-                    raise InvalidInputError(f"the {side} hand's keypoints must be 21 finite 3-D points, got shape {kp.shape}")
-                p, r = hand_points(head, forward, side, kp)
-                self._seen[side] = (t, p, r)
-            else:
+        seen = [side for side in self.hands if hands.get(side) is not None]
+        kps = np.empty((len(seen), 21, 3))
+        for k, side in enumerate(seen):
+            kp = np.asarray(hands[side], float)
+            if kp.shape != (21, 3):
+                raise InvalidInputError(f"the {side} hand's keypoints must be 21 finite 3-D points, got shape {kp.shape}")
+            kps[k] = kp
+        if head.shape != (3,) or forward.shape != (3,):
+            raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
+        pts, rad, part, finite = _body(head, forward, kps, self._lefts[len(seen)] if len(seen) == len(self.hands)
+                                       else np.array([s == "left" for s in seen], dtype=np.bool_))
+        if not finite:
+            bad = "the HMD pose" if not np.isfinite([*head, *forward]).all() else \
+                next(f"the {s} hand's keypoints" for k, s in enumerate(seen) if not np.isfinite(kps[k]).all())
+            raise InvalidInputError(f"{bad} must be finite, got {head!r}, {forward!r}" if bad == "the HMD pose"
+                                    else f"{bad} must be 21 finite 3-D points")
+        body = BodyPoints(pts, rad, part)
+        per = len(rad) // max(len(seen), 1) if seen else 0
+        for k, side in enumerate(seen):
+            self._seen[side] = (t, pts[1 + k * per:1 + (k + 1) * per], rad[1 + k * per:1 + (k + 1) * per])
+        if len(seen) < len(self.hands):
+            pts, rad, part = [body.points], [body.radius], [body.part]
+            for side in self.hands:
+                if side in seen:
+                    continue
                 last = self._seen.get(side)
                 grow = math.inf if last is None else cfg.hand_speed_m_s * max(t - last[0], 0.0)
                 arm = shoulder(head, forward, side)
@@ -310,12 +339,12 @@ class SafetyLayer:
                     p, r = arm[None], np.array([_REACH_M])
                 else:
                     p, r = last[1], last[2] + grow
-            pts.append(p)
-            rad.append(r)
-            part += [code] * len(r)
-        part_arr = np.array(part)
-        speed = np.where(part_arr == 0, cfg.body_speed_m_s, cfg.hand_speed_m_s)
-        return BodyPoints(np.concatenate(pts), np.concatenate(rad), part_arr), speed
+                pts.append(p)
+                rad.append(r)
+                part.append(np.full(len(r), PARTS.index(side)))
+            body = BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part))
+        speed = np.where(body.part == 0, cfg.body_speed_m_s, cfg.hand_speed_m_s)
+        return body, speed
 
     # -- the measure -----------------------------------------------------------------------------
     def separation(self, state: JointState, next_q, body: BodyPoints, speed: np.ndarray,
@@ -331,39 +360,33 @@ class SafetyLayer:
         q = np.asarray(state.q, float)
         next_q = np.asarray(next_q, float)
         a, b = self._ends(q)
-        moving = bool(np.abs(state.dq).max() > MOVING_RAD_S or np.abs(next_q - q).max() > MOVING_RAD_S * self.period)
+        dq, ddq = np.asarray(state.dq, float), np.asarray(state.ddq, float)
+        moving = bool(np.abs(dq).max() > MOVING_RAD_S or np.abs(next_q - q).max() > MOVING_RAD_S * self.period)
         t_s = s_s = v_bound = 0.0
+        radii = self.capsules.radii
         if moving:
             t_s, q_stop = self._stopper(state)
-            dq = np.abs(state.dq)
-            # Cheap bounds first: no arm point moves faster than sum |dq_j| r_j, nor further over the stop
-            # than each joint's peak speed times the stop's time times its lever.
-            v_bound = float(np.maximum(dq, np.abs(next_q - q) / self.period) @ self._lever)
-            peak = dq + np.asarray(state.ddq) ** 2 / (2 * self.stop_limits.jerk)
-            s_bound = float((peak * t_s) @ self._lever)
-            d, v_r, sp, arm = _margins(body.points, body.radius, speed, a, b, self.capsules.radii, a, b,
-                                       self.period, t_r, t_s, s_bound, v_bound, const, False, slower, _ISO_SPAN)
-            if (d - sp).min() >= 0.0:
-                return self._result(d, v_r, sp, arm, body, speed, s_bound, t_s)._replace(exact=False)
+            # Cheap bounds first; the exact terms only where they do not show the margin holds.
+            v_bound, s_bound = _bounds(q, dq, ddq, next_q, self.period, self._lever, self.stop_limits.jerk, t_s)
+            out = _margins(body.points, body.radius, speed, a, b, radii, a, b, self.period, t_r, t_s, s_bound,
+                           v_bound, const, False, slower, _ISO_SPAN)
+            if out[0][out[4]] - out[2][out[4]] >= 0.0:
+                return self._result(out, body, s_bound, t_s, exact=False)
             # Exact: the closest points' velocity over the next period, and the stop's path (through its
             # middle) of every capsule end.
             a1, b1 = self._ends(next_q)
-            ends = np.concatenate([a, b])
-            mid = np.concatenate(self._ends(self._stopper.at(0.5 * t_s)))
-            last = np.concatenate(self._ends(q_stop))
-            s_s = float((np.sqrt(((mid - ends) ** 2).sum(1)) + np.sqrt(((last - mid) ** 2).sum(1))).max())
+            s_s = _path(a, b, *self._ends(self._stopper.at(0.5 * t_s)), *self._ends(q_stop))
         else:
             a1, b1 = a, b
-        d, v_r, sp, arm = _margins(body.points, body.radius, speed, a, b, self.capsules.radii, a1, b1,
-                                   self.period, t_r, t_s, s_s, v_bound, const, moving, slower, _ISO_SPAN)
-        return self._result(d, v_r, sp, arm, body, speed, s_s, t_s)
+        out = _margins(body.points, body.radius, speed, a, b, radii, a1, b1, self.period, t_r, t_s, s_s, v_bound,
+                       const, moving, slower, _ISO_SPAN)
+        return self._result(out, body, s_s, t_s)
 
-    def _result(self, d, v_r, sp, arm, body: BodyPoints, speed, s_s: float, t_s: float) -> Separation:
-        protective = sp
-        margin = d - protective
-        i = int(margin.argmin())
-        return Separation(float(d[i]), float(protective[i]), float(margin[i]), body.points[i], arm[i],
-                          PARTS[int(body.part[i])], float(v_r[i]), s_s, t_s, float(d.min()))
+    @staticmethod
+    def _result(out, body: BodyPoints, s_s: float, t_s: float, exact: bool = True) -> Separation:
+        d, v_r, sp, arm, i = out
+        return Separation(float(d[i]), float(sp[i]), float(d[i] - sp[i]), body.points[i], arm[i],
+                          PARTS[int(body.part[i])], float(v_r[i]), s_s, t_s, float(d.min()), exact)
 
     # -- the decision ----------------------------------------------------------------------------
     def allowed_scale(self, sep: Separation, v_h: float) -> float:

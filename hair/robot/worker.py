@@ -21,18 +21,14 @@ __all__ = [
     "FOREARM_M",
     "FOREARM_RADIUS_M",
     "HEAD_RADIUS_M",
-    "SIDES",
-    "UPPER_ARM_M",
     "PARTS",
+    "UPPER_ARM_M",
     "BodyPoints",
     "body_points",
-    "hand_points",
     "elbow",
-    "head_centre",
     "shoulder",
 ]
 
-SIDES = ("right", "left")
 UPPER_ARM_M = 0.30
 FOREARM_M = 0.27
 FOREARM_RADIUS_M = 0.045
@@ -103,15 +99,28 @@ def _hand_points(head, forward, keypoints, left):
     return pts, radius
 
 
+@numba.njit(cache=True)
+def _body(head, forward, keypoints, lefts):
+    """The head's centre, then each hand's :func:`_hand_points` (keypoints (H, 21, 3), lefts (H,)): the
+    points, their radii, their part codes (0 head, 1 right, 2 left) and whether every input was finite,
+    in one call."""
+    finite = np.isfinite(head).all() and np.isfinite(forward).all() and np.isfinite(keypoints).all()
+    per = keypoints.shape[1] + FOREARM_SAMPLES
+    n = 1 + keypoints.shape[0] * per
+    pts, rad, part = np.empty((n, 3)), np.empty(n), np.zeros(n, np.int64)
+    pts[0] = _offset(head, forward, _HEAD_CENTRE[0], _HEAD_CENTRE[1], _HEAD_CENTRE[2])
+    rad[0] = HEAD_RADIUS_M
+    for h in range(keypoints.shape[0]):
+        p, r = _hand_points(head, forward, keypoints[h], lefts[h])
+        a = 1 + h * per
+        pts[a:a + per], rad[a:a + per] = p, r
+        part[a:a + per] = 2 if lefts[h] else 1
+    return pts, rad, part, finite
+
+
 def shoulder(head: np.ndarray, forward: np.ndarray, side: str) -> np.ndarray:
     """The ``side`` ("right" or "left") shoulder joint [m] from the HMD position and forward axis."""
     return _shoulder(np.asarray(head, float), np.asarray(forward, float), side == "left")
-
-
-def head_centre(head: np.ndarray, forward: np.ndarray) -> np.ndarray:
-    """The centre of the head [m], behind the HMD."""
-    x, y, z = _HEAD_CENTRE
-    return _offset(np.asarray(head, float), np.asarray(forward, float), x, y, z)
 
 
 def elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, side: str) -> np.ndarray:
@@ -133,21 +142,14 @@ class BodyPoints(NamedTuple):
     part: np.ndarray  # (n,) int
 
 
-def hand_points(head: np.ndarray, forward: np.ndarray, side: str, keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One hand's guarded points (its 21 keypoints, then points along its forearm from the wrist to the
-    inferred elbow) and their radii: 0 for keypoints, and for the forearm spheres that together hold a
-    capsule of radius :data:`FOREARM_RADIUS_M`."""
-    return _hand_points(np.asarray(head, float), np.asarray(forward, float), np.asarray(keypoints, float), side == "left")
-
-
 def body_points(head: np.ndarray, forward: np.ndarray, hands: dict[str, np.ndarray]) -> BodyPoints:
     """The guarded points of a worker whose HMD is at ``head`` looking along ``forward``, with the
     tracked ``hands`` (side -> 21 keypoints, world frame): the head's centre (radius
-    :data:`HEAD_RADIUS_M`), then each hand's :func:`hand_points`."""
-    pts, rad, part = [head_centre(head, forward)[None]], [np.array([HEAD_RADIUS_M])], [np.zeros(1, int)]
-    for side, kp in hands.items():
-        p, r = hand_points(head, forward, side, kp)
-        pts.append(p)
-        rad.append(r)
-        part.append(np.full(len(r), PARTS.index(side)))
-    return BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part))
+    :data:`HEAD_RADIUS_M`), then each hand's 21 keypoints (radius 0) and points along its forearm from
+    the wrist to the inferred elbow (spheres that together hold a capsule of radius
+    :data:`FOREARM_RADIUS_M`)."""
+    sides = list(hands)
+    kps = np.array([np.asarray(hands[s], float) for s in sides]).reshape(len(sides), 21, 3)
+    pts, rad, part, _finite = _body(np.asarray(head, float), np.asarray(forward, float), kps,
+                                    np.array([s == "left" for s in sides], dtype=np.bool_))
+    return BodyPoints(pts, rad, part)
