@@ -1,0 +1,241 @@
+"""Running a sweep: every run headless into its own folder, on a process pool or on Ray, resumable, a
+failed run or a dead worker reported in the table, and one results table (Parquet, with a CSV copy).
+
+A run's folder holds what ``hair run`` writes (``summary.json``, ``estimates.csv``, ...) and, last,
+``result.json``: its row of the table, written atomically, the mark that the run is done. Rerunning a
+spec skips every run whose ``result.json`` says ``ok`` and runs the rest; Ctrl-C stops the runs under
+way and still writes the table of everything finished.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import multiprocessing.connection
+import sys
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from hair.errors import HairError, InvalidInputError
+from hair.outputs import atomic_open, atomic_write_text
+from hair.sweep.spec import RunSpec, SweepSpec
+
+__all__ = ["BACKENDS", "RESULT", "flatten", "run_one", "run_sweep", "write_table"]
+
+BACKENDS = ("local", "ray")
+RESULT = "result.json"
+ATTEMPTS = 2  # a run whose worker died is tried this many times before it is reported
+
+
+def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """The scalar measures of a run's summary, nested keys joined by dots (lists are left out: the
+    run's folder has them)."""
+    out: dict[str, Any] = {}
+    for key, value in summary.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(flatten(value, name + "."))
+        elif value is None or isinstance(value, (bool, int, float, str)):
+            out[name] = value
+    return out
+
+
+_SKIP = ("description", "layout", "goals", "recording", "estimator.")
+
+
+def run_one(run: RunSpec, out: str, record: bool = False) -> dict[str, Any]:
+    """One run into ``out/<run.key>``; its row (the identity, the grid point and the flattened summary,
+    or the error that stopped it), also written as the folder's ``result.json``."""
+    from hair.outputs import prepare_run_dir
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    folder = prepare_run_dir(Path(out) / run.key, "sweep run folder", force=True)
+    keys, params = run.split()
+    row: dict[str, Any] = {"run": run.key, "scenario": run.scenario, "seed": run.seed, **dict(run.point)}
+    start = time.perf_counter()
+    try:
+        result = run_scenario(load_scenario(run.scenario), seed=run.seed, preset=str(keys.get("preset", "hair")),
+                              params=params, out=folder, record=record, human=keys.get("human"),
+                              safety=keys.get("safety"))
+        summary = {k: v for k, v in flatten(result.summary).items() if not k.startswith(_SKIP)}
+        row.update({k: v for k, v in summary.items() if k not in row})
+    except Exception as exc:  # a failed run is a row of the table, not the end of the sweep
+        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    row["run_wall_s"] = round(time.perf_counter() - start, 4)
+    atomic_write_text(folder / RESULT, json.dumps(row, indent=1) + "\n")
+    return row
+
+
+def _done(out: Path, run: RunSpec) -> dict[str, Any] | None:
+    row = _result(out, run)
+    return row if row is not None and row.get("status") == "ok" else None
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, backend: str = "local", jobs: int = 1, address: str | None = None,
+              progress: bool = False) -> list[dict[str, Any]]:
+    """Run what of ``spec`` is not done yet in ``out``; write ``out/results.parquet`` and ``results.csv``
+    (every run's row, in the spec's order) and return the rows. Ctrl-C writes the table of what finished,
+    then is re-raised."""
+    if backend not in BACKENDS:
+        raise InvalidInputError(f"backend must be one of {list(BACKENDS)}, got {backend!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InvalidInputError(f"jobs must be an integer >= 1, got {jobs!r}")
+    out = Path(out)
+    runs = spec.runs()
+    rows: dict[str, dict[str, Any]] = {}
+    for run in runs:
+        done = _done(out, run)
+        if done is not None:
+            rows[run.key] = done
+    todo = [run for run in runs if run.key not in rows]
+    bar = _bar(len(runs), len(rows), progress)
+    try:
+        if todo:
+            execute = _ray if backend == "ray" else _local
+            execute(todo, str(out), spec.record, jobs, address, lambda row: (rows.__setitem__(row["run"], row), bar(row)))
+    finally:
+        bar(None)
+        ordered = [rows[run.key] for run in runs if run.key in rows]
+        if ordered:
+            write_table(ordered, out)
+    return ordered
+
+
+def _bar(total: int, done: int, show: bool) -> Callable[[dict[str, Any] | None], None]:
+    """A progress bar (tqdm) with runs done, failed and the time left; ``None`` closes it."""
+    if not show:
+        return lambda row: None
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, initial=done, unit="run", file=sys.stderr, dynamic_ncols=True)
+    failed = [0]
+
+    def update(row: dict[str, Any] | None) -> None:
+        if row is None:
+            bar.close()
+            return
+        failed[0] += row.get("status") != "ok"
+        bar.set_postfix(failed=failed[0], refresh=False)
+        bar.update(1)
+
+    return update
+
+
+def _local(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: str | None,
+           report: Callable[[dict[str, Any]], None]) -> None:
+    """Up to ``jobs`` runs at a time, each in a process of its own forked from this one (the imports are
+    done once, here; memory stays flat, since every run's process exits). A process that dies without
+    its ``result.json`` (killed, out of memory) is tried again, and reported as failed after
+    :data:`ATTEMPTS` tries; the others are not disturbed."""
+    if address is not None:
+        raise InvalidInputError("--address is for --backend ray")
+    import hair.runner  # noqa: F401  (imported before forking: every run's process starts warm)
+
+    context = multiprocessing.get_context("fork" if sys.platform != "darwin" else "spawn")
+    queue = [(run, 1) for run in todo]
+    running: dict[Any, tuple[RunSpec, int, Any]] = {}
+    try:
+        while queue or running:
+            while queue and len(running) < jobs:
+                run, attempt = queue.pop(0)
+                proc = context.Process(target=_child, args=(run, out, record), daemon=True)
+                proc.start()
+                running[proc.sentinel] = (run, attempt, proc)
+            for sentinel in multiprocessing.connection.wait(list(running)):
+                run, attempt, proc = running.pop(sentinel)
+                proc.join()
+                row = _result(Path(out), run)
+                if row is not None:
+                    report(row)
+                elif attempt < ATTEMPTS:
+                    queue.append((run, attempt + 1))
+                else:
+                    report(_died(run, f"its worker process died (exit {proc.exitcode}) in {attempt} tries"))
+    except KeyboardInterrupt:
+        for _run, _attempt, proc in running.values():
+            proc.terminate()
+        for _run, _attempt, proc in running.values():
+            proc.join(5)
+        raise
+
+
+def _child(run: RunSpec, out: str, record: bool) -> None:
+    from hair.bench.quality import _quiet_worker
+
+    _quiet_worker()
+    run_one(run, out, record)
+
+
+def _result(out: Path, run: RunSpec) -> dict[str, Any] | None:
+    try:
+        row = json.loads((out / run.key / RESULT).read_text())
+    except (OSError, ValueError):
+        return None
+    return row if row.get("run") == run.key else None
+
+
+def _died(run: RunSpec, why: str) -> dict[str, Any]:
+    return {"run": run.key, "scenario": run.scenario, "seed": run.seed, **dict(run.point),
+            "status": "failed", "error": why}
+
+
+def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: str | None,
+         report: Callable[[dict[str, Any]], None]) -> None:
+    """Ray tasks, one per run, on the cluster at ``address`` (None: a local Ray with ``jobs`` CPUs).
+    Ray retries a task whose worker died; a task that still fails is a failed row."""
+    try:
+        import ray
+    except ImportError:
+        raise InvalidInputError("--backend ray needs Ray: pip install -e '.[scale]'") from None
+    started = not ray.is_initialized()
+    if started:
+        try:
+            ray.init(address=address, num_cpus=None if address else jobs, include_dashboard=False,
+                     log_to_driver=False, configure_logging=False)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise InvalidInputError(f"cannot reach Ray at {address or 'a local Ray'}: {exc}") from None
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=ATTEMPTS - 1)(run_one)
+        refs = {remote.remote(run, out, record): run for run in todo}
+        waiting = list(refs)
+        while waiting:
+            ready, waiting = ray.wait(waiting, num_returns=1)
+            for ref in ready:
+                try:
+                    report(ray.get(ref))
+                except ray.exceptions.RayError as exc:
+                    report(_died(refs[ref], f"{type(exc).__name__}: {str(exc).splitlines()[0]}"))
+    except KeyboardInterrupt:
+        for ref in refs:
+            ray.cancel(ref, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def write_table(rows: Sequence[dict[str, Any]], out: str | Path) -> tuple[Path, Path]:
+    """``results.parquet`` and ``results.csv`` in ``out``, both written atomically; the columns are every
+    row's keys in first-seen order (a failed run leaves the measures empty)."""
+    import csv
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = Path(out)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
+    parquet, text = out / "results.parquet", out / "results.csv"
+    try:
+        with atomic_open(parquet, "wb") as fh:
+            pq.write_table(table, fh)
+        with atomic_open(text, newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(rows)
+    except pa.ArrowInvalid as exc:
+        raise HairError(f"cannot write the results table: {exc}") from exc
+    return parquet, text
