@@ -62,7 +62,7 @@ def run_one(run: RunSpec, out: str, record: bool = False) -> dict[str, Any]:
                               safety=keys.get("safety"))
         summary = {k: v for k, v in flatten(result.summary).items() if not k.startswith(_SKIP)}
         row.update({k: v for k, v in summary.items() if k not in row})
-    except Exception as exc:  # a failed run is a row of the table, not the end of the sweep
+    except Exception as exc:  # noqa: BLE001  (a failed run is a row of the table, not the end of the sweep)
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row["run_wall_s"] = round(time.perf_counter() - start, 4)
     atomic_write_text(folder / RESULT, json.dumps(row, indent=1) + "\n")
@@ -190,6 +190,8 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
         import ray
     except ImportError:
         raise InvalidInputError("--backend ray needs Ray: pip install -e '.[scale]'") from None
+    if address is not None and address != "auto":
+        _probe(address)
     started = not ray.is_initialized()
     if started:
         try:
@@ -215,6 +217,18 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
     finally:
         if started:
             ray.shutdown()
+
+
+def _probe(address: str) -> None:
+    """Fail at once on a Ray address nothing listens on (Ray itself retries for minutes)."""
+    import socket
+
+    host, _, port = address.removeprefix("ray://").rpartition(":")
+    try:
+        with socket.create_connection((host or "127.0.0.1", int(port)), timeout=3):
+            pass
+    except (OSError, ValueError) as exc:
+        raise InvalidInputError(f"cannot reach Ray at {address}: {exc}") from None
 
 
 def write_table(rows: Sequence[dict[str, Any]], out: str | Path) -> tuple[Path, Path]:

@@ -17,7 +17,7 @@ from hair.outputs import atomic_open
 __all__ = ["MEASURES", "plot_panels", "plot_study", "study_table"]
 
 MEASURES = (("time_in_state_s.unknown", "time in unknown [s]"), ("leading_goal_switches", "leading-goal switches"),
-            ("metrics.median_lock_fraction", "lock fraction (median over reaches)"))
+            ("metrics.median_lock_fraction", "lock fraction (reach before the lock, median)"))
 
 
 def _values(rows: Sequence[dict[str, Any]], param: str) -> list[Any]:
