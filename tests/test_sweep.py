@@ -1,8 +1,8 @@
 """hair sweep: specs and their errors, a small grid on the process pool (and on Ray where it is
 installed), resuming, failed runs and dead workers in the table, the parameter-study figures."""
 
+import importlib.util
 import json
-import os
 import textwrap
 
 import pyarrow.parquet as pq
@@ -159,8 +159,8 @@ def test_the_study_figures_are_made_from_the_table(swept, tmp_path):
         plot_study(rows, "beta", tmp_path / "none.png")
 
 
-@pytest.mark.skipif(os.environ.get("HAIR_TEST_RAY") != "1" and not __import__("importlib").util.find_spec("ray"),
-                    reason="Ray is not installed (pip install -e '.[scale]')")
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None,
+                    reason="Ray is an optional extra, not installed here (pip install -e '.[scale]')")
 def test_ray_gives_the_same_table_row_for_row(swept, tmp_path):
     _out, rows = swept
     again = run_sweep(_spec(), tmp_path, backend="ray", jobs=2)

@@ -265,7 +265,7 @@ class SafetyLayer:
         self._stopper = StopPredictor(self.stop_limits)
         self._lever = self._levers()
         self._seen: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}  # side -> (t, points, radii) last seen
-        self._lefts = {len(self.hands): np.array([s == "left" for s in self.hands], dtype=np.bool_)}
+        self._all_lefts = np.array([s == "left" for s in self.hands], dtype=np.bool_)  # per guarded hand
         self._cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         self.scale = 1.0
         self.stopped = False
@@ -312,7 +312,7 @@ class SafetyLayer:
             kps[k] = kp
         if head.shape != (3,) or forward.shape != (3,):
             raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
-        pts, rad, part, finite = _body(head, forward, kps, self._lefts[len(seen)] if len(seen) == len(self.hands)
+        pts, rad, part, finite = _body(head, forward, kps, self._all_lefts if len(seen) == len(self.hands)
                                        else np.array([s == "left" for s in seen], dtype=np.bool_))
         if not finite:
             bad = "the HMD pose" if not np.isfinite([*head, *forward]).all() else \

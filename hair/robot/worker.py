@@ -24,7 +24,6 @@ __all__ = [
     "PARTS",
     "UPPER_ARM_M",
     "BodyPoints",
-    "body_points",
     "elbow",
     "shoulder",
 ]
@@ -140,16 +139,3 @@ class BodyPoints(NamedTuple):
     points: np.ndarray  # (n, 3)
     radius: np.ndarray  # (n,)
     part: np.ndarray  # (n,) int
-
-
-def body_points(head: np.ndarray, forward: np.ndarray, hands: dict[str, np.ndarray]) -> BodyPoints:
-    """The guarded points of a worker whose HMD is at ``head`` looking along ``forward``, with the
-    tracked ``hands`` (side -> 21 keypoints, world frame): the head's centre (radius
-    :data:`HEAD_RADIUS_M`), then each hand's 21 keypoints (radius 0) and points along its forearm from
-    the wrist to the inferred elbow (spheres that together hold a capsule of radius
-    :data:`FOREARM_RADIUS_M`)."""
-    sides = list(hands)
-    kps = np.array([np.asarray(hands[s], float) for s in sides]).reshape(len(sides), 21, 3)
-    pts, rad, part, _finite = _body(np.asarray(head, float), np.asarray(forward, float), kps,
-                                    np.array([s == "left" for s in sides], dtype=np.bool_))
-    return BodyPoints(pts, rad, part)
