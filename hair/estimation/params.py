@@ -10,14 +10,18 @@ turning away from every goal does within a fraction of a second.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import tomllib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal
 
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation.hmm import Transition
 
-__all__ = ["PRESETS", "Decoder", "EstimatorParams", "resolve_params"]
+__all__ = ["PRESETS", "PRESET_SUFFIXES", "Decoder", "EstimatorParams", "load_preset_file", "preset_parts", "preset_text",
+           "resolve_params"]
 
 Decoder = Literal["viterbi", "forward"]
 
@@ -283,11 +287,77 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     return raw
 
 
+PRESET_SUFFIXES = (".toml", ".json")
+"""A preset that names a file with one of these endings is read from it (:func:`load_preset_file`)."""
+
+
+def preset_text(base: str, params: dict[str, Any], comment: str = "") -> str:
+    """A preset file (TOML) of ``base`` with ``params`` changed, as ``hair tune`` writes it and
+    ``--preset FILE`` reads it; ``comment`` lines go on top."""
+    if base not in PRESETS:
+        raise UnknownNameError(f"unknown base preset {base!r}; presets: {sorted(PRESETS)}")
+    lines = [f"# {line}" for line in comment.splitlines()]
+    lines += [f'base = "{base}"', "", "[params]"]
+    for name, value in params.items():
+        if value is None:
+            value = "none"  # TOML has no null; the commitment thresholds read "none" as off
+        lines.append(f"{name} = {json.dumps(value)}")
+    return "\n".join(lines) + "\n"
+
+
+def preset_parts(preset: str) -> tuple[str, dict[str, Any]]:
+    """A preset as (named base preset, parameters it changes): ``(name, {})`` for a name of
+    :data:`PRESETS`, the file's ``base`` and ``params`` for a preset file (:func:`load_preset_file`)."""
+    if not _is_file_preset(preset):
+        if preset not in PRESETS:
+            raise UnknownNameError(f"unknown preset {preset!r}; presets: {sorted(PRESETS)} or a preset file "
+                                   f"({', '.join(PRESET_SUFFIXES)})")
+        return preset, {}
+    path = Path(preset)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as exc:
+        raise InvalidInputError(f"preset file {path}: cannot read it ({exc.strerror or exc})") from None
+    try:
+        data = json.loads(text) if path.suffix.lower() == ".json" else tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise InvalidInputError(f"preset file {path}: not valid {path.suffix[1:].upper()}: {exc}") from None
+    if not isinstance(data, dict):
+        raise InvalidInputError(f"preset file {path}: expected a table with base and params, got {type(data).__name__}")
+    extra = sorted(set(data) - {"base", "params"})
+    if extra:
+        raise InvalidInputError(f"preset file {path}: unknown key(s) {extra}; a preset file has base and params")
+    base, params = data.get("base", "hair"), data.get("params", {})
+    if not isinstance(params, dict):
+        raise InvalidInputError(f"preset file {path}: params must be a table, got {params!r}")
+    if not isinstance(base, str) or base not in PRESETS:
+        raise UnknownNameError(f"preset file {path}: unknown base preset {base!r}; presets: {sorted(PRESETS)}")
+    return base, params
+
+
+def load_preset_file(path: str | Path) -> EstimatorParams:
+    """The parameters a preset file gives: ``base`` (a named preset, default ``hair``) with the table
+    ``params`` applied, in TOML (as ``hair tune`` writes) or JSON (``{"base": ..., "params": {...}}``).
+
+    Raises:
+        InvalidInputError: The file is missing, not TOML/JSON, or a value is invalid (naming the file).
+        UnknownNameError: An unknown base preset or parameter (naming the file).
+    """
+    base, params = preset_parts(str(path))
+    try:
+        return resolve_params(base, **params)
+    except (InvalidInputError, UnknownNameError) as exc:
+        raise type(exc)(f"preset file {path}: {exc}") from None
+
+
+def _is_file_preset(preset: str) -> bool:
+    return isinstance(preset, str) and preset.lower().endswith(PRESET_SUFFIXES)
+
+
 def resolve_params(preset: str = "hair", **overrides: Any) -> EstimatorParams:
-    """The preset's parameters with ``overrides`` applied; strings are converted (for the CLI)."""
-    if preset not in PRESETS:
-        raise UnknownNameError(f"unknown preset {preset!r}; presets: {sorted(PRESETS)}")
-    base = PRESETS[preset]
+    """The preset's parameters with ``overrides`` applied; strings are converted (for the CLI).
+    ``preset`` is a name of :data:`PRESETS` or a preset file (``.toml``/``.json``, :func:`load_preset_file`)."""
+    base = load_preset_file(preset) if _is_file_preset(preset) else PRESETS[preset_parts(preset)[0]]
     valid = EstimatorParams.field_names()
     unknown = sorted(set(overrides) - set(valid))
     if unknown:
