@@ -102,14 +102,26 @@ def test_workers_share_one_study_and_draw_apart(tmp_path):
 
 def test_sessions_are_sources_and_the_held_out_part_is_scored_apart(tmp_path, session):
     spec = _spec(tmp_path, suite=False, sessions=((str(session),), (str(session), str(session))),
-                 held_out=((str(session),),), trials=True)
+                 held_out=((str(session),),), reaches="both")
     tune_sources = sources(spec, "tune")
     assert list(tune_sources) == [f"sessions {session}", f"trials {session}", f"sessions {session} (+1)",
                                   f"trials {session} (+1)"]
     assert len(tune_sources[f"sessions {session}"]) == 3 and len(tune_sources[f"sessions {session} (+1)"]) == 6
     assert list(sources(spec, "held-out")) == [f"sessions {session}", f"trials {session}"]
+    assert list(sources(_spec(tmp_path, suite=False, sessions=((str(session),),), reaches="trials"), "tune")) == [
+        f"trials {session}"]
     with pytest.raises(InvalidInputError, match="no tuning data"):
         _spec(tmp_path, suite=False)
+    with pytest.raises(InvalidInputError, match="reaches must be one of"):
+        _spec(tmp_path, reaches="some")
+
+
+def test_the_score_forgives_wrong_commits_up_to_the_allowed_share(tmp_path):
+    row = {"final_accuracy": 0.9, "median_lock_fraction": 0.5, "wrong_commits": 0.05}
+    assert _spec(tmp_path, wrong_allowed=0.03).score(row) == pytest.approx(0.4 - 10 * 0.02)
+    assert _spec(tmp_path, wrong_allowed=0.0).score(row) == pytest.approx(0.4 - 10 * 0.05)
+    nothing = {"final_accuracy": 0.0, "median_lock_fraction": 1.0, "wrong_commits": 0.0}
+    assert _spec(tmp_path).score(row) > _spec(tmp_path).score(nothing)
 
 
 def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, capsys):

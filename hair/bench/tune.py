@@ -1,9 +1,13 @@
 """``hair tune``: the estimator's parameters searched with Optuna on the quality benchmark's score.
 
-The objective is :func:`hair.bench.quality.score` (final accuracy - median lock fraction - w x wrong
-commits) of the ``hair``-family estimator with the trial's parameters, averaged over the tuning sources:
-the reach suite's tuning half and any recorded sessions given (each folder of sessions its own source,
-and, with ``trials``, its reaches cut out as trials as well). The study lives in a storage (an SQLite file
+The objective is the quality benchmark's score (:func:`hair.bench.quality.score`: final accuracy - median
+lock fraction - w x wrong commits) of the base preset with the trial's parameters, averaged over the
+tuning sources (the reach suite's tuning half, each group of recorded sessions given, whole or with each
+reach cut out as a trial), with one change: wrong commits up to ``wrong_allowed`` (default 0.03, the
+target of docs/real_motion.md) cost nothing. With the plain score a search on real recordings learns
+never to commit: an estimator that names nothing scores -1 (accuracy 0, lock 1, no wrong commit), above
+any that is wrong on more than a tenth of the reaches, which a goal-to-goal recording forces (its reaches
+start on the goal the hand leaves). The study lives in a storage (an SQLite file
 or any Optuna RDB URL), so a search resumes where it stopped, and several processes (``workers``) or Ray
 tasks share it. The first trial of a new study is the base preset itself, so the best is never worse
 than the base on the tuning data. The held-out sources (the suite's held-out half, ``held_out`` sessions)
@@ -37,6 +41,8 @@ docs/real_motion.md tuned by hand)."""
 
 _PROBABILITIES = {"commit", "commit_no_gaze", "commit_fixation", "commit_heading", "near_ratio", "alpha", "beta",
                   "gamma", "delta", "phi_threshold"}
+REACHES = ("whole", "trials", "both")
+"""How recorded sessions are scored: whole, each reach as a trial (:func:`hair.bench.sessions.trials`), or both."""
 _SPREAD = 3.0
 """Without a range, a parameter is searched from its base value / 3 to x 3 (log-uniform)."""
 
@@ -108,7 +114,9 @@ class TuneSpec:
     ``storage``: an SQLite file or an Optuna RDB URL; ``sessions`` and ``held_out``: groups of session
     folders (each group one source, a folder of sessions standing for those in it);
     ``suite``: whether the reach suite (``n`` reaches of seed ``suite_seed``, worker ``human``) is a
-    source; ``trials``: the sessions' reaches that set off away from the goals also as trials."""
+    source; ``reaches``: the sessions scored ``whole``, as ``trials`` (each reach that sets off away from
+    the goals cut out on its own) or ``both``; ``wrong_allowed``: the share of wrong commits the score
+    forgives."""
 
     storage: str
     study: str
@@ -120,8 +128,9 @@ class TuneSpec:
     n: int = 1200
     suite_seed: int = 0
     human: str = "measured"
-    trials: bool = False
+    reaches: str = "whole"
     wrong_weight: float = WRONG_WEIGHT
+    wrong_allowed: float = 0.03
     seed: int = 0
     jobs: int = 1
 
@@ -130,7 +139,16 @@ class TuneSpec:
             raise InvalidInputError("tune: no parameter to search (give --params)")
         if not self.suite and not self.sessions:
             raise InvalidInputError("tune: no tuning data (the suite is off and no --sessions given)")
+        if self.reaches not in REACHES:
+            raise InvalidInputError(f"reaches must be one of {list(REACHES)}, got {self.reaches!r}")
+        if not (isinstance(self.wrong_allowed, (int, float)) and 0 <= self.wrong_allowed <= 1):
+            raise InvalidInputError(f"wrong_allowed must be a share in [0, 1], got {self.wrong_allowed!r}")
         resolve_params(self.base)  # a valid base preset, or the error naming it
+
+    def score(self, row: dict[str, Any]) -> float:
+        """The objective of one source's summary row: the quality score, wrong commits up to
+        ``wrong_allowed`` free."""
+        return score({**row, "wrong_commits": max(0.0, row["wrong_commits"] - self.wrong_allowed)}, self.wrong_weight)
 
 
 def storage_url(storage: str | Path) -> str:
@@ -147,11 +165,11 @@ def sources(spec: TuneSpec, part: str) -> dict[str, list[Reach]]:
     for group in spec.sessions if part == "tune" else spec.held_out:
         name = group[0] + (f" (+{len(group) - 1})" if len(group) > 1 else "")
         reaches = load_sessions(session_folders(list(group)))
-        out[f"sessions {name}"] = reaches
-        if spec.trials:
-            away = starts_away(reaches)
-            if away:
-                out[f"trials {name}"] = trials(away)
+        if spec.reaches in ("whole", "both"):
+            out[f"sessions {name}"] = reaches
+        away = starts_away(reaches) if spec.reaches in ("trials", "both") else []
+        if away:
+            out[f"trials {name}"] = trials(away)
     return out
 
 
@@ -164,7 +182,7 @@ def objective(spec: TuneSpec, data: dict[str, list[Reach]], params: dict[str, An
     for name, reaches in data.items():
         row = summarise(evaluate(reaches, [entry], jobs=spec.jobs))[0]
         parts[name] = (row["final_accuracy"], row["median_lock_fraction"], row["wrong_commits"])
-    total = sum(score({"final_accuracy": a, "median_lock_fraction": lk, "wrong_commits": w}, spec.wrong_weight)
+    total = sum(spec.score({"final_accuracy": a, "median_lock_fraction": lk, "wrong_commits": w})
                 for a, lk, w in parts.values()) / len(parts)
     return total, parts
 
@@ -295,7 +313,7 @@ def held_out_report(spec: TuneSpec, params: dict[str, Any]) -> list[dict[str, An
             row = summarise(evaluate(reaches, [Entry(which, preset=spec.base, params=p)], jobs=spec.jobs))[0]
             rows.append({"source": name, "estimator": f"{spec.base} ({which})", "reaches": row["reaches"],
                          "final_accuracy": row["final_accuracy"], "median_lock_fraction": row["median_lock_fraction"],
-                         "wrong_commits": row["wrong_commits"], "score": score(row, spec.wrong_weight)})
+                         "wrong_commits": row["wrong_commits"], "score": spec.score(row)})
     return rows
 
 
@@ -308,7 +326,8 @@ def write_preset(path: str | Path, spec: TuneSpec, study) -> Path:
     base, changed = preset_parts(spec.base)  # a preset file as base: its own changes stay
     comment = (f"hair tune: the best of {len(study.trials)} trial(s) of study {spec.study!r} ({spec.storage}),\n"
                f"trial {best.number}, score {best.value:.4f} on the tuning data (mean over its sources of final\n"
-               f"accuracy - median lock fraction - {spec.wrong_weight:g} x wrong commits). Load with --preset {Path(path).name}")
+               f"accuracy - median lock fraction - {spec.wrong_weight:g} x wrong commits over {spec.wrong_allowed:g}).\n"
+               f"Load with --preset {Path(path).name}")
     return atomic_write_text(path, preset_text(base, {**changed, **best.params}, comment))
 
 

@@ -32,7 +32,8 @@ def cmd_tune(args: argparse.Namespace) -> int:
     spec = TuneSpec(storage=args.storage, study=study, ranges=tuple(ranges), base=args.base,
                     sessions=tuple(map(tuple, args.sessions or ())),
                     held_out=tuple(map(tuple, args.held_out or ())), suite=not args.no_suite,
-                    n=args.n, human=args.human, trials=args.trials, wrong_weight=WRONG_WEIGHT if args.wrong_weight is None else args.wrong_weight, seed=args.seed,
+                    n=args.n, human=args.human, reaches=args.reaches,
+                    wrong_allowed=args.wrong_allowed, wrong_weight=WRONG_WEIGHT if args.wrong_weight is None else args.wrong_weight, seed=args.seed,
                     jobs=args.jobs)
     print(f"tune {args.base}: {', '.join(r.name for r in ranges)}; {args.n_trials} trial(s) over {args.workers} "
           f"worker(s) ({args.backend}); study {study!r} in {args.storage}", file=sys.stderr)
@@ -81,13 +82,16 @@ def add_parser(sub) -> None:
                            "repeat the flag for several sources")
     tune.add_argument("--held-out", action="append", nargs="+", metavar="DIR",
                       help="recorded sessions held out, scored at the end only (as --sessions)")
-    tune.add_argument("--trial-reaches", dest="trials", action="store_true",
-                      help="also score the sessions' reaches that set off away from the goals, each as its own trial")
+    tune.add_argument("--reaches", choices=("whole", "trials", "both"), default="whole",
+                      help="score the sessions whole (default), as trials (each reach that sets off away from the "
+                           "goals cut out on its own: for goal-to-goal recordings) or both")
     tune.add_argument("--no-suite", action="store_true", help="leave the reach suite out (tune on sessions alone)")
     tune.add_argument("--n", type=int, default=1200, help="reaches of the suite, both halves (default 1200)")
     tune.add_argument("--human", choices=sorted(HUMANS), default="measured", help="the suite's worker (default measured)")
     tune.add_argument("--wrong-weight", type=float, default=None,
                       help="lock-fraction points one wrong commit costs in the score (default the benchmark's)")
+    tune.add_argument("--wrong-allowed", type=float, default=0.03,
+                      help="the share of wrong commits the score forgives (default 0.03; 0: the benchmark's score)")
     tune.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0)")
     tune.add_argument("--workers", type=int, default=1, help="processes (or Ray tasks) sharing the study (default 1)")
     tune.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
