@@ -118,20 +118,26 @@ class Coworker:
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
     def decide(self, t: float, estimate: Estimate, action: Action | None = None,
-               left_action: Action | None = None, hands: Sequence[np.ndarray | None] = ()) -> list:
+               left_action: Action | None = None, hands: Sequence[np.ndarray | None] = (),
+               command=None) -> list:
         """One HMD tick of the supervisor; returns the events it raised. With ``action``, the worker's
         stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
         ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode). With
         ``left_action`` too (both hands tracked), either hand's gesture counts (:func:`either_hand`).
         ``hands``: the hand points the HMD measured (None while lost); a goal a hand is within
         ``conflict_radius_m`` of is occupied (``avoid_hands``), and ``yield`` keeps away from it as from
-        the estimated goal (a hand resting on a part while the gaze or the other hand moves on)."""
+        the estimated goal (a hand resting on a part while the gaze or the other hand moves on).
+        ``command`` (a :class:`hair.loop.Command`): a policy chooses instead of the behaviour; the stop
+        gesture still stops the arm."""
         if action is not None and left_action is not None:
             action = either_hand(action, left_action)
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
-        self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands, estimate))
+        if command is None:
+            self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands, estimate))
+        else:
+            self.supervisor.command(t, None if command.hold else command.goal, command.velocity, 1.0 / self.rate_hz)
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
 

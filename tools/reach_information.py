@@ -60,16 +60,18 @@ def picks(reach: Reach) -> dict[str, list[bool]] | None:
     goals = np.array([g.position for g in reach.goals], dtype=float)
     truth = [g.id for g in reach.goals].index(reach.truth)
 
+    def nearest(q: np.ndarray) -> int:
+        return int(np.argmin(np.linalg.norm(goals - q, axis=1)))
+
     def aligned(origin: np.ndarray, direction: np.ndarray) -> int:
         to = goals - origin
         return int(np.argmax(to @ direction / (np.linalg.norm(to, axis=1) * np.linalg.norm(direction) + 1e-12)))
 
     out: dict[str, list[bool]] = {c: [] for c in CUES}
     for f in FRACTIONS:
-        k = reach.start + int(round(f * (end - 1 - reach.start)))
+        k = reach.start + round(f * (end - 1 - reach.start))
         j = int(np.searchsorted(t, t[k] - VELOCITY_S))
         v = (p[k] - p[j]) / max(t[k] - t[j], 1e-6)
-        nearest = lambda q: int(np.argmin(np.linalg.norm(goals - q, axis=1)))  # noqa: E731
         got = {"nearest": nearest(p[k]), "direction": aligned(p[k], v), "ahead 0.2 s": nearest(p[k] + 0.2 * v),
                "ahead 0.4 s": nearest(p[k] + 0.4 * v), "from start": aligned(p[reach.start], p[k] - p[reach.start])}
         for cue, g in got.items():

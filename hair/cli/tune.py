@@ -12,6 +12,7 @@ from hair.human_model import HUMANS
 
 
 def cmd_tune(args: argparse.Namespace) -> int:
+    from hair.bench.quality import WRONG_WEIGHT
     from hair.bench.tune import (
         DEFAULT_PARAMS,
         TuneSpec,
@@ -22,7 +23,6 @@ def cmd_tune(args: argparse.Namespace) -> int:
         tune,
         write_preset,
     )
-    from hair.bench.quality import WRONG_WEIGHT
     from hair.estimation import resolve_params
 
     storage_path_check(args.storage)

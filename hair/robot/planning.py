@@ -6,6 +6,7 @@ without a jump in acceleration. Ruckig's error results become :class:`PlanningEr
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -22,7 +23,8 @@ from ruckig import (
 from hair.errors import HairError, InvalidInputError
 from hair.robot.ur5 import ARM_JOINTS
 
-__all__ = ["JointLimits", "JointState", "JointTrajectory", "PlanningError", "StopPredictor", "plan_move", "plan_stop"]
+__all__ = ["JointLimits", "JointState", "JointTrajectory", "PlanningError", "StopPredictor", "plan_move", "plan_stop",
+           "plan_velocity"]
 
 DOF = len(ARM_JOINTS)
 
@@ -163,3 +165,23 @@ def plan_stop(start: JointState, limits: JointLimits) -> JointTrajectory:
     inp.target_velocity = [0.0] * DOF
     inp.target_acceleration = [0.0] * DOF
     return _calculate(inp, "stop")
+
+
+def plan_velocity(start: JointState, target_dq, limits: JointLimits, duration: float) -> JointTrajectory:
+    """Jerk-limited change from ``start`` to the joint velocities ``target_dq`` (shape (6,), within the
+    velocity limits), taking at least ``duration`` [s]: a velocity command held for one control period
+    (Ruckig's velocity interface, its minimum duration)."""
+    target = np.asarray(target_dq, float)
+    if target.shape != (DOF,) or not np.all(np.isfinite(target)):
+        raise InvalidInputError(f"target_dq must be {DOF} finite joint velocities, got {target_dq!r}")
+    if np.any(np.abs(target) > limits.velocity + 1e-9):
+        raise InvalidInputError(f"target_dq {target.round(4).tolist()} exceeds the velocity limits "
+                                f"{limits.velocity.round(4).tolist()} rad/s")
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise InvalidInputError(f"duration must be a time > 0 [s], got {duration!r}")
+    inp = _input(start, limits)
+    inp.control_interface = ControlInterface.Velocity
+    inp.target_velocity = target.tolist()
+    inp.target_acceleration = [0.0] * DOF
+    inp.minimum_duration = float(duration)
+    return _calculate(inp, "velocity")

@@ -21,8 +21,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hair.errors import InvalidInputError
-from hair.robot.planning import JointLimits, plan_move, plan_stop
+from hair.errors import InvalidInputError, UnknownNameError
+from hair.robot.planning import JointLimits, plan_move, plan_stop, plan_velocity
 from hair.robot.safety import SafetyConfig
 from hair.robot.schedule import ArmSchedule, Hold
 from hair.types import Estimate
@@ -243,6 +243,34 @@ class Supervisor:
                 self.schedule.schedule(t0, plan_move(self.schedule.state(t0), trajectory.final.q, self.limits()))
             else:
                 self.schedule.schedule(t0, trajectory)
+
+    # -- a policy's commands (hair.env) ------------------------------------------------------------
+    def command(self, t: float, goal: str | None = None, velocity: np.ndarray | None = None,
+                period: float | None = None) -> None:
+        """A policy's turn instead of the behaviour's: go to ``goal`` (after the preview; nothing changes
+        while the arm already heads for it or dwells at it), or hold (``goal`` None: carry on, no new
+        goal), or drive at joint ``velocity`` [rad/s] for ``period`` [s] (slowed by the safety layer's
+        :attr:`speed`). While anyone holds the arm stopped, commands wait: the safety layer and the stop
+        gesture are never overridden. A move that ends is ``reached``, as under the behaviours."""
+        if self.mode == "moving" and t >= self.schedule.end_time():
+            self.mode = "dwelling"
+            self._event(t, "reached", self.goal)
+        if self._stops:
+            return
+        if velocity is not None:
+            if period is None:
+                raise InvalidInputError("a velocity command needs the period it is held for")
+            traj = plan_velocity(self.schedule.state(t), np.asarray(velocity, float) * self.speed, self.limits(), period)
+            self.schedule.schedule(t, traj)
+            self.goal, self.mode = None, "velocity"
+            return
+        if goal is None:
+            return
+        if goal not in self.goal_q:
+            raise UnknownNameError(f"commanded goal {goal!r} is not one of {self._ids}")
+        if goal == self.goal and self.mode in ("moving", "dwelling"):
+            return
+        self._move_to(t, goal, self.config.preview_s)
 
     # -- the behaviour ---------------------------------------------------------------------------
     def tick(self, t: float, estimate: Estimate, pointed: str | None = None, occupied: Iterable[str] = ()) -> None:
