@@ -99,8 +99,9 @@ def run_scenario(
     """
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
+    options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)  # bad options: nothing written
     try:
-        loop = ClosedLoop(scenario, LoopOptions(seed, preset, dict(params or {}), human, safety, survey))
+        loop = ClosedLoop(scenario, options)
     except (Exception, KeyboardInterrupt) as exc:
         if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
             Path(out).mkdir(parents=True, exist_ok=True)

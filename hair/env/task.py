@@ -135,6 +135,7 @@ class HairTask(control.Task):
         if self.recorder is not None:
             self.recorder.start(self.loop, self.episodes - 1)
         self._events: list = []
+        self._judged = self._violations = 0
         self._counts = self._tally()
         self._reached_now = 0
         self._at_goal: set[str] = set()
@@ -219,10 +220,12 @@ class HairTask(control.Task):
 
     # -- reward and termination ------------------------------------------------------------------
     def _tally(self) -> tuple[int, int, int]:
-        """Conflicts, contact samples and violation samples so far."""
+        """Conflicts, contact samples and violation samples so far (the judge's new verdicts counted once)."""
         cw = self.loop.coworker
-        violations = sum(1 for _t, _d, m, unguarded in cw.safety_truth if unguarded and m < 0)
-        return len(cw.conflicts), len(cw.contact_samples), violations
+        truth = cw.safety_truth
+        self._violations += sum(1 for _t, _d, m, unguarded in truth[self._judged:] if unguarded and m < 0)
+        self._judged = len(truth)
+        return len(cw.conflicts), len(cw.contact_samples), self._violations
 
     def get_reward(self, physics: WorkcellPhysics) -> float:
         counts = self._tally()
