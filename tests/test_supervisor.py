@@ -120,3 +120,44 @@ def test_a_seed_gives_the_same_goal_order_and_bad_input_is_refused():
         Supervisor(RobotConfig(), {}, ArmSchedule(JointState(HOME, np.zeros(6), np.zeros(6))), np.random.default_rng(0))
     with pytest.raises(InvalidInputError, match="behaviour must be one of"):
         RobotConfig(behaviour="dance")
+
+
+def test_assist_ignores_a_worker_goal_the_arm_does_not_work_at():
+    labels = (*GOALS, "d")
+    sup = Supervisor(RobotConfig(behaviour="assist"), GOAL_Q, ArmSchedule(JointState.at_rest(HOME)),
+                     np.random.default_rng(0))
+    t = 0.0
+    for _ in range(30):  # the worker heads for "d", a goal beside the arm's three
+        probs = np.zeros(len(labels) + 2)
+        probs[3] = 1.0
+        sup.tick(t, Estimate(t, probs, labels, "d", True, np.full(len(labels), 0.5), 1.0))
+        t += DT
+    assert sup.goal is None and sup.mode == "idle" and not sup.events
+
+
+def test_a_policys_commands_move_hold_and_drive_the_arm_but_wait_while_stopped():
+    sup = _supervisor()
+    sup.command(0.0, "b")
+    assert _kinds(sup) == [("chosen", "b")] and sup.mode == "moving"
+    sup.command(DT, "b")  # already heading there: nothing new
+    sup.command(2 * DT, None)  # hold: carry on
+    assert len(sup.events) == 1
+    end = sup.schedule.end_time()
+    sup.command(end + DT, None)
+    assert _kinds(sup)[-1] == ("reached", "b") and sup.mode == "dwelling"
+    np.testing.assert_allclose(sup.schedule.state(end + DT).q, GOAL_Q["b"], atol=1e-9)
+    t = end + 2 * DT
+    sup.stop(t, "safety", by="safety")
+    sup.command(t + DT, "c")  # stopped: the command waits
+    assert sup.goal == "b" and _kinds(sup)[-1] == ("stopped", "b")
+    sup.resume(t + 2 * DT, by="safety")
+    v = np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.0])
+    sup.command(t + 3 * DT, velocity=v, period=DT)
+    assert sup.mode == "velocity" and sup.goal is None
+    start, seg = sup.schedule.segment(t + 3 * DT)
+    assert seg.duration >= DT  # jerk-limited: it takes at least the period, here longer
+    np.testing.assert_allclose(sup.schedule.state(start + seg.duration).dq, v, atol=1e-9)
+    with pytest.raises(InvalidInputError, match="exceeds the velocity limits"):
+        sup.command(t + 4 * DT, velocity=v * 100, period=DT)
+    with pytest.raises(Exception, match="not one of"):
+        sup.command(t + 4 * DT, "z")

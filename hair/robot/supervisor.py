@@ -345,6 +345,8 @@ class Supervisor:
             self._choose(t, exclude, cfg.preview_s)
 
     def _assist(self, t: float, human: str | None, pointed: bool = False) -> None:
+        if human is not None and human not in self.goal_q:
+            human = None  # a goal the arm does not work at (RobotConfig.goals): nothing to assist with
         if human is not None and (human != self.goal or self.mode == "holding"):
             self._move_to(t, human, self.config.preview_s, kind="chosen")
             if pointed:
