@@ -25,6 +25,7 @@ from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
+from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.estimation.two_hands import HandSelector, left_view
 from hair.outputs import atomic_open
@@ -209,14 +210,15 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     if jobs == 1 or n < 2 or sys.platform == "darwin" or "fork" not in multiprocessing.get_all_start_methods():
         rows: list[dict[str, Any]] = []
         cache: dict[int, tuple[Sequence, dict]] = {}
-        for a in range(0, n, 20):
-            rows += _evaluate_range(reaches, entries, thresholds, a, min(n, a + 20), cache)
+        chunk = 300 if BATCH else 20  # lockstep batches pay off with many reaches at once
+        for a in range(0, n, chunk):
+            rows += _evaluate_range(reaches, entries, thresholds, a, min(n, a + chunk), cache)
             if progress:
-                _progress(min(n, a + 20), n, start)
+                _progress(min(n, a + chunk), n, start)
         return rows
     global _SHARED
     _SHARED = (reaches, entries, thresholds)  # inherited by the forked workers, not pickled
-    step = max(1, min(20, n // (4 * jobs)))
+    step = max(1, min(300 if BATCH else 20, -(-n // (2 * jobs)) if BATCH else n // (4 * jobs)))
     spans = [(a, min(n, a + step)) for a in range(0, n, step)]
     rows = []
     try:
@@ -251,13 +253,17 @@ def _evaluate_range(reaches: Sequence[Reach], entries: Sequence[Entry], threshol
     ``cache``: per entry, the trace it last ran on and its timeline, kept across calls."""
     rows = []
     last = {} if cache is None else cache
+    batched = _batch_timelines(reaches[first:stop], entries) if BATCH else {}
     for k in range(first, stop):
         reach = reaches[k]
         groups = reach.condition.groups()
         for i, entry in enumerate(entries):
             # Reaches of one recorded session share their trace: each estimator runs over it once.
             if i not in last or last[i][0] is not reach.observations:
-                last[i] = (reach.observations, entry.timeline(reach.goals, reach.observations, thresholds))
+                timeline = batched.get((i, id(reach.observations)))
+                if timeline is None:
+                    timeline = entry.timeline(reach.goals, reach.observations, thresholds)
+                last[i] = (reach.observations, timeline)
             scored = reach.observations[reach.start:reach.end]
             for thr, timeline in last[i][1].items():
                 states = timeline[reach.start:reach.end]
@@ -271,6 +277,30 @@ def _evaluate_range(reaches: Sequence[Reach], entries: Sequence[Entry], threshol
                     **groups,
                 })
     return rows
+
+
+BATCH = True
+"""Run the HMM presets over many reaches at once (:func:`hair.estimation.batch.run_batch`, equal to the
+per-sample path; several times faster for ``hair``). False: each reach on its own, as before."""
+
+
+def _batch_timelines(reaches: Sequence[Reach], entries: Sequence[Entry]) -> dict[tuple[int, int], dict]:
+    """{(entry index, id of a trace): timeline} for every HMM entry over the distinct one-hand traces of
+    ``reaches``, computed in one lockstep batch per entry (two-hand traces are left to the entry)."""
+    traces: dict[int, Reach] = {}
+    for reach in reaches:
+        if id(reach.observations) not in traces and not TwoHandEstimator.wanted(reach.observations):
+            traces[id(reach.observations)] = reach
+    out: dict[tuple[int, int], dict] = {}
+    if not traces:
+        return out
+    for i, entry in enumerate(entries):
+        if entry.preset is None:
+            continue
+        results = run_batch([(r.goals, r.observations) for r in traces.values()], entry.preset, **entry.params)
+        for key, result in zip(traces, results):
+            out[(i, key)] = {None: result.state_names}
+    return out
 
 
 def label(row: dict[str, Any]) -> str:

@@ -1,0 +1,108 @@
+"""The lockstep batch estimator equals the per-sample path, trace for trace, for every preset."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from hair.bench import quality
+from hair.bench.reaches import make_suite
+from hair.errors import InvalidInputError
+from hair.estimation import PRESETS, GoalEstimator, resolve_params
+from hair.estimation.batch import run_batch
+from hair.types import Goal, Observation
+
+
+@pytest.fixture(scope="module")
+def traces():
+    """One-hand reaches of the suite (3 to 8 goals, 20 to 90 Hz, noise, pauses, with and without gaze),
+    plus hand-made ones: tracking lost and regained, one goal, a gaze that comes and goes."""
+    suite = [r for r in make_suite(160, 3) if r.observations[0].left_hand is None]
+    out = [(r.goals, r.observations) for r in suite]
+    goals = (Goal("a", (0.5, 0.2, 0.8)), Goal("b", (0.5, -0.2, 0.8)))
+    rng = np.random.default_rng(1)
+    obs = []
+    for k in range(120):
+        t = k / 30
+        hand = None if 40 <= k < 55 else np.array([0.1 + 0.003 * k, 0.002 * k, 0.8]) + rng.normal(0, 0.003, 3)
+        seen = k % 17 > 3
+        obs.append(Observation(t, hand, np.zeros(3) + [0, 0, 1.6] if seen else None,
+                               np.array([1.0, 0.1 * np.sin(k / 9), -0.5]) if seen else None))
+    out.append((goals, tuple(obs)))
+    out.append((goals[:1], tuple(obs[:60])))
+    return out
+
+
+def _tiny_steps(obs) -> bool:
+    """Whether the hand makes a step of under a micrometre somewhere (but moves): there the paper's
+    validation divides by a span of that size, and the per-sample path (math.hypot) and any numpy form
+    part after the ninth digit (run() too, by up to 4e-8)."""
+    hands = [o.hand for o in obs]
+    return any(a is not None and b is not None and 0.0 < float(np.linalg.norm(a - b)) < 1e-6
+               for a, b in itertools.pairwise(hands))
+
+
+def _reference(goals, obs, preset, params):
+    est = GoalEstimator(goals, preset, **params)
+    return [est.update(o) for o in obs]
+
+
+@pytest.mark.parametrize("preset, params", [
+    ("paper", {}), ("hair", {}), ("unity", {}),
+    ("hair", {"decoder": "viterbi", "validation": "sphere"}),
+    ("hair", {"commit": None, "commit_no_gaze": None, "transition_dt": 0.0, "gaze_dt": 0.0, "hand_tau": 0.0}),
+    ("hair", {"commit_fixation": None, "commit_heading": 0.5, "m": 1, "phi_mode": "mean", "smooth": 3}),
+    ("paper", {"min_step": 0.02, "beta_per_goal": True, "transpose_T": True}),
+])
+def test_the_batch_equals_the_per_sample_path(traces, preset, params):
+    results = run_batch(traces, preset, **params)
+    assert len(results) == len(traces)
+    exact = resolve_params(preset, **params).min_step > 0
+    compared = 0
+    for (goals, obs), result in zip(traces, results):
+        if not exact and _tiny_steps(obs):
+            continue
+        compared += 1
+        ref = _reference(goals, obs, preset, params)
+        assert result.labels == (*[g.id for g in goals], "unknown", "irrational")
+        np.testing.assert_allclose(result.probs, [e.probs for e in ref], atol=1e-9, rtol=0)
+        assert result.state_names == [e.state for e in ref]
+        assert result.updated.tolist() == [e.updated for e in ref]
+    assert compared >= 0.8 * len(traces)
+
+
+def test_where_the_steps_are_tiny_the_batch_equals_run(traces):
+    tiny = [tr for tr in traces if _tiny_steps(tr[1])]
+    assert tiny  # the suite's pauses make them
+    for preset in ("paper", "unity"):
+        for (goals, obs), result in zip(tiny, run_batch(tiny, preset)):
+            ref = GoalEstimator(goals, preset).run(obs)
+            np.testing.assert_allclose(result.probs, [e.probs for e in ref], atol=1e-9, rtol=0)
+            assert result.state_names == [e.state for e in ref]
+
+
+def test_traces_the_lockstep_form_does_not_cover_run_alone(traces):
+    goals, obs = traces[-2]
+    empty = ((), obs[:10])
+    short = (goals, ())
+    out = run_batch([empty, short, traces[0]], "hair", dwell_speed=0.2)  # finite dwell_speed: trace by trace
+    assert out[0].probs.shape == (10, 2) and set(out[0].state_names) == {"unknown"}
+    assert out[1].probs.shape == (0, 4)
+    ref = _reference(*traces[0], "hair", {"dwell_speed": 0.2})
+    assert out[2].state_names == [e.state for e in ref]
+    with pytest.raises(InvalidInputError, match="not an Observation"):
+        run_batch([(goals, (obs[0], "x"))])
+
+
+def test_the_quality_benchmark_gives_the_same_rows_batched_or_not(traces, monkeypatch):
+    reaches = make_suite(120, 5, "held-out")
+    entries = [quality.ESTIMATORS[name] for name in ("hair", "paper", "unity", "cost_inference")]
+    monkeypatch.setattr(quality, "BATCH", False)
+    alone = quality.evaluate(reaches, entries)
+    monkeypatch.setattr(quality, "BATCH", True)
+    assert quality.evaluate(reaches, entries) == alone
+    assert quality.evaluate(reaches, entries, jobs=2) == alone
+
+
+def test_every_preset_is_covered():
+    assert set(PRESETS) == {"paper", "hair", "unity"}  # a new preset needs a row in the equality test

@@ -1,0 +1,70 @@
+"""The batch estimator against the per-sample path: samples per second over the reach suite, each preset.
+
+The reach suite's one-hand reaches (1200 conditions, both halves; 3 to 8 goals, 20 to 90 Hz, mostly 0.6 to
+2.5 s reaches) run three ways per preset: ``GoalEstimator.update`` sample by sample, ``GoalEstimator.run``
+per trace (vectorised where the preset allows: ``paper`` and ``unity``), and ``run_batch`` over all traces in
+lockstep; and the quality benchmark's evaluation of the ``hair`` preset alone (what ``hair tune`` runs per
+trial), batched and not. One process; best of three.
+
+    python tools/bench_batch.py        # writes docs/batch_speed.json
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import numpy as np
+
+from hair.bench import quality
+from hair.bench.reaches import make_suite
+from hair.estimation import GoalEstimator
+from hair.estimation.batch import run_batch
+
+
+def best_of(fn, repeat: int = 3) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main() -> None:
+    suite = make_suite(1200, 0)
+    traces = [(r.goals, r.observations) for r in suite if r.observations[0].left_hand is None]
+    n = sum(len(o) for _, o in traces)
+    out = {"machine": f"{platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}",
+           "traces": len(traces), "samples": n, "presets": {}}
+    for preset in ("hair", "paper", "unity"):
+        update = best_of(lambda p=preset: [list(map(GoalEstimator(g, p).update, o)) for g, o in traces], 1)
+        run = best_of(lambda p=preset: [GoalEstimator(g, p).run(o) for g, o in traces], 1)
+        batch = best_of(lambda p=preset: run_batch(traces, p))
+        row = {"update_samples_per_s": round(n / update), "run_samples_per_s": round(n / run),
+               "batch_samples_per_s": round(n / batch), "batch_over_update": round(update / batch, 2),
+               "batch_over_run": round(run / batch, 2)}
+        out["presets"][preset] = row
+        print(preset, row, flush=True)
+    reaches = make_suite(1200, 0, "tune")
+    entry = [quality.ESTIMATORS["hair"]]
+    timings = {}
+    for batched in (False, True):
+        quality.BATCH = batched
+        timings[batched] = best_of(lambda: quality.evaluate(reaches, entry), 1)
+    out["quality_hair_tune_half_s"] = {"per_reach": round(timings[False], 2), "batched": round(timings[True], 2),
+                                       "speedup": round(timings[False] / timings[True], 2), "reaches": len(reaches)}
+    print(out["quality_hair_tune_half_s"])
+    path = ROOT / "docs" / "batch_speed.json"
+    path.write_text(json.dumps(out, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
