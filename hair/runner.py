@@ -100,52 +100,15 @@ def run_scenario(
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
     options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)  # bad options: nothing written
-    try:
-        loop = ClosedLoop(scenario, options)
-    except (Exception, KeyboardInterrupt) as exc:
-        if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
-            Path(out).mkdir(parents=True, exist_ok=True)
-            failed = ({"status": "interrupted", "error": "interrupted while setting up"}
-                      if isinstance(exc, KeyboardInterrupt) else {"status": "failed", "error": f"{type(exc).__name__}: {exc}"})
-            failed.update({"scenario": scenario.name, "seed": seed})
-            atomic_write_text(Path(out) / "summary.json", json.dumps(failed, indent=2) + "\n")
-        raise
+    loop = _build(scenario, options, out)
     rrd = None
     if record is not False and record is not None:
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
-    live = spawn or connect is not None
-    recorder = camera = None
-    clock = time.perf_counter
+    recording = _Recording(rrd, spawn, connect, record_config)
     status, error = "ok", None
-    next_image = 0.0
-    loop0 = clock()
     try:  # from here on, an interruption or failure still writes the summary and closes the recording
-        if rrd is not None or live:
-            recorder = Recorder(rrd, spawn=spawn, config=record_config, connect=connect)
-            recorder.scene(loop.cell, loop.estimator.labels, title=loop.scenario.name, safety=loop.coworker is not None)
-            if recorder.config.images_hz > 0:
-                camera = Camera(loop.cell, "human/hmd", *recorder.config.image_size)
-            loop0 = clock()  # --pace counts from the first sample
-        if recorder is not None and loop.surveyed is not None:
-            recorder.survey(loop.surveyed)
-        while not loop.done:
-            sensed = loop.sense()
-            events = loop.decide()
-            t4 = clock()
-            if recorder is not None:
-                record_sample(recorder, loop, sensed, events)
-                if camera is not None and sensed.t >= next_image - 1e-9:
-                    recorder.image(sensed.t, camera.render())
-                    next_image = sensed.t + 1.0 / recorder.config.images_hz
-            loop.timing["recording"] += clock() - t4
-            k = loop.k
-            loop.advance()
-            if pace is not None:
-                ahead = loop.t / pace - (clock() - loop0)
-                if ahead > 0:
-                    time.sleep(ahead)
-            if progress:
-                _progress(k, loop.n, loop0)
+        recording.open(loop)
+        _drive(loop, recording, pace, progress)
     except KeyboardInterrupt:
         status = "interrupted"
         raise
@@ -153,12 +116,7 @@ def run_scenario(
         status, error = "failed", f"{type(exc).__name__}: {exc}"
         raise
     finally:
-        if recorder is not None:
-            if status != "ok":
-                recorder.event(loop.cell.time, f"run {status}" + (f": {error}" if error else ""), "ERROR")
-            recorder.close()
-        if camera is not None:
-            camera.close()
+        recording.close(loop, status, error)
         summary = loop.finish(status, error)
         if rrd is not None:
             summary["recording"] = str(rrd)
@@ -167,6 +125,77 @@ def run_scenario(
         if out is not None:
             write_run(result, out)
     return result
+
+
+def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None) -> ClosedLoop:
+    """The scenario's loop; if building it fails (or is interrupted), ``out/summary.json`` says so."""
+    try:
+        return ClosedLoop(scenario, options)
+    except (Exception, KeyboardInterrupt) as exc:
+        if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
+            Path(out).mkdir(parents=True, exist_ok=True)
+            failed = ({"status": "interrupted", "error": "interrupted while setting up"}
+                      if isinstance(exc, KeyboardInterrupt) else {"status": "failed", "error": f"{type(exc).__name__}: {exc}"})
+            failed.update({"scenario": scenario.name, "seed": options.seed})
+            atomic_write_text(Path(out) / "summary.json", json.dumps(failed, indent=2) + "\n")
+        raise
+
+
+def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress: bool) -> None:
+    """Run the loop to its end: sense, decide, record, advance each sample (at most ``pace`` x real time)."""
+    clock = time.perf_counter
+    loop0 = clock()  # --pace counts from the first sample
+    while not loop.done:
+        sensed = loop.sense()
+        events = loop.decide()
+        t0 = clock()
+        recording.sample(loop, sensed, events)
+        loop.timing["recording"] += clock() - t0
+        k = loop.k
+        loop.advance()
+        if pace is not None:
+            ahead = loop.t / pace - (clock() - loop0)
+            if ahead > 0:
+                time.sleep(ahead)
+        if progress:
+            _progress(k, loop.n, loop0)
+
+
+class _Recording:
+    """A run's recording (a file, a spawned or connected viewer) and its HMD camera images, or nothing."""
+
+    def __init__(self, rrd: Path | None, spawn: bool, connect: str | int | None, config: RecordConfig | None) -> None:
+        self.rrd, self.spawn, self.connect, self.config = rrd, spawn, connect, config
+        self.recorder: Recorder | None = None
+        self.camera: Camera | None = None
+        self.next_image = 0.0
+
+    def open(self, loop: ClosedLoop) -> None:
+        if self.rrd is None and not self.spawn and self.connect is None:
+            return
+        self.recorder = rec = Recorder(self.rrd, spawn=self.spawn, config=self.config, connect=self.connect)
+        rec.scene(loop.cell, loop.estimator.labels, title=loop.scenario.name, safety=loop.coworker is not None)
+        if rec.config.images_hz > 0:
+            self.camera = Camera(loop.cell, "human/hmd", *rec.config.image_size)
+        if loop.surveyed is not None:
+            rec.survey(loop.surveyed)
+
+    def sample(self, loop: ClosedLoop, sensed: Sensed, events: list) -> None:
+        rec = self.recorder
+        if rec is None:
+            return
+        record_sample(rec, loop, sensed, events)
+        if self.camera is not None and sensed.t >= self.next_image - 1e-9:
+            rec.image(sensed.t, self.camera.render())
+            self.next_image = sensed.t + 1.0 / rec.config.images_hz
+
+    def close(self, loop: ClosedLoop, status: str, error: str | None) -> None:
+        if self.recorder is not None:
+            if status != "ok":
+                self.recorder.event(loop.cell.time, f"run {status}" + (f": {error}" if error else ""), "ERROR")
+            self.recorder.close()
+        if self.camera is not None:
+            self.camera.close()
 
 
 def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, events: list) -> None:

@@ -382,7 +382,35 @@ class _Lockstep:
     def step(self, r: np.ndarray, k: int) -> np.ndarray:
         """Sample k of rows r (GoalEstimator._update); returns which rows updated their belief."""
         p, G = self.p, self.G
-        t, hand = self.t[r, k], self.hand[r, k]
+        t = self.t[r, k]
+        s, kg = self._gaze_inputs(r, k, t)
+        point, prev, dt, seen, moved = self._hand_inputs(r, k, t)
+        extra, use_gaze, still = self._evidence(r, point, dt, seen, moved)
+        rows = np.flatnonzero(moved | still)
+        if not rows.size:
+            return np.zeros(len(r), bool)
+        rr, mv = r[rows], moved[rows]
+        m = np.ones((rows.size, G))
+        if mv.any():
+            m[mv] = self.motion_validation(rr[mv], prev[rows][mv], point[rows][mv])
+        sr, gz = s[rows], use_gaze[rows]
+        if p.emission == "likelihood":  # a still update reads the gaze only when it updates from it
+            sr = np.where((mv | gz)[:, None], sr, self.real[rr].astype(float))
+            v = np.where(mv[:, None], m * sr, np.where(gz[:, None], sr, (extra[rows] > 0.0) * 1.0))
+            b = self.likelihood(rr, m, sr, self.push(rr, v), kg[rows], extra[rows])
+        else:
+            v = m * sr
+            b = emission(v, self.push(rr, v), p.phi_threshold)
+        ok_rows = self.fold(rr, b, self.terms(rr, self._scale(rr, t[rows])))
+        self.t_update[rr[ok_rows]] = t[rows][ok_rows]
+        ok = np.zeros(len(r), bool)
+        ok[rows] = ok_rows
+        return ok
+
+    def _gaze_inputs(self, r, k, t):
+        """The gaze validation s of the sample (neutral where the gaze points off every goal) and each
+        row's kappa_gaze for its time step; the gaze window advanced; ``_has_gaze`` set."""
+        p = self.p
         head, gaze = self.head[r, k], self.gaze[r, k]
         has_gaze = ~np.isnan(gaze[:, 0])
         s = self.gaze_validation(r, head, gaze)
@@ -400,6 +428,13 @@ class _Lockstep:
         kg = p.kappa_gaze * gdt / p.gaze_dt if p.gaze_dt > 0 else np.full(len(r), p.kappa_gaze)
         if p.fixation_gate:
             self.follow_gaze(r, t, gaze, head)
+        return s, kg
+
+    def _hand_inputs(self, r, k, t):
+        """The (low-passed) hand point, l', the time since the last hand sample, whether the hand is seen
+        and whether it moved beyond min_step; l' advanced."""
+        p = self.p
+        hand = self.hand[r, k]
         seen = ~np.isnan(hand[:, 0])
         dt = np.where(seen & ~np.isnan(self.t_hand[r]), np.clip(t - self.t_hand[r], 0.0, _MAX_DT), 0.0)
         self.t_hand[r[seen]] = t[seen]
@@ -415,50 +450,39 @@ class _Lockstep:
         step = point - prev
         moved = seen & ~first & (np.sqrt((step * step).sum(axis=1)) > p.min_step)
         self.prev[r[first | moved]] = point[first | moved]
-        likelihood = p.emission == "likelihood"
-        if likelihood and (p.kappa_near > 0 or p.dwell > 0):
+        return point, prev, dt, seen, moved
+
+    def _evidence(self, r, point, dt, seen, moved):
+        """The at-goal evidence per row (kappa_near for a move, dwell for a still hand), which still rows
+        update from the gaze, and which still rows update at all."""
+        p, G = self.p, self.G
+        extra = np.zeros((len(r), G))
+        none = np.zeros(len(r), bool)
+        if p.emission != "likelihood":
+            return extra, none, none
+        if p.kappa_near > 0 or p.dwell > 0:
             near_k, zone = self.nearest(r, np.where(seen[:, None], point, 0.0))
             zone &= seen
-        extra = np.zeros((len(r), G))
-        if likelihood and p.kappa_near > 0:
+        if p.kappa_near > 0:
             hit = moved & zone
             extra[np.flatnonzero(hit), near_k[hit]] = p.kappa_near
-        still = np.zeros(len(r), bool)
-        if likelihood:
-            has_dwell = np.zeros(len(r), bool)
-            if p.dwell > 0:
-                nats = p.dwell * dt
-                has_dwell = ~moved & zone & (nats > 0.0)
-                extra[np.flatnonzero(has_dwell), near_k[has_dwell]] = nats[has_dwell]
-            use_gaze = ~moved & (p.gaze_updates & has_gaze)
-            still = use_gaze | has_dwell
-        rows = np.flatnonzero(moved | still)
-        if not rows.size:
-            return np.zeros(len(r), bool)
-        rr = r[rows]
-        mv = moved[rows]
-        m = np.ones((rows.size, G))
-        if mv.any():
-            m[mv] = self.motion_validation(rr[mv], prev[rows][mv], point[rows][mv])
-        sr = s[rows]
-        if likelihood:  # a still update reads the gaze only when it updates from it
-            sr = np.where((mv | use_gaze[rows])[:, None], sr, self.real[rr].astype(float))
-        v = np.where(mv[:, None], m * sr, np.where(use_gaze[rows][:, None], sr, (extra[rows] > 0.0) * 1.0)) \
-            if likelihood else m * sr
-        phi = self.push(rr, v)
-        b = self.likelihood(rr, m, sr, phi, kg[rows], extra[rows]) if likelihood else emission(v, phi, p.phi_threshold)
-        if p.transition_dt > 0:
-            tu = self.t_update[rr]
-            tdt = np.where(np.isnan(tu), p.transition_dt, np.clip(t[rows] - tu, 0.0, _MAX_DT))
-            # as the estimator: Python's round (numpy's can differ in the last digit)
-            scale = np.array([round(x, 6) for x in (tdt / p.transition_dt).tolist()])
-        else:
-            scale = np.ones(rows.size)
-        ok_rows = self.fold(rr, b, self.terms(rr, scale))
-        self.t_update[rr[ok_rows]] = t[rows][ok_rows]
-        ok = np.zeros(len(r), bool)
-        ok[rows] = ok_rows
-        return ok
+        has_dwell = none
+        if p.dwell > 0:
+            nats = p.dwell * dt
+            has_dwell = ~moved & zone & (nats > 0.0)
+            extra[np.flatnonzero(has_dwell), near_k[has_dwell]] = nats[has_dwell]
+        use_gaze = ~moved & (p.gaze_updates & self._has_gaze)
+        return extra, use_gaze, use_gaze | has_dwell
+
+    def _scale(self, rr, t) -> np.ndarray:
+        """Each updating row's transition time scale (transition_dt; 1 without)."""
+        p = self.p
+        if p.transition_dt <= 0:
+            return np.ones(len(rr))
+        tu = self.t_update[rr]
+        tdt = np.where(np.isnan(tu), p.transition_dt, np.clip(t - tu, 0.0, _MAX_DT))
+        # as the estimator: Python's round (numpy's can differ in the last digit)
+        return np.array([round(x, 6) for x in (tdt / p.transition_dt).tolist()])
 
     def smoothed_state(self, r, state, recent) -> np.ndarray:
         """The most frequent of each row's last ``smooth`` states, ties to the latest (GoalEstimator._smooth)."""

@@ -28,6 +28,16 @@ Decoder = Literal["viterbi", "forward"]
 
 _COMMITS = ("commit", "commit_no_gaze", "commit_fixation", "commit_heading")
 """The commitment thresholds: each None (off) or a probability."""
+_CHOICES = {"validation": ("circle", "sphere"), "emission": ("paper", "likelihood"), "phi_mode": ("max", "mean"),
+            "decoder": ("viterbi", "forward")}
+_NON_NEGATIVE = ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor",
+                 "dwell", "dwell_speed", "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt")
+_MAY_BE_INF = ("unknown_floor", "dwell_speed")
+
+
+def _number(value: object) -> bool:
+    """A real number (int or float), not a bool."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -142,57 +152,57 @@ class EstimatorParams:
 
     def __post_init__(self) -> None:
         Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)  # validates them
-        for name in ("m", "lag"):
+        self._check_choices()
+        self._check_counts_and_flags()
+        self._check_numbers()
+        self._check_likelihood_only()
+        self._check_commits()
+
+    def _check_choices(self) -> None:
+        for name, options in _CHOICES.items():
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise InvalidInputError(f"{name} must be an integer >= 1, got {value!r}")
-        if self.validation not in ("circle", "sphere"):
-            raise InvalidInputError(
-                f"validation must be 'circle' or 'sphere', got {self.validation!r}"
-            )
-        if self.emission not in ("paper", "likelihood"):
-            raise InvalidInputError(f"emission must be 'paper' or 'likelihood', got {self.emission!r}")
-        for name in ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor", "dwell",
-                     "dwell_speed", "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt"):
+            if value not in options:
+                raise InvalidInputError(f"{name} must be {' or '.join(repr(o) for o in options)}, got {value!r}")
+
+    def _check_counts_and_flags(self) -> None:
+        for name, low in (("m", 1), ("lag", 1), ("smooth", 0)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or math.isnan(value) or value < 0 or (
-                    math.isinf(value) and name not in ("unknown_floor", "dwell_speed")):
-                raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
-        if self.phi_mode not in ("max", "mean"):
-            raise InvalidInputError(f"phi_mode must be 'max' or 'mean', got {self.phi_mode!r}")
-        if isinstance(self.smooth, bool) or not isinstance(self.smooth, int) or self.smooth < 0:
-            raise InvalidInputError(f"smooth must be an integer >= 0, got {self.smooth!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise InvalidInputError(f"{name} must be an integer >= {low}, got {value!r}")
         for name in ("beta_per_goal", "gaze_updates", "transpose_T"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
-        if self.gaze_updates and self.emission != "likelihood":
-            raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
-        if self.gaze_dt > 0 and self.emission != "likelihood":
-            raise InvalidInputError(f"gaze_dt needs emission='likelihood', got gaze_dt={self.gaze_dt!r} with emission={self.emission!r}")
-        if self.gaze_cone > 0 and self.emission != "likelihood":
-            raise InvalidInputError(f"gaze_cone needs emission='likelihood', got gaze_cone={self.gaze_cone!r} with emission={self.emission!r}")
-        if self.dwell > 0 and self.emission != "likelihood":
-            raise InvalidInputError(f"dwell needs emission='likelihood', got dwell={self.dwell!r} with emission={self.emission!r}")
-        for name in _COMMITS:
+
+    def _check_numbers(self) -> None:
+        for name in _NON_NEGATIVE:
             value = getattr(self, name)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value <= 1.0):
-                raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
+            if not _number(value) or math.isnan(value) or value < 0 or (math.isinf(value) and name not in _MAY_BE_INF):
+                raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not _number(self.min_step) or not math.isfinite(self.min_step) or self.min_step < 0:
+            raise InvalidInputError(f"min_step must be a finite length >= 0 [m], got {self.min_step!r}")
+        if not _number(self.phi_threshold) or not math.isfinite(self.phi_threshold) or not 0.0 <= self.phi_threshold <= 1.0:
+            raise InvalidInputError(f"phi_threshold must lie in [0, 1], got {self.phi_threshold!r}")
         for name, low in (("fixation_window", "> 0"), ("fixation_speed", "> 0"), ("fixation_lead", ">= 0")):
             value = getattr(self, name)
-            if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
-                    or value < 0 or (value == 0 and low == "> 0")):
+            if not _number(value) or not math.isfinite(value) or value < 0 or (value == 0 and low == "> 0"):
                 unit = "rad/s" if name == "fixation_speed" else "s"
                 raise InvalidInputError(f"{name} must be a finite number {low} [{unit}], got {value!r}")
-        if self.decoder not in ("viterbi", "forward"):
-            raise InvalidInputError(f"decoder must be 'viterbi' or 'forward', got {self.decoder!r}")
-        if not isinstance(self.min_step, (int, float)) or not math.isfinite(self.min_step) or self.min_step < 0:
-            raise InvalidInputError(f"min_step must be a finite length >= 0 [m], got {self.min_step!r}")
-        if (
-            not isinstance(self.phi_threshold, (int, float))
-            or not math.isfinite(self.phi_threshold)
-            or not 0.0 <= self.phi_threshold <= 1.0
-        ):
-            raise InvalidInputError(f"phi_threshold must lie in [0, 1], got {self.phi_threshold!r}")
+
+    def _check_likelihood_only(self) -> None:
+        if self.emission == "likelihood":
+            return
+        if self.gaze_updates:
+            raise InvalidInputError("gaze_updates needs emission='likelihood' (the paper's emission has no gaze-only form)")
+        for name in ("gaze_dt", "gaze_cone", "dwell"):
+            if getattr(self, name) > 0:
+                raise InvalidInputError(f"{name} needs emission='likelihood', got {name}={getattr(self, name)!r} "
+                                        f"with emission={self.emission!r}")
+
+    def _check_commits(self) -> None:
+        for name in _COMMITS:
+            value = getattr(self, name)
+            if value is not None and (not _number(value) or not 0.0 < value <= 1.0):
+                raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
 
     @property
     def transition(self) -> Transition:
