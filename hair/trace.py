@@ -142,8 +142,7 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
     raises too, unless ``on_bad_row`` is given: then it gets the error and the row is skipped (a live
     HMD stream goes on past one garbled sample, and past a garbled timestamp far ahead, see
     :data:`MAX_JUMP_S`); a bad header always raises."""
-    columns: list[str] | None = None
-    with_keypoints = with_left = with_left_kp = False
+    header: _Header | None = None
     last_t = -math.inf
     suspect: tuple[Observation, str] | None = None  # a row far ahead of the last, held until the next confirms it
     for number, line in enumerate(lines, 1):
@@ -152,32 +151,14 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
         if not line.strip() or line.lstrip().startswith("#"):
             continue
         where = f"{source}:{number}"
-        if columns is None:
-            columns = [c.strip() for c in line.split(",")]
-            missing = [c for c in TRACE_COLUMNS if c not in columns]
-            if missing:
-                raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
-            groups = {}
-            for group, names, what in (("keypoints", KEYPOINT_COLUMNS, "keypoint"),
-                                       ("left_keypoints", LEFT_KEYPOINT_COLUMNS, "left keypoint")):
-                present = [c for c in names if c in columns]
-                if present and len(present) != len(names):
-                    lacking = [c for c in names if c not in columns]
-                    raise TraceFormatError(f"{where}: {what} columns must be all 63 or none; lacks {lacking[:6]}"
-                                           f"{' ...' if len(lacking) > 6 else ''}")
-                groups[group] = bool(present)
-            with_keypoints, with_left_kp = groups["keypoints"], groups["left_keypoints"]
-            left = [c for c in LEFT_HAND_COLUMNS if c in columns]
-            if left and len(left) != len(LEFT_HAND_COLUMNS):
-                raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
-                                       f"got {left}")
-            with_left = bool(left)
+        if header is None:
+            header = _header(line, where)
             continue
         if suspect is not None:  # a time jump: the next row tells whether the jump or the rows before it are wrong
             jumped, jumped_where = suspect
             suspect = None
             try:
-                obs = _row(line, columns, where, jumped.t, with_keypoints, with_left, with_left_kp)
+                obs = _row(line, where, jumped.t, *header)
             except TraceFormatError:
                 on_bad_row(TraceFormatError(f"{jumped_where}: t jumps {jumped.t - last_t:g} s ahead of the row "
                                             f"before ({last_t}) and the rows after it go on from there; skipped"))
@@ -188,7 +169,7 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
                 yield obs
                 continue
         try:
-            obs = _row(line, columns, where, last_t, with_keypoints, with_left, with_left_kp)
+            obs = _row(line, where, last_t, *header)
         except TraceFormatError as exc:
             if on_bad_row is None:
                 raise
@@ -201,11 +182,42 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
         yield obs
     if suspect is not None:  # the stream ended on the jump: nothing contradicts it
         yield suspect[0]
-    if columns is None:
+    if header is None:
         raise TraceFormatError(f"{source}: no header; expected columns {','.join(TRACE_COLUMNS)}")
 
 
-def _row(line: str, columns: list[str], where: str, last_t: float, with_keypoints: bool, with_left: bool,
+class _Header(NamedTuple):
+    """A trace's header: its columns and which optional groups it has."""
+
+    columns: list[str]
+    with_keypoints: bool
+    with_left: bool
+    with_left_kp: bool
+
+
+def _header(line: str, where: str) -> _Header:
+    """The header line read, or a TraceFormatError naming ``where`` (missing columns, a partial group)."""
+    columns = [c.strip() for c in line.split(",")]
+    missing = [c for c in TRACE_COLUMNS if c not in columns]
+    if missing:
+        raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
+    groups = {}
+    for group, names, what in (("keypoints", KEYPOINT_COLUMNS, "keypoint"),
+                               ("left_keypoints", LEFT_KEYPOINT_COLUMNS, "left keypoint")):
+        present = [c for c in names if c in columns]
+        if present and len(present) != len(names):
+            lacking = [c for c in names if c not in columns]
+            raise TraceFormatError(f"{where}: {what} columns must be all 63 or none; lacks {lacking[:6]}"
+                                   f"{' ...' if len(lacking) > 6 else ''}")
+        groups[group] = bool(present)
+    left = [c for c in LEFT_HAND_COLUMNS if c in columns]
+    if left and len(left) != len(LEFT_HAND_COLUMNS):
+        raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
+                               f"got {left}")
+    return _Header(columns, groups["keypoints"], bool(left), groups["left_keypoints"])
+
+
+def _row(line: str, where: str, last_t: float, columns: list[str], with_keypoints: bool, with_left: bool,
          with_left_kp: bool) -> Observation:
     """One data row of a trace as an Observation, or a TraceFormatError naming ``where``."""
     try:
@@ -286,17 +298,22 @@ def read_goals(path: str | Path) -> list[Goal]:
             goals.append(Goal(entry["id"], entry["position"]))
         except HairError as exc:
             raise TraceFormatError(f"goals file {path}: entry {i}: {exc}") from exc
+    _check_goal_set(goals, f"goals file {path}")
+    return goals
+
+
+def _check_goal_set(goals: Sequence[Goal], where: str) -> None:
+    """At least one goal, distinct ids, no two at one point (else a TraceFormatError naming ``where``)."""
     if not goals:
-        raise TraceFormatError(f"goals file {path} holds no goal (an estimate needs at least one)")
+        raise TraceFormatError(f"{where} holds no goal (an estimate needs at least one)")
     for i, a in enumerate(goals):
         for b in goals[i + 1:]:
             if a.id == b.id:
-                raise TraceFormatError(f"goals file {path}: two goals are called {a.id!r}")
+                raise TraceFormatError(f"{where}: two goals are called {a.id!r}")
             gap = float(np.linalg.norm(np.asarray(a.position) - np.asarray(b.position)))
             if gap < SAME_POINT_M:
-                raise TraceFormatError(f"goals file {path}: goals {a.id!r} and {b.id!r} are {gap * 1000:.2f} mm apart "
+                raise TraceFormatError(f"{where}: goals {a.id!r} and {b.id!r} are {gap * 1000:.2f} mm apart "
                                        f"(at {list(a.position)}): no hand motion can tell them apart")
-    return goals
 
 
 def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:

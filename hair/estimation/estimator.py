@@ -260,26 +260,8 @@ class GoalEstimator:
         kappa_gaze, gaze = self._gaze_input(obs)
         if self._gaze_motion is not None:
             self._follow_gaze(obs, gaze)
-        moved = False
-        hand = None
-        dt = speed = 0.0
-        if obs.hand is None:
-            self._smoothed = None
-            self._recent_hand.clear()
-        else:
-            hand = tuple(obs.hand.tolist())
-            prev = self._prev
-            if self._t_hand is not None:
-                dt = min(max(obs.t - self._t_hand, 0.0), _MAX_DWELL_DT)
-            self._t_hand = obs.t
-            if p.hand_tau > 0:
-                hand = self._smooth_hand(hand, dt)
-            if not math.isinf(p.dwell_speed):
-                speed = self._hand_speed(obs.t, hand)
-            if prev is None:
-                self._prev = hand
-            elif math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > p.min_step:
-                moved = True
+        prev = self._prev
+        hand, dt, speed, moved = self._hand_step(obs)
         if not moved:
             if p.emission == "likelihood" and self._points:
                 dwell = (self._near_evidence(hand, p.dwell * dt)
@@ -305,6 +287,27 @@ class GoalEstimator:
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
+
+    def _hand_step(self, obs: Observation) -> tuple[tuple[float, float, float] | None, float, float, bool]:
+        """The sample's hand point (low-passed under ``hand_tau``; None while lost), the time since the
+        previous hand sample (for the dwell), the hand's speed (``dwell_speed``) and whether it moved
+        beyond ``min_step`` from l' (the first hand sample only sets l')."""
+        p = self.params
+        if obs.hand is None:
+            self._smoothed = None
+            self._recent_hand.clear()
+            return None, 0.0, 0.0, False
+        hand = tuple(obs.hand.tolist())
+        dt = 0.0 if self._t_hand is None else min(max(obs.t - self._t_hand, 0.0), _MAX_DWELL_DT)
+        self._t_hand = obs.t
+        if p.hand_tau > 0:
+            hand = self._smooth_hand(hand, dt)
+        speed = 0.0 if math.isinf(p.dwell_speed) else self._hand_speed(obs.t, hand)
+        prev = self._prev
+        if prev is None:
+            self._prev = hand
+            return hand, dt, speed, False
+        return hand, dt, speed, math.hypot(hand[0] - prev[0], hand[1] - prev[1], hand[2] - prev[2]) > p.min_step
 
     def _off_goals(self, obs: Observation) -> bool:
         """Whether the gaze points farther than ``gaze_off_goals`` from every goal, though within 90
@@ -434,22 +437,36 @@ class GoalEstimator:
         m, s = self._validate(prevs, curs, heads, gazes)
         v = _readonly(m * s)
         phi = self._push_batch(v)
+        b_arr = self._emissions(m, s, v, phi, curs)
+        arr, ok = self._decode(b_arr)
+        states = arr.argmax(axis=1).tolist()  # lowest index on ties, as map_state
+        if self.params.commit is not None:
+            seen = [not np.isnan(gz[0]) for gz in np.asarray(gazes, float).reshape(-1, 3)]
+            states = [self._state_index(row, k, gz) for row, k, gz in zip(arr.tolist(), states, seen)]
+        out = self._assemble(obs, upd, _readonly(arr), states, ok, v, phi)
+        return [self._smooth(e) for e in out] if self.params.smooth else out
+
+    def _emissions(self, m: np.ndarray, s: np.ndarray, v: np.ndarray, phi: np.ndarray, curs) -> np.ndarray:
+        """The emission of each update of :meth:`run` (shape (n, g + 2))."""
         p = self.params
         if p.emission == "paper":
-            b_arr = emission(v, phi, p.phi_threshold)
-        else:
-            extra = None
-            if p.kappa_near > 0 and len(self._points):
-                d = np.linalg.norm(np.asarray(curs, float)[:, None, :] - self._positions[None], axis=2)
-                ordered = np.sort(d, axis=1)
-                second = ordered[:, 1:2] if d.shape[1] > 1 else np.full_like(ordered[:, :1], np.inf)
-                at = (d == ordered[:, :1]) & (d < p.near_m) & (d <= p.near_ratio * second)
-                extra = np.where(at, p.kappa_near, 0.0)
-            b_arr = likelihood_emission(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
-                                        p.unknown_floor, p.gaze_cone)
+            return emission(v, phi, p.phi_threshold)
+        extra = None
+        if p.kappa_near > 0 and len(self._points):
+            d = np.linalg.norm(np.asarray(curs, float)[:, None, :] - self._positions[None], axis=2)
+            ordered = np.sort(d, axis=1)
+            second = ordered[:, 1:2] if d.shape[1] > 1 else np.full_like(ordered[:, :1], np.inf)
+            at = (d == ordered[:, :1]) & (d < p.near_m) & (d <= p.near_ratio * second)
+            extra = np.where(at, p.kappa_near, 0.0)
+        return likelihood_emission(m, s, phi, p.phi_threshold, p.kappa, p.kappa_gaze, p.unknown_margin, extra,
+                                   p.unknown_floor, p.gaze_cone)
+
+    def _decode(self, b_arr: np.ndarray) -> tuple[np.ndarray, list[bool]]:
+        """The decoders over the emissions of :meth:`run`: the belief after each (n, g + 2) and whether
+        it updated."""
         with np.errstate(divide="ignore"):
             log_b = np.log(b_arr).tolist()
-        n, g = v.shape
+        n, width = b_arr.shape
         trace: list[list[float]] = []
         ok = self._viterbi.steps(log_b, trace)
         if self._forward is not None:
@@ -457,18 +474,18 @@ class GoalEstimator:
             for k, row in enumerate(b_arr.tolist()):
                 ok[k] = self._forward.step(row)
                 trace.append(self._forward.belief)
-        arr = np.array(trace).reshape(n, g + 2)
+        arr = np.array(trace).reshape(n, width)
         if self._forward is None:
             arr = np.exp(arr)  # log δ is normalised to max 0 after every update
             arr /= arr.sum(axis=1, keepdims=True)
-        states = arr.argmax(axis=1).tolist()  # lowest index on ties, as map_state
-        if p.commit is not None:
-            seen = [not np.isnan(gz[0]) for gz in np.asarray(gazes, float).reshape(-1, 3)]
-            states = [self._state_index(row, k, gz) for row, k, gz in zip(arr.tolist(), states, seen)]
-        probs = _readonly(arr)
+        return arr, ok
+
+    def _assemble(self, obs: list[Observation], upd: list[int], probs: np.ndarray, states: list[int],
+                  ok: list[bool], v: np.ndarray, phi: np.ndarray) -> list[Estimate]:
+        """The Estimates of :meth:`run`: each update's belief, the last one standing between updates."""
         labels = self._labels
         out: list[Estimate] = []
-        marks = dict(zip(upd, range(n)))
+        marks = dict(zip(upd, range(len(upd))))
         last = self._last
         for i, o in enumerate(obs):
             k = marks.get(i)
@@ -481,7 +498,7 @@ class GoalEstimator:
                 last = Estimate(o.t, last.probs, self._ids, last.state, False, v[k], float(phi[k]))
                 out.append(last)
         self._last = last
-        return [self._smooth(e) for e in out] if self.params.smooth else out
+        return out
 
     def _select_updates(self, obs: list[Observation]) -> tuple[list[int], np.ndarray, np.ndarray]:
         """Indices of the samples that update, with l' and l for each (shapes (n, 3)); advances l'."""
