@@ -266,22 +266,27 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
     elif len(shares) == 1:
         optimise(spec, shares[0])
     else:
-        ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
-        procs = [ctx.Process(target=_worker, args=(spec, s, k)) for k, s in enumerate(shares)]
-        for p in procs:
-            p.start()
-        try:
-            for p in procs:
-                p.join()
-        finally:
-            for p in procs:
-                if p.is_alive():
-                    p.terminate()
-                    p.join()
-        failed = [p.exitcode for p in procs if p.exitcode]
-        if failed:
-            raise InvalidInputError(f"tune: {len(failed)} of {len(procs)} worker(s) failed (exit codes {failed})")
+        _processes(spec, shares)
     return _study(spec)
+
+
+def _processes(spec: TuneSpec, shares: Sequence[int]) -> None:
+    """One process per share of the trials, all on the study's storage; an error if any fails."""
+    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn")
+    procs = [ctx.Process(target=_worker, args=(spec, s, k)) for k, s in enumerate(shares)]
+    for p in procs:
+        p.start()
+    try:
+        for p in procs:
+            p.join()
+    finally:
+        for p in procs:
+            if p.is_alive():
+                p.terminate()
+                p.join()
+    failed = [p.exitcode for p in procs if p.exitcode]
+    if failed:
+        raise InvalidInputError(f"tune: {len(failed)} of {len(procs)} worker(s) failed (exit codes {failed})")
 
 
 def _ray(spec: TuneSpec, shares: Sequence[int], address: str | None) -> None:

@@ -32,9 +32,25 @@ def _check_port_free(host: str, port: int) -> None:
 
 
 def cmd_view(args: argparse.Namespace) -> int:
-    import shutil
-    import signal
     import subprocess
+
+    path, viewer = _recording_and_viewer(args)
+    command = [viewer, str(path)]
+    if args.web:  # no display needed here: the viewer runs in a browser, e.g. through an ssh tunnel
+        command += _web_arguments(args)
+        print(f"serving the web viewer at http://{args.bind}:{args.web_port} (Ctrl-C stops it)", flush=True)
+    # Its own process group: the `rerun` command is a launcher whose viewer process would outlive it.
+    viewer_proc = subprocess.Popen(command, start_new_session=hasattr(os, "killpg"))
+    try:
+        return viewer_proc.wait()
+    except KeyboardInterrupt:  # stop the viewer with us, not leave it serving
+        _stop(viewer_proc)
+        return 130
+
+
+def _recording_and_viewer(args: argparse.Namespace) -> tuple[Path, str]:
+    """The recording to open (a run folder stands for its recording.rrd) and the viewer to open it with."""
+    import shutil
 
     path = Path(args.path)
     if path.is_dir():
@@ -48,34 +64,36 @@ def cmd_view(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"{NO_DISPLAY} for the native viewer: "
                                 f"`hair view {args.path} --web` serves it to a browser instead (e.g. through an ssh "
                                 f"tunnel), or copy {path} to a machine with a display and run `rerun {path.name}` there")
-    command = [viewer, str(path)]
-    if args.web:  # no display needed here: the viewer runs in a browser, e.g. through an ssh tunnel
-        for name in ("web_port", "port"):
-            value = getattr(args, name)
-            if not 0 <= value < 65536:
-                raise InvalidInputError(f"--{name.replace('_', '-')} must lie in 0..65535, got {value}")
-        for port in (args.web_port, args.port):
-            _check_port_free(args.bind, port)
-        command += ["--web-viewer", "--web-viewer-port", str(args.web_port), "--port", str(args.port),
-                    "--bind", args.bind]
-        print(f"serving the web viewer at http://{args.bind}:{args.web_port} (Ctrl-C stops it)", flush=True)
-    # Its own process group: the `rerun` command is a launcher whose viewer process would outlive it.
+    return path, viewer
+
+
+def _web_arguments(args: argparse.Namespace) -> list[str]:
+    """The viewer's flags for serving to a browser, the ports checked first."""
+    for name in ("web_port", "port"):
+        value = getattr(args, name)
+        if not 0 <= value < 65536:
+            raise InvalidInputError(f"--{name.replace('_', '-')} must lie in 0..65535, got {value}")
+    for port in (args.web_port, args.port):
+        _check_port_free(args.bind, port)
+    return ["--web-viewer", "--web-viewer-port", str(args.web_port), "--port", str(args.port), "--bind", args.bind]
+
+
+def _stop(proc) -> None:
+    """End the viewer's process group: SIGTERM, then SIGKILL if it has not gone within 10 s."""
+    import signal
+    import subprocess
+
     posix = hasattr(os, "killpg")
-    viewer_proc = subprocess.Popen(command, start_new_session=posix)
-    try:
-        return viewer_proc.wait()
-    except KeyboardInterrupt:  # stop the viewer with us, not leave it serving
-        for sig in (signal.SIGTERM, signal.SIGKILL if posix else signal.SIGTERM):
-            if posix:
-                os.killpg(viewer_proc.pid, sig)
-            else:
-                viewer_proc.terminate()
-            try:
-                viewer_proc.wait(timeout=10)
-                break
-            except subprocess.TimeoutExpired:
-                continue
-        return 130
+    for sig in (signal.SIGTERM, signal.SIGKILL if posix else signal.SIGTERM):
+        if posix:
+            os.killpg(proc.pid, sig)
+        else:
+            proc.terminate()
+        try:
+            proc.wait(timeout=10)
+            return
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def add_parser(sub) -> None:

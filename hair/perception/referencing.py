@@ -137,6 +137,31 @@ def drop_support(points: np.ndarray, height: float, search: float, clearance: fl
     return points[z > level + max(clearance, 3.0 * spread)]
 
 
+def _check_inputs(cloud, model, guess, margin, resolutions, inlier_m, min_fitness, max_iterations, yaw_starts,
+                  max_turn_deg) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`reference`'s arguments checked (each error names the argument and the value)."""
+    cloud = check_points(cloud, "cloud")
+    model = check_points(model, "model")
+    guess = check_pose(guess, "guess")
+    check_number(margin, "margin", 0.0, low_open=True)
+    check_number(inlier_m, "inlier_m", 0.0, low_open=True)
+    check_number(min_fitness, "min_fitness", 0.0, 1.0)
+    check_number(max_turn_deg, "max_turn_deg", 0.0, 180.0, low_open=True)
+    if not resolutions:
+        raise InvalidInputError("resolutions must be at least one voxel size, got none")
+    for r in resolutions:
+        check_number(r, "each of resolutions", 0.0, low_open=True)
+    if not (isinstance(max_iterations, int) and max_iterations > 0):
+        raise InvalidInputError(f"max_iterations must be a positive integer, got {max_iterations!r}")
+    if not yaw_starts:
+        raise InvalidInputError("yaw_starts must be at least one heading in degrees, got none")
+    for y in yaw_starts:
+        check_number(y, "each of yaw_starts")
+    if len(model) < 10:
+        raise InvalidInputError(f"model needs at least 10 points, got {len(model)}")
+    return cloud, model, guess
+
+
 def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[float] = RESOLUTIONS,
               inlier_m: float = 0.01, min_fitness: float = 0.9, max_iterations: int = 30,
               yaw_starts: Sequence[float] = YAW_STARTS, support: bool = True, max_turn_deg: float = MAX_TURN_DEG
@@ -167,25 +192,8 @@ def reference(cloud, model, guess, margin: float = 0.12, resolutions: Sequence[f
         ReferencingError: Too few points near the guess, the fit below ``min_fitness``, or turned by more
             than ``max_turn_deg`` from the guess.
     """
-    cloud = check_points(cloud, "cloud")
-    model = check_points(model, "model")
-    guess = check_pose(guess, "guess")
-    check_number(margin, "margin", 0.0, low_open=True)
-    check_number(inlier_m, "inlier_m", 0.0, low_open=True)
-    check_number(min_fitness, "min_fitness", 0.0, 1.0)
-    check_number(max_turn_deg, "max_turn_deg", 0.0, 180.0, low_open=True)
-    if not resolutions:
-        raise InvalidInputError("resolutions must be at least one voxel size, got none")
-    for r in resolutions:
-        check_number(r, "each of resolutions", 0.0, low_open=True)
-    if not (isinstance(max_iterations, int) and max_iterations > 0):
-        raise InvalidInputError(f"max_iterations must be a positive integer, got {max_iterations!r}")
-    if not yaw_starts:
-        raise InvalidInputError("yaw_starts must be at least one heading in degrees, got none")
-    for y in yaw_starts:
-        check_number(y, "each of yaw_starts")
-    if len(model) < 10:
-        raise InvalidInputError(f"model needs at least 10 points, got {len(model)}")
+    cloud, model, guess = _check_inputs(cloud, model, guess, margin, resolutions, inlier_m, min_fitness,
+                                        max_iterations, yaw_starts, max_turn_deg)
     near = crop(cloud, model @ guess[:3, :3].T + guess[:3, 3], margin)
     if support:
         near = drop_support(near, float(guess[2, 3]), margin)

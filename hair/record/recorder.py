@@ -376,41 +376,8 @@ class Recorder:
         rows, self._rows = self._rows, []
         if rows:
             t = rr.TimeColumn(TIMELINE, duration=np.array([r[0] for r in rows]))
-            pos = np.array([r[1] for r in rows])  # (n, bodies, 3)
-            quat = xyzw_from_wxyz(np.array([r[2] for r in rows]))
-            names = [e for e, _ in self._links] + ["world/human/body", E.HEAD]
-            for k, entity in enumerate(names):
-                self._send(entity, t, rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]))
-            if self._ghost:
-                gpos, gquat = np.array([r[3] for r in rows]), xyzw_from_wxyz(np.array([r[4] for r in rows]))
-                for k, (entity, _) in enumerate(self._ghost):
-                    self._send(entity, t, rr.Transform3D.columns(translation=gpos[:, k], quaternion=gquat[:, k]))
-            head = np.array([r[5] for r in rows])
-            gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
-            self._send(E.GAZE, t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
-            seen = [r[7] is not None for r in rows]
-            for entity, columns in _hand_columns(E.hand("right"), [r[7] for r in rows]):
-                self._send(entity, t, columns)
-            self._send(E.TRACKING, t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
-            body_pos = pos[:, len(self._links)]
-            body_rot = quat[:, len(self._links)]
-            arms = _arm_strips(body_pos, body_rot, [r[7] for r in rows])
-            self._send(E.arm("right"), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
-            if self._two_hands:
-                for entity, columns in _hand_columns(E.hand("left"), [r[12] for r in rows]):
-                    self._send(entity, t, columns)
-                arms = _arm_strips(body_pos, body_rot, [r[12] for r in rows], left=True)
-                self._send(E.arm("left"), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
-            probs = np.array([r[8] for r in rows])
-            for k, label in enumerate(self._labels):
-                self._send(E.under(E.PROBABILITY, label), t, rr.Scalars.columns(scalars=probs[:, k]))
-            goals = self._labels[:-2]
-            if goals:
-                val = np.array([r[9] for r in rows])
-                for k, goal in enumerate(goals):
-                    self._send(E.under(E.VALIDATION, goal), t, rr.Scalars.columns(scalars=val[:, k]))
-                    self._send(E.under(E.TRUTH, goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
-            self._send(E.PHI, t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
+            self._flush_bodies(rows, t)
+            self._flush_estimates(rows, t)
         safety, self._safety = self._safety, []
         if safety:
             ts = np.array([r[0] for r in safety])
@@ -421,6 +388,43 @@ class Recorder:
         holo, self._holo = self._holo, []
         if holo:
             self._send(E.HOLOGRAM, np.array([h[0] for h in holo]), rr.Transform3D.columns(translation=np.array([h[1] for h in holo])))
+
+    def _flush_bodies(self, rows: list, t: rr.TimeColumn) -> None:
+        """The buffered frames' poses: the arm's links, the ghost, the worker's body, head, gaze, hands."""
+        pos = np.array([r[1] for r in rows])  # (n, bodies, 3)
+        quat = xyzw_from_wxyz(np.array([r[2] for r in rows]))
+        names = [e for e, _ in self._links] + ["world/human/body", E.HEAD]
+        for k, entity in enumerate(names):
+            self._send(entity, t, rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]))
+        if self._ghost:
+            gpos, gquat = np.array([r[3] for r in rows]), xyzw_from_wxyz(np.array([r[4] for r in rows]))
+            for k, (entity, _) in enumerate(self._ghost):
+                self._send(entity, t, rr.Transform3D.columns(translation=gpos[:, k], quaternion=gquat[:, k]))
+        head = np.array([r[5] for r in rows])
+        gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
+        self._send(E.GAZE, t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
+        seen = [r[7] is not None for r in rows]
+        self._send(E.TRACKING, t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
+        body_pos = pos[:, len(self._links)]
+        body_rot = quat[:, len(self._links)]
+        for hand, column in (("right", 7), ("left", 12)) if self._two_hands else (("right", 7),):
+            for entity, columns in _hand_columns(E.hand(hand), [r[column] for r in rows]):
+                self._send(entity, t, columns)
+            arms = _arm_strips(body_pos, body_rot, [r[column] for r in rows], left=hand == "left")
+            self._send(E.arm(hand), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
+
+    def _flush_estimates(self, rows: list, t: rr.TimeColumn) -> None:
+        """The buffered frames' estimates: probabilities, validation, the truth, φ."""
+        probs = np.array([r[8] for r in rows])
+        for k, label in enumerate(self._labels):
+            self._send(E.under(E.PROBABILITY, label), t, rr.Scalars.columns(scalars=probs[:, k]))
+        goals = self._labels[:-2]
+        if goals:
+            val = np.array([r[9] for r in rows])
+            for k, goal in enumerate(goals):
+                self._send(E.under(E.VALIDATION, goal), t, rr.Scalars.columns(scalars=val[:, k]))
+                self._send(E.under(E.TRUTH, goal), t, rr.Scalars.columns(scalars=np.array([r[11] == goal for r in rows], dtype=float)))
+        self._send(E.PHI, t, rr.Scalars.columns(scalars=np.array([r[10] for r in rows])))
 
     def close(self) -> None:
         """Send what is buffered and close the sinks. A live stream nobody takes (no viewer at the
