@@ -155,18 +155,11 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
             header = _header(line, where)
             continue
         if suspect is not None:  # a time jump: the next row tells whether the jump or the rows before it are wrong
-            jumped, jumped_where = suspect
+            confirmed = _confirm_jump(suspect, line, where, header, last_t, on_bad_row)
             suspect = None
-            try:
-                obs = _row(line, where, jumped.t, *header)
-            except TraceFormatError:
-                on_bad_row(TraceFormatError(f"{jumped_where}: t jumps {jumped.t - last_t:g} s ahead of the row "
-                                            f"before ({last_t}) and the rows after it go on from there; skipped"))
-            else:
-                last_t = jumped.t
-                yield jumped
-                last_t = obs.t
-                yield obs
+            if confirmed:
+                yield from confirmed
+                last_t = confirmed[-1].t
                 continue
         try:
             obs = _row(line, where, last_t, *header)
@@ -184,6 +177,20 @@ def iter_trace(lines: Iterable[str], source: str = "<stream>",
         yield suspect[0]
     if header is None:
         raise TraceFormatError(f"{source}: no header; expected columns {','.join(TRACE_COLUMNS)}")
+
+
+def _confirm_jump(suspect: tuple[Observation, str], line: str, where: str, header: _Header, last_t: float,
+                  on_bad_row: Callable[[TraceFormatError], None]) -> list[Observation]:
+    """The held row far ahead and this one, if this one goes on from the held row's clock; else nothing
+    (the held row's jump was garbled: reported and skipped, and this row is read on its own)."""
+    jumped, jumped_where = suspect
+    try:
+        obs = _row(line, where, jumped.t, *header)
+    except TraceFormatError:
+        on_bad_row(TraceFormatError(f"{jumped_where}: t jumps {jumped.t - last_t:g} s ahead of the row "
+                                    f"before ({last_t}) and the rows after it go on from there; skipped"))
+        return []
+    return [jumped, obs]
 
 
 class _Header(NamedTuple):

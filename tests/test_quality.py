@@ -81,7 +81,7 @@ def test_unknown_estimator_names_list_the_estimators():
 
 
 def test_head_to_head_compares_against_each_best_threshold():
-    from hair.bench.quality import head_to_head
+    from hair.bench.verdicts import head_to_head
 
     def row(name, acc, lock, wrong):
         return {"estimator": name, "group": "all", "reaches": 10, "final_accuracy": acc,
@@ -113,7 +113,7 @@ def _reach_rows(name, correct, locks, wrong, threshold=None):
 
 
 def test_paired_bootstrap_tells_a_real_difference_from_chance():
-    from hair.bench.quality import paired_bootstrap, significant
+    from hair.bench.verdicts import paired_bootstrap, significant
 
     n = 200
     sure = _reach_rows("a", [True] * n, [0.1] * n, [False] * n)
@@ -142,7 +142,7 @@ def test_paired_bootstrap_tells_a_real_difference_from_chance():
 
 
 def test_paired_bootstrap_rejects_bad_arguments():
-    from hair.bench.quality import paired_bootstrap
+    from hair.bench.verdicts import paired_bootstrap
 
     rows = _reach_rows("a", [True] * 5, [0.1] * 5, [False] * 5) + _reach_rows("b", [True] * 5, [0.2] * 5, [False] * 5)
     with pytest.raises(UnknownNameError, match="unknown measure 'speed'"):
@@ -251,7 +251,8 @@ def test_variants_are_estimators_with_parameters_changed(tmp_path, capsys):
 
 
 def test_verdicts_are_library_calls_without_the_command_line():
-    from hair.bench.quality import ESTIMATORS, evaluate, summarise, verdicts_against
+    from hair.bench.quality import ESTIMATORS, evaluate, summarise
+    from hair.bench.verdicts import verdicts_against
 
     suite = make_suite(40, seed=7, human="ideal")
     rows = evaluate(suite, [ESTIMATORS["hair"], ESTIMATORS["nearest_goal"]])

@@ -33,22 +33,14 @@ from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = [
     "ESTIMATORS",
-    "MEASURES",
-    "MIN_REACHES",
     "THRESHOLDS",
     "WRONG_WEIGHT",
     "Entry",
     "best_threshold",
     "evaluate",
-    "head_to_head",
-    "interval_verdict",
     "label",
-    "paired_bootstrap",
-    "plot_summary",
-    "plot_tradeoff",
     "resolve",
     "score",
-    "significant",
     "summarise",
     "variant",
     "write_csv",
@@ -338,152 +330,6 @@ def best_threshold(summary: Sequence[dict[str, Any]], key: Callable[[dict], floa
     return best
 
 
-MEASURES = (("final_accuracy", 1.0), ("median_lock_fraction", -1.0), ("wrong_commits", -1.0))
-"""The three measures and their sense (+1: higher is better)."""
-IDEAL = {"final_accuracy": 1.0, "median_lock_fraction": 0.0, "wrong_commits": 0.0}
-"""Each measure's best possible value: two estimators tied there cannot be told apart by any estimator."""
-
-
-def head_to_head(summary: Sequence[dict[str, Any]], name: str = "hair", digits: int = 3) -> dict[str, dict[str, str]]:
-    """``name`` against every other estimator at its best threshold (overall rows): per opponent and
-    measure, "better", "tie", "worse" (compared at ``digits`` decimals, as the table prints them), or
-    "best" when both hold the measure's best possible value exactly (:data:`IDEAL`, e.g. no wrong commit
-    for either): nothing can be better there."""
-    overall = [r for r in summary if r["group"] == "all"]
-    best = best_threshold(overall)
-    if name not in best:
-        raise UnknownNameError(f"no estimator {name!r} in the summary; estimators: {sorted(best)}")
-    mine = best[name]
-    out: dict[str, dict[str, str]] = {}
-    for base, row in best.items():
-        if base == name:
-            continue
-        verdicts = {}
-        for key, sense in MEASURES:
-            diff = sense * (round(mine[key], digits) - round(row[key], digits))
-            if mine[key] == row[key] == IDEAL[key]:  # exactly, not as printed: 1 wrong in 2,413 is not none
-                verdicts[key] = "best"
-            else:
-                verdicts[key] = "better" if diff > 0 else "tie" if diff == 0 else "worse"
-        out[row["estimator"]] = verdicts
-    return out
-
-
-_PER_REACH = {"final_accuracy": ("final_correct", "mean"), "median_lock_fraction": ("lock_fraction", "median"),
-              "wrong_commits": ("wrong_commit", "mean")}
-
-
-def paired_bootstrap(rows: Sequence[dict[str, Any]], a: str, b: str, key: str, n_boot: int = 2000, seed: int = 0,
-                     level: float = 0.95) -> tuple[float, float, float]:
-    """How far estimator ``a`` is from ``b`` on the measure ``key`` (one of MEASURES), and how sure that is:
-    the difference a - b on the reaches both ran, and its ``level`` interval over ``n_boot`` resamples of
-    those reaches (the same resampled reaches for both, so the interval is that of the difference, not of
-    two separate figures). ``a`` and ``b`` are labels as :func:`label` makes them (``peer@0.7``).
-
-    An interval that holds 0 means the suite cannot tell the two apart on that measure: a difference of
-    a reach or two, or a median that sits on the border between the reaches with gaze and those without.
-    """
-    if key not in _PER_REACH:
-        raise UnknownNameError(f"unknown measure {key!r}; measures: {list(_PER_REACH)}")
-    if isinstance(n_boot, bool) or not isinstance(n_boot, int) or n_boot < 1:
-        raise InvalidInputError(f"n_boot must be an integer >= 1, got {n_boot!r}")
-    if not 0.0 < level < 1.0:
-        raise InvalidInputError(f"level must lie in (0, 1), got {level!r}")
-    field, stat = _PER_REACH[key]
-    values: dict[str, dict[int, float]] = {a: {}, b: {}}
-    for row in rows:
-        name = label(row)
-        if name in values:
-            values[name][row["reach"]] = float(row[field])
-    for name, got in values.items():
-        if not got:
-            raise UnknownNameError(f"no estimator {name!r} in the rows; estimators: {sorted({label(r) for r in rows})}")
-    reaches = sorted(set(values[a]) & set(values[b]))
-    if not reaches:
-        raise InvalidInputError(f"estimators {a!r} and {b!r} share no reach")
-    xa = np.array([values[a][k] for k in reaches])
-    xb = np.array([values[b][k] for k in reaches])
-    reduce = np.median if stat == "median" else np.mean
-    diff = float(reduce(xa) - reduce(xb))
-    rng = np.random.default_rng(seed)
-    boot = np.empty(n_boot)
-    block = max(1, 500_000 // len(reaches))  # resamples at a time: a few MB, whatever the suite's size
-    for first in range(0, n_boot, block):
-        idx = rng.integers(0, len(reaches), (min(block, n_boot - first), len(reaches)))
-        boot[first:first + len(idx)] = reduce(xa[idx], axis=1) - reduce(xb[idx], axis=1)
-    lo, hi = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
-    return diff, float(lo), float(hi)
-
-
-MIN_REACHES = 30
-"""Fewer reaches than this and no difference counts as significant: a bootstrap of a handful of reaches
-(three that all agree, say) gives an interval far narrower than the truth."""
-
-
-def interval_verdict(lo: float, hi: float, sense: float, n: int) -> str:
-    """"better" or "worse" when the interval [lo, hi] of a difference over ``n`` reaches lies on one side
-    of 0 (``sense`` +1: higher is better, -1: lower is), else "within noise" (always below MIN_REACHES)."""
-    lo, hi = sorted((sense * lo, sense * hi))
-    if n < MIN_REACHES:
-        return "within noise"
-    return "better" if lo > 0 else "worse" if hi < 0 else "within noise"
-
-
-def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
-    """:func:`interval_verdict` of :func:`paired_bootstrap`'s 95% interval of mine - other on ``key``."""
-    _, lo, hi = paired_bootstrap(rows, mine, other, key)
-    n = len({r["reach"] for r in rows if label(r) == mine} & {r["reach"] for r in rows if label(r) == other})
-    return interval_verdict(lo, hi, sense, n)
-
-
-@dataclass(frozen=True)
-class Verdict:
-    """``name`` against one other estimator at its best threshold: per measure the verdict
-    (:func:`head_to_head`), the 95% paired-bootstrap interval of ``name`` - other on the same reaches,
-    whether it is significant, and both values."""
-
-    name: str
-    against: str
-    verdicts: dict[str, str]
-    intervals: dict[str, tuple[float, float]]
-    sure: dict[str, bool]
-    mine: dict[str, Any]
-    theirs: dict[str, Any]
-
-    def rows(self) -> list[dict[str, Any]]:
-        """One row per measure, for the verdicts CSV."""
-        return [{"estimator": self.name, "against": self.against, "measure": k, self.name: self.mine[k],
-                 "other": self.theirs[k], "verdict": v, "interval_low": self.intervals[k][0],
-                 "interval_high": self.intervals[k][1], "significant": self.sure[k]} for k, v in self.verdicts.items()]
-
-    def summary(self) -> str:
-        """One clause: better on all three, or where it is not better and how sure that is."""
-        worse = [k for k, v in self.verdicts.items() if v not in ("better", "best")]
-        at_best = [k for k, v in self.verdicts.items() if v == "best"]
-        if worse:
-            return "not better on " + ", ".join(
-                f"{k} ({self.verdicts[k]}: {self.mine[k]:.3f} vs {self.theirs[k]:.3f}, difference 95% interval "
-                f"[{self.intervals[k][0]:+.3f}, {self.intervals[k][1]:+.3f}]: "
-                f"{'significant' if self.sure[k] else 'within noise'})" for k in worse)
-        if at_best:
-            return ("better on " + ", ".join(k for k in self.verdicts if k not in at_best) + ", and as good as can be on "
-                    + ", ".join(f"{k} ({self.mine[k]:.3f} each)" for k in at_best))
-        return "better on all three"
-
-
-def verdicts_against(rows: Sequence[dict[str, Any]], overall: Sequence[dict[str, Any]], n_reaches: int,
-                     name: str = "hair") -> list[Verdict]:
-    """``name``'s :class:`Verdict` against every other estimator at its best threshold, from the
-    :func:`evaluate` rows and their :func:`summarise` summary."""
-    best = best_threshold(overall)
-    out = []
-    for other, verdicts in head_to_head(overall, name).items():
-        intervals = {k: paired_bootstrap(rows, name, other, k)[1:] for k in verdicts}
-        sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) != "within noise" for k in verdicts}
-        out.append(Verdict(name, other, verdicts, intervals, sure, best[name], best[other.split("@")[0]]))
-    return out
-
-
 def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     """Rows as CSV; the columns are every row's keys in first-seen order (reaches of several sources have
     different condition groups; a row lacking one leaves its cell empty)."""
@@ -494,75 +340,3 @@ def write_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
         writer.writeheader()
         writer.writerows(rows)
     return path
-
-
-def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str = "") -> Path:
-    """A bar chart of the three measures per estimator (overall rows)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = [r for r in summary if r["group"] == "all"]
-    names = [r["estimator"] for r in rows]
-    fig, axes = plt.subplots(1, 3, figsize=(15, 0.32 * len(rows) + 1.6), sharey=True)
-    for ax, key, caption in zip(axes, ("final_accuracy", "median_lock_fraction", "wrong_commits"),
-                                ("final accuracy (higher is better)", "median lock fraction (lower)", "wrong commits (lower)")):
-        values = [r[key] for r in rows]
-        colours = ["tab:green" if n.startswith("hair") else "tab:blue" if n.startswith("paper") else "tab:gray" for n in names]
-        ax.barh(names, values, color=colours)
-        # Wrong commits are a few percent: their own scale, and three decimals.
-        top = 1.0 if key != "wrong_commits" else max(0.05, 1.2 * max(values, default=0.0))
-        ax.set_xlim(0, top)
-        ax.set_title(caption, fontsize=10)
-        for y, v in enumerate(values):
-            ax.text(min(v + 0.01 * top, 0.88 * top), y, f"{v:.3f}" if key == "wrong_commits" else f"{v:.2f}",
-                    va="center", fontsize=7)
-    axes[0].invert_yaxis()
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    from hair.plot import save_figure
-
-    return save_figure(fig, path, dpi=110)
-
-
-def plot_tradeoff(summary: Sequence[dict[str, Any]], path: str | Path, title: str = "") -> Path:
-    """Wrong commits against median lock fraction (overall rows), each peer's thresholds joined by a
-    line, final accuracy written at each point: early and rarely wrong is the lower left corner."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    rows = [r for r in summary if r["group"] == "all"]
-    curves: dict[str, list[dict]] = defaultdict(list)
-    for r in rows:
-        curves[r["estimator"].split("@")[0]].append(r)
-    fig, ax = plt.subplots(figsize=(10, 5.5))
-    others = ["tab:blue", "tab:orange", "tab:red", "tab:purple", "tab:brown", "tab:pink", "tab:gray", "tab:olive",
-              "tab:cyan"]  # green is hair's
-    for k, (name, points) in enumerate(curves.items()):
-        hair = name == "hair"
-        x = [r["median_lock_fraction"] for r in points]
-        y = [r["wrong_commits"] for r in points]
-        ax.plot(x, y, "-o" if len(points) > 1 else "o", color="tab:green" if hair else others[k % len(others)],
-                markersize=11 if hair else 6, linewidth=1.2, label=name, zorder=3 if hair else 2)
-        for r in points:
-            thr = r["estimator"].split("@")[1] if "@" in r["estimator"] else ""
-            text = f"hair {r['final_accuracy']:.2f}" if hair else f"{r['final_accuracy']:.2f}" + (f" @{thr}" if thr else "")
-            ax.annotate(text, (r["median_lock_fraction"], r["wrong_commits"]), textcoords="offset points",
-                        xytext=(8, -14) if hair else (5, 4), fontsize=8 if hair else 7,
-                        color="tab:green" if hair else "0.3", weight="bold" if hair else "normal")
-    ax.set_xlabel("median lock fraction (earlier is better)")
-    ax.set_ylabel("wrong commits (share of reaches)")
-    ax.set_xlim(-0.03, 1.08)
-    ax.set_ylim(bottom=-0.01)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title((title + "\n" if title else "") + "final accuracy at each point; peers at thresholds 0.5, 0.7, 0.9",
-                 fontsize=9)
-    fig.tight_layout()
-    from hair.plot import save_figure
-
-    return save_figure(fig, path, dpi=110)

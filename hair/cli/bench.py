@@ -12,20 +12,9 @@ from hair.human_model import HUMANS
 
 
 def cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import (
-        MIN_REACHES,
-        best_threshold,
-        evaluate,
-        label,
-        plot_summary,
-        plot_tradeoff,
-        resolve,
-        summarise,
-        variant,
-        verdicts_against,
-        write_csv,
-    )
-    from hair.bench.reaches import parse_seeds
+    from hair.bench.quality import evaluate, label, resolve, summarise, variant, write_csv
+    from hair.bench.quality_plots import plot_summary, plot_tradeoff
+    from hair.bench.report import by_group_report, overall_report, verdict_report
 
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
     entries += [variant(v) for v in args.variant or ()]
@@ -33,46 +22,15 @@ def cmd_bench_quality(args: argparse.Namespace) -> int:
     if len(set(names)) != len(names):
         raise InvalidInputError(f"estimator names must differ, got {names}")
     reaches, tag = _bench_reaches(args)
-    if args.sessions:
-        title = f"{len(args.sessions)} recorded session folder(s)" + (" and the reach suite" if args.suite else "") \
-            + f", {len(reaches)} reaches"
-        print(f"{len(reaches)} reaches of {len(args.sessions)} session folder(s)" + (" and the reach suite, pooled and "
-              "by source" if args.suite else "") + f"; estimators {[e.name for e in entries]}")
-    else:
-        seeds = parse_seeds(args.seed)
-        title = f"reach suite, {args.split} half, {len(reaches)} reaches"
-        if len(seeds) > 1:
-            title += f" (suite seeds {', '.join(map(str, seeds))})"
-        print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {[e.name for e in entries]}")
-    groups = tuple(dict.fromkeys(g for r in reaches for g in r.condition.groups()))  # every source's
+    title = _announce(args, reaches, entries)
     rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty(), jobs=args.jobs)
     overall = summarise(rows)
-    print(f"\n{'estimator':<24}{'final acc':>10}{'median lock':>13}{'wrong':>8}{'mean lock':>11}")
-    for r in overall:
-        print(f"{r['estimator']:<24}{r['final_accuracy']:>10.3f}{r['median_lock_fraction']:>13.3f}"
-              f"{r['wrong_commits']:>8.3f}{r['mean_lock_fraction']:>11.3f}")
-    best = best_threshold(overall)
-    keep = {r["estimator"] for r in best.values()}
-    by_group = [r for g in groups for r in summarise([x for x in rows if label(x) in keep], by=g)]
-    for g in groups:
-        print(f"\nby {g} (peers at their best threshold): final acc / median lock / wrong")
-        values = sorted({r["group"] for r in by_group if r["group"] in {x[g] for x in rows if g in x}})
-        width = max([20, *(len(v) + 2 for v in values)])
-        print(f"{'':<24}" + "".join(f"{v:>{width}}" for v in values))
-        for name in sorted(keep):
-            cells = {r["group"]: r for r in by_group if r["estimator"] == name and r["group"] in values}
-            print(f"{name:<24}" + "".join(
-                f"{cells[v]['final_accuracy']:>{width - 12}.2f}/{cells[v]['median_lock_fraction']:.2f}/"
-                f"{cells[v]['wrong_commits']:.2f}" if v in cells else f"{'':>{width}}" for v in values))
-    verdict_rows = []
-    if "hair" in best and len(best) > 1:
-        print("\nhair against each estimator at its best threshold (accuracy / lock / wrong):")
-        for v in verdicts_against(rows, overall, len(reaches)):
-            verdict_rows += v.rows()
-            print(f"  vs {v.against:<22} " + " / ".join(x + "*" * v.sure[k] for k, x in v.verdicts.items())
-                  + f"  -> {v.summary()}")
-        print("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
-              f"   otherwise the reaches cannot tell the two apart on that measure; never with under {MIN_REACHES} reaches)")
+    print(overall_report(overall))
+    text, by_group = by_group_report(rows, overall, reaches)
+    print(text)
+    text, verdict_rows = verdict_report(rows, overall, len(reaches))
+    if text:
+        print(text)
     out = Path(args.out)
     csv_path = write_csv(overall + by_group, out / f"quality_{tag}.csv")
     per_reach = write_csv([{"estimator": label(r), **{k: v for k, v in r.items() if k not in ("estimator", "threshold")}}
@@ -83,6 +41,22 @@ def cmd_bench_quality(args: argparse.Namespace) -> int:
     print(f"\nwrote {csv_path}, {per_reach} (every reach), "
           + (f"{verdicts_csv} (hair's verdicts with their intervals), " if verdicts_csv else "") + f"{png} and {tradeoff}")
     return 0
+
+
+def _announce(args: argparse.Namespace, reaches, entries) -> str:
+    """Say what is scored; returns the figures' title."""
+    from hair.bench.reaches import parse_seeds
+
+    names = [e.name for e in entries]
+    if args.sessions:
+        print(f"{len(reaches)} reaches of {len(args.sessions)} session folder(s)" + (" and the reach suite, pooled and "
+              "by source" if args.suite else "") + f"; estimators {names}")
+        return (f"{len(args.sessions)} recorded session folder(s)" + (" and the reach suite" if args.suite else "")
+                + f", {len(reaches)} reaches")
+    seeds = parse_seeds(args.seed)
+    print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {names}")
+    title = f"reach suite, {args.split} half, {len(reaches)} reaches"
+    return title + (f" (suite seeds {', '.join(map(str, seeds))})" if len(seeds) > 1 else "")
 
 
 def _bench_reaches(args: argparse.Namespace):

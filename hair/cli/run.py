@@ -47,9 +47,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
-    s = result.summary
+    _report(result.summary, out, args.min_segment)
+    return 0
+
+
+def _report(s: dict, out: Path, min_segment: float) -> None:
+    """The run's console report: time, the estimate's timeline, reaches, files, survey, robot, actions."""
     print(f"  {s['sim_time_s']:.2f} s simulated in {s['wall_time_s']:.2f} s ({s['real_time_factor']}x real time)")
-    for t0, t1, state in long_segments(s["states"], args.min_segment):
+    for t0, t1, state in long_segments(s["states"], min_segment):
         print(f"  {t0:7.3f} - {t1:7.3f} s  {state}")
     m = s["metrics"]
     if s["reaches"]:
@@ -78,7 +83,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     if s.get("action_accuracy") is not None:
         print(f"  hand actions: {s['action_accuracy']:.1%} of samples with a held pose named right"
               + (f" (left hand: {s['left_action_accuracy']:.1%})" if s.get("left_action_accuracy") is not None else ""))
-    return 0
 
 
 _guess = numbers(2, "--survey", "M,DEG", non_negative=True)
