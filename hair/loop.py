@@ -33,7 +33,7 @@ from hair.survey import SurveyConfig
 from hair.survey import survey as survey_cell
 from hair.types import Action, Estimate, Observation
 
-__all__ = ["ClosedLoop", "Command", "LoopOptions", "Sensed"]
+__all__ = ["ClosedLoop", "Command", "LoopOptions", "Sensed", "Stages"]
 
 STAGES = ("sensors", "estimator", "robot", "recording", "script", "physics")
 """The stages a loop's time is split into (``summary["timing_s"]``, plus ``other``)."""
@@ -78,6 +78,19 @@ class Command:
     goal: str | None = None
     hold: bool = False
     velocity: np.ndarray | None = None
+
+
+class Stages:
+    """Wall time per stage of a loop: each :meth:`lap` adds the time since the previous lap (or since
+    the start) to its stage."""
+
+    def __init__(self, timing: dict[str, float]) -> None:
+        self.timing, self.last = timing, time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.timing[stage] += now - self.last
+        self.last = now
 
 
 class ClosedLoop:
@@ -148,10 +161,10 @@ class ClosedLoop:
     def sense(self) -> Sensed:
         """Read sample ``k`` (the physics is at its time): the HMD sample, the estimate and hand actions,
         and with an arm the ghost, hologram and robot measures."""
-        clock, t, state, motion = time.perf_counter, self.t, self.state, self.motion
-        t1 = clock()
+        t, state, motion = self.t, self.state, self.motion
+        clock = Stages(self.timing)
         sample = self.sensors.read(t, self.cell, state.tracked, state.left_tracked)
-        t2 = clock()
+        clock.lap("sensors")
         reading = self.reader.update(sample.observation, head=sample.head)  # the hand actions see the head always
         self.estimates.append(reading.estimate)
         self.observations.append(sample.observation)
@@ -159,14 +172,12 @@ class ClosedLoop:
         for hand in self.hands:
             self.actions[hand].append(reading.actions[hand])
             self.action_truth[hand].append(motion.pose_name_at(t, hand))
-        t3 = clock()
+        clock.lap("estimator")  # the goal estimate and the hand actions (HmdReader)
         robot = None
         if self.coworker is not None:
             head, head_rot = self.cell.hmd_pose()
             robot = self.coworker.observe(t, head, head_rot, state.hand_pos, state.left_pos)
-        self.timing["sensors"] += t2 - t1
-        self.timing["estimator"] += t3 - t2  # the goal estimate and the hand actions (HmdReader)
-        self.timing["robot"] += clock() - t3
+        clock.lap("robot")
         self.sensed = Sensed(self.k, t, sample, reading.estimate, reading.actions, robot)
         return self.sensed
 
@@ -178,7 +189,7 @@ class ClosedLoop:
             if command is not None:
                 raise InvalidInputError(f"scenario {self.scenario.name!r} has no arm to command")
             return []
-        t0 = time.perf_counter()
+        clock = Stages(self.timing)
         coworker, sensed, k = self.coworker, self.sensed, self.k
         obs = sensed.sample.observation
         before = len(coworker.supervisor.events)
@@ -188,25 +199,24 @@ class ClosedLoop:
         self.guard = coworker.guard(sensed.t, sample.head, sample.forward,
                                     {"right": sample.keypoints, "left": sample.left_keypoints},
                                     next_t=self.step_at[k + 1] * self.dt)
-        self.timing["robot"] += time.perf_counter() - t0
+        clock.lap("robot")
         return coworker.supervisor.events[before:]
 
     def advance(self) -> None:
         """Pose the worker for the next sample and step the physics to it. The last substep's forward
         pass leaves every site where the HMD reads it (the fingers' joint angles lag by one substep)."""
-        clock, k = time.perf_counter, self.k
-        t5 = clock()
+        k = self.k
+        clock = Stages(self.timing)
         if k + 1 < self.n:
             self.state = self.motion.state(self.step_at[k + 1] * self.dt)
             self.cell.pose_human(self.state)
-        t6 = clock()
+        clock.lap("script")
         steps = self.step_at[k + 1] - self.step_at[k]
         if self.coworker is None:
             self.cell.step(steps)
         else:
             self.coworker.drive(self.t, steps, self.dt)
-        self.timing["script"] += t6 - t5
-        self.timing["physics"] += clock() - t6
+        clock.lap("physics")
         self.k += 1
 
     def tick(self, command: Command | None = None) -> tuple[Sensed, list]:

@@ -14,7 +14,7 @@ from typing import Any
 
 from hair.coworker import Coworker
 from hair.errors import InvalidInputError
-from hair.loop import ClosedLoop, LoopOptions, Sensed
+from hair.loop import ClosedLoop, LoopOptions, Sensed, Stages
 from hair.outputs import atomic_write_text
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
@@ -148,9 +148,9 @@ def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress
     while not loop.done:
         sensed = loop.sense()
         events = loop.decide()
-        t0 = clock()
+        stages = Stages(loop.timing)
         recording.sample(loop, sensed, events)
-        loop.timing["recording"] += clock() - t0
+        stages.lap("recording")
         k = loop.k
         loop.advance()
         if pace is not None:
