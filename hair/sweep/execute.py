@@ -1,5 +1,6 @@
-"""Running a sweep: every run headless into its own folder, on a process pool or on Ray, resumable, a
-failed run or a dead worker reported in the table, and one results table (Parquet, with a CSV copy).
+"""Running a sweep: every run headless into its own folder, on a pool of worker processes or on Ray,
+resumable, a failed run or a dead worker reported in the table, and one results table (Parquet, with a
+CSV copy).
 
 A run's folder holds what ``hair run`` writes (``summary.json``, ``estimates.csv``, ...) and, last,
 ``result.json``: its row of the table, written atomically, the mark that the run is done. Rerunning a
@@ -124,49 +125,114 @@ def _bar(total: int, done: int, show: bool) -> Callable[[dict[str, Any] | None],
     return update
 
 
+RECYCLE = 40
+"""A worker process is replaced by a fresh one after this many runs, so memory stays flat over long sweeps."""
+
+
+class _Worker:
+    """A process forked from this one that runs what it is sent, one run at a time, until told to stop."""
+
+    def __init__(self, context, out: str, record: bool) -> None:
+        self.conn, child = context.Pipe()
+        self.proc = context.Process(target=_serve, args=(child, out, record), daemon=True)
+        self.proc.start()
+        child.close()
+        self.job: tuple[RunSpec, int] | None = None
+        self.done = 0
+
+    def send(self, run: RunSpec, attempt: int) -> None:
+        self.job = (run, attempt)
+        self.conn.send(run)
+
+    def stop(self, wait: float = 5.0) -> None:
+        try:
+            self.conn.send(None)
+        except OSError:
+            pass
+        self.proc.join(wait)
+        if self.proc.is_alive():
+            self.proc.terminate()
+            self.proc.join(wait)
+
+
 def _local(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: str | None,
            report: Callable[[dict[str, Any]], None]) -> None:
-    """Up to ``jobs`` runs at a time, each in a process of its own forked from this one (the imports are
-    done once, here; memory stays flat, since every run's process exits). A process that dies without
-    its ``result.json`` (killed, out of memory) is tried again, and reported as failed after
+    """Up to ``jobs`` runs at a time on worker processes forked from this one (the imports are done once,
+    here) and kept for :data:`RECYCLE` runs each. A worker that dies (killed, out of memory) takes only its
+    run with it: that run is tried again on a fresh worker, and reported as failed after
     :data:`ATTEMPTS` tries; the others are not disturbed."""
     if address is not None:
         raise InvalidInputError("--address is for --backend ray")
-    import hair.runner  # noqa: F401  (imported before forking: every run's process starts warm)
+    import hair.runner  # noqa: F401  (imported before forking: every worker starts warm)
 
     context = multiprocessing.get_context("fork" if sys.platform != "darwin" else "spawn")
     queue = [(run, 1) for run in todo]
-    running: dict[Any, tuple[RunSpec, int, Any]] = {}
+    workers = [_Worker(context, out, record) for _ in range(min(jobs, len(queue)))]
     try:
-        while queue or running:
-            while queue and len(running) < jobs:
-                run, attempt = queue.pop(0)
-                proc = context.Process(target=_child, args=(run, out, record), daemon=True)
-                proc.start()
-                running[proc.sentinel] = (run, attempt, proc)
-            for sentinel in multiprocessing.connection.wait(list(running)):
-                run, attempt, proc = running.pop(sentinel)
-                proc.join()
-                row = _result(Path(out), run)
-                if row is not None:
-                    report(row)
-                elif attempt < ATTEMPTS:
-                    queue.append((run, attempt + 1))
-                else:
-                    report(_died(run, f"its worker process died (exit {proc.exitcode}) in {attempt} tries"))
+        while queue or any(w.job for w in workers):
+            for w in workers:
+                if w.job is None and queue:
+                    w.send(*queue.pop(0))
+            busy = [w for w in workers if w.job is not None]
+            ready = set(multiprocessing.connection.wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]))
+            for k, w in enumerate(workers):
+                if w.job is not None and (w.conn in ready or w.proc.sentinel in ready) and _reap(w, out, queue, report):
+                    w.stop()
+                    workers[k] = _Worker(context, out, record)
     except KeyboardInterrupt:
-        for _run, _attempt, proc in running.values():
-            proc.terminate()
-        for _run, _attempt, proc in running.values():
-            proc.join(5)
+        for w in workers:
+            w.proc.terminate()
+        for w in workers:
+            w.proc.join(5)
         raise
+    finally:
+        for w in workers:
+            if w.proc.is_alive():
+                w.stop()
 
 
-def _child(run: RunSpec, out: str, record: bool) -> None:
+def _reap(w: _Worker, out: str, queue: list, report: Callable[[dict[str, Any]], None]) -> bool:
+    """Take a ready worker's run back: its row reported, or the run queued again (or reported failed) if
+    the worker died on it. Returns whether the worker is to be replaced (dead, or due for recycling)."""
+    run, attempt = w.job
+    finished = _finished(w)
+    row = _result(Path(out), run) if finished else None
+    w.job = None
+    if row is not None:
+        report(row)
+    elif attempt < ATTEMPTS:
+        queue.append((run, attempt + 1))
+    else:
+        report(_died(run, f"its worker process died (exit {w.proc.exitcode}) in {attempt} tries"))
+    return not finished or w.done >= RECYCLE
+
+
+def _finished(worker: _Worker) -> bool:
+    """Whether the worker reported its run done (rather than dying on it)."""
+    try:
+        if worker.conn.poll():
+            worker.conn.recv()
+            worker.done += 1
+            return True
+    except (EOFError, OSError):
+        pass
+    return False
+
+
+def _serve(conn, out: str, record: bool) -> None:
+    """A worker's loop: run each RunSpec received, answer with its key; stop on None."""
     from hair.bench.quality import _quiet_worker
 
     _quiet_worker()
-    run_one(run, out, record)
+    while True:
+        try:
+            run = conn.recv()
+        except EOFError:
+            return
+        if run is None:
+            return
+        run_one(run, out, record)
+        conn.send(run.key)
 
 
 def _result(out: Path, run: RunSpec) -> dict[str, Any] | None:
