@@ -262,19 +262,22 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
     with_left = any(o.left_hand is not None for o in observations)
     with_kp = any(o.keypoints is not None for o in observations)
     with_left_kp = any(o.left_keypoints is not None for o in observations)
-    empty_kp = [""] * len(KEYPOINT_COLUMNS)
+    header = (TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ())
+              + (LEFT_KEYPOINT_COLUMNS if with_left_kp else ()))
+    # Every cell is a number or empty, so a row is one format string (the csv module's quoting never
+    # applies): several times faster than formatting cell by cell, the same bytes (csv's \r\n rows).
+    point, joints = ",".join(["%.6f"] * 3), ",".join(["%.5f"] * len(KEYPOINT_COLUMNS))
+    no_point, no_joints = ",,", "," * (len(KEYPOINT_COLUMNS) - 1)
     with atomic_open(path, newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ())
-                        + (LEFT_KEYPOINT_COLUMNS if with_left_kp else ()))
+        fh.write(",".join(header) + "\r\n")
         for o in observations:
-            row = [f"{o.t:.6f}", *_fmt(o.head), *_fmt(o.gaze), *_fmt(o.hand)]
-            if with_left:
-                row += _fmt(o.left_hand)
-            for present, joints in ((with_kp, o.keypoints), (with_left_kp, o.left_keypoints)):
+            cells = [f"{o.t:.6f}"]
+            for p in (o.head, o.gaze, o.hand, *((o.left_hand,) if with_left else ())):
+                cells.append(no_point if p is None else point % tuple(p.tolist()))
+            for present, kp in ((with_kp, o.keypoints), (with_left_kp, o.left_keypoints)):
                 if present:
-                    row += empty_kp if joints is None else [f"{x:.5f}" for x in joints.ravel()]
-            writer.writerow(row)
+                    cells.append(no_joints if kp is None else joints % tuple(kp.ravel().tolist()))
+            fh.write(",".join(cells) + "\r\n")
 
 
 SAME_POINT_M = 0.001
