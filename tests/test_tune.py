@@ -142,3 +142,10 @@ def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, c
     assert "does not exist" in capsys.readouterr().err
     assert main(["tune", "--storage", str(out), "-o", str(tmp_path / "x.toml")]) == 2  # a file, not a database
     assert "cannot open the study" in capsys.readouterr().err
+
+
+def test_ray_workers_share_the_study(tmp_path):
+    pytest.importorskip("ray", reason="Ray is an optional extra, not installed here (pip install -e '.[test]')")
+    study = tune(_spec(tmp_path), 3, workers=2, backend="ray")
+    assert len(study.trials) == 3 and all(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+    assert len({tuple(sorted(t.params.items())) for t in study.trials[1:]}) == 2
