@@ -209,8 +209,8 @@ def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, events: 
             recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
             if event.kind in ("chosen", "yielded", "cleared", "held", "stopped"):
                 recorder.plan(event.t, coworker.planned_tool_path())
-    recorder.frame(t, loop.cell, sample.head, sample.forward, sample.keypoints, sensed.estimate, loop.state.truth,
-                   sample.left_keypoints)
+    recorder.frame(t, recorder.poses(loop.cell), sample.head, sample.forward, sample.keypoints, sensed.estimate,
+                   loop.state.truth, sample.left_keypoints)
     for hand, action in sensed.actions.items():
         recorder.action(t, action.label, action.ray, **({} if hand == "right" else {"hand": hand}))
 

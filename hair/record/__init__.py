@@ -36,8 +36,8 @@ MuJoCo quaternions are wxyz, Rerun's xyzw: :func:`xyzw_from_wxyz` is the one con
 from hair.record.columns import wxyz_from_xyzw, xyzw_from_wxyz
 from hair.record.connect import check_reachable, grpc_url
 from hair.record.entities import TIMELINE
-from hair.record.recorder import POINTING_RAY_M, RecordConfig, Recorder
+from hair.record.recorder import POINTING_RAY_M, BodyPoses, RecordConfig, Recorder
 from hair.record.trace import LiveTraceRecorder, record_trace
 
-__all__ = ["POINTING_RAY_M", "TIMELINE", "LiveTraceRecorder", "RecordConfig", "Recorder", "check_reachable", "grpc_url",
+__all__ = ["POINTING_RAY_M", "TIMELINE", "BodyPoses", "LiveTraceRecorder", "RecordConfig", "Recorder", "check_reachable", "grpc_url",
            "record_trace", "wxyz_from_xyzw", "xyzw_from_wxyz"]

@@ -8,15 +8,16 @@ import sys
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
 from hair.errors import InvalidInputError
 from hair.paths import data_dir
 from hair.record import entities as E
+from hair.record.blueprint import blueprint
 from hair.record.columns import (
     _IRRATIONAL_RGB,
     _UNKNOWN_RGB,
@@ -99,6 +100,17 @@ def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, le
 
 POINTING_RAY_M = 0.5
 """Length of the drawn pointing ray [m]."""
+
+
+class BodyPoses(NamedTuple):
+    """The poses of one sample the recorder draws: positions (n, 3) [m] and wxyz quaternions (n, 4) of the
+    arm's links, the worker's body and head, in :attr:`Recorder.pose_entities` order; and of the ghost's
+    links (None without a ghost)."""
+
+    pos: np.ndarray
+    quat: np.ndarray
+    ghost_pos: np.ndarray | None = None
+    ghost_quat: np.ndarray | None = None
 
 
 class Recorder:
@@ -198,7 +210,7 @@ class Recorder:
             for name, (colour, label) in styles.items():
                 rec.log(E.under(E.SAFETY, name), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
             rec.log(E.SAFETY_PAIR, rr.LineStrips3D.from_fields(colors=[[230, 40, 40]], radii=[0.004]), static=True)
-        rec.send_blueprint(self.blueprint(title, two_hands=cell.left_hand, safety=safety))
+        rec.send_blueprint(blueprint(title, two_hands=cell.left_hand, safety=safety))
 
     def _log_meshes(self, cell: Workcell, prefix: str, root: str, alpha: float) -> list[tuple[str, int]]:
         """Asset3D per link from the STL files the MuJoCo model loaded; returns (entity, body id)."""
@@ -223,52 +235,31 @@ class Recorder:
             out.append((entity, b))
         return out
 
-    @staticmethod
-    def blueprint(title: str = "", survey: bool = False, two_hands: bool = False, safety: bool = False) -> rrb.Blueprint:
-        """The 3-D view, the HMD's view, the probability plot and the event log on one screen; with
-        ``survey``, the HMD's survey (cloud, arm fits, depth frames) in a tab beside the workcell; with
-        ``two_hands``, the active hand and the left hand's action beside the estimate; with ``safety``,
-        the separation plot (d, S_p, margin, speed scale) in a tab beside the ground truth."""
-        texts = [rrb.TextDocumentView(origin=E.STATE, name="goal estimate"),
-                 rrb.TextDocumentView(origin=E.ACTION, name="hand action")]
-        if two_hands:
-            texts[1:1] = [rrb.TextDocumentView(origin=E.HAND, name="hand")]
-            texts.append(rrb.TextDocumentView(origin=E.LEFT_ACTION, name="left hand action"))
-        workcell = rrb.Spatial3DView(origin="world", name=title or "workcell",
-                                     contents=["+ $origin/**", "- /world/survey/**"])
-        if survey:
-            workcell = rrb.Tabs(workcell, rrb.Spatial3DView(
-                origin="world", name="survey", contents=["+ /world/survey/**", "+ /world/table/**", "+ /world/goals/**"]))
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                workcell,
-                rrb.Vertical(
-                    rrb.Spatial2DView(origin=E.HMD, name="HMD view"),
-                    rrb.TimeSeriesView(origin=E.PROBABILITY, name="P(goal)"),
-                    rrb.Tabs(rrb.TimeSeriesView(origin=E.SAFETY, name="separation"),
-                             rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"))
-                    if safety else rrb.TimeSeriesView(origin=E.TRUTH, name="ground truth"),
-                    rrb.TextLogView(origin=E.ROBOT_EVENTS, name="robot events"),
-                    rrb.Horizontal(*texts),
-                    row_shares=[3, 3, 1, 2, 1],
-                ),
-                column_shares=[3, 2],
-            ),
-            collapse_panels=True,
-        )
-
     # -- per sample ------------------------------------------------------------------------------
-    def frame(self, t: float, cell: Workcell, head: np.ndarray, forward: np.ndarray, keypoints: np.ndarray | None,
-              estimate: Estimate, truth: str | None, left_keypoints: np.ndarray | None = None) -> None:
-        """Buffer one HMD sample: worker, arm, estimate and ground truth (one compact row; the columns are
-        built at :meth:`flush`)."""
+    @property
+    def pose_entities(self) -> tuple[list[str], list[str]]:
+        """The entities whose poses :meth:`frame` takes, in :class:`BodyPoses` order: the arm's links, then
+        the worker's body and head; and the ghost's links. (:meth:`scene` sets them from the cell.)"""
+        return [e for e, _ in self._links] + ["world/human/body", E.HEAD], [e for e, _ in self._ghost]
+
+    def poses(self, cell: Workcell) -> BodyPoses:
+        """The poses :meth:`frame` draws, read from a simulated cell. A real cell makes its own
+        :class:`BodyPoses` (e.g. the arm's links from its joint angles), in :attr:`pose_entities` order."""
         d = cell.data
         if self._bodies is None:
             self._bodies = np.array([b for _, b in self._links] + [cell.id("body", HUMAN_PREFIX + p) for p in ("body", "head")], dtype=int)
             self._mocaps = np.array([cell.model.body_mocapid[b] for _, b in self._ghost], dtype=int)
+        if not self._ghost:
+            return BodyPoses(d.xpos[self._bodies], d.xquat[self._bodies])
+        return BodyPoses(d.xpos[self._bodies], d.xquat[self._bodies], d.mocap_pos[self._mocaps], d.mocap_quat[self._mocaps])
+
+    def frame(self, t: float, poses: BodyPoses, head: np.ndarray, forward: np.ndarray, keypoints: np.ndarray | None,
+              estimate: Estimate, truth: str | None, left_keypoints: np.ndarray | None = None) -> None:
+        """Buffer one HMD sample: the bodies' poses (:meth:`poses`), the HMD, the hands, the estimate and
+        the ground truth (one compact row; the columns are built at :meth:`flush`)."""
         tracked = keypoints is not None
-        ghost = (d.mocap_pos[self._mocaps], d.mocap_quat[self._mocaps]) if self._ghost else (None, None)
-        self._rows.append((t, d.xpos[self._bodies], d.xquat[self._bodies], *ghost, head, forward, keypoints,
+        ghost = (np.array(poses.ghost_pos), np.array(poses.ghost_quat)) if self._ghost else (None, None)
+        self._rows.append((t, np.array(poses.pos), np.array(poses.quat), *ghost, head, forward, keypoints,
                            estimate.probs, estimate.validation, estimate.phi, truth, left_keypoints))
         if tracked != self._tracked:
             if self._tracked is not None:
@@ -340,7 +331,7 @@ class Recorder:
         """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
-        rec.send_blueprint(self.blueprint(self._title, survey=True, two_hands=self._two_hands, safety=self._with_safety))
+        rec.send_blueprint(blueprint(self._title, survey=True, two_hands=self._two_hands, safety=self._with_safety))
         self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, survey.colours)
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"

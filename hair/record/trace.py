@@ -8,10 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
 
 from hair.errors import InvalidInputError
 from hair.record import entities as E
+from hair.record.blueprint import blueprint
 from hair.record.columns import (
     _IRRATIONAL_RGB,
     _PALETTE,
@@ -115,18 +115,7 @@ def _trace_stream(path: str | Path, goals, labels, title: str):
             rec.log(E.under(E.TRUTH, label), rr.SeriesLines(colors=[colour], names=[f"truth: {label}"]), static=True)
     rec.log(E.hand_point("right"), rr.Points3D.from_fields(colors=[[255, 170, 60]], radii=[0.015]), static=True)
     rec.log(E.hand_point("left"), rr.Points3D.from_fields(colors=[[60, 170, 255]], radii=[0.015]), static=True)
-    rec.send_blueprint(rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(origin="world", name=title or "trace"),
-            rrb.Vertical(rrb.TimeSeriesView(origin=E.PROBABILITY, name="P(goal)"),
-                         rrb.TimeSeriesView(origin=E.TRUTH, name="labelled reaches"),
-                         rrb.Horizontal(rrb.TextDocumentView(origin=E.STATE, name="goal estimate"),
-                                        rrb.TextDocumentView(origin=E.HAND, name="hand"),
-                                        rrb.TextDocumentView(origin=E.ACTION, name="hand action"),
-                                        rrb.TextDocumentView(origin=E.LEFT_ACTION, name="left hand action")),
-                         row_shares=[3, 1, 1]),
-            column_shares=[3, 2]),
-        collapse_panels=True))
+    rec.send_blueprint(blueprint(title, simulated=False, two_hands=True))
     return rec, colours
 
 
