@@ -27,11 +27,25 @@ from hair.robot.ur5 import HOME_QPOS
 from hair.sim.workcell import Workcell
 from hair.types import Action, Estimate
 
-__all__ = ["Coworker", "RobotTick"]
+__all__ = ["PLAN_EVENTS", "Coworker", "CoworkerTick", "RobotTick"]
 
 AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
 AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
 RETREAT_M = 0.20  # height of a retreat pose above a goal's hover pose
+
+
+PLAN_EVENTS = ("chosen", "yielded", "cleared", "held", "stopped")
+"""The supervisor's events that change the arm's plan."""
+
+
+@dataclass
+class CoworkerTick:
+    """The robot's decision at one HMD sample: the supervisor's events, the safety layer's tick, and the
+    tool's planned path when an event changed the plan (else None)."""
+
+    events: list
+    guard: SafetyTick
+    plan: np.ndarray | None = None
 
 
 @dataclass
@@ -140,6 +154,19 @@ class Coworker:
             self.supervisor.command(t, None if command.hold else command.goal, command.velocity, 1.0 / self.rate_hz)
         self._estimates.append(estimate.state)
         return self.supervisor.events[before:]
+
+    def act(self, t: float, estimate: Estimate, actions: dict[str, Action], sample, next_t: float,
+            command=None) -> CoworkerTick:
+        """The robot's turn at one HMD sample (``sample``: what the HMD measured, a SensorSample): the
+        supervisor (or a policy's ``command``, :meth:`decide`), then the safety layer (:meth:`guard`)."""
+        obs = sample.observation
+        before = len(self.supervisor.events)
+        self.decide(t, estimate, actions["right"], actions.get("left"), (obs.hand, obs.left_hand), command=command)
+        guard = self.guard(t, sample.head, sample.forward, {"right": sample.keypoints, "left": sample.left_keypoints},
+                           next_t=next_t)
+        events = self.supervisor.events[before:]
+        plan = self.planned_tool_path() if any(e.kind in PLAN_EVENTS for e in events) else None
+        return CoworkerTick(events, guard, plan)
 
     def _occupied(self, hands: Sequence[np.ndarray | None], estimate: Estimate | None = None) -> list[str]:
         """The goals a measured hand is within the conflict radius of (none without ``avoid_hands``),

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hair.coworker import Coworker
+from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator, HmdReader
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
@@ -181,26 +181,22 @@ class ClosedLoop:
         self.sensed = Sensed(self.k, t, sample, reading.estimate, reading.actions, robot)
         return self.sensed
 
-    def decide(self, command: Command | None = None) -> list:
+    def decide(self, command: Command | None = None) -> CoworkerTick | None:
         """The robot's turn at the sensed sample: the scenario's behaviour (``command`` None) or the
         policy's command (the stop gesture still stops the arm), then the safety layer, which has the last
-        word. Returns the supervisor's events of this sample (none without an arm)."""
+        word. Returns the coworker's tick (events, the safety layer's tick, the plan if it changed); None
+        without an arm."""
         if self.coworker is None:
             if command is not None:
                 raise InvalidInputError(f"scenario {self.scenario.name!r} has no arm to command")
-            return []
+            return None
         clock = Stages(self.timing)
-        coworker, sensed, k = self.coworker, self.sensed, self.k
-        obs = sensed.sample.observation
-        before = len(coworker.supervisor.events)
-        coworker.decide(sensed.t, sensed.estimate, sensed.actions["right"], sensed.actions.get("left"),
-                        (obs.hand, obs.left_hand), command=command)
-        sample = sensed.sample
-        self.guard = coworker.guard(sensed.t, sample.head, sample.forward,
-                                    {"right": sample.keypoints, "left": sample.left_keypoints},
-                                    next_t=self.step_at[k + 1] * self.dt)
+        sensed = self.sensed
+        tick = self.coworker.act(sensed.t, sensed.estimate, sensed.actions, sensed.sample,
+                                 self.step_at[self.k + 1] * self.dt, command)
+        self.guard = tick.guard
         clock.lap("robot")
-        return coworker.supervisor.events[before:]
+        return tick
 
     def advance(self) -> None:
         """Pose the worker for the next sample and step the physics to it. The last substep's forward
@@ -219,12 +215,12 @@ class ClosedLoop:
         clock.lap("physics")
         self.k += 1
 
-    def tick(self, command: Command | None = None) -> tuple[Sensed, list]:
+    def tick(self, command: Command | None = None) -> tuple[Sensed, CoworkerTick | None]:
         """:meth:`sense`, :meth:`decide` and :meth:`advance` of one sample."""
         sensed = self.sense()
-        events = self.decide(command)
+        robot = self.decide(command)
         self.advance()
-        return sensed, events
+        return sensed, robot
 
     def finish(self, status: str = "ok", error: str | None = None) -> dict[str, Any]:
         """The run's summary (as ``summary.json`` holds it) up to the last sensed sample."""

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from hair.coworker import Coworker
+from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
 from hair.loop import ClosedLoop, LoopOptions, Sensed, Stages
 from hair.outputs import atomic_write_text
@@ -147,9 +147,9 @@ def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress
     loop0 = clock()  # --pace counts from the first sample
     while not loop.done:
         sensed = loop.sense()
-        events = loop.decide()
+        robot = loop.decide()
         stages = Stages(loop.timing)
-        recording.sample(loop, sensed, events)
+        recording.sample(loop, sensed, robot)
         stages.lap("recording")
         k = loop.k
         loop.advance()
@@ -180,11 +180,11 @@ class _Recording:
         if loop.surveyed is not None:
             rec.survey(loop.surveyed)
 
-    def sample(self, loop: ClosedLoop, sensed: Sensed, events: list) -> None:
+    def sample(self, loop: ClosedLoop, sensed: Sensed, robot: CoworkerTick | None) -> None:
         rec = self.recorder
         if rec is None:
             return
-        record_sample(rec, loop, sensed, events)
+        record_sample(rec, loop, sensed, robot)
         if self.camera is not None and sensed.t >= self.next_image - 1e-9:
             rec.image(sensed.t, self.camera.render())
             self.next_image = sensed.t + 1.0 / rec.config.images_hz
@@ -198,17 +198,17 @@ class _Recording:
             self.camera.close()
 
 
-def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, events: list) -> None:
+def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, robot: CoworkerTick | None) -> None:
     """One sample into the recording: the robot's tick, the safety layer's, the events and the plan, the
     worker, the estimate and the hand actions."""
-    t, sample, coworker = sensed.t, sensed.sample, loop.coworker
-    if coworker is not None:
+    t, sample = sensed.t, sensed.sample
+    if robot is not None:
         recorder.robot(t, sensed.robot.goal, sensed.robot.hologram)
-        recorder.safety(t, loop.guard.separation, loop.guard.scale)
-        for event in events:
+        recorder.safety(t, robot.guard.separation, robot.guard.scale)
+        for event in robot.events:
             recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
-            if event.kind in ("chosen", "yielded", "cleared", "held", "stopped"):
-                recorder.plan(event.t, coworker.planned_tool_path())
+        if robot.plan is not None:
+            recorder.plan(t, robot.plan)
     recorder.frame(t, recorder.poses(loop.cell), sample.head, sample.forward, sample.keypoints, sensed.estimate,
                    loop.state.truth, sample.left_keypoints)
     for hand, action in sensed.actions.items():

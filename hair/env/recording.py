@@ -29,9 +29,9 @@ class EpisodeRecorder:
                              safety=loop.coworker is not None)
         self.paths.append(path)
 
-    def sample(self, loop: ClosedLoop, sensed: Sensed, events: list) -> None:
+    def sample(self, loop: ClosedLoop, sensed: Sensed, robot) -> None:
         if self._recorder is not None:
-            record_sample(self._recorder, loop, sensed, events)
+            record_sample(self._recorder, loop, sensed, robot)
 
     def close(self) -> None:
         if self._recorder is not None:

@@ -98,7 +98,7 @@ class HairTask(control.Task):
         action: ``goal`` (discrete: one of the arm's goals, ``hold`` or ``auto``) or ``joint_velocity``.
         reward: The reward's weights.
         recorder: An :class:`hair.env.recording.EpisodeRecorder` (or anything with ``start(loop, episode)``,
-            ``sample(loop, sensed, events)`` and ``close()``): every episode into a recording.
+            ``sample(loop, sensed, robot_tick)`` and ``close()``): every episode into a recording.
     """
 
     def __init__(self, scenario: Scenario, options: LoopOptions | None = None, action: str = "goal",
@@ -186,9 +186,10 @@ class HairTask(control.Task):
         loop = self.loop
         if loop.done:
             return
-        self._events = loop.decide(command)
+        robot = loop.decide(command)
+        self._events = robot.events
         if self.recorder is not None:
-            self.recorder.sample(loop, loop.sensed, self._events)
+            self.recorder.sample(loop, loop.sensed, robot)
 
     def after_step(self, physics: WorkcellPhysics) -> None:
         loop = self.loop
