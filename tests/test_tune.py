@@ -142,6 +142,10 @@ def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, c
     assert "does not exist" in capsys.readouterr().err
     assert main(["tune", "--storage", str(out), "-o", str(tmp_path / "x.toml")]) == 2  # a file, not a database
     assert "cannot open the study" in capsys.readouterr().err
+    pytest.importorskip("ray", reason="Ray is an optional extra, not installed here (pip install -e '.[test]')")
+    assert main(["tune", "--backend", "ray", "--address", "127.0.0.1:1", "--trials", "1", "--n", "120", "--storage",
+                 str(tmp_path / "r.db"), "-o", str(tmp_path / "r.toml")]) == 2
+    assert "cannot reach Ray at 127.0.0.1:1" in capsys.readouterr().err
 
 
 def test_ray_workers_share_the_study(tmp_path):

@@ -254,6 +254,10 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
         raise InvalidInputError(f"backend must be 'local' or 'ray', got {backend!r}")
     if address and backend != "ray":
         raise InvalidInputError("--address is for --backend ray")
+    if address:
+        from hair.sweep.execute import probe_ray
+
+        probe_ray(address)  # an address nothing listens on fails at once, before the study is touched
     study = _study(spec, create=True)
     base = resolve_params(spec.base)
     if not study.trials:

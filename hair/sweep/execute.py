@@ -23,7 +23,7 @@ from hair.errors import HairError, InvalidInputError
 from hair.outputs import atomic_open, atomic_write_text
 from hair.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["BACKENDS", "RESULT", "flatten", "run_one", "run_sweep", "write_table"]
+__all__ = ["BACKENDS", "RESULT", "flatten", "probe_ray", "run_one", "run_sweep", "write_table"]
 
 BACKENDS = ("local", "ray")
 RESULT = "result.json"
@@ -257,7 +257,7 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
     except ImportError:
         raise InvalidInputError("--backend ray needs Ray: pip install -e '.[scale]'") from None
     if address is not None and address != "auto":
-        _probe(address)
+        probe_ray(address)
     started = not ray.is_initialized()
     if started:
         try:
@@ -285,7 +285,7 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
             ray.shutdown()
 
 
-def _probe(address: str) -> None:
+def probe_ray(address: str) -> None:
     """Fail at once on a Ray address nothing listens on (Ray itself retries for minutes)."""
     import socket
 
