@@ -40,12 +40,12 @@ PLAN_EVENTS = ("chosen", "yielded", "cleared", "held", "stopped")
 
 @dataclass
 class CoworkerTick:
-    """The robot's decision at one HMD sample: the supervisor's events, the safety layer's tick, and the
-    tool's planned path when an event changed the plan (else None)."""
+    """The robot's decision at one HMD sample: the supervisor's events, the safety layer's tick, and
+    whether an event changed the plan (then :meth:`Coworker.planned_tool_path` draws it)."""
 
     events: list
     guard: SafetyTick
-    plan: np.ndarray | None = None
+    plan_changed: bool = False
 
 
 @dataclass
@@ -165,8 +165,7 @@ class Coworker:
         guard = self.guard(t, sample.head, sample.forward, {"right": sample.keypoints, "left": sample.left_keypoints},
                            next_t=next_t)
         events = self.supervisor.events[before:]
-        plan = self.planned_tool_path() if any(e.kind in PLAN_EVENTS for e in events) else None
-        return CoworkerTick(events, guard, plan)
+        return CoworkerTick(events, guard, any(e.kind in PLAN_EVENTS for e in events))
 
     def _occupied(self, hands: Sequence[np.ndarray | None], estimate: Estimate | None = None) -> list[str]:
         """The goals a measured hand is within the conflict radius of (none without ``avoid_hands``),

@@ -207,8 +207,8 @@ def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, robot: C
         recorder.safety(t, robot.guard.separation, robot.guard.scale)
         for event in robot.events:
             recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
-        if robot.plan is not None:
-            recorder.plan(t, robot.plan)
+        if robot.plan_changed:  # drawn only when recorded: 40 forward kinematics
+            recorder.plan(t, loop.coworker.planned_tool_path())
     recorder.frame(t, recorder.poses(loop.cell), sample.head, sample.forward, sample.keypoints, sensed.estimate,
                    loop.state.truth, sample.left_keypoints)
     for hand, action in sensed.actions.items():
