@@ -53,14 +53,17 @@ def run_one(run: RunSpec, out: str, record: bool = False) -> dict[str, Any]:
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 
+    start = time.perf_counter()
     folder = prepare_run_dir(Path(out) / run.key, "sweep run folder", force=True)
     keys, params = run.split()
     row: dict[str, Any] = {"run": run.key, "scenario": run.scenario, "seed": run.seed, **dict(run.point)}
-    start = time.perf_counter()
     try:
-        result = run_scenario(load_scenario(run.scenario), seed=run.seed, preset=str(keys.get("preset", "hair")),
+        scenario = load_scenario(run.scenario)
+        began = time.perf_counter()
+        result = run_scenario(scenario, seed=run.seed, preset=str(keys.get("preset", "hair")),
                               params=params, out=folder, record=record, human=keys.get("human"),
                               safety=keys.get("safety"))
+        row["run_s"] = round(time.perf_counter() - began, 4)  # what `hair run` spends: build, loop, its files
         summary = {k: v for k, v in flatten(result.summary).items() if not k.startswith(_SKIP)}
         row.update({k: v for k, v in summary.items() if k not in row})
     except Exception as exc:  # noqa: BLE001  (a failed run is a row of the table, not the end of the sweep)
