@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import statistics
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -131,20 +131,22 @@ class Coworker:
         grasp = self._goal_points[goal]
         return bool(np.linalg.norm(tool - grasp) < self.config.conflict_radius_m)
 
-    def decide(self, t: float, estimate: Estimate, action: Action | None = None,
-               left_action: Action | None = None, hands: Sequence[np.ndarray | None] = (),
-               command=None) -> list:
-        """One HMD tick of the supervisor; returns the events it raised. With ``action``, the worker's
-        stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
-        ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode). With
-        ``left_action`` too (both hands tracked), either hand's gesture counts (:func:`either_hand`).
-        ``hands``: the hand points the HMD measured (None while lost); a goal a hand is within
+    def decide(self, t: float, estimate: Estimate, actions: Mapping[str, Action] | None = None,
+               hands: Mapping[str, np.ndarray | None] | None = None, command=None) -> list:
+        """One HMD tick of the supervisor; returns the events it raised. With ``actions`` (by hand), the
+        worker's stop gesture or a flinch stops the arm first (``stop_gesture``), and a goal pointed at for
+        ``point_hold_s`` is handed to the supervisor (which follows it in ``assist`` mode); with both hands
+        tracked, either hand's gesture counts (:func:`either_hand`).
+        ``hands``: the hand points the HMD measured, by hand (None while lost); a goal a hand is within
         ``conflict_radius_m`` of is occupied (``avoid_hands``), and ``yield`` keeps away from it as from
         the estimated goal (a hand resting on a part while the gaze or the other hand moves on).
         ``command`` (a :class:`hair.loop.Command`): a policy chooses instead of the behaviour; the stop
         gesture still stops the arm."""
-        if action is not None and left_action is not None:
-            action = either_hand(action, left_action)
+        actions = actions or {}
+        action, left = actions.get("right"), actions.get("left")
+        if action is not None and left is not None:
+            action = either_hand(action, left)
+        hands = list((hands or {}).values())
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
             self._gesture(t, action)
@@ -161,9 +163,8 @@ class Coworker:
         supervisor (or a policy's ``command``, :meth:`decide`), then the safety layer (:meth:`guard`)."""
         obs = sample.observation
         before = len(self.supervisor.events)
-        self.decide(t, estimate, actions["right"], actions.get("left"), (obs.hand, obs.left_hand), command=command)
-        guard = self.guard(t, sample.head, sample.forward, {"right": sample.keypoints, "left": sample.left_keypoints},
-                           next_t=next_t)
+        self.decide(t, estimate, actions, {side: obs.point(side) for side in sample.keypoints}, command=command)
+        guard = self.guard(t, sample.head, sample.forward, sample.keypoints, next_t=next_t)
         events = self.supervisor.events[before:]
         return CoworkerTick(events, guard, any(e.kind in PLAN_EVENTS for e in events))
 
@@ -288,10 +289,9 @@ class Coworker:
             cell.step(1)
             k += 1
 
-    def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palm: np.ndarray,
-                left_palm: np.ndarray | None = None) -> RobotTick:
+    def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palms: Mapping[str, np.ndarray]) -> RobotTick:
         """After the physics reached ``t``: pose the ghost and the hologram, take the robot's measures
-        (a conflict is either hand at the arm's goal)."""
+        (a conflict is any hand, ``palms`` by hand, at the arm's goal)."""
         cell = self.cell
         ghost_q = self.schedule.state(t + self.config.preview_s).q
         if cell.ghost is not None:
@@ -303,7 +303,7 @@ class Coworker:
         tick = RobotTick(t, q, self.schedule.state(t).q, ghost_q, cell.tool_position(), goal, holo,
                          None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance())
         self.ticks.append(tick)
-        self._check_conflicts(t, [palm] if left_palm is None else [palm, left_palm], tick.tool)
+        self._check_conflicts(t, list(palms.values()), tick.tool)
         self._judge_separation(t)
         if min(tick.hand_distance, cell.forearm_arm_distance()) < 0.0:  # MuJoCo's narrow phase: a contact
             self.contact_samples.append(t)

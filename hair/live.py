@@ -16,24 +16,16 @@ from typing import TextIO
 from hair.errors import TraceFormatError
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.reader import HmdReader
-from hair.trace import (
-    KEYPOINT_COLUMNS,
-    LEFT_HAND_COLUMNS,
-    LEFT_KEYPOINT_COLUMNS,
-    estimate_header,
-    estimate_row,
-    iter_trace,
-)
-from hair.types import Action, Estimate, Observation
+from hair.trace import HAND_COLUMNS, JOINT_COLUMNS, estimate_header, estimate_row, iter_trace
+from hair.types import HANDS, Action, Estimate, Observation
 
 __all__ = ["stream_estimates"]
 
 
 def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEstimator, out: TextIO, source: str = "<stream>",
-                     estimates: list[Estimate] | None = None, actions: list[Action] | None = None,
-                     left_actions: list[Action] | None = None,
+                     estimates: list[Estimate] | None = None, actions: dict[str, list[Action]] | None = None,
                      on_bad_row: Callable[[TraceFormatError], None] | None = None,
-                     on_sample: Callable[[Observation, Estimate, Action | None, Action | None], None] | None = None,
+                     on_sample: Callable[[Observation, Estimate, dict[str, Action]], None] | None = None,
                      ) -> None:
     """Estimate every trace row of ``lines`` as it comes and write its estimate row to ``out`` at once.
 
@@ -41,14 +33,13 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
     left-hand columns, a GoalEstimator becomes a :class:`TwoHandEstimator` like it and each row names its
     hand (a column ``hand``); with the keypoint
     columns, each row also gets its hand action (a column ``action``), and with the left hand's keypoint
-    columns the left hand's (a last column ``left_action``). ``estimates``, ``actions`` and
-    ``left_actions``, if given, collect what was produced, and keep it when a malformed row stops the
+    columns the left hand's (a last column ``left_action``). ``estimates`` and ``actions`` (by hand,
+    ``right`` and ``left``), if given, collect what was produced, and keep it when a malformed row stops the
     stream (the error names ``source`` and the line). With ``on_bad_row``, a malformed row is handed to
     it and skipped instead, and the stream goes on. ``on_sample``, if given, gets every sample with its
     estimate and hand actions as it is estimated (e.g. :class:`hair.record.LiveTraceRecorder`)."""
     estimates = [] if estimates is None else estimates
-    actions = [] if actions is None else actions
-    left_actions = [] if left_actions is None else left_actions
+    actions = {} if actions is None else actions
     rows = iter(lines)
     head: list[str] = []  # the lines up to the header, given back to the parser (line numbers stay right)
     for line in rows:
@@ -56,21 +47,18 @@ def stream_estimates(lines: Iterable[str], estimator: GoalEstimator | TwoHandEst
         if line.strip() and not line.lstrip().startswith("#"):
             break
     header = [c.strip() for c in head[-1].split(",")] if head else []
-    reader = HmdReader(estimator, LEFT_HAND_COLUMNS[0] in header,
-                       [h for h, cols in (("right", KEYPOINT_COLUMNS), ("left", LEFT_KEYPOINT_COLUMNS)) if cols[0] in header])
+    reader = HmdReader(estimator, HAND_COLUMNS["left"][0] in header, [h for h in HANDS if JOINT_COLUMNS[h][0] in header])
+    for side in reader.classifiers:
+        actions.setdefault(side, [])
     writer = csv.writer(out)
-    writer.writerow(estimate_header(reader.labels, "right" in reader.classifiers,
-                                    isinstance(reader.estimator, TwoHandEstimator), "left" in reader.classifiers))
+    writer.writerow(estimate_header(reader.labels, tuple(reader.classifiers), isinstance(reader.estimator, TwoHandEstimator)))
     out.flush()
     for obs in iter_trace(itertools.chain(head, rows), source, on_bad_row):
         reading = reader.update(obs)
         estimates.append(reading.estimate)
-        action, left = reading.actions.get("right"), reading.actions.get("left")
-        if action is not None:
-            actions.append(action)
-        if left is not None:
-            left_actions.append(left)
+        for side, action in reading.actions.items():
+            actions[side].append(action)
         if on_sample is not None:
-            on_sample(obs, estimates[-1], action, left)
-        writer.writerow(estimate_row(estimates[-1], action, left))
+            on_sample(obs, estimates[-1], reading.actions)
+        writer.writerow(estimate_row(estimates[-1], reading.actions))
         out.flush()

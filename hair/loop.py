@@ -163,7 +163,7 @@ class ClosedLoop:
         and with an arm the ghost, hologram and robot measures."""
         t, state, motion = self.t, self.state, self.motion
         clock = Stages(self.timing)
-        sample = self.sensors.read(t, self.cell, state.tracked, state.left_tracked)
+        sample = self.sensors.read(t, self.cell, {side: seen for side, (_, seen) in state.hands().items()})
         clock.lap("sensors")
         reading = self.reader.update(sample.observation, head=sample.head)  # the hand actions see the head always
         self.estimates.append(reading.estimate)
@@ -176,7 +176,7 @@ class ClosedLoop:
         robot = None
         if self.coworker is not None:
             head, head_rot = self.cell.hmd_pose()
-            robot = self.coworker.observe(t, head, head_rot, state.hand_pos, state.left_pos)
+            robot = self.coworker.observe(t, head, head_rot, {side: at for side, (at, _) in state.hands().items()})
         clock.lap("robot")
         self.sensed = Sensed(self.k, t, sample, reading.estimate, reading.actions, robot)
         return self.sensed
@@ -228,10 +228,9 @@ class ClosedLoop:
         timing = dict(self.timing)
         timing["other"] = wall - sum(timing.values())
         summary = _summary(self, wall, timing)
-        summary.update(_action_summary(self.actions["right"], self.action_truth["right"], self.motion))
-        if self.two_hands:
-            summary.update({f"left_{k}": v for k, v in _action_summary(
-                self.actions["left"], self.action_truth["left"], self.motion, "left").items()})
+        for hand in self.hands:  # the right (or only) hand's keys bare, the other's prefixed: left_...
+            part = _action_summary(self.actions[hand], self.action_truth[hand], self.motion, hand)
+            summary.update(part if hand == "right" else {f"{hand}_{k}": v for k, v in part.items()})
         summary["status"] = status
         summary["human"] = self.human
         if error:
@@ -298,7 +297,7 @@ def _action_summary(actions: list[Action], truth: list[str | None], motion, hand
     scored = [(a.label, g) for a, g in zip(actions, truth) if a.seen and g is not None and not a.flinch]
     times = np.array([a.t for a in actions])
     latency: dict[str, list[float | None]] = defaultdict(list)
-    timeline = motion.right if hand == "right" else motion.left
+    timeline = motion.timeline(hand)
     changes = [(p[0], name) for p, name in zip(timeline.poses, timeline.pose_names)]
     for k, (t0, name) in enumerate(changes):
         t_next = changes[k + 1][0] if k + 1 < len(changes) else math.inf

@@ -17,6 +17,7 @@ import numpy as np
 from hair.errors import HairError, InvalidInputError
 from hair.outputs import atomic_open
 from hair.record import entities as E
+from hair.types import HANDS
 
 __all__ = ["RecordingReadError", "Series", "TruncatedRecordingWarning", "plot_recordings", "read_probabilities", "read_series"]
 
@@ -184,11 +185,11 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
     cols = min(columns, n)
     rows = (n + cols - 1) // cols
     series_of = [read_probabilities(p) for p in paths]
-    actions_of = [read_texts(p, E.ACTION) for p in paths]
-    left_of = [read_texts(p, E.LEFT_ACTION) for p in paths]
-    band = any(actions_of) or any(left_of)
+    actions_of = [{side: read_texts(p, E.action(side)) for side in HANDS} for p in paths]
+    two = any(a["left"] for a in actions_of)
+    band = any(any(a.values()) for a in actions_of)
     fig = plt.figure(figsize=(5.2 * cols, (3.5 if band else 3.2) * rows))
-    strip = 1.0 if any(left_of) else 0.55  # two hands: two rows
+    strip = 1.0 if two else 0.55  # two hands: two rows
     grid = fig.add_gridspec(rows * (2 if band else 1), cols, height_ratios=[6, strip] * rows if band else None)
     axes = []
     for k, path in enumerate(paths):
@@ -209,8 +210,8 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
         t_end = max(float(s.t[-1]) for s in series.values())
         if band:
             strip = fig.add_subplot(grid[r * 2 + 1, c], sharex=ax)
-            _action_band(strip, [("right", actions_of[k]), ("left", left_of[k])] if left_of[k] else
-                         [("hand", actions_of[k])], t_end)
+            acts = actions_of[k]
+            _action_band(strip, list(acts.items()) if acts["left"] else [("hand", acts["right"])], t_end)
             strip.set_xlabel("time [s]")
             ax.tick_params(labelbottom=False)
         else:

@@ -42,9 +42,8 @@ class RunResult:
     truth: list[str | None]
     summary: dict[str, Any]
     coworker: Coworker | None = None
-    actions: list[Action] = dataclasses.field(default_factory=list)
+    actions: dict[str, list[Action]] = dataclasses.field(default_factory=dict)  # by hand: right, and left if tracked
     goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
-    left_actions: list[Action] = dataclasses.field(default_factory=list)  # the left hand's, if the worker has one
 
 
 def _progress(k: int, n: int, start: float) -> None:
@@ -121,7 +120,7 @@ def run_scenario(
         if rrd is not None:
             summary["recording"] = str(rrd)
         result = RunResult(loop.estimates, loop.observations, loop.truth, summary, loop.coworker,
-                           loop.actions["right"], loop.estimator.goals, loop.actions.get("left", []))
+                           loop.actions, loop.estimator.goals)
         if out is not None:
             write_run(result, out)
     return result
@@ -210,9 +209,9 @@ def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, robot: C
         if robot.plan_changed:  # drawn only when recorded: 40 forward kinematics
             recorder.plan(t, loop.coworker.planned_tool_path())
     recorder.frame(t, recorder.poses(loop.cell), sample.head, sample.forward, sample.keypoints, sensed.estimate,
-                   loop.state.truth, sample.left_keypoints)
+                   loop.state.truth)
     for hand, action in sensed.actions.items():
-        recorder.action(t, action.label, action.ray, **({} if hand == "right" else {"hand": hand}))
+        recorder.action(t, action.label, action.ray, hand)
 
 
 def write_run(result: RunResult, out: str | Path) -> Path:
@@ -223,7 +222,7 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "summary.json", json.dumps(result.summary, indent=2) + "\n")
-    write_estimates(out / "estimates.csv", result.estimates, result.actions or None, result.left_actions or None)
+    write_estimates(out / "estimates.csv", result.estimates, result.actions)
     write_trace(out / "trace.csv", result.observations)
     write_goals(out / "goals.json", result.goals)
     write_reaches(out / "reaches.csv", [LabelledReach(r["t_start"], r["t_end"], r["goal"])

@@ -37,7 +37,7 @@ import io
 import json
 import math
 import tomllib
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -45,9 +45,12 @@ import numpy as np
 
 from hair.errors import HairError, TraceFormatError
 from hair.outputs import atomic_open, atomic_write_text
-from hair.types import Action, Estimate, Goal, Observation
+from hair.types import HANDS, Action, Estimate, Goal, Observation
 
 __all__ = [
+    "ACTION_COLUMNS",
+    "HAND_COLUMNS",
+    "JOINT_COLUMNS",
     "KEYPOINT_COLUMNS",
     "LEFT_HAND_COLUMNS",
     "LEFT_KEYPOINT_COLUMNS",
@@ -72,8 +75,15 @@ TRACE_COLUMNS = (
 LEFT_HAND_COLUMNS = ("left_x", "left_y", "left_z")
 KEYPOINT_COLUMNS = tuple(f"kp{i}_{axis}" for i in range(21) for axis in "xyz")
 LEFT_KEYPOINT_COLUMNS = tuple(f"l{c}" for c in KEYPOINT_COLUMNS)
-_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "hand": TRACE_COLUMNS[7:10],
-           "left_hand": LEFT_HAND_COLUMNS, "keypoints": KEYPOINT_COLUMNS, "left_keypoints": LEFT_KEYPOINT_COLUMNS}
+HAND_COLUMNS = {"right": TRACE_COLUMNS[7:10], "left": LEFT_HAND_COLUMNS}
+"""The point columns of each hand (:data:`~hair.types.HANDS`); a one-hand trace's hand is ``right``."""
+JOINT_COLUMNS = {"right": KEYPOINT_COLUMNS, "left": LEFT_KEYPOINT_COLUMNS}
+"""The 63 joint columns of each hand."""
+ACTION_COLUMNS = {"right": "action", "left": "left_action"}
+"""The estimate table's action column of each hand."""
+_POINT_GROUP, _JOINT_GROUP = {"right": "hand", "left": "left_hand"}, {"right": "keypoints", "left": "left_keypoints"}
+_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7],
+           **{_POINT_GROUP[h]: HAND_COLUMNS[h] for h in HAND_COLUMNS}, **{_JOINT_GROUP[h]: JOINT_COLUMNS[h] for h in JOINT_COLUMNS}}
 
 
 def _group(row: dict[str, str], name: str, where: str) -> list[float] | None:
@@ -194,12 +204,11 @@ def _confirm_jump(suspect: tuple[Observation, str], line: str, where: str, heade
 
 
 class _Header(NamedTuple):
-    """A trace's header: its columns and which optional groups it has."""
+    """A trace's header: its columns, the hands with a point (``right`` always) and those with joints."""
 
     columns: list[str]
-    with_keypoints: bool
-    with_left: bool
-    with_left_kp: bool
+    points: tuple[str, ...]
+    joints: tuple[str, ...]
 
 
 def _header(line: str, where: str) -> _Header:
@@ -208,24 +217,26 @@ def _header(line: str, where: str) -> _Header:
     missing = [c for c in TRACE_COLUMNS if c not in columns]
     if missing:
         raise TraceFormatError(f"{where}: header lacks columns {missing}; expected {','.join(TRACE_COLUMNS)}")
-    groups = {}
-    for group, names, what in (("keypoints", KEYPOINT_COLUMNS, "keypoint"),
-                               ("left_keypoints", LEFT_KEYPOINT_COLUMNS, "left keypoint")):
+    joints = []
+    for side in HANDS:
+        names = JOINT_COLUMNS[side]
         present = [c for c in names if c in columns]
         if present and len(present) != len(names):
             lacking = [c for c in names if c not in columns]
+            what = "keypoint" if side == "right" else f"{side} keypoint"
             raise TraceFormatError(f"{where}: {what} columns must be all 63 or none; lacks {lacking[:6]}"
                                    f"{' ...' if len(lacking) > 6 else ''}")
-        groups[group] = bool(present)
-    left = [c for c in LEFT_HAND_COLUMNS if c in columns]
+        if present:
+            joints.append(side)
+    left = [c for c in HAND_COLUMNS["left"] if c in columns]
     if left and len(left) != len(LEFT_HAND_COLUMNS):
         raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
                                f"got {left}")
-    return _Header(columns, groups["keypoints"], bool(left), groups["left_keypoints"])
+    return _Header(columns, ("right", "left") if left else ("right",), tuple(joints))
 
 
-def _row(line: str, where: str, last_t: float, columns: list[str], with_keypoints: bool, with_left: bool,
-         with_left_kp: bool) -> Observation:
+def _row(line: str, where: str, last_t: float, columns: list[str], points: tuple[str, ...],
+         joints: tuple[str, ...]) -> Observation:
     """One data row of a trace as an Observation, or a TraceFormatError naming ``where``."""
     try:
         cells = next(csv.reader([line.rstrip("\r\n")]))
@@ -241,42 +252,33 @@ def _row(line: str, where: str, last_t: float, columns: list[str], with_keypoint
     if not math.isfinite(t) or t < last_t:
         raise TraceFormatError(f"{where}: t must be finite and non-decreasing, got {t} after {last_t}")
     head, gaze = _group(row, "head", where), _group(row, "gaze", where)
-    keypoints = _group(row, "keypoints", where) if with_keypoints else None
-    left_kp = _group(row, "left_keypoints", where) if with_left_kp else None
+    point = {side: _group(row, _POINT_GROUP[side], where) for side in points}
+    joint = {side: _group(row, _JOINT_GROUP[side], where) for side in joints}
+    joint = {side: None if kp is None else np.reshape(kp, (21, 3)) for side, kp in joint.items()}
     try:
-        return Observation(t, _group(row, "hand", where), head, gaze,
-                           None if keypoints is None else np.reshape(keypoints, (21, 3)),
-                           _group(row, "left_hand", where) if with_left else None,
-                           None if left_kp is None else np.reshape(left_kp, (21, 3)))
+        return Observation(t, point["right"], head, gaze, joint.get("right"), point.get("left"), joint.get("left"))
     except HairError as exc:
         raise TraceFormatError(f"{where}: {exc}") from exc
-
-
-def _fmt(values: Sequence[float] | None) -> list[str]:
-    return ["", "", ""] if values is None else [f"{x:.6f}" for x in values]
 
 
 def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
     """Write Observations as a trace CSV (the format :func:`read_trace` reads), with the left-hand,
     keypoint and left-keypoint columns when any observation has them."""
-    with_left = any(o.left_hand is not None for o in observations)
-    with_kp = any(o.keypoints is not None for o in observations)
-    with_left_kp = any(o.left_keypoints is not None for o in observations)
-    header = (TRACE_COLUMNS + (LEFT_HAND_COLUMNS if with_left else ()) + (KEYPOINT_COLUMNS if with_kp else ())
-              + (LEFT_KEYPOINT_COLUMNS if with_left_kp else ()))
+    points = ["right"] + [h for h in HANDS[1:] if any(o.point(h) is not None for o in observations)]
+    joints = [h for h in HANDS if any(o.joints(h) is not None for o in observations)]
+    header = TRACE_COLUMNS + sum((HAND_COLUMNS[h] for h in points[1:]), ()) + sum((JOINT_COLUMNS[h] for h in joints), ())
     # Every cell is a number or empty, so a row is one format string (the csv module's quoting never
     # applies): several times faster than formatting cell by cell, the same bytes (csv's \r\n rows).
-    point, joints = ",".join(["%.6f"] * 3), ",".join(["%.5f"] * len(KEYPOINT_COLUMNS))
-    no_point, no_joints = ",,", "," * (len(KEYPOINT_COLUMNS) - 1)
+    point, joint = ",".join(["%.6f"] * 3), ",".join(["%.5f"] * len(KEYPOINT_COLUMNS))
+    no_point, no_joint = ",,", "," * (len(KEYPOINT_COLUMNS) - 1)
     with atomic_open(path, newline="") as fh:
         fh.write(",".join(header) + "\r\n")
         for o in observations:
             cells = [f"{o.t:.6f}"]
-            for p in (o.head, o.gaze, o.hand, *((o.left_hand,) if with_left else ())):
+            for p in (o.head, o.gaze, *(o.point(h) for h in points)):
                 cells.append(no_point if p is None else point % tuple(p.tolist()))
-            for present, kp in ((with_kp, o.keypoints), (with_left_kp, o.left_keypoints)):
-                if present:
-                    cells.append(no_joints if kp is None else joints % tuple(kp.ravel().tolist()))
+            for kp in (o.joints(h) for h in joints):
+                cells.append(no_joint if kp is None else joint % tuple(kp.ravel().tolist()))
             fh.write(",".join(cells) + "\r\n")
 
 
@@ -332,42 +334,44 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     atomic_write_text(path, json.dumps(data, indent=2) + "\n")
 
 
-def estimate_header(labels: Sequence[str], action: bool = False, hand: bool = False,
-                    left_action: bool = False) -> list[str]:
+def estimate_header(labels: Sequence[str], actions: Sequence[str] = (), hand: bool = False) -> list[str]:
     """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, the hand the
-    estimate is for (two-hand estimates), and the hand actions if there are any (the right or only
-    hand's, then the left's)."""
+    estimate is for (two-hand estimates), and a column per hand in ``actions`` with that hand's action
+    (:data:`ACTION_COLUMNS`: ``action`` the right or only hand's, ``left_action`` the left's)."""
     return (["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["hand"] if hand else [])
-            + (["action"] if action else []) + (["left_action"] if left_action else []))
+            + [ACTION_COLUMNS[h] for h in HANDS if h in actions])
 
 
-def estimate_row(e: Estimate, action: Action | None = None, left_action: Action | None = None) -> list[str]:
-    """One row of the estimate table (see :func:`estimate_header`; the hand column when ``e.hand`` is set)."""
+def estimate_row(e: Estimate, actions: Mapping[str, Action] | None = None) -> list[str]:
+    """One row of the estimate table (see :func:`estimate_header`; the hand column when ``e.hand`` is set,
+    the action of each hand in ``actions``)."""
     row = [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
     if e.hand is not None:
         row.append(e.hand)
-    return row + [a.label for a in (action, left_action) if a is not None]
+    return row + [actions[h].label for h in HANDS if actions and h in actions]
 
 
-def write_estimates(path: str | Path, estimates: Sequence[Estimate], actions: Sequence[Action] | None = None,
-                    left_actions: Sequence[Action] | None = None) -> None:
-    """Per-sample estimate table (:func:`estimate_header`); ``actions`` (the right or only hand's) and
-    ``left_actions``, one per estimate, add a column each."""
+def write_estimates(path: str | Path, estimates: Sequence[Estimate],
+                    actions: Mapping[str, Sequence[Action]] | None = None) -> None:
+    """Per-sample estimate table (:func:`estimate_header`); ``actions`` by hand (``right``, ``left``), one
+    per estimate each, add a column per hand."""
     if not estimates:
         atomic_write_text(path, "t,updated,state,phi\n")
         return
-    for name, acts in (("actions", actions), ("left actions", left_actions)):
-        if acts is not None and len(acts) != len(estimates):
-            raise HairError(f"{len(acts)} {name} for {len(estimates)} estimates")
+    actions = {h: acts for h, acts in (actions or {}).items() if acts}
+    for side, acts in actions.items():
+        if side not in HANDS:
+            raise HairError(f"actions: hands must be among {list(HANDS)}, got {side!r}")
+        if len(acts) != len(estimates):
+            raise HairError(f"{len(acts)} {'' if side == 'right' else side + ' '}actions for {len(estimates)} estimates")
     labels = estimates[0].labels
     with atomic_open(path, newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels, actions is not None, estimates[0].hand is not None, left_actions is not None))
+        writer.writerow(estimate_header(labels, tuple(actions), estimates[0].hand is not None))
         for k, e in enumerate(estimates):
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow(estimate_row(e, None if actions is None else actions[k],
-                                         None if left_actions is None else left_actions[k]))
+            writer.writerow(estimate_row(e, {h: acts[k] for h, acts in actions.items()}))
 
 
 REACH_COLUMNS = ("t_start", "t_end", "goal")

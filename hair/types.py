@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["ACTIONS", "IRRATIONAL", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
+__all__ = ["ACTIONS", "HANDS", "IRRATIONAL", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
@@ -85,6 +85,11 @@ class Goal:
         object.__setattr__(self, "position", as_vector3(self.position, f"Goal({self.id!r}).position"))
 
 
+HANDS = ("right", "left")
+"""The hands, by the names everything keyed by hand uses (a trace's columns, the estimate table's action
+columns, a reading's actions, the recording's entities). With one hand tracked, it is ``right``."""
+
+
 @dataclass(frozen=True)
 class Observation:
     """One HMD sample: what the estimator sees at time ``t``.
@@ -102,6 +107,9 @@ class Observation:
             does not.
         left_keypoints: The left hand's 21 joints, as ``keypoints`` (then ``keypoints`` are the right
             hand's), for its hand action (``ActionClassifier(hand="left")``).
+
+    Code that treats the hands alike reads them by name, :meth:`point` and :meth:`joints`; the fields
+    are the constructor's (``hand`` stays the one hand a GoalEstimator reads).
     """
 
     t: float
@@ -144,6 +152,18 @@ class Observation:
         for name in ("keypoints", "left_keypoints"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, _joints(getattr(self, name), f"Observation.{name}"))
+
+    def point(self, side: str) -> np.ndarray | None:
+        """The point of the hand ``side`` (``right``: ``hand``, ``left``: ``left_hand``)."""
+        return self.hand if side == "right" else self.left_hand if side == "left" else _no_hand(side)
+
+    def joints(self, side: str) -> np.ndarray | None:
+        """The 21 joints of the hand ``side`` (``right``: ``keypoints``, ``left``: ``left_keypoints``)."""
+        return self.keypoints if side == "right" else self.left_keypoints if side == "left" else _no_hand(side)
+
+
+def _no_hand(side: object) -> None:
+    raise InvalidInputError(f"hand must be one of {list(HANDS)}, got {side!r}")
 
 
 def _joints(value: object, name: str) -> np.ndarray:

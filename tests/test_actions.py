@@ -189,11 +189,11 @@ def test_a_gesture_never_resumes_a_stop_it_did_not_make():
     act = lambda t, label: Action(t, label, np.zeros(6), True)
     cw.supervisor.stop(0.0, "operator")
     for k in range(60):
-        cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 20 else "open"))
+        cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 20 else "open")})
     assert cw.supervisor.stopped and cw.gesture_stops == []
     cw.supervisor.resume(1.0)
     for k in range(60, 120):
-        cw.decide(k / 60, idle._replace(t=k / 60), act(k / 60, "stop" if k < 80 else "open"))
+        cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 80 else "open")})
     assert cw.gesture_stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
 
 
@@ -360,9 +360,10 @@ def test_either_hands_stop_gesture_stops_the_arm_and_a_hand_out_of_view_keeps_it
     idle = Estimate(0.0, np.array([0, 0, 0, 1.0, 0]), ("cylinder", "cube", "sphere"), "unknown", False, np.zeros(3))
     for k in range(60):  # the left hand shows the stop gesture, then drops out of view; the right stays open
         t = k / 60
-        cw.decide(t, idle._replace(t=t), act(t, "open"), act(t, "stop") if k < 20 else act(t, "unknown", seen=False))
+        cw.decide(t, idle._replace(t=t), {"right": act(t, "open"),
+                                          "left": act(t, "stop") if k < 20 else act(t, "unknown", seen=False)})
     assert cw.gesture_stops == [0.0] and cw.supervisor.stopped
     for k in range(60, 90):  # back in view, lowered: released after release_s
         t = k / 60
-        cw.decide(t, idle._replace(t=t), act(t, "open"), act(t, "open"))
+        cw.decide(t, idle._replace(t=t), {"right": act(t, "open"), "left": act(t, "open")})
     assert not cw.supervisor.stopped

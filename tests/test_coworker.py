@@ -136,7 +136,7 @@ def test_yield_keeps_away_from_a_goal_a_hand_is_at_whatever_the_estimate_says():
         cw = Coworker(Workcell(layout, ghost=False), RobotConfig(behaviour="yield", dwell_s=0.0, preview_s=0.0,
                                                                  avoid_hands=avoid), np.random.default_rng(seed))
         for k in range(600):  # ten seconds, the hand on the sphere (and the left hand lost)
-            cw.decide(k / 60, unknown._replace(t=k / 60), hands=(sphere, None))
+            cw.decide(k / 60, unknown._replace(t=k / 60), hands={"right": sphere, "left": None})
             cw.drive(k / 60, 17, 0.001)
         return [e.goal for e in cw.supervisor.events if e.kind == "chosen"]
 

@@ -344,7 +344,7 @@ def test_a_two_hand_run_records_both_hands(tmp_path):
         assert name in entities, name
     hands = [text for _, text in read_texts(rrd, "estimate/hand")]
     assert hands[0] == "right" and "left" in hands
-    assert [text for _, text in read_texts(rrd, "estimate/left_action")][-1] == result.left_actions[-1].label
+    assert [text for _, text in read_texts(rrd, "estimate/left_action")][-1] == result.actions["left"][-1].label
     from hair.plot import plot_recordings
 
     figure = plot_recordings([rrd], tmp_path / "two.png")  # a row per hand in the action band

@@ -1,6 +1,8 @@
 """The closed loop and its summary: deterministic for a seed, complete, and clear about bad input."""
 
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -92,3 +94,35 @@ def test_a_run_with_the_measured_human_says_so_and_differs_from_the_ideal(tmp_pa
     assert ideal.summary["human"] == "ideal" and measured.summary["human"] == "measured"
     hands = [[o.hand for o in r.observations if o.hand is not None][-1] for r in (ideal, measured, again)]
     assert not np.allclose(hands[0], hands[1]) and np.array_equal(hands[1], hands[2])  # seeded
+
+
+SUMMARIES = Path(__file__).parent / "data" / "summaries_seed0.json"
+
+
+def _same(got, want, where: str) -> None:
+    """Equal summaries: strings, flags and counts exactly, numbers to 1e-6 (a last-bit difference of
+    another CPU's floating point must not fail the comparison; a changed behaviour does)."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and sorted(got) == sorted(want), f"{where}: keys {sorted(got)} != {sorted(want)}"
+        for k in want:
+            _same(got[k], want[k], f"{where}.{k}")
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), f"{where}: {got!r} != {want!r}"
+        for k, (g, w) in enumerate(zip(got, want)):
+            _same(g, w, f"{where}[{k}]")
+    elif isinstance(want, float) and not isinstance(want, bool):
+        assert got == pytest.approx(want, rel=1e-6, abs=1e-6), f"{where}: {got!r} != {want!r}"
+    else:
+        assert got == want, f"{where}: {got!r} != {want!r}"
+
+
+@pytest.mark.parametrize("name", sorted(json.loads(SUMMARIES.read_text())))
+def test_a_run_gives_the_summary_it_gave_before(name):
+    """The summaries of tests/data/summaries_seed0.json were made by the code just before the hands were
+    keyed (right, left) through the trace, the estimate table and the recording; a change that alters
+    behaviour must say so by re-making them (python tools/run_digests.py --summaries) in its commit."""
+    sys.path.insert(0, str(Path(__file__).parents[1] / "tools"))
+    from run_digests import comparable
+
+    want = json.loads(SUMMARIES.read_text())[name]
+    _same(comparable(run_scenario(load_scenario(name), seed=0, record=False).summary), want, name)

@@ -52,24 +52,24 @@ def test_the_stop_pose_points_the_fingers_up(cell):
 def test_noise_is_deterministic_for_a_seed_and_has_the_configured_spread(cell):
     cfg = SensorConfig(hand_noise_m=0.003, head_noise_m=0.002)
     _posed(cell)
-    a = [HmdSensors(cfg, np.random.default_rng(7)).read(0.0, cell, True) for _ in range(2)]
-    np.testing.assert_array_equal(a[0].keypoints, a[1].keypoints)
+    a = [HmdSensors(cfg, np.random.default_rng(7)).read(0.0, cell, {"right": True}) for _ in range(2)]
+    np.testing.assert_array_equal(a[0].keypoints["right"], a[1].keypoints["right"])
     sensors = HmdSensors(cfg, np.random.default_rng(8))
-    samples = np.array([sensors.read(0.0, cell, True).keypoints for _ in range(2000)])
+    samples = np.array([sensors.read(0.0, cell, {"right": True}).keypoints["right"] for _ in range(2000)])
     assert samples.std(axis=0).mean() == pytest.approx(0.003, rel=0.05)
 
 
 def test_lost_tracking_and_dropouts_give_no_hand(cell):
     _posed(cell)
     sensors = HmdSensors(SensorConfig(dropout=0.3), np.random.default_rng(1))
-    assert sensors.read(0.0, cell, False).observation.hand is None
-    lost = [sensors.read(0.0, cell, True).keypoints is None for _ in range(2000)]
+    assert sensors.read(0.0, cell, {"right": False}).observation.hand is None
+    lost = [sensors.read(0.0, cell, {"right": True}).keypoints["right"] is None for _ in range(2000)]
     assert np.mean(lost) == pytest.approx(0.3, abs=0.03)
 
 
 def test_without_gaze_the_estimator_gets_no_hmd_pose(cell):
     _posed(cell)
-    obs = HmdSensors(SensorConfig(gaze=False), np.random.default_rng(1)).read(0.0, cell, True).observation
+    obs = HmdSensors(SensorConfig(gaze=False), np.random.default_rng(1)).read(0.0, cell, {"right": True}).observation
     assert obs.head is None and obs.gaze is None and obs.hand is not None
 
 

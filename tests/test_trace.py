@@ -199,7 +199,7 @@ def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path,
     assert main(["estimate", str(trace), "--goals", str(goals), "-o", str(out)]) == 0
     assert "hand actions:" in capsys.readouterr().out
     replayed = [line.split(",")[-1] for line in out.read_text().splitlines()[1:]]
-    assert replayed == [a.label for a in result.actions]
+    assert replayed == [a.label for a in result.actions["right"]]
     assert "stop" in replayed
     proc = subprocess.run([sys.executable, "-m", "hair.cli", "estimate", "-", "--goals", str(goals)],
                           check=False, input=trace.read_text(), capture_output=True, text=True, timeout=60)

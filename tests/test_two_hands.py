@@ -233,7 +233,7 @@ def test_the_left_hands_stop_gesture_stops_the_arm_in_the_workcell():
     assert robot["conflicts"] == 0
     kinds = [e.kind for e in result.coworker.supervisor.events]
     assert "stopped" in kinds and "resumed" in kinds[kinds.index("stopped"):]
-    assert "stop" in [a.label for a in result.left_actions] and "stop" not in [a.label for a in result.actions]
+    assert "stop" in [a.label for a in result.actions["left"]] and "stop" not in [a.label for a in result.actions["right"]]
 
 
 def test_a_goal_moves_for_both_hands():

@@ -40,13 +40,17 @@ def print_segments(estimates, file=None) -> None:
         print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state:<12} (peak p {peak:.2f}{by})", file=file)
 
 
-def print_actions(actions, file=None, title: str = "hand actions") -> None:
+def print_actions(actions: dict, file=None) -> None:
+    """Each hand's action timeline, ``actions`` by hand (``hand actions`` when there is one hand, else
+    ``right hand actions`` and ``left hand actions``); hands without actions are left out."""
     from hair.estimation.metrics import state_segments
 
-    segments = state_segments([a.t for a in actions], [a.label for a in actions])
-    print(f"{title}:", file=file)
-    for seg in segments:
-        print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state}", file=file)
+    actions = {side: acts for side, acts in actions.items() if acts}
+    for side, acts in actions.items():
+        segments = state_segments([a.t for a in acts], [a.label for a in acts])
+        print(f"{'hand' if len(actions) == 1 else side + ' hand'} actions:", file=file)
+        for seg in segments:
+            print(f"  {seg.t_start:7.3f} - {seg.t_end:7.3f} s  {seg.state}", file=file)
 
 
 def bad_rows(args: argparse.Namespace):

@@ -34,23 +34,19 @@ def cmd_estimate(args: argparse.Namespace) -> int:
         _check_reach_times(labelled, observations, args.reaches, args.trace)
     readings = reader.run(observations)
     estimates = [r.estimate for r in readings]
-    actions, left_actions = ([r.actions[h] for r in readings] if h in reader.classifiers else None
-                             for h in ("right", "left"))
+    actions = {h: [r.actions[h] for r in readings] for h in reader.classifiers}
     if args.output:
-        write_estimates(args.output, estimates, actions, left_actions)
+        write_estimates(args.output, estimates, actions)
     if args.record:
         from hair.record import record_trace
 
         record_trace(args.record, estimator.goals, observations, estimates, actions, labelled,
-                     title=Path(args.trace).name, left_actions=left_actions)
+                     title=Path(args.trace).name)
     updates = sum(e.updated for e in estimates)
     print(f"{len(observations)} samples ({hands}), {updates} updates, goals {list(estimator.goal_ids)}, "
           f"preset {args.preset}")
     print_segments(estimates)
-    if actions is not None:
-        print_actions(actions, title="hand actions" if left_actions is None else "right hand actions")
-    if left_actions is not None:
-        print_actions(left_actions, title="left hand actions")
+    print_actions(actions)
     if labelled is not None:
         _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled))
     written = [p for p in (args.output, args.record) if p]
@@ -95,14 +91,14 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
     from hair.live import stream_estimates
 
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
-    estimates, actions, left_actions = [], [], []
+    estimates, actions = [], {}
     recorder = None
     if args.record:  # written as the samples arrive; closed however the stream ends
         from hair.record import LiveTraceRecorder
 
         recorder = LiveTraceRecorder(args.record, estimator.goals, estimator.labels)
     try:
-        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, left_actions, bad_rows(args),
+        stream_estimates(sys.stdin, estimator, out, "<stdin>", estimates, actions, bad_rows(args),
                          None if recorder is None else recorder.add)
     finally:
         if out is not sys.stdout:
@@ -113,10 +109,7 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
         print(f"{len(estimates)} samples, {sum(e.updated for e in estimates)} updates, goals "
               f"{list(estimator.goal_ids)}, preset {args.preset}", file=sys.stderr)
         print_segments(estimates, file=sys.stderr)
-        if actions:
-            print_actions(actions, file=sys.stderr, title="right hand actions" if left_actions else "hand actions")
-        if left_actions:
-            print_actions(left_actions, file=sys.stderr, title="left hand actions")
+        print_actions(actions, file=sys.stderr)
     return 0
 
 

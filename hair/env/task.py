@@ -264,7 +264,7 @@ class HairTask(control.Task):
         sensed, cell, cw = loop.sensed, loop.cell, loop.coworker
         q, dq = cell.arm_state()
         obs = sensed.sample.observation
-        hands = [obs.hand, obs.left_hand][: len(self.hands)]
+        hands = [obs.point(side) for side in self.hands]
         actions = np.zeros((len(self.hands), len(HAND_LABELS)))
         for i, hand in enumerate(self.hands):
             actions[i, HAND_LABELS.index(sensed.actions[hand].label)] = 1.0

@@ -16,12 +16,9 @@ from hair.errors import InvalidInputError
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.estimator import GoalEstimator
 from hair.estimation.two_hands import TwoHandEstimator
-from hair.types import Action, Estimate, Observation
+from hair.types import HANDS, Action, Estimate, Observation
 
 __all__ = ["HANDS", "HmdReader", "Reading"]
-
-HANDS = ("right", "left")
-"""The hands, by the names readings key them with."""
 
 
 class Reading(NamedTuple):
@@ -57,8 +54,7 @@ class HmdReader:
     def for_trace(cls, estimator: GoalEstimator | TwoHandEstimator, observations: Sequence[Observation]) -> HmdReader:
         """A reader for a recorded trace: two hands if it tracks the left hand, the action of each hand
         whose keypoints it holds."""
-        actions = [h for h, key in (("right", "keypoints"), ("left", "left_keypoints"))
-                   if any(getattr(o, key) is not None for o in observations)]
+        actions = [h for h in HANDS if any(o.joints(h) is not None for o in observations)]
         return cls(estimator, TwoHandEstimator.wanted(observations), actions)
 
     @property
@@ -74,13 +70,11 @@ class HmdReader:
         carries none (a cell that tracks the head but gives the estimator no gaze)."""
         estimate = self.estimator.update(obs)
         where = obs.head if head is None else head
-        actions = {h: c.update(obs.t, obs.keypoints if h == "right" else obs.left_keypoints, where)
-                   for h, c in self.classifiers.items()}
+        actions = {h: c.update(obs.t, obs.joints(h), where) for h, c in self.classifiers.items()}
         return Reading(estimate, actions)
 
     def run(self, observations: Sequence[Observation]) -> list[Reading]:
         """A whole trace (the estimator's batch form; equal to :meth:`update` sample by sample)."""
         estimates = self.estimator.run(observations)
-        per_hand = {h: c.run([(o.t, o.keypoints if h == "right" else o.left_keypoints, o.head) for o in observations])
-                    for h, c in self.classifiers.items()}
+        per_hand = {h: c.run([(o.t, o.joints(h), o.head) for o in observations]) for h, c in self.classifiers.items()}
         return [Reading(e, {h: a[k] for h, a in per_hand.items()}) for k, e in enumerate(estimates)]

@@ -22,7 +22,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.estimation.estimator import GoalEstimator
 from hair.estimation.params import EstimatorParams
-from hair.types import Estimate, Goal, Observation, check_number
+from hair.types import HANDS, Estimate, Goal, Observation, check_number
 
 __all__ = ["HANDS", "MOVING_T", "TAKE_OVER", "HandSelector", "TwoHandEstimator", "left_view"]
 
@@ -32,10 +32,7 @@ MOVING_T = 5.0
 """The t value of its motion (speed over its standard error) above which a hand is taken to move: a
 still hand's exceeds it about once in 10^5 samples, whatever the tracking noise."""
 
-HANDS = ("right", "left")
-"""The hands, in the order :attr:`TwoHandEstimator.estimators` holds them (``Observation.hand`` is the
-right hand, ``Observation.left_hand`` the left)."""
-
+# HANDS (hair.types) is the order :attr:`TwoHandEstimator.estimators` holds them in.
 
 class _Activity:
     """Whether and how fast a hand moves: the least-squares slope of its position over the last

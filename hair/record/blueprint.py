@@ -20,10 +20,10 @@ def blueprint(title: str = "", simulated: bool = True, survey: bool = False, two
     action beside the estimate. ``safety``: the separation plot (d, S_p, margin, speed scale) in a tab
     beside the ground truth."""
     texts = [rrb.TextDocumentView(origin=E.STATE, name="goal estimate"),
-             rrb.TextDocumentView(origin=E.ACTION, name="hand action")]
+             rrb.TextDocumentView(origin=E.action("right"), name="hand action")]
     if two_hands:
         texts[1:1] = [rrb.TextDocumentView(origin=E.HAND, name="hand")]
-        texts.append(rrb.TextDocumentView(origin=E.LEFT_ACTION, name="left hand action"))
+        texts.append(rrb.TextDocumentView(origin=E.action("left"), name="left hand action"))
     view = rrb.Spatial3DView(origin="world", name=title or ("workcell" if simulated else "trace"),
                              contents=["+ $origin/**", "- /world/survey/**"])
     if survey:

@@ -21,14 +21,12 @@ recorders and ``hair plot`` (which reads them back) share.
 from __future__ import annotations
 
 __all__ = [
-    "ACTION",
     "GAZE",
     "GHOST",
     "HAND",
     "HEAD",
     "HMD",
     "HOLOGRAM",
-    "LEFT_ACTION",
     "PHI",
     "PROBABILITY",
     "ROBOT_EVENTS",
@@ -40,6 +38,7 @@ __all__ = [
     "TRACKING",
     "TRUTH",
     "VALIDATION",
+    "action",
     "arm",
     "goal",
     "hand",
@@ -60,8 +59,6 @@ VALIDATION = "estimate/validation"
 PHI = "estimate/phi"
 STATE = "estimate/state"
 HAND = "estimate/hand"
-ACTION = "estimate/action"
-LEFT_ACTION = "estimate/left_action"
 TRACKING = "estimate/tracking"
 TRUTH = "truth"
 ROBOT_EVENTS = "robot/events"
@@ -82,6 +79,12 @@ def hand(side: str) -> str:
 
 def hand_point(side: str) -> str:
     return f"{hand(side)}/point"
+
+
+def action(side: str) -> str:
+    """The text entity of a hand's action: ``estimate/action`` for the right (or only) hand,
+    ``estimate/<side>_action`` for the other (the estimate table's column names alike)."""
+    return "estimate/action" if side == "right" else f"estimate/{side}_action"
 
 
 def arm(side: str) -> str:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import sys
 import uuid
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -29,7 +30,7 @@ from hair.record.connect import LIVE_FLUSH_TIMEOUT_S, grpc_url
 from hair.record.entities import TIMELINE
 from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
-from hair.types import UNKNOWN, Estimate
+from hair.types import HANDS, UNKNOWN, Estimate
 
 _G = mujoco.mjtGeom
 
@@ -153,7 +154,7 @@ class Recorder:
         self._action: dict[str, str] = {}  # per hand, the last logged action
         self._pointing: set[str] = set()  # the hands whose pointing ray is drawn
         self._hand: str | None = None  # the active hand of a two-hand estimate
-        self._two_hands = False
+        self._hands: tuple[str, ...] = HANDS[:1]
         self._goal: object = ()
         self._tracked: bool | None = None
         self._labels: tuple[str, ...] = ()
@@ -185,8 +186,8 @@ class Recorder:
         self._links = self._log_meshes(cell, ARM_PREFIX, "world/ur5", alpha=1.0)
         self._ghost = self._log_meshes(cell, GHOST_PREFIX, E.GHOST, alpha=0.3)
         # Static style only: static strips would hide the per-sample ones.
-        self._two_hands = cell.left_hand
-        for side in ("right", "left") if cell.left_hand else ("right",):
+        self._hands = HANDS if cell.left_hand else HANDS[:1]
+        for side in self._hands:
             rec.log(E.arm(side), rr.LineStrips3D.from_fields(colors=[[64, 102, 140]], radii=[0.035]), static=True)
         if self._ghost:
             rec.log(E.HOLOGRAM, rr.Ellipsoids3D(half_sizes=[[0.045] * 3], colors=[[80, 240, 255, 90]], fill_mode="solid"), static=True)
@@ -253,14 +254,15 @@ class Recorder:
             return BodyPoses(d.xpos[self._bodies], d.xquat[self._bodies])
         return BodyPoses(d.xpos[self._bodies], d.xquat[self._bodies], d.mocap_pos[self._mocaps], d.mocap_quat[self._mocaps])
 
-    def frame(self, t: float, poses: BodyPoses, head: np.ndarray, forward: np.ndarray, keypoints: np.ndarray | None,
-              estimate: Estimate, truth: str | None, left_keypoints: np.ndarray | None = None) -> None:
-        """Buffer one HMD sample: the bodies' poses (:meth:`poses`), the HMD, the hands, the estimate and
-        the ground truth (one compact row; the columns are built at :meth:`flush`)."""
-        tracked = keypoints is not None
+    def frame(self, t: float, poses: BodyPoses, head: np.ndarray, forward: np.ndarray,
+              keypoints: Mapping[str, np.ndarray | None], estimate: Estimate, truth: str | None) -> None:
+        """Buffer one HMD sample: the bodies' poses (:meth:`poses`), the HMD, the hands' 21 joints by hand
+        (None while a hand is not tracked), the estimate and the ground truth (one compact row; the
+        columns are built at :meth:`flush`)."""
+        tracked = keypoints.get("right") is not None
         ghost = (np.array(poses.ghost_pos), np.array(poses.ghost_quat)) if self._ghost else (None, None)
         self._rows.append((t, np.array(poses.pos), np.array(poses.quat), *ghost, head, forward, keypoints,
-                           estimate.probs, estimate.validation, estimate.phi, truth, left_keypoints))
+                           estimate.probs, estimate.validation, estimate.phi, truth))
         if tracked != self._tracked:
             if self._tracked is not None:
                 self.event(t, "hand tracking regained" if tracked else "hand tracking lost", "WARN")
@@ -284,7 +286,7 @@ class Recorder:
         if label != self._action.get(hand):
             self._action[hand] = label
             self.rec.set_time(TIMELINE, duration=t)
-            self.rec.log(E.ACTION if hand == "right" else E.LEFT_ACTION, rr.TextDocument(label))
+            self.rec.log(E.action(hand), rr.TextDocument(label))
         entity = f"{E.hand(hand)}/pointing"
         if ray is not None:
             self.rec.set_time(TIMELINE, duration=t)
@@ -331,7 +333,7 @@ class Recorder:
         """The HMD's survey (static, under ``world/survey``): :meth:`referencing`, the depth camera's
         RGB-D frames where it took them, and the detected goal points."""
         rec = self.rec
-        rec.send_blueprint(blueprint(self._title, survey=True, two_hands=self._two_hands, safety=self._with_safety))
+        rec.send_blueprint(blueprint(self._title, survey=True, two_hands=len(self._hands) > 1, safety=self._with_safety))
         self.referencing(survey.cloud, survey.model, survey.guess, survey.T_world_base, survey.colours)
         for k, f in enumerate(survey.frames):  # the depth camera's frames where it took them
             entity = f"world/survey/depth_camera_{k}"
@@ -394,14 +396,15 @@ class Recorder:
         head = np.array([r[5] for r in rows])
         gaze = np.stack([head, head + 1.5 * np.array([r[6] for r in rows])], axis=1)  # (n, 2, 3)
         self._send(E.GAZE, t, rr.LineStrips3D.columns(strips=_strips(gaze)).partition([1] * len(rows)))
-        seen = [r[7] is not None for r in rows]
+        seen = [r[7].get("right") is not None for r in rows]
         self._send(E.TRACKING, t, rr.Scalars.columns(scalars=np.array(seen, dtype=float)))
         body_pos = pos[:, len(self._links)]
         body_rot = quat[:, len(self._links)]
-        for hand, column in (("right", 7), ("left", 12)) if self._two_hands else (("right", 7),):
-            for entity, columns in _hand_columns(E.hand(hand), [r[column] for r in rows]):
+        for hand in self._hands:
+            joints = [r[7].get(hand) for r in rows]
+            for entity, columns in _hand_columns(E.hand(hand), joints):
                 self._send(entity, t, columns)
-            arms = _arm_strips(body_pos, body_rot, [r[column] for r in rows], left=hand == "left")
+            arms = _arm_strips(body_pos, body_rot, joints, left=hand == "left")
             self._send(E.arm(hand), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
 
     def _flush_estimates(self, rows: list, t: rr.TimeColumn) -> None:

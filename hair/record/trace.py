@@ -20,11 +20,11 @@ from hair.record.columns import (
     _strips,
 )
 from hair.record.entities import TIMELINE
-from hair.types import UNKNOWN
+from hair.types import HANDS, UNKNOWN
 
 
-def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None, title: str = "",
-                 left_actions=None) -> Path:
+def record_trace(path: str | Path, goals, observations, estimates, actions=None, reaches=None,
+                 title: str = "") -> Path:
     """A recording of a replayed HMD trace (``hair estimate --record``): what the HMD saw and what the
     estimator made of it, on the run recordings' timeline (the trace's clock) and entity names, so the
     viewer and ``hair plot`` read it alike.
@@ -34,9 +34,11 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
     points), ``world/human/hand_right/keypoints`` and ``/bones`` (with the 21 joints; ``hand_left``
     alike), ``estimate/probability/<state>``, ``estimate/state``, ``estimate/hand`` (two-hand
     estimates), ``estimate/action``, ``estimate/left_action`` and ``estimate/tracking``, and
-    ``truth/<goal>`` from labelled ``reaches`` (1 during a reach to that goal).
+    ``truth/<goal>`` from labelled ``reaches`` (1 during a reach to that goal). ``actions``: by hand
+    (``right``, ``left``), one per observation each.
     """
-    counts = {"estimates": estimates, "actions": actions, "left actions": left_actions}
+    actions = {side: acts for side, acts in (actions or {}).items() if acts}
+    counts = {"estimates": estimates, **{f"{side} actions": acts for side, acts in actions.items()}}
     if any(v is not None and len(v) != len(observations) for v in counts.values()):
         raise InvalidInputError(f"record_trace needs one estimate (and action) per observation, got "
                                 f"{len(observations)} observations, "
@@ -44,7 +46,7 @@ def record_trace(path: str | Path, goals, observations, estimates, actions=None,
     labels = estimates[0].labels if estimates else (*(g.id for g in goals), UNKNOWN, "irrational")
     rec, colours = _trace_stream(path, goals, labels, title)
     if observations:
-        _trace_columns(rec, labels, observations, estimates, actions, left_actions, {})
+        _trace_columns(rec, labels, observations, estimates, actions, {})
         if reaches:
             t = rr.TimeColumn(TIMELINE, duration=np.array([o.t for o in observations]))
             times = np.array([o.t for o in observations])
@@ -73,9 +75,9 @@ class LiveTraceRecorder:
         self._last_text: dict[str, str | None] = {}
         self.samples = 0
 
-    def add(self, observation, estimate, action=None, left_action=None) -> None:
-        """One sample: what the HMD saw, the estimate and the hand actions (None: no classifier)."""
-        self._pending.append((observation, estimate, action, left_action))
+    def add(self, observation, estimate, actions=None) -> None:
+        """One sample: what the HMD saw, the estimate and the hand actions by hand (those with a classifier)."""
+        self._pending.append((observation, estimate, actions or {}))
         self.samples += 1
         if len(self._pending) >= self._batch:
             self._send()
@@ -83,10 +85,10 @@ class LiveTraceRecorder:
     def _send(self) -> None:
         if not self._pending:
             return
-        obs, est, act, left = (list(x) for x in zip(*self._pending))
+        obs, est, acts = (list(x) for x in zip(*self._pending))
         self._pending = []
-        _trace_columns(self._rec, self._labels, obs, est, None if act[0] is None else act,
-                       None if left[0] is None else left, self._last_text)
+        _trace_columns(self._rec, self._labels, obs, est, {side: [a[side] for a in acts] for side in acts[0]},
+                       self._last_text)
         self._rec.flush(timeout_sec=10.0)
 
     def close(self) -> Path:
@@ -119,7 +121,7 @@ def _trace_stream(path: str | Path, goals, labels, title: str):
     return rec, colours
 
 
-def _trace_columns(rec, labels, observations, estimates, actions, left_actions, last_text: dict) -> None:
+def _trace_columns(rec, labels, observations, estimates, actions: dict, last_text: dict) -> None:
     """Send one stretch of a trace recording as columns (``last_text``: the last text per text entity,
     carried from stretch to stretch so that a text is logged only when it changes)."""
     t = rr.TimeColumn(TIMELINE, duration=np.array([o.t for o in observations]))
@@ -130,15 +132,15 @@ def _trace_columns(rec, labels, observations, estimates, actions, left_actions, 
             [0 if v is None else 1 for v in values]))
 
     points(E.HEAD, [o.head for o in observations])
-    points(E.hand_point("right"), [o.hand for o in observations])
-    if any(o.left_hand is not None for o in observations):
-        points(E.hand_point("left"), [o.left_hand for o in observations])
+    for side in HANDS:
+        if side == "right" or any(o.point(side) is not None for o in observations):
+            points(E.hand_point(side), [o.point(side) for o in observations])
     rays = [None if o.head is None else np.stack([o.head, o.head + 1.5 * o.gaze]) for o in observations]
     strips = np.array([r for r in rays if r is not None], dtype=float).reshape(-1, 2, 3)
     rec.send_columns(E.GAZE, indexes=[t], columns=rr.LineStrips3D.columns(strips=_strips(strips)).partition(
         [0 if r is None else 1 for r in rays]))
-    for side, joints in (("right", [o.keypoints for o in observations]),
-                         ("left", [o.left_keypoints for o in observations])):
+    for side in HANDS:
+        joints = [o.joints(side) for o in observations]
         if any(j is not None for j in joints):
             for entity, columns in _hand_columns(E.hand(side), joints):
                 rec.send_columns(entity, indexes=[t], columns=columns)
@@ -150,8 +152,7 @@ def _trace_columns(rec, labels, observations, estimates, actions, left_actions, 
             rec.send_columns(E.under(E.PROBABILITY, label), indexes=[t], columns=rr.Scalars.columns(scalars=probs[:, k]))
     for entity, texts in ((E.STATE, [e.state for e in estimates]),
                           (E.HAND, [e.hand for e in estimates]),
-                          (E.ACTION, [] if actions is None else [a.label for a in actions]),
-                          (E.LEFT_ACTION, [] if left_actions is None else [a.label for a in left_actions])):
+                          *((E.action(side), [a.label for a in acts]) for side, acts in actions.items())):
         last = last_text.get(entity)
         for o, text in zip(observations, texts):
             if text is not None and text != last:

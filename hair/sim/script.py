@@ -73,10 +73,14 @@ class HumanState(NamedTuple):
     left_pose: HandPose | None = None
     left_tracked: bool = False
 
+    def hands(self) -> dict[str, tuple[np.ndarray, bool]]:
+        """Each hand the script uses, by hand: its palm centre and whether the script lets it be seen."""
+        left = {} if self.left_pos is None else {"left": (self.left_pos, self.left_tracked)}
+        return {"right": (self.hand_pos, self.tracked), **left}
 
-def _rz(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+def _rz(yaw: float) -> np.ndarray:  # the yaw alone
+    return yaw_pitch_matrix(yaw, 0.0)
 
 
 @dataclass(frozen=True)
@@ -136,10 +140,14 @@ class Motion:
     def pose_at(self, t: float) -> HandPose:
         return self.right.pose_at(t)
 
+    def timeline(self, side: str) -> HandMotion | None:
+        """The hand ``side``'s timeline (``right`` or ``left``; None for a left hand the script never used)."""
+        return self.right if side == "right" else self.left
+
     def pose_name_at(self, t: float, hand: str = "right") -> str | None:
         """The named pose the hand holds at ``t`` (the ground truth of the hand action), None while the
         hand changes between two poses (and for a left hand the script never used)."""
-        timeline = self.right if hand == "right" else self.left
+        timeline = self.timeline(hand)
         return None if timeline is None else timeline.pose_name_at(t)
 
     def truth_at(self, t: float) -> str | None:

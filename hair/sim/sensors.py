@@ -4,6 +4,7 @@ sampled at the HMD rate with Gaussian noise and tracking dropouts, all drawn fro
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -49,15 +50,14 @@ class SensorConfig:
 
 
 class SensorSample(NamedTuple):
-    """What the HMD measured at one sample; ``keypoints`` is None while the hand is not tracked
-    (``left_keypoints`` likewise for the left hand, and always without one)."""
+    """What the HMD measured at one sample; ``keypoints``: the 21 joints by hand (``right``, and ``left``
+    when the worker has one), None while that hand is not tracked."""
 
     t: float
     head: np.ndarray
     forward: np.ndarray
-    keypoints: np.ndarray | None
+    keypoints: dict[str, np.ndarray | None]
     observation: Observation
-    left_keypoints: np.ndarray | None = None
 
 
 class HmdSensors:
@@ -67,9 +67,9 @@ class HmdSensors:
         self.config = config
         self._rng = rng
 
-    def read(self, t: float, cell: Workcell, tracked: bool, left_tracked: bool = False) -> SensorSample:
-        """One HMD sample of ``cell`` at time ``t``; ``tracked`` (``left_tracked``): whether the script
-        lets the (left) hand be seen."""
+    def read(self, t: float, cell: Workcell, tracked: Mapping[str, bool]) -> SensorSample:
+        """One HMD sample of ``cell`` at time ``t``; ``tracked``: by hand, whether the script lets it be
+        seen (a hand not named is not)."""
         cfg, rng = self.config, self._rng
         head, rot = cell.hmd_pose()
         # One draw per sample, the same count whether or not the hand is seen: the stream stays aligned.
@@ -79,14 +79,13 @@ class HmdSensors:
         # Tilt the forward axis by a small random angle about the HMD's left and up axes.
         forward = rot[:, 0] + cfg.gaze_noise_rad * (z[3] * rot[:, 1] + z[4] * rot[:, 2])
         forward /= math.sqrt(forward @ forward)
-        lost = (not tracked) or u < cfg.dropout
-        keypoints = None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)
-        hand = None if keypoints is None else palm_point(keypoints)
-        left = left_hand = None
+        lost = (not tracked.get("right", False)) or u < cfg.dropout
+        joints = {"right": None if lost else cell.keypoints() + cfg.hand_noise_m * z[5:].reshape(21, 3)}
         if cell.left_hand:  # drawn after the right hand's, so a one-hand stream stays as it was
             zl, ul = rng.standard_normal(63), rng.random()
-            if left_tracked and ul >= cfg.dropout:
-                left = cell.keypoints(left=True) + cfg.hand_noise_m * zl.reshape(21, 3)
-                left_hand = palm_point(left)
-        obs = Observation(t, hand, head if cfg.gaze else None, forward if cfg.gaze else None, keypoints, left_hand, left)
-        return SensorSample(t, head, forward, keypoints, obs, left)
+            seen = tracked.get("left", False) and ul >= cfg.dropout
+            joints["left"] = cell.keypoints(left=True) + cfg.hand_noise_m * zl.reshape(21, 3) if seen else None
+        palm = {side: None if kp is None else palm_point(kp) for side, kp in joints.items()}
+        obs = Observation(t, palm["right"], head if cfg.gaze else None, forward if cfg.gaze else None, joints["right"],
+                          palm.get("left"), joints.get("left"))
+        return SensorSample(t, head, forward, joints, obs)
