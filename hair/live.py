@@ -14,9 +14,10 @@ from collections.abc import Callable, Iterable
 from typing import TextIO
 
 from hair.errors import TraceFormatError
+from hair.estimates import estimate_header, estimate_row
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.reader import HmdReader
-from hair.trace import HAND_COLUMNS, JOINT_COLUMNS, estimate_header, estimate_row, iter_trace
+from hair.trace import HAND_COLUMNS, JOINT_COLUMNS, iter_trace
 from hair.types import HANDS, Action, Estimate, Observation
 
 __all__ = ["stream_estimates"]

@@ -14,6 +14,7 @@ from typing import Any
 
 from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
+from hair.estimates import write_estimates
 from hair.loop import ClosedLoop, LoopOptions, Sensed, Stages
 from hair.outputs import atomic_write_text
 from hair.record import RecordConfig, Recorder
@@ -21,13 +22,7 @@ from hair.robot.cue import write_cue_wav
 from hair.scenario import Scenario
 from hair.sim.render import Camera
 from hair.survey import SurveyConfig
-from hair.trace import (
-    LabelledReach,
-    write_estimates,
-    write_goals,
-    write_reaches,
-    write_trace,
-)
+from hair.trace import LabelledReach, write_goals, write_reaches, write_trace
 from hair.types import Action, Estimate, Goal, Observation
 
 __all__ = ["RunResult", "record_sample", "run_scenario", "write_run"]

@@ -1,4 +1,4 @@
-"""Reading and writing HMD traces, goal files and estimate timelines.
+"""Reading and writing HMD traces, goal files and reaches files (the estimate table: :mod:`hair.estimates`).
 
 Trace CSV (one row per HMD sample, ``#`` lines are comments)::
 
@@ -37,7 +37,7 @@ import io
 import json
 import math
 import tomllib
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
@@ -45,10 +45,9 @@ import numpy as np
 
 from hair.errors import HairError, TraceFormatError
 from hair.outputs import atomic_open, atomic_write_text
-from hair.types import HANDS, Action, Estimate, Goal, Observation
+from hair.types import HANDS, Goal, Observation
 
 __all__ = [
-    "ACTION_COLUMNS",
     "HAND_COLUMNS",
     "JOINT_COLUMNS",
     "KEYPOINT_COLUMNS",
@@ -57,13 +56,10 @@ __all__ = [
     "REACH_COLUMNS",
     "TRACE_COLUMNS",
     "LabelledReach",
-    "estimate_header",
-    "estimate_row",
     "iter_trace",
     "read_goals",
     "read_reaches",
     "read_trace",
-    "write_estimates",
     "write_goals",
     "write_reaches",
     "write_trace",
@@ -79,8 +75,6 @@ HAND_COLUMNS = {"right": TRACE_COLUMNS[7:10], "left": LEFT_HAND_COLUMNS}
 """The point columns of each hand (:data:`~hair.types.HANDS`); a one-hand trace's hand is ``right``."""
 JOINT_COLUMNS = {"right": KEYPOINT_COLUMNS, "left": LEFT_KEYPOINT_COLUMNS}
 """The 63 joint columns of each hand."""
-ACTION_COLUMNS = {"right": "action", "left": "left_action"}
-"""The estimate table's action column of each hand."""
 _POINT_GROUP, _JOINT_GROUP = {"right": "hand", "left": "left_hand"}, {"right": "keypoints", "left": "left_keypoints"}
 _GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7],
            **{_POINT_GROUP[h]: HAND_COLUMNS[h] for h in HAND_COLUMNS}, **{_JOINT_GROUP[h]: JOINT_COLUMNS[h] for h in JOINT_COLUMNS}}
@@ -332,46 +326,6 @@ def write_goals(path: str | Path, goals: Sequence[Goal]) -> None:
     """Write goals as JSON."""
     data = {"goals": [{"id": g.id, "position": [round(x, 6) for x in g.position.tolist()]} for g in goals]}
     atomic_write_text(path, json.dumps(data, indent=2) + "\n")
-
-
-def estimate_header(labels: Sequence[str], actions: Sequence[str] = (), hand: bool = False) -> list[str]:
-    """Columns of the estimate table: t, updated, state, phi, p_<state> for every state, the hand the
-    estimate is for (two-hand estimates), and a column per hand in ``actions`` with that hand's action
-    (:data:`ACTION_COLUMNS`: ``action`` the right or only hand's, ``left_action`` the left's)."""
-    return (["t", "updated", "state", "phi", *(f"p_{lab}" for lab in labels)] + (["hand"] if hand else [])
-            + [ACTION_COLUMNS[h] for h in HANDS if h in actions])
-
-
-def estimate_row(e: Estimate, actions: Mapping[str, Action] | None = None) -> list[str]:
-    """One row of the estimate table (see :func:`estimate_header`; the hand column when ``e.hand`` is set,
-    the action of each hand in ``actions``)."""
-    row = [f"{e.t:.6f}", int(e.updated), e.state, f"{e.phi:.6f}", *(f"{p:.6f}" for p in e.probs)]
-    if e.hand is not None:
-        row.append(e.hand)
-    return row + [actions[h].label for h in HANDS if actions and h in actions]
-
-
-def write_estimates(path: str | Path, estimates: Sequence[Estimate],
-                    actions: Mapping[str, Sequence[Action]] | None = None) -> None:
-    """Per-sample estimate table (:func:`estimate_header`); ``actions`` by hand (``right``, ``left``), one
-    per estimate each, add a column per hand."""
-    if not estimates:
-        atomic_write_text(path, "t,updated,state,phi\n")
-        return
-    actions = {h: acts for h, acts in (actions or {}).items() if acts}
-    for side, acts in actions.items():
-        if side not in HANDS:
-            raise HairError(f"actions: hands must be among {list(HANDS)}, got {side!r}")
-        if len(acts) != len(estimates):
-            raise HairError(f"{len(acts)} {'' if side == 'right' else side + ' '}actions for {len(estimates)} estimates")
-    labels = estimates[0].labels
-    with atomic_open(path, newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels, tuple(actions), estimates[0].hand is not None))
-        for k, e in enumerate(estimates):
-            if e.labels != labels:
-                raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow(estimate_row(e, {h: acts[k] for h, acts in actions.items()}))
 
 
 REACH_COLUMNS = ("t_start", "t_end", "goal")

@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SOURCES = sorted((ROOT / "hair").rglob("*.py"))
 MAX_COMPLEXITY = 12
 MAX_FUNCTION_LINES = 60  # of code, the docstring not counted
-MAX_MODULE_LINES = 450  # "about 400"
+MAX_MODULE_LINES = 410  # "about 400"
 
 
 def test_no_function_is_too_complex():

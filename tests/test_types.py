@@ -85,10 +85,10 @@ def _foreign_imports(modules: str, inside: tuple[str, ...]) -> str:
 
 
 def test_the_estimation_package_needs_numpy_alone():
-    """hair.estimation (goal estimator, hand actions, peers), hair.trace and hair.live never import the
+    """hair.estimation (goal estimator, hand actions, peers), hair.trace, hair.estimates and hair.live never import the
     simulator, the robot, recording or plotting: they run on recorded or live HMD data wherever numpy
     runs."""
-    modules = "hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, hair.live"
+    modules = "hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, hair.estimates, hair.live"
     assert _foreign_imports(modules, ("hair.sim", "hair.robot", "hair.record")) == "[]"
 
 

@@ -11,10 +11,11 @@ from hair.errors import InvalidInputError
 
 
 def cmd_estimate(args: argparse.Namespace) -> int:
+    from hair.estimates import write_estimates
     from hair.estimation import GoalEstimator, TwoHandEstimator
     from hair.estimation.metrics import score_reaches
     from hair.estimation.reader import HmdReader
-    from hair.trace import read_goals, read_reaches, read_trace, write_estimates
+    from hair.trace import read_goals, read_reaches, read_trace
 
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))

@@ -28,6 +28,7 @@ from hair.record.columns import (
 )
 from hair.record.connect import LIVE_FLUSH_TIMEOUT_S, grpc_url
 from hair.record.entities import TIMELINE
+from hair.record.shapes import arm_strips, geom_archetype, rgb
 from hair.sim.scene import ARM_PREFIX, GHOST_PREFIX, GOAL_PREFIX, HUMAN_PREFIX
 from hair.sim.workcell import Workcell
 from hair.types import HANDS, UNKNOWN, Estimate
@@ -55,48 +56,6 @@ class RecordConfig:
             raise InvalidInputError(f"images_hz must be >= 0, got {self.images_hz}")
         if not (np.isfinite(self.flush_every_s) and self.flush_every_s > 0):
             raise InvalidInputError(f"flush_every_s must be > 0, got {self.flush_every_s}")
-
-
-def _rgb(rgba) -> list[int]:
-    return [round(255 * float(c)) for c in rgba[:4]]
-
-
-def _geom_archetype(m: mujoco.MjModel, g: int):
-    """A Rerun shape for MuJoCo geom g in its own frame, or None for types without one."""
-    t, size, color = int(m.geom_type[g]), m.geom_size[g], [_rgb(m.geom_rgba[g])]
-    if t == _G.mjGEOM_BOX:
-        return rr.Boxes3D(half_sizes=[size], colors=color, fill_mode="solid")
-    if t in (_G.mjGEOM_SPHERE, _G.mjGEOM_ELLIPSOID):
-        half = [size[0]] * 3 if t == _G.mjGEOM_SPHERE else size
-        return rr.Ellipsoids3D(half_sizes=[half], colors=color, fill_mode="solid")
-    if t == _G.mjGEOM_CYLINDER:
-        return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=color, fill_mode="solid")
-    if t == _G.mjGEOM_CAPSULE:  # Rerun's capsule runs from its origin along +z
-        return rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=color)
-    return None
-
-
-_SHOULDER = np.array([0.0, -0.18, 1.36])  # right shoulder in the body frame (hair.sim.script.SHOULDER)
-
-
-_ARM_M = 0.72  # shoulder-to-wrist length of a straight arm
-
-
-def _arm_strips(body_pos: np.ndarray, body_xyzw: np.ndarray, keypoints: list, left: bool = False) -> np.ndarray:
-    """Shoulder, elbow, wrist polylines of the worker's right arm (or ``left``) for the recording (the rig
-    itself has no arm): the elbow drops below the shoulder-wrist line so the two halves keep the arm's
-    length (or the arm is straight when the hand is further). Shape (n, 3, 3); a lost hand folds the arm
-    to the shoulder."""
-    x, y, z, w = body_xyzw[:, 0], body_xyzw[:, 1], body_xyzw[:, 2], body_xyzw[:, 3]
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    c, s_ = np.cos(yaw), np.sin(yaw)
-    sx, sy, sz = _SHOULDER[0], -_SHOULDER[1] if left else _SHOULDER[1], _SHOULDER[2]
-    shoulder = body_pos + np.stack([c * sx - s_ * sy, s_ * sx + c * sy, np.full_like(c, sz)], axis=1)
-    wrist = np.array([shoulder[k] if kp is None else kp[0] for k, kp in enumerate(keypoints)])
-    d = np.linalg.norm(wrist - shoulder, axis=1)
-    drop = np.sqrt(np.maximum((_ARM_M / 2) ** 2 - (d / 2) ** 2, 0.0))
-    elbow = 0.5 * (shoulder + wrist) - drop[:, None] * np.array([0.0, 0.0, 1.0])
-    return np.stack([shoulder, elbow, wrist], axis=1)
 
 
 POINTING_RAY_M = 0.5
@@ -176,10 +135,10 @@ class Recorder:
                 entity = f"world/table/{name}" if body == "table" else E.goal(name[len(GOAL_PREFIX):])
                 rec.log(entity, rr.Transform3D(translation=cell.data.geom_xpos[g],
                                                mat3x3=cell.data.geom_xmat[g].reshape(3, 3)), static=True)
-                rec.log(entity, _geom_archetype(m, g), static=True)
+                rec.log(entity, geom_archetype(m, g), static=True)
             elif body == HUMAN_PREFIX + "body" or body == HUMAN_PREFIX + "head":
                 entity = f"world/human/{body[len(HUMAN_PREFIX):]}/{name[len(HUMAN_PREFIX):]}"
-                arch = _geom_archetype(m, g)
+                arch = geom_archetype(m, g)
                 if arch is not None:
                     rec.log(entity, rr.Transform3D(translation=m.geom_pos[g], quaternion=xyzw_from_wxyz(m.geom_quat[g])), static=True)
                     rec.log(entity, arch, static=True)
@@ -196,7 +155,7 @@ class Recorder:
         rec.log(E.HMD, rr.Pinhole(fov_y=float(np.radians(m.cam_fovy[cam])), aspect_ratio=w / h,
                                                    camera_xyz=rr.ViewCoordinates.FLU, image_plane_distance=0.15), static=True)
         self._labels = labels
-        goal_colours = {o.name: _rgb(o.rgba) for o in cell.layout.objects}
+        goal_colours = {o.name: rgb(o.rgba) for o in cell.layout.objects}
         for label in labels:
             colour = goal_colours.get(label, _UNKNOWN_RGB if label == UNKNOWN else _IRRATIONAL_RGB)
             rec.log(E.under(E.PROBABILITY, label), rr.SeriesLines(colors=[colour], names=[label], widths=[2.0]), static=True)
@@ -229,7 +188,7 @@ class Recorder:
             for g in meshes:
                 mesh = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_MESH, int(m.geom_dataid[g]))
                 stl = assets / f"{mesh[len(ARM_PREFIX):]}.stl"
-                colour = _rgb(m.geom_rgba[g])
+                colour = rgb(m.geom_rgba[g])
                 colour[3] = int(255 * alpha)
                 self.rec.log(f"{entity}/mesh", rr.Transform3D(translation=m.geom_pos[g], quaternion=xyzw_from_wxyz(m.geom_quat[g])), static=True)
                 self.rec.log(f"{entity}/mesh", rr.Asset3D(path=stl, albedo_factor=colour), static=True)
@@ -404,7 +363,7 @@ class Recorder:
             joints = [r[7].get(hand) for r in rows]
             for entity, columns in _hand_columns(E.hand(hand), joints):
                 self._send(entity, t, columns)
-            arms = _arm_strips(body_pos, body_rot, joints, left=hand == "left")
+            arms = arm_strips(body_pos, body_rot, joints, left=hand == "left")
             self._send(E.arm(hand), t, rr.LineStrips3D.columns(strips=_strips(arms)).partition([1] * len(rows)))
 
     def _flush_estimates(self, rows: list, t: rr.TimeColumn) -> None:

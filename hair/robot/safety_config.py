@@ -1,0 +1,86 @@
+"""The safety layer's configuration: its mode and the terms of ISO/TS 15066's protective separation
+distance (:mod:`hair.robot.safety` applies them), with their defaults and where each comes from."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from hair.errors import InvalidInputError
+
+__all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig"]
+
+MODES = ("off", "stop", "scale")
+
+
+@dataclass(frozen=True)
+class SafetyConfig:
+    """The safety layer's mode and the terms of S_p (ISO/TS 15066, 5.5.4.2.3).
+
+    Attributes:
+        mode: ``stop``, ``scale`` or ``off`` (measure, never act).
+        reaction_s: The robot's safety controller from detection to the start of braking [s] (a safety
+            PLC's cycle and the drives'; ssm_safety assumes 0.15 s); T_r adds the HMD's sample period
+            and ``latency_s``.
+        latency_s: The HMD's tracking latency [s] (45 ms measured for HoloLens-class hand tracking,
+            Abdlkarim et al. 2024).
+        hand_speed_m_s: v_h of hands and forearms [m/s] (ISO 13855: 2.0).
+        body_speed_m_s: v_h of the head and body [m/s] (ISO 13855: 1.6).
+        intrusion_m: C: body beyond the tracked points [m] (the fingers' half thickness and skin).
+        tracking_m: Z_d: the HMD's position uncertainty [m] (hand keypoints about 1 cm; two sigma).
+        robot_m: Z_r: the arm's position uncertainty [m] (servo tracking error and the capsules' fit).
+        release_s: How long the margin must hold before a protective stop ends [s].
+        resume_margin_m: The margin [m] that must hold for ``release_s`` (hysteresis: no chatter).
+        speed_floor_m_s: The least speed towards the worker [m/s] ``scale`` assumes the unscaled arm has
+            (it sets the velocity limits to the allowed speed over the arm's own).
+        decel_m_s2: The arm's deceleration in a protective stop [m/s^2], the ``a`` of the speed bound
+            (10 rad/s^2 at half a metre's lever is 5 m/s^2).
+        min_scale: Below this speed scale the arm stops instead (``scale``).
+        stop_acceleration: The protective stop's joint deceleration limit [rad/s^2]: a stop brakes
+            harder than a move accelerates (a UR5 stops from full speed in some 0.2-0.3 s).
+        stop_jerk: The protective stop's jerk limit [rad/s^3].
+    """
+
+    mode: str = "scale"
+    reaction_s: float = 0.10
+    latency_s: float = 0.045
+    hand_speed_m_s: float = 2.0
+    body_speed_m_s: float = 1.6
+    intrusion_m: float = 0.02
+    tracking_m: float = 0.02
+    robot_m: float = 0.01
+    release_s: float = 0.5
+    resume_margin_m: float = 0.05
+    speed_floor_m_s: float = 0.5
+    decel_m_s2: float = 4.0
+    min_scale: float = 0.1
+    stop_acceleration: float = 10.0
+    stop_jerk: float = 500.0
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise InvalidInputError(f"safety mode must be one of {list(MODES)}, got {self.mode!r}")
+        for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
+                     "robot_m", "release_s", "resume_margin_m"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(f"safety {name} must be a finite number >= 0, got {value!r}")
+        for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(f"safety {name} must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.min_scale, (int, float)) and 0.0 < self.min_scale <= 1.0):
+            raise InvalidInputError(f"safety min_scale must be in (0, 1], got {self.min_scale!r}")
+
+    @property
+    def constant_m(self) -> float:
+        """C + Z_d + Z_r [m]."""
+        return self.intrusion_m + self.tracking_m + self.robot_m
+
+
+AS_THE_PAPER = SafetyConfig(mode="off")
+"""The paper's interaction tests ran without speed and separation monitoring, and their cell (the arm
+0.85 m from the worker, the goals between) is too small for it: the protective distance for a hand at
+2 m/s is 0.37 m with the arm at rest and 0.5-0.7 m with it moving, while the worker's resting hand is
+0.3 m from the arm at home. Their scenarios keep the layer measuring (``off``: the summary's ``safety``
+says what it would have found); ``hair run NAME --safety scale`` runs them under it."""
