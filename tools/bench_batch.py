@@ -4,7 +4,7 @@ The reach suite's one-hand reaches (1200 conditions, both halves; 3 to 8 goals, 
 2.5 s reaches) run three ways per preset: ``GoalEstimator.update`` sample by sample, ``GoalEstimator.run``
 per trace (vectorised where the preset allows: ``paper`` and ``unity``), and ``run_batch`` over all traces in
 lockstep; and the quality benchmark's evaluation of the ``hair`` preset alone (what ``hair tune`` runs per
-trial), batched and not. One process; best of three.
+trial), batched and not. One process; CPU time, each the best of three rounds, the three ways interleaved.
 
     python tools/bench_batch.py        # writes docs/batch_speed.json
 """
@@ -12,6 +12,7 @@ trial), batched and not. One process; best of three.
 from __future__ import annotations
 
 import json
+import math
 import platform
 import sys
 import time
@@ -28,12 +29,17 @@ from hair.estimation import GoalEstimator
 from hair.estimation.batch import run_batch
 
 
+ROUNDS = 3
+
+
 def best_of(fn, repeat: int = 3) -> float:
+    """The least CPU time of this process over ``repeat`` calls [s] (CPU time, not wall: this machine's
+    wall clock also counts the time a busy host takes the core away)."""
     times = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         fn()
-        times.append(time.perf_counter() - t)
+        times.append(time.process_time() - t)
     return min(times)
 
 
@@ -44,9 +50,14 @@ def main() -> None:
     out = {"machine": f"{platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}",
            "traces": len(traces), "samples": n, "presets": {}}
     for preset in ("hair", "paper", "unity"):
-        update = best_of(lambda p=preset: [list(map(GoalEstimator(g, p).update, o)) for g, o in traces], 1)
-        run = best_of(lambda p=preset: [GoalEstimator(g, p).run(o) for g, o in traces], 1)
-        batch = best_of(lambda p=preset: run_batch(traces, p))
+        ways = {"update": lambda p=preset: [list(map(GoalEstimator(g, p).update, o)) for g, o in traces],
+                "run": lambda p=preset: [GoalEstimator(g, p).run(o) for g, o in traces],
+                "batch": lambda p=preset: run_batch(traces, p)}
+        best = {way: math.inf for way in ways}
+        for _ in range(ROUNDS):  # interleaved, so that a slow spell of the machine slows all three alike
+            for way, fn in ways.items():
+                best[way] = min(best[way], best_of(fn, 1))
+        update, run, batch = best["update"], best["run"], best["batch"]
         row = {"update_samples_per_s": round(n / update), "run_samples_per_s": round(n / run),
                "batch_samples_per_s": round(n / batch), "batch_over_update": round(update / batch, 2),
                "batch_over_run": round(run / batch, 2)}

@@ -56,9 +56,10 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
     out: list[BatchResult | None] = [None] * len(traces)
     lockstep, alone = [], []
     for i, (goals, obs) in enumerate(traces):
-        for o in obs:
-            if not isinstance(o, Observation):
-                raise InvalidInputError(f"run_batch: trace {i} holds {o!r}, not an Observation")
+        if not all(type(o) is Observation for o in obs):  # the exact type first: the common case, fast
+            bad = next((o for o in obs if not isinstance(o, Observation)), None)
+            if bad is not None:
+                raise InvalidInputError(f"run_batch: trace {i} holds {bad!r}, not an Observation")
         (alone if not goals or not math.isinf(p.dwell_speed) or not obs else lockstep).append(i)
     for i in alone:
         from hair.estimation.estimator import GoalEstimator
@@ -275,7 +276,9 @@ class _Lockstep(LockstepDecoding):
         p = self.p
         head, gaze = self.head[r, k], self.gaze[r, k]
         has_gaze = ~np.isnan(gaze[:, 0])
-        s = self.gaze_validation(r, head, gaze)
+        s = self.real[r].astype(float)  # no gaze: 1 for every goal (0 for padding goals)
+        if has_gaze.any():
+            s[has_gaze] = self.gaze_validation(r[has_gaze], head[has_gaze], gaze[has_gaze])
         if p.gaze_off_goals > 0 and has_gaze.any():
             best = s.max(axis=1)
             off = has_gaze & (best > 0.0) & (best < math.cos(p.gaze_off_goals))
@@ -288,8 +291,8 @@ class _Lockstep(LockstepDecoding):
         gdt = np.where(np.isnan(self.t_obs[r]), p.gaze_dt, np.clip(t - self.t_obs[r], 0.0, _MAX_DT))
         self.t_obs[r] = t
         kg = p.kappa_gaze * gdt / p.gaze_dt if p.gaze_dt > 0 else np.full(len(r), p.kappa_gaze)
-        if p.fixation_gate:
-            self.follow_gaze(r, t, gaze, head)
+        if p.fixation_gate and has_gaze.any():  # a row's window moves on when it is next read, with a gaze
+            self.follow_gaze(r[has_gaze], t[has_gaze], gaze[has_gaze], head[has_gaze])
         return s, kg
 
     def _hand_inputs(self, r, k, t):
@@ -343,5 +346,6 @@ class _Lockstep(LockstepDecoding):
             return np.ones(len(rr))
         tu = self.t_update[rr]
         tdt = np.where(np.isnan(tu), p.transition_dt, np.clip(t - tu, 0.0, _MAX_DT))
-        # as the estimator: Python's round (numpy's can differ in the last digit)
-        return np.array([round(x, 6) for x in (tdt / p.transition_dt).tolist()])
+        # as the estimator: Python's round (numpy's can differ in the last digit), once per distinct value
+        values, back = np.unique(tdt / p.transition_dt, return_inverse=True)
+        return np.array([round(x, 6) for x in values.tolist()])[back]

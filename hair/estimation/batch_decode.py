@@ -91,14 +91,17 @@ class LockstepDecoding:
         k = probs[:, :G].argmax(axis=1)
         top = probs[np.arange(len(r)), k]
         named = top >= commit
-        if p.fixation_gate:
-            resting, heading = self.gaze_gates(r)
-            gate = np.zeros(len(r), bool)
-            if p.commit_fixation is not None:
-                gate |= (top >= p.commit_fixation) & resting
-            if p.commit_heading is not None:
-                gate |= (top >= p.commit_heading) & (heading == k)
-            named |= has_gaze & gate
+        if p.fixation_gate:  # the gates can name only a row with a gaze, not yet named, above a lower threshold
+            low = min(x for x in (p.commit_fixation, p.commit_heading) if x is not None)
+            ask = np.flatnonzero(has_gaze & ~named & (top >= low))
+            if ask.size:
+                resting, heading = self.gaze_gates(r[ask])
+                gate = np.zeros(ask.size, bool)
+                if p.commit_fixation is not None:
+                    gate |= (top[ask] >= p.commit_fixation) & resting
+                if p.commit_heading is not None:
+                    gate |= (top[ask] >= p.commit_heading) & (heading == k[ask])
+                named[ask] |= gate
         out = np.where(named, k, np.where(probs[:, G] >= probs[:, G + 1], G, G + 1))
         return np.where(np.isnan(commit), map_index, out)
 
