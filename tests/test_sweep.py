@@ -45,7 +45,7 @@ def test_every_combination_runs_into_its_own_folder_and_one_table(swept):
 def test_seeded_runs_give_the_same_row_whatever_the_pool(swept, tmp_path):
     _out, rows = swept
     again = run_sweep(_spec(), tmp_path, jobs=1)
-    drop = {"wall_time_s", "real_time_factor", "run_wall_s", "run_s"}
+    drop = {"wall_time_s", "real_time_factor", "run_wall_s", "run_s", "worker_pid", "worker_rss_mb"}
     assert [{k: v for k, v in r.items() if k not in drop and not k.startswith("timing_s")} for r in again] == \
            [{k: v for k, v in r.items() if k not in drop and not k.startswith("timing_s")} for r in rows]
 
@@ -164,7 +164,7 @@ def test_the_study_figures_are_made_from_the_table(swept, tmp_path):
 def test_ray_gives_the_same_table_row_for_row(swept, tmp_path):
     _out, rows = swept
     again = run_sweep(_spec(), tmp_path, backend="ray", jobs=2)
-    drop = {"wall_time_s", "real_time_factor", "run_wall_s", "run_s"}
+    drop = {"wall_time_s", "real_time_factor", "run_wall_s", "run_s", "worker_pid", "worker_rss_mb"}
     assert [{k: v for k, v in r.items() if k not in drop and not k.startswith("timing_s")} for r in again] == \
            [{k: v for k, v in r.items() if k not in drop and not k.startswith("timing_s")} for r in rows]
     with pytest.raises(InvalidInputError, match="cannot reach Ray"):

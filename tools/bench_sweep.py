@@ -22,6 +22,21 @@ from hair.sweep import SweepSpec, run_sweep
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
+
+def _memory(rows: list[dict]) -> dict:
+    """Each worker's resident memory after its first run and after its last [MB], and the most any
+    worker grew between them (workers by pid, runs in the order they were handed out)."""
+    by_pid: dict[int, list[float]] = {}
+    for r in rows:
+        if r.get("worker_rss_mb") is not None:
+            by_pid.setdefault(r["worker_pid"], []).append(r["worker_rss_mb"])
+    if not by_pid:
+        return {}
+    grew = [v[-1] - v[0] for v in by_pid.values() if len(v) > 1]
+    return {"workers": len(by_pid), "rss_first_run_mb_max": max(v[0] for v in by_pid.values()),
+            "rss_last_run_mb_max": max(v[-1] for v in by_pid.values()),
+            "rss_growth_mb_max": round(max(grew), 1) if grew else None}
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=200)
@@ -56,6 +71,7 @@ if __name__ == "__main__":
             "run_loop_s_mean": round(statistics.fmean(r["wall_time_s"] for r in rows), 4),
             "overhead_in_process_mean": round(statistics.fmean(overhead), 4),
             "overhead_total_share": round((wall * jobs - sum(own)) / sum(own), 4),
+            **_memory(rows),
         }
         if ray_start is not None:
             result[key]["ray_start_s"] = ray_start

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing
+import os
 import multiprocessing.connection
 import sys
 import time
@@ -69,8 +70,19 @@ def run_one(run: RunSpec, out: str, record: bool = False) -> dict[str, Any]:
     except Exception as exc:  # noqa: BLE001  (a failed run is a row of the table, not the end of the sweep)
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row["run_wall_s"] = round(time.perf_counter() - start, 4)
+    row["worker_pid"], row["worker_rss_mb"] = os.getpid(), _rss_mb()
     atomic_write_text(folder / RESULT, json.dumps(row, indent=1) + "\n")
     return row
+
+
+def _rss_mb() -> float | None:
+    """The worker's resident memory after the run [MB] (None where /proc is not there): a sweep's table
+    shows whether a worker's memory grows from run to run."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+    except (OSError, ValueError, IndexError):
+        return None
+    return round(pages * os.sysconf("SC_PAGE_SIZE") / 2**20, 1)
 
 
 def _done(out: Path, run: RunSpec) -> dict[str, Any] | None:
@@ -130,6 +142,10 @@ def _bar(total: int, done: int, show: bool) -> Callable[[dict[str, Any] | None],
 
 RECYCLE = 40
 """A worker process is replaced by a fresh one after this many runs, so memory stays flat over long sweeps."""
+RAY_RECYCLE = 200
+"""A Ray worker process is replaced after this many runs (Ray's ``max_calls``), so its memory stays
+bounded over a long sweep (it grew some 0.3 MB a run); a fresh Ray worker imports the simulator and
+compiles the numba kernels again (a few seconds), hence more runs than the local pool's."""
 
 
 class _Worker:
@@ -269,7 +285,7 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
         except (ConnectionError, RuntimeError, ValueError) as exc:
             raise InvalidInputError(f"cannot reach Ray at {address or 'a local Ray'}: {exc}") from None
     try:
-        remote = ray.remote(num_cpus=1, max_retries=ATTEMPTS - 1)(run_one)
+        remote = ray.remote(num_cpus=1, max_retries=ATTEMPTS - 1, max_calls=RAY_RECYCLE)(run_one)
         refs = {remote.remote(run, out, record): run for run in todo}
         waiting = list(refs)
         while waiting:
