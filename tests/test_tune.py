@@ -1,6 +1,8 @@
 """``hair tune`` and preset files: an Optuna study in SQLite that resumes and is shared, the best as a
 preset file that ``--preset FILE`` loads everywhere a preset name goes."""
 
+import sys
+
 import numpy as np
 import optuna
 import pytest
@@ -153,3 +155,11 @@ def test_ray_workers_share_the_study(tmp_path):
     study = tune(_spec(tmp_path), 3, workers=2, backend="ray")
     assert len(study.trials) == 3 and all(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
     assert len({tuple(sorted(t.params.items())) for t in study.trials[1:]}) == 2
+
+
+def test_without_optuna_hair_tune_says_how_to_install_it(monkeypatch, capsys, tmp_path):
+    """Optuna is the optional `scale` extra: a missing one is a one-line error before any work."""
+    monkeypatch.setitem(sys.modules, "optuna", None)  # `import optuna` now raises ImportError
+    assert main(["tune", "--trials", "1", "-o", str(tmp_path / "t.toml")]) == 2
+    assert "pip install -e '.[scale]'" in capsys.readouterr().err
+    assert not (tmp_path / "t.toml").exists()

@@ -187,9 +187,18 @@ def objective(spec: TuneSpec, data: dict[str, list[Reach]], params: dict[str, An
     return total, parts
 
 
+def require_optuna():
+    """Optuna, or a one-line error saying how to install it (it is an optional extra, as Ray is)."""
+    try:
+        import optuna
+    except ImportError:
+        raise InvalidInputError("hair tune needs Optuna: pip install -e '.[scale]'") from None
+    return optuna
+
+
 def _study(spec: TuneSpec, create: bool = False, worker: int = 0):
     """The study in its storage; worker k samples with seed + k, so that workers sharing it draw apart."""
-    import optuna
+    optuna = require_optuna()
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     sampler = optuna.samplers.TPESampler(seed=spec.seed + worker)
@@ -213,7 +222,7 @@ def _line(number: int, value: float, parts: dict, best: float) -> str:
 def optimise(spec: TuneSpec, n_trials: int, worker: int = 0, report: Callable[[str], None] | None = None) -> int:
     """Run ``n_trials`` trials of the study against its storage as worker number ``worker``; returns how
     many finished. Each trial's per-source figures are kept as its user attributes."""
-    import optuna
+    optuna = require_optuna()
 
     data = sources(spec, "tune")
     study = _study(spec, worker=worker)

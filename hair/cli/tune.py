@@ -19,12 +19,14 @@ def cmd_tune(args: argparse.Namespace) -> int:
         default_ranges,
         held_out_report,
         parse_ranges,
+        require_optuna,
         storage_path_check,
         tune,
         write_preset,
     )
     from hair.estimation import resolve_params
 
+    require_optuna()
     storage_path_check(args.storage)
     names = [n.strip() for n in args.params.split(",") if n.strip()] if args.params else list(DEFAULT_PARAMS)
     ranges = default_ranges(resolve_params(args.base), names, parse_ranges(args.range or ()))

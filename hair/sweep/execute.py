@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import os
 import multiprocessing.connection
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
