@@ -133,7 +133,8 @@ def test_ten_thousand_random_traces_and_their_estimates():
         lines = [header] + [_row(rng, len(TRACE_COLUMNS), 0.02 * k) for k in range(int(rng.integers(1, 6)))]
         if rng.random() < 0.1:  # raw bytes instead
             lines = [bytes(rng.integers(0, 256, int(rng.integers(0, 80)), dtype=np.uint8)).decode("latin-1")]
-        got = _works_or_own_error(lambda: list(iter_trace(lines, "fuzz", on_bad_row=(lambda e: None) if rng.random() < 0.5 else None)))
+        skip = (lambda e: None) if rng.random() < 0.5 else None
+        got = _works_or_own_error(lambda lines=lines, skip=skip: list(iter_trace(lines, "fuzz", on_bad_row=skip)))
         if got:
             read += 1
             estimator.reset()
@@ -169,7 +170,8 @@ def test_ten_thousand_extreme_observations():
     updated = 0
     for k in range(LOOP_CASES):
         hand, head, gaze = (rng.choice(values, 3) if rng.random() < 0.3 else rng.normal(0.5, 0.3, 3) for _ in range(3))
-        obs = _works_or_own_error(lambda: Observation(0.02 * k, hand, head if k % 3 else None, gaze if k % 3 else None))
+        obs = _works_or_own_error(lambda k=k, hand=hand, head=head, gaze=gaze: Observation(
+            0.02 * k, hand, head if k % 3 else None, gaze if k % 3 else None))
         if obs is None:
             continue
         for est in estimators:

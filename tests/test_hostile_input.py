@@ -90,7 +90,8 @@ SWEEP_GOALS = ROOT / "scenarios" / "traces" / "sweep_goals.json"
 
 
 def _hair(*args, **kw):
-    return subprocess.run([sys.executable, "-m", "hair.cli", *map(str, args)], capture_output=True, text=True, **kw)
+    return subprocess.run([sys.executable, "-m", "hair.cli", *map(str, args)], capture_output=True, text=True,
+                          check=False, **kw)
 
 
 @pytest.mark.parametrize("argv", [

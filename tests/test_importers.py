@@ -6,6 +6,7 @@ Vicon recordings (skipped with a reason where it is not).
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +31,7 @@ def _hand_path(rate: float) -> tuple[np.ndarray, np.ndarray]:
     home = np.array([0.2, 0.0, 0.8])
     stops = [home, GOALS[0], home, GOALS[1], home, GOALS[0], home]
     points = []
-    for a, b in zip(stops, stops[1:]):
+    for a, b in itertools.pairwise(stops):
         s = np.linspace(0, 1, int(rate * 0.8), endpoint=False)[:, None]
         points += [np.repeat(a[None], int(rate * 0.6), axis=0), a + (b - a) * (10 * s**3 - 15 * s**4 + 6 * s**5)]
     points.append(np.repeat(stops[-1][None], int(rate * 0.6), axis=0))
@@ -116,7 +117,7 @@ def test_goals_are_where_the_hand_rests_and_the_reaches_end_there(tmp_path):
     points = np.array([g.position for g in goals])
     assert len(goals) == 2
     assert min(np.linalg.norm(points - GOALS[0], axis=1)) < 0.005
-    goals, reaches = import_sessions([("a", m)], tmp_path / "out", SessionOptions(rate=30, min_visits=1))
+    goals, _ = import_sessions([("a", m)], tmp_path / "out", SessionOptions(rate=30, min_visits=1))
     assert len(goals) == 3
     session = load_session(tmp_path / "out" / "a")
     truths = [r.truth for r in session]

@@ -384,7 +384,7 @@ def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_ru
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", web))
         busy.listen()
-        out = subprocess.run(_view_web_argv(rrd, web, grpc), capture_output=True, text=True, timeout=30)
+        out = subprocess.run(_view_web_argv(rrd, web, grpc), capture_output=True, text=True, timeout=30, check=False)
     assert out.returncode == 2 and f"port {web} on 127.0.0.1 is in use" in out.stderr
 
 

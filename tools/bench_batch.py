@@ -28,7 +28,6 @@ from hair.bench.reaches import make_suite
 from hair.estimation import GoalEstimator
 from hair.estimation.batch import run_batch
 
-
 ROUNDS = 3
 
 

@@ -24,8 +24,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hair.runner import run_scenario  # noqa: E402
-from hair.scenario import load_scenario, scenario_names  # noqa: E402
+from hair.runner import run_scenario
+from hair.scenario import load_scenario, scenario_names
 
 FILES = ("estimates.csv", "trace.csv", "goals.json", "reaches.csv")
 CLOCK = ("wall_time_s", "real_time_factor", "timing_s")
