@@ -163,7 +163,8 @@ class ClosedLoop:
         and with an arm the ghost, hologram and robot measures."""
         t, state, motion = self.t, self.state, self.motion
         clock = Stages(self.timing)
-        sample = self.sensors.read(t, self.cell, {side: seen for side, (_, seen) in state.hands().items()})
+        hands = state.hands()  # by hand: (palm centre, whether the script lets it be seen)
+        sample = self.sensors.read(t, self.cell, {side: seen for side, (_, seen) in hands.items()})
         clock.lap("sensors")
         reading = self.reader.update(sample.observation, head=sample.head)  # the hand actions see the head always
         self.estimates.append(reading.estimate)
@@ -176,7 +177,7 @@ class ClosedLoop:
         robot = None
         if self.coworker is not None:
             head, head_rot = self.cell.hmd_pose()
-            robot = self.coworker.observe(t, head, head_rot, {side: at for side, (at, _) in state.hands().items()})
+            robot = self.coworker.observe(t, head, head_rot, {side: at for side, (at, _) in hands.items()})
         clock.lap("robot")
         self.sensed = Sensed(self.k, t, sample, reading.estimate, reading.actions, robot)
         return self.sensed

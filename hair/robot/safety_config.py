@@ -3,10 +3,10 @@ distance (:mod:`hair.robot.safety` applies them), with their defaults and where 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from hair.errors import InvalidInputError
+from hair.types import check_number
 
 __all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig"]
 
@@ -62,15 +62,10 @@ class SafetyConfig:
             raise InvalidInputError(f"safety mode must be one of {list(MODES)}, got {self.mode!r}")
         for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
                      "robot_m", "release_s", "resume_margin_m"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise InvalidInputError(f"safety {name} must be a finite number >= 0, got {value!r}")
+            check_number(getattr(self, name), f"safety {name}", 0.0)
         for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InvalidInputError(f"safety {name} must be a finite number > 0, got {value!r}")
-        if not (isinstance(self.min_scale, (int, float)) and 0.0 < self.min_scale <= 1.0):
-            raise InvalidInputError(f"safety min_scale must be in (0, 1], got {self.min_scale!r}")
+            check_number(getattr(self, name), f"safety {name}", 0.0, low_open=True)
+        check_number(self.min_scale, "safety min_scale", 0.0, 1.0, low_open=True)
 
     @property
     def constant_m(self) -> float:
