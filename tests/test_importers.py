@@ -17,8 +17,10 @@ from hair.cli import main
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.importers.bvh import read_bvh
 from hair.importers.motion import Motion, frame_change, resample
+from hair.importers.names import match_name
 from hair.importers.rosbag import read_rosbag
 from hair.importers.session import SessionOptions, find_goals, import_sessions, rests
+from hair.importers.units import SKELETON_REACH_M, size_warning, unit_for
 from hair.importers.vicon import CONVENTION, read_vicon, rotations
 
 REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "human-robot-animations"
@@ -91,7 +93,7 @@ def test_a_broken_vicon_file_is_one_line_naming_file_and_line(tmp_path, broken, 
 
 def test_a_missing_segment_is_named_with_those_there(tmp_path):
     _write_vicon(tmp_path / "a.csv")
-    with pytest.raises(TraceFormatError, match=r"no segment 'right_wrist'; segments: \['head', 'right_hand'"):
+    with pytest.raises(TraceFormatError, match=r"no segment 'right_wrist'; segments: \['head', 'left_hand', 'right_hand'"):
         read_vicon(tmp_path / "a.csv", hands={"right": "right_wrist"})
 
 
@@ -220,6 +222,68 @@ def test_a_broken_bvh_file_is_named(tmp_path):
         read_bvh(tmp_path / "a.bvh")
 
 
+def _cmu_style(text: str, factor: float) -> str:
+    """The test BVH with CMU's joint names, its lengths multiplied by ``factor`` (1/10: centimetres)."""
+    for a, b in (("ROOT hip", "ROOT Hips"), ("JOINT head", "JOINT Head"), ("JOINT right_hand", "JOINT RightHand")):
+        text = text.replace(a, b)
+    out = []
+    for line in text.splitlines():
+        cells = line.split()
+        if cells and cells[0] == "OFFSET":
+            line = "OFFSET " + " ".join(f"{float(c) * factor:g}" for c in cells[1:])
+        elif cells and cells[0].lstrip("-").replace(".", "").isdigit() and len(cells) == 12:
+            line = " ".join(f"{float(c) * factor:g}" if i < 3 else c for i, c in enumerate(cells))
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_a_bvh_in_centimetres_with_cmu_joint_names_imports_with_the_defaults(tmp_path, capsys):
+    _write_bvh(tmp_path / "mm.bvh")
+    (tmp_path / "cm.bvh").write_text(_cmu_style((tmp_path / "mm.bvh").read_text(), 0.1))
+    mm = read_bvh(tmp_path / "mm.bvh", hands={"right": "right_hand"})
+    cm = read_bvh(tmp_path / "cm.bvh", hands={"right": "right_hand"})  # finds RightHand, reads centimetres
+    assert mm.unit.startswith("millimetres") and cm.unit.startswith("centimetres")
+    np.testing.assert_allclose(cm.hands["right"], mm.hands["right"], atol=1e-6)  # bvhio computes in float32
+    np.testing.assert_allclose(cm.head, mm.head, atol=1e-6)
+    inches = read_bvh(tmp_path / "cm.bvh", hands={"right": "RightHand"}, scale=0.0254)  # a unit given is kept
+    np.testing.assert_allclose(inches.hands["right"], mm.hands["right"] * 2.54, atol=1e-6)
+    # Centimetres read as millimetres: a worker ten times too small, whose rests make no goal; the warning
+    # comes first and says why.
+    assert main(["import", "bvh", str(tmp_path / "cm.bvh"), "-o", str(tmp_path / "s"), "--left=",
+                 "--scale", "0.001"]) == 2
+    err = capsys.readouterr().err
+    assert "head-hand distance is a median 0.064 m, a person's is about 0.65 m: is the unit right?" in err
+    assert err.index("warning") < err.index("no goal found") and not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize(("name", "found"), [("right_hand", "mixamorig:RightHand"), ("RightHand", "R_Hand"),
+                                              ("right_hand", "HandRight"), ("head", "Head")])
+def test_joint_names_are_matched_by_their_words(name, found):
+    assert match_name(name, ["Hips", found, "LeftHandThumb1", "RightHandEnd"], "joint", "f.bvh") == found
+
+
+def test_a_joint_name_that_matches_two_or_none_is_an_error_listing_those_there():
+    with pytest.raises(TraceFormatError, match=r"f.bvh: joint 'right_hand' is ambiguous: \['RightHand', 'R_Hand'\]"):
+        match_name("right_hand", ["RightHand", "R_Hand"], "joint", "f.bvh")
+    with pytest.raises(TraceFormatError, match=r"f.bvh: no joint 'right_hand'; joints: \['LeftHand', 'RightWrist'\]"):
+        match_name("right_hand", ["RightWrist", "LeftHand"], "joint", "f.bvh")
+
+
+def test_a_unit_is_the_one_that_gives_a_skeleton_a_body_s_reach():
+    for factor, unit in ((1.0, "metres"), (100.0, "centimetres"), (1000.0, "millimetres"), (1 / 0.0254, "inches"),
+                         (0.45 / 0.0254, "CMU's ASF units (1/0.45 inch)")):
+        for reach in (0.76, 1.05):  # an upper body (root to hand), a whole one (hips to toe)
+            assert unit_for(reach * factor, SKELETON_REACH_M, "f.bvh")[1] == unit
+    with pytest.raises(TraceFormatError, match="f.bvh: the skeleton has no size"):
+        unit_for(0.0, SKELETON_REACH_M, "f.bvh")
+
+
+def test_a_recording_without_a_head_is_checked_by_the_hands_spread():
+    t, p = _hand_path(30.0)
+    assert size_warning(Motion("x", t, None, None, {"right": p})) is None
+    assert "hand spread is a median 0.000272 m" in size_warning(Motion("x", t, None, None, {"right": p / 1000}))
+
+
 def _write_bag(path: Path, version: int = 2) -> None:
     from rosbags.typesys import Stores, get_typestore
 
@@ -302,6 +366,15 @@ def test_the_real_vicon_recordings_import_with_the_measured_head_axis(tmp_path):
     for f in files:
         if reaches[f.stem]:
             assert [r.truth for r in load_session(tmp_path / "s" / f.stem)] == [r.goal for r in reaches[f.stem]]
+
+
+@pytest.mark.skipif(not REAL.is_dir(), reason="../shared/data/human-robot-animations is not here (a fresh clone)")
+def test_the_real_bvh_files_are_read_in_millimetres_with_the_same_motion_as_their_csv():
+    bvh = read_bvh(REAL / "CollaborativeStacking" / "0.bvh")
+    assert bvh.unit.startswith("millimetres") and size_warning(bvh) is None
+    given = read_bvh(REAL / "CollaborativeStacking" / "0.bvh", scale=0.001)
+    np.testing.assert_allclose(bvh.hands["right"], given.hands["right"])
+    assert size_warning(read_vicon(REAL / "CollaborativeStacking" / "0.csv")) is None
 
 
 def test_the_at_goal_evidence_names_no_goal_for_a_hand_resting_between_two():

@@ -1,11 +1,14 @@
 """BVH motion capture (the common skeleton format; CMU's library and human-robot-animations ship it) as
 :class:`Motion`, read with the maintained ``bvhio`` package.
 
-BVH has no units and is usually y up: ``scale`` and ``up`` say what the file uses (the defaults fit
-human-robot-animations' files: millimetres, y up; give the factor your source states, e.g. CMU's
-conversions). The head joint's world rotation applied to ``forward`` is the HMD's forward axis: the
-default, the joint's local -z, is the one that faces the table in human-robot-animations' files (the
-hands rest 0.7 m along it; +z points at the wall behind the worker); hands are joint positions.
+BVH has no units and is usually y up: ``up`` says the file's up axis, and ``scale`` its unit as a factor
+to metres; without one, the unit is read from the size of the skeleton in the file
+(:mod:`hair.importers.units`: millimetres for human-robot-animations' files, centimetres for Mixamo's).
+Joints are matched by their words where the file spells them otherwise (:mod:`hair.importers.names`:
+``right_hand`` finds ``RightHand``). The head joint's world rotation applied to ``forward`` is the HMD's
+forward axis: the default, the joint's local -z, is the one that faces the table in
+human-robot-animations' files (the hands rest 0.7 m along it; +z points at the wall behind the worker);
+hands are joint positions.
 """
 
 from __future__ import annotations
@@ -17,6 +20,8 @@ import numpy as np
 
 from hair.errors import TraceFormatError
 from hair.importers.motion import Motion, frame_change
+from hair.importers.names import match_name
+from hair.importers.units import SKELETON_REACH_M, unit_for
 
 __all__ = ["read_bvh", "write_bvh"]
 
@@ -65,13 +70,13 @@ def _check_frames(path: Path, text: str) -> None:
 
 
 def read_bvh(path: str | Path, head: str = "head", hands: dict[str, str] | None = None,
-             forward: Sequence[float] = (0.0, 0.0, -1.0), up: str = "y", scale: float = 0.001) -> Motion:
+             forward: Sequence[float] = (0.0, 0.0, -1.0), up: str = "y", scale: float | None = None) -> Motion:
     """A BVH file as a :class:`Motion` (turned z up, in metres).
 
     Args:
         head: The joint worn as the HMD ("" for none); hands: hand name to joint (default right_hand,
             left_hand); forward: the HMD's forward axis in the head joint's frame; up, scale: the file's
-            up axis and the factor to metres.
+            up axis and the factor to metres (None: read from the person's size).
 
     Raises:
         TraceFormatError: Not BVH, truncated, a missing joint.
@@ -82,10 +87,9 @@ def read_bvh(path: str | Path, head: str = "head", hands: dict[str, str] | None 
     container = _load(path)
     root = bvhio.convertBvhToHierarchy(container.Root)
     joints = {entry[0].Name: entry[0] for entry in root.layout()}
-    hands = hands or {"right": "right_hand", "left": "left_hand"}
-    for name in [head, *hands.values()]:
-        if name and name not in joints:
-            raise TraceFormatError(f"{path}: no joint {name!r}; joints: {sorted(joints)}")
+    hands = {h: match_name(name, joints, "joint", str(path))
+             for h, name in (hands or {"right": "right_hand", "left": "left_hand"}).items()}
+    head = match_name(head, joints, "joint", str(path)) if head else head
     n = container.FrameCount
     axis = np.asarray(forward, dtype=float)
     if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
@@ -102,7 +106,17 @@ def read_bvh(path: str | Path, head: str = "head", hands: dict[str, str] | None 
             head_p[f] = tuple(joints[head].PositionWorld)
             fwd[f] = tuple(joints[head].RotationWorld * _vec(axis))
     t = np.arange(n) * float(container.FrameTime)
-    return frame_change(Motion(str(path), t, head_p, fwd, points), up=up, scale=scale)
+    motion = frame_change(Motion(str(path), t, head_p, fwd, points), up=up)
+    if scale is not None:
+        return frame_change(motion, scale=scale, unit=f"{scale:g} m per unit (given)")
+    factor, unit = unit_for(_reach(container.Root), SKELETON_REACH_M, str(path))
+    return frame_change(motion, scale=factor, unit=f"{unit} (read from the skeleton's size; --scale to set it)")
+
+
+def _reach(joint, base: np.ndarray | None = None) -> float:
+    """The farthest joint from the root in the rest pose [the file's units]: the sum of OFFSETs down the tree."""
+    at = (np.zeros(3) if base is None else base) + np.array(tuple(joint.Offset), dtype=float)
+    return max([float(np.linalg.norm(at)), *(_reach(child, at) for child in joint.Children)])
 
 
 def _vec(a: np.ndarray):

@@ -4,11 +4,13 @@ its handler, the layout issue 17 asks of every command)."""
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from hair.errors import InvalidInputError
 from hair.importers.motion import Motion
 from hair.importers.session import SessionOptions, import_sessions
+from hair.importers.units import size_warning
 
 __all__ = ["add_import_parser"]
 
@@ -54,6 +56,12 @@ def _cmd_import(args: argparse.Namespace) -> int:
     if args.format == "rosbag" and not (args.right or args.left):
         raise InvalidInputError("rosbag: name the hand sources, --right TOPIC and/or --left TOPIC (or tf:FRAME)")
     motions = [(name, _read(args, p)) for name, p in zip(_names(paths), paths)]
+    for _, motion in motions:
+        if "read from" in motion.unit:
+            print(f"{motion.source}: lengths in {motion.unit}")
+        warning = size_warning(motion)
+        if warning:
+            print(f"hair: warning: {warning}", file=sys.stderr)
     goals, reaches = import_sessions(motions, args.output, options)
     print(f"{len(goals)} goals" + ("" if args.goals else f" (where the hands rested, DBSCAN eps {args.eps:g} m)") + ":")
     for g in goals:
@@ -94,5 +102,7 @@ def add_import_parser(sub: argparse._SubParsersAction) -> None:
             p.add_argument("--left", default="left_hand", help="left hand segment ('' for none; default left_hand)")
         if fmt == "bvh":
             p.add_argument("--up", choices=["y", "z"], default="y", help="the file's up axis (default y)")
-            p.add_argument("--scale", type=float, default=0.001, help="factor to metres (default 0.001: mm)")
+            p.add_argument("--scale", type=float, default=None,
+                           help="the file's unit as a factor to metres, e.g. 0.01 for cm (default: read from "
+                                "the size of the person in it)")
         p.set_defaults(func=_cmd_import)

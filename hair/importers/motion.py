@@ -25,6 +25,7 @@ class Motion:
         t: Sample times, shape (n,), strictly increasing.
         head, forward: Shape (n, 3) each, or None when the recording has no head.
         hands: ``{"right": (n, 3), "left": (n, 3)}``, either or both.
+        unit: The unit the file's lengths were read in, and how it was known (for messages).
     """
 
     source: str
@@ -32,6 +33,7 @@ class Motion:
     head: np.ndarray | None
     forward: np.ndarray | None
     hands: dict[str, np.ndarray] = field(default_factory=dict)
+    unit: str = ""
 
     def __post_init__(self) -> None:
         n = self.t.shape[0]
@@ -68,10 +70,10 @@ def _row(a: np.ndarray | None, i: int) -> np.ndarray | None:
     return a[i]
 
 
-def frame_change(motion: Motion, up: str = "z", scale: float = 1.0) -> Motion:
+def frame_change(motion: Motion, up: str = "z", scale: float = 1.0, unit: str = "") -> Motion:
     """The motion turned z-up and scaled to metres: ``up`` names the recording's up axis (``"z"``,
     ``"y"``: a y-up frame such as BVH's is rotated +90 degrees about x, so y -> z and z -> -y), ``scale``
-    multiplies every position (0.001 for millimetres)."""
+    multiplies every position (0.001 for millimetres); ``unit`` says which unit that was (for messages)."""
     turns = {"z": np.eye(3), "y": np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])}
     if up not in turns:
         raise InvalidInputError(f"up must be one of {sorted(turns)}, got {up!r}")
@@ -83,7 +85,7 @@ def frame_change(motion: Motion, up: str = "z", scale: float = 1.0) -> Motion:
         return None if a is None else a @ rot.T * k
 
     return Motion(motion.source, motion.t, turn(motion.head, scale), turn(motion.forward, 1.0),
-                  {h: turn(p, scale) for h, p in motion.hands.items()})
+                  {h: turn(p, scale) for h, p in motion.hands.items()}, unit or motion.unit)
 
 
 def resample(motion: Motion, rate: float | None) -> Motion:
@@ -113,4 +115,4 @@ def resample(motion: Motion, rate: float | None) -> Motion:
         return out
 
     return Motion(motion.source, t, at(motion.head), at(motion.forward, unit=True),
-                  {h: at(p) for h, p in motion.hands.items()})
+                  {h: at(p) for h, p in motion.hands.items()}, motion.unit)

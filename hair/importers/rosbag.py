@@ -131,4 +131,4 @@ def read_rosbag(path: str | Path, head: str | None, hands: dict[str, str], forwa
         head_p = _onto(t, ts, p, max_gap_s)
         fwd = Rotation.from_quat(q).apply(axis / np.linalg.norm(axis))
     points = {h: _onto(t, *series[h][:2], max_gap_s) for h in hands}
-    return Motion(str(path), t - t[0], head_p, fwd, points)
+    return Motion(str(path), t - t[0], head_p, fwd, points, "metres (ROS's unit, REP 103)")

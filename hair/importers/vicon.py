@@ -22,6 +22,7 @@ import numpy as np
 
 from hair.errors import TraceFormatError
 from hair.importers.motion import Motion
+from hair.importers.names import match_name
 
 __all__ = ["CONVENTION", "FORWARD", "fit_head_axes", "read_vicon", "rotations"]
 
@@ -75,9 +76,8 @@ def _table(path: Path) -> tuple[float, list[str], list[str], np.ndarray]:
 
 def _segment(path: Path, segments: list[str], units: list[str], data: np.ndarray, name: str
              ) -> tuple[np.ndarray, np.ndarray]:
-    """The angles [rad] and the position [m] of one segment."""
-    if name not in segments:
-        raise TraceFormatError(f"{path}: no segment {name!r}; segments: {segments}")
+    """The angles [rad] and the position [m] of one segment (matched by its words, as a BVH joint)."""
+    name = match_name(name, segments, "segment", str(path))
     k = 2 + 6 * segments.index(name)
     unit = units[k + 3] if len(units) > k + 3 else "mm"
     if unit not in _UNITS:
@@ -130,7 +130,7 @@ def read_vicon(path: str | Path, head: str = "head", hands: dict[str, str] | Non
         if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
             raise TraceFormatError(f"forward must be three numbers, not all zero, got {forward!r}")
         fwd = rotations(angles, convention) @ (axis / np.linalg.norm(axis))
-    return Motion(str(path), t, head_p, fwd, points)
+    return Motion(str(path), t, head_p, fwd, points, "the file's own (line 5)")
 
 
 def fit_head_axes(paths: Sequence[str | Path], conventions: Sequence[str] = ("xyz", "XYZ", "zyx", "ZYX", "yxz", "YXZ",
