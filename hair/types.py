@@ -14,7 +14,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["ACTIONS", "HANDS", "IRRATIONAL", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
+__all__ = ["ACTIONS", "HANDS", "IRRATIONAL", "NAN_POINT", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
@@ -25,6 +25,8 @@ ACTIONS = ("open", "pre_grasp", "grasp", "point", "stop")
 open hand), in :attr:`Action.probs` order, then ``"unknown"``."""
 
 
+NAN_POINT = (math.nan, math.nan, math.nan)
+"""A point that is not there (a lost hand, no gaze), as a row of an array of points."""
 MAX_COORD = 1000.0
 """The largest coordinate a position or direction may have [m]: a cell is not a kilometre across, and a
 garbled sample (1e300) would overflow the estimator's arithmetic into NaN for every later estimate."""

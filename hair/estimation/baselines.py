@@ -14,17 +14,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.types import UNKNOWN, Goal, Observation
+from hair.types import NAN_POINT, UNKNOWN, Goal, Observation
 
 __all__ = ["PEERS", "AngleFilter", "CostInference", "GazeOnly", "NearestGoal", "commit"]
 
 
 def _arrays(observations: Sequence[Observation]):
     """Hand (n, 3; NaN where lost), head and gaze (n, 3; NaN where missing), times (n,)."""
-    nan = np.full(3, np.nan)
-    hand = np.array([nan if o.hand is None else o.hand for o in observations]).reshape(-1, 3)
-    head = np.array([nan if o.head is None else o.head for o in observations]).reshape(-1, 3)
-    gaze = np.array([nan if o.gaze is None else o.gaze for o in observations]).reshape(-1, 3)
+    hand = np.array([NAN_POINT if o.hand is None else o.hand for o in observations], float).reshape(-1, 3)
+    head = np.array([NAN_POINT if o.head is None else o.head for o in observations], float).reshape(-1, 3)
+    gaze = np.array([NAN_POINT if o.gaze is None else o.gaze for o in observations], float).reshape(-1, 3)
     t = np.array([o.t for o in observations])
     return t, hand, head, gaze
 

@@ -27,7 +27,7 @@ from hair.estimation.batch_decode import LockstepDecoding
 from hair.estimation.emission import emission
 from hair.estimation.params import EstimatorParams, resolve_params
 from hair.estimation.validation import NEUTRAL, _circle_extremes
-from hair.types import Goal, Observation
+from hair.types import NAN_POINT, Goal, Observation
 
 __all__ = ["BatchResult", "run_batch"]
 
@@ -75,15 +75,12 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
     return out  # type: ignore[return-value]
 
 
-_NAN3 = np.full(3, np.nan)
-
-
 def _stack(rows: list[list], n: int) -> np.ndarray:
     """Traces' per-sample points (None: missing) as one (traces, samples, 3) array, NaN where missing."""
     arr = np.full((len(rows), n, 3), np.nan)
     for i, row in enumerate(rows):
         if row:
-            arr[i, : len(row)] = np.array([_NAN3 if v is None else v for v in row], float)
+            arr[i, : len(row)] = np.array([NAN_POINT if v is None else v for v in row], float)
     return arr
 
 

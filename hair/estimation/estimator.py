@@ -23,8 +23,8 @@ from hair.estimation.validation import (
     gaze_validation_one,
     motion_validation_one,
 )
-from hair.estimation.whole_trace import _NAN3, WholeTrace, _readonly
-from hair.types import IRRATIONAL, UNKNOWN, Estimate, Goal, Observation
+from hair.estimation.whole_trace import WholeTrace, _readonly
+from hair.types import IRRATIONAL, NAN_POINT, UNKNOWN, Estimate, Goal, Observation
 
 __all__ = ["GoalEstimator"]
 
@@ -266,7 +266,7 @@ class GoalEstimator(WholeTrace):
             m = motion_validation_one(prev, hand, self._points, p.validation)
             s = gaze_validation_one(head, gaze, self._points)
         else:
-            m_arr, s_arr = self._validate([prev], [hand], [head or _NAN3], [gaze or _NAN3])
+            m_arr, s_arr = self._validate([prev], [hand], [head or NAN_POINT], [gaze or NAN_POINT])
             m, s = m_arr[0].tolist(), s_arr[0].tolist()
         v = [a * b for a, b in zip(m, s)]
         phi = self._push(v)

@@ -15,11 +15,10 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.estimation.emission import emission, likelihood_emission, window_means
 from hair.estimation.validation import gaze_validation, motion_validation
-from hair.types import Estimate, Observation
+from hair.types import NAN_POINT, Estimate, Observation
 
 __all__ = ["WholeTrace"]
 
-_NAN3 = (float("nan"),) * 3
 """A missing point (head, gaze) in the batched validation."""
 
 
@@ -55,8 +54,8 @@ class WholeTrace:
         upd, prevs, curs = self._select_updates(obs)
         if not upd:
             return [self._smooth(self._stand(o.t)) for o in obs]
-        heads = [_NAN3 if obs[i].head is None else obs[i].head for i in upd]
-        gazes = [_NAN3 if obs[i].gaze is None else obs[i].gaze for i in upd]
+        heads = [NAN_POINT if obs[i].head is None else obs[i].head for i in upd]
+        gazes = [NAN_POINT if obs[i].gaze is None else obs[i].gaze for i in upd]
         m, s = self._validate(prevs, curs, heads, gazes)
         v = _readonly(m * s)
         phi = self._push_batch(v)
@@ -125,7 +124,7 @@ class WholeTrace:
 
     def _select_updates(self, obs: list[Observation]) -> tuple[list[int], np.ndarray, np.ndarray]:
         """Indices of the samples that update, with l' and l for each (shapes (n, 3)); advances l'."""
-        hands = np.array([_NAN3 if o.hand is None else o.hand for o in obs], dtype=float).reshape(-1, 3)
+        hands = np.array([NAN_POINT if o.hand is None else o.hand for o in obs], dtype=float).reshape(-1, 3)
         valid = np.flatnonzero(~np.isnan(hands[:, 0]))
         if valid.size == 0:
             return [], hands[:0], hands[:0]
