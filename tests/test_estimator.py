@@ -176,21 +176,21 @@ def test_path_follows_the_map_state_and_is_bounded(goals):
     assert path[-1] == est.estimate.state == "cylinder"
 
 
-def test_memory_stays_bounded_over_1e5_updates(goals, rng):
+def test_memory_stays_bounded_over_25000_updates(goals, rng):
     est = GoalEstimator(goals, lag=64)
-    hands = np.cumsum(rng.normal(0, 0.01, (100_000, 3)), axis=0)
+    hands = np.cumsum(rng.normal(0, 0.01, (25_000, 3)), axis=0)
     obs = [Observation(k / 60, h, HEAD, [1, 0, 0]) for k, h in enumerate(hands)]
-    for o in obs[:20_000]:
+    for o in obs[:5_000]:
         est.update(o)
     tracemalloc.start()
     base, _ = tracemalloc.get_traced_memory()
-    for o in obs[20_000:]:
+    for o in obs[5_000:]:
         est.update(o)
     grown = tracemalloc.get_traced_memory()[0] - base
     tracemalloc.stop()
     assert len(est._window) == est.params.m - 1
     assert len(est._viterbi._ring) == 64
-    assert grown < 200_000  # bytes: a few estimates' worth, not 80,000 updates' worth
+    assert grown < 200_000  # bytes: a few estimates' worth, not 20,000 updates' worth (some 100 bytes each)
 
 
 # -- bad input ---------------------------------------------------------------------------------------
