@@ -262,3 +262,18 @@ def test_verdicts_are_library_calls_without_the_command_line():
     assert all(lo <= hi for lo, hi in v.intervals.values())
     assert len(v.rows()) == 3 and v.rows()[0]["hair"] == v.mine[v.rows()[0]["measure"]]
     assert v.summary().startswith(("better on", "not better on"))
+
+
+def test_the_tradeoff_figure_shades_a_target_corner_where_asked(tmp_path):
+    from PIL import Image
+
+    from hair.bench.quality_plots import plot_tradeoff
+
+    rows = [{"estimator": e, "group": "all", "final_accuracy": a, "median_lock_fraction": lk, "wrong_commits": w}
+            for e, a, lk, w in (("hair", 0.9, 0.6, 0.2), ("nearest_goal@0.5", 1.0, 0.4, 0.6),
+                                ("nearest_goal@0.9", 0.6, 0.7, 0.4))]
+    plain = np.asarray(Image.open(plot_tradeoff(rows, tmp_path / "a.png")).convert("RGB"), float)
+    shaded = np.asarray(Image.open(plot_tradeoff(rows, tmp_path / "b.png", target=(0.35, 0.03))).convert("RGB"), float)
+    assert plain.shape == shaded.shape
+    greener = (shaded[..., 1] - shaded[..., 0]) - (plain[..., 1] - plain[..., 0])
+    assert (greener > 10).sum() > 1000  # a green corner of some thousand pixels, and nothing else greener

@@ -9,7 +9,9 @@ Split (fixed): recordings 0, 2, 4, 6, advanced_0 and advanced_2 of each task tun
 advanced_1 are held out. Sources: the real sessions whole; the same reaches as trials (each cut out on its own, of those
 that set off 8 cm or more from every goal: the form of trial-based studies); the reach suite's held-out
 half with the measured human and with the ideal one. Writes docs/real_quality.csv (every estimator at
-every threshold, by source, split and gaze) and prints the main tables; figures in docs/real_motion.md.
+every threshold, by source, split and gaze), prints the main tables, and draws docs/real_tradeoff.png
+(held-out real sessions and trials, against the issue's target corner); ``--figures`` redraws it from the
+CSV alone. Figures in docs/real_motion.md.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hair.bench.quality import ESTIMATORS, evaluate, summarise
+from hair.bench.quality_plots import plot_tradeoff
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
 
@@ -52,12 +55,29 @@ def split(out: Path) -> dict[str, list[Path]]:
     return {"tune": [p for p in folders if p.name in TUNE], "held-out": [p for p in folders if p.name not in TUNE]}
 
 
+def figures(path: Path) -> None:
+    """docs/real_tradeoff*.png from the table: each held-out real source, every estimator and threshold."""
+    with open(path, newline="") as fh:
+        table = [{k: (v if k in ("source", "split", "estimator", "group") else float(v)) for k, v in r.items()}
+                 for r in csv.DictReader(fh)]
+    for source, name in (("real", "sessions"), ("real trials", "trials")):
+        rows = [r for r in table if (r["source"], r["split"]) == (source, "held-out")]
+        out = plot_tradeoff(rows, ROOT / "docs" / f"real_tradeoff_{name}.png",
+                            f"held-out real {name} (hand only and head as gaze), {int(rows[0]['reaches'])} reaches",
+                            target=(0.35, 0.03))
+        print(f"wrote {out}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", default=str(ROOT.parent / "shared" / "data" / "human-robot-animations"))
     parser.add_argument("--out", default=str(ROOT / "runs" / "real"))
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--figures", action="store_true", help="only redraw the figures from docs/real_quality.csv")
     args = parser.parse_args()
+    if args.figures:
+        figures(ROOT / "docs" / "real_quality.csv")
+        return
     data, out = Path(args.data), Path(args.out)
     if not data.is_dir():
         sys.exit(f"no recordings at {data}")
@@ -90,6 +110,7 @@ def main() -> None:
                 print(f"  {r['estimator']:<24} {r['reaches']:>4} {r['final_accuracy']:.3f} "
                       f"{r['median_lock_fraction']:.3f} {r['wrong_commits']:.3f}")
     print(f"\nwrote {path}")
+    figures(path)
 
 
 if __name__ == "__main__":

@@ -42,9 +42,11 @@ def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str
     return save_figure(fig, path, dpi=110)
 
 
-def plot_tradeoff(summary: Sequence[dict[str, Any]], path: str | Path, title: str = "") -> Path:
+def plot_tradeoff(summary: Sequence[dict[str, Any]], path: str | Path, title: str = "",
+                  target: tuple[float, float] | None = None) -> Path:
     """Wrong commits against median lock fraction (overall rows), each peer's thresholds joined by a
-    line, final accuracy written at each point: early and rarely wrong is the lower left corner."""
+    line, final accuracy written at each point: early and rarely wrong is the lower left corner.
+    ``target`` (lock, wrong) shades the corner a target asks for."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -69,6 +71,9 @@ def plot_tradeoff(summary: Sequence[dict[str, Any]], path: str | Path, title: st
             ax.annotate(text, (r["median_lock_fraction"], r["wrong_commits"]), textcoords="offset points",
                         xytext=(8, -14) if hair else (5, 4), fontsize=8 if hair else 7,
                         color="tab:green" if hair else "0.3", weight="bold" if hair else "normal")
+    if target is not None:
+        ax.add_patch(plt.Rectangle((-0.03, -0.01), target[0] + 0.03, target[1] + 0.01, color="tab:green", alpha=0.15,
+                                   zorder=1, label=f"target: lock <= {target[0]:g}, wrong <= {target[1]:g}"))
     ax.set_xlabel("median lock fraction (earlier is better)")
     ax.set_ylabel("wrong commits (share of reaches)")
     ax.set_xlim(-0.03, 1.08)
