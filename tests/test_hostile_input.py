@@ -272,3 +272,13 @@ def test_a_killed_live_stream_keeps_its_recording_up_to_the_last_batch(tmp_path)
         warnings.simplefilter("ignore")
         probs = read_probabilities(rrd)
     assert len(probs["cube"].values) == 90  # three batches of 30 samples
+
+
+@pytest.mark.parametrize("argv", [["run", "nope"], ["sweep", "--scenario", "nope"],
+                                  ["bench", "quality", "--estimators", "nope"], ["bench", "safety", "--scenarios", "nope"]])
+def test_every_command_that_writes_a_folder_takes_o_as_well_as_out(tmp_path, capsys, argv):
+    from hair.cli import main
+
+    assert main([*argv, "-o", str(tmp_path / "out")]) == 2  # the bad name, not the flag, is what is refused
+    err = capsys.readouterr().err
+    assert "unrecognized arguments" not in err and "nope" in err

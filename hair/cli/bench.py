@@ -163,7 +163,7 @@ def add_parser(sub) -> None:
                               "fast=hair:commit=0.7,kappa_gaze=300")
     quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                          help="worker processes (default: one per core; the figures do not depend on it)")
-    quality.add_argument("--out", default="runs/bench", help="folder for the CSV and the chart")
+    quality.add_argument("-o", "--out", default="runs/bench", help="folder for the CSV and the chart")
     quality.add_argument("--quiet", action="store_true")
     quality.set_defaults(func=cmd_bench_quality, outputs=[("out", "dir", "--out")])
     reach = bench_sub.add_parser("reach", help="draw the estimators' probabilities over one reach of the benchmark")
@@ -179,6 +179,6 @@ def add_parser(sub) -> None:
                                             "three and four of the paper cell's)")
     safety.add_argument("--seeds", default="0-19", help="seeds: 0-19 (default), 0,1,2 or 3")
     safety.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: one per core)")
-    safety.add_argument("--out", default="runs/bench", help="folder for the table, the summary and the figure")
+    safety.add_argument("-o", "--out", default="runs/bench", help="folder for the table, the summary and the figure")
     safety.add_argument("--quiet", action="store_true")
     safety.set_defaults(func=cmd_bench_safety, outputs=[("out", "dir", "--out")])

@@ -93,7 +93,7 @@ def add_parser(sub) -> None:
     run = sub.add_parser("run", help="run a scenario headless and write its summary")
     run.add_argument("scenario", help="scenario name (see `hair list`) or path to a scenario file")
     run.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
-    run.add_argument("--out", help="output folder (default runs/SCENARIO)")
+    run.add_argument("-o", "--out", help="output folder (default runs/SCENARIO)")
     run.add_argument("--human", choices=sorted(HUMANS), default=None,
                      help="how the worker moves: ideal (the scripted paths exactly) or measured (as real people "
                           "reach; see docs/real_motion.md); default: the scenario's (ideal for the paper's tests)")

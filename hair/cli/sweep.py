@@ -62,6 +62,6 @@ def add_parser(sub) -> None:
     sweep.add_argument("--address", help="with --backend ray: the cluster's address (default: start a local Ray)")
     sweep.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                        help="processes (local) or CPUs of a local Ray (default: one per core)")
-    sweep.add_argument("--out", help="folder of the runs and the table (default runs/sweeps/NAME)")
+    sweep.add_argument("-o", "--out", help="folder of the runs and the table (default runs/sweeps/NAME)")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=cmd_sweep, outputs=[("out", "dir", "--out")])
