@@ -1,4 +1,4 @@
-"""The lockstep batch estimator equals the per-sample path, trace for trace, for every preset."""
+"""The batch estimator (compiled) equals the per-sample path, trace for trace, for every preset."""
 
 import itertools
 
@@ -81,7 +81,7 @@ def test_where_the_steps_are_tiny_the_batch_equals_run(traces):
             assert result.state_names == [e.state for e in ref]
 
 
-def test_traces_the_lockstep_form_does_not_cover_run_alone(traces):
+def test_traces_the_compiled_form_does_not_cover_run_alone(traces):
     goals, obs = traces[-2]
     empty = ((), obs[:10])
     short = (goals, ())

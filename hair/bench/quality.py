@@ -202,7 +202,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     if jobs == 1 or n < 2 or sys.platform == "darwin" or "fork" not in multiprocessing.get_all_start_methods():
         rows: list[dict[str, Any]] = []
         cache: dict[int, tuple[Sequence, dict]] = {}
-        chunk = 300 if BATCH else 20  # lockstep batches pay off with many reaches at once
+        chunk = 300 if BATCH else 20  # a batch reads its samples in one pass: it pays off with many reaches
         for a in range(0, n, chunk):
             rows += _evaluate_range(reaches, entries, thresholds, a, min(n, a + chunk), cache)
             if progress:
@@ -278,7 +278,7 @@ per-sample path; several times faster for ``hair``). False: each reach on its ow
 
 def _batch_timelines(reaches: Sequence[Reach], entries: Sequence[Entry]) -> dict[tuple[int, int], dict]:
     """{(entry index, id of a trace): timeline} for every HMM entry over the distinct one-hand traces of
-    ``reaches``, computed in one lockstep batch per entry (two-hand traces are left to the entry)."""
+    ``reaches``, computed in one batch per entry (two-hand traces are left to the entry)."""
     traces: dict[int, Reach] = {}
     for reach in reaches:
         if id(reach.observations) not in traces and not TwoHandEstimator.wanted(reach.observations):

@@ -15,6 +15,7 @@ seconds; numba caches it beside the module for later processes).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -81,21 +82,19 @@ def _one_by_one(trace: tuple[Sequence[Goal], Sequence[Observation]], preset: str
                        np.array([labels.index(e.state) for e in es], int), np.array([e.updated for e in es], bool))
 
 
-def _points(rows: list, n: int) -> np.ndarray:
+_MISSING = np.full(3, np.nan)
+
+
+def _points(rows: list) -> np.ndarray:
     """Points (None: missing) as an (n, 3) array, NaN rows where missing."""
-    arr = np.full((n, 3), np.nan)
-    seen = [i for i, row in enumerate(rows) if row is not None]
-    if seen:
-        arr[seen] = np.concatenate([rows[i] for i in seen]).reshape(-1, 3)
-    return arr
+    return np.concatenate([_MISSING if row is None else row for row in rows]).reshape(-1, 3) if rows else np.zeros((0, 3))
 
 
 def _samples(traces: list[Sequence[Observation]]) -> list[tuple[np.ndarray, ...]]:
     """Each trace's times (n,) and hand, head and gaze points (n, 3; NaN where missing), read in one pass
     over all the samples and cut per trace (views)."""
     obs = [o for trace in traces for o in trace]
-    n = len(obs)
-    t = np.fromiter((o.t for o in obs), float, n)
-    hand, head, gaze = (_points([getattr(o, name) for o in obs], n) for name in ("hand", "head", "gaze"))
+    t = np.fromiter((o.t for o in obs), float, len(obs))
+    hand, head, gaze = _points([o.hand for o in obs]), _points([o.head for o in obs]), _points([o.gaze for o in obs])
     cuts = np.cumsum([0, *(len(trace) for trace in traces)])
-    return [(t[a:b], hand[a:b], head[a:b], gaze[a:b]) for a, b in zip(cuts[:-1], cuts[1:])]
+    return [(t[a:b], hand[a:b], head[a:b], gaze[a:b]) for a, b in itertools.pairwise(cuts)]
