@@ -46,10 +46,10 @@ from hair.estimation.compiled import (
     terms,
     viterbi,
 )
+from hair.estimation.estimator import _MAX_DWELL_DT as _MAX_DT  # dwell, gaze, transition steps: capped
 
 __all__ = ["FLOATS", "INTS", "parameters", "run_trace"]
 
-_MAX_DT = 0.1  # as the estimator: dwell, gaze and transition intervals are capped at this [s]
 
 
 T_HAND, T_OBS, T_UPDATE = range(3)  # the clock array: the last hand sample, the last sample, the last update

@@ -13,6 +13,8 @@ import math
 import numpy as np
 from numba import njit
 
+from hair.estimation.validation import CIRCLE_POINTS, NEUTRAL
+
 FLOATS = ("kappa", "kappa_gaze", "unknown_margin", "unknown_floor", "gaze_cone", "phi_threshold", "near_m",
           "near_ratio", "kappa_near", "dwell", "hand_tau", "min_step", "gaze_dt", "gaze_off_goals",
           "transition_dt", "commit", "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window",
@@ -23,8 +25,7 @@ INTS = ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_upda
         "transposed")
 """The integer and flag parameters in the order the kernels read them."""
 
-_NEUTRAL = 0.5  # validation.NEUTRAL
-_STEP = 2.0 * math.pi / 32  # validation.CIRCLE_POINTS
+_STEP = 2.0 * math.pi / CIRCLE_POINTS
 _TANH_01 = math.tanh(0.1)
 (KAPPA, KAPPA_GAZE, UNKNOWN_MARGIN, UNKNOWN_FLOOR, GAZE_CONE, PHI_THRESHOLD, NEAR_M, NEAR_RATIO, KAPPA_NEAR, DWELL,
  HAND_TAU, MIN_STEP, GAZE_DT, GAZE_OFF_GOALS, TRANSITION_DT, COMMIT, COMMIT_NO_GAZE, COMMIT_FIXATION, COMMIT_HEADING,
@@ -64,7 +65,7 @@ def motion_validation(goals, prev, cur, sphere, out):
             d_max = math.sqrt(max(base + 2.0 * rad * hi, 0.0))
             d_min = math.sqrt(max(base + 2.0 * rad * lo, 0.0))
         span = d_max - d_min
-        out[j] = _NEUTRAL if span <= 1e-12 else min(max((d_max - d) / span, 0.0), 1.0)
+        out[j] = NEUTRAL if span <= 1e-12 else min(max((d_max - d) / span, 0.0), 1.0)
 
 
 @njit(cache=True)
