@@ -16,7 +16,7 @@ from hair.types import Goal, Observation
 @pytest.fixture(scope="module")
 def traces():
     """One-hand reaches of the suite (3 to 8 goals, 20 to 90 Hz, noise, pauses, with and without gaze),
-    plus hand-made ones: tracking lost and regained, one goal, a gaze that comes and goes."""
+    plus hand-made ones: tracking lost and regained, one goal, twelve goals, a gaze that comes and goes."""
     suite = [r for r in make_suite(160, 3) if r.observations[0].left_hand is None]
     out = [(r.goals, r.observations) for r in suite]
     goals = (Goal("a", (0.5, 0.2, 0.8)), Goal("b", (0.5, -0.2, 0.8)))
@@ -30,6 +30,8 @@ def traces():
                                np.array([1.0, 0.1 * np.sin(k / 9), -0.5]) if seen else None))
     out.append((goals, tuple(obs)))
     out.append((goals[:1], tuple(obs[:60])))
+    many = tuple(Goal(f"g{j}", (0.5 + 0.1 * (j % 4), -0.3 + 0.2 * (j // 4), 0.8)) for j in range(12))
+    out.append((many, tuple(obs)))  # more goals than the suite's eight (the per-sample path goes vectorised)
     return out
 
 
@@ -82,7 +84,7 @@ def test_where_the_steps_are_tiny_the_batch_equals_run(traces):
 
 
 def test_traces_the_compiled_form_does_not_cover_run_alone(traces):
-    goals, obs = traces[-2]
+    goals, obs = traces[-3]  # the hand-made two-goal trace
     empty = ((), obs[:10])
     short = (goals, ())
     out = run_batch([empty, short, traces[0]], "hair", dwell_speed=0.2)  # finite dwell_speed: trace by trace
