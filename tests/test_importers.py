@@ -219,7 +219,7 @@ def test_a_broken_bvh_file_is_named(tmp_path):
         read_bvh(tmp_path / "x.bvh")
     _write_bvh(tmp_path / "a.bvh")
     with pytest.raises(TraceFormatError, match=r"no joint 'left_hand'; joints: \['head', 'hip', 'right_hand'\]"):
-        read_bvh(tmp_path / "a.bvh")
+        read_bvh(tmp_path / "a.bvh", hands={"left": "left_hand"})  # a hand named must be there
 
 
 def _cmu_style(text: str, factor: float) -> str:
@@ -254,6 +254,31 @@ def test_a_bvh_in_centimetres_with_cmu_joint_names_imports_with_the_defaults(tmp
     err = capsys.readouterr().err
     assert "head-hand distance is a median 0.064 m, a person's is about 0.65 m: is the unit right?" in err
     assert err.index("warning") < err.index("no goal found") and not (tmp_path / "s").exists()
+
+
+def test_with_no_hand_named_the_hands_the_file_has_are_read(tmp_path, capsys):
+    _write_bvh(tmp_path / "a.bvh")  # a right hand only
+    assert set(read_bvh(tmp_path / "a.bvh").hands) == {"right"}
+    (tmp_path / "x.bvh").write_text((tmp_path / "a.bvh").read_text().replace("right_hand", "wrist"))
+    with pytest.raises(TraceFormatError, match=r"x.bvh: no hand joint \(looked for right_hand and left_hand.*"
+                                               r"joints: \['head', 'hip', 'wrist'\]; name one with --right"):
+        read_bvh(tmp_path / "x.bvh")
+    assert main(["import", "bvh", str(tmp_path / "x.bvh"), "-o", str(tmp_path / "s")]) == 2
+    assert "name one with --right or --left" in capsys.readouterr().err
+    _write_vicon(tmp_path / "v.csv")
+    assert set(read_vicon(tmp_path / "v.csv").hands) == {"right", "left"}
+
+
+@pytest.mark.parametrize(("argv", "hands"), [([], None), (["--left="], {"right": "right_hand"}),
+                                             (["--right", "RHand"], {"right": "RHand", "left": "left_hand"})])
+def test_the_hands_flags_name_hands_and_keep_the_other_default(argv, hands):
+    import argparse
+
+    from hair.importers.command import _hands, add_import_parser
+
+    parser = argparse.ArgumentParser()
+    add_import_parser(parser.add_subparsers())
+    assert _hands(parser.parse_args(["import", "bvh", "f.bvh", "-o", "s", *argv])) == hands
 
 
 @pytest.mark.parametrize(("name", "found"), [("right_hand", "mixamorig:RightHand"), ("RightHand", "R_Hand"),

@@ -20,7 +20,7 @@ import numpy as np
 
 from hair.errors import TraceFormatError
 from hair.importers.motion import Motion, frame_change
-from hair.importers.names import match_name
+from hair.importers.names import hand_names, match_name
 from hair.importers.units import SKELETON_REACH_M, unit_for
 
 __all__ = ["read_bvh", "write_bvh"]
@@ -74,8 +74,8 @@ def read_bvh(path: str | Path, head: str = "head", hands: dict[str, str] | None 
     """A BVH file as a :class:`Motion` (turned z up, in metres).
 
     Args:
-        head: The joint worn as the HMD ("" for none); hands: hand name to joint (default right_hand,
-            left_hand); forward: the HMD's forward axis in the head joint's frame; up, scale: the file's
+        head: The joint worn as the HMD ("" for none); hands: hand name to joint (default right_hand and
+            left_hand, those the file has); forward: the HMD's forward axis in the head joint's frame; up, scale: the file's
             up axis and the factor to metres (None: read from the person's size).
 
     Raises:
@@ -87,8 +87,7 @@ def read_bvh(path: str | Path, head: str = "head", hands: dict[str, str] | None 
     container = _load(path)
     root = bvhio.convertBvhToHierarchy(container.Root)
     joints = {entry[0].Name: entry[0] for entry in root.layout()}
-    hands = {h: match_name(name, joints, "joint", str(path))
-             for h, name in (hands or {"right": "right_hand", "left": "left_hand"}).items()}
+    hands = hand_names(hands, joints, "joint", str(path))
     head = match_name(head, joints, "joint", str(path)) if head else head
     n = container.FrameCount
     axis = np.asarray(forward, dtype=float)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from hair.errors import InvalidInputError
 from hair.importers.motion import Motion
+from hair.importers.names import DEFAULT_HANDS
 from hair.importers.session import SessionOptions, import_sessions
 from hair.importers.units import size_warning
 
@@ -33,8 +34,17 @@ def _names(paths: list[Path]) -> list[str]:
     return [f"{p.parent.name}_{p.stem}" for p in paths]
 
 
+def _hands(args: argparse.Namespace) -> dict[str, str] | None:
+    """The hands named on the command line (an unnamed one keeps its default, '' drops it); None when
+    neither is named: the defaults the file has."""
+    given = {h: seg for h, seg in (("right", args.right), ("left", args.left)) if seg is not None}
+    if not given:
+        return None
+    return {h: seg for h, seg in ((h, given.get(h, DEFAULT_HANDS[h])) for h in DEFAULT_HANDS) if seg}
+
+
 def _read(args: argparse.Namespace, path: Path) -> Motion:
-    hands = {h: seg for h, seg in (("right", args.right), ("left", args.left)) if seg}
+    hands = _hands(args) if args.format != "rosbag" else {h: s for h, s in (("right", args.right), ("left", args.left)) if s}
     forward = {"forward": args.forward} if args.forward else {}
     if args.format == "vicon":
         from hair.importers.vicon import read_vicon
@@ -98,8 +108,8 @@ def add_import_parser(sub: argparse._SubParsersAction) -> None:
             p.add_argument("--left", help="left hand source (as --head)")
         else:
             p.add_argument("--head", default=head, help=f"head segment ('' for none; default {head})")
-            p.add_argument("--right", default="right_hand", help="right hand segment ('' for none; default right_hand)")
-            p.add_argument("--left", default="left_hand", help="left hand segment ('' for none; default left_hand)")
+            p.add_argument("--right", help="right hand segment ('' for none; default right_hand if the file has it)")
+            p.add_argument("--left", help="left hand segment ('' for none; default left_hand if the file has it)")
         if fmt == "bvh":
             p.add_argument("--up", choices=["y", "z"], default="y", help="the file's up axis (default y)")
             p.add_argument("--scale", type=float, default=None,

@@ -15,9 +15,11 @@ from collections.abc import Iterable
 
 from hair.errors import TraceFormatError
 
-__all__ = ["match_name", "words"]
+__all__ = ["DEFAULT_HANDS", "hand_names", "match_name", "words"]
 
 _SIDES = {"r": "right", "l": "left"}
+DEFAULT_HANDS = {"right": "right_hand", "left": "left_hand"}
+"""The hand segments looked for when none is named (by their words: ``RightHand`` too)."""
 
 
 def words(name: str) -> frozenset[str]:
@@ -27,6 +29,10 @@ def words(name: str) -> frozenset[str]:
     return frozenset(_SIDES.get(w.lower(), w.lower()) for w in parts)
 
 
+def _same(wanted: str, names: list[str]) -> list[str]:
+    return [wanted] if wanted in names else [n for n in names if words(n) == words(wanted)]
+
+
 def match_name(wanted: str, available: Iterable[str], what: str, source: str) -> str:
     """The name in ``available`` that is ``wanted``: itself if spelled so, else the one with the same words.
 
@@ -34,11 +40,22 @@ def match_name(wanted: str, available: Iterable[str], what: str, source: str) ->
         TraceFormatError: None or several match (naming ``source``, the ``what`` and those there).
     """
     names = list(available)
-    if wanted in names:
-        return wanted
-    same = [n for n in names if words(n) == words(wanted)]
+    same = _same(wanted, names)
     if len(same) == 1:
         return same[0]
     if same:
         raise TraceFormatError(f"{source}: {what} {wanted!r} is ambiguous: {same}; name one exactly")
     raise TraceFormatError(f"{source}: no {what} {wanted!r}; {what}s: {sorted(names)}")
+
+
+def hand_names(hands: dict[str, str] | None, available: Iterable[str], what: str, source: str) -> dict[str, str]:
+    """Each hand's name in the file. Hands named must be there; with none named, those of
+    :data:`DEFAULT_HANDS` the file has (a recording of one hand needs no flag), at least one."""
+    names = list(available)
+    if hands:
+        return {h: match_name(name, names, what, source) for h, name in hands.items()}
+    found = {h: match_name(name, names, what, source) for h, name in DEFAULT_HANDS.items() if _same(name, names)}
+    if not found:
+        raise TraceFormatError(f"{source}: no hand {what} (looked for {' and '.join(DEFAULT_HANDS.values())}, "
+                               f"also spelled otherwise); {what}s: {sorted(names)}; name one with --right or --left")
+    return found

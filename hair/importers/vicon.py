@@ -22,7 +22,7 @@ import numpy as np
 
 from hair.errors import TraceFormatError
 from hair.importers.motion import Motion
-from hair.importers.names import match_name
+from hair.importers.names import hand_names, match_name
 
 __all__ = ["CONVENTION", "FORWARD", "fit_head_axes", "read_vicon", "rotations"]
 
@@ -103,7 +103,8 @@ def read_vicon(path: str | Path, head: str = "head", hands: dict[str, str] | Non
     Args:
         path: The CSV file.
         head: The segment worn as the HMD ("" for none).
-        hands: Hand name ("right", "left") to segment; default both ``right_hand`` and ``left_hand``.
+        hands: Hand name ("right", "left") to segment; default ``right_hand`` and ``left_hand``, those the
+            file has.
         forward: The HMD's forward axis in the head segment's frame.
         convention: The angles' convention (scipy's Euler sequence name).
 
@@ -121,7 +122,7 @@ def read_vicon(path: str | Path, head: str = "head", hands: dict[str, str] | Non
     if not np.all(np.diff(t) > 0):
         bad = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 7
         raise TraceFormatError(f"{path}: line {bad}: frame numbers must increase")
-    hands = hands or {"right": "right_hand", "left": "left_hand"}
+    hands = hand_names(hands, segments, "segment", str(path))
     points = {h: _segment(path, segments, units, data, seg)[1] for h, seg in hands.items()}
     head_p = fwd = None
     if head:
