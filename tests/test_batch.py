@@ -108,3 +108,30 @@ def test_the_quality_benchmark_gives_the_same_rows_batched_or_not(traces, monkey
 
 def test_every_preset_is_covered():
     assert set(PRESETS) == {"paper", "hair", "unity"}  # a new preset needs a row in the equality test
+
+
+_VARIANTS = {"decoder": ["forward", "viterbi"], "validation": ["circle", "sphere"], "emission": ["paper", "likelihood"],
+             "phi_mode": ["max", "mean"], "m": [1, 3, 10], "smooth": [0, 3], "gaze_updates": [True, False],
+             "commit": [None, 0.7, 0.9], "commit_no_gaze": [None, 0.8], "commit_fixation": [None, 0.6],
+             "commit_heading": [None, 0.55], "transition_dt": [0.0, 0.03], "hand_tau": [0.0, 0.02],
+             "min_step": [0.01, 0.05], "kappa_near": [0.0, 0.5], "dwell": [0.0, 20.0], "gaze_off_goals": [0.0, 0.1],
+             "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1]}
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_batch_equals_the_per_sample_path_for_random_parameter_combinations(traces, seed):
+    """Seeded draws over every switch the compiled form reads (min_step > 0: no ill-conditioned steps)."""
+    rng = np.random.default_rng(seed)
+    while True:  # draw until the combination is a valid one (some switches exclude others)
+        params = {k: v[rng.integers(len(v))] for k, v in _VARIANTS.items()}
+        try:
+            resolve_params("hair", **params)
+            break
+        except InvalidInputError:
+            continue
+    some = traces[::6]
+    for (goals, obs), result in zip(some, run_batch(some, "hair", **params)):
+        ref = _reference(goals, obs, "hair", params)
+        np.testing.assert_allclose(result.probs, [e.probs for e in ref], atol=1e-9, rtol=0)
+        assert result.state_names == [e.state for e in ref]
+        assert result.updated.tolist() == [e.updated for e in ref]
