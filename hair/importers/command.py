@@ -44,18 +44,18 @@ def _hands(args: argparse.Namespace) -> dict[str, str] | None:
 
 
 def _read(args: argparse.Namespace, path: Path) -> Motion:
-    hands = _hands(args) if args.format != "rosbag" else {h: s for h, s in (("right", args.right), ("left", args.left)) if s}
     forward = {"forward": args.forward} if args.forward else {}
     if args.format == "vicon":
         from hair.importers.vicon import read_vicon
 
-        return read_vicon(path, head=args.head, hands=hands or None, **forward)
+        return read_vicon(path, head=args.head, hands=_hands(args) or None, **forward)
     if args.format == "bvh":
         from hair.importers.bvh import read_bvh
 
-        return read_bvh(path, head=args.head, hands=hands or None, up=args.up, scale=args.scale, **forward)
+        return read_bvh(path, head=args.head, hands=_hands(args) or None, up=args.up, scale=args.scale, **forward)
     from hair.importers.rosbag import read_rosbag
 
+    hands = {h: seg for h, seg in (("right", args.right), ("left", args.left)) if seg}  # a bag's sources are named
     return read_rosbag(path, head=args.head or None, hands=hands, **forward)
 
 
