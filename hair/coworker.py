@@ -260,7 +260,9 @@ class Coworker:
         sep = judge.separation(JointState(q, dq, ref.ddq), q + (nxt - ref.q), body, speed,
                                reaction=judge.reaction - judge.config.latency_s, tracking=0.0)
         _start, seg = self.schedule.segment(t)
-        braking = self.supervisor.stopped_by("safety") and seg.kind in ("stop", "hold")
+        # A protective stop under way is no violation; a stop at softer limits (a gesture's, begun before
+        # the layer asked for one) is: the layer's S_s assumes its own stop limits.
+        braking = self.supervisor.stopped_by("safety") and (seg.kind == "hold" or getattr(seg, "protective", False))
         moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
         self.safety_truth.append((t, sep.least_d, sep.margin, bool(moving and not braking)))
 

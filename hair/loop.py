@@ -255,7 +255,11 @@ def _summary(loop: ClosedLoop, wall: float, timing: dict[str, float]) -> dict[st
         per_state[seg.state] += seg.t_end - seg.t_start
     done = times[-1] if times else -1.0
     done_reaches = [r for r in motion.reaches if r.t_end <= done + 1e-9]
-    reaches = score_reaches(times, states, done_reaches)
+    # Scored from each reach's onset (the hand left where it rested); two-hand runs from the scripted start.
+    one_hand = motion.left is None
+    reaches = score_reaches(times, states, done_reaches,
+                            hands=[o.hand for o in loop.observations] if one_hand else None,
+                            goals=np.array([g.position for g in estimator.goals]) if one_hand else None)
     if motion.left is not None:  # which hand made each reach
         for row, reach in zip(reaches, [r for r in done_reaches if r.goal is not None]):
             row["hand"] = reach.hand

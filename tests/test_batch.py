@@ -55,6 +55,8 @@ def _reference(goals, obs, preset, params):
     ("hair", {"commit": None, "commit_no_gaze": None, "transition_dt": 0.0, "gaze_dt": 0.0, "hand_tau": 0.0}),
     ("hair", {"commit_fixation": None, "commit_heading": 0.5, "m": 1, "phi_mode": "mean", "smooth": 3}),
     ("paper", {"min_step": 0.02, "beta_per_goal": True, "transpose_T": True}),
+    ("hair", {"kappa_dir": 5.0, "dir_window": 0.3, "dir_min_m": 0.03}),
+    ("hair", {"kappa_dir": 20.0, "dir_planar": True, "dir_min_m": 0.0}),
 ])
 def test_the_batch_equals_the_per_sample_path(traces, preset, params):
     results = run_batch(traces, preset, **params)
@@ -115,7 +117,8 @@ _VARIANTS = {"decoder": ["forward", "viterbi"], "validation": ["circle", "sphere
              "commit": [None, 0.7, 0.9], "commit_no_gaze": [None, 0.8], "commit_fixation": [None, 0.6],
              "commit_heading": [None, 0.55], "transition_dt": [0.0, 0.03], "hand_tau": [0.0, 0.02],
              "min_step": [0.01, 0.05], "kappa_near": [0.0, 0.5], "dwell": [0.0, 20.0], "gaze_off_goals": [0.0, 0.1],
-             "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1]}
+             "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1], "kappa_dir": [0.0, 3.0],
+             "dir_window": [0.2, 0.5], "dir_min_m": [0.0, 0.04], "dir_planar": [False, True]}
 
 
 @pytest.mark.parametrize("seed", range(12))
@@ -135,3 +138,21 @@ def test_the_batch_equals_the_per_sample_path_for_random_parameter_combinations(
         np.testing.assert_allclose(result.probs, [e.probs for e in ref], atol=1e-9, rtol=0)
         assert result.state_names == [e.state for e in ref]
         assert result.updated.tolist() == [e.updated for e in ref]
+
+
+def test_a_changed_parameter_layout_drops_the_stale_compiled_kernels(tmp_path, monkeypatch):
+    """numba freezes the parameter indices a cached kernel read; a new parameter moves them without
+    touching the kernel's file, so its cache must go."""
+    from hair.estimation import compiled
+
+    cache = tmp_path / "__pycache__"
+    cache.mkdir()
+    stale = cache / "batch_kernel.run_trace-1.py311.nbi"
+    stale.write_text("x")
+    (cache / "kernel_layout.txt").write_text("an older layout")
+    monkeypatch.setattr(compiled, "__file__", str(tmp_path / "compiled.py"))
+    compiled._drop_stale_caches()
+    assert not stale.exists()
+    stale.write_text("x")
+    compiled._drop_stale_caches()  # the same layout: the cache stays
+    assert stale.exists()

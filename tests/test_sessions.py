@@ -83,7 +83,7 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
     with open(tmp_path / "quality_sessions_reaches.csv") as fh:
         per_reach = [r for r in csv.DictReader(fh) if r["estimator"] == "paper"]
     assert [r["truth"] for r in per_reach] == ["cylinder", "cube", "sphere"]
-    assert [float(r["t_start"]) for r in per_reach] == [s["t_start"] for s in summary["reaches"]]
+    assert [float(r["t_start"]) for r in per_reach] == [s["t_onset"] for s in summary["reaches"]]
     assert [r["final"] for r in per_reach] == [s["final_estimate"] for s in summary["reaches"]]
     from PIL import Image
 

@@ -161,3 +161,24 @@ def test_a_policys_commands_move_hold_and_drive_the_arm_but_wait_while_stopped()
         sup.command(t + 4 * DT, velocity=v * 100, period=DT)
     with pytest.raises(Exception, match="not one of"):
         sup.command(t + 4 * DT, "z")
+
+
+def test_a_protective_stop_during_a_gesture_stop_brakes_at_the_protective_limits():
+    """A gesture's stop runs at the move limits; a protective stop that comes while it runs must not
+    inherit it (the safety layer's S_s assumes its own, harder stop)."""
+    from hair.robot.planning import JointLimits
+
+    hard = JointLimits(acceleration=np.full(6, 20.0), jerk=np.full(6, 400.0))
+    gesture, both = _supervisor(), _supervisor()
+    t = _run(gesture, ["unknown"] * 45)
+    _run(both, ["unknown"] * 45)
+    assert np.abs(gesture.schedule.state(t).dq).max() > 0.3  # the arm is moving
+    for sup in (gesture, both):
+        sup.stop(t, "stop gesture", by="gesture")
+    both.stop(t + 0.02, "protective stop", by="safety", limits=hard)
+    start, seg = both.schedule.segment(t + 0.03)
+    assert seg.kind == "stop" and seg.protective and start == pytest.approx(t + 0.02)
+    soft_end = gesture.schedule.segment(t + 0.03)[0] + gesture.schedule.segment(t + 0.03)[1].duration
+    assert start + seg.duration < soft_end - 0.1  # far shorter than the gesture's stop
+    both.stop(t + 0.05, "again", by="operator")  # a softer stop after it changes nothing
+    assert both.schedule.segment(t + 0.06)[1] is seg

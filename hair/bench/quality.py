@@ -1,6 +1,10 @@
 """Estimators side by side on the reach suite: final accuracy, median lock fraction, wrong commits
 (docs/design.md, "Measuring an estimator"), overall and per condition group.
 
+Each reach is scored from its onset (:mod:`hair.bench.onset`: once the hand has left the goal it set off
+from, or began to move) to its end; the rows keep the lock fraction and wrong commit from the labelled
+start as well (``*_labelled``), so what the fair reach moves stays visible.
+
 HMM presets commit through their own states (a goal, or unknown / irrational); a peer commits to its top
 goal once its posterior passes a threshold, and is reported at each threshold.
 """
@@ -21,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from hair.bench.onset import onset_index
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
@@ -102,8 +107,9 @@ class Entry:
         return probs, names
 
     def states(self, reach: Reach, thresholds: Sequence[float] = THRESHOLDS) -> dict[float | None, list[str]]:
-        """Scored states of one reach (its samples from ``start`` to ``end``)."""
-        return {k: v[reach.start:reach.end] for k, v in self.timeline(reach.goals, reach.observations, thresholds).items()}
+        """Scored states of one reach (its samples from its onset to ``end``)."""
+        a = onset_index(reach)
+        return {k: v[a:reach.end] for k, v in self.timeline(reach.goals, reach.observations, thresholds).items()}
 
 
 ESTIMATORS: dict[str, Entry] = {
@@ -195,6 +201,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     many forked worker processes (same rows, same order)."""
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InvalidInputError(f"jobs must be an integer >= 1, got {jobs!r}")
+    entries = runnable(entries, {len(r.goals) for r in reaches})
     start = time.perf_counter()
     n = len(reaches)
     # Workers are forked (they inherit the reaches instead of unpickling them); where forking is not
@@ -227,6 +234,28 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
 _SHARED: tuple | None = None
 
 
+def runnable(entries: Sequence[Entry], goal_counts: set[int]) -> list[Entry]:
+    """The entries that can take every goal count of the reaches; each one that cannot (an HMM preset
+    whose beta and gamma leave T non-stochastic for that many goals, as the paper's do past 19) is left
+    out with a one-line reason on stderr, instead of failing the whole comparison."""
+    from hair.estimation.params import resolve_params
+
+    out = []
+    for entry in entries:
+        if entry.preset is not None:
+            try:
+                transition = resolve_params(entry.preset, **entry.params).transition
+                for g in sorted(goal_counts):
+                    transition.check(g)
+            except InvalidInputError as exc:
+                print(f"skipping {entry.name}: {exc}", file=sys.stderr)
+                continue
+        out.append(entry)
+    if not out:
+        raise InvalidInputError(f"no estimator can take these reaches' goal counts {sorted(goal_counts)}")
+    return out
+
+
 def _quiet_worker() -> None:
     """A worker leaves Ctrl-C and SIGTERM to the parent, which ends the pool (a terminal's Ctrl-C and
     ``pkill`` reach every process of the group; without this each worker printed its own traceback)."""
@@ -256,9 +285,11 @@ def _evaluate_range(reaches: Sequence[Reach], entries: Sequence[Entry], threshol
                 if timeline is None:
                     timeline = entry.timeline(reach.goals, reach.observations, thresholds)
                 last[i] = (reach.observations, timeline)
-            scored = reach.observations[reach.start:reach.end]
+            onset = onset_index(reach)
+            scored = reach.observations[onset:reach.end]
             for thr, timeline in last[i][1].items():
-                states = timeline[reach.start:reach.end]
+                states = timeline[onset:reach.end]
+                labelled = timeline[reach.start:reach.end]  # the reach as labelled, from before the onset
                 rows.append({
                     "estimator": entry.name, "threshold": thr, "reach": k, "truth": reach.truth,
                     "t_start": scored[0].t if scored else None, "t_end": scored[-1].t if scored else None,
@@ -266,6 +297,8 @@ def _evaluate_range(reaches: Sequence[Reach], entries: Sequence[Entry], threshol
                     "final_correct": bool(states and states[-1] == reach.truth),
                     "lock_fraction": lock_fraction(states, reach.truth),
                     "wrong_commit": wrong_commit(states, reach.truth),
+                    "lock_fraction_labelled": lock_fraction(labelled, reach.truth),
+                    "wrong_commit_labelled": wrong_commit(labelled, reach.truth),
                     **groups,
                 })
     return rows
@@ -316,6 +349,8 @@ def summarise(rows: Sequence[dict[str, Any]], by: str | None = None) -> list[dic
             # sits on the border between the two and hides how late the late half is.
             "mean_lock_fraction": statistics.fmean(r["lock_fraction"] for r in items),
             "wrong_commits": sum(r["wrong_commit"] for r in items) / len(items),
+            # From the labelled start instead of the onset (hair.bench.onset): what moved by the fair reach.
+            "wrong_commits_labelled": sum(r.get("wrong_commit_labelled", r["wrong_commit"]) for r in items) / len(items),
         })
     return out
 

@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hair.bench.onset import onset_index
 from hair.bench.quality import THRESHOLDS, Entry
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError
@@ -45,8 +46,9 @@ def run(entry: Entry, reach: Reach) -> Run:
     """``entry`` over the trace of ``reach``, once: what :func:`plot_reach` draws and the figures the
     benchmark scored for that reach."""
     probs, names, timeline = entry.trace(reach.goals, reach.observations)
-    marks = {thr: (lock_fraction(states[reach.start:reach.end], reach.truth),
-                   wrong_commit(states[reach.start:reach.end], reach.truth)) for thr, states in timeline.items()}
+    a = onset_index(reach)
+    marks = {thr: (lock_fraction(states[a:reach.end], reach.truth),
+                   wrong_commit(states[a:reach.end], reach.truth)) for thr, states in timeline.items()}
     return Run(probs, names, marks)
 
 
@@ -76,7 +78,7 @@ def plot_reach(reach: Reach, entries: Sequence[Entry], out: str | Path, title: s
         raise InvalidInputError(f"plot_reach: {len(runs)} runs for {len(entries)} estimators")
     obs = reach.observations
     t = [o.t for o in obs]
-    t_start = t[reach.start]
+    t_start = t[onset_index(reach)]
     t_end = t[-1] if reach.end is None else t[reach.end - 1]
     fig, axes = plt.subplots(len(entries), 1, figsize=(8.0, 2.3 * len(entries) + 0.6), sharex=True, squeeze=False)
     cmap = plt.get_cmap("tab10")

@@ -11,6 +11,8 @@ from hair.errors import InvalidInputError
 
 
 def cmd_estimate(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from hair.estimates import write_estimates
     from hair.estimation import GoalEstimator, TwoHandEstimator
     from hair.estimation.metrics import score_reaches
@@ -49,7 +51,9 @@ def cmd_estimate(args: argparse.Namespace) -> int:
     print_segments(estimates)
     print_actions(actions)
     if labelled is not None:
-        _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled))
+        _print_scores(score_reaches([e.t for e in estimates], [e.state for e in estimates], labelled,
+                                    hands=[o.hand for o in observations],
+                                    goals=np.array([g.position for g in estimator.goals]).reshape(-1, 3)))
     written = [p for p in (args.output, args.record) if p]
     if written:
         print(f"wrote {', '.join(written)}")
@@ -60,9 +64,9 @@ def _print_scores(scored: list[dict]) -> None:
     """Per labelled reach and overall: final estimate, lock fraction, wrong commit (docs/design.md)."""
     from hair.estimation.metrics import reach_metrics
 
-    print("reaches (final estimate, lock fraction, wrong commit):")
+    print("reaches, from their onset (final estimate, lock fraction, wrong commit):")
     for r in scored:
-        print(f"  {r['t_start']:7.3f} - {r['t_end']:7.3f} s  {r['goal']:<12} final {r['final_estimate']!s:<12} "
+        print(f"  {r.get('t_onset', r['t_start']):7.3f} - {r['t_end']:7.3f} s  {r['goal']:<12} final {r['final_estimate']!s:<12} "
               f"lock {r['lock_fraction']:.3f}  {'WRONG COMMIT' if r['wrong_commit'] else 'no wrong commit'}")
     if scored:
         m = reach_metrics(scored)

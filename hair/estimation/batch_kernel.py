@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from hair.estimation.compiled import (
+    DIR_WINDOW,
     DWELL,
     FIXATION_GATE,
     FLOATS,
@@ -23,6 +24,7 @@ from hair.estimation.compiled import (
     GAZE_UPDATES,
     HAND_TAU,
     INTS,
+    KAPPA_DIR,
     KAPPA_GAZE,
     KAPPA_NEAR,
     LIKELIHOOD,
@@ -34,6 +36,7 @@ from hair.estimation.compiled import (
     TRANSITION_DT,
     VITERBI,
     M,
+    direction,
     follow_gaze,
     forward,
     gaze_validation,
@@ -99,6 +102,20 @@ def _hand_step(tk, hand, f, clock, prev, low_passed, point, old):
     if first or moved:
         prev[:] = point
     return seen, dt, moved
+
+
+@njit(cache=True)
+def _follow_trail(tk, point, seen, f, trail_t, trail_p, trail):
+    """The hand's samples of the last dir_window seconds [start, end) (GoalEstimator._trail): the newest
+    appended, the oldest kept the latest at least dir_window old; emptied by a tracking loss."""
+    if not seen:
+        trail[0] = trail[1]
+        return
+    trail_t[trail[1]] = tk
+    trail_p[trail[1]] = point
+    trail[1] += 1
+    while trail[1] - trail[0] > 1 and tk - trail_t[trail[0] + 1] >= f[DIR_WINDOW]:
+        trail[0] += 1
 
 
 @njit(cache=True)
@@ -198,6 +215,7 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
     gaze_state = (np.full(n + 1, math.inf), np.zeros((n + 1, 3)), np.zeros(2, np.int64), np.full(3, math.nan),
                   goals, np.zeros(g))  # the gaze window's times, unit gazes, [start, end), the head, goals, scratch
     recent = np.full(max(flags[SMOOTH], 1), -1, np.int64)
+    trail_t, trail_p, trail = np.zeros(n), np.zeros((n, 3)), np.zeros(2, np.int64)  # the hand's recent samples
     s, m, v, extra = np.ones(g), np.ones(g), np.zeros(g), np.zeros(g)
     b, new, scratch = np.zeros(g + 2), np.zeros(g + 2), np.zeros(2 * g + 2)
     last_p = belief.copy()
@@ -205,7 +223,11 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
     for k in range(n):
         has_gaze, kg = _gaze_step(t[k], head[k], gaze[k], goals, f, flags, s, clock, gaze_state)
         seen, dt, moved = _hand_step(t[k], hand[k], f, clock, prev, low_passed, point, old)
+        if f[KAPPA_DIR] > 0:
+            _follow_trail(t[k], point, seen, f, trail_t, trail_p, trail)
         dwelt = _at_goal(goals, point, seen, moved, dt, f, flags, extra)
+        if moved and flags[LIKELIHOOD] and f[KAPPA_DIR] > 0:
+            direction(goals, trail_p, trail, point, f, flags, extra)
         use_gaze = flags[LIKELIHOOD] and not moved and flags[GAZE_UPDATES] and has_gaze
         ok = False
         if moved or use_gaze or dwelt:
@@ -228,6 +250,8 @@ def parameters(p, g: int) -> tuple[np.ndarray, np.ndarray]:
     values = {name: getattr(p, name, None) for name in FLOATS}
     values.update(alpha=tr.alpha, delta=tr.delta, gamma=tr.gamma, beta_each=tr.beta_each(g))
     f = np.array([math.nan if values[name] is None else float(values[name]) for name in FLOATS])
-    flags = np.array([p.validation == "sphere", p.decoder == "viterbi", p.emission == "likelihood",
-                      p.phi_mode == "mean", p.m, p.smooth, p.gaze_updates, p.fixation_gate, tr.transposed], np.int64)
+    derived = {"sphere": p.validation == "sphere", "viterbi": p.decoder == "viterbi",
+               "likelihood": p.emission == "likelihood", "phi_mean": p.phi_mode == "mean",
+               "fixation_gate": p.fixation_gate}
+    flags = np.array([derived[name] if name in derived else getattr(p, name) for name in INTS], np.int64)
     return f, flags

@@ -3,34 +3,68 @@ and gaze validation, the two emissions, the transition over a time step, the for
 the gaze window and its gates, the reported state, the smoothing. Each mirrors the per-sample path's
 (:mod:`~hair.estimation.validation`, :mod:`~hair.estimation.emission`, :mod:`~hair.estimation.hmm`,
 :mod:`~hair.estimation.fixation`, ``GoalEstimator._state_index`` and ``_smooth``), on one trace's arrays.
-Parameters are read from the two arrays :data:`FLOATS` and :data:`INTS` name (None as NaN).
+Parameters are read from the two arrays :data:`FLOATS` and :data:`INTS` name (None as NaN), derived
+from EstimatorParams' fields.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit
 
+from hair.estimation.params import flag_fields, float_fields
 from hair.estimation.validation import CIRCLE_POINTS, NEUTRAL
 
-FLOATS = ("kappa", "kappa_gaze", "unknown_margin", "unknown_floor", "gaze_cone", "phi_threshold", "near_m",
-          "near_ratio", "kappa_near", "dwell", "hand_tau", "min_step", "gaze_dt", "gaze_off_goals",
-          "transition_dt", "commit", "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window",
-          "fixation_speed", "fixation_lead", "alpha", "delta", "gamma", "beta_each")
-"""The float parameters in the order the kernels read them (None as NaN; beta_each for the trace's goal
-count)."""
-INTS = ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates", "fixation_gate",
-        "transposed")
-"""The integer and flag parameters in the order the kernels read them."""
+FLOATS = (*float_fields(), "beta_each")
+"""The float parameters in the order the kernels read them: every float field of EstimatorParams (None as
+NaN), then beta_each for the trace's goal count. Derived from the fields: a new one needs no edit here."""
+INTS = (*flag_fields(), "sphere", "viterbi", "likelihood", "phi_mean", "fixation_gate")
+"""The integer and flag parameters in the order the kernels read them: every int and bool field, then the
+choices the kernels branch on."""
 
+
+
+def _drop_stale_caches() -> None:
+    """numba's cache of a kernel is keyed by its own file's time stamp, and it freezes the globals it read,
+    such as the parameter indices below: a parameter added to EstimatorParams moves them without touching
+    this file. So the cached kernels of this module and of batch_kernel are dropped whenever the layout
+    of FLOATS and INTS differs from the one they were compiled with (a stamp beside the caches)."""
+    cache = Path(__file__).with_name("__pycache__")
+    layout = hashlib.sha256(repr((FLOATS, INTS)).encode()).hexdigest()
+    stamp = cache / "kernel_layout.txt"
+    try:
+        if stamp.read_text() == layout:
+            return
+    except OSError:
+        pass
+    try:
+        cache.mkdir(exist_ok=True)
+        for old in (*cache.glob("compiled.*.nb[ic]"), *cache.glob("batch_kernel.*.nb[ic]")):
+            old.unlink(missing_ok=True)
+        stamp.write_text(layout)
+    except OSError:  # a read-only install: numba then keeps no cache there either
+        pass
+
+
+_drop_stale_caches()
 _STEP = 2.0 * math.pi / CIRCLE_POINTS
 _TANH_01 = math.tanh(0.1)
+# Where the kernels find each parameter they read (by name, so the lists above may grow in any order).
 (KAPPA, KAPPA_GAZE, UNKNOWN_MARGIN, UNKNOWN_FLOOR, GAZE_CONE, PHI_THRESHOLD, NEAR_M, NEAR_RATIO, KAPPA_NEAR, DWELL,
  HAND_TAU, MIN_STEP, GAZE_DT, GAZE_OFF_GOALS, TRANSITION_DT, COMMIT, COMMIT_NO_GAZE, COMMIT_FIXATION, COMMIT_HEADING,
- FIXATION_WINDOW, FIXATION_SPEED, FIXATION_LEAD, ALPHA, DELTA, GAMMA, BETA_EACH) = range(len(FLOATS))
-SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED = range(len(INTS))
+ FIXATION_WINDOW, FIXATION_SPEED, FIXATION_LEAD, ALPHA, DELTA, GAMMA, BETA_EACH, KAPPA_DIR, DIR_WINDOW,
+ DIR_MIN_M) = map(FLOATS.index, (
+    "kappa", "kappa_gaze", "unknown_margin", "unknown_floor", "gaze_cone", "phi_threshold", "near_m", "near_ratio",
+    "kappa_near", "dwell", "hand_tau", "min_step", "gaze_dt", "gaze_off_goals", "transition_dt", "commit",
+    "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window", "fixation_speed", "fixation_lead",
+    "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m"))
+SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED, DIR_PLANAR = map(
+    INTS.index, ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates", "fixation_gate", "transpose_T",
+    "dir_planar"))
 
 
 @njit(cache=True)
@@ -287,3 +321,23 @@ def nearest(goals, point, f):
     first, k, second = top_two(-d)
     first, second = -first, -second
     return k, first < f[NEAR_M] and first <= f[NEAR_RATIO] * second
+
+
+@njit(cache=True)
+def direction(goals, trail_p, trail, point, f, flags, extra):
+    """Direction evidence (``kappa_dir``, GoalEstimator._direction_evidence) added into ``extra``:
+    kappa_dir (cos θ_j - 1), θ_j between the hand's displacement since the oldest sample of the trail
+    [start, end) and the direction from that sample to goal j; none below dir_min_m of displacement."""
+    a = trail_p[trail[0]]
+    dx, dy, dz = point[0] - a[0], point[1] - a[1], point[2] - a[2]
+    if flags[DIR_PLANAR]:
+        dz = 0.0
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if length < f[DIR_MIN_M] or length <= 1e-12:
+        return
+    for j in range(goals.shape[0]):
+        gx, gy = goals[j, 0] - a[0], goals[j, 1] - a[1]
+        gz = 0.0 if flags[DIR_PLANAR] else goals[j, 2] - a[2]
+        n = math.sqrt(gx * gx + gy * gy + gz * gz)
+        cos = (dx * gx + dy * gy + dz * gz) / (length * n) if n > 1e-12 else 1.0
+        extra[j] += f[KAPPA_DIR] * (cos - 1.0)

@@ -16,6 +16,7 @@ from hair.estimation.emission import (
     likelihood_emission_one,
     log_list,
 )
+from hair.estimation.direction import Trail
 from hair.estimation.fixation import GazeMotion
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams, resolve_params
@@ -33,11 +34,10 @@ SCALAR_GOALS = 12
 overhead dominates for a handful of goals); above it, with the batched numpy forms."""
 
 _MAX_DWELL_DT = 0.1
-_SPEED_BASELINE_S = 0.1
-"""The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 """Dwell evidence accrues over at most this long a gap between hand samples [s] (so a hand that reappears
 after a tracking loss does not bring the whole gap's evidence at once)."""
-
+_SPEED_BASELINE_S = 0.1
+"""The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 
 
 class GoalEstimator(WholeTrace):
@@ -144,6 +144,7 @@ class GoalEstimator(WholeTrace):
         self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
         self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
         self._recent_hand: deque[tuple[float, tuple[float, float, float]]] = deque()  # (t, point), dwell_speed
+        self._trail = Trail(self.params.dir_window)  # the hand's recent samples (kappa_dir)
         self._t_obs: float | None = None  # time of the previous sample (gaze_dt)
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
@@ -275,6 +276,8 @@ class GoalEstimator(WholeTrace):
             b = emission_one(v, phi, p.phi_threshold)
         else:
             extra = self._near_evidence(hand, p.kappa_near) if (p.kappa_near > 0 and self._points) else None
+            if p.kappa_dir > 0:
+                extra = self._trail.evidence(hand, self._points, p.kappa_dir, p.dir_min_m, p.dir_planar, extra)
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
@@ -287,6 +290,7 @@ class GoalEstimator(WholeTrace):
         if obs.hand is None:
             self._smoothed = None
             self._recent_hand.clear()
+            self._trail.clear()
             return None, 0.0, 0.0, False
         hand = tuple(obs.hand.tolist())
         dt = 0.0 if self._t_hand is None else min(max(obs.t - self._t_hand, 0.0), _MAX_DWELL_DT)
@@ -294,6 +298,8 @@ class GoalEstimator(WholeTrace):
         if p.hand_tau > 0:
             hand = self._smooth_hand(hand, dt)
         speed = 0.0 if math.isinf(p.dwell_speed) else self._hand_speed(obs.t, hand)
+        if p.kappa_dir > 0:
+            self._trail.push(obs.t, hand)
         prev = self._prev
         if prev is None:
             self._prev = hand

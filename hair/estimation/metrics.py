@@ -11,9 +11,12 @@ import numpy as np
 from hair.types import IRRATIONAL, UNKNOWN, Estimate
 
 __all__ = [
+    "ONSET_SPEED",
+    "ONSET_ZONE_M",
     "Segment",
     "estimate_segments",
     "lock_fraction",
+    "onset_index",
     "remove_blips",
     "score_reaches",
     "state_segments",
@@ -77,27 +80,75 @@ def wrong_commit(states: Sequence[str], truth: str) -> bool:
     return any(s not in (truth, UNKNOWN, IRRATIONAL) for s in states)
 
 
-def score_reaches(times: list[float], states: list[str], reaches) -> list[dict[str, Any]]:
+ONSET_ZONE_M = 0.08
+"""The departure goal's zone [m] of :func:`onset_index`: the labels' ``near_m`` (a labelled reach arrives
+within 8 cm of its goal; real hands rest a median 4.6 cm off the goal point, docs/human_model.json)."""
+ONSET_SPEED = 0.15
+"""A hand faster than this moves [m/s] (:func:`onset_index`): the labels' ``speed_on``, above the 5 cm/s of
+a rest and the 5-10 cm/s at which a real hand carrying a block on drifts, below the 0.3-0.5 m/s of a
+reach's first tenth."""
+_ONSET_BASELINE_S = 0.1
+
+
+def onset_index(times: Sequence[float], hands: Sequence, goals: np.ndarray, start: int, end: int,
+                zone_m: float = ONSET_ZONE_M, speed_m_s: float = ONSET_SPEED) -> int:
+    """Where a reach fairly begins: the first sample of ``start:end`` at which the hand (``hands``: per
+    sample a point or None) is out of the departure goal's zone (the goal nearest where it set off, if
+    within ``zone_m``), or, for a reach that sets off away from every goal (``goals``: (g, 3)), moves
+    faster than ``speed_m_s``. A labelled reach starts where the speed first rises, a few samples before
+    the hand has gone anywhere: naming the goal the hand still rests on there is no wrong commit."""
+    seen = [k for k in range(start, end) if hands[k] is not None]
+    if not seen:
+        return start
+    points = np.array([hands[k] for k in seen], float)
+    goals = np.asarray(goals, float).reshape(-1, 3)
+    d0 = np.linalg.norm(goals - points[0], axis=1) if len(goals) else np.array([np.inf])
+    if d0.min() < zone_m:
+        out = np.linalg.norm(points - goals[int(d0.argmin())], axis=1) >= zone_m
+    else:
+        t = np.array([times[k] for k in seen])
+        earlier = np.maximum(np.searchsorted(t, t - _ONSET_BASELINE_S + 1e-9, side="right") - 1, 0)
+        dt = t - t[earlier]
+        speed = np.where(dt > 0, np.linalg.norm(points - points[earlier], axis=1) / np.where(dt > 0, dt, 1.0), 0.0)
+        out = speed > speed_m_s
+    hit = np.flatnonzero(out)
+    return seen[int(hit[0])] if hit.size else seen[-1]
+
+
+def score_reaches(times: list[float], states: list[str], reaches, hands: Sequence | None = None,
+                  goals: np.ndarray | None = None) -> list[dict[str, Any]]:
     """Per reach with a true goal: the final estimate, the lock fraction and whether it wrongly
     committed, over the samples of the hand's motion (docs/design.md, "Measuring an estimator").
 
     ``reaches``: anything with ``goal`` (None: not scored), ``t_start`` and ``t_end`` [s], e.g. the
-    scripted reaches of a run or the :class:`hair.trace.LabelledReach` es of a reaches file."""
+    scripted reaches of a run or the :class:`hair.trace.LabelledReach` es of a reaches file. With the
+    per-sample ``hands`` (points or None) and the goal points ``goals``, each reach is scored from its
+    onset (:func:`onset_index`, reported as ``t_onset``), and the measures from the labelled start are
+    kept as ``*_labelled``."""
     out = []
     t = np.asarray(times)
+    fair = hands is not None and goals is not None
     for reach in reaches:
         if reach.goal is None:
             continue
         idx = np.flatnonzero((t >= reach.t_start - 1e-9) & (t <= reach.t_end + 1e-9))
-        seq = [states[i] for i in idx]
-        out.append({
+        labelled = [states[i] for i in idx]
+        seq, t_onset = labelled, reach.t_start
+        if fair and idx.size:
+            a = onset_index(times, hands, goals, int(idx[0]), int(idx[-1]) + 1)
+            seq, t_onset = [states[i] for i in range(a, int(idx[-1]) + 1)], float(t[a])
+        row = {
             "goal": reach.goal,
             "t_start": round(reach.t_start, 6),
             "t_end": round(reach.t_end, 6),
             "final_estimate": seq[-1] if seq else None,
             "lock_fraction": lock_fraction(seq, reach.goal),
             "wrong_commit": wrong_commit(seq, reach.goal),
-        })
+        }
+        if fair:
+            row.update(t_onset=round(t_onset, 6), lock_fraction_labelled=lock_fraction(labelled, reach.goal),
+                       wrong_commit_labelled=wrong_commit(labelled, reach.goal))
+        out.append(row)
     return out
 
 

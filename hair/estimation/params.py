@@ -26,12 +26,11 @@ __all__ = ["PRESETS", "PRESET_SUFFIXES", "Decoder", "EstimatorParams", "load_pre
 Decoder = Literal["viterbi", "forward"]
 
 
-_COMMITS = ("commit", "commit_no_gaze", "commit_fixation", "commit_heading")
-"""The commitment thresholds: each None (off) or a probability."""
 _CHOICES = {"validation": ("circle", "sphere"), "emission": ("paper", "likelihood"), "phi_mode": ("max", "mean"),
             "decoder": ("viterbi", "forward")}
-_NON_NEGATIVE = ("kappa", "kappa_gaze", "unknown_margin", "kappa_near", "near_m", "near_ratio", "unknown_floor",
-                 "dwell", "dwell_speed", "hand_tau", "gaze_dt", "gaze_cone", "gaze_off_goals", "transition_dt")
+_OWN_CHECKS = ("alpha", "beta", "gamma", "delta", "min_step", "phi_threshold", "fixation_window", "fixation_speed",
+               "fixation_lead")
+"""Float parameters with a check of their own; every other float parameter is a finite number >= 0."""
 _MAY_BE_INF = ("unknown_floor", "dwell_speed")
 
 
@@ -88,6 +87,12 @@ class EstimatorParams:
             instead of per update (0: per update, the paper): each update's transition spans the time since
             the previous one (at most 0.1 s), as in the chain's continuous-time equivalent, so a change of
             mind is as likely per second at 20 Hz as at 90 Hz.
+        kappa_dir, dir_window, dir_min_m, dir_planar: Direction evidence of the ``likelihood`` emission
+            (:mod:`hair.estimation.direction`; 0: off): each update adds kappa_dir (cos θ_j - 1) per goal, θ_j
+            the angle between the hand's displacement over the last ``dir_window`` [s] and the direction from
+            where it was then to goal j, once that displacement is ``dir_min_m`` [m] or longer; in the
+            horizontal plane with ``dir_planar``. The paper's validation reads one step, which the
+            tracker's noise scatters; a few tenths of a second of a reach point where it goes.
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
@@ -137,6 +142,10 @@ class EstimatorParams:
     gaze_cone: float = 0.0
     gaze_off_goals: float = 0.0
     transition_dt: float = 0.0
+    kappa_dir: float = 0.0
+    dir_window: float = 0.4
+    dir_min_m: float = 0.05
+    dir_planar: bool = False
     beta_per_goal: bool = False
     gaze_updates: bool = False
     commit: float | None = None
@@ -151,6 +160,8 @@ class EstimatorParams:
     smooth: int = 0
 
     def __post_init__(self) -> None:
+        """Validate every field: the lists of which check applies are derived from the fields' types
+        (:func:`float_fields`, :func:`commit_fields`), so a new parameter is checked where it is declared."""
         Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal)  # validates them
         self._check_choices()
         self._check_counts_and_flags()
@@ -174,7 +185,7 @@ class EstimatorParams:
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
     def _check_numbers(self) -> None:
-        for name in _NON_NEGATIVE:
+        for name in (f for f in float_fields() if f not in _OWN_CHECKS and f not in commit_fields()):
             value = getattr(self, name)
             if not _number(value) or math.isnan(value) or value < 0 or (math.isinf(value) and name not in _MAY_BE_INF):
                 raise InvalidInputError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -199,7 +210,7 @@ class EstimatorParams:
                                         f"with emission={self.emission!r}")
 
     def _check_commits(self) -> None:
-        for name in _COMMITS:
+        for name in commit_fields():
             value = getattr(self, name)
             if value is not None and (not _number(value) or not 0.0 < value <= 1.0):
                 raise InvalidInputError(f"{name} must be None or a probability in (0, 1], got {value!r}")
@@ -219,10 +230,27 @@ class EstimatorParams:
         return tuple(f.name for f in dataclasses.fields(cls))
 
 
+def float_fields() -> tuple[str, ...]:
+    """The float parameters of :class:`EstimatorParams`, in declaration order (the compiled kernel reads
+    them in this order, :mod:`hair.estimation.compiled`)."""
+    return tuple(f.name for f in dataclasses.fields(EstimatorParams) if f.type in ("float", "float | None"))
+
+
+def commit_fields() -> tuple[str, ...]:
+    """The commitment thresholds: the parameters that are None (off) or a probability."""
+    return tuple(f.name for f in dataclasses.fields(EstimatorParams) if f.type == "float | None")
+
+
+def flag_fields() -> tuple[str, ...]:
+    """The integer and True/False parameters of :class:`EstimatorParams`, in declaration order."""
+    return tuple(f.name for f in dataclasses.fields(EstimatorParams) if f.type in ("int", "bool"))
+
+
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.084, near_ratio=0.6,
-    min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.8216, m=10, unknown_floor=8.0467,
+    min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.7, m=10, unknown_floor=8.0467,
+    kappa_dir=1.0, dir_window=0.3, dir_min_m=0.08,
     dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.08, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
@@ -250,7 +278,12 @@ history of each choice is in docs/real_motion.md and docs/quality.md):
   its evidence would otherwise veto the hand's; 0.17 before, narrowed on the pooled tuning data, which
   raised the held-out real accuracy with the head from 0.77 to 0.84, while 0.04-0.06 began to drop the
   simulated head's 2 degrees of noise);
-- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.82: the filtered posterior, naming a
+- ``kappa_dir`` 1 nat, ``dir_window`` 0.3 s, ``dir_min_m`` 8 cm: direction evidence from the hand's
+  displacement over the last 0.3 s, and ``commit_no_gaze`` 0.82 -> 0.7 (both chosen together on the tuning
+  data of the real recordings, fair reaches, with the measured suite and a table-top proxy; held out, the
+  real trials lock at 0.50 of a reach instead of 0.61-0.64 at the same wrong-commit rate,
+  docs/real_motion.md);
+- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.7: the filtered posterior, naming a
   goal once it is that probable, else unknown or irrational; ``commit_fixation`` 0.65 and
   ``commit_heading`` 0.6 lower the threshold while the gaze rests on or heads for the goal;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
@@ -278,7 +311,7 @@ def _coerce(name: str, raw: Any, like: Any) -> Any:
     """Turn a command-line string into the type of the preset's value for ``name``."""
     if not isinstance(raw, str):
         return raw
-    if name in _COMMITS:  # None or a probability
+    if name in commit_fields():  # None or a probability
         if raw.lower() == "none":
             return None
         like = 0.5

@@ -84,6 +84,7 @@ class JointTrajectory:
     def __init__(self, trajectory: Trajectory, kind: str) -> None:
         self._traj = trajectory
         self.kind = kind
+        self.protective = False  # a stop planned at the safety layer's stop limits (Supervisor.stop)
         self.duration = float(trajectory.duration)
         self.final = self.at(self.duration)
 

@@ -177,7 +177,9 @@ class Supervisor:
         if np.max(np.abs(state.dq)) < 1e-9 and np.max(np.abs(state.ddq)) < 1e-9:
             self.schedule.schedule(t, Hold(state))
         else:
-            self.schedule.schedule(t, plan_stop(state, limits or self.config.limits))
+            stop = plan_stop(state, limits or self.config.limits)
+            stop.protective = limits is not None
+            self.schedule.schedule(t, stop)
         self.mode = mode
 
     def _next_random(self, exclude: set[str]) -> str | None:
@@ -206,7 +208,9 @@ class Supervisor:
             return
         first = not self._stops
         self._stops[by] = reason
-        if first:
+        # A harder stop (a protective one) re-plans a softer stop already under way from the arm's state
+        # now: it never runs at the limits of the stop that came first (a gesture's, at the move limits).
+        if first or limits is not None:
             self._halt(t, self.mode if self.mode in ("dwelling", "holding", "idle") else "stopping", limits)
         self._event(t, "stopped", self.goal, reason)
 

@@ -1,0 +1,114 @@
+"""The ``hair`` preset before and after issue 30, beside the peers, on fair reaches (scored from their
+onset) and on the labelled ones, by source: the real recordings (tools/bench_real.py's import in
+runs/real; sessions whole and as trials, hand only at 20 and 30 Hz, and with the head), the measured
+and the ideal suite, and a table-top proxy of trial-based studies (six goals 15 or 25 cm apart, 20 Hz,
+0.5-1 cm tracking noise, no gaze, reaches from a rest position; seed 11 tunes, seed 12 is held out).
+
+    python tools/bench_real.py            # once: imports the recordings into runs/real
+    python tools/bench_fair.py [--part held-out|tune]
+
+Writes docs/fair_reaches_<part>.csv and prints the table of docs/real_motion.md ("Fair reaches").
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tools"))
+
+import bench_real  # noqa: E402
+
+from hair.bench.onset import onset_index  # noqa: E402
+from hair.bench.quality import ESTIMATORS, Entry  # noqa: E402
+from hair.bench.reaches import Condition, make_reach, make_suite  # noqa: E402
+from hair.bench.sessions import load_sessions, starts_away, trials  # noqa: E402
+from hair.estimation.batch import run_batch  # noqa: E402
+from hair.estimation.metrics import lock_fraction, wrong_commit  # noqa: E402
+
+BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216}
+"""The ``hair`` preset before issue 30 (what it changed)."""
+
+
+def proxy(seed: int, n: int = 300) -> list:
+    rng = np.random.default_rng(seed)
+    return [make_reach(Condition("table", 6, (0.15, 0.25)[k % 2], 20, (0.005, 0.01)[(k // 2) % 2], False, 1.0,
+                                 bool(rng.random() < 0.25), False), rng) for k in range(n)]
+
+
+def sources(part: str) -> dict[str, list]:
+    folders = bench_real.split(ROOT / "runs" / "real")[part]
+    out = {}
+    for rate in ("20", "30"):
+        for gaze in ("nogaze", "gaze"):
+            reaches = load_sessions([f for f in folders if f.parent.name.endswith(f"-{rate}-{gaze}")])
+            out[f"real sessions {rate} Hz {gaze}"] = reaches
+            out[f"real trials {rate} Hz {gaze}"] = trials(starts_away(reaches))
+    out["suite measured"] = make_suite(1200, 0, part)
+    out["suite ideal"] = make_suite(1200, 0, part, human="ideal")
+    out["table-top proxy"] = proxy(11 if part == "tune" else 12)
+    return out
+
+
+def timelines(reaches: list, entry: Entry, thr: float | None) -> dict[int, list[str]]:
+    unique = {id(r.observations): r for r in reaches}
+    if entry.preset is not None:
+        results = run_batch([(r.goals, r.observations) for r in unique.values()], entry.preset, **entry.params)
+        return {k: res.state_names for k, res in zip(unique, results)}
+    return {k: entry.timeline(r.goals, r.observations, (thr,))[thr] for k, r in unique.items()}
+
+
+def measures(reaches: list, states: dict[int, list[str]], fair: bool) -> tuple[float, float, float]:
+    rows = []
+    for r in reaches:
+        seq = states[id(r.observations)][(onset_index(r) if fair else r.start):r.end]
+        rows.append((seq[-1] == r.truth, lock_fraction(seq, r.truth), wrong_commit(seq, r.truth)))
+    return (float(np.mean([a for a, _, _ in rows])), statistics.median(b for _, b, _ in rows),
+            float(np.mean([c for _, _, c in rows])))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--part", default="held-out", choices=("held-out", "tune"))
+    args = parser.parse_args()
+    data = sources(args.part)
+    estimators = [("hair", Entry("hair", preset="hair"), None),
+                  ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)]
+    estimators += [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal")
+                   for t in (0.5, 0.7, 0.9)]
+    table = []
+    for name, entry, thr in estimators:
+        for source, reaches in data.items():
+            states = timelines(reaches, entry, thr)
+            for fair in (True, False):
+                f, lock, wrong = measures(reaches, states, fair)
+                table.append({"estimator": name, "source": source, "reaches": len(reaches),
+                              "scored": "from onset" if fair else "from labelled start",
+                              "final_accuracy": round(f, 3), "median_lock_fraction": round(lock, 3),
+                              "wrong_commits": round(wrong, 3)})
+        print(name, file=sys.stderr)
+    path = ROOT / "docs" / f"fair_reaches_{args.part}.csv"
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(table[0]))
+        writer.writeheader()
+        writer.writerows(table)
+    shown = [s for s in data if "30 Hz" not in s]
+    print("| estimator | " + " | ".join(f"{s} ({len(data[s])})" for s in shown) + " |")
+    print("| --- |" + " --- |" * len(shown))
+    for name, _, _ in estimators:
+        cells = [next(r for r in table if (r["estimator"], r["source"], r["scored"]) == (name, s, "from onset"))
+                 for s in shown]
+        print(f"| {name} | " + " | ".join(f"{c['final_accuracy']:.2f} / {c['median_lock_fraction']:.2f} / "
+                                         f"{c['wrong_commits']:.2f}" for c in cells) + " |")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
