@@ -242,8 +242,9 @@ class Action(NamedTuple):
         seen: Whether the sample had hand keypoints.
         flinch: Whether the label is ``stop`` because the hand was just snatched back towards the worker
             (a fright, read as a stop), not because of the hand's shape.
-        ray: While the label is ``point``: the pointing ray, origin (the index MCP) and unit direction
-            (towards the index tip), shape (2, 3); else None.
+        ray: While the label is ``point``: the pointing ray (:func:`hair.estimation.actions.pointing_ray`),
+            origin (the eye, or the index MCP without a head) and unit direction (through the index
+            fingertip), shape (2, 3); else None.
     """
 
     t: float

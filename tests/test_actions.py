@@ -261,8 +261,55 @@ def test_the_pointing_ray_comes_with_the_point_label_only(poses):
     actions = [clf.update(k / 60, kp, head) for k in range(10)]
     assert actions[-1].label == "point" and actions[-1].ray.shape == (2, 3)
     np.testing.assert_allclose(np.linalg.norm(actions[-1].ray[1]), 1.0)
-    np.testing.assert_allclose(actions[-1].ray[0], kp[5])  # from the index MCP
+    np.testing.assert_allclose(actions[-1].ray[0], head)  # from the eye (the HMD) ...
+    along = actions[-1].ray[1] @ (kp[8] - head) / np.linalg.norm(kp[8] - head)
+    assert along == pytest.approx(1.0)  # ... through the index fingertip
     assert all(a.ray is None for a in actions if a.label != "point")
+    finger = ActionClassifier(ray="finger")
+    last = [finger.update(k / 60, kp, head) for k in range(10)][-1]
+    np.testing.assert_allclose(last.ray[0], kp[5])  # the finger's axis, when asked: from the index MCP
+    no_head = [ActionClassifier().update(k / 60, kp, None) for k in range(10)][-1]
+    if no_head.label == "point":
+        np.testing.assert_allclose(no_head.ray[0], kp[5])  # without a head, the finger's axis
+
+
+def test_the_eye_fingertip_ray_hits_where_the_finger_axis_misses_by_20_degrees():
+    """A real-like point: the eye at the HMD, the fingertip lined up with the target from it, the finger
+    itself pitched 20 degrees above that line (as real pointing's finger axis is, docs/robot.md)."""
+    from hair.estimation.actions import pointed_goal, pointing_ray
+
+    head = np.array([0.0, 0.0, 1.6])
+    target = np.array([2.0, 0.5, 1.2])
+    line = (target - head) / np.linalg.norm(target - head)
+    tip = head + 0.6 * line
+    up = np.cross(np.cross(line, [0.0, 0.0, 1.0]), line)
+    up /= np.linalg.norm(up)
+    axis = np.cos(np.radians(20)) * line + np.sin(np.radians(20)) * up  # the finger, 20 degrees above
+    kp = np.full((21, 3), np.nan)  # only the index MCP and tip are tracked
+    kp[8], kp[5] = tip, tip - 0.09 * axis
+    goals = {"target": target, "above": target + np.array([0.0, 0.0, 1.0]), "beside": target + [0.0, 1.2, 0.0]}
+    eye_ray = pointing_ray(kp, head)
+    finger_ray = pointing_ray(kp, head, ray="finger")
+    miss = np.degrees(np.arccos(finger_ray[1] @ (target - tip) / np.linalg.norm(target - tip)))
+    assert miss == pytest.approx(20.0, abs=0.5)
+    assert pointed_goal(eye_ray, goals) == "target" and pointed_goal(finger_ray, goals) != "target"
+    offset = pointing_ray(kp, head, head_rot=np.eye(3), eye_offset=(0.0, 0.0, -0.05))
+    np.testing.assert_allclose(offset[0], head - [0.0, 0.0, 0.05])  # the eye below the HMD's origin
+    with pytest.raises(InvalidInputError, match="index MCP and tip"):
+        pointing_ray(np.full((21, 3), np.nan), head)
+    with pytest.raises(InvalidInputError, match="ray must be 'eye' or 'finger'"):
+        pointing_ray(kp, head, ray="wrist")
+
+
+def test_a_ray_between_two_goals_closer_than_the_gate_names_neither():
+    from hair.estimation.actions import POINT_GATE_DEG, pointed_goal
+
+    half = np.radians(0.4 * POINT_GATE_DEG)  # two goals 0.8 gates apart, seen from the origin
+    goals = {"a": (np.cos(half), np.sin(half), 0.0), "b": (np.cos(half), -np.sin(half), 0.0)}
+    assert pointed_goal(np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]), goals) is None
+    at_a = np.array([[0.0, 0.0, 0.0], goals["a"]])
+    assert pointed_goal(at_a, goals) is None  # right at one: the other is within the gate as well
+    assert pointed_goal(at_a, {"a": goals["a"]}) == "a"
 
 
 def test_in_assist_mode_the_arm_goes_where_the_worker_points():

@@ -24,14 +24,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-import bench_real  # noqa: E402
+import bench_real
 
-from hair.bench.onset import onset_index  # noqa: E402
-from hair.bench.quality import ESTIMATORS, Entry  # noqa: E402
-from hair.bench.reaches import Condition, make_reach, make_suite  # noqa: E402
-from hair.bench.sessions import load_sessions, starts_away, trials  # noqa: E402
-from hair.estimation.batch import run_batch  # noqa: E402
-from hair.estimation.metrics import lock_fraction, wrong_commit  # noqa: E402
+from hair.bench.onset import onset_index
+from hair.bench.quality import ESTIMATORS, Entry
+from hair.bench.reaches import Condition, make_reach, make_suite
+from hair.bench.sessions import load_sessions, starts_away, trials
+from hair.estimation.batch import run_batch
+from hair.estimation.metrics import lock_fraction, wrong_commit
 
 BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216}
 """The ``hair`` preset before issue 30 (what it changed)."""

@@ -272,6 +272,13 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
     if not study.trials:
         first = {r.name: getattr(base, r.name) for r in spec.ranges if r.low <= getattr(base, r.name) <= r.high}
         study.enqueue_trial(first, skip_if_exists=True)
+        if workers > 1:
+            # The base trial here, before the workers start: two workers sharing an SQLite file could
+            # otherwise both take the one waiting trial (both report trial 0, and a trial is lost).
+            optimise(spec, 1)
+            n_trials -= 1
+            if not n_trials:
+                return _study(spec)
     shares = [n_trials // workers + (k < n_trials % workers) for k in range(workers)]
     shares = [s for s in shares if s]
     if backend == "ray":

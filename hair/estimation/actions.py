@@ -40,7 +40,8 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["SHAPES", "ActionClassifier", "curls", "either_hand", "orientation", "pointed_goal"]
+__all__ = ["POINT_GATE_DEG", "POINT_SIGMA_DEG", "SHAPES", "ActionClassifier", "curls", "either_hand", "orientation",
+           "pointed_goal", "pointing_ray"]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
@@ -159,6 +160,9 @@ class ActionClassifier:
         flinch_hold_s: See ``flinch_speed``.
         hand: ``"right"`` or ``"left"``: which hand the keypoints are of (a left hand is mirrored into
             a right one first, see the module docstring).
+        ray, eye_offset: The pointing ray (:func:`pointing_ray`): ``"eye"`` (from the eye, the HMD
+            position moved by ``eye_offset`` in the head's frame, through the index fingertip) or
+            ``"finger"`` (along the index finger).
     """
 
     sigma: float = 0.3
@@ -169,10 +173,15 @@ class ActionClassifier:
     flinch_speed: float = 1.6
     flinch_hold_s: float = 1.0
     hand: str = "right"
+    ray: str = "eye"
+    eye_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         if self.hand not in ("right", "left"):
             raise InvalidInputError(f"hand must be 'right' or 'left', got {self.hand!r}")
+        if self.ray not in ("eye", "finger"):
+            raise InvalidInputError(f"ray must be 'eye' or 'finger', got {self.ray!r}")
+        self.eye_offset = as_vector3(self.eye_offset, "eye_offset")
         if not (isinstance(self.flinch_speed, (int, float)) and self.flinch_speed > 0 and not math.isnan(self.flinch_speed)):
             raise InvalidInputError(f"flinch_speed must be a speed > 0 [m/s] (inf: off), got {self.flinch_speed!r}")
         for name in ("sigma", "unknown_sigmas", "hold_s", "flinch_hold_s"):
@@ -225,9 +234,11 @@ class ActionClassifier:
         total = sum(raw)
         return np.array([x / total for x in raw]), _palm(points)[1], hp
 
-    def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None) -> Action:
+    def update(self, t: float, keypoints: np.ndarray | None, head: np.ndarray | None = None,
+               head_rot: np.ndarray | None = None) -> Action:
         """Classify one sample; the reported label follows a new leader once it has led for ``hold_s``,
-        except that a flinch reports ``stop`` at once."""
+        except that a flinch reports ``stop`` at once. ``head_rot`` (the HMD's rotation) places the eye
+        by ``eye_offset``."""
         if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t):
             raise InvalidInputError(f"the sample time t must be a finite number [s], got {t!r}")
         probs, palm, hp = self._evaluate(keypoints, head)
@@ -248,10 +259,7 @@ class ActionClassifier:
         probs.setflags(write=False)
         ray = None
         if self._label == "point" and keypoints is not None:
-            kp = np.asarray(keypoints, dtype=float)
-            d = kp[8] - kp[5]
-            ray = np.array([kp[5], d / (np.linalg.norm(d) or 1.0)])
-            ray.setflags(write=False)
+            ray = pointing_ray(keypoints, head, head_rot, self.eye_offset, ray=self.ray)
         return Action(float(t), self._label, probs, keypoints is not None, flinch, ray)
 
     def _flinch(self, t: float, palm: tuple[float, float, float] | None, head: tuple[float, float, float] | None) -> bool:
@@ -275,9 +283,63 @@ class ActionClassifier:
         return [self.update(t, kp, head) for t, kp, head in samples]
 
 
-def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]], max_angle_deg: float = 15.0) -> str | None:
-    """The goal the pointing ray (see :attr:`Action.ray`) aims at: the one at the smallest angle from the
-    ray, ahead of the finger, if that angle is below ``max_angle_deg``; else None."""
+POINT_GATE_DEG = 15.0
+"""A goal is named by a pointing ray within this angle of it [deg], and only where no other goal is: the ray
+from the HMD through the index fingertip missed the true target by a median 5.6 and a p90 of 12.2 degrees
+over 1,754 real pointing movements (13 people, 27 targets 1.5-3.5 m away; docs/robot.md), so a goal within
+15 degrees of the ray is consistent with being the one meant, and where two are, the pointing cannot tell
+which."""
+POINT_SIGMA_DEG = 4.8
+"""The spread of real pointing about the eye-fingertip ray [deg], as a Rayleigh scale: the measured median
+5.6 / 1.177 (its p90, 10.3, is near the measured 12.2). The scripted worker points with it."""
+
+
+def pointing_ray(keypoints: np.ndarray, head: np.ndarray | None = None, head_rot: np.ndarray | None = None,
+                 eye_offset: Sequence[float] = (0.0, 0.0, 0.0), eye: np.ndarray | None = None,
+                 ray: str = "eye") -> np.ndarray | None:
+    """The ray a person points along, origin and unit direction, shape (2, 3) (None where undefined).
+
+    People aim by lining the fingertip up with the target as their eyes see it, not along the finger
+    (Mayer et al., CHI 2015): the ray runs from the eye through the index fingertip. The eye is ``eye``
+    (an eye-gaze origin) where given, else the HMD position ``head`` moved by ``eye_offset`` in the head's
+    frame (``head_rot``: columns forward, left, up; without it the HMD position itself). With
+    ``ray="finger"``, or without any head, the ray runs along the index finger, from its MCP through its
+    tip. Only the index MCP and tip (keypoints 5 and 8 of the 21) are read, so a caller with fewer
+    tracked joints may leave the others NaN."""
+    if ray not in ("eye", "finger"):
+        raise InvalidInputError(f"ray must be 'eye' or 'finger', got {ray!r}")
+    kp = np.asarray(keypoints, dtype=float)
+    if kp.ndim != 2 or kp.shape[1] != 3 or kp.shape[0] < 9:
+        raise InvalidInputError(f"keypoints must have shape (21, 3), got {kp.shape}")
+    mcp, tip = kp[5], kp[8]
+    if not (np.all(np.isfinite(mcp)) and np.all(np.isfinite(tip))):
+        raise InvalidInputError(f"keypoints: the index MCP and tip (5 and 8) must be finite, got {mcp}, {tip}")
+    origin = mcp
+    if ray == "eye" and (eye is not None or head is not None):
+        if eye is not None:
+            origin = np.asarray(as_vector3(eye, "eye"), float)
+        else:
+            origin = np.asarray(as_vector3(head, "head"), float)
+            offset = np.asarray(as_vector3(eye_offset, "eye_offset"), float)
+            if head_rot is not None and offset.any():
+                origin = origin + np.asarray(head_rot, float).reshape(3, 3) @ offset
+    d = tip - origin
+    n = float(np.linalg.norm(d))
+    if n < 1e-9:  # the fingertip at the eye: no line through both
+        if origin is mcp:
+            return None
+        return pointing_ray(kp, ray="finger")
+    out = np.array([origin, d / n])
+    out.setflags(write=False)
+    return out
+
+
+def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]],
+                 max_angle_deg: float = POINT_GATE_DEG) -> str | None:
+    """The goal the pointing ray (:func:`pointing_ray`, :attr:`Action.ray`) aims at: the one nearest the
+    ray in angle, ahead of it, within ``max_angle_deg``, if it is the only goal within that angle; None
+    where no goal is, or where two or more are (two goals closer together than the gate, seen from the
+    eye, cannot be told apart by real pointing; :data:`POINT_GATE_DEG`)."""
     if ray is None or not goals:
         return None
     origin, direction = np.asarray(ray, float)
@@ -285,8 +347,8 @@ def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]], max_
     to_goal = np.array([goals[n] for n in names], float) - origin
     dist = np.linalg.norm(to_goal, axis=1)
     cos = to_goal @ direction / np.maximum(dist, 1e-12)
-    k = int(np.argmax(cos))
-    return names[k] if cos[k] >= math.cos(math.radians(max_angle_deg)) else None
+    inside = np.flatnonzero(cos >= math.cos(math.radians(max_angle_deg)))
+    return names[int(inside[0])] if inside.size == 1 else None
 
 
 def either_hand(right: Action, left: Action) -> Action:

@@ -11,12 +11,12 @@ from typing import Any
 import numpy as np
 
 from hair.errors import InvalidInputError, UnknownNameError
+from hair.estimation.direction import Trail
 from hair.estimation.emission import (
     emission_one,
     likelihood_emission_one,
     log_list,
 )
-from hair.estimation.direction import Trail
 from hair.estimation.fixation import GazeMotion
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams, resolve_params

@@ -112,6 +112,12 @@ class HandPose:
         return blended
 
 
+POINT_WRIST_PITCH = 0.35
+"""The pointing hand's wrist bent down by this [rad] on top of the hand's pitch: the straight index then
+points 40 degrees below horizontal, some 20 degrees off the eye-fingertip line to a target on the table,
+as real pointing's finger axis is (docs/robot.md)."""
+
+
 def _pose(thumb, fingers, wrist_pitch=0.0, index=None) -> HandPose:
     index = fingers if index is None else index
     return HandPose((*thumb, *index, *fingers, *fingers, *fingers), wrist_pitch)
@@ -121,7 +127,7 @@ HAND_POSES: dict[str, HandPose] = {
     "open": _pose((0.0, 0.0, 0.0), (0.05, 0.05, 0.05)),
     "pre_grasp": _pose((0.35, 0.2, 0.15), (0.35, 0.45, 0.25)),
     "grasp": _pose((0.8, 0.6, 0.5), (1.0, 1.3, 0.8)),
-    "point": _pose((0.8, 0.6, 0.5), (1.4, 1.6, 1.0), index=(0.0, 0.0, 0.0)),
+    "point": _pose((0.8, 0.6, 0.5), (1.4, 1.6, 1.0), index=(0.0, 0.0, 0.0), wrist_pitch=POINT_WRIST_PITCH),
     "stop": _pose((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), wrist_pitch=-np.pi / 2),
 }
 """Named hand poses: open, pre-grasp, grasp, point, stop."""
