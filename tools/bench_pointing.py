@@ -79,6 +79,42 @@ def between(seed: int) -> list[dict]:
     return out
 
 
+def figure(path: Path) -> Path:
+    """The two rays on one real-like pose: the eye at the HMD, the fingertip 0.6 m out on the line to a
+    target 2 m away (the real study's targets were 1.5-3.5 m away), the finger 20 degrees above that line
+    (the median finger-axis error of real pointing)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    head, target = np.array([0.0, 0.0, 1.6]), np.array([2.0, 0.0, 1.1])
+    line = (target - head) / np.linalg.norm(target - head)
+    up = np.cross(np.cross(line, [0.0, 0.0, 1.0]), line)
+    up /= np.linalg.norm(up)
+    tip = head + 0.6 * line
+    axis = np.cos(np.radians(20)) * line + np.sin(np.radians(20)) * up
+    kp = np.full((21, 3), np.nan)
+    kp[8], kp[5] = tip, tip - 0.09 * axis
+    fig, ax = plt.subplots(figsize=(8.0, 3.6))
+    for ray, colour, name in ((pointing_ray(kp, head), "tab:green", "eye-fingertip ray (HAIR's)"),
+                              (pointing_ray(kp, ray="finger"), "tab:red", "finger-axis ray")):
+        end = ray[0] + 2.3 * ray[1]
+        ax.plot([ray[0][0], end[0]], [ray[0][2], end[2]], color=colour, label=name)
+    ax.plot([kp[5][0], kp[8][0]], [kp[5][2], kp[8][2]], color="black", linewidth=4, label="index finger (MCP to tip)")
+    ax.scatter([head[0]], [head[2]], s=80, color="tab:blue", label="HMD (the eye)", zorder=3)
+    ax.scatter([target[0]], [target[2]], s=120, marker="*", color="gold", edgecolor="black", label="target", zorder=3)
+    ax.set_xlabel("forward [m]")
+    ax.set_ylabel("height [m]")
+    ax.set_aspect("equal")
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title("Pointing as people point: the finger's axis misses by 20 degrees, the eye-fingertip ray hits", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="0-19")
@@ -104,6 +140,7 @@ def main() -> None:
         "between_pointings": len(mids),
         "between_pointings_naming_a_goal": sum(any(n != "None" for n in m["named"]) for m in mids),
     }
+    print(f"wrote {figure(ROOT / 'docs' / 'pointing_rays.png')}")
     path = ROOT / "docs" / "pointing.json"
     path.write_text(json.dumps({"summary": summary, "point_goal": runs, "between": mids}, indent=1) + "\n")
     print(json.dumps(summary, indent=1))
