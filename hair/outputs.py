@@ -87,6 +87,8 @@ def atomic_open(path: str | Path, mode: str = "w", newline: str | None = None) -
     """Open a temporary file beside ``path`` for writing; on a clean exit it is renamed over ``path``, on
     an error (or Ctrl-C) removed, leaving the old file as it was."""
     p = Path(path)
+    if str(p.parent):
+        p.parent.mkdir(parents=True, exist_ok=True)  # a checked output path's folder may not exist yet
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".part", dir=p.parent if str(p.parent) else ".")
     try:
         with os.fdopen(fd, mode, newline=newline) as fh:

@@ -133,8 +133,10 @@ def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, c
     assert main(args) == 0
     text = capsys.readouterr().out
     assert "best: trial" in text and "held out" in text and f"sessions {session}" in text
+    (name,) = optuna.get_all_study_names(storage=f"sqlite:///{tmp_path / 't.db'}")
+    assert name.startswith("tuned-")  # the output's stem and a hash of what the study searched
     assert load_preset_file(out).kappa == pytest.approx(
-        optuna.load_study(study_name="tuned", storage=f"sqlite:///{tmp_path / 't.db'}").best_params["kappa"])
+        optuna.load_study(study_name=name, storage=f"sqlite:///{tmp_path / 't.db'}").best_params["kappa"])
     estimates = tmp_path / "estimates.csv"
     assert main(["estimate", str(session / "trace.csv"), "--goals", str(session / "goals.json"),
                  "--preset", str(out), "-o", str(estimates)]) == 0
@@ -148,6 +150,22 @@ def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, c
     assert main(["tune", "--backend", "ray", "--address", "127.0.0.1:1", "--trials", "1", "--n", "120", "--storage",
                  str(tmp_path / "r.db"), "-o", str(tmp_path / "r.toml")]) == 2
     assert "cannot reach Ray at 127.0.0.1:1" in capsys.readouterr().err
+
+
+def test_a_study_lives_beside_its_output_and_is_never_resumed_with_other_parameters(tmp_path, capsys, monkeypatch):
+    """No tune.db in the current folder; another --params is another study; a named study made with
+    other parameters is refused; -o into a folder not yet made works (the folder is made before the work)."""
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "new" / "tuned.toml"
+    base = ["tune", "--trials", "1", "--n", "120", "--jobs", "1", "-o", str(out)]
+    assert main([*base, "--params", "kappa"]) == 0
+    assert out.exists() and (tmp_path / "new" / "tuned.db").exists() and not (tmp_path / "tune.db").exists()
+    assert main([*base, "--params", "beta"]) == 0  # another parameter set: a second study beside the first
+    names = optuna.get_all_study_names(storage=f"sqlite:///{tmp_path / 'new' / 'tuned.db'}")
+    assert len(names) == 2
+    capsys.readouterr()
+    assert main([*base, "--params", "alpha", "--study", names[0]]) == 2
+    assert "was made with other parameters" in capsys.readouterr().err
 
 
 def test_ray_workers_share_the_study(tmp_path):

@@ -17,6 +17,7 @@ never inform the search; :func:`held_out_report` scores the base and the best on
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import multiprocessing
 import sys
@@ -145,6 +146,12 @@ class TuneSpec:
             raise InvalidInputError(f"wrong_allowed must be a share in [0, 1], got {self.wrong_allowed!r}")
         resolve_params(self.base)  # a valid base preset, or the error naming it
 
+    def fingerprint(self) -> str:
+        """What the study's trials depend on (the searched ranges, the base, the data and the score), as
+        text: a study is resumed only with the same (:func:`tune` refuses another)."""
+        keep = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("storage", "study", "seed", "jobs")}
+        return json.dumps(keep, sort_keys=True, default=str)
+
     def score(self, row: dict[str, Any]) -> float:
         """The objective of one source's summary row: the quality score, wrong commits up to
         ``wrong_allowed`` free."""
@@ -269,6 +276,13 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
         probe_ray(address)  # an address nothing listens on fails at once, before the study is touched
     study = _study(spec, create=True)
     base = resolve_params(spec.base)
+    made_with = study.user_attrs.get("spec")
+    if made_with is None and not study.trials:
+        study.set_user_attr("spec", spec.fingerprint())
+    elif made_with != spec.fingerprint():
+        raise InvalidInputError(f"tune: study {spec.study!r} in {spec.storage} was made with other parameters, data "
+                                f"or score ({made_with or 'unrecorded'}); give another --study (or -o), or the same "
+                                "flags to resume it")
     if not study.trials:
         first = {r.name: getattr(base, r.name) for r in spec.ranges if r.low <= getattr(base, r.name) <= r.high}
         study.enqueue_trial(first, skip_if_exists=True)

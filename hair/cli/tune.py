@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import hashlib
 import os
 import sys
 from pathlib import Path
@@ -27,22 +29,27 @@ def cmd_tune(args: argparse.Namespace) -> int:
     from hair.estimation import resolve_params
 
     require_optuna()
-    storage_path_check(args.storage)
+    output = Path(args.output)
+    output.parent.mkdir(parents=True, exist_ok=True)  # checked writable before; the study goes beside it
+    storage = args.storage or str(output.with_suffix(".db"))
+    storage_path_check(storage)
     names = [n.strip() for n in args.params.split(",") if n.strip()] if args.params else list(DEFAULT_PARAMS)
     ranges = default_ranges(resolve_params(args.base), names, parse_ranges(args.range or ()))
-    study = args.study or Path(args.output).stem
-    spec = TuneSpec(storage=args.storage, study=study, ranges=tuple(ranges), base=args.base,
+    spec = TuneSpec(storage=storage, study="-", ranges=tuple(ranges), base=args.base,
                     sessions=tuple(map(tuple, args.sessions or ())),
                     held_out=tuple(map(tuple, args.held_out or ())), suite=not args.no_suite,
                     n=args.n, human=args.human, reaches=args.reaches,
                     wrong_allowed=args.wrong_allowed, wrong_weight=WRONG_WEIGHT if args.wrong_weight is None else args.wrong_weight, seed=args.seed,
                     jobs=args.jobs)
+    # A study per parameter set and data: another --params or other data is a new study, never a resumed one.
+    study = args.study or f"{output.stem}-{hashlib.sha256(spec.fingerprint().encode()).hexdigest()[:8]}"
+    spec = dataclasses.replace(spec, study=study)
     print(f"tune {args.base}: {', '.join(r.name for r in ranges)}; {args.n_trials} trial(s) over {args.workers} "
-          f"worker(s) ({args.backend}); study {study!r} in {args.storage}", file=sys.stderr)
+          f"worker(s) ({args.backend}); study {study!r} in {storage}", file=sys.stderr)
     try:
         result = tune(spec, args.n_trials, workers=args.workers, backend=args.backend, address=args.address)
     except KeyboardInterrupt:
-        print(f"interrupted; the finished trials are in {args.storage} (rerun the same command to go on)",
+        print(f"interrupted; the finished trials are in {storage} (rerun the same command to go on)",
               file=sys.stderr)
         return 130
     finished = [t for t in result.trials if t.value is not None]
@@ -69,10 +76,11 @@ def add_parser(sub) -> None:
                                        "score; write the best as a preset file")
     tune.add_argument("-o", "--output", default="tuned.toml",
                       help="the preset file to write (.toml; load it with --preset FILE; default tuned.toml)")
-    tune.add_argument("--storage", default="tune.db",
-                      help="the study's storage: an SQLite file (default tune.db) or an RDB URL; rerunning resumes it "
-                           "and several processes or Ray workers share it")
-    tune.add_argument("--study", help="the study's name in the storage (default: the output file's stem)")
+    tune.add_argument("--storage", default=None,
+                      help="the study's storage: an SQLite file (default: beside -o, its name with .db) or an RDB URL; "
+                           "rerunning the same command resumes it, and several processes or Ray workers share it")
+    tune.add_argument("--study", help="the study's name in the storage (default: the output file's stem and a hash of "
+                                      "the parameters, ranges, data and score; a study made otherwise is refused)")
     tune.add_argument("--trials", dest="n_trials", type=int, default=50, help="trials to run (default 50)")
     tune.add_argument("--base", default="hair", help="the preset to start from and change (a name or a preset file)")
     tune.add_argument("--params", help="comma-separated parameters to search (default: the hand path's evidence and "
