@@ -7,7 +7,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ from hair.errors import InvalidInputError
 from hair.estimates import write_estimates
 from hair.loop import ClosedLoop, LoopOptions, Sensed, Stages
 from hair.outputs import atomic_write_text
+from hair.progress import Progress
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
 from hair.scenario import Scenario
@@ -39,16 +39,6 @@ class RunResult:
     coworker: Coworker | None = None
     actions: dict[str, list[Action]] = dataclasses.field(default_factory=dict)  # by hand: right, and left if tracked
     goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
-
-
-def _progress(k: int, n: int, start: float) -> None:
-    if k % 60 == 0 or k == n - 1:
-        width = 30
-        done = int(width * (k + 1) / n)
-        sys.stderr.write(f"\r  [{'#' * done}{'.' * (width - done)}] {k + 1}/{n} samples, {time.perf_counter() - start:.1f} s")
-        if k == n - 1:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
 
 
 def run_scenario(
@@ -139,6 +129,7 @@ def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress
     """Run the loop to its end: sense, decide, record, advance each sample (at most ``pace`` x real time)."""
     clock = time.perf_counter
     loop0 = clock()  # --pace counts from the first sample
+    bar = Progress(loop.n, "samples", show=progress)
     while not loop.done:
         sensed = loop.sense()
         robot = loop.decide()
@@ -151,8 +142,8 @@ def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress
             ahead = loop.t / pace - (clock() - loop0)
             if ahead > 0:
                 time.sleep(ahead)
-        if progress:
-            _progress(k, loop.n, loop0)
+        if k % 60 == 0 or k == loop.n - 1:
+            bar.update(k + 1)
 
 
 class _Recording:

@@ -4,6 +4,7 @@ installed), resuming, failed runs and dead workers in the table, the parameter-s
 import importlib.util
 import json
 import textwrap
+from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
@@ -169,3 +170,14 @@ def test_ray_gives_the_same_table_row_for_row(swept, tmp_path):
            [{k: v for k, v in r.items() if k not in drop and not k.startswith("timing_s")} for r in rows]
     with pytest.raises(InvalidInputError, match="cannot reach Ray"):
         run_sweep(_spec(), tmp_path / "far", backend="ray", address="127.0.0.1:1")
+
+
+def test_flags_cut_a_spec_down_without_editing_it(tmp_path, capsys):
+    """`hair sweep SPEC --seeds 0 --grid alpha=0.3 --scenario X`: the spec's other fields, these from the flags."""
+    spec = Path(__file__).parents[1] / "scenarios" / "sweeps" / "paper_alpha.toml"
+    out = tmp_path / "small"
+    assert main(["sweep", str(spec), "--seeds", "0", "--grid", "alpha=0.3", "--preset", "hair", "--scenario", SCENARIO,
+                 "--jobs", "1", "--out", str(out), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert "1 of 1 runs ok" in captured.out
+    assert "with grid, scenarios, seeds from the flags" in captured.err

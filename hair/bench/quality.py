@@ -16,7 +16,6 @@ import multiprocessing
 import signal
 import statistics
 import sys
-import time
 from collections import defaultdict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -34,6 +33,7 @@ from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.estimation.two_hands import HandSelector, left_view
 from hair.outputs import atomic_open
+from hair.progress import Progress
 from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = [
@@ -182,18 +182,6 @@ def resolve(names: Sequence[str] | None) -> list[Entry]:
     return [ESTIMATORS[n] for n in names]
 
 
-def _progress(done: int, total: int, start: float, unit: str = "reaches") -> None:
-    """A one-line progress bar on stderr: done of total, time so far and, part way, the time left."""
-    width = 30
-    filled = int(width * done / total)
-    spent = time.perf_counter() - start
-    left = f", {spent * (total - done) / done:.0f} s left" if 0 < done < total else ""
-    sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} {unit}, {spent:.0f} s{left}   ")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
-
-
 def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool = False,
              thresholds: Sequence[float] = THRESHOLDS, jobs: int = 1) -> list[dict[str, Any]]:
     """One row per (estimator, threshold, reach): the reach's truth and scored time span, final_correct,
@@ -202,8 +190,8 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise InvalidInputError(f"jobs must be an integer >= 1, got {jobs!r}")
     entries = runnable(entries, {len(r.goals) for r in reaches})
-    start = time.perf_counter()
     n = len(reaches)
+    bar = Progress(n, "reaches", show=progress)
     # Workers are forked (they inherit the reaches instead of unpickling them); where forking is not
     # available or not safe (macOS system libraries), the reaches are evaluated here.
     if jobs == 1 or n < 2 or sys.platform == "darwin" or "fork" not in multiprocessing.get_all_start_methods():
@@ -212,8 +200,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
         chunk = 300 if BATCH else 20  # a batch reads its samples in one pass: it pays off with many reaches
         for a in range(0, n, chunk):
             rows += _evaluate_range(reaches, entries, thresholds, a, min(n, a + chunk), cache)
-            if progress:
-                _progress(min(n, a + chunk), n, start)
+            bar.update(min(n, a + chunk))
         return rows
     global _SHARED
     _SHARED = (reaches, entries, thresholds)  # inherited by the forked workers, not pickled
@@ -224,8 +211,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
         with multiprocessing.get_context("fork").Pool(jobs, initializer=_quiet_worker) as pool:
             for a, b, chunk in pool.imap(_evaluate_shared, spans):
                 rows += chunk
-                if progress:
-                    _progress(b, n, start)
+                bar.update(b)
     finally:
         _SHARED = None
     return rows

@@ -13,13 +13,13 @@ import dataclasses
 import multiprocessing
 import statistics
 import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from hair.bench.quality import _progress, _quiet_worker
+from hair.bench.quality import _quiet_worker
 from hair.errors import InvalidInputError
+from hair.progress import Progress
 
 __all__ = ["CONFIGS", "SCENARIOS", "SSM_SCENARIOS", "bench_safety", "plot_safety", "run_one", "summarise_safety"]
 
@@ -70,19 +70,17 @@ def bench_safety(scenarios: Sequence[str] = SCENARIOS, seeds: Sequence[int] = ra
     tasks = [(name, b, m, int(seed)) for name in scenarios for b, m in configs for seed in seeds]
     if not tasks:
         raise InvalidInputError("nothing to run: no scenarios, configs or seeds")
-    start = time.perf_counter()
+    bar = Progress(len(tasks), "runs", show=progress)
     rows: list[dict[str, Any]] = []
     if jobs <= 1 or sys.platform == "darwin":
         for task in tasks:
             rows.append(run_one(task))
-            if progress:
-                _progress(len(rows), len(tasks), start, "runs")
+            bar.update(len(rows))
         return rows
     with multiprocessing.get_context("fork").Pool(jobs, initializer=_quiet_worker, maxtasksperchild=50) as pool:
         for row in pool.imap(run_one, tasks):
             rows.append(row)
-            if progress:
-                _progress(len(rows), len(tasks), start, "runs")
+            bar.update(len(rows))
     return rows
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from pathlib import Path
 
 from hair.errors import InvalidInputError
@@ -23,7 +22,7 @@ def cmd_bench_quality(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"estimator names must differ, got {names}")
     reaches, tag = _bench_reaches(args)
     title = _announce(args, reaches, entries)
-    rows = evaluate(reaches, entries, progress=not args.quiet and sys.stderr.isatty(), jobs=args.jobs)
+    rows = evaluate(reaches, entries, progress=not args.quiet, jobs=args.jobs)
     overall = summarise(rows)
     print(overall_report(overall))
     text, by_group = by_group_report(rows, overall, reaches)
@@ -131,7 +130,7 @@ def cmd_bench_safety(args: argparse.Namespace) -> int:
     out = Path(args.out)
     print(f"{len(scenarios)} scenarios x {len(CONFIGS)} behaviour/mode pairs x {len(seeds)} seeds "
           f"= {len(scenarios) * len(CONFIGS) * len(seeds)} runs on {args.jobs} process(es)")
-    rows = bench_safety(scenarios, seeds, CONFIGS, jobs=args.jobs, progress=not args.quiet and sys.stderr.isatty())
+    rows = bench_safety(scenarios, seeds, CONFIGS, jobs=args.jobs, progress=not args.quiet)
     summary = summarise_safety(rows)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, out / "safety_runs.csv")

@@ -41,7 +41,7 @@ def cmd_run(args: argparse.Namespace) -> int:
           + (f", {args.human} human" if args.human else "") + f") -> {out}")
     try:
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
-                              progress=not args.quiet and sys.stderr.isatty(), record=not args.no_record,
+                              progress=not args.quiet, record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
                               connect=args.connect, survey=survey, human=args.human, safety=args.safety)
     except KeyboardInterrupt:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -16,8 +17,24 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     if args.spec:
         spec = load_spec(args.spec)
-        if args.scenario or args.grid or args.seeds or args.preset:
-            raise InvalidInputError("give a spec file or --scenario/--grid/--seeds/--preset, not both")
+        # Flags override the spec's fields (a study tried small first, without editing its file).
+        overrides = {}
+        if args.scenario:
+            overrides["scenarios"] = tuple(args.scenario)
+        if args.seeds:
+            overrides["seeds"] = tuple(parse_seeds(args.seeds))
+        if args.grid or args.preset:
+            grid = dict(spec.grid)
+            grid.update(parse_grid(args.grid or []))
+            if args.preset:
+                grid["preset"] = (args.preset,)
+            overrides["grid"] = grid
+        if args.record:
+            overrides["record"] = True
+        if overrides:
+            spec = dataclasses.replace(spec, **overrides)
+            print(f"sweep {spec.name}: from {args.spec} with {', '.join(sorted(overrides))} from the flags",
+                  file=sys.stderr)
     else:
         if not args.scenario:
             raise InvalidInputError("give a spec file (SPEC.toml) or at least one --scenario")
@@ -34,7 +51,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
           + (f" at {args.address}" if args.address else f", {args.jobs} job(s)") + f" -> {out}")
     try:
         rows = run_sweep(spec, out, backend=args.backend, jobs=args.jobs, address=args.address,
-                         progress=not args.quiet and sys.stderr.isatty())
+                         progress=not args.quiet)
     except KeyboardInterrupt:
         print(f"interrupted; the finished runs are in {out / 'results.parquet'} (rerun to finish the rest)",
               file=sys.stderr)
@@ -51,10 +68,12 @@ def add_parser(sub) -> None:
     """The ``sweep`` command's flags."""
     sweep = sub.add_parser("sweep", help="scenarios x a parameter grid x seeds, headless, into one results table")
     sweep.add_argument("spec", nargs="?", help="a sweep spec (TOML, e.g. scenarios/sweeps/paper_alpha.toml)")
-    sweep.add_argument("--scenario", action="append", help="a scenario to sweep (repeatable), instead of a spec")
+    sweep.add_argument("--scenario", action="append",
+                       help="a scenario to sweep (repeatable); with a spec, in place of its scenarios")
     sweep.add_argument("--grid", action="append", metavar="K=V1,V2,...",
-                       help="an estimator parameter, or preset, human or safety, and its values (repeatable)")
-    sweep.add_argument("--seeds", help="seeds: 0-9, 0,1,2 or 3 (default 0)")
+                       help="an estimator parameter, or preset, human or safety, and its values (repeatable); with a "
+                            "spec, in place of that key of its grid")
+    sweep.add_argument("--seeds", help="seeds: 0-9, 0,1,2 or 3 (default 0; with a spec, in place of its seeds)")
     sweep.add_argument("--preset", help="estimator preset of every run (default hair)")
     sweep.add_argument("--record", action="store_true", help="write each run's recording.rrd too (off by default)")
     sweep.add_argument("--backend", choices=("local", "ray"), default="local",

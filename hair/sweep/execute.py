@@ -22,6 +22,7 @@ from typing import Any
 
 from hair.errors import HairError, InvalidInputError
 from hair.outputs import atomic_open, atomic_write_text
+from hair.progress import Progress
 from hair.sweep.spec import RunSpec, SweepSpec
 
 __all__ = ["BACKENDS", "RESULT", "flatten", "probe_ray", "run_one", "run_sweep", "write_table"]
@@ -121,21 +122,16 @@ def run_sweep(spec: SweepSpec, out: str | Path, backend: str = "local", jobs: in
 
 
 def _bar(total: int, done: int, show: bool) -> Callable[[dict[str, Any] | None], None]:
-    """A progress bar (tqdm) with runs done, failed and the time left; ``None`` closes it."""
-    if not show:
-        return lambda row: None
-    from tqdm import tqdm
-
-    bar = tqdm(total=total, initial=done, unit="run", file=sys.stderr, dynamic_ncols=True)
+    """Progress of the runs (:class:`hair.progress.Progress`), with the failed ones counted; ``None``
+    ends it."""
+    bar = Progress(total, "runs", show=show, done=done)
     failed = [0]
 
     def update(row: dict[str, Any] | None) -> None:
         if row is None:
-            bar.close()
             return
         failed[0] += row.get("status") != "ok"
-        bar.set_postfix(failed=failed[0], refresh=False)
-        bar.update(1)
+        bar.update(extra=f"{failed[0]} failed" if failed[0] else "")
 
     return update
 

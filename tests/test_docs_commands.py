@@ -1,0 +1,83 @@
+"""Every `hair ...` command line of README.md and docs/*.md parses with the real argument parser: a flag
+renamed or removed, a choice no longer offered, fails here instead of on a user's screen.
+
+Command lines are taken from bash blocks and from inline code that starts with ``hair``; ``[...]`` optional parts and ``...`` are
+dropped, placeholders in capitals become 0 (so a typed argument parses), and of alternatives ``a|b|c``
+the first is taken. Each line is split at ``&&``, ``|`` and ``;``.
+"""
+
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+
+from hair.cli import build_parser
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def _candidates(text: str) -> list[tuple[str, bool]]:
+    """(line, whole): lines of bash blocks are whole commands; inline code may name a command in part."""
+    lines = []
+    for block in re.findall(r"```(?:bash|sh|console)?\n(.*?)```", text, flags=re.S):
+        lines += [(ln.strip(), True) for ln in block.splitlines() if "hair " in ln]
+    lines += [(span, False) for span in re.findall(r"`([^`\n]+)`", text) if span.startswith("hair ")]
+    return lines
+
+
+def _commands(line: str) -> list[list[str]]:
+    line = re.sub(r"\s#.*$", "", line)  # a trailing comment
+    while re.search(r"\[[^\[\]]*\]", line):  # optional parts, innermost first: [--left /hands[0]]
+        line = re.sub(r"\[[^\[\]]*\]", "", line)
+    line = line.replace("...", " ")
+    line = re.sub(r"\b(\w+)\|[\w|]+", r"\1", line)  # alternatives vicon|bvh|rosbag: the first
+    out = []
+    for part in re.split(r"&&|\|\||;|\s\|\s", line):
+        try:
+            words = shlex.split(part)
+        except ValueError:
+            continue
+        while words and ("=" in words[0] and not words[0].startswith("-")):  # VAR=value before the command
+            words = words[1:]
+        if words and Path(words[0]).name == "hair" and len(words) > 1:
+            out.append([_placeholder(w) for w in words[1:]])
+    return out
+
+
+def _placeholder(word: str) -> str:
+    """A placeholder in capitals (INDEX, X,Y,Z,YAW_DEG) as zeros, so a typed argument parses."""
+    pieces = word.split(",")
+    return ",".join("0" if re.fullmatch(r"[A-Z][A-Z0-9_]*", p) else p for p in pieces)
+
+
+def _all() -> list[tuple[str, list[str], bool]]:
+    found = []
+    for page in PAGES:
+        for line, whole in _candidates(page.read_text(encoding="utf-8")):
+            found += [(f"{page.name}: {line}", argv, whole) for argv in _commands(line)]
+    return found
+
+
+COMMANDS = _all()
+
+
+PARTIAL = ("the following arguments are required", "expected one argument", "expected at least one argument")
+"""What an inline mention of a command may leave out (``hair run`` alone, ``hair bench quality --sessions``):
+its required arguments; never a flag or a choice the parser does not know."""
+
+
+def test_the_docs_hold_command_lines_to_check():
+    assert sum(whole for _, _, whole in COMMANDS) >= 10 and len(COMMANDS) >= 100, [c for c, _, _ in COMMANDS]
+
+
+@pytest.mark.parametrize("where, argv, whole", COMMANDS, ids=[c[:80] for c, _, _ in COMMANDS])
+def test_a_documented_command_line_parses(where, argv, whole, capsys):
+    try:
+        build_parser().parse_args(argv)
+    except SystemExit as exc:
+        if exc.code:  # --help and --version exit 0
+            error = capsys.readouterr().err.strip().splitlines()[-1]
+            if whole or not any(p in error for p in PARTIAL):
+                pytest.fail(f"{where}\n  does not parse: {error}")
