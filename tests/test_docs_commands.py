@@ -21,7 +21,7 @@ PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 def _candidates(text: str) -> list[tuple[str, bool]]:
     """(line, whole): lines of bash blocks are whole commands; inline code may name a command in part."""
     lines = []
-    for block in re.findall(r"```(?:bash|sh|console)?\n(.*?)```", text, flags=re.S):
+    for block in re.findall(r"```(?:bash|sh|console)?\n(.*?)```", text, flags=re.DOTALL):
         lines += [(ln.strip(), True) for ln in block.splitlines() if "hair " in ln]
     lines += [(span, False) for span in re.findall(r"`([^`\n]+)`", text) if span.startswith("hair ")]
     return lines
