@@ -149,7 +149,7 @@ def test_hair_import_vicon_writes_sessions_the_benchmark_scores(tmp_path, capsys
     assert "2 goals" not in out and "12 reaches in 2 sessions" in out
     assert main(["bench", "quality", "--sessions", str(tmp_path / "s" / "a"), str(tmp_path / "s" / "b"),
                  "--estimators", "hair,nearest_goal", "--out", str(tmp_path / "bq"), "--quiet"]) == 0
-    assert "12 reaches of 2 session folder(s)" in capsys.readouterr().out
+    assert "12 reaches of 2 session folders" in capsys.readouterr().out
     assert main(["import", "vicon", str(tmp_path / "a.csv"), "-o", str(tmp_path / "s")]) == 2
     assert "exists" in capsys.readouterr().err
 

@@ -65,7 +65,7 @@ def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, caps
     assert main(["bench", "quality", "--sessions", str(out), "--estimators", "hair,paper,gaze_only",
                  "--out", str(tmp_path), "--quiet"]) == 0
     printed = capsys.readouterr().out
-    assert "3 reaches of 1 session folder(s)" in printed and "by session" in printed
+    assert "3 reaches of 1 session folder" in printed and "by session" in printed
     # The head-to-head says which differences three reaches can tell from chance: none (no verdict starred).
     lines = [line for line in printed.splitlines() if line.strip().startswith("vs ")]
     assert any(line.strip().startswith("vs paper") for line in lines) and "paired-bootstrap" in printed

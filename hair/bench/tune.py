@@ -366,7 +366,7 @@ def write_preset(path: str | Path, spec: TuneSpec, study) -> Path:
     comment = (f"hair tune: the best of {len(study.trials)} trial(s) of study {spec.study!r} ({spec.storage}),\n"
                f"trial {best.number}, score {best.value:.4f} on the tuning data (mean over its sources of final\n"
                f"accuracy - median lock fraction - {spec.wrong_weight:g} x wrong commits over {spec.wrong_allowed:g}).\n"
-               f"Load with --preset {Path(path).name}")
+               f"Load with --preset {Path(path).resolve()}")
     return atomic_write_text(path, preset_text(base, {**changed, **best.params}, comment))
 
 

@@ -6,6 +6,7 @@ import argparse
 import os
 from pathlib import Path
 
+from hair.cli.common import plural
 from hair.errors import InvalidInputError
 from hair.human_model import HUMANS
 
@@ -48,12 +49,12 @@ def _announce(args: argparse.Namespace, reaches, entries) -> str:
 
     names = [e.name for e in entries]
     if args.sessions:
-        print(f"{len(reaches)} reaches of {len(args.sessions)} session folder(s)" + (" and the reach suite, pooled and "
-              "by source" if args.suite else "") + f"; estimators {names}")
-        return (f"{len(args.sessions)} recorded session folder(s)" + (" and the reach suite" if args.suite else "")
-                + f", {len(reaches)} reaches")
+        print(f"{plural(len(reaches), 'reach', 'reaches')} of {plural(len(args.sessions), 'session folder')}"
+              + (" and the reach suite, pooled and by source" if args.suite else "") + f"; estimators {names}")
+        return (f"{plural(len(args.sessions), 'recorded session folder')}" + (" and the reach suite" if args.suite else "")
+                + f", {plural(len(reaches), 'reach', 'reaches')}")
     seeds = parse_seeds(args.seed)
-    print(f"{len(reaches)} reaches ({args.split}), suite seed(s) {args.seed}; estimators {names}")
+    print(f"{plural(len(reaches), 'reach', 'reaches')} ({args.split}), suite seed(s) {args.seed}; estimators {names}")
     title = f"reach suite, {args.split} half, {len(reaches)} reaches"
     return title + (f" (suite seeds {', '.join(map(str, seeds))})" if len(seeds) > 1 else "")
 

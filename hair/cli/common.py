@@ -11,6 +11,11 @@ from collections.abc import Sequence
 from hair.errors import InvalidInputError
 
 
+def plural(count: int, word: str, many: str | None = None) -> str:
+    """``count`` and ``word``, in the plural unless one: "1 reach", "3 reaches", "2 session folders"."""
+    return f"{count} {word if count == 1 else many or word + 's'}"
+
+
 def parse_params(items: Sequence[str] | None) -> dict[str, str]:
     """``["alpha=0.2", "m=5"]`` -> ``{"alpha": "0.2", "m": "5"}``; values are typed by the preset."""
     out: dict[str, str] = {}

@@ -31,7 +31,7 @@ def cmd_reference(args: argparse.Namespace) -> int:
         fit = reference(cloud, model, guess, margin=args.margin, inlier_m=args.inlier_m, max_turn_deg=args.max_turn_deg)
         status = 0
     except ReferencingError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"hair: error: {exc}", file=sys.stderr)
         if exc.result is None:
             return 1
         fit, status = exc.result, 1
@@ -83,7 +83,7 @@ def cmd_detect(args: argparse.Namespace) -> int:
     print(f"wrote {len(goals)} goal(s) to {args.output}")
     missing = [o.name for o in layout.objects if o.name not in found]
     if missing:
-        print(f"error: not seen: {missing}", file=sys.stderr)
+        print(f"hair: error: not seen: {missing}", file=sys.stderr)
         return 1
     return 0
 

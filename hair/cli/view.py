@@ -99,7 +99,7 @@ def _stop(proc) -> None:
 def add_parser(sub) -> None:
     """The ``view`` command's flags."""
     view = sub.add_parser("view", help="open a recording (or a run folder) in the Rerun viewer")
-    view.add_argument("path")
+    view.add_argument("path", help="a recording (.rrd) or a run folder holding recording.rrd")
     view.add_argument("--web", action="store_true",
                       help="serve the viewer to a browser over HTTP instead of opening a window (headless machines)")
     view.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer (default 9090)")
