@@ -22,6 +22,6 @@ def script(s):
 
 
 SCENARIO = Scenario("ssm_shared_goal", __doc__, layout="shared_bench", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.002),
+                    sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="yield", goals=ARM_GOALS, keep_clear_m=0.6,
                                       safety=SafetyConfig(mode="scale")))

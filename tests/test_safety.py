@@ -64,15 +64,32 @@ def test_above_half_a_metre_iso_13855_lets_the_body_speed_stand_for_the_hands():
     assert sep.protective == pytest.approx(0.5)
 
 
+def test_the_half_metre_floor_holds_the_approach_term_only_and_every_other_term_adds():
+    """The floor of ISO 13855's rule is on the worker's approach v_h (T_r + T_s): held at 0.5 m, it used to
+    swallow the constants and T_r's latency (an attack darting at 2 m/s broke the margin there)."""
+    layer = _layer(reaction_s=0.2)  # 2.0 x 0.26 s > 0.5 m > 1.6 x 0.26 s: the approach term is the floor
+    body, speed = layer.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)})
+    sep = layer.separation(JointState.at_rest(HOME), HOME, body, speed)
+    assert sep.protective == pytest.approx(0.5 + 0.05)  # the floor, then C + Z_d + Z_r
+    later = _layer(reaction_s=0.2, latency_s=0.06)  # more latency: more distance, though the floor still holds
+    sep_later = later.separation(JointState.at_rest(HOME), HOME, *later.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)}))
+    assert sep_later.protective >= sep.protective
+    state, nxt = _moving()
+    moving = [lay.separation(state, nxt, *lay.body(0.0, HEAD, FORWARD, {"right": _hand(0.75, -0.2, 0.95)}))
+              for lay in (layer, later)]
+    assert moving[1].protective > moving[0].protective + 0.01  # v_r T_r grows with the latency, floor or not
+
+
 def test_a_moving_arm_adds_its_speed_its_stop_and_the_workers_speed_over_the_stop():
     layer = _layer()
     state, nxt = _moving()
     body, speed = layer.body(0.0, HEAD, FORWARD, {"right": _hand(0.75, -0.2, 0.95)})
     sep = layer.separation(state, nxt, body, speed)
     assert sep.exact and sep.stop_time > 0 and sep.stop_distance > 0
-    v_h = 2.0 if 2.0 * (layer.reaction + sep.stop_time) + sep.v_r * layer.reaction + sep.stop_distance + 0.05 <= 0.5 else 1.6
-    expected = v_h * (layer.reaction + sep.stop_time) + sep.v_r * layer.reaction + sep.stop_distance + 0.05
-    assert sep.protective == pytest.approx(max(expected, 0.5) if v_h == 1.6 else expected)
+    approach = 2.0 * (layer.reaction + sep.stop_time)
+    if approach > 0.5:  # ISO 13855: 1.6 m/s above half a metre, the approach term not below it
+        approach = max(1.6 * (layer.reaction + sep.stop_time), 0.5)
+    assert sep.protective == pytest.approx(approach + sep.v_r * layer.reaction + sep.stop_distance + 0.05)
     at_rest = layer.separation(JointState.at_rest(state.q), state.q, body, speed)
     assert sep.protective > at_rest.protective + 0.1
 

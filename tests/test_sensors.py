@@ -77,3 +77,25 @@ def test_without_gaze_the_estimator_gets_no_hmd_pose(cell):
 def test_bad_sensor_settings_are_rejected(kwargs):
     with pytest.raises(InvalidInputError):
         SensorConfig(**kwargs)
+
+
+def test_hand_latency_delivers_where_the_hand_was_that_long_before(cell):
+    """hand_latency_s: the keypoints of each sample are the true ones 45 ms earlier, interpolated between
+    the HMD's samples; the head pose is not delayed."""
+    cfg = SensorConfig(hand_noise_m=0.0, head_noise_m=0.0, gaze_noise_rad=0.0, hand_latency_s=0.045)
+    late, now = HmdSensors(cfg, np.random.default_rng(0)), HmdSensors(SensorConfig(hand_noise_m=0.0), np.random.default_rng(0))
+    s = Script(cell.layout)
+    s.reach("cube", 1.0)
+    motion = s.build()
+    truth, got = {}, {}
+    for k in range(40):
+        t = k / 60
+        cell.pose_human(motion.state(t), forward=True)
+        truth[k] = now.read(t, cell, {"right": True}).keypoints["right"]
+        got[k] = late.read(t, cell, {"right": True})
+    k = 30  # 0.5 s: 45 ms before lies between samples 27 (0.45 s) and 28 (0.4667 s), 0.3 of the way
+    expected = truth[27] + 0.3 * (truth[28] - truth[27])
+    np.testing.assert_allclose(got[k].keypoints["right"], expected, atol=1e-9)
+    assert np.linalg.norm(got[k].keypoints["right"] - truth[k]) > 0.01  # the hand moves: late is elsewhere
+    with pytest.raises(InvalidInputError, match="hand_latency_s"):
+        SensorConfig(hand_latency_s=-0.01)

@@ -82,8 +82,9 @@ class SafetyTick(NamedTuple):
 def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, v_bound, const, exact,
              slower, span):
     """Per body point: the surface distance d to the nearest capsule, the arm's speed v_r towards the
-    point there, and S_p. v_h is the point's ``speed``, except that where that gives S_p > ``span`` and
-    ``slower`` is less, S_p uses ``slower`` but stays >= ``span`` (ISO 13855's 2.0 / 1.6 m/s rule).
+    point there, and S_p. v_h is the point's ``speed``, except that where the worker's approach v_h (T_r +
+    T_s) exceeds ``span`` and ``slower`` is less, it uses ``slower`` but stays >= ``span`` (ISO 13855's 2.0 /
+    1.6 m/s rule, on the approach term alone; the arm's terms add to it).
     With ``exact`` False, v_r is ``v_bound`` (a bound); else the closest point's velocity over the next
     period from the ends a1, b1 then. Returns d, v_r, S_p (each (N,)), the closest arm points (N, 3)."""
     n, k = points.shape[0], a.shape[0]
@@ -120,10 +121,13 @@ def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, 
                 v_r[i] = math.sqrt(vx * vx + vy * vy + vz * vz)
         else:
             v_r[i] = v_bound
-        rest = v_r[i] * t_r + s_s + const
-        sp[i] = speed[i] * (t_r + t_s) + rest
-        if sp[i] > span and slower < speed[i]:
-            sp[i] = max(slower * (t_r + t_s) + rest, span)
+        # ISO 13855's rule on the worker's own approach S_h = v_h (T_r + T_s): above ``span`` with 2.0 m/s,
+        # 1.6 m/s may be used, but S_h not below ``span``; the arm's terms always add to it (floored as a
+        # whole, S_p held at 0.5 m swallowed T_r's latency: an attack darting in at 2 m/s broke the margin).
+        s_h = speed[i] * (t_r + t_s)
+        if s_h > span and slower < speed[i]:
+            s_h = max(slower * (t_r + t_s), span)
+        sp[i] = s_h + v_r[i] * t_r + s_s + const
     return d, v_r, sp, arm, int(np.argmin(d - sp))
 
 
@@ -282,7 +286,7 @@ class SafetyLayer:
         cfg = self.config
         t_r = self.reaction if reaction is None else reaction
         const = cfg.constant_m - (0.0 if tracking is None else cfg.tracking_m - tracking)
-        slower = cfg.body_speed_m_s
+        slower = cfg.body_speed_m_s if cfg.relax_hands else math.inf
         q = np.asarray(state.q, float)
         next_q = np.asarray(next_q, float)
         a, b = self._ends(q)

@@ -26,6 +26,8 @@ class SafetyConfig:
             Abdlkarim et al. 2024).
         hand_speed_m_s: v_h of hands and forearms [m/s] (ISO 13855: 2.0).
         body_speed_m_s: v_h of the head and body [m/s] (ISO 13855: 1.6).
+        relax_hands: ISO 13855's rule that a worker's approach above 0.5 m computed with 2.0 m/s may
+            use 1.6 m/s (but not fall below 0.5 m), for the hands too (False: hands always 2.0 m/s).
         intrusion_m: C: body beyond the tracked points [m] (the fingers' half thickness and skin).
         tracking_m: Z_d: the HMD's position uncertainty [m] (hand keypoints about 1 cm; two sigma).
         robot_m: Z_r: the arm's position uncertainty [m] (servo tracking error and the capsules' fit).
@@ -46,6 +48,7 @@ class SafetyConfig:
     latency_s: float = 0.045
     hand_speed_m_s: float = 2.0
     body_speed_m_s: float = 1.6
+    relax_hands: bool = True
     intrusion_m: float = 0.02
     tracking_m: float = 0.02
     robot_m: float = 0.01
