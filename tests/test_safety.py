@@ -54,30 +54,36 @@ def test_the_protective_distance_of_an_arm_at_rest_is_v_h_t_r_plus_the_constants
     assert sep.margin == pytest.approx(sep.d - sep.protective)
 
 
+def _approach(layer, t_s: float = 0.0, v: float = 2.0) -> float:
+    """The worker's approach term over T_r less the latency, and T_s, with ISO 13855's rule, plus the
+    latency at full speed (a position that old may be that far off)."""
+    t = layer.reaction - layer.config.latency_s + t_s
+    approach = v * t if v * t <= 0.5 else max(1.6 * t, 0.5)
+    return approach + v * layer.config.latency_s
+
+
 def test_above_half_a_metre_iso_13855_lets_the_body_speed_stand_for_the_hands():
-    slow = _layer(reaction_s=0.3)  # 2.0 m/s x 0.36 s + 0.05 m = 0.77 m > 0.5 m
+    slow = _layer(reaction_s=0.3)  # 2.0 m/s x 0.32 s = 0.63 m > 0.5 m: 1.6 m/s
     body, speed = slow.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)})
     sep = slow.separation(JointState.at_rest(HOME), HOME, body, speed)
-    assert sep.protective == pytest.approx(max(1.6 * slow.reaction + 0.05, 0.5))
-    tight = _layer(reaction_s=0.2, tracking_m=0.0, intrusion_m=0.0, robot_m=0.0)  # 1.6 x 0.26 s < 0.5 m
-    sep = tight.separation(JointState.at_rest(HOME), HOME, *tight.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)}))
-    assert sep.protective == pytest.approx(0.5)
+    t = slow.reaction - slow.config.latency_s
+    assert sep.protective == pytest.approx(1.6 * t + 2.0 * slow.config.latency_s + 0.05)
+    assert sep.protective == pytest.approx(_approach(slow) + 0.05)
 
 
 def test_the_half_metre_floor_holds_the_approach_term_only_and_every_other_term_adds():
     """The floor of ISO 13855's rule is on the worker's approach v_h (T_r + T_s): held at 0.5 m, it used to
-    swallow the constants and T_r's latency (an attack darting at 2 m/s broke the margin there)."""
-    layer = _layer(reaction_s=0.2)  # 2.0 x 0.26 s > 0.5 m > 1.6 x 0.26 s: the approach term is the floor
+    swallow the constants and T_r's latency (an attack darting at 2 m/s broke the margin there). The
+    latency counts at the hand's full speed, outside the rule."""
+    layer = _layer(reaction_s=0.26)  # 2.0 x 0.277 s > 0.5 m > 1.6 x 0.277 s: the approach term is the floor
     body, speed = layer.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)})
     sep = layer.separation(JointState.at_rest(HOME), HOME, body, speed)
-    assert sep.protective == pytest.approx(0.5 + 0.05)  # the floor, then C + Z_d + Z_r
-    later = _layer(reaction_s=0.2, latency_s=0.06)  # more latency: more distance, though the floor still holds
+    assert sep.protective == pytest.approx(0.5 + 2.0 * 0.045 + 0.05)  # the floor, the latency, C + Z_d + Z_r
+    later = _layer(reaction_s=0.26, latency_s=0.06)
     sep_later = later.separation(JointState.at_rest(HOME), HOME, *later.body(0.0, HEAD, FORWARD, {"right": _hand(0.6)}))
-    assert sep_later.protective >= sep.protective
-    state, nxt = _moving()
-    moving = [lay.separation(state, nxt, *lay.body(0.0, HEAD, FORWARD, {"right": _hand(0.75, -0.2, 0.95)}))
-              for lay in (layer, later)]
-    assert moving[1].protective > moving[0].protective + 0.01  # v_r T_r grows with the latency, floor or not
+    assert sep_later.protective == pytest.approx(sep.protective + 2.0 * 0.015)  # 15 ms more: 3 cm more
+    judged = layer.separation(JointState.at_rest(HOME), HOME, body, speed, reaction=layer.reaction - 0.045)
+    assert judged.protective == pytest.approx(0.5 + 0.05)  # true poses (the judge's) are not late
 
 
 def test_a_moving_arm_adds_its_speed_its_stop_and_the_workers_speed_over_the_stop():
@@ -86,10 +92,8 @@ def test_a_moving_arm_adds_its_speed_its_stop_and_the_workers_speed_over_the_sto
     body, speed = layer.body(0.0, HEAD, FORWARD, {"right": _hand(0.75, -0.2, 0.95)})
     sep = layer.separation(state, nxt, body, speed)
     assert sep.exact and sep.stop_time > 0 and sep.stop_distance > 0
-    approach = 2.0 * (layer.reaction + sep.stop_time)
-    if approach > 0.5:  # ISO 13855: 1.6 m/s above half a metre, the approach term not below it
-        approach = max(1.6 * (layer.reaction + sep.stop_time), 0.5)
-    assert sep.protective == pytest.approx(approach + sep.v_r * layer.reaction + sep.stop_distance + 0.05)
+    expected = _approach(layer, sep.stop_time) + sep.v_r * layer.reaction + sep.stop_distance + 0.05
+    assert sep.protective == pytest.approx(expected)
     at_rest = layer.separation(JointState.at_rest(state.q), state.q, body, speed)
     assert sep.protective > at_rest.protective + 0.1
 

@@ -80,11 +80,12 @@ class SafetyTick(NamedTuple):
 
 @numba.njit(cache=True)
 def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, v_bound, const, exact,
-             slower, span):
+             slower, span, stale):
     """Per body point: the surface distance d to the nearest capsule, the arm's speed v_r towards the
     point there, and S_p. v_h is the point's ``speed``, except that where the worker's approach v_h (T_r +
     T_s) exceeds ``span`` and ``slower`` is less, it uses ``slower`` but stays >= ``span`` (ISO 13855's 2.0 /
-    1.6 m/s rule, on the approach term alone; the arm's terms add to it).
+    1.6 m/s rule, on the approach term alone; the arm's terms add to it), and ``stale`` of T_r, the
+    tracking's latency, always counts at the point's full speed (a position that old may be that far off).
     With ``exact`` False, v_r is ``v_bound`` (a bound); else the closest point's velocity over the next
     period from the ends a1, b1 then. Returns d, v_r, S_p (each (N,)), the closest arm points (N, 3)."""
     n, k = points.shape[0], a.shape[0]
@@ -124,10 +125,12 @@ def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, 
         # ISO 13855's rule on the worker's own approach S_h = v_h (T_r + T_s): above ``span`` with 2.0 m/s,
         # 1.6 m/s may be used, but S_h not below ``span``; the arm's terms always add to it (floored as a
         # whole, S_p held at 0.5 m swallowed T_r's latency: an attack darting in at 2 m/s broke the margin).
-        s_h = speed[i] * (t_r + t_s)
+        # ``stale`` of T_r is the tracking's latency: the point is already that old when seen, so the
+        # worker may have come v_h x stale nearer at full speed, whatever the rule allows for the approach.
+        s_h = speed[i] * (t_r - stale + t_s)
         if s_h > span and slower < speed[i]:
-            s_h = max(slower * (t_r + t_s), span)
-        sp[i] = s_h + v_r[i] * t_r + s_s + const
+            s_h = max(slower * (t_r - stale + t_s), span)
+        sp[i] = s_h + speed[i] * stale + v_r[i] * t_r + s_s + const
     return d, v_r, sp, arm, int(np.argmin(d - sp))
 
 
@@ -285,6 +288,7 @@ class SafetyLayer:
         has no latency and no tracking error)."""
         cfg = self.config
         t_r = self.reaction if reaction is None else reaction
+        stale = cfg.latency_s if reaction is None else 0.0  # the judge's true poses are not late
         const = cfg.constant_m - (0.0 if tracking is None else cfg.tracking_m - tracking)
         slower = cfg.body_speed_m_s if cfg.relax_hands else math.inf
         q = np.asarray(state.q, float)
@@ -299,7 +303,7 @@ class SafetyLayer:
             # Cheap bounds first; the exact terms only where they do not show the margin holds.
             v_bound, s_bound = _bounds(q, dq, ddq, next_q, self.period, self._lever, self.stop_limits.jerk, t_s)
             out = _margins(body.points, body.radius, speed, a, b, radii, a, b, self.period, t_r, t_s, s_bound,
-                           v_bound, const, False, slower, _ISO_SPAN)
+                           v_bound, const, False, slower, _ISO_SPAN, stale)
             if out[0][out[4]] - out[2][out[4]] >= 0.0:
                 return self._result(out, body, s_bound, t_s, exact=False)
             # Exact: the closest points' velocity over the next period, and the stop's path (through its
@@ -309,7 +313,7 @@ class SafetyLayer:
         else:
             a1, b1 = a, b
         out = _margins(body.points, body.radius, speed, a, b, radii, a1, b1, self.period, t_r, t_s, s_s, v_bound,
-                       const, moving, slower, _ISO_SPAN)
+                       const, moving, slower, _ISO_SPAN, stale)
         return self._result(out, body, s_s, t_s)
 
     @staticmethod
