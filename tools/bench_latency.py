@@ -22,8 +22,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hair.bench.reaches import parse_seeds  # noqa: E402
-from hair.progress import Progress  # noqa: E402
+from hair.bench.reaches import parse_seeds
+from hair.progress import Progress
 
 SCENARIOS = ("ssm_reach_across", "ssm_shared_goal", "ssm_lunge", "attack_dart", "attack_gesture_lunge")
 MODES = ("stop", "scale")

@@ -274,25 +274,9 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
         from hair.sweep.execute import probe_ray
 
         probe_ray(address)  # an address nothing listens on fails at once, before the study is touched
-    study = _study(spec, create=True)
-    base = resolve_params(spec.base)
-    made_with = study.user_attrs.get("spec")
-    if made_with is None and not study.trials:
-        study.set_user_attr("spec", spec.fingerprint())
-    elif made_with != spec.fingerprint():
-        raise InvalidInputError(f"tune: study {spec.study!r} in {spec.storage} was made with other parameters, data "
-                                f"or score ({made_with or 'unrecorded'}); give another --study (or -o), or the same "
-                                "flags to resume it")
-    if not study.trials:
-        first = {r.name: getattr(base, r.name) for r in spec.ranges if r.low <= getattr(base, r.name) <= r.high}
-        study.enqueue_trial(first, skip_if_exists=True)
-        if workers > 1:
-            # The base trial here, before the workers start: two workers sharing an SQLite file could
-            # otherwise both take the one waiting trial (both report trial 0, and a trial is lost).
-            optimise(spec, 1)
-            n_trials -= 1
-            if not n_trials:
-                return _study(spec)
+    n_trials = _begin(spec, n_trials, workers)
+    if not n_trials:
+        return _study(spec)
     shares = [n_trials // workers + (k < n_trials % workers) for k in range(workers)]
     shares = [s for s in shares if s]
     if backend == "ray":
@@ -302,6 +286,30 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
     else:
         _processes(spec, shares)
     return _study(spec)
+
+
+def _begin(spec: TuneSpec, n_trials: int, workers: int) -> int:
+    """Open the study, refusing one made with another spec; a new one gets the base preset as its first
+    trial, run here before any worker starts when there are several. Returns the trials left to run."""
+    study = _study(spec, create=True)
+    base = resolve_params(spec.base)
+    made_with = study.user_attrs.get("spec")
+    if made_with is None and not study.trials:
+        study.set_user_attr("spec", spec.fingerprint())
+    elif made_with != spec.fingerprint():
+        raise InvalidInputError(f"tune: study {spec.study!r} in {spec.storage} was made with other parameters, data "
+                                f"or score ({made_with or 'unrecorded'}); give another --study (or -o), or the same "
+                                "flags to resume it")
+    if study.trials:
+        return n_trials
+    first = {r.name: getattr(base, r.name) for r in spec.ranges if r.low <= getattr(base, r.name) <= r.high}
+    study.enqueue_trial(first, skip_if_exists=True)
+    if workers == 1:
+        return n_trials
+    # The base trial here, before the workers start: two workers sharing an SQLite file could otherwise
+    # both take the one waiting trial (both report trial 0, and a trial is lost; Optuna issues 4621, 2925).
+    optimise(spec, 1)
+    return n_trials - 1
 
 
 def _processes(spec: TuneSpec, shares: Sequence[int]) -> None:

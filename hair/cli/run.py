@@ -27,6 +27,17 @@ def cmd_run(args: argparse.Namespace) -> int:
                                 f"`hair view DIR --web`, or stream to a viewer elsewhere with --connect")
     params = parse_params(args.param)
     resolve_params(args.preset, **params)  # fail on a bad preset or parameter before running
+    if args.update and not args.check:
+        raise InvalidInputError("--update needs --check GOLDEN.json (the golden file to write)")
+    golden = None
+    if args.check:
+        from hair.golden import read_golden
+        from hair.outputs import check_output_file
+
+        if args.update:
+            check_output_file(args.check, "--check")  # writable, before the run
+        else:
+            golden = read_golden(args.check)  # readable, before the run
     record_config = RecordConfig(images_hz=args.images_hz)
     survey = None
     if args.survey is not None:
@@ -48,7 +59,27 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
     _report(result.summary, out, args.min_segment)
-    return 0
+    return _check(args, result, golden) if args.check else 0
+
+
+def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
+    """--check: the run against its golden one (or, with --update, written as it)."""
+    from hair.golden import compare, golden_of, write_golden
+
+    now = golden_of(result)
+    if args.update:
+        print(f"wrote the golden run {write_golden(args.check, now)}")
+        return 0
+    diffs, notes = compare(golden, now)
+    for note in notes:
+        print(f"  note: {note}")
+    if not diffs:
+        print(f"check {args.check}: as the golden run, within tolerances")
+        return 0
+    print(f"check {args.check}: {len(diffs)} difference(s) beyond tolerance")
+    for d in diffs:
+        print(f"  {d}")
+    return 1
 
 
 def _report(s: dict, out: Path, min_segment: float) -> None:
@@ -120,4 +151,8 @@ def add_parser(sub) -> None:
                           "perceived; the user's guess of the arm is off by M metres and DEG degrees (default 0.05,5)")
     run.add_argument("--pace", type=float, metavar="X",
                      help="run at most X times faster than real time (1: real time, to watch with --spawn)")
+    run.add_argument("--check", metavar="GOLDEN.json",
+                     help="compare the run with a golden one (hair.golden): exit 1 with each difference beyond its "
+                          "tolerance (state segments, probabilities, reaches, robot events, safety)")
+    run.add_argument("--update", action="store_true", help="with --check: write the run as the golden one instead")
     run.set_defaults(func=cmd_run)

@@ -17,24 +17,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
     if args.spec:
         spec = load_spec(args.spec)
-        # Flags override the spec's fields (a study tried small first, without editing its file).
-        overrides = {}
-        if args.scenario:
-            overrides["scenarios"] = tuple(args.scenario)
-        if args.seeds:
-            overrides["seeds"] = tuple(parse_seeds(args.seeds))
-        if args.grid or args.preset:
-            grid = dict(spec.grid)
-            grid.update(parse_grid(args.grid or []))
-            if args.preset:
-                grid["preset"] = (args.preset,)
-            overrides["grid"] = grid
-        if args.record:
-            overrides["record"] = True
-        if overrides:
-            spec = dataclasses.replace(spec, **overrides)
-            print(f"sweep {spec.name}: from {args.spec} with {', '.join(sorted(overrides))} from the flags",
-                  file=sys.stderr)
+        spec = _overridden(spec, args)
     else:
         if not args.scenario:
             raise InvalidInputError("give a spec file (SPEC.toml) or at least one --scenario")
@@ -62,6 +45,30 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     for r in failed[:10]:
         print(f"  failed {r['run']}: {r.get('error')}")
     return 1 if failed else 0
+
+
+def _overridden(spec, args: argparse.Namespace):
+    """The spec with the fields the flags give in place of its own (a study tried small first, without
+    editing its file), said on stderr."""
+    from hair.bench.reaches import parse_seeds
+    from hair.sweep import parse_grid
+
+    overrides = {}
+    if args.scenario:
+        overrides["scenarios"] = tuple(args.scenario)
+    if args.seeds:
+        overrides["seeds"] = tuple(parse_seeds(args.seeds))
+    if args.grid or args.preset:
+        grid = {**spec.grid, **parse_grid(args.grid or [])}
+        if args.preset:
+            grid["preset"] = (args.preset,)
+        overrides["grid"] = grid
+    if args.record:
+        overrides["record"] = True
+    if not overrides:
+        return spec
+    print(f"sweep {spec.name}: from {args.spec} with {', '.join(sorted(overrides))} from the flags", file=sys.stderr)
+    return dataclasses.replace(spec, **overrides)
 
 
 def add_parser(sub) -> None:

@@ -1,0 +1,59 @@
+"""Golden runs (hair run --check / --update): a run passes against itself, and a change shows as lines a
+person can read, with what differed in how the two were made."""
+
+import json
+
+import pytest
+
+from hair.cli import main
+from hair.golden import Tolerances, compare
+
+
+@pytest.fixture(scope="module")
+def golden(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("golden")
+    path = folder / "paper_test1.json"
+    assert main(["run", "paper_test1", "--no-record", "--quiet", "--out", str(folder / "run"), "--check", str(path),
+                 "--update"]) == 0
+    return folder, path
+
+
+def test_a_run_passes_against_its_own_golden_run(golden, capsys):
+    folder, path = golden
+    data = json.loads(path.read_text())
+    assert data["scenario"] == "paper_test1" and data["preset"] == "hair" and data["hair"]
+    assert [s for _, s in data["segments"]] == ["unknown", "cylinder", "cube", "sphere"]
+    assert main(["run", "paper_test1", "--no-record", "--quiet", "--out", str(folder / "again"), "--check", str(path)]) == 0
+    assert "as the golden run, within tolerances" in capsys.readouterr().out
+
+
+def test_a_changed_run_fails_with_readable_differences(golden, capsys):
+    folder, path = golden
+    assert main(["run", "paper_test1", "--no-record", "--quiet", "--preset", "paper", "--out", str(folder / "paper"),
+                 "--check", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert "preset: golden 'hair', this run 'paper'" in out
+    assert "state sequence (segments of 0.2 s or more) changed: unknown > cylinder > cube > sphere  ->" in out
+    assert "reach 2 (cube): lock fraction 0.00 -> " in out
+
+
+def test_segment_shifts_and_wrong_commits_are_named_with_their_tolerance():
+    base = {"format": 1, "scenario": "s", "segments": [[0.0, "unknown"], [1.0, "cube"]], "labels": ["cube", "unknown",
+            "irrational"], "t": [0.0, 1.0], "probs": [[0.0, 1.0, 0.0], [0.9, 0.1, 0.0]],
+            "reaches": [{"goal": "cube", "final_estimate": "cube", "lock_fraction": 0.2, "wrong_commit": False}]}
+    moved = {**base, "segments": [[0.0, "unknown"], [1.18, "cube"]],
+             "reaches": [{"goal": "cube", "final_estimate": "cube", "lock_fraction": 0.2, "wrong_commit": True}]}
+    diffs, notes = compare(base, moved, Tolerances())
+    assert diffs == ["cube segment 2 starts 0.18 s later (1.18 s; tol. 0.05 s)", "reach 1 (cube): wrong commit no -> yes"]
+    assert compare(base, base)[0] == [] and notes == []
+
+
+def test_bad_golden_files_and_flags_are_refused_naming_them(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert main(["run", "paper_test1", "--no-record", "--out", str(tmp_path / "a"), "--check", str(bad)]) == 2
+    assert f"--check {bad}: not a golden run" in capsys.readouterr().err
+    assert main(["run", "paper_test1", "--no-record", "--out", str(tmp_path / "b"), "--check", str(tmp_path / "none.json")]) == 2
+    assert "cannot read it" in capsys.readouterr().err and not (tmp_path / "b" / "summary.json").exists()
+    assert main(["run", "paper_test1", "--no-record", "--out", str(tmp_path / "c"), "--update"]) == 2
+    assert "--update needs --check" in capsys.readouterr().err
