@@ -63,7 +63,7 @@ def test_gymnasium_accepts_the_adapter():
 
 
 def test_the_auto_policy_is_hair_run_of_the_same_scenario_and_seed(tmp_path):
-    for name, seed in (("yield_random", 1), (SHORT, 0)):
+    for name, seed in (("yield_random", 1), ("ssm_shared_goal", 0)):  # each reaches goals
         env = hair.env.load(name, seed=seed)
         rewards, _obs, summary = _episode(env, make_policy("yield", env))
         run = run_scenario(load_scenario(name), seed=seed, record=False).summary

@@ -1,0 +1,85 @@
+"""``hair live``: a real headset talks to HAIR over WebSocket or Lab Streaming Layer."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hair.cli.common import parse_params
+from hair.errors import InvalidInputError
+
+
+def _calibration(path: str | None) -> np.ndarray | None:
+    if path is None:
+        return None
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise InvalidInputError(f"--calibration {path}: cannot read it ({exc.strerror or exc})") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidInputError(f"--calibration {path}: not JSON ({exc})") from None
+    if isinstance(data, dict) and "T_cell_from_headset" in data:
+        return np.asarray(data["T_cell_from_headset"], dtype=float)
+    if isinstance(data, dict) and "T_cloud_base" in data:
+        # hair reference gives the arm's base in the HMD's cloud; the cell is the base's frame
+        return np.linalg.inv(np.asarray(data["T_cloud_base"], dtype=float))
+    raise InvalidInputError(f"--calibration {path}: needs T_cell_from_headset (a 4x4 list), or hair reference's "
+                            "T_cloud_base")
+
+
+def cmd_live(args: argparse.Namespace) -> int:
+    from hair.estimation import resolve_params
+    from hair.live_server import serve_lsl, serve_websocket
+    from hair.live_session import LiveSession
+    from hair.trace import read_goals
+
+    goals = read_goals(args.goals)
+    params = parse_params(args.param)
+    resolve_params(args.preset, **params)
+    T = _calibration(args.calibration)
+    hands = ("right", "left") if args.hands == "both" else (args.hands,)
+
+    def make() -> LiveSession:
+        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands)
+
+    make()  # every option checked before anything listens
+    if args.lsl:
+        serve_lsl(make, args.lsl)
+        return 0
+    host, _, port = args.websocket.rpartition(":")
+    try:
+        port_n = int(port)
+    except ValueError:
+        raise InvalidInputError(f"--websocket takes HOST:PORT, got {args.websocket!r}") from None
+
+    def ready(bound: int) -> None:
+        print(f"hair live: ws://{host or '127.0.0.1'}:{bound}, frames as hair/schemas/hmd_frame.schema.json "
+              f"({args.frame}, gaze {args.gaze}); Ctrl-C ends", file=sys.stderr, flush=True)
+
+    serve_websocket(make, host or "127.0.0.1", port_n, ready)
+    return 0
+
+
+def add_parser(sub) -> None:
+    """The ``live`` command's flags."""
+    live = sub.add_parser("live", help="serve a real headset: HMD frames in (WebSocket or LSL), the estimate, the "
+                                       "hand actions and the pointed goal out, frame by frame")
+    live.add_argument("--goals", required=True, help="the goals (JSON or TOML), in the cell's frame")
+    way = live.add_mutually_exclusive_group()
+    way.add_argument("--websocket", default="127.0.0.1:8765", metavar="HOST:PORT",
+                     help="listen for WebSocket connections here (default 127.0.0.1:8765; port 0: any free one)")
+    way.add_argument("--lsl", metavar="NAME", help="read the LSL stream NAME (type HAIR-HMD) instead, answer on NAME-estimate")
+    live.add_argument("--frame", choices=("openxr", "unity", "cell"), default="openxr",
+                      help="the headset's convention when a frame does not say (default openxr)")
+    live.add_argument("--calibration", metavar="FILE",
+                      help="JSON with T_cell_from_headset (4x4), or hair reference's result (its T_cloud_base)")
+    live.add_argument("--gaze", choices=("head", "eyes"), default="head",
+                      help="the gaze: the HMD's forward axis (default, as the paper) or the frames' eye-gaze ray")
+    live.add_argument("--hands", choices=("right", "left", "both"), default="both", help="the hands tracked")
+    live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
+    live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
+    live.set_defaults(func=cmd_live)

@@ -1,0 +1,110 @@
+"""Headset conventions, handled once: OpenXR's and Unity's frames and hand joints into the cell's.
+
+HAIR's cell frame is right-handed with z up (the workcell, the traces, the estimator). A headset app
+sends its poses in its engine's frame:
+
+- ``openxr``: right-handed, +y up, -z forward (XR_REFERENCE_SPACE_TYPE_STAGE/LOCAL; a view looks along
+  its -z);
+- ``unity``: left-handed, +y up, +z forward (a camera looks along its +z);
+- ``cell``: already the cell's frame (x forward, y left, z up; the HMD looks along its +x).
+
+Points and rotations are turned into the cell's axes (x forward, y left, z up), then through the
+calibration ``T_cell_from_headset`` (4x4; from referencing the arm in the HMD's cloud, docs/perception.md,
+or one the user measured). Hand joints: OpenXR's XR_EXT_hand_tracking gives 26 per hand (palm, wrist,
+thumb metacarpal to tip, and per finger metacarpal, proximal, intermediate, distal, tip); the action
+classifier reads the 21 of the usual hand-tracking order (hair.sim.hand), mapped in :data:`OPENXR_TO_21`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from hair.errors import InvalidInputError
+
+__all__ = ["FRAMES", "OPENXR_TO_21", "Headset", "forward_axis", "hand_joints"]
+
+FRAMES = ("openxr", "unity", "cell")
+
+_AXES = {
+    # rows: the cell's x (forward), y (left), z (up) in the headset frame's coordinates
+    "openxr": np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),  # a rotation
+    "unity": np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),  # a reflection (handedness)
+    "cell": np.eye(3),
+}
+_FORWARD = {"openxr": np.array([0.0, 0.0, -1.0]), "unity": np.array([0.0, 0.0, 1.0]), "cell": np.array([1.0, 0.0, 0.0])}
+"""The direction a head pose looks along, in its own (local) axes."""
+
+OPENXR_TO_21 = (1, 2, 3, 4, 5, 7, 8, 9, 10, 12, 13, 14, 15, 17, 18, 19, 20, 22, 23, 24, 25)
+"""For each of the 21 keypoints (wrist; thumb CMC, MCP, IP, tip; index MCP, PIP, DIP, tip; middle; ring;
+little), the XR_EXT_hand_tracking joint it is: the wrist (1); the thumb's metacarpal, proximal, distal
+and tip (2-5); of each finger the proximal (its MCP), intermediate (PIP), distal (DIP) and tip joints.
+The palm (0) and the four finger metacarpals (6, 11, 16, 21) have no keypoint of their own."""
+
+
+def forward_axis(frame: str) -> np.ndarray:
+    """The local axis a head pose looks along in ``frame``."""
+    return _FORWARD[_check_frame(frame)].copy()
+
+
+def _check_frame(frame: str) -> str:
+    if frame not in FRAMES:
+        raise InvalidInputError(f"frame must be one of {list(FRAMES)}, got {frame!r}")
+    return frame
+
+
+def hand_joints(joints: Sequence, where: str = "joints") -> np.ndarray:
+    """The 21 keypoints from 26 OpenXR joints (or 21 already in order), shape (21, 3), in the frame given."""
+    arr = np.asarray(joints, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] not in (21, 26):
+        raise InvalidInputError(f"{where} must be 26 OpenXR joints or 21 keypoints of 3 numbers, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{where} must be finite numbers")
+    return arr[list(OPENXR_TO_21)] if arr.shape[0] == 26 else arr
+
+
+class Headset:
+    """Poses of one headset app into the cell: ``frame`` (its engine's convention) and the calibration
+    ``T_cell_from_headset`` (4x4, default identity: the headset's space, turned to z up, is the cell)."""
+
+    def __init__(self, frame: str = "openxr", T_cell_from_headset: np.ndarray | None = None) -> None:
+        self.frame = _check_frame(frame)
+        T = np.eye(4) if T_cell_from_headset is None else np.asarray(T_cell_from_headset, dtype=float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)) or not np.allclose(T[3], [0, 0, 0, 1]):
+            raise InvalidInputError(f"T_cell_from_headset must be a finite 4x4 rigid transform, got {T.tolist()}")
+        if not np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-6) or np.linalg.det(T[:3, :3]) < 0:
+            raise InvalidInputError("T_cell_from_headset: its 3x3 part must be a rotation")
+        self.T = T
+        self._axes = _AXES[self.frame]
+
+    def point(self, p: Sequence[float]) -> np.ndarray:
+        """A position [m] in the headset's frame, in the cell's."""
+        return self.T[:3, :3] @ (self._axes @ np.asarray(p, dtype=float)) + self.T[:3, 3]
+
+    def points(self, p: np.ndarray) -> np.ndarray:
+        """Positions (n, 3) in the headset's frame, in the cell's."""
+        return (np.asarray(p, dtype=float) @ self._axes.T) @ self.T[:3, :3].T + self.T[:3, 3]
+
+    def direction(self, d: Sequence[float]) -> np.ndarray:
+        """A direction in the headset's frame, in the cell's (unit length)."""
+        v = self.T[:3, :3] @ (self._axes @ np.asarray(d, dtype=float))
+        n = float(np.linalg.norm(v))
+        if n < 1e-12:
+            raise InvalidInputError(f"a direction must not be zero, got {list(d)}")
+        return v / n
+
+    def rotation(self, quat_xyzw: Sequence[float]) -> np.ndarray:
+        """A head orientation (quaternion x, y, z, w, in the headset's frame) as the cell's rotation
+        matrix whose columns are the HMD's forward, left and up axes (as the workcell's HMD)."""
+        q = np.asarray(quat_xyzw, dtype=float)
+        if q.shape != (4,) or not np.all(np.isfinite(q)) or np.linalg.norm(q) < 1e-9:
+            raise InvalidInputError(f"orientation must be a quaternion x, y, z, w, got {list(quat_xyzw)}")
+        local = Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()  # its matrix in the headset's own axes
+        # The local axes forward, left, up of the head, in the headset's frame, then in the cell's.
+        up_local = np.array([0.0, 1.0, 0.0]) if self.frame != "cell" else np.array([0.0, 0.0, 1.0])
+        forward = self.direction(local @ _FORWARD[self.frame])
+        up = self.direction(local @ up_local)
+        left = np.cross(up, forward)
+        return np.column_stack([forward, left / np.linalg.norm(left), up])

@@ -1,0 +1,83 @@
+"""``hair live``'s transports: WebSocket (JSON text frames) and Lab Streaming Layer (JSON in a string
+channel), each carrying :class:`hair.live_session.LiveSession` frames both ways.
+
+WebSocket (``websockets``): the easiest thing for a Unity/MRTK/OpenXR app to send. Each connection is a
+session of its own (a fresh estimator); every text frame is answered by one output frame on the same
+connection, at once. Lab Streaming Layer (``pylsl``, the optional ``live`` extra): the way research labs
+stream HMD pose and eye trackers. ``hair live --lsl NAME`` resolves the stream NAME (type
+:data:`LSL_TYPE`, one string channel holding the HMD frame as JSON, time-stamped by LSL's clock, which
+replaces the frame's ``t``) and answers on an outlet NAME-estimate (type :data:`LSL_OUT_TYPE`).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import sys
+from collections.abc import Callable
+
+from hair.errors import InvalidInputError
+from hair.live_session import LiveSession
+
+__all__ = ["LSL_OUT_TYPE", "LSL_TYPE", "serve_lsl", "serve_websocket"]
+
+LSL_TYPE = "HAIR-HMD"
+LSL_OUT_TYPE = "HAIR-estimate"
+
+
+async def _websocket(make: Callable[[], LiveSession], host: str, port: int, ready: Callable[[int], None] | None,
+                     stop: asyncio.Future | None) -> None:
+    from websockets.asyncio.server import serve
+
+    async def handler(connection) -> None:
+        session = make()
+        async for message in connection:
+            await connection.send(json.dumps(session.handle(message)))
+
+    async with serve(handler, host, port) as server:
+        bound = next(iter(server.sockets)).getsockname()[1]
+        if ready is not None:
+            ready(bound)
+        await (stop if stop is not None else asyncio.get_running_loop().create_future())
+
+
+def serve_websocket(make: Callable[[], LiveSession], host: str = "127.0.0.1", port: int = 8765,
+                    ready: Callable[[int], None] | None = None, stop: asyncio.Future | None = None) -> None:
+    """Serve sessions over WebSocket at ``host``:``port`` (0: any free port, given to ``ready``) until
+    ``stop`` is done or Ctrl-C. ``make`` makes each connection's session."""
+    try:
+        asyncio.run(_websocket(make, host, port, ready, stop))
+    except OSError as exc:
+        raise InvalidInputError(f"--websocket {host}:{port}: cannot listen there ({exc.strerror or exc})") from None
+
+
+def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.0, samples: int | None = None) -> int:
+    """Answer the LSL stream ``name`` (type :data:`LSL_TYPE`) on an outlet ``name``-estimate until Ctrl-C
+    (or ``samples`` frames); returns the frames answered."""
+    try:
+        import pylsl
+    except ImportError:
+        raise InvalidInputError("--lsl needs pylsl: pip install -e '.[live]'") from None
+    found = pylsl.resolve_byprop("name", name, timeout=timeout_s)
+    found = [s for s in found if s.type() == LSL_TYPE]
+    if not found:
+        raise InvalidInputError(f"--lsl {name}: no LSL stream of that name and type {LSL_TYPE!r} within {timeout_s:g} s")
+    inlet = pylsl.StreamInlet(found[0])
+    info = pylsl.StreamInfo(f"{name}-estimate", LSL_OUT_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-estimate")
+    outlet = pylsl.StreamOutlet(info)
+    session = make()
+    done = 0
+    while samples is None or done < samples:
+        sample, stamp = inlet.pull_sample(timeout=1.0)
+        if sample is None:
+            continue
+        try:
+            frame = json.loads(sample[0])
+            frame["t"] = stamp  # LSL's clock
+            text = json.dumps(frame)
+        except (json.JSONDecodeError, TypeError):
+            text = sample[0]
+        outlet.push_sample([json.dumps(session.handle(text))], stamp)
+        done += 1
+    print(f"answered {done} LSL frames", file=sys.stderr)
+    return done

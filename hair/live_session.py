@@ -1,0 +1,114 @@
+"""A live headset session: one JSON HMD frame in, one JSON output frame out, whatever carries them.
+
+The frame format is hair/schemas/hmd_frame.schema.json (validated on every frame); poses are turned into
+the cell's frame once (:mod:`hair.headset`); the HMD sample goes through the same estimator and hand
+action classifiers as a recorded trace (:class:`hair.estimation.reader.HmdReader`), and the answer
+(hair/schemas/output_frame.schema.json) carries the estimate, each hand's action with its pointing ray,
+and the goal pointed at. A frame that is not valid gets ``{"error": ...}`` naming the field, and the
+session goes on. ``hair live`` carries it over WebSocket or Lab Streaming Layer (:mod:`hair.live_server`).
+"""
+
+from __future__ import annotations
+
+import json
+from functools import cache
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+from hair.errors import InvalidInputError
+from hair.estimation import GoalEstimator
+from hair.estimation.actions import pointed_goal
+from hair.estimation.reader import HmdReader
+from hair.headset import Headset, hand_joints
+from hair.sim.hand import palm_point  # numpy only: the hand's skeleton, no MuJoCo
+from hair.types import Goal, Observation
+
+__all__ = ["GAZES", "LiveSession", "frame_schema"]
+
+GAZES = ("head", "eyes")
+
+
+@cache
+def frame_schema() -> dict[str, Any]:
+    """The HMD frame's JSON Schema (hair/schemas/hmd_frame.schema.json)."""
+    return json.loads(resources.files("hair").joinpath("schemas/hmd_frame.schema.json").read_text())
+
+
+def _validator():
+    import jsonschema
+
+    return jsonschema.Draft202012Validator(frame_schema())
+
+
+class LiveSession:
+    """The estimator and hand actions of one headset, fed frame by frame.
+
+    Args:
+        goals: The goals, in the cell's frame.
+        preset, params: The estimator's preset and parameters.
+        frame: The headset's convention when a frame does not say (``openxr``, ``unity``, ``cell``).
+        T_cell_from_headset: The calibration (4x4) from the headset's space, turned z up, to the cell.
+        gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the eye-gaze ray where a frame
+            has one, else the head's).
+        hands: The hands tracked (``right``, and ``left`` for both).
+    """
+
+    def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
+                 T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
+                 hands: tuple[str, ...] = ("right",)) -> None:
+        if gaze not in GAZES:
+            raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
+        self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
+        Headset(frame)  # checks the name
+        self.frame, self.gaze, self.hands = frame, gaze, hands
+        self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
+        self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
+        self._validate = _validator()
+        self._last_t: float | None = None
+
+    def handle(self, text: str | bytes) -> dict[str, Any]:
+        """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
+        try:
+            obs, head = self.observation(text)
+        except InvalidInputError as exc:
+            return {"error": str(exc)}
+        reading = self.reader.update(obs, head=head)
+        e = reading.estimate
+        actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
+                   for h, a in reading.actions.items()}
+        pointed = next((pointed_goal(a.ray, self.goal_points) for a in reading.actions.values() if a.ray is not None), None)
+        return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
+                "actions": actions, "pointed": pointed, "robot": None}
+
+    def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray]:
+        """The frame as an Observation in the cell's frame, and the HMD position (for the hand actions)."""
+        try:
+            frame = json.loads(text)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise InvalidInputError(f"not a JSON frame: {exc}") from None
+        error = next(iter(sorted(self._validate.iter_errors(frame), key=lambda e: list(e.absolute_path))), None)
+        if error is not None:
+            where = "/".join(str(p) for p in error.absolute_path) or "frame"
+            raise InvalidInputError(f"{where}: {error.message}")
+        t = float(frame["t"])
+        if not np.isfinite(t) or (self._last_t is not None and t < self._last_t):
+            raise InvalidInputError(f"t: the sample's time must be finite and not go back, got {t} after {self._last_t}")
+        headset = self.headsets[frame.get("frame", self.frame)]
+        head = headset.point(frame["head"]["position"])
+        rot = headset.rotation(frame["head"]["orientation"])
+        origin, gaze = head, rot[:, 0]
+        eyes = frame.get("eye_gaze")
+        if self.gaze == "eyes" and eyes is not None:
+            origin, gaze = headset.point(eyes["origin"]), headset.direction(eyes["direction"])
+        joints = {}
+        for side in ("right", "left"):
+            hand = (frame.get("hands") or {}).get(side)
+            joints[side] = None if hand is None else headset.points(hand_joints(hand["joints"], f"hands/{side}/joints"))
+        self._last_t = t
+        palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
+        obs = Observation(t, palm["right"], origin, gaze, joints["right"], palm["left"] if "left" in self.hands else None,
+                          joints["left"] if "left" in self.hands else None)
+        return obs, head
+

@@ -1,0 +1,158 @@
+"""A real headset talking to HAIR: OpenXR's and Unity's conventions pinned by hand-made poses, OpenXR's
+26 hand joints, and a WebSocket session answering every frame (schema-checked) with the estimate."""
+
+import asyncio
+import json
+import threading
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from hair.errors import InvalidInputError
+from hair.headset import OPENXR_TO_21, Headset, hand_joints
+from hair.live_session import LiveSession
+from hair.types import Goal
+
+
+def _yaw_y(deg: float) -> list[float]:
+    return Rotation.from_euler("y", deg, degrees=True).as_quat().tolist()  # x, y, z, w
+
+
+def test_openxr_and_unity_poses_land_in_the_cells_frame():
+    xr, unity = Headset("openxr"), Headset("unity")
+    np.testing.assert_allclose(xr.point([1.0, 1.6, -2.0]), [2.0, -1.0, 1.6])  # 2 m ahead (-z), 1 m right (+x)
+    np.testing.assert_allclose(unity.point([1.0, 1.6, 2.0]), [2.0, -1.0, 1.6])  # 2 m ahead (+z), 1 m right
+    np.testing.assert_allclose(xr.rotation([0, 0, 0, 1])[:, 0], [1, 0, 0], atol=1e-12)  # looks ahead
+    np.testing.assert_allclose(xr.rotation(_yaw_y(90))[:, 0], [0, 1, 0], atol=1e-12)  # +90 about +y: left
+    np.testing.assert_allclose(unity.rotation(_yaw_y(90))[:, 0], [0, -1, 0], atol=1e-12)  # Unity's +90: right
+    r = xr.rotation(Rotation.from_euler("x", -30, degrees=True).as_quat())  # pitched 30 degrees down
+    np.testing.assert_allclose(r[:, 0], [np.cos(np.radians(30)), 0, -np.sin(np.radians(30))], atol=1e-12)
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(r) == pytest.approx(1.0) and np.linalg.det(unity.rotation(_yaw_y(20))) == pytest.approx(1.0)
+    T = np.eye(4)
+    T[:3, 3] = (0.5, 0.0, -0.1)  # the calibration: the headset's space 0.5 m behind the cell's origin
+    np.testing.assert_allclose(Headset("openxr", T).point([0, 1.6, 0]), [0.5, 0.0, 1.5])
+    with pytest.raises(InvalidInputError, match="frame must be one of"):
+        Headset("steamvr")
+    with pytest.raises(InvalidInputError, match="must be a rotation"):
+        Headset("cell", np.diag([1.0, 1.0, -1.0, 1.0]))
+
+
+def test_openxrs_26_hand_joints_become_the_21_keypoints():
+    joints = np.arange(26 * 3, dtype=float).reshape(26, 3)
+    kp = hand_joints(joints)
+    assert kp.shape == (21, 3)
+    np.testing.assert_array_equal(kp[0], joints[1])  # the wrist (OpenXR's 0 is the palm)
+    np.testing.assert_array_equal(kp[5], joints[7])  # the index MCP is OpenXR's index proximal joint
+    np.testing.assert_array_equal(kp[8], joints[10])  # the index tip
+    np.testing.assert_array_equal(kp[20], joints[25])  # the little fingertip
+    assert 0 not in OPENXR_TO_21 and 6 not in OPENXR_TO_21  # no palm, no metacarpals
+    with pytest.raises(InvalidInputError, match="26 OpenXR joints or 21 keypoints"):
+        hand_joints(np.zeros((25, 3)))
+
+
+GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.25, -0.43, 0.85])]
+
+
+def _frames(goal: np.ndarray) -> list[str]:
+    """An OpenXR app's frames of a reach to ``goal`` (cell frame), looking at it, at 60 Hz."""
+    to_xr = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # the cell's axes into OpenXR's
+    head = np.array([0.0, 0.0, 1.5])
+    d = goal - head
+    yaw, pitch = np.arctan2(d[1], d[0]), np.arctan2(-d[2], np.hypot(d[0], d[1]))
+    quat = Rotation.from_euler("YX", [yaw, -pitch]).as_quat().tolist()  # yaw about +y, then pitch down
+    rest = np.array([0.15, -0.2, 0.95])
+    out = []
+    for k in range(90):
+        s = min(k / 60, 1.0)
+        s = s ** 3 * (10 - 15 * s + 6 * s * s)
+        palm = rest + s * (goal + [0, 0, 0.05] - rest)
+        joints = (to_xr @ (palm + 0.01 * np.random.default_rng(k).normal(size=(21, 3))).T).T
+        out.append(json.dumps({"t": k / 60, "head": {"position": (to_xr @ head).tolist(), "orientation": quat},
+                               "hands": {"right": {"joints": joints.tolist()}, "left": None}}))
+    return out
+
+
+def test_a_session_estimates_an_openxr_reach_and_names_bad_frames():
+    session = LiveSession(GOALS, frame="openxr")
+    answers = [session.handle(f) for f in _frames(np.array(GOALS[1].position))]
+    assert answers[-1]["state"] == "sphere" and set(answers[-1]["probs"]) == {"cube", "sphere", "unknown", "irrational"}
+    assert answers[-1]["actions"]["right"]["label"] in ("open", "pre_grasp", "grasp", "point", "stop", "unknown")
+    bad = session.handle(json.dumps({"t": 2.0, "head": {"position": [0, 1.5], "orientation": [0, 0, 0, 1]}}))
+    assert "head/position" in bad["error"]
+    assert "not a JSON frame" in session.handle("{")["error"]
+    late = session.handle(json.dumps({"t": 0.5, "head": {"position": [0, 1.5, 0], "orientation": [0, 0, 0, 1]}}))
+    assert "must be finite and not go back" in late["error"]
+
+
+def test_a_websocket_connection_is_answered_frame_by_frame():
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    from hair.live_server import _websocket
+
+    port: list[int] = []
+    loop_ready = threading.Event()
+    holder = {}
+
+    def run() -> None:
+        loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(loop)
+        holder["loop"] = loop
+        holder["stop"] = loop.create_future()
+
+        def ready(p: int) -> None:
+            port.append(p)
+            loop_ready.set()
+
+        loop.run_until_complete(_websocket(lambda: LiveSession(GOALS), "127.0.0.1", 0, ready, holder["stop"]))
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    assert loop_ready.wait(10)
+    with connect(f"ws://127.0.0.1:{port[0]}") as ws:
+        answers = []
+        for frame in _frames(np.array(GOALS[0].position)):
+            ws.send(frame)
+            answers.append(json.loads(ws.recv(timeout=5)))
+    assert len(answers) == 90 and answers[-1]["state"] == "cube" and answers[-1]["robot"] is None
+    holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
+    thread.join(5)
+    assert not thread.is_alive()
+
+
+def test_the_live_command_checks_its_options_before_listening(tmp_path, capsys):
+    from hair.cli import main
+
+    goals = tmp_path / "goals.json"
+    goals.write_text(json.dumps({"goals": [{"id": "cube", "position": [0.5, 0.0, 0.85]}]}))
+    assert main(["live", "--goals", str(goals), "--websocket", "localhost:port"]) == 2
+    assert "--websocket takes HOST:PORT" in capsys.readouterr().err
+    assert main(["live", "--goals", str(goals), "--calibration", str(goals)]) == 2
+    assert "needs T_cell_from_headset" in capsys.readouterr().err
+
+
+def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
+    pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
+    from hair.live_server import LSL_TYPE, serve_lsl
+
+    outlet = pylsl.StreamOutlet(pylsl.StreamInfo("hmd-test", LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", "hmd-test-1"))
+    frames = _frames(np.array(GOALS[1].position))
+    done: dict = {}
+    thread = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(lambda: LiveSession(GOALS), "hmd-test",
+                                                                            10.0, samples=len(frames))), daemon=True)
+    thread.start()
+    found = pylsl.resolve_byprop("name", "hmd-test-estimate", timeout=10)
+    assert found, "the estimate outlet did not appear"
+    inlet = pylsl.StreamInlet(found[0])
+    inlet.open_stream(timeout=5)
+    answers = []
+    for frame in frames:
+        outlet.push_sample([frame])
+        sample, _ = inlet.pull_sample(timeout=3.0)
+        if sample:
+            answers.append(json.loads(sample[0]))
+    thread.join(10)
+    assert done.get("n") == len(frames) and len(answers) >= len(frames) - 2  # the first may pass before the inlet
+    assert answers[-1]["state"] == "sphere"
