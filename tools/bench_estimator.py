@@ -110,6 +110,16 @@ def main() -> None:
     t0 = time.perf_counter()
     est.run(obs)
     rows.append(("run() throughput, g=3, preset hair", f"{len(obs) / (time.perf_counter() - t0):,.0f} samples/s"))
+    # Issue 30's target: hair's mean update with three goals, interleaved with paper's, best of three.
+    best = {"paper": [], "hair": []}
+    for _ in range(3):
+        for preset in best:
+            est = GoalEstimator(goals3, preset=preset)
+            times = _update_times(est, obs[:20_000])
+            best[preset].append(float(np.mean(times[2_000:])))
+    rows.append(("update, g=3, mean, interleaved with paper, best of 3: hair (target <= 20 us)",
+                 f"{min(best['hair']) * 1e6:.1f} us"))
+    rows.append(("update, g=3, mean, interleaved with hair, best of 3: paper", f"{min(best['paper']) * 1e6:.1f} us"))
 
     print(f"machine: {platform.processor() or platform.machine()}, Python {platform.python_version()}, numpy {np.__version__}\n")
     print("| measure | value |\n| --- | --- |")
