@@ -39,15 +39,19 @@ class Tolerances:
     min_segment_s: float = 0.2  # shorter segments are blips, absorbed by their predecessor
 
 
-def golden_of(result, tol: Tolerances = Tolerances()) -> dict[str, Any]:
-    """What a run (:class:`hair.runner.RunResult`) did, as a golden record."""
+def golden_of(result, tol: Tolerances = Tolerances(), source: str | None = None,
+              params: dict | None = None) -> dict[str, Any]:
+    """What a run (:class:`hair.runner.RunResult`) did, as a golden record; ``source``: the scenario's
+    name or file as it was run, ``params``: the estimator parameters it was given (``--param``), so that
+    ``pytest --hair`` (:mod:`hair.pytest_plugin`) runs it again the same way."""
     from hair import __version__
 
     s = result.summary
     times = [e.t for e in result.estimates]
     segments = remove_blips(state_segments(times, [e.state for e in result.estimates]), tol.min_segment_s)
     out: dict[str, Any] = {
-        "format": FORMAT, "hair": __version__, "scenario": s["scenario"], "seed": s["seed"], "preset": s["preset"],
+        "format": FORMAT, "hair": __version__, "scenario": s["scenario"], "source": source or s["scenario"],
+        "seed": s["seed"], "preset": s["preset"], "params": dict(params or {}),
         "estimator": s["estimator"], "labels": list(result.estimates[0].goal_ids) + ["unknown", "irrational"]
         if result.estimates else [],
         "segments": [[round(a.t_start, 4), a.state] for a in segments],

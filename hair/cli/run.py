@@ -66,7 +66,7 @@ def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
     """--check: the run against its golden one (or, with --update, written as it)."""
     from hair.golden import compare, golden_of, write_golden
 
-    now = golden_of(result)
+    now = golden_of(result, source=args.scenario, params=parse_params(args.param))
     if args.update:
         print(f"wrote the golden run {write_golden(args.check, now)}")
         return 0

@@ -1,0 +1,72 @@
+"""A pytest plugin (registered through the package's ``pytest11`` entry point): ``pytest --hair DIR``
+collects every golden run (``*.golden.json``, written by ``hair run SCENARIO --check X.golden.json
+--update``) under DIR as a test, runs its scenario headless with the seed and preset it was made with,
+and fails with the differences beyond tolerance, as ``hair run --check`` prints them. A user's own
+scenario files work as well as the bundled ones (the golden run keeps the name or path it was run as).
+``pytest-xdist`` (``-n 2``) spreads them over processes. Without ``--hair`` the plugin collects nothing.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+SUFFIX = ".golden.json"
+
+
+def pytest_addoption(parser) -> None:
+    group = parser.getgroup("hair", "HAIR golden runs")
+    group.addoption("--hair", action="store_true", default=False,
+                    help=f"collect HAIR golden runs (*{SUFFIX}) as tests: each scenario run and checked against it")
+
+
+def pytest_collect_file(file_path: Path, parent):
+    if parent.config.getoption("hair") and file_path.name.endswith(SUFFIX):
+        return GoldenFile.from_parent(parent, path=file_path)
+    return None
+
+
+class GoldenFile(pytest.File):
+    def collect(self):
+        from hair.golden import read_golden
+
+        golden = read_golden(self.path)
+        yield GoldenRun.from_parent(self, name=f"{golden['scenario']}[seed {golden.get('seed', 0)}]", golden=golden)
+
+
+class GoldenRunFailed(Exception):
+    """A run that is not its golden one: the readable differences."""
+
+
+class GoldenRun(pytest.Item):
+    def __init__(self, *, golden: dict, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.golden = golden
+
+    def runtest(self) -> None:
+        from hair.golden import compare, golden_of
+        from hair.runner import run_scenario
+        from hair.scenario import load_scenario
+
+        g = self.golden
+        source = g.get("source", g["scenario"])
+        if not source.endswith(".py") or Path(source).is_absolute():
+            where = source
+        else:  # a scenario file's path as it was run: from the golden file's folder, else as given
+            beside = self.path.parent / source
+            where = str(beside) if beside.exists() else source
+        result = run_scenario(load_scenario(where), seed=g.get("seed", 0), preset=g.get("preset", "hair"),
+                              params=g.get("params") or None, record=False)
+        diffs, notes = compare(g, golden_of(result, source=source))
+        if diffs:
+            raise GoldenRunFailed("\n".join([f"{len(diffs)} difference(s) beyond tolerance:", *diffs,
+                                             *(f"note: {n}" for n in notes)]))
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, GoldenRunFailed):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self):
+        return self.path, None, f"golden run {self.name}"
