@@ -23,11 +23,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tqdm import tqdm
 
 import hair.env
 from hair.bench.reaches import parse_seeds
 from hair.env.policies import POLICIES, make_policy
+from hair.progress import Progress
 from hair.robot.supervisor import BEHAVIOURS
 
 SCENARIOS = ("yield_random", "assist", "ssm_reach_across", "ssm_shared_goal", "ssm_lunge", "two_hands_yield")
@@ -63,7 +63,11 @@ def main() -> None:
     args = parser.parse_args()
     jobs = [(sc, pol, seed) for sc in args.scenarios.split(",") for pol in POLICIES for seed in parse_seeds(args.seeds)]
     with multiprocessing.get_context("fork").Pool(args.jobs) as pool:
-        rows = list(tqdm(pool.imap(episode, jobs), total=len(jobs), unit="episode"))
+        bar = Progress(len(jobs), "episodes", label="bench env")
+        rows = []
+        for row in pool.imap(episode, jobs):
+            rows.append(row)
+            bar.update(len(rows))
     out = Path(args.out)
     with open(out / "env_policies.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
