@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT / "tools"))
 from bench_real import split  # the fixed split by recording
 
 PARAMS = ("kappa", "unknown_margin", "kappa_near", "near_m", "near_ratio", "min_step", "dwell", "commit_no_gaze",
-          "commit", "hand_tau", "alpha", "beta", "unknown_floor")
+          "commit", "hand_tau", "alpha", "beta", "unknown_floor", "kappa_dir", "dir_window", "dir_min_m")
 
 
 def sources(real: Path, n: int) -> dict[str, list]:

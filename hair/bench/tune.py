@@ -36,7 +36,7 @@ __all__ = ["DEFAULT_PARAMS", "Range", "TuneSpec", "default_ranges", "held_out_re
            "parse_ranges", "sources", "storage_path_check", "storage_url", "tune", "write_preset"]
 
 DEFAULT_PARAMS = ("kappa", "unknown_margin", "kappa_near", "near_m", "near_ratio", "min_step", "dwell", "commit",
-                  "commit_no_gaze", "alpha", "beta")
+                  "commit_no_gaze", "alpha", "beta", "kappa_dir", "dir_window")
 """The parameters searched unless told otherwise: the hand path's evidence and commitment (the ones
 docs/real_motion.md tuned by hand)."""
 
