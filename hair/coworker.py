@@ -15,10 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from hair.errors import UnknownNameError
-from hair.estimation.actions import either_hand, pointed_goal
+from hair.estimation.actions import either_hand
 from hair.robot.cue import SoundCue, spatial_cue
-from hair.robot.kinematics import ArmKinematics, downward_rotation
+from hair.robot.gestures import Gestures
+from hair.robot.goals import arm_goals
+from hair.robot.kinematics import ArmKinematics
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
 from hair.robot.schedule import ArmSchedule, Hold
@@ -31,7 +32,6 @@ __all__ = ["PLAN_EVENTS", "Coworker", "CoworkerTick", "RobotTick"]
 
 AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
 AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
-RETREAT_M = 0.20  # height of a retreat pose above a goal's hover pose
 
 
 PLAN_EVENTS = ("chosen", "yielded", "cleared", "held", "stopped")
@@ -79,36 +79,17 @@ class Coworker:
         if self.T_world_base is None:
             self.T_world_base = np.eye(4)
             self.T_world_base[:3, :3], self.T_world_base[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
-        base = self.T_world_base[:3, 3]
         self.kinematics = ArmKinematics(self.T_world_base)
         points = self.goal_points or {o.name: np.array(o.grasp_point) for o in self.cell.layout.objects}
         self._goal_points = {name: np.asarray(p, float) for name, p in points.items()}
-        self.hover = {name: p + [0.0, 0.0, self.config.hover_m] for name, p in self._goal_points.items()}
-        work = self.config.goals
-        if work is not None:
-            unknown = sorted(set(work) - set(self.hover))
-            if unknown:
-                raise UnknownNameError(f"robot goals {unknown} are not in the layout; goals: {sorted(self.hover)}")
-            self.hover = {name: self.hover[name] for name in work}
-        self.goal_q = {
-            name: self.kinematics.ik(p, downward_rotation(p - base), q0=HOME_QPOS).q
-            for name, p in self.hover.items()
-        }
-        # Retreat poses, 20 cm straight above each hover pose: the quickest way out of a goal's zone.
-        self.retreat_q = {
-            name: self.kinematics.ik(p + [0.0, 0.0, RETREAT_M], downward_rotation(p - base),
-                                     q0=self.goal_q[name]).q
-            for name, p in self.hover.items()
-        }
+        self.hover, self.goal_q, self.retreat_q = arm_goals(self.kinematics, self._goal_points, self.config.hover_m,
+                                                            self.config.goals)
         self.schedule = ArmSchedule(JointState.at_rest(HOME_QPOS))
         self.supervisor = Supervisor(self.config, self.goal_q, self.schedule, self.rng, self._in_the_way,
                                      self.retreat_q)
         self._estimates: list[str] = []
-        self._gesture_stop = False  # the arm is stopped by the worker's stop gesture
-        self._release_since: float | None = None
-        self.gesture_stops: list[float] = []  # times the stop gesture stopped the arm
-        self._point_candidate: str | None = None
-        self._point_since = 0.0
+        self.gestures = Gestures(self.supervisor, self.config, {g: p for g, p in self._goal_points.items()
+                                                                 if g in self.goal_q})
         self._conflict_on: dict[str, bool] = {}
         self.conflicts: list[dict[str, Any]] = []
         # The safety layer acts on what the HMD measured, with the base pose the arm plans with; a twin
@@ -149,9 +130,9 @@ class Coworker:
         hands = list((hands or {}).values())
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:
-            self._gesture(t, action)
+            self.gestures.gesture(t, action)
         if command is None:
-            self.supervisor.tick(t, estimate, self._pointing(t, action), self._occupied(hands, estimate))
+            self.supervisor.tick(t, estimate, self.gestures.pointing(t, action), self._occupied(hands, estimate))
         else:
             self.supervisor.command(t, None if command.hold else command.goal, command.velocity, 1.0 / self.rate_hz)
         self._estimates.append(estimate.state)
@@ -188,39 +169,6 @@ class Coworker:
                     if goal not in out and np.linalg.norm(point - (h + u * seg)) < cfg.keep_clear_m:
                         out.append(goal)
         return [goal for goal in out if goal in self.goal_q]  # the supervisor weighs only goals it works at
-
-    def _pointing(self, t: float, action: Action | None) -> str | None:
-        """The goal the worker has pointed at for ``point_hold_s``, or None."""
-        goal = None if action is None else pointed_goal(action.ray, {g: p for g, p in self._goal_points.items()
-                                                                     if g in self.goal_q})
-        if goal != self._point_candidate:
-            self._point_candidate, self._point_since = goal, t
-        if goal is not None and t - self._point_since >= self.config.point_hold_s - 1e-9:
-            return goal
-        return None
-
-    def _gesture(self, t: float, action: Action) -> None:
-        """Stop on the stop gesture; resume once the hand has been seen doing anything else for
-        ``release_s`` (a lost hand keeps the arm stopped). A stop made by someone else (an operator's
-        :meth:`Supervisor.stop`) is never resumed here."""
-        if action.label == "stop":
-            self._release_since = None
-            if not self._gesture_stop and not self.supervisor.stopped:  # an operator's stop stays theirs
-                self._gesture_stop = True
-                self.gesture_stops.append(t)
-                self.supervisor.stop(t, "the worker flinched" if action.flinch else "stop gesture")
-            return
-        if not self._gesture_stop:
-            return
-        if not action.seen:
-            self._release_since = None
-            return
-        if self._release_since is None:
-            self._release_since = t
-        if t - self._release_since >= self.config.release_s - 1e-9:
-            self._gesture_stop = False
-            self._release_since = None
-            self.supervisor.resume(t)
 
     def guard(self, t: float, head: np.ndarray, forward: np.ndarray,
               keypoints: dict[str, np.ndarray | None], next_t: float | None = None) -> SafetyTick:
@@ -341,7 +289,7 @@ class Coworker:
         stop_latency = [self._first_after(e.t, lambda tk: at_rest[tk.t]) for e in events
                         if e.kind == "yielded" and e.detail.startswith("stopping")
                         and moving_at.get(self._tick_time(e.t), False)]
-        gesture_latency = [self._first_after(t, lambda tk: at_rest[tk.t]) for t in self.gesture_stops]
+        gesture_latency = [self._first_after(t, lambda tk: at_rest[tk.t]) for t in self.gestures.stops]
         assist_latency = []
         if self.config.behaviour == "assist":
             for e in events:
@@ -365,7 +313,7 @@ class Coworker:
             "min_hand_robot_distance_m": round(min(tk.hand_distance for tk in ticks), 4) if ticks else None,
             "stop_latency_s": [None if x is None else round(x, 4) for x in stop_latency],
             "stop_latency_median_s": round(statistics.median(done), 4) if done else None,
-            "gesture_stops": [round(t, 6) for t in self.gesture_stops],
+            "gesture_stops": [round(t, 6) for t in self.gestures.stops],
             "gesture_stop_latency_s": [None if x is None else round(x, 4) for x in gesture_latency],
             "assist_latency_s": [None if x is None else round(x, 4) for x in assist_latency],
             "assist_latency_median_s": round(statistics.median(reached), 4) if reached else None,

@@ -190,11 +190,11 @@ def test_a_gesture_never_resumes_a_stop_it_did_not_make():
     cw.supervisor.stop(0.0, "operator")
     for k in range(60):
         cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 20 else "open")})
-    assert cw.supervisor.stopped and cw.gesture_stops == []
+    assert cw.supervisor.stopped and cw.gestures.stops == []
     cw.supervisor.resume(1.0)
     for k in range(60, 120):
         cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 80 else "open")})
-    assert cw.gesture_stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
+    assert cw.gestures.stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
 
 
 def test_a_flinch_towards_the_worker_reads_as_stop_at_once_and_only_then(poses):
@@ -409,7 +409,7 @@ def test_either_hands_stop_gesture_stops_the_arm_and_a_hand_out_of_view_keeps_it
         t = k / 60
         cw.decide(t, idle._replace(t=t), {"right": act(t, "open"),
                                           "left": act(t, "stop") if k < 20 else act(t, "unknown", seen=False)})
-    assert cw.gesture_stops == [0.0] and cw.supervisor.stopped
+    assert cw.gestures.stops == [0.0] and cw.supervisor.stopped
     for k in range(60, 90):  # back in view, lowered: released after release_s
         t = k / 60
         cw.decide(t, idle._replace(t=t), {"right": act(t, "open"), "left": act(t, "open")})
