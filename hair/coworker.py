@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from hair.estimation.actions import either_hand
+from hair.estimation.actions import one_action
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
@@ -123,10 +123,7 @@ class Coworker:
         the estimated goal (a hand resting on a part while the gaze or the other hand moves on).
         ``command`` (a :class:`hair.loop.Command`): a policy chooses instead of the behaviour; the stop
         gesture still stops the arm."""
-        actions = actions or {}
-        action, left = actions.get("right"), actions.get("left")
-        if action is not None and left is not None:
-            action = either_hand(action, left)
+        action = one_action(actions or {})
         hands = list((hands or {}).values())
         before = len(self.supervisor.events)
         if action is not None and self.config.stop_gesture:

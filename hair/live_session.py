@@ -53,11 +53,13 @@ class LiveSession:
         gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the eye-gaze ray where a frame
             has one, else the head's).
         hands: The hands tracked (``right``, and ``left`` for both).
+        robot: The live cell's arm (:class:`hair.live_intent.RobotIntent`) whose intent each answer carries
+            (None: ``robot`` is null).
     """
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
-                 hands: tuple[str, ...] = ("right",)) -> None:
+                 hands: tuple[str, ...] = ("right",), robot=None) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
@@ -67,6 +69,7 @@ class LiveSession:
         self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
         self._validate = _validator()
         self._last_t: float | None = None
+        self.robot = robot
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
@@ -79,8 +82,9 @@ class LiveSession:
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
         pointed = next((pointed_goal(a.ray, self.goal_points) for a in reading.actions.values() if a.ray is not None), None)
+        robot = None if self.robot is None else self.robot.tick(e, reading.actions)
         return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
-                "actions": actions, "pointed": pointed, "robot": None}
+                "actions": actions, "pointed": pointed, "robot": robot}
 
     def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray]:
         """The frame as an Observation in the cell's frame, and the HMD position (for the hand actions)."""

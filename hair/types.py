@@ -6,6 +6,7 @@ can be shared between the estimator, the robot and the recorder without defensiv
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -162,6 +163,14 @@ class Observation:
     def joints(self, side: str) -> np.ndarray | None:
         """The 21 joints of the hand ``side`` (``right``: ``keypoints``, ``left``: ``left_keypoints``)."""
         return self.keypoints if side == "right" else self.left_keypoints if side == "left" else _no_hand(side)
+
+    def without_gaze(self) -> Observation:
+        """This sample read as one without head and gaze (a copy; the fields are valid already, so it
+        skips the validation ``dataclasses.replace`` repeats, a few microseconds of every sample)."""
+        out = copy.copy(self)
+        object.__setattr__(out, "head", None)
+        object.__setattr__(out, "gaze", None)
+        return out
 
 
 def _no_hand(side: object) -> None:

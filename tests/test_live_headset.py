@@ -156,3 +156,24 @@ def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
     thread.join(10)
     assert done.get("n") == len(frames) and len(answers) >= len(frames) - 2  # the first may pass before the inlet
     assert answers[-1]["state"] == "sphere"
+
+
+def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghost():
+    """The live cell's arm plans on the estimate (yield): it works at a goal the worker is not heading
+    for, and the answer says which, where its hologram hovers, and the ghost's trajectory ahead."""
+    from hair.live_intent import RobotIntent
+    from hair.robot.supervisor import RobotConfig
+
+    goals = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85]), Goal("cylinder", [0.35, 0.35, 0.85])]
+    T = np.eye(4)
+    T[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
+    session = LiveSession(goals, frame="openxr", robot=RobotIntent(goals, RobotConfig(behaviour="yield"), T))
+    answers = [session.handle(f) for f in _frames(np.array(goals[1].position))]
+    intent = answers[-1]["robot"]
+    assert answers[-1]["state"] == "sphere"
+    assert intent["goal"] in ("cube", "cylinder") and intent["mode"] in ("moving", "dwelling")
+    np.testing.assert_allclose(intent["hologram"], np.array(goals[[g.id for g in goals].index(intent["goal"])].position)
+                               + [0, 0, 0.1], atol=1e-4)
+    ghost = intent["ghost"]
+    assert len(ghost["t"]) == len(ghost["q"]) == len(ghost["tool"]) == 6 and len(ghost["q"][0]) == 6
+    assert any(a["robot"]["goal"] is not None for a in answers[:30])  # it set off early

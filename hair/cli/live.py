@@ -13,15 +13,21 @@ from hair.cli.common import parse_params
 from hair.errors import InvalidInputError
 
 
-def _calibration(path: str | None) -> np.ndarray | None:
+def _calibration(path: str | None, flag: str = "--calibration") -> np.ndarray | None:
+    """A 4x4 transform from a JSON file: T_cell_from_headset, or hair reference's T_cloud_base (inverted:
+    the cell is the arm base's frame); for --robot-base, T_cell_base."""
     if path is None:
         return None
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
-        raise InvalidInputError(f"--calibration {path}: cannot read it ({exc.strerror or exc})") from None
+        raise InvalidInputError(f"{flag} {path}: cannot read it ({exc.strerror or exc})") from None
     except json.JSONDecodeError as exc:
-        raise InvalidInputError(f"--calibration {path}: not JSON ({exc})") from None
+        raise InvalidInputError(f"{flag} {path}: not JSON ({exc})") from None
+    if flag == "--robot-base":
+        if not isinstance(data, dict) or "T_cell_base" not in data:
+            raise InvalidInputError(f"{flag} {path}: needs T_cell_base (a 4x4 list)")
+        return np.asarray(data["T_cell_base"], dtype=float)
     if isinstance(data, dict) and "T_cell_from_headset" in data:
         return np.asarray(data["T_cell_from_headset"], dtype=float)
     if isinstance(data, dict) and "T_cloud_base" in data:
@@ -43,8 +49,16 @@ def cmd_live(args: argparse.Namespace) -> int:
     T = _calibration(args.calibration)
     hands = ("right", "left") if args.hands == "both" else (args.hands,)
 
+    base = _calibration(args.robot_base, "--robot-base") if args.robot_base else None
+
     def make() -> LiveSession:
-        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands)
+        robot = None
+        if args.robot:
+            from hair.live_intent import RobotIntent
+            from hair.robot.supervisor import RobotConfig
+
+            robot = RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot)
 
     make()  # every option checked before anything listens
     if args.lsl:
@@ -80,6 +94,11 @@ def add_parser(sub) -> None:
     live.add_argument("--gaze", choices=("head", "eyes"), default="head",
                       help="the gaze: the HMD's forward axis (default, as the paper) or the frames' eye-gaze ray")
     live.add_argument("--hands", choices=("right", "left", "both"), default="both", help="the hands tracked")
+    live.add_argument("--robot", choices=("yield", "assist", "ignore"),
+                      help="plan the cell's arm with this behaviour and send its intent (goal, hologram, ghost "
+                           "trajectory) in every answer")
+    live.add_argument("--robot-base", metavar="FILE", help="with --robot: JSON with T_cell_base, the arm base's pose "
+                                                          "in the cell (default: the cell is the base's frame)")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live)

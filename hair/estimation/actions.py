@@ -40,8 +40,18 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
-__all__ = ["POINT_GATE_DEG", "POINT_SIGMA_DEG", "SHAPES", "ActionClassifier", "curls", "either_hand", "orientation",
-           "pointed_goal", "pointing_ray"]
+__all__ = [
+    "POINT_GATE_DEG",
+    "POINT_SIGMA_DEG",
+    "SHAPES",
+    "ActionClassifier",
+    "curls",
+    "either_hand",
+    "one_action",
+    "orientation",
+    "pointed_goal",
+    "pointing_ray",
+]
 
 _CHORDS = ((1, 2, 4),) + tuple((0, 5 + 4 * f, 8 + 4 * f) for f in range(4))
 """Per finger (thumb, index, middle, ring, little): the keypoints (a, b, tip) whose angle between a->b
@@ -364,3 +374,12 @@ def either_hand(right: Action, left: Action) -> Action:
     else:
         action = right if right.seen or not left.seen else left
     return action._replace(seen=right.seen and left.seen)
+
+
+def one_action(actions: dict[str, Action]) -> Action | None:
+    """The action a supervisor takes from the hands' actions by hand (right, left): :func:`either_hand`
+    of both where both are read, else the one there is (None for none)."""
+    right, left = actions.get("right"), actions.get("left")
+    if right is not None and left is not None:
+        return either_hand(right, left)
+    return right if right is not None else left

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 import math
 from collections import deque
 from collections.abc import Iterable, Sequence
@@ -38,15 +37,6 @@ _MAX_DWELL_DT = 0.1
 after a tracking loss does not bring the whole gap's evidence at once)."""
 _SPEED_BASELINE_S = 0.1
 """The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
-
-
-def _without_gaze(obs: Observation) -> Observation:
-    """``obs`` read as a sample without head and gaze (a copy: the caller's stays as it was); the fields are
-    valid already, so this skips the validation ``dataclasses.replace`` would repeat on every sample."""
-    out = copy.copy(obs)
-    object.__setattr__(out, "head", None)
-    object.__setattr__(out, "gaze", None)
-    return out
 
 
 class GoalEstimator(WholeTrace):
@@ -257,7 +247,7 @@ class GoalEstimator(WholeTrace):
             raise InvalidInputError(f"update expects an Observation, got {obs!r}")
         p = self.params
         if p.gaze_off_goals > 0 and obs.gaze is not None and self._points and self._off_goals(obs):
-            obs = _without_gaze(obs)
+            obs = obs.without_gaze()
         kappa_gaze, gaze = self._gaze_input(obs)
         if self._gaze_motion is not None:
             self._follow_gaze(obs, gaze)
