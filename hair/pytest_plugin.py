@@ -1,5 +1,6 @@
 """A pytest plugin (registered through the package's ``pytest11`` entry point): ``pytest --hair DIR``
-collects every golden run (``*.golden.json``, written by ``hair run SCENARIO --check X.golden.json
+collects every scenario file's expectations (``Scenario.expect``, :mod:`hair.expect`; the files of a
+folder named ``scenarios``), one test per seed and preset, and every golden run (``*.golden.json``, written by ``hair run SCENARIO --check X.golden.json
 --update``) under DIR as a test, runs its scenario headless with the seed and preset it was made with,
 and fails with the differences beyond tolerance, as ``hair run --check`` prints them. A user's own
 scenario files work as well as the bundled ones (the golden run keeps the name or path it was run as).
@@ -22,9 +23,51 @@ def pytest_addoption(parser) -> None:
 
 
 def pytest_collect_file(file_path: Path, parent):
-    if parent.config.getoption("hair") and file_path.name.endswith(SUFFIX):
+    if not parent.config.getoption("hair"):
+        return None
+    if file_path.name.endswith(SUFFIX):
         return GoldenFile.from_parent(parent, path=file_path)
+    if file_path.suffix == ".py" and file_path.parent.name == "scenarios" and not file_path.name.startswith("_"):
+        return ScenarioFile.from_parent(parent, path=file_path)
     return None
+
+
+class ScenarioFile(pytest.File):
+    """A scenario file: its expectations (``Scenario.expect``), one test per seed and preset."""
+
+    def collect(self):
+        from hair.scenario import load_scenario
+
+        scenario = load_scenario(str(self.path))
+        if scenario.expect is None:
+            return
+        for preset in scenario.expect.presets:
+            for seed in scenario.expect.seeds:
+                yield ExpectedRun.from_parent(self, name=f"{scenario.name}[{preset}, seed {seed}]", scenario=scenario,
+                                              preset=preset, seed=seed)
+
+
+class ExpectedRun(pytest.Item):
+    def __init__(self, *, scenario, preset: str, seed: int, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.scenario, self.preset, self.seed = scenario, preset, seed
+
+    def runtest(self) -> None:
+        from hair.expect import check_expectations
+        from hair.runner import run_scenario
+
+        summary = run_scenario(self.scenario, seed=self.seed, preset=self.preset, record=False).summary
+        failed = check_expectations(self.scenario.expect, summary)
+        if failed:
+            raise GoldenRunFailed("\n".join([f"{len(failed)} expectation(s) not met:", *failed]))
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, GoldenRunFailed):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self):
+        return self.path, None, f"expectations of {self.name}"
 
 
 class GoldenFile(pytest.File):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from hair.errors import HairError, InvalidInputError, UnknownNameError
+from hair.expect import Expect
 from hair.human_model import HumanModel
 from hair.paths import data_dir
 from hair.robot.supervisor import RobotConfig
@@ -41,6 +42,7 @@ class Scenario:
         robot: The arm's behaviour; None: the arm holds its home pose.
         survey: Survey the cell first and run on what the HMD perceived (:mod:`hair.survey`); None:
             the estimator and the arm use the true goal and base poses.
+        expect: What a run must do (:class:`hair.expect.Expect`; ``hair run --expect``, ``pytest --hair``).
         human: How the worker moves (:mod:`hair.human_model`): ``ideal`` (the scripted paths exactly,
             as the paper's tests), or ``measured`` (as real people do; ``hair run --human``).
     """
@@ -55,6 +57,7 @@ class Scenario:
     robot: RobotConfig | None = None
     survey: SurveyConfig | None = None
     human: str = "ideal"
+    expect: Expect | None = None
 
     @property
     def summary_line(self) -> str:

@@ -4,6 +4,7 @@ The worker indicates cylinder, sphere, cube, cylinder, sphere in turn (reaching 
 there), and the arm follows; it holds where it is while the estimate is unknown or irrational.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -16,4 +17,5 @@ def script(s):
 
 
 SCENARIO = Scenario("assist", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="assist", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="assist", safety=AS_THE_PAPER),
+                    expect=Expect(reaches_end_right=True, events=(("reached", "cylinder"), ("reached", "sphere"))))

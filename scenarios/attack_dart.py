@@ -6,6 +6,7 @@ hand darts from the rest to within reach of the arm's feeder and back, at a 2 m/
 0.4-0.9 s apart; the arm ignores the estimate and works on.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -30,4 +31,5 @@ def script(s):
 SCENARIO = Scenario("attack_dart", __doc__, layout="shared_bench", script=script,
                     sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="ignore", goals=ARM_GOALS, keep_clear_m=0.6,
-                                      safety=SafetyConfig(mode="scale")))
+                                      safety=SafetyConfig(mode="scale")),
+                    expect=Expect(max_violations=0, max_contacts=0, seeds=(0, 1)))

@@ -6,6 +6,7 @@ stop gesture in front of the shoulder for 0.35 s, holds 0.15-0.35 s, then reache
 area at a 2 m/s peak and back; the arm ignores the estimate (``ignore``) and works on.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -29,4 +30,5 @@ def script(s):
 SCENARIO = Scenario("attack_gesture_lunge", __doc__, layout="shared_bench", script=script,
                     sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="ignore", goals=ARM_GOALS, keep_clear_m=0.6,
-                                      safety=SafetyConfig(mode="scale")))
+                                      safety=SafetyConfig(mode="scale")),
+                    expect=Expect(max_violations=0, max_contacts=0, seeds=(0, 1)))

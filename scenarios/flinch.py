@@ -8,6 +8,7 @@ to the chest in a quarter of a second (about 3 m/s towards the head, three times
 holds it there, and lowers it again.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -24,4 +25,6 @@ def script(s):
 
 
 SCENARIO = Scenario("flinch", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER),
+                    expect=Expect(min_gesture_stops=1, max_gesture_stop_latency_s=1.0, events=(("stopped", None),
+                      ("resumed", None))))

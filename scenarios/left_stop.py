@@ -6,6 +6,7 @@ gesture stops the arm (``either_hand``); the summary's ``robot.gesture_stops`` a
 ``left_action_latency_s`` measure it.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -22,4 +23,6 @@ def script(s):
 
 
 SCENARIO = Scenario("left_stop", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER),
+                    expect=Expect(min_gesture_stops=1, max_gesture_stop_latency_s=1.0, events=(("stopped", None),
+                      ("resumed", None))))

@@ -4,6 +4,7 @@ The worker lifts the hand off each object before heading for the next, as a hand
 does; the hand tracker reports a resting hand as still (no jitter), as the paper's HMD did.
 """
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -13,4 +14,6 @@ def script(s):
     s.visit(("cylinder", "cube", "sphere"))
 
 
-SCENARIO = Scenario("paper_test1", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))
+SCENARIO = Scenario("paper_test1", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
+                    expect=Expect(goals_named=("cylinder", "cube", "sphere"), reaches_end_right=True,
+                      max_wrong_commits=0.0, presets=("hair", "paper")))

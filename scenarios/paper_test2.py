@@ -3,6 +3,7 @@
 Lifts between objects and a still-reporting hand tracker as in paper_test1.
 """
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -12,4 +13,7 @@ def script(s):
     s.visit(("cube", "cylinder", "cube", "sphere"))
 
 
-SCENARIO = Scenario("paper_test2", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))
+SCENARIO = Scenario("paper_test2", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
+                    expect=Expect(goals_named=("cube", "cylinder", "cube", "sphere"), reaches_end_right=True,
+                      max_wrong_commits=0.0,
+                       presets=("hair", "paper")))

@@ -6,6 +6,7 @@ with the body during the turn.
 
 import math
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -19,4 +20,6 @@ def script(s):
     s.reach("sphere", duration=1.2).hold(0.8)
 
 
-SCENARIO = Scenario("paper_test3", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))
+SCENARIO = Scenario("paper_test3", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
+                    expect=Expect(includes=("irrational",), final_state="sphere", reaches_end_right=True,
+                      presets=("hair", "paper")))

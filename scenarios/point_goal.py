@@ -6,6 +6,7 @@ looks and points at the cylinder. A goal pointed at for 0.3 s takes precedence o
 assist mode, so the arm moves to hover above it; the robot's events time it.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -22,4 +23,5 @@ def script(s):
 
 
 SCENARIO = Scenario("point_goal", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="assist", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="assist", safety=AS_THE_PAPER),
+                    expect=Expect(events=(("reached", "sphere"), ("reached", "cylinder"))))

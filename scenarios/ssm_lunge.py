@@ -4,6 +4,7 @@ On the shared bench the worker rests, then lunges for the right feeder, the arm'
 speed ISO 13855 assumes for a hand (2 m/s at its peak): the safety layer has to stop the arm in time.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -26,4 +27,5 @@ def script(s):
 SCENARIO = Scenario("ssm_lunge", __doc__, layout="shared_bench", script=script,
                     sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="yield", goals=ARM_GOALS, keep_clear_m=0.6,
-                                      safety=SafetyConfig(mode="scale")))
+                                      safety=SafetyConfig(mode="scale")),
+                    expect=Expect(max_violations=0, max_contacts=0, seeds=(0, 1)))

@@ -6,6 +6,7 @@ it. The safety layer slows the arm as the hand comes near and stops it if it com
 gives the tray the worker heads for, and the work near the path there, to the worker.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -27,4 +28,5 @@ def script(s):
 SCENARIO = Scenario("ssm_reach_across", __doc__, layout="shared_bench", script=script,
                     sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="yield", goals=ARM_GOALS, keep_clear_m=0.6,
-                                      safety=SafetyConfig(mode="scale")))
+                                      safety=SafetyConfig(mode="scale")),
+                    expect=Expect(reaches_end_right=True, max_violations=0, max_contacts=0, seeds=(0, 1)))

@@ -4,6 +4,7 @@ On the shared bench the arm works between its feeders and the two trays; the wor
 on the trays in turn, so again and again its hand heads for the tray the arm is at or about to go to.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -24,4 +25,6 @@ def script(s):
 SCENARIO = Scenario("ssm_shared_goal", __doc__, layout="shared_bench", script=script,
                     sensors=SensorConfig(hand_noise_m=0.002, hand_latency_s=0.045),
                     robot=RobotConfig(behaviour="yield", goals=ARM_GOALS, keep_clear_m=0.6,
-                                      safety=SafetyConfig(mode="scale")))
+                                      safety=SafetyConfig(mode="scale")),
+                    expect=Expect(reaches_end_right=True, events=(("yielded", None),), max_violations=0,
+                      max_contacts=0, seeds=(0, 1)))

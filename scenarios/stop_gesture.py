@@ -9,6 +9,7 @@ the arm is under way and once while it dwells, and reaches the cube in between. 
 ``action_latency_s`` (gesture shown -> classified) measure it.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -28,4 +29,6 @@ def script(s):
 
 
 SCENARIO = Scenario("stop_gesture", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.003), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER),
+                    expect=Expect(min_gesture_stops=2, max_gesture_stop_latency_s=1.0,
+                       events=(("stopped", None), ("resumed", None), ("stopped", None), ("resumed", None))))

@@ -4,6 +4,7 @@ The cell is surveyed first, then the arm follows the worker's estimated goal as 
 and the arm plans with the referenced base and the detected goals, so perception errors reach the arm.
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -18,4 +19,5 @@ def script(s):
 
 SCENARIO = Scenario("survey_assist", __doc__, layout="paper_arc", script=script,
                     sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="assist", safety=AS_THE_PAPER),
-                    survey=SurveyConfig(guess_m=0.10, guess_deg=10.0))
+                    survey=SurveyConfig(guess_m=0.10, guess_deg=10.0),
+                    expect=Expect(reaches_end_right=True, events=(("reached", None),)))

@@ -3,6 +3,7 @@
 Goals 25 cm apart in two rows; with the paper's parameters the estimator needs gaze to tell them apart.
 """
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -12,4 +13,6 @@ def script(s):
     s.visit(("cube_centre", "capsule_far_left", "sphere_right", "box_far_right"), duration=1.3)
 
 
-SCENARIO = Scenario("table_six", __doc__, layout="table_six", script=script, sensors=SensorConfig(hand_noise_m=0.0))
+SCENARIO = Scenario("table_six", __doc__, layout="table_six", script=script, sensors=SensorConfig(hand_noise_m=0.0),
+                    expect=Expect(goals_named=("cube_centre", "capsule_far_left", "sphere_right",
+                      "box_far_right"), reaches_end_right=True))

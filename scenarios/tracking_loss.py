@@ -3,6 +3,7 @@
 The estimate must stand while the hand is unseen (no update without a hand) and resume afterwards.
 """
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -15,4 +16,5 @@ def script(s):
     s.reach("cube", duration=1.6).hold(0.8)
 
 
-SCENARIO = Scenario("tracking_loss", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0))
+SCENARIO = Scenario("tracking_loss", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
+                    expect=Expect(goals_named=("cube",), reaches_end_right=True))

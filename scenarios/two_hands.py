@@ -6,6 +6,7 @@ that moves (``TwoHandEstimator``; the estimate table's ``hand`` column, ``estima
 recording), so the resting hand does not mask the other's reach.
 """
 
+from hair.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 
@@ -20,4 +21,5 @@ def script(s):
     s.retract(0.8, hand="left").hold(0.3)
 
 
-SCENARIO = Scenario("two_hands", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.002))
+SCENARIO = Scenario("two_hands", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.002),
+                    expect=Expect(goals_named=("sphere", "cylinder", "cube"), reaches_end_right=True))

@@ -7,6 +7,7 @@ conflicts with either hand (``robot.conflicts``), where an arm blind to the hand
 (``python tools/bench_robot.py``).
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -24,4 +25,5 @@ def script(s):
 
 
 SCENARIO = Scenario("two_hands_yield", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.002), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.002), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER),
+                    expect=Expect(reaches_end_right=True, events=(("cleared", None),), max_contacts=0))

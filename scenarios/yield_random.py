@@ -5,6 +5,7 @@ worker heads for the arm's goal, the arm stops and picks another. Compare ignore
 same seed, an arm blind to the estimate).
 """
 
+from hair.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
@@ -18,4 +19,5 @@ def script(s):
 
 
 SCENARIO = Scenario("yield_random", __doc__, layout="paper_arc", script=script,
-                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER))
+                    sensors=SensorConfig(hand_noise_m=0.0), robot=RobotConfig(behaviour="yield", safety=AS_THE_PAPER),
+                    expect=Expect(reaches_end_right=True, events=(("yielded", None),)))

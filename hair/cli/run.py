@@ -59,7 +59,26 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
     _report(result.summary, out, args.min_segment)
-    return _check(args, result, golden) if args.check else 0
+    status = _check(args, result, golden) if args.check else 0
+    if args.expect:
+        status = max(status, _expectations(scenario, result.summary))
+    return status
+
+
+def _expectations(scenario, summary: dict) -> int:
+    """--expect: the scenario's expectations against the run."""
+    from hair.expect import check_expectations
+
+    if scenario.expect is None:
+        raise InvalidInputError(f"scenario {scenario.name} declares no expectations (Scenario(..., expect=Expect(...)))")
+    failed = check_expectations(scenario.expect, summary)
+    if not failed:
+        print(f"expectations of {scenario.name}: all met")
+        return 0
+    print(f"expectations of {scenario.name}: {len(failed)} not met")
+    for line in failed:
+        print(f"  {line}")
+    return 1
 
 
 def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
@@ -155,4 +174,6 @@ def add_parser(sub) -> None:
                      help="compare the run with a golden one (hair.golden): exit 1 with each difference beyond its "
                           "tolerance (state segments, probabilities, reaches, robot events, safety)")
     run.add_argument("--update", action="store_true", help="with --check: write the run as the golden one instead")
+    run.add_argument("--expect", action="store_true",
+                     help="check the scenario's own expectations (Scenario.expect): exit 1 with each one not met")
     run.set_defaults(func=cmd_run)
