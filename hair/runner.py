@@ -84,13 +84,15 @@ def run_scenario(
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
     options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)  # bad options: nothing written
-    loop = _build(scenario, options, out)
     rrd = None
     if record is not False and record is not None:
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
-    recording = _Recording(rrd, spawn, connect, record_config)
     status, error = "ok", None
-    try:  # from here on, an interruption or failure still writes the summary and closes the recording
+    loop = recording = None
+    try:  # from the loop's first line on, an interruption or failure still writes the summary (a signal can
+        # land between any two statements: none may fall outside this)
+        loop = _build(scenario, options, out)
+        recording = _Recording(rrd, spawn, connect, record_config)
         recording.open(loop)
         _drive(loop, recording, pace, progress)
     except KeyboardInterrupt:
@@ -100,14 +102,16 @@ def run_scenario(
         status, error = "failed", f"{type(exc).__name__}: {exc}"
         raise
     finally:
-        recording.close(loop, status, error)
-        summary = loop.finish(status, error)
-        if rrd is not None:
-            summary["recording"] = str(rrd)
-        result = RunResult(loop.estimates, loop.observations, loop.truth, summary, loop.coworker,
-                           loop.actions, loop.estimator.goals)
-        if out is not None:
-            write_run(result, out)
+        if loop is not None:  # else _build wrote what failed
+            if recording is not None:
+                recording.close(loop, status, error)
+            summary = loop.finish(status, error)
+            if rrd is not None:
+                summary["recording"] = str(rrd)
+            result = RunResult(loop.estimates, loop.observations, loop.truth, summary, loop.coworker,
+                               loop.actions, loop.estimator.goals)
+            if out is not None:
+                write_run(result, out)
     return result
 
 
