@@ -73,4 +73,4 @@ def test_the_docs_hold_python_blocks():
 @pytest.mark.parametrize("page, k, block", BLOCKS, ids=[f"{p}-{k}" for p, k, _ in BLOCKS])
 def test_a_documented_python_block_runs(page, k, block, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    exec(compile(block, f"{page} (Python block {k + 1})", "exec"), _namespace(tmp_path))
+    exec(compile(block, f"{page} (Python block {k + 1})", "exec"), _namespace(tmp_path))  # noqa: S102 - the docs own code
