@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -89,6 +90,8 @@ def run_scenario(
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
     status, error = "ok", None
     loop = recording = None
+    if progress and scenario.robot is not None:
+        _announce_compile()
     try:  # from the loop's first line on, an interruption or failure still writes the summary (a signal can
         # land between any two statements: none may fall outside this)
         loop = _build(scenario, options, out)
@@ -113,6 +116,17 @@ def run_scenario(
             if out is not None:
                 write_run(result, out)
     return result
+
+
+def _announce_compile() -> None:
+    """Say so when the safety layer's and the worker model's kernels are not compiled yet (numba caches
+    them beside their modules): the first run with an arm spends some 20 s compiling, in silence otherwise."""
+    from hair.robot import safety
+
+    cache = Path(safety.__file__).with_name("__pycache__")
+    if not (any(cache.glob("safety._margins-*.nbi")) and any(cache.glob("worker._body-*.nbi"))):
+        print("compiling the safety layer's kernels (numba, once, some 20 s; its real-time factor counts it)",
+              file=sys.stderr, flush=True)
 
 
 def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None) -> ClosedLoop:
