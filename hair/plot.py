@@ -168,6 +168,18 @@ def read_probabilities(path: str | Path) -> dict[str, Series]:
     return series
 
 
+def _title(path: Path) -> str:
+    """A panel's default title: the run's scenario, seed and preset from the summary.json beside the
+    recording (a run folder), else the folder's name."""
+    import json
+
+    try:
+        s = json.loads((path.parent / "summary.json").read_text())
+        return f"{s['scenario']} (seed {s['seed']}, preset {s['preset']})"
+    except (OSError, ValueError, KeyError, TypeError):
+        return path.parent.name or path.stem
+
+
 def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] | None = None, columns: int = 3) -> Path:
     """Draw each recording's probabilities (goals in their colours, unknown grey, irrational black) as
     the paper does, one panel per recording, with the hand actions as a band beneath when the recording
@@ -201,7 +213,7 @@ def plot_recordings(paths: list[str | Path], out: str | Path, titles: list[str] 
             colour = None if s.colour is None else tuple(x / 255 for x in s.colour)
             style = "--" if name in ("unknown", "irrational") else "-"
             ax.plot(s.t, s.values, style, color=colour, label=name, linewidth=1.6)
-        ax.set_title(titles[k] if titles else Path(path).parent.name or Path(path).stem)
+        ax.set_title(titles[k] if titles else _title(Path(path)))
         ax.set_ylim(-0.02, 1.02)
         ax.grid(alpha=0.3)
         if c == 0:
