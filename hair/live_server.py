@@ -31,8 +31,13 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
 
     async def handler(connection) -> None:
         session = make()
-        async for message in connection:
-            await connection.send(json.dumps(session.handle(message)))
+        try:
+            async for message in connection:
+                await connection.send(json.dumps(session.handle(message)))
+        finally:
+            where = session.close()
+            if where:
+                print(f"hair live: wrote {where}/trace.csv and goals.json", file=sys.stderr, flush=True)
 
     async with serve(handler, host, port) as server:
         bound = next(iter(server.sockets)).getsockname()[1]
@@ -67,6 +72,16 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
     outlet = pylsl.StreamOutlet(info)
     session = make()
     done = 0
+    try:
+        done = _answer(inlet, outlet, session, samples)
+    finally:
+        session.close()
+    print(f"answered {done} LSL frames", file=sys.stderr)
+    return done
+
+
+def _answer(inlet, outlet, session: LiveSession, samples: int | None) -> int:
+    done = 0
     while samples is None or done < samples:
         sample, stamp = inlet.pull_sample(timeout=1.0)
         if sample is None:
@@ -79,5 +94,4 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
             text = sample[0]
         outlet.push_sample([json.dumps(session.handle(text))], stamp)
         done += 1
-    print(f"answered {done} LSL frames", file=sys.stderr)
     return done

@@ -55,11 +55,13 @@ class LiveSession:
         hands: The hands tracked (``right``, and ``left`` for both).
         robot: The live cell's arm (:class:`hair.live_intent.RobotIntent`) whose intent each answer carries
             (None: ``robot`` is null).
+        record: A folder: :meth:`close` writes the session there as a trace (``trace.csv``, the cell's
+            frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays.
     """
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
-                 hands: tuple[str, ...] = ("right",), robot=None) -> None:
+                 hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
@@ -70,6 +72,9 @@ class LiveSession:
         self._validate = _validator()
         self._last_t: float | None = None
         self.robot = robot
+        self.record = record
+        self.goals = list(goals)
+        self.observations: list[Observation] = []
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
@@ -78,6 +83,8 @@ class LiveSession:
         except InvalidInputError as exc:
             return {"error": str(exc)}
         reading = self.reader.update(obs, head=head)
+        if self.record is not None:
+            self.observations.append(obs)
         e = reading.estimate
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
@@ -116,3 +123,17 @@ class LiveSession:
                           joints["left"] if "left" in self.hands else None)
         return obs, head
 
+
+    def close(self) -> str | None:
+        """The session's end: with ``record``, its trace and goals written there (returns the folder)."""
+        if self.record is None or not self.observations:
+            return None
+        from pathlib import Path
+
+        from hair.trace import write_goals, write_trace
+
+        folder = Path(self.record)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_trace(folder / "trace.csv", self.observations)
+        write_goals(folder / "goals.json", self.goals)
+        return str(folder)

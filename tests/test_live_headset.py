@@ -177,3 +177,18 @@ def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghos
     ghost = intent["ghost"]
     assert len(ghost["t"]) == len(ghost["q"]) == len(ghost["tool"]) == 6 and len(ghost["q"][0]) == 6
     assert any(a["robot"]["goal"] is not None for a in answers[:30])  # it set off early
+
+
+def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
+    from hair.estimation import GoalEstimator
+    from hair.estimation.reader import HmdReader
+    from hair.trace import read_goals, read_trace
+
+    session = LiveSession(GOALS, frame="openxr", hands=("right",), record=str(tmp_path / "s1"))
+    answers = [session.handle(f) for f in _frames(np.array(GOALS[1].position))]
+    assert session.close() == str(tmp_path / "s1")
+    trace = read_trace(tmp_path / "s1" / "trace.csv")
+    assert len(trace) == len(answers) and trace[0].keypoints is not None  # the hand joints, in the cell's frame
+    reader = HmdReader(GoalEstimator(read_goals(tmp_path / "s1" / "goals.json")), False, ("right",))
+    replayed = [reader.update(o).estimate for o in trace]
+    assert [e.state for e in replayed] == [a["state"] for a in answers]  # written to 6 decimals: the same states

@@ -50,6 +50,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     hands = ("right", "left") if args.hands == "both" else (args.hands,)
 
     base = _calibration(args.robot_base, "--robot-base") if args.robot_base else None
+    counter = [0]  # sessions so far (each connection is one)
 
     def make() -> LiveSession:
         robot = None
@@ -58,9 +59,14 @@ def cmd_live(args: argparse.Namespace) -> int:
             from hair.robot.supervisor import RobotConfig
 
             robot = RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
-        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot)
+        folder = None
+        if args.record:
+            counter[0] += 1
+            folder = str(Path(args.record) / f"session-{counter[0]}")
+        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder)
 
     make()  # every option checked before anything listens
+    counter[0] = 0
     if args.lsl:
         serve_lsl(make, args.lsl)
         return 0
@@ -99,6 +105,8 @@ def add_parser(sub) -> None:
                            "trajectory) in every answer")
     live.add_argument("--robot-base", metavar="FILE", help="with --robot: JSON with T_cell_base, the arm base's pose "
                                                           "in the cell (default: the cell is the base's frame)")
+    live.add_argument("--record", metavar="DIR", help="write each session as DIR/session-N/trace.csv and goals.json "
+                                                      "(the cell's frame; hair estimate replays it)")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
-    live.set_defaults(func=cmd_live)
+    live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
