@@ -47,7 +47,27 @@ class ScenarioFile(pytest.File):
                                               preset=preset, seed=seed)
 
 
-class ExpectedRun(pytest.Item):
+class GoldenRunFailed(Exception):
+    """A run that is not what it should be: the readable lines."""
+
+
+class _RunItem(pytest.Item):
+    """A scenario run checked by a test: its failure is the readable lines, not a traceback."""
+
+    what = "run"
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, GoldenRunFailed):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self):
+        return self.path, None, f"{self.what} {self.name}"
+
+
+class ExpectedRun(_RunItem):
+    what = "expectations of"
+
     def __init__(self, *, scenario, preset: str, seed: int, **kwargs) -> None:
         super().__init__(**kwargs)
         self.scenario, self.preset, self.seed = scenario, preset, seed
@@ -61,14 +81,6 @@ class ExpectedRun(pytest.Item):
         if failed:
             raise GoldenRunFailed("\n".join([f"{len(failed)} expectation(s) not met:", *failed]))
 
-    def repr_failure(self, excinfo, style=None):
-        if isinstance(excinfo.value, GoldenRunFailed):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
-
-    def reportinfo(self):
-        return self.path, None, f"expectations of {self.name}"
-
 
 class GoldenFile(pytest.File):
     def collect(self):
@@ -78,11 +90,9 @@ class GoldenFile(pytest.File):
         yield GoldenRun.from_parent(self, name=f"{golden['scenario']}[seed {golden.get('seed', 0)}]", golden=golden)
 
 
-class GoldenRunFailed(Exception):
-    """A run that is not its golden one: the readable differences."""
+class GoldenRun(_RunItem):
+    what = "golden run"
 
-
-class GoldenRun(pytest.Item):
     def __init__(self, *, golden: dict, **kwargs) -> None:
         super().__init__(**kwargs)
         self.golden = golden
@@ -105,11 +115,3 @@ class GoldenRun(pytest.Item):
         if diffs:
             raise GoldenRunFailed("\n".join([f"{len(diffs)} difference(s) beyond tolerance:", *diffs,
                                              *(f"note: {n}" for n in notes)]))
-
-    def repr_failure(self, excinfo, style=None):
-        if isinstance(excinfo.value, GoldenRunFailed):
-            return str(excinfo.value)
-        return super().repr_failure(excinfo, style)
-
-    def reportinfo(self):
-        return self.path, None, f"golden run {self.name}"

@@ -71,14 +71,8 @@ def _expectations(scenario, summary: dict) -> int:
 
     if scenario.expect is None:
         raise InvalidInputError(f"scenario {scenario.name} declares no expectations (Scenario(..., expect=Expect(...)))")
-    failed = check_expectations(scenario.expect, summary)
-    if not failed:
-        print(f"expectations of {scenario.name}: all met")
-        return 0
-    print(f"expectations of {scenario.name}: {len(failed)} not met")
-    for line in failed:
-        print(f"  {line}")
-    return 1
+    return _verdict(f"expectations of {scenario.name}", check_expectations(scenario.expect, summary),
+                    "all met", "not met")
 
 
 def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
@@ -92,12 +86,17 @@ def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
     diffs, notes = compare(golden, now)
     for note in notes:
         print(f"  note: {note}")
-    if not diffs:
-        print(f"check {args.check}: as the golden run, within tolerances")
+    return _verdict(f"check {args.check}", diffs, "as the golden run, within tolerances", "difference(s) beyond tolerance")
+
+
+def _verdict(title: str, failed: list[str], ok: str, bad: str) -> int:
+    """Print a check's outcome, one line per failure; 0 when none failed, else 1."""
+    if not failed:
+        print(f"{title}: {ok}")
         return 0
-    print(f"check {args.check}: {len(diffs)} difference(s) beyond tolerance")
-    for d in diffs:
-        print(f"  {d}")
+    print(f"{title}: {len(failed)} {bad}")
+    for line in failed:
+        print(f"  {line}")
     return 1
 
 
