@@ -68,6 +68,7 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
     if not found:
         raise InvalidInputError(f"--lsl {name}: no LSL stream of that name and type {LSL_TYPE!r} within {timeout_s:g} s")
     inlet = pylsl.StreamInlet(found[0])
+    inlet.open_stream(timeout=timeout_s)  # connected before the answer outlet appears: no first frame is lost
     info = pylsl.StreamInfo(f"{name}-estimate", LSL_OUT_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-estimate")
     outlet = pylsl.StreamOutlet(info)
     session = make()

@@ -147,6 +147,7 @@ def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
     assert found, "the estimate outlet did not appear"
     inlet = pylsl.StreamInlet(found[0])
     inlet.open_stream(timeout=5)
+    assert outlet.wait_for_consumers(5), "the server's inlet did not connect"
     answers = []
     for frame in frames:
         outlet.push_sample([frame])
