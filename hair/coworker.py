@@ -6,7 +6,6 @@ This is glue between hair.robot (which never sees MuJoCo) and hair.sim (which ne
 
 from __future__ import annotations
 
-import dataclasses
 import statistics
 import time
 from collections.abc import Mapping, Sequence
@@ -19,6 +18,7 @@ from hair.estimation.actions import one_action
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
+from hair.robot.judge import AT_REST_RAD_S, SafetyJudge
 from hair.robot.kinematics import ArmKinematics
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
@@ -30,7 +30,6 @@ from hair.types import Action, Estimate
 
 __all__ = ["PLAN_EVENTS", "Coworker", "CoworkerTick", "RobotTick"]
 
-AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
 AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
 
 
@@ -99,12 +98,9 @@ class Coworker:
         self.safety = SafetyLayer(cfg, self.config.limits, self.rate_hz, self.T_world_base, hands)
         true_base = np.eye(4)
         true_base[:3, :3], true_base[:3, 3] = self.cell.mount_rot, self.cell.mount_pos
-        self._judge = SafetyLayer(dataclasses.replace(cfg, mode="off"), self.config.limits, self.rate_hz, true_base, hands)
+        self.judge = SafetyJudge(cfg, self.config.limits, self.rate_hz, true_base, hands)
         self.safety_ticks: list[SafetyTick] = []
-        # Per sample, from the true poses: t, d, margin, whether the arm moved outside a protective stop.
-        self.safety_truth: list[tuple[float, float, float, bool]] = []
         self.safety_cost_s: list[float] = []
-        self.contact_samples: list[float] = []
 
     def _in_the_way(self, q: np.ndarray, goal: str) -> bool:
         """Whether the tool at joint angles q lies within the conflict zone of ``goal``."""
@@ -191,25 +187,20 @@ class Coworker:
         return tick
 
     def _judge_separation(self, t: float) -> None:
-        """The separation from the true poses (the simulator's worker and arm), and whether it is a
-        violation: a negative margin while the arm moves outside a protective stop."""
-        cell, judge = self.cell, self._judge
+        """The judge's turn (:class:`~hair.robot.judge.SafetyJudge`): the true poses of the simulator's
+        worker and arm, and whether a protective stop at the layer's limits is under way."""
+        cell = self.cell
         head, rot = cell.hmd_pose()
         hands = {"right": cell.keypoints()}
         if cell.left_hand:
             hands["left"] = cell.keypoints(left=True)
-        body, speed = judge.body(t, head, rot[:, 0], hands)
         q, dq = cell.arm_state()
-        ref = self.schedule.state(t)
-        nxt = self.schedule.state(t + judge.period).q
-        sep = judge.separation(JointState(q, dq, ref.ddq), q + (nxt - ref.q), body, speed,
-                               reaction=judge.reaction - judge.config.latency_s, tracking=0.0)
         _start, seg = self.schedule.segment(t)
         # A protective stop under way is no violation; a stop at softer limits (a gesture's, begun before
         # the layer asked for one) is: the layer's S_s assumes its own stop limits.
         braking = self.supervisor.stopped_by("safety") and (seg.kind == "hold" or getattr(seg, "protective", False))
-        moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
-        self.safety_truth.append((t, sep.least_d, sep.margin, bool(moving and not braking)))
+        self.judge.judge(t, head, rot[:, 0], hands, q, dq, self.schedule.state(t),
+                         self.schedule.state(t + self.judge.period).q, braking)
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""
@@ -253,7 +244,7 @@ class Coworker:
         self._check_conflicts(t, list(palms.values()), tick.tool)
         self._judge_separation(t)
         if min(tick.hand_distance, cell.forearm_arm_distance()) < 0.0:  # MuJoCo's narrow phase: a contact
-            self.contact_samples.append(t)
+            self.judge.contact(t, float(np.abs(cell.arm_state()[1]).max()) >= AT_REST_RAD_S)
         return tick
 
     def _check_conflicts(self, t: float, palms: list[np.ndarray], tool: np.ndarray) -> None:
@@ -322,27 +313,19 @@ class Coworker:
     def safety_summary(self) -> dict[str, Any]:
         """The safety measures of the run: the layer's own view (margin, stops, slowing, its cost), the
         judge's from the true poses (violations, least separation), MuJoCo's contacts, the throughput."""
-        ticks, truth = self.safety_ticks, self.safety_truth
+        ticks = self.safety_ticks
         period = self.safety.period
         stops = [tk.t for tk in ticks if tk.action == "stop"]
-        contacts = self.contact_samples
-        episodes = sum(1 for k, t in enumerate(contacts) if k == 0 or t - contacts[k - 1] > 1.5 * period)
         reached = sum(1 for e in self.supervisor.events if e.kind == "reached")
         duration = self.ticks[-1].t - self.ticks[0].t + period if self.ticks else 0.0
         cost = np.array(self.safety_cost_s) * 1e6
-        free = [m for _t, _d, m, unguarded in truth if unguarded]  # the arm moving, no protective stop on
-        violations = [t for t, _d, m, unguarded in truth if unguarded and m < 0]
+        truth = self.judge.summary()
         return {
             "mode": self.config.safety.mode,
             "least_margin_m": round(min(tk.separation.margin for tk in ticks), 4) if ticks else None,
-            "least_true_margin_m": round(min(m for _t, _d, m, _v in truth), 4) if truth else None,
-            "least_moving_margin_m": round(min(free), 4) if free else None,
-            "least_separation_m": round(min(d for _t, d, _m, _v in truth), 4) if truth else None,
+            **{k: truth.pop(k) for k in ("least_true_margin_m", "least_moving_margin_m", "least_separation_m")},
             "least_hand_arm_distance_m": round(min(tk.hand_distance for tk in self.ticks), 4) if self.ticks else None,
-            "violations": len(violations),
-            "first_violation_s": violations[0] if violations else None,
-            "contacts": episodes,
-            "contact_time_s": round(len(contacts) * period, 4),
+            **truth,
             "protective_stops": len(stops),
             "protective_stop_times_s": [round(t, 6) for t in stops],
             "time_stopped_s": round(period * sum(1 for tk in ticks if tk.stopped), 4),

@@ -223,10 +223,10 @@ class HairTask(control.Task):
     def _tally(self) -> tuple[int, int, int]:
         """Conflicts, contact samples and violation samples so far (the judge's new verdicts counted once)."""
         cw = self.loop.coworker
-        truth = cw.safety_truth
-        self._violations += sum(1 for _t, _d, m, unguarded in truth[self._judged:] if unguarded and m < 0)
+        truth = cw.judge.truth
+        self._violations += sum(1 for x in truth[self._judged:] if x.violation)
         self._judged = len(truth)
-        return len(cw.conflicts), len(cw.contact_samples), self._violations
+        return len(cw.conflicts), len(cw.judge.contacts), self._violations
 
     def get_reward(self, physics: WorkcellPhysics) -> float:
         counts = self._tally()

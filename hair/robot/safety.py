@@ -21,6 +21,8 @@ Each body point has its own v_h and d, so the margin is ``min(d_i - S_p_i)``. Mo
   (v = sqrt(v_h^2 + (a T_r)^2 - 2 a C' + 2 a d) - (a T_r + v_h), as in CNR-STIIMA's ssm_safety) and
   the remaining motion re-planned (Ruckig); a protective stop when the margin is negative or no
   speed above ``min_scale`` is safe;
+- ``hybrid``: ``scale`` where the separation allows it; inside S_p, power and force limiting
+  (:mod:`hair.robot.pfl`: the arm's speed capped per body region; a stop for the head or a clamp);
 - ``off``: measure only (the unsafe reference).
 
 A hand that is not tracked is not absent: for t seconds unseen it may be anywhere within v_h t of
@@ -39,6 +41,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.robot.capsules import ArmCapsules
+from hair.robot.pfl import ContactLimits, effective_mass
 from hair.robot.planning import JointLimits, JointState, StopPredictor
 from hair.robot.safety_config import AS_THE_PAPER, MODES, SafetyConfig
 from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M, PARTS, UPPER_ARM_M, BodyPoints, _body, shoulder
@@ -197,6 +200,10 @@ class SafetyLayer:
         self.capsules = ArmCapsules(T_world_base)
         self._stopper = StopPredictor(self.stop_limits)
         self._lever = self._levers()
+        base_z = 0.0 if T_world_base is None else float(np.asarray(T_world_base)[2, 3])
+        self.contact = ContactLimits(effective_mass(self.capsules.model, config.payload_kg), base_z,
+                                     config.clamp_height_m, config.speed_floor_m_s)
+        self._last: tuple | None = None  # the last separation's per-point terms and body (``hybrid``)
         self._seen: dict[str, tuple[float, np.ndarray, np.ndarray]] = {}  # side -> (t, points, radii) last seen
         self._all_lefts = np.array([s == "left" for s in self.hands], dtype=np.bool_)  # per guarded hand
         self._cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
@@ -281,11 +288,11 @@ class SafetyLayer:
 
     # -- the measure -----------------------------------------------------------------------------
     def separation(self, state: JointState, next_q, body: BodyPoints, speed: np.ndarray,
-                   reaction: float | None = None, tracking: float | None = None) -> Separation:
+                   reaction: float | None = None, tracking: float | None = None, exact: bool = False) -> Separation:
         """d, S_p and the margin for the arm at ``state`` (reference q, dq, ddq) that will be at
         ``next_q`` one HMD period later, and the worker's ``body`` with per-point speeds ``speed``.
         ``reaction``, ``tracking``: T_r and Z_d if not the layer's (the evaluation against true poses
-        has no latency and no tracking error)."""
+        has no latency and no tracking error); ``exact``: never stop at the cheap bounds (the judge)."""
         cfg = self.config
         t_r = self.reaction if reaction is None else reaction
         stale = cfg.latency_s if reaction is None else 0.0  # the judge's true poses are not late
@@ -301,11 +308,13 @@ class SafetyLayer:
         if moving:
             t_s, q_stop = self._stopper(state)
             # Cheap bounds first; the exact terms only where they do not show the margin holds.
-            v_bound, s_bound = _bounds(q, dq, ddq, next_q, self.period, self._lever, self.stop_limits.jerk, t_s)
-            out = _margins(body.points, body.radius, speed, a, b, radii, a, b, self.period, t_r, t_s, s_bound,
-                           v_bound, const, False, slower, _ISO_SPAN, stale)
-            if out[0][out[4]] - out[2][out[4]] >= 0.0:
-                return self._result(out, body, s_bound, t_s, exact=False)
+            if not exact:
+                v_bound, s_bound = _bounds(q, dq, ddq, next_q, self.period, self._lever, self.stop_limits.jerk, t_s)
+                out = _margins(body.points, body.radius, speed, a, b, radii, a, b, self.period, t_r, t_s, s_bound,
+                               v_bound, const, False, slower, _ISO_SPAN, stale)
+                if out[0][out[4]] - out[2][out[4]] >= 0.0:
+                    self._last = (out, body)
+                    return self._result(out, body, s_bound, t_s, exact=False)
             # Exact: the closest points' velocity over the next period, and the stop's path (through its
             # middle) of every capsule end.
             a1, b1 = self._ends(next_q)
@@ -314,6 +323,7 @@ class SafetyLayer:
             a1, b1 = a, b
         out = _margins(body.points, body.radius, speed, a, b, radii, a1, b1, self.period, t_r, t_s, s_s, v_bound,
                        const, moving, slower, _ISO_SPAN, stale)
+        self._last = (out, body)
         return self._result(out, body, s_s, t_s)
 
     @staticmethod
@@ -326,8 +336,8 @@ class SafetyLayer:
     def allowed_scale(self, sep: Separation, v_h: float) -> float:
         """The speed scale that keeps the arm's speed towards the worker within the closed-form SSM bound
         at separation ``sep.d``: the bound over the speed the arm would have there unscaled (its speed
-        towards the worker now over the current scale, and at least ``speed_floor_m_s``, so an arm
-        about to set off towards the worker is not let go at full speed). 0 when no speed is safe."""
+        towards the worker now over the current scale, and at least ``speed_floor_m_s``, so an arm about
+        to set off towards the worker is not let go at full speed). 0 when no speed is safe."""
         cfg = self.config
         a, t_r = cfg.decel_m_s2, self.reaction
         inner = v_h**2 + (a * t_r) ** 2 - 2 * a * cfg.constant_m + 2 * a * sep.d
@@ -341,21 +351,13 @@ class SafetyLayer:
         sep = self.separation(state, next_q, body, speed)
         if cfg.mode == "off":
             return SafetyTick(t, sep, 1.0, False, None)
+        forbid, allowed = self._allowed(sep)
         if self.stopped:
-            allowed = self.allowed_scale(sep, _speed(sep, cfg)) if cfg.mode == "scale" else 1.0
-            if sep.margin >= cfg.resume_margin_m and allowed >= cfg.min_scale:
-                self._clear_since = t if self._clear_since is None else self._clear_since
-            else:
-                self._clear_since = None
-            if self._clear_since is not None and t - self._clear_since >= cfg.release_s - 1e-9:
-                self.stopped, self._clear_since = False, None
-                self.scale = self._quantised(allowed)
-                return SafetyTick(t, sep, self.scale, False, "resume", f"clear for {cfg.release_s:g} s")
-            return SafetyTick(t, sep, self.scale, True, None)
-        if sep.margin < 0.0:
-            return self._stop(t, sep, f"d {sep.d:.3f} m < S_p {sep.protective:.3f} m ({sep.part})")
-        if cfg.mode == "scale":
-            allowed = self.allowed_scale(sep, _speed(sep, cfg))
+            return self._held(t, sep, allowed, not forbid and sep.margin >= cfg.resume_margin_m
+                              or cfg.mode == "hybrid" and not forbid)
+        if forbid:
+            return self._stop(t, sep, forbid)
+        if cfg.mode in ("scale", "hybrid"):
             if allowed < cfg.min_scale:
                 return self._stop(t, sep, f"no safe speed at d {sep.d:.3f} m ({sep.part})")
             new = self._quantised(allowed)
@@ -363,6 +365,40 @@ class SafetyLayer:
                 self.scale = new
                 return SafetyTick(t, sep, new, False, "scale", f"speed x{new:.2f} at d {sep.d:.3f} m")
         return SafetyTick(t, sep, self.scale, False, None)
+
+    def _allowed(self, sep: Separation) -> tuple[str, float]:
+        """Why the arm must stop now ("" if it need not), and the speed scale the mode allows: ``stop`` 1
+        (or a stop on a negative margin), ``scale`` the SSM bound's, ``hybrid`` the larger of the SSM
+        bound's (where the margin holds) and power and force limiting's for the points inside S_p."""
+        cfg = self.config
+        ssm = self.allowed_scale(sep, _speed(sep, cfg)) if cfg.mode != "stop" else 1.0
+        if cfg.mode != "hybrid":
+            return (f"d {sep.d:.3f} m < S_p {sep.protective:.3f} m ({sep.part})" if sep.margin < 0.0 else ""), ssm
+        return self._hybrid(sep, ssm)
+
+    def _hybrid(self, sep: Separation, ssm: float) -> tuple[str, float]:
+        """``hybrid``: the head kept clear by SSM (its own bound slows the arm; inside S_p, a stop), the
+        hands and forearms by SSM where their margin holds and by power and force limiting inside it."""
+        cfg = self.config
+        (d, v_r, sp, arm, _i), body = self._last
+        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction, sep.stop_distance,
+                                          cfg.constant_m)
+        rest = cfg.body_speed_m_s * self.reaction + cfg.constant_m  # the head's S_p with the arm at rest
+        head = self.contact.keep_head(d, sp, body, self.scale, rest, cfg.resume_margin_m)
+        return forbid, min(head, max(ssm if sep.margin >= 0.0 else 0.0, pfl))
+
+    def _held(self, t: float, sep: Separation, allowed: float, clear: bool) -> SafetyTick:
+        """A protective stop under way: it ends once ``clear`` (and a safe speed) has held ``release_s``."""
+        cfg = self.config
+        if clear and allowed >= cfg.min_scale:
+            self._clear_since = t if self._clear_since is None else self._clear_since
+        else:
+            self._clear_since = None
+        if self._clear_since is not None and t - self._clear_since >= cfg.release_s - 1e-9:
+            self.stopped, self._clear_since = False, None
+            self.scale = self._quantised(allowed)
+            return SafetyTick(t, sep, self.scale, False, "resume", f"clear for {cfg.release_s:g} s")
+        return SafetyTick(t, sep, self.scale, True, None)
 
     def _stop(self, t: float, sep: Separation, reason: str) -> SafetyTick:
         self.stopped, self._clear_since = True, None

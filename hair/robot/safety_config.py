@@ -10,7 +10,7 @@ from hair.types import check_number
 
 __all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig"]
 
-MODES = ("off", "stop", "scale")
+MODES = ("off", "stop", "scale", "hybrid")
 
 
 @dataclass(frozen=True)
@@ -18,7 +18,8 @@ class SafetyConfig:
     """The safety layer's mode and the terms of S_p (ISO/TS 15066, 5.5.4.2.3).
 
     Attributes:
-        mode: ``stop``, ``scale`` or ``off`` (measure, never act).
+        mode: ``stop``, ``scale``, ``hybrid`` (``scale`` where the separation allows it, power and force
+            limiting inside it: :mod:`hair.robot.pfl`) or ``off`` (measure, never act).
         reaction_s: The robot's safety controller from detection to the start of braking [s] (a safety
             PLC's cycle and the drives'; ssm_safety assumes 0.15 s); T_r adds the HMD's sample period
             and ``latency_s``.
@@ -41,6 +42,10 @@ class SafetyConfig:
         stop_acceleration: The protective stop's joint deceleration limit [rad/s^2]: a stop brakes
             harder than a move accelerates (a UR5 stops from full speed in some 0.2-0.3 s).
         stop_jerk: The protective stop's jerk limit [rad/s^3].
+        payload_kg: m_L, the payload the arm carries [kg] (its effective mass for ``hybrid``).
+        clamp_height_m: ``hybrid``: a hand or forearm point lower than this above the arm's mounting
+            surface, with the arm's closest point above it, could be clamped against the table
+            (quasi-static contact): the arm stops there instead of slowing.
     """
 
     mode: str = "scale"
@@ -59,12 +64,14 @@ class SafetyConfig:
     min_scale: float = 0.1
     stop_acceleration: float = 10.0
     stop_jerk: float = 500.0
+    payload_kg: float = 0.0
+    clamp_height_m: float = 0.10
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise InvalidInputError(f"safety mode must be one of {list(MODES)}, got {self.mode!r}")
         for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
-                     "robot_m", "release_s", "resume_margin_m"):
+                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m"):
             check_number(getattr(self, name), f"safety {name}", 0.0)
         for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
             check_number(getattr(self, name), f"safety {name}", 0.0, low_open=True)

@@ -1,0 +1,122 @@
+"""The truth side of safety: a run's separation, violations and contacts judged from the simulator's true
+poses, apart from the safety layer that acts on what the HMD measured.
+
+The judge is a twin of the layer in mode ``off`` (no latency, no tracking error, the true arm base):
+at every HMD sample it measures the exact margin between the true worker and the true arm, and calls a
+*violation* a negative margin while the arm moves outside a protective stop (and, under ``hybrid``, only
+where the arm's speed towards the body point exceeds its region's permissible contact speed, or the
+point may not be contacted at all: :mod:`hair.robot.pfl`). At every contact MuJoCo reports it records
+the body region, the arm's true speed towards it, whether that speed was permissible, and the energy it
+implies; contacts are split into those with the arm moving and those with it at rest (a hand laid on a
+parked arm is no hazard speed and separation monitoring can prevent).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from hair.robot.pfl import REGIONS, point_regions
+from hair.robot.planning import JointLimits, JointState
+from hair.robot.safety import SafetyConfig, SafetyLayer
+
+__all__ = ["AT_REST_RAD_S", "Contact", "SafetyJudge", "Truth"]
+
+AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
+
+
+class Truth(NamedTuple):
+    """The judge's view at one HMD sample."""
+
+    t: float
+    least_d: float  # the least separation [m]
+    margin: float  # the exact least margin d - S_p [m]
+    unguarded: bool  # the arm moved outside a protective stop
+    violation: bool
+
+
+class Contact(NamedTuple):
+    """One sample of a contact between the arm and the worker."""
+
+    t: float
+    region: str
+    speed_m_s: float  # the arm's speed towards the body point [m/s]
+    permissible_m_s: float
+    energy_j: float
+    moving: bool
+
+
+class SafetyJudge:
+    """Judges a run against the true poses; ``config`` is the layer's (its mode decides what a violation is)."""
+
+    def __init__(self, config: SafetyConfig, limits: JointLimits, rate_hz: float, true_base: np.ndarray,
+                 hands: tuple[str, ...]) -> None:
+        self.mode = config.mode
+        self.twin = SafetyLayer(dataclasses.replace(config, mode="off"), limits, rate_hz, true_base, hands)
+        self.period = self.twin.period
+        self.truth: list[Truth] = []
+        self.contacts: list[Contact] = []
+
+    def judge(self, t: float, head: np.ndarray, forward: np.ndarray, hands: dict, q: np.ndarray, dq: np.ndarray,
+              ref: JointState, next_ref_q: np.ndarray, braking: bool) -> Truth:
+        """The exact margin at ``t`` from the true HMD pose, hands and arm state (q, dq), the plan's
+        reference now and one period on, and whether a protective stop at its assumed limits is under way."""
+        twin = self.twin
+        body, speed = twin.body(t, head, forward, hands)
+        sep = twin.separation(JointState(q, dq, ref.ddq), q + (next_ref_q - ref.q), body, speed,
+                              reaction=twin.reaction - twin.config.latency_s, tracking=0.0, exact=True)
+        moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
+        unguarded = bool(moving and not braking)
+        bad = unguarded and sep.margin < 0.0
+        if bad and self.mode == "hybrid":  # inside S_p, contact at a permissible speed is what PFL allows
+            (d, v_r, sp, arm, _i), body = twin._last
+            forbid, allowed = twin.contact.assess(d, v_r, sp, arm, body, 1.0, twin.reaction, sep.stop_distance,
+                                                  twin.config.constant_m)
+            bad = bool(forbid) or allowed < 1.0
+        truth = Truth(t, sep.least_d, sep.margin, unguarded, bool(bad))
+        self.truth.append(truth)
+        return truth
+
+    def contact(self, t: float, moving: bool) -> Contact:
+        """Record a contact MuJoCo reports at ``t``, at the body point nearest the arm in the last
+        :meth:`judge`: its region, the arm's speed towards it, what is permissible there, the energy."""
+        (d, v_r, _sp, _arm, _i), body = self.twin._last
+        k = int(np.argmin(d))
+        region = REGIONS[int(point_regions(body.part)[k])]
+        robot_kg = self.twin.contact.robot_kg
+        speed = float(v_r[k]) if moving else 0.0
+        hit = Contact(t, region.name, speed, region.permissible_speed(robot_kg), region.energy(speed, robot_kg), moving)
+        self.contacts.append(hit)
+        return hit
+
+    def violations(self) -> int:
+        return sum(1 for x in self.truth if x.violation)
+
+    def summary(self) -> dict[str, Any]:
+        """The judge's measures of the run."""
+        truth, contacts, period = self.truth, self.contacts, self.period
+        free = [x.margin for x in truth if x.unguarded]
+        bad = [x.t for x in truth if x.violation]
+        moving = [c for c in contacts if c.moving]
+        return {
+            "least_true_margin_m": round(min(x.margin for x in truth), 4) if truth else None,
+            "least_moving_margin_m": round(min(free), 4) if free else None,
+            "least_separation_m": round(min(x.least_d for x in truth), 4) if truth else None,
+            "violations": len(bad),
+            "first_violation_s": bad[0] if bad else None,
+            "contacts": _episodes([c.t for c in contacts], period),
+            "contacts_arm_moving": _episodes([c.t for c in moving], period),
+            "contact_time_s": round(len(contacts) * period, 4),
+            "contact_time_arm_moving_s": round(len(moving) * period, 4),
+            "contacts_above_permissible": sum(1 for c in moving if c.speed_m_s > c.permissible_m_s),
+            "head_contacts": sum(1 for c in contacts if c.region == "head"),
+            "max_contact_speed_m_s": round(max(c.speed_m_s for c in moving), 4) if moving else None,
+            "max_contact_energy_j": round(max(c.energy_j for c in moving), 4) if moving else None,
+        }
+
+
+def _episodes(times: list[float], period: float) -> int:
+    """Contact samples grouped into episodes (a gap of more than 1.5 periods starts a new one)."""
+    return sum(1 for k, t in enumerate(times) if k == 0 or t - times[k - 1] > 1.5 * period)

@@ -1,0 +1,100 @@
+"""Power and force limiting (ISO/TS 15066 Annex A) and the layer's ``hybrid`` mode; the judge's contacts."""
+
+import numpy as np
+import pytest
+
+from hair.robot.capsules import ArmCapsules
+from hair.robot.judge import SafetyJudge
+from hair.robot.pfl import HAND, HEAD, LOWER_ARM, REGIONS, effective_mass, point_regions
+from hair.robot.planning import JointLimits, JointState, plan_move
+from hair.robot.safety import SafetyConfig, SafetyLayer
+from hair.robot.ur5 import HOME_QPOS
+from tests.test_safety import FORWARD, MOUNT, _hand, _moving
+
+HOME = np.array(HOME_QPOS)
+
+
+def test_the_permissible_speed_is_the_transient_force_over_the_root_of_reduced_mass_times_stiffness():
+    robot = effective_mass(ArmCapsules().model)
+    assert robot == pytest.approx(0.5 * (3.7 + 8.393 + 2.275 + 1.219 + 1.219 + 0.188), abs=1e-3)  # M / 2, no payload
+    mu = 1 / (1 / 0.6 + 1 / robot)
+    assert HAND.permissible_speed(robot) == pytest.approx(280.0 / np.sqrt(mu * 75e3))
+    # At that speed a contact transfers the energy the force limit allows: F^2 / (2 k) (A.3.2).
+    assert HAND.energy(HAND.permissible_speed(robot), robot) == pytest.approx(280.0**2 / (2 * 75e3))
+    assert HEAD.permissible_speed(robot) == 0.0
+    assert 1.0 < LOWER_ARM.permissible_speed(robot) < HAND.permissible_speed(robot) < 1.5
+    assert LOWER_ARM.permissible_speed(robot + 5.0) < LOWER_ARM.permissible_speed(robot)  # a payload lowers it
+
+
+def test_each_body_point_has_its_region():
+    part = np.array([0] + [1] * 28 + [2] * 28)
+    regions = [REGIONS[k].name for k in point_regions(part)]
+    assert regions[0] == "head"
+    for start in (1, 29):
+        assert regions[start:start + 21] == ["hand"] * 21 and regions[start + 21:start + 28] == ["lower arm"] * 7
+
+
+def _hybrid(**cfg) -> SafetyLayer:
+    return SafetyLayer(SafetyConfig(mode="hybrid", **cfg), JointLimits(), 60.0, MOUNT, hands=("right",))
+
+
+def test_hybrid_caps_the_arm_at_the_hand_s_permissible_speed_where_ssm_would_stop_it():
+    state, nxt = _moving()
+    hand = _hand(0.6, -0.3, 0.95)
+    stop = SafetyLayer(SafetyConfig(mode="scale"), JointLimits(), 60.0, MOUNT, hands=("right",))
+    layer = _hybrid()
+    body_far = layer.body(0.0, np.array([-0.3, 0.0, 1.55]), FORWARD, {"right": hand})
+    assert stop.update(0.0, state, nxt, *body_far).action == "stop"  # SSM: inside S_p
+    tick = layer.update(0.0, state, nxt, *body_far)
+    assert tick.separation.margin < 0 and not tick.stopped
+    (d, v_r, sp, _arm, _i), _body = layer._last
+    inside = d - sp < 0
+    cap = layer.contact.speed[point_regions(_body.part)[inside]]
+    assert np.all(v_r[inside] * tick.scale <= cap + 1e-9)  # the arm's speed towards each inside point
+
+
+def test_hybrid_stops_for_the_head_and_for_a_hand_the_arm_could_clamp_on_the_table():
+    state, nxt = _moving()
+    layer = _hybrid()
+    tick = layer.update(0.0, state, nxt, *layer.body(0.0, np.array([0.55, -0.2, 1.2]), FORWARD,
+                                                      {"right": _hand(-0.2, -0.3, 0.95)}))
+    assert tick.action == "stop" and "head" in tick.reason
+    # The arm moving down onto a hand flat on the table (the arm stands on it at z = 0.75).
+    down = plan_move(JointState.at_rest(HOME), HOME + [0.0, 0.9, -0.6, 0.0, 0.0, 0.0], JointLimits())
+    layer = _hybrid()
+    for k in range(1, 40):
+        t = k * down.duration / 40
+        state, nxt = down.at(t), down.at(t + 1 / 60).q
+        tip = layer.capsules.ends(state.q)[1][-1]
+        tick = layer.update(t, state, nxt, *layer.body(t, np.array([-0.3, 0.0, 1.55]), FORWARD,
+                                                      {"right": _hand(tip[0], tip[1], 0.78)}))
+        if tick.stopped:
+            break
+    assert tick.action == "stop" and "clamp" in tick.reason
+
+
+def test_hybrid_lets_a_parked_arm_rest_beside_a_hand():
+    layer = _hybrid()
+    rest = JointState.at_rest(HOME)
+    tip = layer.capsules.ends(HOME)[1][-1]
+    tick = layer.update(0.0, rest, HOME, *layer.body(0.0, np.array([-0.3, 0.0, 1.55]), FORWARD,
+                                                     {"right": _hand(tip[0], tip[1] - 0.08, tip[2])}))
+    assert not tick.stopped and tick.action is None
+
+
+def test_the_judge_tells_contacts_with_a_moving_arm_from_a_hand_laid_on_a_parked_one():
+    judge = SafetyJudge(SafetyConfig(mode="hybrid"), JointLimits(), 60.0, MOUNT, ("right",))
+    state, nxt = _moving()
+    tip = judge.twin.capsules.ends(state.q)[1][-1]
+    hands = {"right": _hand(tip[0], tip[1], tip[2])}
+    judge.judge(0.0, np.array([-0.3, 0.0, 1.55]), FORWARD, hands, state.q, state.dq, state, nxt, False)
+    hit = judge.contact(0.0, moving=True)
+    assert hit.region in ("hand", "lower arm") and hit.moving and hit.energy_j >= 0
+    judge.judge(1.0, np.array([-0.3, 0.0, 1.55]), FORWARD, hands, state.q, np.zeros(6),
+                JointState.at_rest(state.q), state.q, False)
+    rest = judge.contact(1.0, moving=False)
+    assert rest.speed_m_s == 0.0 and not rest.moving
+    s = judge.summary()
+    assert s["contacts"] == 2 and s["contacts_arm_moving"] == 1
+    assert s["contacts_above_permissible"] == int(hit.speed_m_s > hit.permissible_m_s)
+    assert s["head_contacts"] == 0 and s["violations"] == judge.violations()
