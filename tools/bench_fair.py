@@ -1,8 +1,9 @@
 """The ``hair`` preset before and after issue 30, beside the peers, on fair reaches (scored from their
 onset) and on the labelled ones, by source: the real recordings (tools/bench_real.py's import in
 runs/real; sessions whole and as trials, hand only at 20 and 30 Hz, and with the head), the measured
-and the ideal suite, and a table-top proxy of trial-based studies (six goals 15 or 25 cm apart, 20 Hz,
-0.5-1 cm tracking noise, no gaze, reaches from a rest position; seed 11 tunes, seed 12 is held out).
+and the ideal suite, a table-top proxy of trial-based studies (six goals 15 or 25 cm apart, 20 Hz,
+0.5-1 cm tracking noise, no gaze, reaches from a rest position; seed 11 tunes, seed 12 is held out), and a
+ring proxy of the hidden reaches of issue 30 (:func:`ring_proxy`; seed 5 tunes, 6 is held out).
 
     python tools/bench_real.py            # once: imports the recordings into runs/real
     python tools/bench_fair.py [--part held-out|tune]
@@ -28,10 +29,11 @@ import bench_real
 
 from hair.bench.onset import onset_index
 from hair.bench.quality import ESTIMATORS, Entry
-from hair.bench.reaches import Condition, make_reach, make_suite
+from hair.bench.reaches import Condition, Reach, make_reach, make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
 from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.types import Goal, Observation
 
 BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216}
 """The ``hair`` preset before issue 30 (what it changed)."""
@@ -41,6 +43,37 @@ def proxy(seed: int, n: int = 300) -> list:
     rng = np.random.default_rng(seed)
     return [make_reach(Condition("table", 6, (0.15, 0.25)[k % 2], 20, (0.005, 0.01)[(k // 2) % 2], False, 1.0,
                                  bool(rng.random() < 0.25), False), rng) for k in range(n)]
+
+
+def ring_proxy(seed: int, n: int = 300) -> list:
+    """Reaches like the hidden set of issue 30 (one person's wrist from a rest point to one of six table
+    objects, 20 Hz, hand only): six goals on an arc of 0.4 m about the rest point over 150 degrees, the
+    person's own end points 2 cm (per goal) and 3 cm (per reach) off the goals, 5 mm tracking noise, a 3 cm
+    bow. Its layout was chosen so that the peers score near their hidden figures (nearest goal and cost
+    inference commit no more wrongly than 0.03-0.06, and all lock at 0.45-0.6)."""
+    rng = np.random.default_rng(seed)
+    rest = np.array([0.2, -0.35, 0.8])
+    angles = np.radians(np.linspace(-75.0, 75.0, 6) + 60.0)
+    goals = tuple(Goal(f"g{k}", tuple(rest + 0.4 * np.array([np.cos(a), np.sin(a), 0.0]))) for k, a in enumerate(angles))
+    bias = [rng.normal(0.0, 0.02, 3) * [1, 1, 0.3] for _ in goals]
+    out = []
+    for _ in range(n):
+        k = int(rng.integers(len(goals)))
+        end = np.array(goals[k].position) + bias[k] + rng.normal(0.0, 0.03, 3) * [1, 1, 0.3]
+        start_at = rest + rng.normal(0.0, 0.03, 3) * [1, 1, 0.2]
+        duration = rng.uniform(0.7, 1.4)
+        t = np.arange(0.0, 0.4 + duration + 0.3, 0.05)
+        s = np.clip((t - 0.4) / duration, 0.0, 1.0)
+        s = s**3 * (10 + s * (-15 + 6 * s))
+        side = np.cross([0.0, 0.0, 1.0], end - start_at)
+        bow = (4 * s * (1 - s))[:, None] * (rng.normal(0.0, 0.03) * side / np.linalg.norm(side)
+                                           + [0.0, 0.0, rng.uniform(0.0, 0.08)])
+        hand = start_at + s[:, None] * (end - start_at) + bow + rng.normal(0.0, 0.005, (t.size, 3))
+        cond = Condition("ring", 6, 0.2, 20, 0.005, False, round(duration, 3), True, False)
+        first, last = int(np.searchsorted(t, 0.4 - 1e-9)), int(np.searchsorted(t, 0.4 + duration - 1e-9)) + 1
+        out.append(Reach(cond, goals, goals[k].id, tuple(Observation(float(t[j]), hand[j]) for j in range(t.size)),
+                         first, min(last, t.size)))
+    return out
 
 
 def sources(part: str) -> dict[str, list]:
@@ -54,6 +87,7 @@ def sources(part: str) -> dict[str, list]:
     out["suite measured"] = make_suite(1200, 0, part)
     out["suite ideal"] = make_suite(1200, 0, part, human="ideal")
     out["table-top proxy"] = proxy(11 if part == "tune" else 12)
+    out["ring proxy"] = ring_proxy(5 if part == "tune" else 6)
     return out
 
 
