@@ -3,7 +3,8 @@ hair preset), read back out of their recordings as `hair plot` does, and rendere
 (overview and the worker's HMD view) during yield_random (the ghost arm and the goal hologram) and
 stop_gesture (the arm stopped by the worker's stop gesture) and left_stop (by the left hand's), the
 probability plots with the hand action band of stop_gesture and flinch and of two_hands and left_stop,
-and the HMD's survey of the cell (referencing and goal detection).
+and the HMD's survey of the cell (referencing and goal detection). Stamps docs/figures.json
+(:mod:`hair.stamps`).
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -19,6 +20,7 @@ from hair.plot import plot_recordings
 from hair.record import RecordConfig
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
+from hair.stamps import write_stamps
 
 
 def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, filename: str) -> Path:
@@ -40,8 +42,8 @@ def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, fil
 
     original = runner.Coworker.decide
 
-    def decide(self, t, estimate, *actions):  # grab the frames once the run reaches at_s
-        events = original(self, t, estimate, *actions)
+    def decide(self, t, estimate, *actions, **options):  # grab the frames once the run reaches at_s
+        events = original(self, t, estimate, *actions, **options)
         if t >= at_s and not frames:
             frames["overview"] = Camera(self.cell, "overview", 960, 540).render()
             frames["hmd"] = Camera(self.cell, "human/hmd", 960, 540).render()
@@ -151,6 +153,8 @@ def main() -> None:
     print("wrote", _render(args.out, "point_goal", 4.3,
                            "point_goal at t = {t:.1f} s: the worker points at the sphere, the arm has gone there",
                            "point_goal.png"))
+    print("wrote", write_stamps(args.out / "figures.json") and args.out / "figures.json",
+          "(each figure's runs and the commit it was made on top of; tests/test_figures.py checks them)")
 
 
 if __name__ == "__main__":

@@ -19,26 +19,16 @@ import json
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hair.runner import run_scenario
 from hair.scenario import load_scenario, scenario_names
+from hair.stamps import comparable
 
 FILES = ("estimates.csv", "trace.csv", "goals.json", "reaches.csv")
-CLOCK = ("wall_time_s", "real_time_factor", "timing_s")
 SUMMARY_SCENARIOS = ("paper_test1", "two_hands", "assist")
-
-
-def comparable(summary: Any) -> Any:
-    """The summary without what the wall clock decides (run time, stage times, the safety layer's cost)."""
-    if isinstance(summary, dict):
-        return {k: comparable(v) for k, v in summary.items() if k not in CLOCK and "cost" not in k}
-    if isinstance(summary, list):
-        return [comparable(v) for v in summary]
-    return summary
 
 
 def digest(name: str) -> dict[str, str]:
