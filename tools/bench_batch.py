@@ -11,6 +11,7 @@ trial), batched and not. One process; CPU time, each the best of three rounds, t
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import platform
@@ -43,6 +44,7 @@ def best_of(fn, repeat: int = 3) -> float:
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # --help, and no stray argument
     suite = make_suite(1200, 0)
     traces = [(r.goals, r.observations) for r in suite if r.observations[0].left_hand is None]
     n = sum(len(o) for _, o in traces)
