@@ -110,8 +110,8 @@ def _made_with(golden: dict, now: dict) -> list[str]:
 def _segments(old: list, new: list, tol: Tolerances) -> list[str]:
     a, b = [s for _, s in old], [s for _, s in new]
     if a != b:
-        return [(f"state sequence (segments of {tol.min_segment_s:g} s or more) changed: {' > '.join(a)}  ->  "
-                 f"{' > '.join(b)}")]
+        return [(f"state sequence (segments of {tol.min_segment_s:g} s or more) changed: {_first_change(old, new)}; "
+                 f"{' > '.join(a)}  ->  {' > '.join(b)}")]
     out = []
     for k, ((t0, state), (t1, _)) in enumerate(zip(old, new)):
         shift = t1 - t0
@@ -119,6 +119,23 @@ def _segments(old: list, new: list, tol: Tolerances) -> list[str]:
             out.append(f"{state} segment {k + 1} starts {abs(shift):.2f} s {'later' if shift > 0 else 'earlier'} "
                        f"({t1:.2f} s; tol. {tol.shift_s:g} s)")
     return out
+
+
+def _first_change(old: list, new: list) -> str:
+    """The first segments that differ between two state sequences ([start, state] each), the common head
+    and tail set aside: gone, new, or replaced, with their times."""
+    a, b = [s for _, s in old], [s for _, s in new]
+    head = next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
+    tail = 0
+    while tail < min(len(a), len(b)) - head and a[-1 - tail] == b[-1 - tail]:
+        tail += 1
+    gone, came = old[head:len(old) - tail], new[head:len(new) - tail]
+    names = lambda segs: " > ".join(s for _, s in segs)
+    if not came:
+        return f"{names(gone)} segment {head + 1} (at {gone[0][0]:.2f} s) is gone"
+    if not gone:
+        return f"a new {names(came)} at {came[0][0]:.2f} s (segment {head + 1})"
+    return f"segment {head + 1} is {names(came)} at {came[0][0]:.2f} s instead of {names(gone)} at {gone[0][0]:.2f} s"
 
 
 def _probabilities(golden: dict, now: dict, tol: Tolerances) -> list[str]:

@@ -33,8 +33,10 @@ def test_a_changed_run_fails_with_readable_differences(golden, capsys):
                  "--check", str(path)]) == 1
     out = capsys.readouterr().out
     assert "preset: golden 'hair', this run 'paper'" in out
-    assert "state sequence (segments of 0.2 s or more) changed: unknown > cylinder > cube > sphere  ->" in out
+    assert "state sequence (segments of 0.2 s or more) changed: " in out
+    assert "; unknown > cylinder > cube > sphere  ->" in out
     assert "reach 2 (cube): lock fraction 0.00 -> " in out
+    assert (folder / "paper" / "diff.png").stat().st_size > 10_000  # the figure of what moved, beside the run
 
 
 def test_segment_shifts_and_wrong_commits_are_named_with_their_tolerance():
@@ -57,3 +59,36 @@ def test_bad_golden_files_and_flags_are_refused_naming_them(tmp_path, capsys):
     assert "cannot read it" in capsys.readouterr().err and not (tmp_path / "b" / "summary.json").exists()
     assert main(["run", "paper_test1", "--no-record", "--out", str(tmp_path / "c"), "--update"]) == 2
     assert "--update needs --check" in capsys.readouterr().err
+
+
+SEGMENTS = [[0.0, "unknown"], [0.5, "cylinder"], [2.6, "cube"], [4.7, "sphere"]]
+
+
+@pytest.mark.parametrize("new, first", [
+    ([[0.0, "unknown"], [0.5, "cylinder"], [2.9, "cube"], [4.7, "sphere"]], "cube segment 3 starts 0.30 s later"),
+    ([[0.0, "unknown"], [0.5, "cylinder"], [4.7, "sphere"]], "cube segment 3 (at 2.60 s) is gone"),
+    ([[0.0, "unknown"], [0.5, "cylinder"], [2.6, "sphere"], [4.7, "cube"]],
+     "segment 3 is sphere > cube at 2.60 s instead of cube > sphere at 2.60 s"),
+    ([[0.0, "unknown"], [0.5, "cylinder"], [1.5, "irrational"], [1.9, "cylinder"], [2.6, "cube"], [4.7, "sphere"]],
+     "a new irrational > cylinder at 1.50 s (segment 3)"),
+    ([[0.0, "unknown"], [0.3, "cylinder"], [2.6, "cube"], [4.7, "sphere"]], "cylinder segment 2 starts 0.20 s earlier"),
+])
+def test_the_diff_names_the_first_moved_segment(new, first):
+    base = {"segments": SEGMENTS, "labels": [], "t": [], "probs": [], "reaches": []}
+    diffs, _ = compare(base, {**base, "segments": new})
+    assert first in diffs[0]
+
+
+def test_plot_diff_overlays_a_golden_file_and_a_run_folder(golden, tmp_path, capsys):
+    folder, path = golden
+    out = tmp_path / "d.png"
+    assert main(["plot", "--diff", str(path), str(folder / "run"), "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+    from hair.golden_plot import moved_segments, timeline_of
+
+    now = timeline_of(folder / "run")
+    assert [s for _, s in now["segments"]] == [s for _, s in timeline_of(path)["segments"]]
+    shifted = {**now, "segments": [[t + (0.3 if k == 2 else 0.0), s] for k, (t, s) in enumerate(now["segments"])]}
+    assert moved_segments(now, shifted) == [(now["segments"][2][0], now["segments"][2][0] + 0.3, "cube")]
+    assert main(["plot", "--diff", str(path), "-o", str(out)]) == 2
+    assert "--diff takes GOLDEN RUN" in capsys.readouterr().err

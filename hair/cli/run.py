@@ -59,7 +59,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
     _report(result.summary, out, args.min_segment)
-    status = _check(args, result, golden) if args.check else 0
+    status = _check(args, result, golden, out) if args.check else 0
     if args.expect:
         status = max(status, _expectations(scenario, result.summary))
     return status
@@ -75,7 +75,7 @@ def _expectations(scenario, summary: dict) -> int:
                     "all met", "not met")
 
 
-def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
+def _check(args: argparse.Namespace, result, golden: dict | None, out: Path) -> int:
     """--check: the run against its golden one (or, with --update, written as it)."""
     from hair.golden import compare, golden_of, write_golden
 
@@ -86,6 +86,10 @@ def _check(args: argparse.Namespace, result, golden: dict | None) -> int:
     diffs, notes = compare(golden, now)
     for note in notes:
         print(f"  note: {note}")
+    if diffs:  # the figure of what moved, beside the failing run
+        from hair.golden_plot import plot_diff
+
+        print(f"  the diff as a figure: {plot_diff(golden, now, out / 'diff.png')}")
     return _verdict(f"check {args.check}", diffs, "as the golden run, within tolerances", "difference(s) beyond tolerance")
 
 
