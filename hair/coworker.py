@@ -209,23 +209,22 @@ class Coworker:
         return np.array([self.kinematics.tool_pose(seg.at(x).q).translation for x in ts])
 
     def drive(self, t0: float, steps: int, dt: float) -> None:
-        """Advance the physics ``steps`` steps from ``t0``, the servos tracking the schedule."""
-        cell = self.cell
+        """Advance the physics ``steps`` steps from ``t0``, the servos tracking the schedule: each segment's
+        servo targets for the steps it spans computed at once, then stepped (a hold in one MuJoCo call)."""
+        cell, schedule = self.cell, self.schedule
         k = 0
         while k < steps:
-            start, seg = self.schedule.segment(t0 + k * dt)
-            if isinstance(seg, Hold):  # constant reference: step to the next segment in one call
-                nxt = self.schedule.segment(t0 + (steps - 1) * dt)
-                n = steps - k if nxt[1] is seg else 1
-                ref = seg.final
-                cell.command_arm(ref.q, ref.dq)
+            start, seg = schedule.segment(t0 + k * dt)
+            later = schedule.after(t0 + k * dt)
+            n = 1
+            while k + n < steps and not (later and t0 + (k + n) * dt >= later[0][0]):
+                n += 1  # the steps before the next segment starts, on the same clock as schedule.segment
+            if isinstance(seg, Hold):  # constant reference
+                cell.command_arm(seg.final.q, seg.final.dq)
                 cell.step(n)
-                k += n
-                continue
-            ref = seg.at(t0 + k * dt - start)
-            cell.command_arm(ref.q, ref.dq)
-            cell.step(1)
-            k += 1
+            else:
+                cell.follow(*seg.states([t0 + j * dt - start for j in range(k, k + n)]))
+            k += n
 
     def observe(self, t: float, head: np.ndarray, head_rot: np.ndarray, palms: Mapping[str, np.ndarray]) -> RobotTick:
         """After the physics reached ``t``: pose the ghost and the hologram, take the robot's measures

@@ -1,41 +1,87 @@
-"""Real-time factor of a scenario headless with the estimator on (issue 3), and where the wall time goes.
+"""Every scenario's real-time factor against bare ``mj_step`` of its own cell, measured interleaved.
 
-Runs the scenario several times and reports the best run (the least disturbed by other processes on the
-machine) plus the median, with the split between physics, sensors, estimator, script and the rest.
+For each scenario: ``hair run NAME --no-record`` in a fresh process (startup included: building the cell,
+loading the compiled kernels; its summary's ``real_time_factor``), then, in this process, ``mj_step`` of
+the same cell (the scenario's layout, timestep, ghost and hands; the arm's servos holding their targets)
+for as many steps as the run simulated. Best of ``--rounds`` each, the two alternating, so a minute in
+which the machine is slower slows both. The ratio is what the loop costs beyond the physics.
 
-    python tools/bench_workcell.py [--scenario paper_test3] [--runs 5]
+    python tools/bench_workcell.py [--scenarios a,b] [--rounds 3]   # writes docs/workcell_speed.csv
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import dataclasses
+import json
 import platform
-import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
 
 import mujoco
 
-from hair.runner import run_scenario
-from hair.scenario import load_scenario
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hair.loop import ClosedLoop, LoopOptions
+from hair.progress import Progress
+from hair.scenario import load_scenario, scenario_names
+
+
+def bare(name: str, seconds: float) -> float:
+    """Real-time factor of ``mj_step`` alone in the scenario's cell over ``seconds`` of simulated time."""
+    scenario = dataclasses.replace(load_scenario(name), survey=None)  # the cell is the same without its survey
+    cell = ClosedLoop(scenario, LoopOptions()).cell  # the run's own cell: layout, timestep, ghost, hands
+    steps = max(int(seconds / scenario.physics_dt), 1)
+    mujoco.mj_step(cell.model, cell.data, nstep=10)
+    start = time.perf_counter()
+    mujoco.mj_step(cell.model, cell.data, nstep=steps)
+    return steps * scenario.physics_dt / (time.perf_counter() - start)
+
+
+def run(name: str) -> dict:
+    """``hair run NAME --no-record`` in a fresh process; its summary."""
+    with tempfile.TemporaryDirectory() as d:
+        subprocess.run([str(Path(sys.executable).parent / "hair"), "run", name, "--no-record", "--quiet", "-o", d],
+                       check=True, capture_output=True, cwd=ROOT)
+        return json.loads((Path(d) / "summary.json").read_text())
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--scenario", default="paper_test3")
-    parser.add_argument("--runs", type=int, default=5)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", default=None, help="comma-separated (default: all)")
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    scenario = load_scenario(args.scenario)
-    summaries = [run_scenario(scenario, seed=0).summary for _ in range(args.runs)]
-    best = max(summaries, key=lambda s: s["real_time_factor"])
-    rtfs = [s["real_time_factor"] for s in summaries]
+    names = args.scenarios.split(",") if args.scenarios else scenario_names()
+    bar = Progress(len(names) * args.rounds, "rounds", "workcell")
+    rows = []
+    for name in names:
+        loops, physics, summary = [], [], None
+        for _ in range(args.rounds):
+            summary = run(name)
+            loops.append(summary["real_time_factor"])
+            physics.append(bare(name, summary["sim_time_s"]))
+            bar.update()
+        guarded = summary.get("safety", {}).get("mode") not in (None, "off")
+        rows.append({"scenario": name, "arm": "robot" in summary, "layer": summary.get("safety", {}).get("mode", ""),
+                     "sim_s": round(summary["sim_time_s"], 2), "loop_x": round(max(loops), 1),
+                     "mj_step_x": round(max(physics), 1), "ratio": round(max(loops) / max(physics), 3),
+                     "target": 0.5 if guarded else 0.6})
+    path = ROOT / "docs" / "workcell_speed.csv"
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
     print(f"machine: {platform.machine()}, Python {platform.python_version()}, MuJoCo {mujoco.__version__}")
-    print(f"{args.scenario}: {best['sim_time_s']:.2f} s simulated, physics dt {best['physics_dt_s'] * 1e3:g} ms, "
-          f"HMD {best['sensors']['rate_hz']:g} Hz\n")
-    print("| measure | value |\n| --- | --- |")
-    print(f"| real-time factor, best of {args.runs} (target >= 50x) | {best['real_time_factor']:.1f}x |")
-    print(f"| real-time factor, median of {args.runs} | {statistics.median(rtfs):.1f}x |")
-    wall = best["wall_time_s"]
-    for part, seconds in best["timing_s"].items():
-        print(f"| wall time in {part} | {seconds * 1e3:.1f} ms ({100 * seconds / wall:.0f}%) |")
+    print("| scenario | layer | simulated [s] | loop [x real time] | bare mj_step [x] | ratio | target |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        print(f"| {r['scenario']} | {r['layer'] or '-'} | {r['sim_s']} | {r['loop_x']} | {r['mj_step_x']} | {r['ratio']:.2f} | {r['target']} |")
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":

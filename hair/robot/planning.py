@@ -93,6 +93,12 @@ class JointTrajectory:
         q, dq, ddq = self._traj.at_time(t)
         return JointState(np.asarray(q), np.asarray(dq), np.asarray(ddq))
 
+    def states(self, times) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and velocities at each of ``times`` (each (n, 6)): a servo's targets over many steps."""
+        at, end = self._traj.at_time, self.duration
+        rows = [at(min(max(t, 0.0), end)) for t in times]
+        return np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+
 
 def _input(start: JointState, limits: JointLimits) -> InputParameter:
     for name, value in zip(("q", "dq", "ddq"), start):

@@ -149,6 +149,15 @@ class Workcell:
         """Reference joint angles [rad] and velocities [rad/s] for the arm's position servos."""
         self.data.ctrl[self.arm_actuators] = q + self._velocity_ff * dq
 
+    def follow(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """One physics step per row of reference angles ``q`` and velocities ``dq`` (each (n, 6)): the
+        servos' targets set before each step, as :meth:`command_arm` then :meth:`step` would."""
+        model, data, idx = self.model, self.data, self.arm_actuators
+        targets = q + self._velocity_ff * dq
+        for row in targets:
+            data.ctrl[idx] = row
+            mujoco.mj_step(model, data)
+
     def arm_state(self) -> tuple[np.ndarray, np.ndarray]:
         """Measured joint angles and velocities of the real arm; copies."""
         return self.data.qpos[self.arm_qpos].copy(), self.data.qvel[self.arm_dofs].copy()
