@@ -14,6 +14,7 @@ parked arm is no hazard speed and separation monitoring can prevent).
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -32,7 +33,7 @@ class Truth(NamedTuple):
 
     t: float
     least_d: float  # the least separation [m]
-    margin: float  # the exact least margin d - S_p [m]
+    margin: float  # the least margin d - S_p [m]: exact, or a bound >= 0 above the run's least margin so far
     unguarded: bool  # the arm moved outside a protective stop
     violation: bool
 
@@ -58,6 +59,7 @@ class SafetyJudge:
         self.period = self.twin.period
         self.truth: list[Truth] = []
         self.contacts: list[Contact] = []
+        self._least = self._least_moving = math.inf  # the least exact margins so far (all; arm moving)
 
     def judge(self, t: float, head: np.ndarray, forward: np.ndarray, hands: dict, q: np.ndarray, dq: np.ndarray,
               ref: JointState, next_ref_q: np.ndarray, braking: bool) -> Truth:
@@ -65,10 +67,18 @@ class SafetyJudge:
         reference now and one period on, and whether a protective stop at its assumed limits is under way."""
         twin = self.twin
         body, speed = twin.body(t, head, forward, hands)
-        sep = twin.separation(JointState(q, dq, ref.ddq), q + (next_ref_q - ref.q), body, speed,
-                              reaction=twin.reaction - twin.config.latency_s, tracking=0.0, exact=True)
         moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
         unguarded = bool(moving and not braking)
+        # The cheap bounds where they show a margin >= 0 that cannot lower a reported least margin (the
+        # exact margin is at least the bound): the figures stay exact, the exact terms are computed less.
+        least = self._least_moving if unguarded else self._least
+        state, nxt, t_r = JointState(q, dq, ref.ddq), q + (next_ref_q - ref.q), twin.reaction - twin.config.latency_s
+        sep = twin.separation(state, nxt, body, speed, reaction=t_r, tracking=0.0)
+        if not sep.exact and sep.margin < least:
+            sep = twin.separation(state, nxt, body, speed, reaction=t_r, tracking=0.0, exact=True)
+        self._least = min(self._least, sep.margin)
+        if unguarded:
+            self._least_moving = min(self._least_moving, sep.margin)
         bad = unguarded and sep.margin < 0.0
         if bad and self.mode == "hybrid":  # inside S_p, contact at a permissible speed is what PFL allows
             (d, v_r, sp, arm, _i), body = twin._last
