@@ -98,3 +98,15 @@ def test_the_judge_tells_contacts_with_a_moving_arm_from_a_hand_laid_on_a_parked
     assert s["contacts"] == 2 and s["contacts_arm_moving"] == 1
     assert s["contacts_above_permissible"] == int(hit.speed_m_s > hit.permissible_m_s)
     assert s["head_contacts"] == 0 and s["violations"] == judge.violations()
+
+
+def test_a_head_on_a_link_is_a_head_contact_of_the_judge():
+    judge = SafetyJudge(SafetyConfig(mode="scale"), JointLimits(), 60.0, MOUNT, ("right",))
+    state, nxt = _moving()
+    a, b = judge.twin.capsules.ends(state.q)
+    on_link = 0.5 * (a[2] + b[2])  # the middle of a link: the head's centre there
+    head = on_link - np.array([-0.09, 0.0, 0.0])  # the HMD sits 9 cm in front of the skull's centre
+    judge.judge(0.0, head, np.array([1.0, 0.0, 0.0]), {"right": _hand(-0.3, -0.3, 0.9)}, state.q, state.dq, state,
+                nxt, False)
+    s = judge.summary()
+    assert s["head_contacts"] == 1 and s["contacts_arm_moving"] == 1 and s["violations"] == 1

@@ -169,3 +169,24 @@ def test_the_measured_worker_rests_off_the_goal_and_points_the_head_off_it(layou
     assert np.median(angles) == pytest.approx(MEASURED.head_arrival_deg[2], abs=6.0)
     ideal = Script(layout).reach(names[0], duration=1.0).build()
     assert np.linalg.norm(ideal.state(1.0).hand_pos - np.asarray(layout.object(names[0]).grasp_point)) < 1e-6
+
+
+def test_leaning_moves_the_torso_and_the_head_and_leaves_the_hands_on_their_path(layout):
+    s = Script(layout).hold(0.5)
+    s.reach("cube", duration=1.0)
+    plain = Script(layout).hold(0.5)
+    plain.reach("cube", duration=1.0)
+    s.lean(forward=0.3, down=0.1, duration=0.5).hold(0.2)
+    s.lean(left=-0.25, duration=0.5)
+    plain.hold(1.2)
+    leaning, upright = s.build(), plain.build()
+    before, bent, aside = leaning.state(0.4), leaning.state(2.1), leaning.state(2.7)
+    assert np.allclose(before.head_pos, upright.state(0.4).head_pos)
+    assert np.allclose(bent.head_pos - upright.state(2.1).head_pos, [0.3, 0.0, -0.1], atol=1e-9)
+    assert np.allclose(bent.body_pos - upright.state(2.1).body_pos, [0.3, 0.0, -0.1], atol=1e-9)
+    assert np.allclose(aside.head_pos - upright.state(2.7).head_pos, [0.0, -0.25, 0.0], atol=1e-9)
+    assert np.allclose(bent.hand_pos, upright.state(2.1).hand_pos)  # the hand stays on its goal
+    with pytest.raises(InvalidInputError, match="at most 0.6 m"):
+        Script(layout).lean(forward=0.8)
+    with pytest.raises(InvalidInputError, match="finite"):
+        Script(layout).lean(left=math.nan)

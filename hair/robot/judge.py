@@ -8,7 +8,9 @@ where the arm's speed towards the body point exceeds its region's permissible co
 point may not be contacted at all: :mod:`hair.robot.pfl`). At every contact MuJoCo reports it records
 the body region, the arm's true speed towards it, whether that speed was permissible, and the energy it
 implies; contacts are split into those with the arm moving and those with it at rest (a hand laid on a
-parked arm is no hazard speed and separation monitoring can prevent).
+parked arm is no hazard speed and separation monitoring can prevent). MuJoCo's worker has no head
+geometry: a head contact is the judge's own, its head sphere (:data:`~hair.robot.worker.HEAD_RADIUS_M`
+about the skull's centre) overlapping a link.
 """
 
 from __future__ import annotations
@@ -87,6 +89,12 @@ class SafetyJudge:
             bad = bool(forbid) or allowed < 1.0
         truth = Truth(t, sep.least_d, sep.margin, unguarded, bool(bad))
         self.truth.append(truth)
+        (d, v_r, _sp, _arm, _i), body = twin._last
+        head = np.flatnonzero(np.asarray(body.part) == 0)
+        if head.size and float(d[head].min()) < 0.0:  # the head's sphere overlaps a link: MuJoCo has no head geometry
+            k = int(head[np.argmin(d[head])])
+            speed = float(v_r[k]) if moving else 0.0
+            self.contacts.append(Contact(t, "head", speed, 0.0, REGIONS[0].energy(speed, twin.contact.robot_kg), moving))
         return truth
 
     def contact(self, t: float, moving: bool) -> Contact:

@@ -119,6 +119,7 @@ class Motion:
     reaches: tuple[Reach, ...]
     pose_names: tuple[str, ...] = ()  # the target pose of each entry of ``poses``
     left: HandMotion | None = None
+    lean: Track | None = None  # the torso and head's offset from where the worker stands, body frame
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "right", HandMotion(self.hand, self.poses, self.pose_names, self.lost))
@@ -155,8 +156,9 @@ class Motion:
         h = math.hypot(fx, fy) or 1e-12  # left = z x forward, horizontal; up = forward x left
         lx, ly = -fy / h, fx / h
         head_rot = np.array([[fx, lx, -fz * ly], [fy, ly, fz * lx], [fz, 0.0, fx * ly - fy * lx]])
+        body = self.body_pos if self.lean is None else self.body_pos + rz @ self.lean(t)  # the torso, head with it
         state = HumanState(
-            t, self.body_pos, yaw, self.body_pos + rz @ HEAD_OFFSET, head_rot, self.body_pos + rz @ hand_b,
+            t, body, yaw, body + rz @ HEAD_OFFSET, head_rot, self.body_pos + rz @ hand_b,
             hand_rot, pose, self.tracked_at(t), self.truth_at(t),
         )
         if self.left is None:

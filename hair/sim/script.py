@@ -60,8 +60,8 @@ class _HandScript:
 class Script:
     """Builder of a scripted worker on a running clock (:attr:`now` [s]).
 
-    The hand actions (``reach``, ``point_at``, ``lift``, ``visit``, ``retract``, ``hand_pose``,
-    ``lose_tracking``) move the right hand, or the left with ``hand="left"``; a script that uses the left
+    ``lean`` moves the torso and head. The hand actions (``reach``, ``point_at``, ``lift``, ``visit``,
+    ``retract``, ``hand_pose``, ``lose_tracking``) move the right hand, or the left with ``hand="left"``; a script that uses the left
     hand gives the worker one (its rest mirrors the right's).
 
     Args:
@@ -95,6 +95,7 @@ class Script:
         self._gaze = Track(start_look / np.linalg.norm(start_look), normalise=True)
         self._truth: list[tuple[float, str | None]] = [(0.0, None)]
         self._reaches: list[Reach] = []
+        self._lean: Track | None = None
 
     # -- helpers ---------------------------------------------------------------------------------
     def _hand(self, hand: str) -> _HandScript:
@@ -315,6 +316,24 @@ class Script:
         self.now += duration
         return self
 
+    def lean(self, forward: float = 0.0, left: float = 0.0, down: float = 0.0, duration: float = 0.5) -> Script:
+        """Move the torso and the head (the HMD with them) to ``forward``, ``left`` and ``down`` [m] of
+        where the worker stands, in the body's frame, over ``duration``: lean in over the table, or step
+        aside; ``lean()`` stands up straight again. The hands keep their scripted paths (the arms make up
+        the lean), so a reach still ends on its goal."""
+        duration = self._duration(duration)
+        offset = np.array([forward, left, -down], float) if all(
+            isinstance(v, (int, float)) and math.isfinite(v) for v in (forward, left, down)) else None
+        if offset is None or np.linalg.norm(offset) > 0.6:
+            raise InvalidInputError(f"a lean must be finite and at most 0.6 m, got forward={forward!r}, "
+                                    f"left={left!r}, down={down!r}")
+        if self._lean is None:
+            self._lean = Track(np.zeros(3))
+        t0 = max(self.now, self._lean.end_time)
+        self._lean.move(t0, t0 + duration, offset)
+        self.now = t0 + duration
+        return self
+
     def hand_pose(self, name: str, duration: float = 0.3, hand: str = "right") -> Script:
         """Change the hand's pose (open, pre_grasp, grasp, point, stop) over ``duration``."""
         duration = self._duration(duration)
@@ -341,11 +360,13 @@ class Script:
     def build(self) -> Motion:
         """The compiled motion, lasting until the last action ends."""
         right, left = self._hands["right"], self._hands.get("left")
-        end = max(self.now, self._gaze.end_time, self._yaw.end_time, *(h.track.end_time for h in self._hands.values()))
+        end = max(self.now, self._gaze.end_time, self._yaw.end_time, *(h.track.end_time for h in self._hands.values()),
+                  self._lean.end_time if self._lean is not None else 0.0)
         left_motion = None if left is None else HandMotion(left.track, tuple(left.poses), tuple(left.pose_names),
                                                            tuple(left.lost))
         return Motion(end, self._body_pos.copy(), self._yaw, right.track, self._gaze, tuple(right.poses),
-                      tuple(right.lost), tuple(self._truth), tuple(self._reaches), tuple(right.pose_names), left_motion)
+                      tuple(right.lost), tuple(self._truth), tuple(self._reaches), tuple(right.pose_names), left_motion,
+                      self._lean)
 
 
 _INDEX = FINGERS[1]
