@@ -84,7 +84,7 @@ class SafetyJudge:
         bad = unguarded and sep.margin < 0.0
         if bad and self.mode == "hybrid":  # inside S_p, contact at a permissible speed is what PFL allows
             (d, v_r, sp, arm, _i), body = twin._last
-            forbid, allowed = twin.contact.assess(d, v_r, sp, arm, body, 1.0, twin.reaction, sep.stop_distance,
+            forbid, allowed = twin.contact.assess(d, v_r, sp, arm, body, 1.0, twin.reaction, sep.stop_time,
                                                   twin.config.constant_m)
             bad = bool(forbid) or allowed < 1.0
         truth = Truth(t, sep.least_d, sep.margin, unguarded, bool(bad))

@@ -106,11 +106,12 @@ class ContactLimits:
         self.surface_z, self.clamp_height_m, self.floor = surface_z, clamp_height_m, speed_floor_m_s
 
     def assess(self, d: np.ndarray, v_r: np.ndarray, sp: np.ndarray, arm: np.ndarray, body, scale: float,
-               reaction: float, stop_distance: float, constant: float) -> tuple[str, float]:
+               reaction: float, stop_time: float, constant: float) -> tuple[str, float]:
         """:meth:`check` for the layer's per-point terms (d, v_r, S_p, closest arm points) of ``body``
-        (:class:`~hair.robot.worker.BodyPoints`), with T_r ``reaction``, S_s ``stop_distance`` and C
-        ``constant``: a point is closing when the arm alone could reach it before it stops."""
-        closing = (v_r > 1e-3) & (d < v_r * reaction + stop_distance + constant)
+        (:class:`~hair.robot.worker.BodyPoints`), with T_r ``reaction``, T_s ``stop_time`` and C
+        ``constant``: a point is closing when the arm, coming towards it at v_r, could close the gap by
+        itself before it stops (d < v_r (T_r + T_s) + C)."""
+        closing = (v_r > 1e-3) & (d < v_r * (reaction + stop_time) + constant)
         return self.check(body.points, point_regions(body.part), d - sp < 0.0, closing, v_r, arm, scale)
 
     @staticmethod
@@ -128,7 +129,7 @@ class ContactLimits:
     def check(self, points: np.ndarray, regions: np.ndarray, inside: np.ndarray, closing: np.ndarray,
               v_r: np.ndarray, arm: np.ndarray, scale: float) -> tuple[str, float]:
         """For the body ``points`` (their ``regions``) of which ``inside`` lie within S_p and ``closing``
-        are near enough for the arm alone to reach them before it stops (d < v_r T_r + S_s + C), with the
+        are near enough for the arm alone to reach them before it stops (:meth:`assess`), with the
         arm moving towards each at ``v_r`` [m/s] under the speed ``scale`` and its closest points ``arm``:
         why no contact is permitted ("" if one is), and the largest speed scale that keeps the arm's speed
         towards every inside point within its region's permissible speed (1: all are)."""

@@ -381,7 +381,7 @@ class SafetyLayer:
         hands and forearms by SSM where their margin holds and by power and force limiting inside it."""
         cfg = self.config
         (d, v_r, sp, arm, _i), body = self._last
-        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction, sep.stop_distance,
+        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction, sep.stop_time,
                                           cfg.constant_m)
         rest = cfg.body_speed_m_s * self.reaction + cfg.constant_m  # the head's S_p with the arm at rest
         head = self.contact.keep_head(d, sp, body, self.scale, rest, cfg.resume_margin_m)
