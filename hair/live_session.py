@@ -50,8 +50,8 @@ class LiveSession:
         preset, params: The estimator's preset and parameters.
         frame: The headset's convention when a frame does not say (``openxr``, ``unity``, ``cell``).
         T_cell_from_headset: The calibration (4x4) from the headset's space, turned z up, to the cell.
-        gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the eye-gaze ray where a frame
-            has one, else the head's).
+        gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the frames' eye-gaze ray; a
+            frame without one, a blink, has no gaze). Both are recorded.
         hands: The hands tracked (``right``, and ``left`` for both).
         robot: The live cell's arm (:class:`hair.live_intent.RobotIntent`) whose intent each answer carries
             (None: ``robot`` is null).
@@ -82,7 +82,7 @@ class LiveSession:
             obs, head = self.observation(text)
         except InvalidInputError as exc:
             return {"error": str(exc)}
-        reading = self.reader.update(obs, head=head)
+        reading = self.reader.update(obs.with_eyes() if self.gaze == "eyes" else obs, head=head)
         if self.record is not None:
             self.observations.append(obs)
         e = reading.estimate
@@ -109,18 +109,16 @@ class LiveSession:
         headset = self.headsets[frame.get("frame", self.frame)]
         head = headset.point(frame["head"]["position"])
         rot = headset.rotation(frame["head"]["orientation"])
-        origin, gaze = head, rot[:, 0]
         eyes = frame.get("eye_gaze")
-        if self.gaze == "eyes" and eyes is not None:
-            origin, gaze = headset.point(eyes["origin"]), headset.direction(eyes["direction"])
+        eye = (None, None) if eyes is None else (headset.point(eyes["origin"]), headset.direction(eyes["direction"]))
         joints = {}
         for side in ("right", "left"):
             hand = (frame.get("hands") or {}).get(side)
             joints[side] = None if hand is None else headset.points(hand_joints(hand["joints"], f"hands/{side}/joints"))
         self._last_t = t
         palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
-        obs = Observation(t, palm["right"], origin, gaze, joints["right"], palm["left"] if "left" in self.hands else None,
-                          joints["left"] if "left" in self.hands else None)
+        obs = Observation(t, palm["right"], head, rot[:, 0], joints["right"], palm["left"] if "left" in self.hands else None,
+                          joints["left"] if "left" in self.hands else None, *eye)
         return obs, head
 
 

@@ -18,6 +18,9 @@ Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (orde
 the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them. The left
 hand's joints are ``lkp0_x ... lkp20_z`` alike (then ``kp*`` are the right hand's).
 
+Optionally an eye tracker's gaze ray follows, ``eye_x, eye_y, eye_z, eye_dx, eye_dy, eye_dz`` (its
+origin and direction; all six empty while it reports none), read by ``hair estimate --gaze eyes``.
+
 Goals file, JSON (``{"goals": [{"id": "cube", "position": [x, y, z]}, ...]}``) or TOML
 (``[[goals]]`` tables with ``id`` and ``position``), chosen by the file extension.
 
@@ -48,6 +51,7 @@ from hair.outputs import atomic_open, atomic_write_text
 from hair.types import HANDS, Goal, Observation
 
 __all__ = [
+    "EYE_COLUMNS",
     "HAND_COLUMNS",
     "JOINT_COLUMNS",
     "KEYPOINT_COLUMNS",
@@ -69,6 +73,7 @@ TRACE_COLUMNS = (
     "t", "head_x", "head_y", "head_z", "gaze_x", "gaze_y", "gaze_z", "hand_x", "hand_y", "hand_z",
 )
 LEFT_HAND_COLUMNS = ("left_x", "left_y", "left_z")
+EYE_COLUMNS = ("eye_x", "eye_y", "eye_z", "eye_dx", "eye_dy", "eye_dz")
 KEYPOINT_COLUMNS = tuple(f"kp{i}_{axis}" for i in range(21) for axis in "xyz")
 LEFT_KEYPOINT_COLUMNS = tuple(f"l{c}" for c in KEYPOINT_COLUMNS)
 HAND_COLUMNS = {"right": TRACE_COLUMNS[7:10], "left": LEFT_HAND_COLUMNS}
@@ -76,7 +81,7 @@ HAND_COLUMNS = {"right": TRACE_COLUMNS[7:10], "left": LEFT_HAND_COLUMNS}
 JOINT_COLUMNS = {"right": KEYPOINT_COLUMNS, "left": LEFT_KEYPOINT_COLUMNS}
 """The 63 joint columns of each hand."""
 _POINT_GROUP, _JOINT_GROUP = {"right": "hand", "left": "left_hand"}, {"right": "keypoints", "left": "left_keypoints"}
-_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7],
+_GROUPS = {"head": TRACE_COLUMNS[1:4], "gaze": TRACE_COLUMNS[4:7], "eye": EYE_COLUMNS[:3], "eye_dir": EYE_COLUMNS[3:],
            **{_POINT_GROUP[h]: HAND_COLUMNS[h] for h in HAND_COLUMNS}, **{_JOINT_GROUP[h]: JOINT_COLUMNS[h] for h in JOINT_COLUMNS}}
 
 
@@ -203,6 +208,7 @@ class _Header(NamedTuple):
     columns: list[str]
     points: tuple[str, ...]
     joints: tuple[str, ...]
+    eyes: bool = False
 
 
 def _header(line: str, where: str) -> _Header:
@@ -226,11 +232,14 @@ def _header(line: str, where: str) -> _Header:
     if left and len(left) != len(LEFT_HAND_COLUMNS):
         raise TraceFormatError(f"{where}: left-hand columns must be all of {list(LEFT_HAND_COLUMNS)} or none, "
                                f"got {left}")
-    return _Header(columns, ("right", "left") if left else ("right",), tuple(joints))
+    eyes = [c for c in EYE_COLUMNS if c in columns]
+    if eyes and len(eyes) != len(EYE_COLUMNS):
+        raise TraceFormatError(f"{where}: eye-gaze columns must be all of {list(EYE_COLUMNS)} or none, got {eyes}")
+    return _Header(columns, ("right", "left") if left else ("right",), tuple(joints), bool(eyes))
 
 
 def _row(line: str, where: str, last_t: float, columns: list[str], points: tuple[str, ...],
-         joints: tuple[str, ...]) -> Observation:
+         joints: tuple[str, ...], eyes: bool = False) -> Observation:
     """One data row of a trace as an Observation, or a TraceFormatError naming ``where``."""
     try:
         cells = next(csv.reader([line.rstrip("\r\n")]))
@@ -249,8 +258,9 @@ def _row(line: str, where: str, last_t: float, columns: list[str], points: tuple
     point = {side: _group(row, _POINT_GROUP[side], where) for side in points}
     joint = {side: _group(row, _JOINT_GROUP[side], where) for side in joints}
     joint = {side: None if kp is None else np.reshape(kp, (21, 3)) for side, kp in joint.items()}
+    eye = (_group(row, "eye", where), _group(row, "eye_dir", where)) if eyes else (None, None)
     try:
-        return Observation(t, point["right"], head, gaze, joint.get("right"), point.get("left"), joint.get("left"))
+        return Observation(t, point["right"], head, gaze, joint.get("right"), point.get("left"), joint.get("left"), *eye)
     except HairError as exc:
         raise TraceFormatError(f"{where}: {exc}") from exc
 
@@ -260,7 +270,9 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
     keypoint and left-keypoint columns when any observation has them."""
     points = ["right"] + [h for h in HANDS[1:] if any(o.point(h) is not None for o in observations)]
     joints = [h for h in HANDS if any(o.joints(h) is not None for o in observations)]
+    eyes = any(o.eye_origin is not None for o in observations)
     header = TRACE_COLUMNS + sum((HAND_COLUMNS[h] for h in points[1:]), ()) + sum((JOINT_COLUMNS[h] for h in joints), ())
+    header += EYE_COLUMNS if eyes else ()
     # Every cell is a number or empty, so a row is one format string (the csv module's quoting never
     # applies): several times faster than formatting cell by cell, the same bytes (csv's \r\n rows).
     point, joint = ",".join(["%.6f"] * 3), ",".join(["%.5f"] * len(KEYPOINT_COLUMNS))
@@ -273,6 +285,8 @@ def write_trace(path: str | Path, observations: Sequence[Observation]) -> None:
                 cells.append(no_point if p is None else point % tuple(p.tolist()))
             for kp in (o.joints(h) for h in joints):
                 cells.append(no_joint if kp is None else joint % tuple(kp.ravel().tolist()))
+            for p in ((o.eye_origin, o.eye_gaze) if eyes else ()):
+                cells.append(no_point if p is None else point % tuple(p.tolist()))
             fh.write(",".join(cells) + "\r\n")
 
 

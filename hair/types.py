@@ -110,6 +110,9 @@ class Observation:
             does not.
         left_keypoints: The left hand's 21 joints, as ``keypoints`` (then ``keypoints`` are the right
             hand's), for its hand action (``ActionClassifier(hand="left")``).
+        eye_origin, eye_gaze: An eye tracker's gaze ray (XR_EXT_eye_gaze_interaction), both or neither;
+            None while it reports none (a blink). The estimator reads ``head`` and ``gaze``;
+            :meth:`with_eyes` puts the eye ray there (``hair estimate --gaze eyes``, ``hair live --gaze eyes``).
 
     Code that treats the hands alike reads them by name, :meth:`point` and :meth:`joints`; the fields
     are the constructor's (``hand`` stays the one hand a GoalEstimator reads).
@@ -122,6 +125,8 @@ class Observation:
     keypoints: np.ndarray | None = None
     left_hand: np.ndarray | None = None
     left_keypoints: np.ndarray | None = None
+    eye_origin: np.ndarray | None = None
+    eye_gaze: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         try:
@@ -135,26 +140,38 @@ class Observation:
             object.__setattr__(self, "hand", as_vector3(self.hand, "Observation.hand"))
         if self.left_hand is not None:
             object.__setattr__(self, "left_hand", as_vector3(self.left_hand, "Observation.left_hand"))
-        if (self.head is None) != (self.gaze is None):
-            raise InvalidInputError(
-                "Observation.head and Observation.gaze must be given together or both be None, "
-                f"got head={self.head!r}, gaze={self.gaze!r}"
-            )
-        if self.head is not None:
-            object.__setattr__(self, "head", as_vector3(self.head, "Observation.head"))
-            gaze = as_vector3(self.gaze, "Observation.gaze")
-            gx, gy, gz = gaze.tolist()
-            norm = math.sqrt(gx * gx + gy * gy + gz * gz)
-            if norm < 1e-9:
-                raise InvalidInputError(
-                    f"Observation.gaze must be a non-zero direction, got {gaze.tolist()} (norm {norm:g})"
-                )
-            unit = gaze / norm
-            unit.setflags(write=False)
-            object.__setattr__(self, "gaze", unit)
+        for origin, ray in (("head", "gaze"), ("eye_origin", "eye_gaze")):
+            self._ray(origin, ray)
         for name in ("keypoints", "left_keypoints"):
             if getattr(self, name) is not None:
                 object.__setattr__(self, name, _joints(getattr(self, name), f"Observation.{name}"))
+
+    def _ray(self, origin: str, ray: str) -> None:
+        """Validate a ray's origin and direction (given together or both None; the direction normalised)."""
+        if (getattr(self, origin) is None) != (getattr(self, ray) is None):
+            raise InvalidInputError(
+                f"Observation.{origin} and Observation.{ray} must be given together or both be None, "
+                f"got {origin}={getattr(self, origin)!r}, {ray}={getattr(self, ray)!r}"
+            )
+        if getattr(self, origin) is None:
+            return
+        object.__setattr__(self, origin, as_vector3(getattr(self, origin), f"Observation.{origin}"))
+        gaze = as_vector3(getattr(self, ray), f"Observation.{ray}")
+        gx, gy, gz = gaze.tolist()
+        norm = math.sqrt(gx * gx + gy * gy + gz * gz)
+        if norm < 1e-9:
+            raise InvalidInputError(f"Observation.{ray} must be a non-zero direction, got {gaze.tolist()} (norm {norm:g})")
+        unit = gaze / norm
+        unit.setflags(write=False)
+        object.__setattr__(self, ray, unit)
+
+    def with_eyes(self) -> Observation:
+        """This sample with the eye-gaze ray as its gaze (``head`` its origin, ``gaze`` its direction; none
+        while the eye tracker reports none). A copy; the fields are valid already."""
+        out = copy.copy(self)
+        object.__setattr__(out, "head", self.eye_origin)
+        object.__setattr__(out, "gaze", self.eye_gaze)
+        return out
 
     def point(self, side: str) -> np.ndarray | None:
         """The point of the hand ``side`` (``right``: ``hand``, ``left``: ``left_hand``)."""

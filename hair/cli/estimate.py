@@ -26,6 +26,10 @@ def cmd_estimate(args: argparse.Namespace) -> int:
             raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
         return _estimate_live(estimator, args)
     observations = read_trace(args.trace, bad_rows(args))
+    if args.gaze == "eyes":  # the eye tracker's ray as the gaze, where the trace has one
+        if not any(o.eye_origin is not None for o in observations):
+            raise InvalidInputError(f"--gaze eyes: {args.trace} has no eye-gaze columns (eye_x ... eye_dz) with a value")
+        observations = [o.with_eyes() for o in observations]
     reader = HmdReader.for_trace(estimator, observations)
     estimator = reader.estimator
     hands = "both hands" if isinstance(estimator, TwoHandEstimator) else "one hand"
@@ -125,6 +129,8 @@ def add_parser(sub) -> None:
                                    "and write each sample's estimate as it arrives")
     est.add_argument("--goals", required=True, help="goals file (.json or .toml)")
     est.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")
+    est.add_argument("--gaze", choices=("head", "eyes"), default="head",
+                     help="the gaze: the HMD's forward axis (default, as the paper) or the trace's eye-gaze ray")
     est.add_argument("--param", action="append", metavar="K=V", help="override one estimator parameter")
     est.add_argument("--reaches", help="a reaches file (t_start,t_end,goal rows) to score the replay against: "
                                        "final estimate, lock fraction and wrong commit per reach")
