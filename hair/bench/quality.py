@@ -12,8 +12,6 @@ goal once its posterior passes a threshold, and is reported at each threshold.
 from __future__ import annotations
 
 import csv
-import multiprocessing
-import signal
 import statistics
 import sys
 from collections import defaultdict
@@ -33,6 +31,7 @@ from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.estimation.two_hands import HandSelector, left_view
 from hair.outputs import atomic_open
+from hair.parallel import can_fork, fork_map
 from hair.progress import Progress
 from hair.types import IRRATIONAL, UNKNOWN
 
@@ -194,7 +193,7 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     bar = Progress(n, "reaches", show=progress)
     # Workers are forked (they inherit the reaches instead of unpickling them); where forking is not
     # available or not safe (macOS system libraries), the reaches are evaluated here.
-    if jobs == 1 or n < 2 or sys.platform == "darwin" or "fork" not in multiprocessing.get_all_start_methods():
+    if jobs == 1 or n < 2 or not can_fork():
         rows: list[dict[str, Any]] = []
         cache: dict[int, tuple[Sequence, dict]] = {}
         chunk = 300 if BATCH else 20  # a batch reads its samples in one pass: it pays off with many reaches
@@ -208,10 +207,9 @@ def evaluate(reaches: Sequence[Reach], entries: Sequence[Entry], progress: bool 
     spans = [(a, min(n, a + step)) for a in range(0, n, step)]
     rows = []
     try:
-        with multiprocessing.get_context("fork").Pool(jobs, initializer=_quiet_worker) as pool:
-            for a, b, chunk in pool.imap(_evaluate_shared, spans):
-                rows += chunk
-                bar.update(b)
+        for a, b, chunk in fork_map(_evaluate_shared, spans, jobs):
+            rows += chunk
+            bar.update(b)
     finally:
         _SHARED = None
     return rows
@@ -240,13 +238,6 @@ def runnable(entries: Sequence[Entry], goal_counts: set[int]) -> list[Entry]:
     if not out:
         raise InvalidInputError(f"no estimator can take these reaches' goal counts {sorted(goal_counts)}")
     return out
-
-
-def _quiet_worker() -> None:
-    """A worker leaves Ctrl-C and SIGTERM to the parent, which ends the pool (a terminal's Ctrl-C and
-    ``pkill`` reach every process of the group; without this each worker printed its own traceback)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _evaluate_shared(span: tuple[int, int]) -> tuple[int, int, list[dict[str, Any]]]:

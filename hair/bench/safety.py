@@ -10,15 +10,13 @@ under the same layer (intention pays in throughput), ``scale`` faster than ``sto
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing
 import statistics
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from hair.bench.quality import _quiet_worker
 from hair.errors import InvalidInputError
+from hair.parallel import fork_map
 from hair.progress import Progress
 
 __all__ = ["CONFIGS", "SCENARIOS", "SSM_SCENARIOS", "bench_safety", "plot_safety", "run_one", "summarise_safety"]
@@ -72,15 +70,9 @@ def bench_safety(scenarios: Sequence[str] = SCENARIOS, seeds: Sequence[int] = ra
         raise InvalidInputError("nothing to run: no scenarios, configs or seeds")
     bar = Progress(len(tasks), "runs", show=progress)
     rows: list[dict[str, Any]] = []
-    if jobs <= 1 or sys.platform == "darwin":
-        for task in tasks:
-            rows.append(run_one(task))
-            bar.update(len(rows))
-        return rows
-    with multiprocessing.get_context("fork").Pool(jobs, initializer=_quiet_worker, maxtasksperchild=50) as pool:
-        for row in pool.imap(run_one, tasks):
-            rows.append(row)
-            bar.update(len(rows))
+    for row in fork_map(run_one, tasks, jobs, maxtasksperchild=50):
+        rows.append(row)
+        bar.update(len(rows))
     return rows
 
 

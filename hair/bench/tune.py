@@ -271,7 +271,7 @@ def tune(spec: TuneSpec, n_trials: int, workers: int = 1, backend: str = "local"
     if address and backend != "ray":
         raise InvalidInputError("--address is for --backend ray")
     if address:
-        from hair.sweep.execute import probe_ray
+        from hair.parallel import probe_ray
 
         probe_ray(address)  # an address nothing listens on fails at once, before the study is touched
     n_trials = _begin(spec, n_trials, workers)
@@ -332,23 +332,14 @@ def _processes(spec: TuneSpec, shares: Sequence[int]) -> None:
 
 
 def _ray(spec: TuneSpec, shares: Sequence[int], address: str | None) -> None:
-    try:
-        import ray
-    except ImportError:
-        raise InvalidInputError("--backend ray needs Ray: pip install -e '.[scale]'") from None
+    from hair.parallel import ray_session
+
     if "://" not in spec.storage or spec.storage.startswith("sqlite"):
         print("note: the Ray workers share an SQLite file; on a cluster it must be on a file system every node "
               "sees (or give --storage an RDB URL such as postgresql://...)", file=sys.stderr)
-    started = not ray.is_initialized()
-    if started:
-        ray.init(address=address, num_cpus=None if address else len(shares), include_dashboard=False,
-                 log_to_driver=True, configure_logging=False)
-    try:
+    with ray_session(address, len(shares), log_to_driver=True) as ray:
         remote = ray.remote(num_cpus=1)(_worker)
         ray.get([remote.remote(dataclasses.replace(spec, jobs=1), s, k) for k, s in enumerate(shares)])
-    finally:
-        if started:
-            ray.shutdown()
 
 
 def held_out_report(spec: TuneSpec, params: dict[str, Any]) -> list[dict[str, Any]]:

@@ -22,10 +22,11 @@ from typing import Any
 
 from hair.errors import HairError, InvalidInputError
 from hair.outputs import atomic_open, atomic_write_text
+from hair.parallel import quiet_worker, ray_session
 from hair.progress import Progress
 from hair.sweep.spec import RunSpec, SweepSpec
 
-__all__ = ["BACKENDS", "RESULT", "flatten", "probe_ray", "run_one", "run_sweep", "write_table"]
+__all__ = ["BACKENDS", "RESULT", "flatten", "run_one", "run_sweep", "write_table"]
 
 BACKENDS = ("local", "ray")
 RESULT = "result.json"
@@ -236,9 +237,7 @@ def _finished(worker: _Worker) -> bool:
 
 def _serve(conn, out: str, record: bool) -> None:
     """A worker's loop: run each RunSpec received, answer with its key; stop on None."""
-    from hair.bench.quality import _quiet_worker
-
-    _quiet_worker()
+    quiet_worker()
     while True:
         try:
             run = conn.recv()
@@ -267,49 +266,22 @@ def _ray(todo: Sequence[RunSpec], out: str, record: bool, jobs: int, address: st
          report: Callable[[dict[str, Any]], None]) -> None:
     """Ray tasks, one per run, on the cluster at ``address`` (None: a local Ray with ``jobs`` CPUs).
     Ray retries a task whose worker died; a task that still fails is a failed row."""
-    try:
-        import ray
-    except ImportError:
-        raise InvalidInputError("--backend ray needs Ray: pip install -e '.[scale]'") from None
-    if address is not None and address != "auto":
-        probe_ray(address)
-    started = not ray.is_initialized()
-    if started:
-        try:
-            ray.init(address=address, num_cpus=None if address else jobs, include_dashboard=False,
-                     log_to_driver=False, configure_logging=False)
-        except (ConnectionError, RuntimeError, ValueError) as exc:
-            raise InvalidInputError(f"cannot reach Ray at {address or 'a local Ray'}: {exc}") from None
-    try:
+    with ray_session(address, jobs) as ray:
         remote = ray.remote(num_cpus=1, max_retries=ATTEMPTS - 1, max_calls=RAY_RECYCLE)(run_one)
         refs = {remote.remote(run, out, record): run for run in todo}
         waiting = list(refs)
-        while waiting:
-            ready, waiting = ray.wait(waiting, num_returns=1)
-            for ref in ready:
-                try:
-                    report(ray.get(ref))
-                except ray.exceptions.RayError as exc:
-                    report(_died(refs[ref], f"{type(exc).__name__}: {str(exc).splitlines()[0]}"))
-    except KeyboardInterrupt:
-        for ref in refs:
-            ray.cancel(ref, force=True)
-        raise
-    finally:
-        if started:
-            ray.shutdown()
-
-
-def probe_ray(address: str) -> None:
-    """Fail at once on a Ray address nothing listens on (Ray itself retries for minutes)."""
-    import socket
-
-    host, _, port = address.removeprefix("ray://").rpartition(":")
-    try:
-        with socket.create_connection((host or "127.0.0.1", int(port)), timeout=3):
-            pass
-    except (OSError, ValueError) as exc:
-        raise InvalidInputError(f"cannot reach Ray at {address}: {exc}") from None
+        try:
+            while waiting:
+                ready, waiting = ray.wait(waiting, num_returns=1)
+                for ref in ready:
+                    try:
+                        report(ray.get(ref))
+                    except ray.exceptions.RayError as exc:
+                        report(_died(refs[ref], f"{type(exc).__name__}: {str(exc).splitlines()[0]}"))
+        except KeyboardInterrupt:
+            for ref in refs:
+                ray.cancel(ref, force=True)
+            raise
 
 
 def write_table(rows: Sequence[dict[str, Any]], out: str | Path) -> tuple[Path, Path]:
