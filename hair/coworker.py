@@ -20,13 +20,14 @@ from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
 from hair.robot.judge import AT_REST_RAD_S, SafetyJudge
 from hair.robot.kinematics import ArmKinematics
+from hair.robot.modes import ArmMode
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
 from hair.robot.schedule import ArmSchedule, Hold
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
 from hair.sim.workcell import Workcell
-from hair.types import Action, Estimate
+from hair.types import HMD_RATE_HZ, Action, Estimate
 
 __all__ = ["PLAN_EVENTS", "Coworker", "CoworkerTick", "RobotTick"]
 
@@ -72,7 +73,7 @@ class Coworker:
     ticks: list[RobotTick] = field(default_factory=list)
     T_world_base: np.ndarray | None = None  # the base pose the arm plans with (None: the true mount)
     goal_points: dict[str, np.ndarray] | None = None  # goal points it plans to (None: the layout's)
-    rate_hz: float = 60.0  # the HMD's sample rate (the safety layer's period)
+    rate_hz: float = HMD_RATE_HZ  # the HMD's sample rate (the safety layer's period)
 
     def __post_init__(self) -> None:
         if self.T_world_base is None:
@@ -234,7 +235,7 @@ class Coworker:
         if cell.ghost is not None:
             cell.ghost.pose(cell.data, ghost_q)
         goal = self.supervisor.goal
-        holo = self.hover[goal] if goal is not None and self.supervisor.mode != "holding" else None
+        holo = self.hover[goal] if goal is not None and self.supervisor.mode != ArmMode.HOLDING else None
         cell.place_hologram(holo)
         q, _ = cell.arm_state()
         tick = RobotTick(t, q, self.schedule.state(t).q, ghost_q, cell.tool_position(), goal, holo,

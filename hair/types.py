@@ -15,7 +15,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["ACTIONS", "HANDS", "IRRATIONAL", "NAN_POINT", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
+__all__ = ["ACTIONS", "HANDS", "HMD_RATE_HZ", "IRRATIONAL", "NAN_POINT", "UNKNOWN", "Action", "Estimate", "Goal", "Intrinsics", "Observation", "as_vector3", "check_number"]
 
 UNKNOWN = "unknown"
 """Label of the state G_?: the worker's goal is not known."""
@@ -88,6 +88,9 @@ class Goal:
         object.__setattr__(self, "position", as_vector3(self.position, f"Goal({self.id!r}).position"))
 
 
+
+HMD_RATE_HZ = 60.0
+"""The HMD's sample rate where none is given [Hz] (the paper's HoloLens 2 runs at 60 Hz)."""
 HANDS = ("right", "left")
 """The hands, by the names everything keyed by hand uses (a trace's columns, the estimate table's action
 columns, a reading's actions, the recording's entities). With one hand tracked, it is ``right``."""

@@ -21,6 +21,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from hair.robot.modes import SafetyMode
 from hair.robot.pfl import REGIONS, point_regions
 from hair.robot.planning import JointLimits, JointState
 from hair.robot.safety import SafetyConfig, SafetyLayer
@@ -57,7 +58,7 @@ class SafetyJudge:
     def __init__(self, config: SafetyConfig, limits: JointLimits, rate_hz: float, true_base: np.ndarray,
                  hands: tuple[str, ...]) -> None:
         self.mode = config.mode
-        self.twin = SafetyLayer(dataclasses.replace(config, mode="off"), limits, rate_hz, true_base, hands)
+        self.twin = SafetyLayer(dataclasses.replace(config, mode=SafetyMode.OFF), limits, rate_hz, true_base, hands)
         self.period = self.twin.period
         self.truth: list[Truth] = []
         self.contacts: list[Contact] = []
@@ -82,7 +83,7 @@ class SafetyJudge:
         if unguarded:
             self._least_moving = min(self._least_moving, sep.margin)
         bad = unguarded and sep.margin < 0.0
-        if bad and self.mode == "hybrid":  # inside S_p, contact at a permissible speed is what PFL allows
+        if bad and self.mode == SafetyMode.HYBRID:  # inside S_p, contact at a permissible speed is what PFL allows
             (d, v_r, sp, arm, _i), body = twin._last
             forbid, allowed = twin.contact.assess(d, v_r, sp, arm, body, 1.0, twin.reaction, sep.stop_time,
                                                   twin.config.constant_m)

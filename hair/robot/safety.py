@@ -41,6 +41,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.robot.capsules import ArmCapsules
+from hair.robot.modes import SafetyMode
 from hair.robot.pfl import ContactLimits, effective_mass
 from hair.robot.planning import JointLimits, JointState, StopPredictor
 from hair.robot.safety_config import AS_THE_PAPER, MODES, SafetyConfig
@@ -349,15 +350,15 @@ class SafetyLayer:
         """Measure, then decide: a protective stop, its end, or a new speed scale (None: carry on)."""
         cfg = self.config
         sep = self.separation(state, next_q, body, speed)
-        if cfg.mode == "off":
+        if cfg.mode == SafetyMode.OFF:
             return SafetyTick(t, sep, 1.0, False, None)
         forbid, allowed = self._allowed(sep)
         if self.stopped:
             return self._held(t, sep, allowed, not forbid and sep.margin >= cfg.resume_margin_m
-                              or cfg.mode == "hybrid" and not forbid)
+                              or cfg.mode == SafetyMode.HYBRID and not forbid)
         if forbid:
             return self._stop(t, sep, forbid)
-        if cfg.mode in ("scale", "hybrid"):
+        if cfg.mode in (SafetyMode.SCALE, SafetyMode.HYBRID):
             if allowed < cfg.min_scale:
                 return self._stop(t, sep, f"no safe speed at d {sep.d:.3f} m ({sep.part})")
             new = self._quantised(allowed)
@@ -371,8 +372,8 @@ class SafetyLayer:
         (or a stop on a negative margin), ``scale`` the SSM bound's, ``hybrid`` the larger of the SSM
         bound's (where the margin holds) and power and force limiting's for the points inside S_p."""
         cfg = self.config
-        ssm = self.allowed_scale(sep, _speed(sep, cfg)) if cfg.mode != "stop" else 1.0
-        if cfg.mode != "hybrid":
+        ssm = self.allowed_scale(sep, _speed(sep, cfg)) if cfg.mode != SafetyMode.STOP else 1.0
+        if cfg.mode != SafetyMode.HYBRID:
             return (f"d {sep.d:.3f} m < S_p {sep.protective:.3f} m ({sep.part})" if sep.margin < 0.0 else ""), ssm
         return self._hybrid(sep, ssm)
 

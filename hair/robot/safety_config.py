@@ -6,11 +6,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hair.errors import InvalidInputError
+from hair.robot.modes import SafetyMode
 from hair.types import check_number
 
 __all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig"]
 
-MODES = ("off", "stop", "scale", "hybrid")
+MODES = tuple(SafetyMode)
+"""The layer's modes' names (:class:`~hair.robot.modes.SafetyMode`)."""
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,7 @@ class SafetyConfig:
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
-            raise InvalidInputError(f"safety mode must be one of {list(MODES)}, got {self.mode!r}")
+            raise InvalidInputError(f"safety mode must be one of {[str(m) for m in MODES]}, got {self.mode!r}")
         for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
                      "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m"):
             check_number(getattr(self, name), f"safety {name}", 0.0)
@@ -83,7 +85,7 @@ class SafetyConfig:
         return self.intrusion_m + self.tracking_m + self.robot_m
 
 
-AS_THE_PAPER = SafetyConfig(mode="off")
+AS_THE_PAPER = SafetyConfig(mode=SafetyMode.OFF)
 """The paper's interaction tests ran without speed and separation monitoring, and their cell (the arm
 0.85 m from the worker, the goals between) is too small for it: the protective distance for a hand at
 2 m/s is 0.37 m with the arm at rest and 0.5-0.7 m with it moving, while the worker's resting hand is

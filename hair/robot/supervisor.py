@@ -1,11 +1,7 @@
-"""The robot's behaviour at the HMD rate, fed by the estimator (the paper's interaction tests).
-
-- ``yield``: the arm visits goals in a seeded random order (dwelling briefly at each); when the estimate
-  says the worker heads for the arm's goal, the arm stops (jerk-limited) and picks another goal.
-- ``assist``: the arm moves to hover above the worker's estimated goal and holds where it is while the
-  estimate is unknown or irrational (the paper's teleoperation use); a goal the worker points at takes
-  precedence over the estimate (the paper's pointing cue).
-- ``ignore``: the same random goal sequence as ``yield``, blind to the worker: the baseline.
+"""The robot's supervisor at the HMD rate, fed by the estimator (the paper's interaction tests): the lock
+rule on the estimate, the schedule's motions (move, choose the next goal, halt, stop and resume with
+their owners, speed scaling, a policy's commands), and the configured behaviour
+(:mod:`hair.robot.behaviours`: ``yield``, ``assist``, ``ignore``), which decides with them.
 
 Motions start ``preview_s`` after they are decided, so the ghost can show them first; safety motions
 (stops, leaving a goal the worker heads for) start at once. :meth:`Supervisor.stop` and
@@ -22,6 +18,8 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError, UnknownNameError
+from hair.robot.behaviours import BEHAVIOURS, behaviour
+from hair.robot.modes import ArmMode
 from hair.robot.planning import JointLimits, plan_move, plan_stop, plan_velocity
 from hair.robot.safety import SafetyConfig
 from hair.robot.schedule import ArmSchedule, Hold
@@ -29,7 +27,6 @@ from hair.types import Estimate
 
 __all__ = ["BEHAVIOURS", "RobotConfig", "RobotEvent", "Supervisor"]
 
-BEHAVIOURS = ("yield", "assist", "ignore")
 
 
 @dataclass(frozen=True)
@@ -129,17 +126,18 @@ class Supervisor:
         self._ids = list(goal_q)
         self.events: list[RobotEvent] = []
         self.goal: str | None = None  # the goal the arm is moving to or dwelling at
-        self.mode = "idle"  # idle, moving, dwelling, stopping, holding, retreating
-        self._dwell_until = 0.0
+        self.mode = ArmMode.IDLE  # idle, moving, dwelling, stopping, holding, retreating
+        self.dwell_until = 0.0
         self._stops: dict[str, str] = {}  # who holds the arm stopped -> why (operator, gesture, safety)
         self.speed = 1.0  # the safety layer's scale of the velocity limits
         self._candidate: str | None = None
         self._candidate_since = 0.0
         self._last_drawn: str | None = None
         # in_the_way(q, goal) -> bool: would the arm at joint angles q be in the worker's way at goal?
-        self._in_the_way = in_the_way or (lambda q, goal: False)
+        self.in_the_way = in_the_way or (lambda q, goal: False)
         # retreat_q[goal]: a pose straight above the goal's hover pose, the quickest way out of its zone.
         self.retreat_q = retreat_q or {}
+        self.behaviour = behaviour(config.behaviour)
 
     # -- the worker's goal -----------------------------------------------------------------------
     def human_goal(self, t: float, estimate: Estimate) -> str | None:
@@ -158,21 +156,21 @@ class Supervisor:
         return None
 
     # -- motions ---------------------------------------------------------------------------------
-    def _event(self, t: float, kind: str, goal: str | None, detail: str = "") -> None:
+    def event(self, t: float, kind: str, goal: str | None, detail: str = "") -> None:
         self.events.append(RobotEvent(round(t, 6), kind, goal, detail))
 
     def limits(self) -> JointLimits:
         """The limits moves are planned with now: the configured ones, slowed by :attr:`speed`."""
         return self.config.limits.slowed(self.speed)
 
-    def _move_to(self, t: float, goal: str, preview: float, kind: str = "chosen") -> None:
+    def move_to(self, t: float, goal: str, preview: float, kind: str = "chosen") -> None:
         t0 = t + preview
         traj = plan_move(self.schedule.state(t0), self.goal_q[goal], self.limits())
         self.schedule.schedule(t0, traj)
-        self.goal, self.mode = goal, "moving"
-        self._event(t, kind, goal, f"starts at {t0:.3f} s, takes {traj.duration:.2f} s")
+        self.goal, self.mode = goal, ArmMode.MOVING
+        self.event(t, kind, goal, f"starts at {t0:.3f} s, takes {traj.duration:.2f} s")
 
-    def _halt(self, t: float, mode: str, limits: JointLimits | None = None) -> None:
+    def halt(self, t: float, mode: str, limits: JointLimits | None = None) -> None:
         state = self.schedule.state(t)
         if np.max(np.abs(state.dq)) < 1e-9 and np.max(np.abs(state.ddq)) < 1e-9:
             self.schedule.schedule(t, Hold(state))
@@ -193,12 +191,12 @@ class Supervisor:
             options = [g for g in self._ids if g != goal] or self._ids
         return None
 
-    def _choose(self, t: float, exclude: set[str], preview: float) -> None:
+    def choose(self, t: float, exclude: set[str], preview: float) -> None:
         goal = self._next_random(exclude | ({self.goal} if self.goal else set()))
         if goal is None:
-            self._halt(t, "holding")
+            self.halt(t, ArmMode.HOLDING)
             return
-        self._move_to(t, goal, preview)
+        self.move_to(t, goal, preview)
 
     # -- external control ------------------------------------------------------------------------
     def stop(self, t: float, reason: str = "", by: str = "operator", limits: JointLimits | None = None) -> None:
@@ -211,17 +209,17 @@ class Supervisor:
         # A harder stop (a protective one) re-plans a softer stop already under way from the arm's state
         # now: it never runs at the limits of the stop that came first (a gesture's, at the move limits).
         if first or limits is not None:
-            self._halt(t, self.mode if self.mode in ("dwelling", "holding", "idle") else "stopping", limits)
-        self._event(t, "stopped", self.goal, reason)
+            self.halt(t, self.mode if self.mode in (ArmMode.DWELLING, ArmMode.HOLDING, ArmMode.IDLE) else ArmMode.STOPPING, limits)
+        self.event(t, "stopped", self.goal, reason)
 
     def resume(self, t: float, by: str = "operator") -> None:
         """Carry on after :meth:`stop` by ``by`` once no one else holds the arm stopped: back to the goal
         the arm was heading for (after the preview)."""
         if self._stops.pop(by, None) is None or self._stops:
             return
-        self._event(t, "resumed", self.goal)
-        if self.goal is not None and self.mode in ("moving", "stopping"):
-            self._move_to(t, self.goal, self.config.preview_s, kind="chosen")
+        self.event(t, "resumed", self.goal)
+        if self.goal is not None and self.mode in (ArmMode.MOVING, ArmMode.STOPPING):
+            self.move_to(t, self.goal, self.config.preview_s, kind="chosen")
 
     @property
     def stopped(self) -> bool:
@@ -256,9 +254,9 @@ class Supervisor:
         goal), or drive at joint ``velocity`` [rad/s] for ``period`` [s] (slowed by the safety layer's
         :attr:`speed`). While anyone holds the arm stopped, commands wait: the safety layer and the stop
         gesture are never overridden. A move that ends is ``reached``, as under the behaviours."""
-        if self.mode == "moving" and t >= self.schedule.end_time():
-            self.mode = "dwelling"
-            self._event(t, "reached", self.goal)
+        if self.mode == ArmMode.MOVING and t >= self.schedule.end_time():
+            self.mode = ArmMode.DWELLING
+            self.event(t, "reached", self.goal)
         if self._stops:
             return
         if velocity is not None:
@@ -272,92 +270,17 @@ class Supervisor:
             return
         if goal not in self.goal_q:
             raise UnknownNameError(f"commanded goal {goal!r} is not one of {self._ids}")
-        if goal == self.goal and self.mode in ("moving", "dwelling"):
+        if goal == self.goal and self.mode in (ArmMode.MOVING, ArmMode.DWELLING):
             return
-        self._move_to(t, goal, self.config.preview_s)
+        self.move_to(t, goal, self.config.preview_s)
 
     # -- the behaviour ---------------------------------------------------------------------------
     def tick(self, t: float, estimate: Estimate, pointed: str | None = None, occupied: Iterable[str] = ()) -> None:
         """One HMD tick: look at the estimate (and, with ``assist``, the goal the worker points at)
-        and adjust the schedule. ``occupied``: goals the worker's hands are at (see ``avoid_hands``;
-        the coworker measures them), which ``yield`` gives way to as to the estimated goal."""
+        and adjust the schedule through the configured behaviour (:mod:`hair.robot.behaviours`).
+        ``occupied``: goals the worker's hands are at (see ``avoid_hands``; the coworker measures them),
+        which ``yield`` gives way to as to the estimated goal."""
         human = self.human_goal(t, estimate)
         if self._stops:
             return
-        if self.config.behaviour == "assist":
-            if pointed is not None and pointed not in self.goal_q:
-                raise InvalidInputError(f"pointed goal {pointed!r} is not one of {self._ids}")
-            self._assist(t, pointed or human, pointed is not None)
-        else:
-            unknown = sorted(set(occupied) - set(self.goal_q))
-            if unknown:
-                raise InvalidInputError(f"occupied goal(s) {unknown} are not among {self._ids}")
-            self._visit(t, human, react=self.config.behaviour == "yield", occupied=set(occupied))
-
-    def _leave(self, t: float, zone: str, exclude: set[str]) -> None:
-        """Get out of ``zone`` (a goal the worker heads for) at once: straight up to its retreat pose if
-        there is one, then on to another goal; else directly to another goal."""
-        if zone in self.retreat_q:
-            traj = plan_move(self.schedule.state(t), self.retreat_q[zone], self.limits())
-            self.schedule.schedule(t, traj)
-            self.mode = "retreating"
-        else:
-            self._choose(t, exclude, 0.0)
-
-    def _clear_out(self, t: float, human: str, exclude: set[str]) -> bool:
-        """If the arm stands in the zone of the worker's goal (it is about to leave it, or dwells there
-        for another reason), get out at once instead of after the preview. Returns whether it acted."""
-        if self.mode == "retreating" or human == self.goal or not self._in_the_way(self.schedule.state(t).q, human):
-            return False
-        _start, seg = self.schedule.segment(t)
-        if self.mode == "dwelling" or (self.mode == "moving" and isinstance(seg, Hold)):
-            self._event(t, "cleared", human, "leaving at once: the worker heads for the goal the arm is at")
-            self._leave(t, human, exclude)
-            return True
-        return False
-
-    def _visit(self, t: float, human: str | None, react: bool, occupied: set[str] | None = None) -> None:
-        cfg = self.config
-        claimed = ({human} if human else set()) | (occupied or set()) if react else set()
-        exclude = claimed
-        for goal in sorted(claimed, key=lambda g: g != human):  # the estimated goal first
-            if self._clear_out(t, goal, exclude):
-                return
-        if self.mode == "idle":
-            self._choose(t, exclude, cfg.preview_s)
-        elif self.mode == "moving":
-            if self.goal in claimed:
-                stop = plan_stop(self.schedule.state(t), cfg.limits)
-                if self._in_the_way(stop.final.q, self.goal):
-                    # Stopping would leave the arm at the worker's goal: get out of its way at once.
-                    self._event(t, "yielded", self.goal, "leaving at once: it would stop in the worker's way")
-                    self._leave(t, self.goal, exclude)
-                else:
-                    self._event(t, "yielded", self.goal, "stopping: the worker heads for it")
-                    self.schedule.schedule(t, stop)
-                    self.mode = "stopping"
-            elif t >= self.schedule.end_time():
-                self.mode, self._dwell_until = "dwelling", t + cfg.dwell_s
-                self._event(t, "reached", self.goal)
-        elif self.mode == "dwelling":
-            if self.goal in claimed:
-                self._event(t, "yielded", self.goal, "leaving at once: the worker heads for it")
-                self._leave(t, self.goal, exclude)
-            elif t >= self._dwell_until:
-                self._choose(t, exclude, cfg.preview_s)
-        elif self.mode in ("stopping", "holding") and t >= self.schedule.end_time() or self.mode == "retreating" and t >= self.schedule.end_time():
-            self._choose(t, exclude, cfg.preview_s)
-
-    def _assist(self, t: float, human: str | None, pointed: bool = False) -> None:
-        if human is not None and human not in self.goal_q:
-            human = None  # a goal the arm does not work at (RobotConfig.goals): nothing to assist with
-        if human is not None and (human != self.goal or self.mode == "holding"):
-            self._move_to(t, human, self.config.preview_s, kind="chosen")
-            if pointed:
-                self.events[-1] = self.events[-1]._replace(detail="pointed at; " + self.events[-1].detail)
-        elif human is None and self.mode == "moving":
-            self._halt(t, "holding")
-            self._event(t, "held", self.goal, "the estimate is unknown or irrational")
-        elif self.mode == "moving" and t >= self.schedule.end_time():
-            self.mode = "dwelling"
-            self._event(t, "reached", self.goal)
+        self.behaviour.tick(self, t, human, pointed, occupied)

@@ -13,7 +13,7 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.sim.hand import palm_point
 from hair.sim.workcell import Workcell
-from hair.types import Observation
+from hair.types import HMD_RATE_HZ, Observation
 
 __all__ = ["HmdSensors", "SensorConfig", "SensorSample"]
 
@@ -36,7 +36,7 @@ class SensorConfig:
             scripted tests read as the paper does; the shared-bench and attack scenarios run with 45 ms.
     """
 
-    rate_hz: float = 60.0
+    rate_hz: float = HMD_RATE_HZ
     hand_noise_m: float = 0.001
     head_noise_m: float = 0.001
     gaze_noise_rad: float = 0.005
