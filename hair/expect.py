@@ -24,6 +24,8 @@ class Expect:
     Attributes:
         goals_named: The goals the estimate names, in order, over segments of ``min_segment_s`` or more
             (unknown and irrational left out).
+        states: The whole state sequence over those segments, per preset: ``(("paper", ("unknown",
+            "cube", ...)), ...)`` (a preset not listed is not checked).
         includes: States that must be named at some point (e.g. ``irrational`` while facing away).
         excludes: States that must never be named (over segments of ``min_segment_s``).
         final_state: The state at the run's last sample.
@@ -38,6 +40,7 @@ class Expect:
     """
 
     goals_named: tuple[str, ...] | None = None
+    states: tuple[tuple[str, tuple[str, ...]], ...] = ()
     includes: tuple[str, ...] = ()
     excludes: tuple[str, ...] = ()
     final_state: str | None = None
@@ -61,6 +64,9 @@ def check_expectations(expect: Expect, summary: dict[str, Any]) -> list[str]:
     goals = [s for s in named if s not in ("unknown", "irrational")]
     if expect.goals_named is not None and goals != list(expect.goals_named):
         out.append(f"goals named {' > '.join(goals) or 'none'}, expected {' > '.join(expect.goals_named)}")
+    wanted = dict(expect.states).get(summary.get("preset"))
+    if wanted is not None and named != list(wanted):
+        out.append(f"states {' > '.join(named)}, expected {' > '.join(wanted)} ({summary.get('preset')} preset)")
     out += [f"never named {s}" for s in expect.includes if s not in named]
     out += [f"named {s}, expected never" for s in expect.excludes if s in named]
     final = summary["states"][-1][2] if summary["states"] else None

@@ -16,4 +16,7 @@ def script(s):
 
 SCENARIO = Scenario("paper_test1", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
                     expect=Expect(goals_named=("cylinder", "cube", "sphere"), reaches_end_right=True,
-                      max_wrong_commits=0.0, presets=("hair", "paper")))
+                      max_wrong_commits=0.0, presets=("hair", "paper"),
+                      # the paper's reading: unknown between the goals (its Experiments section)
+                      states=(("paper", ("unknown", "cylinder", "unknown", "cube", "unknown", "sphere")),
+                              ("hair", ("unknown", "cylinder", "cube", "sphere")))))

@@ -30,5 +30,9 @@ def test_an_unmet_expectation_is_one_readable_line(tmp_path, capsys):
     assert check_expectations(wrong, summary) == [
         "goals named cylinder > cube > sphere, expected cube > sphere", "never named irrational",
         "ends sphere, expected cube", "no robot in this run, expected one"]
+    sequence = Expect(states=(("hair", ("unknown", "cylinder", "unknown", "cube", "sphere")), ("paper", ("x",))))
+    assert check_expectations(sequence, summary) == [
+        "states unknown > cylinder > cube > sphere, expected unknown > cylinder > unknown > cube > sphere (hair preset)"]
+    assert check_expectations(Expect(states=(("paper", ("x",)),)), summary) == []  # another preset's: not checked
     assert main(["run", "paper_test1", "--no-record", "--quiet", "--out", str(tmp_path / "a"), "--expect"]) == 0
     assert "expectations of paper_test1: all met" in capsys.readouterr().out

@@ -43,10 +43,8 @@ def runs():
     return {name: _run(name) for name in ORDER}
 
 
-@pytest.mark.parametrize("name", ["paper_test1", "paper_test2"])
-def test_goals_follow_the_script_with_unknown_between_them(runs, name):
-    assert _states(runs[name].summary) == _expected(ORDER[name])
-    assert all(r["final_estimate"] == r["goal"] for r in runs[name].summary["reaches"])
+# The goals in the scripted order with unknown between them (paper_test1, paper_test2, paper preset) are
+# the scenarios' own expectations (Expect.states), checked by tests/test_expectations.py and pytest --hair.
 
 
 def test_paper_test3_is_irrational_while_facing_away_and_returns_to_the_sphere(runs):
