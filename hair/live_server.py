@@ -14,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import json
 import sys
+import time
 from collections.abc import Callable
 
 from hair.errors import InvalidInputError
@@ -33,8 +34,11 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
         session = make()
         try:
             async for message in connection:
+                t0 = time.perf_counter()
                 await connection.send(json.dumps(session.handle(message)))
+                session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
         finally:
+            print(f"hair live: a session ended, {session.processing()}", file=sys.stderr, flush=True)
             where = session.close()
             if where:
                 print(f"hair live: wrote {where}/trace.csv and goals.json", file=sys.stderr, flush=True)
@@ -77,7 +81,7 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
         done = _answer(inlet, outlet, session, samples)
     finally:
         session.close()
-    print(f"answered {done} LSL frames", file=sys.stderr)
+        print(f"hair live: the LSL session ended, {session.processing()}", file=sys.stderr, flush=True)
     return done
 
 
@@ -93,6 +97,8 @@ def _answer(inlet, outlet, session: LiveSession, samples: int | None) -> int:
             text = json.dumps(frame)
         except (json.JSONDecodeError, TypeError):
             text = sample[0]
+        t0 = time.perf_counter()
         outlet.push_sample([json.dumps(session.handle(text))], stamp)
+        session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
         done += 1
     return done

@@ -42,6 +42,19 @@ def _validator():
     return jsonschema.Draft202012Validator(frame_schema())
 
 
+_FAST: list = []
+
+
+def _fast_check():
+    """The frame schema compiled to Python (fastjsonschema): a valid frame passes in some 20 us, where
+    jsonschema takes 0.8 ms for 21 joints; jsonschema then names what is wrong with an invalid one."""
+    if not _FAST:
+        import fastjsonschema
+
+        _FAST.append(fastjsonschema.compile(frame_schema()))
+    return _FAST[0]
+
+
 class LiveSession:
     """The estimator and hand actions of one headset, fed frame by frame.
 
@@ -70,11 +83,13 @@ class LiveSession:
         self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
         self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
         self._validate = _validator()
+        self._fast = _fast_check()
         self._last_t: float | None = None
         self.robot = robot
         self.record = record
         self.goals = list(goals)
         self.observations: list[Observation] = []
+        self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
@@ -99,7 +114,11 @@ class LiveSession:
             frame = json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InvalidInputError(f"not a JSON frame: {exc}") from None
-        error = next(iter(sorted(self._validate.iter_errors(frame), key=lambda e: list(e.absolute_path))), None)
+        try:
+            self._fast(frame)
+            error = None
+        except Exception:  # noqa: BLE001 - fastjsonschema's own exception: jsonschema says what and where
+            error = next(iter(sorted(self._validate.iter_errors(frame), key=lambda e: list(e.absolute_path))), None)
         if error is not None:
             where = "/".join(str(p) for p in error.absolute_path) or "frame"
             raise InvalidInputError(f"{where}: {error.message}")
@@ -121,6 +140,14 @@ class LiveSession:
                           joints["left"] if "left" in self.hands else None, *eye)
         return obs, head
 
+
+    def processing(self) -> str:
+        """The frames answered and their processing time, received to answer sent: median, p99, max."""
+        if not self.processing_s:
+            return "no frames answered"
+        ms = np.array(self.processing_s) * 1e3
+        return (f"{ms.size} frames; received to answer sent {np.median(ms):.2f} ms median, "
+                f"{np.percentile(ms, 99):.2f} ms p99, {ms.max():.2f} ms max")
 
     def close(self) -> str | None:
         """The session's end: with ``record``, its trace and goals written there (returns the folder)."""

@@ -38,6 +38,10 @@ def _calibration(path: str | None, flag: str = "--calibration") -> np.ndarray | 
 
 
 def cmd_live(args: argparse.Namespace) -> int:
+    if getattr(args, "live_command", None) == "send":
+        return _send(args)
+    if not args.goals:
+        raise InvalidInputError("hair live needs --goals FILE (the goals, in the cell's frame)")
     from hair.estimation import resolve_params
     from hair.live_server import serve_lsl, serve_websocket
     from hair.live_session import LiveSession
@@ -84,11 +88,32 @@ def cmd_live(args: argparse.Namespace) -> int:
     return 0
 
 
+def _send(args: argparse.Namespace) -> int:
+    """``hair live send``: replay a trace as a headset to a running ``hair live``."""
+    from hair.live_send import send_lsl, send_websocket
+    from hair.trace import read_trace
+
+    trace = Path(args.trace) / "trace.csv" if Path(args.trace).is_dir() else Path(args.trace)
+    observations = read_trace(trace)
+    if args.lsl:
+        answers, latency = send_lsl(args.lsl, observations, args.rate)
+    else:
+        answers, latency = send_websocket(f"ws://{args.websocket}", observations, args.rate)
+    errors = [a["error"] for a in answers if "error" in a]
+    ms = np.array(latency) * 1e3
+    print(f"sent {len(answers)} frames, {len(errors)} answered with an error; the last state "
+          f"{answers[-1].get('state') if answers else None}; sending to answer {np.median(ms):.2f} ms median, "
+          f"{np.percentile(ms, 99):.2f} ms p99" if answers else "sent no frames")
+    for e in errors[:3]:
+        print(f"  error: {e}", file=sys.stderr)
+    return 1 if errors else 0
+
+
 def add_parser(sub) -> None:
     """The ``live`` command's flags."""
     live = sub.add_parser("live", help="serve a real headset: HMD frames in (WebSocket or LSL), the estimate, the "
                                        "hand actions and the pointed goal out, frame by frame")
-    live.add_argument("--goals", required=True, help="the goals (JSON or TOML), in the cell's frame")
+    live.add_argument("--goals", help="the goals (JSON or TOML), in the cell's frame (required to serve)")
     way = live.add_mutually_exclusive_group()
     way.add_argument("--websocket", default="127.0.0.1:8765", metavar="HOST:PORT",
                      help="listen for WebSocket connections here (default 127.0.0.1:8765; port 0: any free one)")
@@ -110,3 +135,12 @@ def add_parser(sub) -> None:
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
+    send = live.add_subparsers(dest="live_command").add_parser(
+        "send", help="replay a trace as a headset would, to a running hair live (no headset needed)")
+    send.add_argument("trace", help="a trace CSV or a run folder (its trace.csv)")
+    send.add_argument("--rate", type=float, help="frames a second (default: the trace's own times)")
+    to = send.add_mutually_exclusive_group()
+    to.add_argument("--websocket", default="127.0.0.1:8765", metavar="HOST:PORT",
+                    help="the hair live server (default 127.0.0.1:8765)")
+    to.add_argument("--lsl", metavar="NAME", help="send on the LSL stream NAME instead (hair live --lsl NAME)")
+    send.set_defaults(func=cmd_live, outputs=[])

@@ -1,0 +1,122 @@
+"""``hair live send``: a headset for trying ``hair live`` without one. A trace (or a run's ``trace.csv``) is
+sent as the frames an app would send, in the cell's frame (``"frame": "cell"``), at its own pace or a
+given rate, over WebSocket or Lab Streaming Layer; every answer is collected, and the time from sending
+a frame to its answer measured (the loopback latency ``tools/bench_live.py`` reports)."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from hair.errors import InvalidInputError
+from hair.types import Observation
+
+__all__ = ["frame_of", "send_lsl", "send_websocket"]
+
+
+def frame_of(obs: Observation) -> dict[str, Any]:
+    """One HMD frame (hair/schemas/hmd_frame.schema.json) of an observation: the head's pose from its
+    position and gaze (level left axis), the eye ray where there is one, each hand's 21 joints (a hand
+    with only its point sends that point as every joint)."""
+    frame: dict[str, Any] = {"t": obs.t, "frame": "cell"}
+    if obs.head is not None:
+        forward = np.asarray(obs.gaze, float)
+        left = np.cross([0.0, 0.0, 1.0], forward)
+        left = left / np.linalg.norm(left) if np.linalg.norm(left) > 1e-9 else np.array([0.0, 1.0, 0.0])
+        up = np.cross(forward, left)
+        quat = Rotation.from_matrix(np.column_stack([forward, left, up])).as_quat()
+        frame["head"] = {"position": obs.head.tolist(), "orientation": quat.tolist()}
+    else:  # the schema needs a head: an HMD always knows its own pose; a trace without one sends a level one
+        frame["head"] = {"position": [0.0, 0.0, 1.6], "orientation": [0.0, 0.0, 0.0, 1.0]}
+    if obs.eye_origin is not None:
+        frame["eye_gaze"] = {"origin": obs.eye_origin.tolist(), "direction": obs.eye_gaze.tolist()}
+    hands = {}
+    for side in ("right", "left"):
+        joints, point = obs.joints(side), obs.point(side)
+        if joints is not None:
+            hands[side] = {"joints": joints.tolist()}
+        elif point is not None:
+            hands[side] = {"joints": [point.tolist()] * 21}
+        else:
+            hands[side] = None
+    frame["hands"] = hands
+    return frame
+
+
+def _pace(observations: Sequence[Observation], rate: float | None) -> list[float]:
+    """When each frame is due [s from the start]: the trace's own times, or ``rate`` frames a second."""
+    if rate is not None:
+        if not rate > 0:
+            raise InvalidInputError(f"--rate must be > 0 frames a second, got {rate!r}")
+        return [k / rate for k in range(len(observations))]
+    t0 = observations[0].t if observations else 0.0
+    return [o.t - t0 for o in observations]
+
+
+def send_websocket(url: str, observations: Sequence[Observation], rate: float | None = None,
+                   timeout_s: float = 5.0) -> tuple[list[dict], list[float]]:
+    """Send the frames to ``url`` (ws://HOST:PORT) in real time, each answer awaited: (answers, the
+    latency of each [s], sending to answer)."""
+    from websockets.sync.client import connect
+
+    try:
+        ws = connect(url, open_timeout=timeout_s)
+    except (OSError, TimeoutError) as exc:
+        raise InvalidInputError(f"--websocket {url}: cannot connect ({exc})") from None
+
+    def exchange(text: str) -> dict:
+        ws.send(text)
+        return json.loads(ws.recv(timeout=timeout_s))
+
+    with ws:
+        return _replay(observations, rate, exchange)
+
+
+def send_lsl(name: str, observations: Sequence[Observation], rate: float | None = None,
+             timeout_s: float = 10.0) -> tuple[list[dict], list[float]]:
+    """Send the frames on an LSL outlet ``name`` (type HAIR-HMD) once ``hair live --lsl NAME`` listens,
+    reading its answers from ``NAME-estimate``: (answers, the latency of each [s])."""
+    try:
+        import pylsl
+    except ImportError:
+        raise InvalidInputError("--lsl needs pylsl: pip install -e '.[live]'") from None
+    from hair.live_server import LSL_TYPE
+
+    outlet = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-send"))
+    found = pylsl.resolve_byprop("name", f"{name}-estimate", timeout=timeout_s)
+    if not found:
+        raise InvalidInputError(f"--lsl {name}: no answer outlet {name}-estimate within {timeout_s:g} s "
+                                f"(is hair live --lsl {name} running?)")
+    inlet = pylsl.StreamInlet(found[0])
+    inlet.open_stream(timeout=timeout_s)
+    if not outlet.wait_for_consumers(timeout_s):
+        raise InvalidInputError(f"--lsl {name}: hair live did not connect to the stream within {timeout_s:g} s")
+    def exchange(text: str) -> dict:
+        outlet.push_sample([text])
+        sample, _ = inlet.pull_sample(timeout=timeout_s)
+        if sample is None:
+            raise InvalidInputError(f"--lsl {name}: no answer within {timeout_s:g} s")
+        return json.loads(sample[0])
+
+    return _replay(observations, rate, exchange)
+
+
+def _replay(observations: Sequence[Observation], rate: float | None, exchange) -> tuple[list[dict], list[float]]:
+    """Each observation's frame through ``exchange`` (send, await the answer) when it is due: (answers,
+    the time of each exchange [s], the frame's encoding included)."""
+    due = _pace(observations, rate)
+    answers, latency = [], []
+    start = time.perf_counter()
+    for obs, at in zip(observations, due):
+        wait = at - (time.perf_counter() - start)
+        if wait > 0:
+            time.sleep(wait)
+        sent = time.perf_counter()
+        answers.append(exchange(json.dumps(frame_of(obs))))
+        latency.append(time.perf_counter() - sent)
+    return answers, latency

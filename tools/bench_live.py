@@ -1,0 +1,105 @@
+"""``hair live`` on loopback: a soak at 90 Hz with two hands, per transport. The server runs as its own
+process (``hair live --goals ... --frame cell``); ``hair.live_send`` replays the two_hands scenario's
+trace (both hands' 21 joints, the head) over and over at 90 frames a second, and times each frame from
+sending to its answer (round trip, the sender's encoding included); the server reports its own time
+from receiving a frame to sending its answer, and its memory (RSS) is read at the start and the end.
+
+    python tools/bench_live.py [--minutes 10] [--transports websocket,lsl]   # writes docs/live_speed.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hair.live_send import send_lsl, send_websocket
+from hair.runner import run_scenario
+from hair.scenario import load_scenario
+from hair.trace import read_trace, write_goals
+
+RATE = 90.0
+
+
+def rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def frames_for(minutes: float, folder: Path) -> list:
+    """The two_hands run's trace repeated to ``minutes`` at 90 Hz, its clock running on."""
+    run_scenario(load_scenario("two_hands"), seed=0, out=folder, record=False)
+    trace = read_trace(folder / "trace.csv")
+    period = trace[-1].t + 1.0 / RATE
+    out = []
+    while len(out) < minutes * 60 * RATE:
+        shift = period * (len(out) // len(trace))
+        out += [dataclasses.replace(o, t=o.t + shift) for o in trace]
+    return out[: int(minutes * 60 * RATE)]
+
+
+def soak(transport: str, frames: list, goals: Path) -> dict:
+    hair = str(Path(sys.executable).parent / "hair")
+    where = ["--lsl", "bench-hmd"] if transport == "lsl" else ["--websocket", "127.0.0.1:8798"]
+    server = subprocess.Popen([hair, "live", "--goals", str(goals), "--frame", "cell", *where],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(3.0)  # the server's imports
+        target = "127.0.0.1:8798" if transport == "websocket" else "bench-hmd"
+        start_mb = rss_mb(server.pid)
+        t0 = time.perf_counter()
+        answers, latency = (send_websocket(f"ws://{target}", frames, RATE) if transport == "websocket"
+                            else send_lsl(target, frames, RATE))
+        wall = time.perf_counter() - t0
+        end_mb = rss_mb(server.pid)
+        time.sleep(1.0)  # the server closes the session (and reports it) once the sender has gone
+    finally:
+        server.terminate()
+        log = server.communicate(timeout=10)[1]
+    ms = np.array(latency) * 1e3
+    line = next((x for x in log.splitlines() if x.startswith("hair live:") and "received to answer sent" in x), "")
+    return {"transport": transport, "frames": len(frames), "answered": len(answers),
+            "errors": sum(1 for a in answers if "error" in a), "wall_s": round(wall, 1),
+            "latency_ms_median": round(float(np.median(ms)), 3), "latency_ms_p99": round(float(np.percentile(ms, 99)), 3),
+            "latency_ms_max": round(float(ms.max()), 3), "server_rss_mb_start": round(start_mb, 1),
+            "server_rss_mb_end": round(end_mb, 1), "server": line.split(", ", 1)[-1]}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--transports", default="websocket,lsl")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as d:
+        frames = frames_for(args.minutes, Path(d) / "run")
+        goals = Path(d) / "goals.json"
+        from hair.sim.layout import load_layout
+
+        write_goals(goals, load_layout(load_scenario("two_hands").layout).goals)
+        rows = []
+        for transport in args.transports.split(","):
+            rows.append(soak(transport, frames, goals))
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    out = {"machine": f"{platform.machine()}, Python {platform.python_version()}", "rate_hz": RATE,
+           "minutes": args.minutes, "hands": 2, "runs": rows}
+    path = ROOT / "docs" / "live_speed.json"
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    print(json.dumps(out, indent=1))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
