@@ -12,6 +12,7 @@ from scipy.spatial.transform import Rotation
 from hair.errors import InvalidInputError
 from hair.headset import OPENXR_TO_21, Headset, hand_joints
 from hair.live_session import LiveSession
+from hair.trace import read_trace
 from hair.types import Goal
 
 
@@ -193,3 +194,63 @@ def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
     reader = HmdReader(GoalEstimator(read_goals(tmp_path / "s1" / "goals.json")), False, ("right",))
     replayed = [reader.update(o).estimate for o in trace]
     assert [e.state for e in replayed] == [a["state"] for a in answers]  # written to 6 decimals: the same states
+
+
+def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path):
+    """Two senders at once are two sessions; a burst of 1,000 frames is answered frame by frame; a sender
+    that drops mid-stream leaves its session recorded and the next connection starts afresh; NaN values
+    and a wrong joint count are error frames naming the field, and the stream goes on."""
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    from hair.live_server import _websocket
+
+    port, ready, holder, count = [], threading.Event(), {}, [0]
+
+    def make() -> LiveSession:
+        count[0] += 1
+        return LiveSession(GOALS, record=tmp_path / f"s{count[0]}")
+
+    def run() -> None:
+        loop = asyncio.new_event_loop()
+        holder["loop"], holder["stop"] = loop, loop.create_future()
+        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"]))
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    assert ready.wait(10)
+    url = f"ws://127.0.0.1:{port[0]}"
+    frames = {k: _frames(np.array(GOALS[k].position)) for k in (0, 1)}
+    with connect(url) as a, connect(url) as b:  # two senders at once, interleaved
+        for fa, fb in zip(frames[0], frames[1]):
+            a.send(fa)
+            b.send(fb)
+            last_a, last_b = json.loads(a.recv(timeout=5)), json.loads(b.recv(timeout=5))
+    assert (last_a["state"], last_b["state"]) == ("cube", "sphere")
+    with connect(url) as c:  # a burst: 1,000 frames sent before any answer is read
+        burst = [json.loads(f) for f in frames[1]] * 12
+        for k, frame in enumerate(burst[:1000]):
+            c.send(json.dumps({**frame, "t": k / 90}))
+        answers = [json.loads(c.recv(timeout=10)) for _ in range(1000)]
+    assert len(answers) == 1000 and not any("error" in x for x in answers)
+    d = connect(url)  # drops mid-stream
+    for f in frames[0][:30]:
+        d.send(f)
+        d.recv(timeout=5)
+    d.close()
+    with connect(url) as e:
+        bad = json.loads(frames[0][0])
+        bad["head"]["position"] = [float("nan"), 0.0, 1.5]
+        e.send(json.dumps(bad))
+        assert "head" in json.loads(e.recv(timeout=5))["error"]
+        few = json.loads(frames[0][1])
+        few["hands"]["right"]["joints"] = few["hands"]["right"]["joints"] + [few["hands"]["right"]["joints"][0]]  # 22
+        e.send(json.dumps(few))
+        assert "hands/right/joints" in json.loads(e.recv(timeout=5))["error"]
+        e.send(frames[0][2])
+        assert "error" not in json.loads(e.recv(timeout=5))  # the stream goes on
+    holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
+    thread.join(5)
+    traces = sorted(tmp_path.glob("s*/trace.csv"))
+    # the dropped session is kept too; the bad frames are answered with errors and not recorded
+    assert sorted(len(read_trace(t)) for t in traces) == [1, 30, 90, 90, 1000]
