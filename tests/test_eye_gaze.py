@@ -69,35 +69,23 @@ def test_the_eye_model_lands_on_the_target_about_the_hands_onset_and_blinks():
 def test_hair_live_send_replays_a_trace_as_a_headset_and_times_the_answers(tmp_path, capsys):
     """A run's trace sent to a live server over WebSocket, through the CLI: every frame answered, the
     estimate ending where the run's did; the session's processing times reported."""
-    import asyncio
-    import threading
-
-    from hair.live_server import _websocket
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
     from hair.sim.layout import load_layout
+    from tests.test_live_headset import websocket_server
 
     run_scenario(load_scenario("paper_test1"), seed=0, out=tmp_path / "run", record=False)
     goals = load_layout("paper_arc").goals
-    sessions, port, ready, holder = [], [], threading.Event(), {}
+    sessions = []
 
     def make() -> LiveSession:
         sessions.append(LiveSession(goals, frame="cell"))
         return sessions[-1]
 
-    def serve() -> None:
-        loop = asyncio.new_event_loop()
-        holder["loop"], holder["stop"] = loop, loop.create_future()
-        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"]))
-
-    thread = threading.Thread(target=serve, daemon=True)
-    thread.start()
-    assert ready.wait(10)
-    assert main(["live", "send", str(tmp_path / "run"), "--websocket", f"127.0.0.1:{port[0]}", "--rate", "500"]) == 0
+    with websocket_server(make) as port:
+        assert main(["live", "send", str(tmp_path / "run"), "--websocket", f"127.0.0.1:{port}", "--rate", "500"]) == 0
     out = capsys.readouterr().out
     assert "0 answered with an error; the last state sphere" in out and "ms p99" in out
-    holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
-    thread.join(5)
     assert len(sessions[0].processing_s) == len(read_trace(tmp_path / "run" / "trace.csv"))
     assert "frames; received to answer sent" in sessions[0].processing()
     assert main(["live", "send", str(tmp_path / "run"), "--websocket", "127.0.0.1:9"]) == 2  # nothing listens

@@ -2,6 +2,7 @@
 26 hand joints, and a WebSocket session answering every frame (schema-checked) with the estimate."""
 
 import asyncio
+import contextlib
 import json
 import threading
 
@@ -75,6 +76,31 @@ def _frames(goal: np.ndarray) -> list[str]:
     return out
 
 
+@contextlib.contextmanager
+def websocket_server(make):
+    """``hair live``'s WebSocket server on a free loopback port in a thread, sessions from ``make``; yields
+    the port, and stops the server (and checks its thread ended) on leaving."""
+    from hair.live_server import _websocket
+
+    port, ready, holder = [], threading.Event(), {}
+
+    def run() -> None:
+        loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(loop)
+        holder["loop"], holder["stop"] = loop, loop.create_future()
+        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"]))
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    assert ready.wait(10)
+    try:
+        yield port[0]
+    finally:
+        holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
+        thread.join(5)
+    assert not thread.is_alive()
+
+
 def test_a_session_estimates_an_openxr_reach_and_names_bad_frames():
     session = LiveSession(GOALS, frame="openxr")
     answers = [session.handle(f) for f in _frames(np.array(GOALS[1].position))]
@@ -91,36 +117,12 @@ def test_a_websocket_connection_is_answered_frame_by_frame():
     pytest.importorskip("websockets")
     from websockets.sync.client import connect
 
-    from hair.live_server import _websocket
-
-    port: list[int] = []
-    loop_ready = threading.Event()
-    holder = {}
-
-    def run() -> None:
-        loop = asyncio.new_event_loop()
-        asyncio.set_event_loop(loop)
-        holder["loop"] = loop
-        holder["stop"] = loop.create_future()
-
-        def ready(p: int) -> None:
-            port.append(p)
-            loop_ready.set()
-
-        loop.run_until_complete(_websocket(lambda: LiveSession(GOALS), "127.0.0.1", 0, ready, holder["stop"]))
-
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    assert loop_ready.wait(10)
-    with connect(f"ws://127.0.0.1:{port[0]}") as ws:
+    with websocket_server(lambda: LiveSession(GOALS)) as port, connect(f"ws://127.0.0.1:{port}") as ws:
         answers = []
         for frame in _frames(np.array(GOALS[0].position)):
             ws.send(frame)
             answers.append(json.loads(ws.recv(timeout=5)))
     assert len(answers) == 90 and answers[-1]["state"] == "cube" and answers[-1]["robot"] is None
-    holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
-    thread.join(5)
-    assert not thread.is_alive()
 
 
 def test_the_live_command_checks_its_options_before_listening(tmp_path, capsys):
@@ -203,23 +205,14 @@ def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path
     pytest.importorskip("websockets")
     from websockets.sync.client import connect
 
-    from hair.live_server import _websocket
-
-    port, ready, holder, count = [], threading.Event(), {}, [0]
+    count = [0]
 
     def make() -> LiveSession:
         count[0] += 1
         return LiveSession(GOALS, record=tmp_path / f"s{count[0]}")
 
-    def run() -> None:
-        loop = asyncio.new_event_loop()
-        holder["loop"], holder["stop"] = loop, loop.create_future()
-        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"]))
-
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    assert ready.wait(10)
-    url = f"ws://127.0.0.1:{port[0]}"
+    server = contextlib.ExitStack()
+    url = f"ws://127.0.0.1:{server.enter_context(websocket_server(make))}"
     frames = {k: _frames(np.array(GOALS[k].position)) for k in (0, 1)}
     with connect(url) as a, connect(url) as b:  # two senders at once, interleaved
         for fa, fb in zip(frames[0], frames[1]):
@@ -249,8 +242,7 @@ def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path
         assert "hands/right/joints" in json.loads(e.recv(timeout=5))["error"]
         e.send(frames[0][2])
         assert "error" not in json.loads(e.recv(timeout=5))  # the stream goes on
-    holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
-    thread.join(5)
+    server.close()
     traces = sorted(tmp_path.glob("s*/trace.csv"))
     # the dropped session is kept too; the bad frames are answered with errors and not recorded
     assert sorted(len(read_trace(t)) for t in traces) == [1, 30, 90, 90, 1000]

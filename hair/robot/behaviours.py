@@ -13,6 +13,7 @@ vocabulary (``move_to``, ``choose``, ``halt``, ``event``, the ``schedule``).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from collections.abc import Iterable
 from typing import TYPE_CHECKING, ClassVar
 
@@ -27,16 +28,16 @@ if TYPE_CHECKING:
 __all__ = ["BEHAVIOURS", "Assist", "Behaviour", "Ignore", "Yield", "behaviour", "register"]
 
 
-class Behaviour:
+class Behaviour(ABC):
     """What the arm does with the estimate; one instance per supervisor."""
 
     name: ClassVar[str]
 
+    @abstractmethod
     def tick(self, sup: Supervisor, t: float, human: str | None, pointed: str | None,
              occupied: Iterable[str]) -> None:
         """Adjust ``sup``'s schedule at ``t``: ``human`` is the worker's goal under the lock rule (None:
         unknown), ``pointed`` the goal the worker points at, ``occupied`` the goals their hands are at."""
-        raise NotImplementedError
 
 
 _REGISTRY: dict[str, type[Behaviour]] = {}
