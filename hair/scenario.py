@@ -19,7 +19,7 @@ from hair.expect import Expect
 from hair.human_model import HumanModel
 from hair.paths import data_dir
 from hair.robot.supervisor import RobotConfig
-from hair.sim.layout import Layout
+from hair.sim.layout import Layout, load_layout
 from hair.sim.script import Motion, Script
 from hair.sim.sensors import SensorConfig
 from hair.survey import SurveyConfig
@@ -96,7 +96,14 @@ def load_scenario(name_or_path: str) -> Scenario:
         spec.loader.exec_module(module)
     except FileNotFoundError as exc:
         raise UnknownNameError(f"no scenario file {path}; scenarios: {scenario_names()}") from exc
+    except InvalidInputError as exc:  # a malformed Expect (or config) names the field; say which file
+        raise InvalidInputError(f"scenario file {path}: {exc}") from None
     scenario = getattr(module, "SCENARIO", None)
     if not isinstance(scenario, Scenario):
         raise InvalidInputError(f"scenario file {path} must define SCENARIO = Scenario(...)")
+    if scenario.expect is not None:
+        try:
+            scenario.expect.check_names(o.name for o in load_layout(scenario.layout).objects)
+        except UnknownNameError as exc:
+            raise UnknownNameError(f"scenario file {path}: {exc}") from None
     return scenario

@@ -22,4 +22,13 @@ def script(s):
 
 SCENARIO = Scenario("paper_test3", __doc__, layout="paper_arc", script=script, sensors=SensorConfig(hand_noise_m=0.0),
                     expect=Expect(includes=("irrational",), final_state="sphere", reaches_end_right=True,
-                      presets=("hair", "paper")))
+                      max_wrong_commits=0.0, presets=("hair", "paper"),
+                      # the paper's reading: the goals in order with unknown between them, irrational while
+                      # facing away (9.9-10.7 s: the body turned more than 126 degrees from the goals), the
+                      # sphere at the end; hair holds each goal until the next and goes irrational less long
+                      # (its gaze-only updates see the side goals at 60-90 degrees)
+                      states=(("paper", ("unknown", "sphere", "unknown", "cube", "unknown", "cylinder", "unknown",
+                                         "irrational", "unknown", "cylinder", "irrational", "unknown", "sphere")),
+                              ("hair", ("unknown", "sphere", "cube", "cylinder", "irrational", "sphere", "cube",
+                                        "cylinder", "sphere"))),
+                      during=(("paper", 9.9, 10.7, "irrational", 0.5), ("hair", 9.9, 10.7, "irrational", 0.3))))

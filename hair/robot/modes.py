@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from enum import StrEnum
 
-__all__ = ["ArmMode", "SafetyMode"]
+__all__ = ["EVENT_KINDS", "ArmMode", "SafetyMode"]
 
 
 class ArmMode(StrEnum):
@@ -26,3 +26,7 @@ class SafetyMode(StrEnum):
     STOP = "stop"
     SCALE = "scale"
     HYBRID = "hybrid"
+
+
+EVENT_KINDS = ("chosen", "reached", "yielded", "cleared", "held", "stopped", "resumed")
+"""The kinds of :class:`hair.robot.supervisor.RobotEvent` (what a scenario's ``Expect.events`` may name)."""
