@@ -310,6 +310,12 @@ def test_a_ray_between_two_goals_closer_than_the_gate_names_neither():
     at_a = np.array([[0.0, 0.0, 0.0], goals["a"]])
     assert pointed_goal(at_a, goals) is None  # right at one: the other is within the gate as well
     assert pointed_goal(at_a, {"a": goals["a"]}) == "a"
+    # Beside a, away from b, by the pointing's scatter: b is outside the gate of the ray, but within the
+    # gate of a, so the two still cannot be told apart.
+    beside = np.radians(0.4 * POINT_GATE_DEG + 0.9 * POINT_GATE_DEG)
+    ray = np.array([[0.0, 0.0, 0.0], [np.cos(beside), np.sin(beside), 0.0]])
+    assert pointed_goal(ray, {"b": goals["b"]}) is None and pointed_goal(ray, {"a": goals["a"]}) == "a"
+    assert pointed_goal(ray, goals) is None
 
 
 def test_in_assist_mode_the_arm_goes_where_the_worker_points():

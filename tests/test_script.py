@@ -1,5 +1,6 @@
 """The scripted worker: minimum-jerk reaches, gaze lead, turns that carry the hand, ground truth."""
 
+import itertools
 import math
 
 import numpy as np
@@ -190,3 +191,23 @@ def test_leaning_moves_the_torso_and_the_head_and_leaves_the_hands_on_their_path
         Script(layout).lean(forward=0.8)
     with pytest.raises(InvalidInputError, match="finite"):
         Script(layout).lean(left=math.nan)
+
+
+def test_a_reaim_keeps_the_nearer_of_two_aims_and_needs_a_point_first(layout):
+    """A person keeps an aim the robot took and aims again one it did not; the script, blind to the
+    robot, keeps the nearer aim to the target, so a re-aim never makes the point worse."""
+    with pytest.raises(InvalidInputError, match="reaim: the right hand has not pointed"):
+        Script(layout).reaim()
+    improved = 0
+    for seed in range(5):
+        s = Script(layout, rng=np.random.default_rng(seed))
+        s.point_at("sphere", duration=1.0, scatter_deg=10.0).hold(0.5)
+        misses = [s._hand("right").pointed[3]]
+        for _ in range(8):
+            s.reaim(duration=0.3).hold(0.3)
+            misses.append(s._hand("right").pointed[3])
+        assert all(b <= a for a, b in itertools.pairwise(misses))
+        improved += misses[-1] < misses[0]
+    assert improved >= 3
+    exact = Script(layout).point_at("sphere", scatter_deg=0.0)
+    assert exact._hand("right").pointed[3] == pytest.approx(0.0, abs=1e-7)

@@ -4,7 +4,7 @@ with the target from the eyes, with real pointing's spread, and HAIR casts the e
     python tools/bench_pointing.py [--seeds 0-19]
 
 1. ``point_goal`` over the seeds: whether the arm goes to each goal pointed at (the robot's "chosen ...
-   pointed at" events), and per pointing the angle of the eye-fingertip ray and of the finger's axis off
+   pointed at" events), and per aim (each pointing is aimed, then aimed again after 1.2 s) the angle of the eye-fingertip ray and of the finger's axis off
    the target, and the goal each ray names (:func:`hair.estimation.actions.pointed_goal`).
 2. Pointing between two goals closer together than the gate (table_six's three pairs 10.7-12.8 degrees
    apart as seen from the eyes): how often a goal is named while the worker points at their midpoint.
@@ -25,13 +25,15 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from hair.bench.reaches import parse_seeds
-from hair.estimation.actions import pointed_goal, pointing_ray
+from hair.estimation.actions import POINT_GATE_DEG, pointed_goal, pointing_ray
 from hair.runner import run_scenario
 from hair.scenario import Scenario, load_scenario
 from hair.sim.layout import load_layout
 
 PAIRS = (("cylinder_left", "capsule_far_left"), ("cube_centre", "ellipsoid_far"), ("sphere_right", "box_far_right"))
-POINTINGS = ((4.0, "sphere"), (8.5, "cylinder"))  # point_goal: a time in each pointing's hold, and its goal
+POINTINGS = ((4.8, "sphere"), (9.6, "cylinder"))  # point_goal: each pointing's end, and its goal
+AIMS = ((3.0, "sphere", "first"), (4.3, "sphere", "kept"), (7.8, "cylinder", "first"), (9.1, "cylinder", "kept"))
+"""A time in each aim's hold: the first aim, and the one kept after the re-aim (the nearer of the two)."""
 
 
 def _angle(a: np.ndarray, b: np.ndarray) -> float:
@@ -43,13 +45,13 @@ def point_goal(seed: int) -> dict:
     goals = {o.name: np.array(o.grasp_point) for o in load_layout("paper_arc").objects}
     events = result.summary["robot"]["events"]
     rows, pointed = [], []
-    for t, goal in POINTINGS:  # the goal the arm last chose by the middle of each pointing's hold
+    for t, goal in POINTINGS:  # the goal the arm last chose by the end of each pointing
         chosen = [g for at, kind, g, _ in events if kind == "chosen" and at <= t]
         pointed.append(chosen[-1] if chosen else None)
-    for t, goal in POINTINGS:
+    for t, goal, aim in AIMS:
         o = min(result.observations, key=lambda x: abs(x.t - t))
         kp = o.keypoints
-        rows.append({"goal": goal, "eye_ray_deg": _angle(kp[8] - o.head, goals[goal] - o.head),
+        rows.append({"goal": goal, "aim": aim, "eye_ray_deg": _angle(kp[8] - o.head, goals[goal] - o.head),
                      "finger_axis_deg": _angle(kp[8] - kp[5], goals[goal] - kp[8]),
                      "eye_ray_names": pointed_goal(pointing_ray(kp, o.head), goals),
                      "finger_ray_names": pointed_goal(pointing_ray(kp, ray="finger"), goals)})
@@ -125,21 +127,22 @@ def main() -> None:
         runs.append(point_goal(seed))
         mids += between(seed)
         print(f"seed {seed}: arm went to {runs[-1]['arm_went_to']}", file=sys.stderr)
-    pointings = [p for r in runs for p in r["pointings"]]
-    eye = [p["eye_ray_deg"] for p in pointings]
-    finger = [p["finger_axis_deg"] for p in pointings]
-    summary = {
-        "seeds": f"{seeds[0]}-{seeds[-1]}",
-        "point_goal_runs_going_to_both_pointed_goals": sum(r["arm_went_to"] == ["sphere", "cylinder"] for r in runs),
-        "runs": len(runs),
-        "eye_ray_deg_median": round(float(np.median(eye)), 2), "eye_ray_deg_p90": round(float(np.percentile(eye, 90)), 2),
-        "finger_axis_deg_median": round(float(np.median(finger)), 2),
-        "finger_axis_deg_p90": round(float(np.percentile(finger, 90)), 2),
-        "eye_ray_names_the_goal": sum(p["eye_ray_names"] == p["goal"] for p in pointings) / len(pointings),
-        "finger_ray_names_the_goal": sum(p["finger_ray_names"] == p["goal"] for p in pointings) / len(pointings),
+    summary = {"seeds": f"{seeds[0]}-{seeds[-1]}", "runs": len(runs),
+               "point_goal_runs_going_to_both_pointed_goals": sum(r["arm_went_to"] == ["sphere", "cylinder"] for r in runs)}
+    for aim in ("first", "kept"):
+        pointings = [p for r in runs for p in r["pointings"] if p["aim"] == aim]
+        eye, finger = [p["eye_ray_deg"] for p in pointings], [p["finger_axis_deg"] for p in pointings]
+        summary[f"{aim}_aims"] = {
+            "aims": len(pointings),
+            "eye_ray_deg_median": round(float(np.median(eye)), 2), "eye_ray_deg_p90": round(float(np.percentile(eye, 90)), 2),
+            "finger_axis_deg_median": round(float(np.median(finger)), 2),
+            "finger_axis_deg_p90": round(float(np.percentile(finger, 90)), 2),
+            "eye_ray_names_the_goal": sum(p["eye_ray_names"] == p["goal"] for p in pointings),
+            "finger_ray_names_the_goal": sum(p["finger_ray_names"] == p["goal"] for p in pointings)}
+    summary |= {
         "between_pointings": len(mids),
         "between_pointings_naming_a_goal": sum(any(n != "None" for n in m["named"]) for m in mids),
-    }
+        "gate_deg": POINT_GATE_DEG}
     print(f"wrote {figure(ROOT / 'docs' / 'pointing_rays.png')}")
     path = ROOT / "docs" / "pointing.json"
     path.write_text(json.dumps({"summary": summary, "point_goal": runs, "between": mids}, indent=1) + "\n")

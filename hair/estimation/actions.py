@@ -346,10 +346,11 @@ def pointing_ray(keypoints: np.ndarray, head: np.ndarray | None = None, head_rot
 
 def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]],
                  max_angle_deg: float = POINT_GATE_DEG) -> str | None:
-    """The goal the pointing ray (:func:`pointing_ray`, :attr:`Action.ray`) aims at: the one nearest the
-    ray in angle, ahead of it, within ``max_angle_deg``, if it is the only goal within that angle; None
-    where no goal is, or where two or more are (two goals closer together than the gate, seen from the
-    eye, cannot be told apart by real pointing; :data:`POINT_GATE_DEG`)."""
+    """The goal the pointing ray (:func:`pointing_ray`, :attr:`Action.ray`) aims at: the one goal within
+    ``max_angle_deg`` of the ray, ahead of it, provided no other goal lies within that angle of it as seen
+    from the ray's origin; else None. Two goals closer together than the gate, seen from the eye, cannot
+    be told apart by real pointing (:data:`POINT_GATE_DEG`), so neither is ever named: a ray between them,
+    or one that lands beside one of them by the pointing's scatter, names none."""
     if ray is None or not goals:
         return None
     origin, direction = np.asarray(ray, float)
@@ -357,8 +358,14 @@ def pointed_goal(ray: np.ndarray | None, goals: dict[str, Sequence[float]],
     to_goal = np.array([goals[n] for n in names], float) - origin
     dist = np.linalg.norm(to_goal, axis=1)
     cos = to_goal @ direction / np.maximum(dist, 1e-12)
-    inside = np.flatnonzero(cos >= math.cos(math.radians(max_angle_deg)))
-    return names[int(inside[0])] if inside.size == 1 else None
+    gate = math.cos(math.radians(max_angle_deg))
+    inside = np.flatnonzero(cos >= gate)
+    if inside.size != 1:
+        return None
+    k = int(inside[0])
+    unit = to_goal / np.maximum(dist, 1e-12)[:, None]
+    near = unit @ unit[k] >= gate  # the goals within the gate of goal k, k itself among them
+    return names[k] if int(near.sum()) == 1 else None
 
 
 def either_hand(right: Action, left: Action) -> Action:

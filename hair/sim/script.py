@@ -24,16 +24,15 @@ import numpy as np
 from hair.errors import InvalidInputError
 from hair.estimation.actions import POINT_SIGMA_DEG
 from hair.human_model import IDEAL, HumanModel, resolve_human, sample
+from hair.sim.aiming import palm_for_tip, scattered
 from hair.sim.frames import yaw_pitch_matrix
-from hair.sim.hand import FINGERS, PALM_CENTRE, POINT_WRIST_PITCH, HandPose, hand_pose
+from hair.sim.hand import HandPose, hand_pose
 from hair.sim.layout import Layout
 from hair.sim.motion import (
-    HAND_PITCH,
     HANDS,
     HEAD_OFFSET,
     MIRROR,
     REST_HAND,
-    SHOULDER,
     HandMotion,
     HumanState,
     Motion,
@@ -55,6 +54,7 @@ class _HandScript:
         self.poses: list[tuple[float, float, HandPose, HandPose]] = []
         self.pose_names: list[str] = []
         self.lost: list[tuple[float, float]] = []
+        self.pointed: tuple[np.ndarray, float, float, float] | None = None  # last point_at: target, distance, scatter, miss
 
 
 class Script:
@@ -203,58 +203,52 @@ class Script:
         if not (isinstance(scatter_deg, (int, float)) and math.isfinite(scatter_deg) and scatter_deg >= 0):
             raise InvalidInputError(f"scatter_deg must be a finite angle >= 0 [deg], got {scatter_deg!r}")
         end, _ = self._target(target)
-        h = self._hand(hand)
-        eye = self._body_pos + yaw_matrix(float(self._yaw.final()[0])) @ HEAD_OFFSET
-        aim = end - eye
+        t0 = self.now
+        line, miss = self._line(end, distance, scatter_deg)
+        self._hand(hand).pointed = (end, float(distance), float(scatter_deg), miss)
+        self._aim(end, distance, line, duration, hand)
+        if look:
+            self._look(t0 - self.gaze_lead, end)
+        return self
+
+    def reaim(self, duration: float = 0.3, hand: str = "right") -> Script:
+        """Aim again at what ``hand`` last pointed at, as a person does whose point the robot did not take
+        (its hologram shows what it took), with a fresh draw of the scatter. A person keeps an aim the
+        robot took; the script cannot see the robot, so it keeps the nearer of the two aims to the target
+        (the nearer is the one within the gate, if either is). The real study scored one confirmed point
+        per target, so the scatter is that of a single aim."""
+        duration = self._duration(duration)
+        pointed = self._hand(hand).pointed
+        if pointed is None:
+            raise InvalidInputError(f"reaim: the {hand} hand has not pointed (point_at first)")
+        end, distance, scatter_deg, miss = pointed
+        line, new_miss = self._line(end, distance, scatter_deg)
+        if new_miss >= miss:  # the first aim was the better: hold it
+            return self.hold(duration)
+        self._hand(hand).pointed = (end, distance, scatter_deg, new_miss)
+        return self._aim(end, distance, line, duration, hand)
+
+    def _line(self, end: np.ndarray, distance: float, scatter_deg: float) -> tuple[np.ndarray, float]:
+        """The line from the eyes the fingertip is put on (unit), and its angle off the target [rad]."""
+        aim = end - self._eye()
         reach = float(np.linalg.norm(aim))
         if reach <= distance:
             raise InvalidInputError(f"point_at: the target is {reach:.2f} m from the eyes, within distance {distance} m")
-        line = _scattered(aim / reach, math.radians(scatter_deg), self._rng) if scatter_deg > 0 else aim / reach
-        palm = self._palm_for_tip(self._to_body(eye + (reach - distance) * line), hand)
-        if look:
-            self._look(self.now - self.gaze_lead, end)
-        h.track.move(self.now, self.now + duration, palm)
+        line = scattered(aim / reach, math.radians(scatter_deg), self._rng) if scatter_deg > 0 else aim / reach
+        return line, math.acos(min(1.0, float(line @ aim) / reach))
+
+    def _eye(self) -> np.ndarray:
+        return self._body_pos + yaw_matrix(float(self._yaw.final()[0])) @ HEAD_OFFSET
+
+    def _aim(self, end: np.ndarray, distance: float, line: np.ndarray, duration: float, hand: str) -> Script:
+        """Move the fingertip onto ``line`` from the eyes, ``distance`` short of the target ``end``."""
+        reach = float(np.linalg.norm(end - self._eye()))
+        palm = palm_for_tip(self._to_body(self._eye() + (reach - distance) * line), hand)
+        self._hand(hand).track.move(self.now, self.now + duration, palm)
         self._shape("point", self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, None)
         self.now += duration
         return self
-
-    @staticmethod
-    def _palm_for_tip(tip_b: np.ndarray, hand: str) -> np.ndarray:
-        """The palm point (body frame) that puts the straight index fingertip at ``tip_b``. The hand's
-        turn follows where the palm is (yawed as the shoulder sees the palm, pitched down by HAND_PITCH and
-        the point pose's wrist, as HumanState poses it), so the yaw ψ must satisfy ψ = the palm's bearing
-        from the shoulder: of its solutions (found on a 2-degree grid, refined by bisection), the one
-        nearest the fingertip's own bearing (the arm held out towards the target)."""
-        mirror = MIRROR if hand == "left" else np.ones(3)
-        offset, shoulder = INDEX_TIP * mirror, SHOULDER * mirror
-        pitch = HAND_PITCH + POINT_WRIST_PITCH
-
-        def palm(yaw: float) -> np.ndarray:
-            return tip_b - yaw_pitch_matrix(yaw, pitch) @ offset
-
-        def gap(yaw: float) -> float:
-            rel = palm(yaw) - shoulder
-            return (math.atan2(rel[1], rel[0]) - yaw + math.pi) % (2.0 * math.pi) - math.pi
-
-        grid = np.radians(np.arange(-180.0, 180.0, 2.0))
-        roots = []
-        for lo, hi in zip(grid, np.r_[grid[1:], grid[0] + 2.0 * math.pi]):
-            g_lo, g_hi = gap(lo), gap(hi)
-            if g_lo == 0.0 or (g_lo < 0.0 < g_hi) or (g_hi < 0.0 < g_lo):
-                if abs(g_lo - g_hi) > math.pi:  # the wrap of the bearing, not a solution
-                    continue
-                for _ in range(40):
-                    mid = 0.5 * (lo + hi)
-                    if (gap(mid) < 0.0) == (g_lo < 0.0):
-                        lo, g_lo = mid, gap(mid)
-                    else:
-                        hi = mid
-                roots.append(0.5 * (lo + hi))
-        rel = tip_b - shoulder
-        bearing = math.atan2(rel[1], rel[0])
-        best = min(roots, key=lambda y: abs((y - bearing + math.pi) % (2.0 * math.pi) - math.pi), default=bearing)
-        return palm(best)
 
     def lift(self, height: float = 0.12, duration: float = 0.35, hand: str = "right") -> Script:
         """Lift the hand straight up by ``height`` [m], off the object it rests on; between goals, so
@@ -367,20 +361,3 @@ class Script:
         return Motion(end, self._body_pos.copy(), self._yaw, right.track, self._gaze, tuple(right.poses),
                       tuple(right.lost), tuple(self._truth), tuple(self._reaches), tuple(right.pose_names), left_motion,
                       self._lean)
-
-
-_INDEX = FINGERS[1]
-INDEX_TIP = np.array(_INDEX.base) - np.array(PALM_CENTRE) + sum(_INDEX.lengths) * yaw_pitch_matrix(_INDEX.yaw, _INDEX.pitch)[:, 0]
-"""The straight index fingertip in the hand frame, from the palm point (the point pose's index)."""
-
-
-def _scattered(direction: np.ndarray, scale: float, rng: np.random.Generator) -> np.ndarray:
-    """``direction`` (unit) turned by a Rayleigh-distributed angle of scale ``scale`` [rad] about a
-    uniformly drawn axis across it: the spread of real pointing about the eye-finger line."""
-    angle = float(rng.rayleigh(scale))
-    side = np.cross(direction, [0.0, 0.0, 1.0])
-    side = side / (np.linalg.norm(side) or 1.0)
-    up = np.cross(side, direction)
-    phi = float(rng.uniform(0.0, 2.0 * math.pi))
-    across = math.cos(phi) * side + math.sin(phi) * up
-    return math.cos(angle) * direction + math.sin(angle) * across
