@@ -247,6 +247,12 @@ class Coworker:
             self.judge.contact(t, float(np.abs(cell.arm_state()[1]).max()) >= AT_REST_RAD_S)
         return tick
 
+    def forget(self, keep: int) -> None:
+        """Drop all but the last ``keep`` per-sample records (ticks, the layer's and the judge's), so a
+        live cell that runs for hours keeps a bounded memory; the run's measures then cover only those."""
+        for records in (self.ticks, self.safety_ticks, self.safety_cost_s, self._estimates, self.judge.truth):
+            del records[:-keep]
+
     def _check_conflicts(self, t: float, palms: list[np.ndarray], tool: np.ndarray) -> None:
         r = self.config.conflict_radius_m
         for obj in self.cell.layout.objects:

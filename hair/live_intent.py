@@ -26,7 +26,7 @@ from hair.robot.planning import JointState
 from hair.robot.schedule import ArmSchedule
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
-from hair.types import Action, Estimate, Goal
+from hair.types import Action, Estimate, Goal, Observation
 
 __all__ = ["RobotIntent"]
 
@@ -54,8 +54,9 @@ class RobotIntent:
         self.gestures = Gestures(self.supervisor, self.config, {g: p for g, p in points.items() if g in self.arm.goal_q})
         self.preview = np.linspace(0.0, preview_s, samples)
 
-    def tick(self, estimate: Estimate, actions: Mapping[str, Action]) -> dict[str, Any]:
-        """One frame's estimate and hand actions in; the intent to render out."""
+    def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation | None = None) -> dict[str, Any]:
+        """One frame's estimate and hand actions in (``obs``, the frame, is not read: nothing is
+        simulated); the intent to render out."""
         t = estimate.t
         action = one_action(dict(actions))
         if action is not None and self.config.stop_gesture:

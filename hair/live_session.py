@@ -66,8 +66,9 @@ class LiveSession:
         gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the frames' eye-gaze ray; a
             frame without one, a blink, has no gaze). Both are recorded.
         hands: The hands tracked (``right``, and ``left`` for both).
-        robot: The live cell's arm (:class:`hair.live_intent.RobotIntent`) whose intent each answer carries
-            (None: ``robot`` is null).
+        robot: The live cell's arm whose intent each answer carries: :class:`hair.live_intent.RobotIntent`
+            (planned only) or :class:`hair.live_cell.LiveCell` (the workcell stepped with the stream, the
+            safety layer on); None: ``robot`` is null.
         record: A folder: :meth:`close` writes the session there as a trace (``trace.csv``, the cell's
             frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays.
     """
@@ -104,7 +105,7 @@ class LiveSession:
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
         pointed = next((pointed_goal(a.ray, self.goal_points) for a in reading.actions.values() if a.ray is not None), None)
-        robot = None if self.robot is None else self.robot.tick(e, reading.actions)
+        robot = None if self.robot is None else self.robot.tick(e, reading.actions, obs)
         return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
                 "actions": actions, "pointed": pointed, "robot": robot}
 

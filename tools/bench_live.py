@@ -5,6 +5,11 @@ sending to its answer (round trip, the sender's encoding included); the server r
 from receiving a frame to sending its answer, and its memory (RSS) is read at the start and the end.
 
     python tools/bench_live.py [--minutes 10] [--transports websocket,lsl]   # writes docs/live_speed.json
+    python tools/bench_live.py --cell --minutes 2                           # writes docs/live_cell_speed.json
+
+With ``--cell`` the server runs the workcell of the scenario's layout as the twin of the cell (``hair
+live --cell LAYOUT --robot yield --hands both``, the safety layer in ``scale``): the physics stepped to each
+frame's time, the arm driven by the supervisor and the layer, and every answer carrying its state.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import platform
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -39,9 +45,13 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
-def frames_for(minutes: float, folder: Path) -> list:
-    """The two_hands run's trace repeated to ``minutes`` at 90 Hz, its clock running on."""
-    run_scenario(load_scenario("two_hands"), seed=0, out=folder, record=False)
+def frames_for(minutes: float, folder: Path, native: bool = False) -> list:
+    """The two_hands run's trace repeated to ``minutes`` at 90 Hz, its clock running on; ``native``: the
+    run sampled at 90 Hz (its clock the wall's, as the cell's twin needs), else at the scenario's 60 Hz."""
+    scenario = load_scenario("two_hands")
+    if native:
+        scenario = dataclasses.replace(scenario, sensors=dataclasses.replace(scenario.sensors, rate_hz=RATE))
+    run_scenario(scenario, seed=0, out=folder, record=False)
     trace = read_trace(folder / "trace.csv")
     period = trace[-1].t + 1.0 / RATE
     out = []
@@ -51,19 +61,31 @@ def frames_for(minutes: float, folder: Path) -> list:
     return out[: int(minutes * 60 * RATE)]
 
 
-def soak(transport: str, frames: list, goals: Path) -> dict:
+def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> dict:
     hair = str(Path(sys.executable).parent / "hair")
     where = ["--lsl", "bench-hmd"] if transport == "lsl" else ["--websocket", "127.0.0.1:8798"]
-    server = subprocess.Popen([hair, "live", "--goals", str(goals), "--frame", "cell", *where],
+    what = ["--goals", str(goals)] if cell is None else ["--cell", cell, "--robot", "yield", "--rate-hz", str(RATE)]
+    server = subprocess.Popen([hair, "live", *what, "--frame", "cell", *where],
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
-        time.sleep(3.0)  # the server's imports
+        # The server's imports (and the workcell's kernels, warmed before it listens); an LSL server waits
+        # 10 s for the stream, and the LSL sender as long for the server's answer outlet: start soon.
+        time.sleep(15.0 if cell is not None and transport == "websocket" else 3.0)
         target = "127.0.0.1:8798" if transport == "websocket" else "bench-hmd"
         start_mb = rss_mb(server.pid)
+        series, sending = [], threading.Event()
+
+        def poll() -> None:  # the server's memory every 30 s while the frames go (a session's own start included)
+            while not sending.wait(30.0):
+                series.append(round(rss_mb(server.pid), 1))
+
+        poller = threading.Thread(target=poll, daemon=True)
+        poller.start()
         t0 = time.perf_counter()
         answers, latency = (send_websocket(f"ws://{target}", frames, RATE) if transport == "websocket"
                             else send_lsl(target, frames, RATE))
         wall = time.perf_counter() - t0
+        sending.set()
         end_mb = rss_mb(server.pid)
         time.sleep(1.0)  # the server closes the session (and reports it) once the sender has gone
     finally:
@@ -73,29 +95,32 @@ def soak(transport: str, frames: list, goals: Path) -> dict:
     line = next((x for x in log.splitlines() if x.startswith("hair live:") and "received to answer sent" in x), "")
     return {"transport": transport, "frames": len(frames), "answered": len(answers),
             "errors": sum(1 for a in answers if "error" in a), "wall_s": round(wall, 1),
+            "stream_s": round(frames[-1].t - frames[0].t, 1),
+            "arm_moved": cell is not None and len({tuple(a["robot"]["arm"]["q"]) for a in answers if a.get("robot")}) > 1,
             "latency_ms_median": round(float(np.median(ms)), 3), "latency_ms_p99": round(float(np.percentile(ms, 99)), 3),
             "latency_ms_max": round(float(ms.max()), 3), "server_rss_mb_start": round(start_mb, 1),
-            "server_rss_mb_end": round(end_mb, 1), "server": line.split(", ", 1)[-1]}
+            "server_rss_mb_end": round(end_mb, 1), "server_rss_mb_every_30_s": series, "server": line.split(", ", 1)[-1]}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--transports", default="websocket,lsl")
+    parser.add_argument("--cell", action="store_true", help="the server runs the workcell as the cell's twin")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        frames = frames_for(args.minutes, Path(d) / "run")
+        frames = frames_for(args.minutes, Path(d) / "run", native=args.cell)
         goals = Path(d) / "goals.json"
         from hair.sim.layout import load_layout
 
         write_goals(goals, load_layout(load_scenario("two_hands").layout).goals)
         rows = []
         for transport in args.transports.split(","):
-            rows.append(soak(transport, frames, goals))
+            rows.append(soak(transport, frames, goals, load_scenario("two_hands").layout if args.cell else None))
             print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     out = {"machine": f"{platform.machine()}, Python {platform.python_version()}", "rate_hz": RATE,
-           "minutes": args.minutes, "hands": 2, "runs": rows}
-    path = ROOT / "docs" / "live_speed.json"
+           "minutes": args.minutes, "hands": 2, "cell": args.cell, "runs": rows}
+    path = ROOT / "docs" / ("live_cell_speed.json" if args.cell else "live_speed.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
     print(json.dumps(out, indent=1))
     print(f"wrote {path}")

@@ -40,14 +40,15 @@ def _calibration(path: str | None, flag: str = "--calibration") -> np.ndarray | 
 def cmd_live(args: argparse.Namespace) -> int:
     if getattr(args, "live_command", None) == "send":
         return _send(args)
-    if not args.goals:
-        raise InvalidInputError("hair live needs --goals FILE (the goals, in the cell's frame)")
+    if not args.goals and not args.cell:
+        raise InvalidInputError("hair live needs --goals FILE (the goals, in the cell's frame) or --cell LAYOUT")
     from hair.estimation import resolve_params
     from hair.live_server import serve_lsl, serve_websocket
     from hair.live_session import LiveSession
     from hair.trace import read_goals
 
-    goals = read_goals(args.goals)
+    cell = _cell(args) if args.cell else None
+    goals = read_goals(args.goals) if cell is None else _layout_goals(cell[0])
     params = parse_params(args.param)
     resolve_params(args.preset, **params)
     T = _calibration(args.calibration)
@@ -57,19 +58,18 @@ def cmd_live(args: argparse.Namespace) -> int:
     counter = [0]  # sessions so far (each connection is one)
 
     def make() -> LiveSession:
-        robot = None
-        if args.robot:
-            from hair.live_intent import RobotIntent
-            from hair.robot.supervisor import RobotConfig
-
-            robot = RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+        robot = _robot(args, cell, goals, hands, base)
         folder = None
         if args.record:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
         return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder)
 
-    make()  # every option checked before anything listens
+    probe = make()  # every option checked before anything listens
+    if args.cell:
+        from hair.live_cell import rest_frame
+
+        probe.handle(rest_frame())  # the workcell's kernels loaded now, not at a session's first frame
     counter[0] = 0
     if args.lsl:
         serve_lsl(make, args.lsl)
@@ -86,6 +86,51 @@ def cmd_live(args: argparse.Namespace) -> int:
 
     serve_websocket(make, host or "127.0.0.1", port_n, ready)
     return 0
+
+
+def _layout_goals(layout: str) -> list:
+    from hair.sim.layout import load_layout
+
+    return list(load_layout(layout).goals)
+
+
+def _robot(args: argparse.Namespace, cell, goals, hands, base):
+    """A session's arm: the workcell as the cell's twin (``--cell``), the planned intent (``--robot``), or none."""
+    if cell is not None:
+        from hair.live_cell import LiveCell
+
+        return LiveCell(cell[0], cell[1], rate_hz=args.rate_hz, hands=hands)
+    if args.robot:
+        from hair.live_intent import RobotIntent
+        from hair.robot.supervisor import RobotConfig
+
+        return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+    return None
+
+
+def _cell(args: argparse.Namespace):
+    """``--cell NAME``'s layout and arm: a scenario's (its layout, and its arm's behaviour, goals and safety),
+    or a layout's with ``--robot`` (default yield), ``--arm-goals`` (default all) and ``--safety`` (scale);
+    the flags override a scenario's."""
+    import dataclasses
+
+    from hair.robot.safety import SafetyConfig
+    from hair.robot.supervisor import RobotConfig
+    from hair.scenario import load_scenario, scenario_names
+
+    arm_goals = tuple(g for g in args.arm_goals.split(",") if g) if args.arm_goals else None
+    if args.cell in scenario_names() or args.cell.endswith(".py"):
+        scenario = load_scenario(args.cell)
+        if scenario.robot is None:
+            raise InvalidInputError(f"--cell {args.cell}: the scenario has no arm")
+        config, layout = scenario.robot, scenario.layout
+    else:
+        config, layout = RobotConfig(behaviour="yield", safety=SafetyConfig(mode="scale")), args.cell
+    changes = {"behaviour": args.robot, "goals": arm_goals}
+    config = dataclasses.replace(config, **{k: v for k, v in changes.items() if v is not None})
+    if args.safety:
+        config = dataclasses.replace(config, safety=dataclasses.replace(config.safety, mode=args.safety))
+    return layout, config
 
 
 def _send(args: argparse.Namespace) -> int:
@@ -130,6 +175,16 @@ def add_parser(sub) -> None:
                            "trajectory) in every answer")
     live.add_argument("--robot-base", metavar="FILE", help="with --robot: JSON with T_cell_base, the arm base's pose "
                                                           "in the cell (default: the cell is the base's frame)")
+    live.add_argument("--cell", metavar="NAME",
+                      help="run the MuJoCo workcell of a layout, or of a scenario (its layout and arm), as the twin "
+                           "of the real cell: the worker posed from each frame, the arm (--robot, default yield) "
+                           "under the safety layer, stepped to each frame's time; its goals are the estimator's")
+    live.add_argument("--arm-goals", metavar="A,B,...", help="with --cell: the goals the arm works at (default: "
+                                                             "the scenario's, or every goal of the layout)")
+    live.add_argument("--safety", choices=("off", "stop", "scale", "hybrid"),
+                      help="with --cell: the safety layer's mode (default: the scenario's, or scale)")
+    live.add_argument("--rate-hz", type=float, default=90.0, help="with --cell: the headset's frame rate, the "
+                                                                  "safety layer's period (default 90)")
     live.add_argument("--record", metavar="DIR", help="write each session as DIR/session-N/trace.csv and goals.json "
                                                       "(the cell's frame; hair estimate replays it)")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
