@@ -6,7 +6,6 @@ This is glue between hair.robot (which never sees MuJoCo) and hair.sim (which ne
 
 from __future__ import annotations
 
-import statistics
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -20,6 +19,7 @@ from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
 from hair.robot.judge import AT_REST_RAD_S, SafetyJudge
 from hair.robot.kinematics import ArmKinematics
+from hair.robot.measures import robot_summary, safety_summary
 from hair.robot.modes import ArmMode
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
@@ -31,7 +31,6 @@ from hair.types import HMD_RATE_HZ, Action, Estimate
 
 __all__ = ["PLAN_EVENTS", "Coworker", "CoworkerTick", "RobotTick"]
 
-AT_GOAL_M = 0.01  # the tool counts as at its goal pose within this distance
 
 
 PLAN_EVENTS = ("chosen", "yielded", "cleared", "held", "stopped")
@@ -262,82 +261,11 @@ class Coworker:
                 self.conflicts.append({"t": round(t, 6), "goal": obj.name})
             self._conflict_on[obj.name] = on
 
-    # -- measures --------------------------------------------------------------------------------
-    def _first_after(self, t: float, test) -> float | None:
-        for tick in self.ticks:
-            if tick.t >= t and test(tick):
-                return tick.t - t
-        return None
-
-    def _tick_time(self, t: float) -> float:
-        return min((tk.t for tk in self.ticks), key=lambda x: abs(x - t))
-
+    # -- measures (hair.robot.measures) ---------------------------------------------------------
     def summary(self) -> dict[str, Any]:
-        events = self.supervisor.events
-        ticks = self.ticks
-        qs = np.array([tk.q for tk in ticks])
-        speeds = np.r_[0.0, np.abs(np.diff(qs, axis=0)).max(axis=1) / np.diff([tk.t for tk in ticks])]
-        at_rest = {tk.t: s < AT_REST_RAD_S for tk, s in zip(ticks, speeds)}
-        moving_at = {tk.t: not r for tk, r in zip(ticks, at_rest.values())}
-        # Stops from motion only: a yield before the arm set off cancels a pending move and costs nothing.
-        stop_latency = [self._first_after(e.t, lambda tk: at_rest[tk.t]) for e in events
-                        if e.kind == "yielded" and e.detail.startswith("stopping")
-                        and moving_at.get(self._tick_time(e.t), False)]
-        gesture_latency = [self._first_after(t, lambda tk: at_rest[tk.t]) for t in self.gestures.stops]
-        assist_latency = []
-        if self.config.behaviour == "assist":
-            for e in events:
-                if e.kind == "chosen":
-                    target = self.hover[e.goal]
-                    assist_latency.append(self._first_after(
-                        e.t, lambda tk, g=e.goal, p=target: tk.goal == g and np.linalg.norm(tk.tool - p) < AT_GOAL_M))
-        err = np.array([tk.q - tk.q_ref for tk in ticks])
-        tool_err = [np.linalg.norm(self.kinematics.tool_pose(tk.q_ref).translation - tk.tool) for tk in ticks]
-        state_at = {round(tk.t, 6): s for tk, s in zip(ticks, self._estimates)}
-        done = [x for x in stop_latency if x is not None]
-        reached = [x for x in assist_latency if x is not None]
-        return {
-            "behaviour": self.config.behaviour,
-            "preview_s": self.config.preview_s,
-            "goals_chosen": [e.goal for e in events if e.kind == "chosen"],
-            "abandoned": [{"t": e.t, "goal": e.goal, "estimate": state_at.get(e.t)} for e in events if e.kind == "yielded"],
-            "events": [list(e) for e in events],
-            "conflicts": len(self.conflicts),
-            "conflict_list": self.conflicts,
-            "min_hand_robot_distance_m": round(min(tk.hand_distance for tk in ticks), 4) if ticks else None,
-            "stop_latency_s": [None if x is None else round(x, 4) for x in stop_latency],
-            "stop_latency_median_s": round(statistics.median(done), 4) if done else None,
-            "gesture_stops": [round(t, 6) for t in self.gestures.stops],
-            "gesture_stop_latency_s": [None if x is None else round(x, 4) for x in gesture_latency],
-            "assist_latency_s": [None if x is None else round(x, 4) for x in assist_latency],
-            "assist_latency_median_s": round(statistics.median(reached), 4) if reached else None,
-            "tracking_error_max_rad": round(float(np.abs(err).max()), 6) if len(err) else None,
-            "tracking_error_rms_rad": round(float(np.sqrt((err ** 2).mean())), 6) if len(err) else None,
-            "tool_tracking_error_max_m": round(float(max(tool_err)), 6) if tool_err else None,
-        }
+        """The robot's measures of the run (``summary.json``'s ``robot``): :func:`robot_summary`."""
+        return robot_summary(self)
 
     def safety_summary(self) -> dict[str, Any]:
-        """The safety measures of the run: the layer's own view (margin, stops, slowing, its cost), the
-        judge's from the true poses (violations, least separation), MuJoCo's contacts, the throughput."""
-        ticks = self.safety_ticks
-        period = self.safety.period
-        stops = [tk.t for tk in ticks if tk.action == "stop"]
-        reached = sum(1 for e in self.supervisor.events if e.kind == "reached")
-        duration = self.ticks[-1].t - self.ticks[0].t + period if self.ticks else 0.0
-        cost = np.array(self.safety_cost_s) * 1e6
-        truth = self.judge.summary()
-        return {
-            "mode": self.config.safety.mode,
-            "least_margin_m": round(min(tk.separation.margin for tk in ticks), 4) if ticks else None,
-            **{k: truth.pop(k) for k in ("least_true_margin_m", "least_moving_margin_m", "least_separation_m")},
-            "least_hand_arm_distance_m": round(min(tk.hand_distance for tk in self.ticks), 4) if self.ticks else None,
-            **truth,
-            "protective_stops": len(stops),
-            "protective_stop_times_s": [round(t, 6) for t in stops],
-            "time_stopped_s": round(period * sum(1 for tk in ticks if tk.stopped), 4),
-            "time_slowed_s": round(period * sum(1 for tk in ticks if not tk.stopped and tk.scale < 1.0), 4),
-            "goals_reached": reached,
-            "throughput_per_min": round(60.0 * reached / duration, 3) if duration > 0 else None,
-            "layer_cost_us_mean": round(float(cost.mean()), 1) if cost.size else None,
-            "layer_cost_us_p95": round(float(np.percentile(cost, 95)), 1) if cost.size else None,
-        }
+        """The run's safety measures (``summary.json``'s ``safety``): :func:`safety_summary`."""
+        return safety_summary(self)
