@@ -73,6 +73,31 @@ def test_hybrid_stops_for_the_head_and_for_a_hand_the_arm_could_clamp_on_the_tab
     assert tick.action == "stop" and "clamp" in tick.reason
 
 
+def test_a_clamp_is_closing_one_period_ahead_and_at_any_approach_for_the_layer_from_1_mm_s_for_the_judge():
+    """The judge reads a sample before the layer has acted on it: a rule that flipped at the same sample for
+    both was one sample late (3 samples in 135 runs). The layer's closing test runs one period further and
+    counts any approach; the judge's counts an approach from 1 mm/s."""
+    from hair.robot.pfl import JUDGED_APPROACH_M_S
+    from hair.robot.worker import BodyPoints
+
+    limits = _hybrid().contact
+    body = BodyPoints(np.array([[0.5, 0.0, 0.78]]), np.array([0.01]), np.array([1]))  # a hand point on the table
+    arm, sp = np.array([[0.5, 0.0, 0.9]]), np.array([0.5])  # the arm above it, the point inside S_p
+
+    def forbid(d, v_r, reaction, approach=0.0):
+        return limits.assess(np.array([d]), np.array([v_r]), sp, arm, body, 1.0, reaction, 0.1, 0.1, approach)[0]
+
+    assert "clamp" in forbid(0.1, 0.0005, 0.1) and not forbid(0.1, 0.0005, 0.1, JUDGED_APPROACH_M_S)
+    # 0.13 m away at 0.1 m/s: closes within T_r + T_s (0.2 s) + C only with the period (1/60 s) added
+    assert not forbid(0.121, 0.1, 0.1) and "clamp" in forbid(0.121, 0.1, 0.1 + 1 / 60)
+    layer, seen = _hybrid(), []
+    assess = layer.contact.assess
+    layer.contact.assess = lambda *a, **k: seen.append(a[6:]) or assess(*a, **k)
+    state, nxt = _moving()
+    layer.update(0.0, state, nxt, *layer.body(0.0, np.array([-0.3, 0.0, 1.55]), FORWARD, {"right": _hand(0.5, 0.0, 0.8)}))
+    assert seen and seen[0][0] == pytest.approx(layer.reaction + layer.period) and len(seen[0]) == 3  # any approach
+
+
 def test_hybrid_lets_a_parked_arm_rest_beside_a_hand():
     layer = _hybrid()
     rest = JointState.at_rest(HOME)

@@ -22,7 +22,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from hair.robot.modes import SafetyMode
-from hair.robot.pfl import REGIONS, point_regions
+from hair.robot.pfl import JUDGED_APPROACH_M_S, REGIONS, point_regions
 from hair.robot.planning import JointLimits, JointState
 from hair.robot.safety import SafetyConfig, SafetyLayer
 
@@ -86,7 +86,7 @@ class SafetyJudge:
         if bad and self.mode == SafetyMode.HYBRID:  # inside S_p, contact at a permissible speed is what PFL allows
             (d, v_r, sp, arm, _i), body = twin._last
             forbid, allowed = twin.contact.assess(d, v_r, sp, arm, body, 1.0, twin.reaction, sep.stop_time,
-                                                  twin.config.constant_m)
+                                                  twin.config.constant_m, JUDGED_APPROACH_M_S)
             bad = bool(forbid) or allowed < 1.0
         truth = Truth(t, sep.least_d, sep.margin, unguarded, bool(bad))
         self.truth.append(truth)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HAND", "HEAD", "LOWER_ARM", "REGIONS", "BodyRegion", "effective_mass", "point_regions"]
+__all__ = ["HAND", "HEAD", "JUDGED_APPROACH_M_S", "LOWER_ARM", "REGIONS", "BodyRegion", "effective_mass", "point_regions"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +56,9 @@ class BodyRegion:
         """The energy a contact at ``speed_m_s`` transfers [J]: mu v^2 / 2."""
         return 0.5 * self.reduced_mass(robot_kg) * speed_m_s**2
 
+
+JUDGED_APPROACH_M_S = 1e-3
+"""The arm's approach towards a body point [m/s] above which the judge counts it as closing (a clamp)."""
 
 HEAD = BodyRegion("head", None, 150.0, 4.4)
 """Skull, face and neck: no contact permitted (face 65 N, forehead 130 N quasi-static, but the standard
@@ -106,12 +109,14 @@ class ContactLimits:
         self.surface_z, self.clamp_height_m, self.floor = surface_z, clamp_height_m, speed_floor_m_s
 
     def assess(self, d: np.ndarray, v_r: np.ndarray, sp: np.ndarray, arm: np.ndarray, body, scale: float,
-               reaction: float, stop_time: float, constant: float) -> tuple[str, float]:
+               reaction: float, stop_time: float, constant: float, approach_m_s: float = 0.0) -> tuple[str, float]:
         """:meth:`check` for the layer's per-point terms (d, v_r, S_p, closest arm points) of ``body``
         (:class:`~hair.robot.worker.BodyPoints`), with T_r ``reaction``, T_s ``stop_time`` and C
-        ``constant``: a point is closing when the arm, coming towards it at v_r, could close the gap by
-        itself before it stops (d < v_r (T_r + T_s) + C)."""
-        closing = (v_r > 1e-3) & (d < v_r * (reaction + stop_time) + constant)
+        ``constant``: a point is closing when the arm, coming towards it faster than ``approach_m_s``,
+        could close the gap by itself before it stops (d < v_r (T_r + T_s) + C). The layer counts any
+        approach; the judge, which sees a sample before the layer has acted on it, 1 mm/s
+        (:data:`JUDGED_APPROACH_M_S`), so that an approach the layer stops at its onset is not judged."""
+        closing = (v_r > approach_m_s) & (d < v_r * (reaction + stop_time) + constant)
         return self.check(body.points, point_regions(body.part), d - sp < 0.0, closing, v_r, arm, scale)
 
     @staticmethod

@@ -382,8 +382,8 @@ class SafetyLayer:
         hands and forearms by SSM where their margin holds and by power and force limiting inside it."""
         cfg = self.config
         (d, v_r, sp, arm, _i), body = self._last
-        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction, sep.stop_time,
-                                          cfg.constant_m)
+        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction + self.period,
+                                          sep.stop_time, cfg.constant_m)  # + a period: it acts for the next one
         rest = cfg.body_speed_m_s * self.reaction + cfg.constant_m  # the head's S_p with the arm at rest
         head = self.contact.keep_head(d, sp, body, self.scale, rest, cfg.resume_margin_m)
         return forbid, min(head, max(ssm if sep.margin >= 0.0 else 0.0, pfl))
