@@ -73,4 +73,13 @@ def test_the_docs_hold_python_blocks():
 @pytest.mark.parametrize("page, k, block", BLOCKS, ids=[f"{p}-{k}" for p, k, _ in BLOCKS])
 def test_a_documented_python_block_runs(page, k, block, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    exec(compile(block, f"{page} (Python block {k + 1})", "exec"), _namespace(tmp_path))  # noqa: S102 - the docs own code
+    space = _namespace(tmp_path)
+    if "connect(url)" not in block:
+        exec(compile(block, f"{page} (Python block {k + 1})", "exec"), space)  # noqa: S102 - the docs own code
+        return
+    from hair.live_session import LiveSession
+    from tests.test_live_headset import websocket_server
+
+    with websocket_server(lambda: LiveSession(space["goals"], frame="openxr")) as port:  # a headset client's server
+        space["url"] = f"ws://127.0.0.1:{port}"
+        exec(compile(block, f"{page} (Python block {k + 1})", "exec"), space)  # noqa: S102

@@ -14,6 +14,15 @@ from hair.scenario import load_scenario
 from hair.types import Action, Observation
 
 
+def _output_validator():
+    from importlib import resources
+
+    import jsonschema
+
+    return jsonschema.Draft202012Validator(json.loads(
+        resources.files("hair").joinpath("schemas/output_frame.schema.json").read_text()))
+
+
 @pytest.fixture(scope="module")
 def shared_goal():
     scenario = load_scenario("ssm_shared_goal")
@@ -42,6 +51,11 @@ def test_the_twin_of_the_shared_bench_yields_and_stops_as_the_scripted_run_does(
             ws.send(frame)
             answers.append(json.loads(ws.recv(timeout=30)))
     assert len(answers) == len(frames) and not any("error" in a for a in answers)
+    validator = _output_validator()
+    assert all(validator.is_valid(a) for a in answers), next(validator.iter_errors(answers[0]), None)
+    broken = json.loads(json.dumps(answers[-1]))
+    broken["robot"]["arm"]["q"] = broken["robot"]["arm"]["q"][:5]
+    assert not validator.is_valid(broken)  # the schema states the twin's fields, not only that they exist
     events = [(round(t, 3), kind) for a in answers for t, kind, _ in a["robot"]["events"]]
     scripted = [(round(t, 3), kind) for t, kind, _, _ in run.summary["robot"]["events"] if t <= 4.0]
     live, want = [e for e in events if e[1] != "chosen"], [e for e in scripted if e[1] != "chosen"]

@@ -173,6 +173,9 @@ def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghos
     T[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
     session = LiveSession(goals, frame="openxr", robot=RobotIntent(goals, RobotConfig(behaviour="yield"), T))
     answers = [session.handle(f) for f in _frames(np.array(goals[1].position))]
+    from tests.test_live_cell import _output_validator
+
+    assert all(_output_validator().is_valid(a) for a in answers)  # the answer's documented schema
     intent = answers[-1]["robot"]
     assert answers[-1]["state"] == "sphere"
     assert intent["goal"] in ("cube", "cylinder") and intent["mode"] in ("moving", "dwelling")
