@@ -70,7 +70,9 @@ class LiveSession:
             (planned only) or :class:`hair.live_cell.LiveCell` (the workcell stepped with the stream, the
             safety layer on); None: ``robot`` is null.
         record: A folder: :meth:`close` writes the session there as a trace (``trace.csv``, the cell's
-            frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays.
+            frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays; the
+            Rerun recording ``recording.rrd`` (what the HMD saw, the estimate, the hand actions) is
+            written as the frames come, every 30 frames (:class:`hair.record.LiveTraceRecorder`).
     """
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
@@ -91,6 +93,7 @@ class LiveSession:
         self.goals = list(goals)
         self.observations: list[Observation] = []
         self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
+        self._rrd = None  # the session's Rerun recording, opened at its first valid frame
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
@@ -101,6 +104,7 @@ class LiveSession:
         reading = self.reader.update(obs.with_eyes() if self.gaze == "eyes" else obs, head=head)
         if self.record is not None:
             self.observations.append(obs)
+            self._recorder().add(obs, reading.estimate, reading.actions)
         e = reading.estimate
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
@@ -142,6 +146,17 @@ class LiveSession:
         return obs, head
 
 
+    def _recorder(self):
+        if self._rrd is None:
+            from pathlib import Path
+
+            from hair.record import LiveTraceRecorder
+
+            Path(self.record).mkdir(parents=True, exist_ok=True)
+            self._rrd = LiveTraceRecorder(Path(self.record) / "recording.rrd", self.goals, self.reader.labels,
+                                          title="hair live session")
+        return self._rrd
+
     def processing(self) -> str:
         """The frames answered and their processing time, received to answer sent: median, p99, max."""
         if not self.processing_s:
@@ -154,6 +169,9 @@ class LiveSession:
         """The session's end: with ``record``, its trace and goals written there (returns the folder)."""
         if self.record is None or not self.observations:
             return None
+        if self._rrd is not None:
+            self._rrd.close()
+            self._rrd = None
         from pathlib import Path
 
         from hair.trace import write_goals, write_trace

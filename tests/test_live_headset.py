@@ -199,6 +199,12 @@ def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
     reader = HmdReader(GoalEstimator(read_goals(tmp_path / "s1" / "goals.json")), False, ("right",))
     replayed = [reader.update(o).estimate for o in trace]
     assert [e.state for e in replayed] == [a["state"] for a in answers]  # written to 6 decimals: the same states
+    from hair.plot import read_series
+
+    probs = read_series(tmp_path / "s1" / "recording.rrd", "estimate/probability")  # and the Rerun recording
+    assert set(probs) == {*(g.id for g in GOALS), "unknown", "irrational"}
+    np.testing.assert_allclose(probs[GOALS[1].id].values[-1], answers[-1]["probs"][GOALS[1].id], atol=1e-6)
+    assert len(probs[GOALS[1].id].values) == len(answers)
 
 
 def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path):
