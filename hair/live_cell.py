@@ -120,7 +120,22 @@ class LiveCell:
         self.preview = np.linspace(0.0, preview_s, samples)
         self.keep = max(1, round(keep_s * rate_hz))
         self.state: HumanState | None = None
+        self.recorder = None  # :meth:`record`
         self.t: float | None = None  # the physics' time on the stream's clock
+
+    def record(self, path, labels, title: str = "hair live --cell") -> None:
+        """Record the session as ``hair run`` records a run (the workcell in 3D with the ghost and the
+        hologram, the estimate, the hand actions, the safety layer) to the ``.rrd`` ``path``."""
+        from hair.record import Recorder
+
+        self.recorder = Recorder(path)
+        self.recorder.scene(self.cell, tuple(labels), title=title, safety=True)
+
+    def close(self) -> None:
+        """Finish the recording, if any."""
+        if self.recorder is not None:
+            self.recorder.close()
+            self.recorder = None
 
     @property
     def goals(self) -> list[Goal]:
@@ -142,6 +157,10 @@ class LiveCell:
         joints = {side: obs.joints(side) for side in (("right", "left") if self.cell.left_hand else ("right",))}
         sample = SensorSample(t, s.head_pos, s.head_rot[:, 0], joints, obs)
         tick = self.coworker.act(t, estimate, dict(actions), sample, t + 1.0 / self.rate_hz)
+        if self.recorder is not None:
+            from hair.runner import record_tick
+
+            record_tick(self.recorder, self.cell, self.coworker, t, sample, estimate, actions, robot, tick, None)
         if len(self.coworker.ticks) > 2 * self.keep:
             self.coworker.forget(self.keep)
         sup, guard = self.coworker.supervisor, tick.guard

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 from functools import cache
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,6 +95,8 @@ class LiveSession:
         self.observations: list[Observation] = []
         self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
         self._rrd = None  # the session's Rerun recording, opened at its first valid frame
+        if record is not None and hasattr(robot, "record"):  # hair live --cell: the workcell, as hair run records
+            robot.record(Path(record) / "recording.rrd", self.reader.labels, title=f"hair live --cell ({Path(record).name})")
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
@@ -104,7 +107,8 @@ class LiveSession:
         reading = self.reader.update(obs.with_eyes() if self.gaze == "eyes" else obs, head=head)
         if self.record is not None:
             self.observations.append(obs)
-            self._recorder().add(obs, reading.estimate, reading.actions)
+            if not hasattr(self.robot, "record"):  # a live cell records its workcell itself (below)
+                self._recorder().add(obs, reading.estimate, reading.actions)
         e = reading.estimate
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
@@ -148,8 +152,6 @@ class LiveSession:
 
     def _recorder(self):
         if self._rrd is None:
-            from pathlib import Path
-
             from hair.record import LiveTraceRecorder
 
             Path(self.record).mkdir(parents=True, exist_ok=True)
@@ -167,13 +169,13 @@ class LiveSession:
 
     def close(self) -> str | None:
         """The session's end: with ``record``, its trace and goals written there (returns the folder)."""
+        if hasattr(self.robot, "close"):
+            self.robot.close()
         if self.record is None or not self.observations:
             return None
         if self._rrd is not None:
             self._rrd.close()
             self._rrd = None
-        from pathlib import Path
-
         from hair.trace import write_goals, write_trace
 
         folder = Path(self.record)

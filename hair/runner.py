@@ -26,7 +26,7 @@ from hair.survey import SurveyConfig
 from hair.trace import LabelledReach, write_goals, write_reaches, write_trace
 from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["RunResult", "record_sample", "run_scenario", "write_run"]
+__all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "write_run"]
 
 
 @dataclasses.dataclass
@@ -202,19 +202,25 @@ class _Recording:
 
 
 def record_sample(recorder: Recorder, loop: ClosedLoop, sensed: Sensed, robot: CoworkerTick | None) -> None:
-    """One sample into the recording: the robot's tick, the safety layer's, the events and the plan, the
-    worker, the estimate and the hand actions."""
-    t, sample = sensed.t, sensed.sample
+    """One sample of a run into the recording (:func:`record_tick`)."""
+    record_tick(recorder, loop.cell, loop.coworker, sensed.t, sensed.sample, sensed.estimate, sensed.actions,
+                sensed.robot, robot, loop.state.truth)
+
+
+def record_tick(recorder: Recorder, cell, coworker, t: float, sample, estimate, actions, observed,
+                robot: CoworkerTick | None, truth: str | None) -> None:
+    """One sample into the recording: the robot's tick (``observed``, a RobotTick: goal, hologram), the safety
+    layer's, the events and the plan (``robot``), the worker, the estimate and the hand actions. ``hair run``
+    and ``hair live --cell`` record through it."""
     if robot is not None:
-        recorder.robot(t, sensed.robot.goal, sensed.robot.hologram)
+        recorder.robot(t, observed.goal, observed.hologram)
         recorder.safety(t, robot.guard.separation, robot.guard.scale)
         for event in robot.events:
             recorder.event(event.t, f"{event.kind} {event.goal or ''}: {event.detail}".strip(": "))
         if robot.plan_changed:  # drawn only when recorded: 40 forward kinematics
-            recorder.plan(t, loop.coworker.planned_tool_path())
-    recorder.frame(t, recorder.poses(loop.cell), sample.head, sample.forward, sample.keypoints, sensed.estimate,
-                   loop.state.truth)
-    for hand, action in sensed.actions.items():
+            recorder.plan(t, coworker.planned_tool_path())
+    recorder.frame(t, recorder.poses(cell), sample.head, sample.forward, sample.keypoints, estimate, truth)
+    for hand, action in actions.items():
         recorder.action(t, action.label, action.ray, hand)
 
 

@@ -114,3 +114,20 @@ def test_the_cell_is_a_layout_or_a_scenario_with_an_arm_and_the_flags_override_i
     assert "--cell paper_test1: the scenario has no arm" in capsys.readouterr().err
     assert main(["live", "--cell", "paper_arc", "--arm-goals", "mug"]) == 2
     assert "robot goals ['mug'] are not in the layout" in capsys.readouterr().err
+
+
+def test_a_recorded_cell_session_is_a_workcell_recording_as_hair_run_makes(shared_goal, tmp_path):
+    from hair.plot import read_series
+
+    scenario, run = shared_goal
+    cell = LiveCell(scenario.layout, scenario.robot, rate_hz=scenario.sensors.rate_hz)
+    session = LiveSession(cell.goals, frame="cell", robot=cell, record=str(tmp_path / "s1"))
+    answers = [session.handle(json.dumps(frame_of(o))) for o in run.observations[:120]]
+    assert session.close() == str(tmp_path / "s1")
+    rrd = tmp_path / "s1" / "recording.rrd"
+    probs = read_series(rrd, "estimate/probability")
+    assert len(probs["unknown"].values) == len(answers)
+    np.testing.assert_allclose(probs["unknown"].values[-1], answers[-1]["probs"]["unknown"], atol=1e-6)
+    safety = read_series(rrd, "safety")  # the layer's plots, as hair run records them
+    assert safety and all(len(s.values) == len(answers) for s in safety.values())
+    assert (tmp_path / "s1" / "trace.csv").is_file()

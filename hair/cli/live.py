@@ -57,20 +57,19 @@ def cmd_live(args: argparse.Namespace) -> int:
     base = _calibration(args.robot_base, "--robot-base") if args.robot_base else None
     counter = [0]  # sessions so far (each connection is one)
 
-    def make() -> LiveSession:
+    def make(probe: bool = False) -> LiveSession:
         robot = _robot(args, cell, goals, hands, base)
         folder = None
-        if args.record:
+        if args.record and not probe:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
         return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder)
 
-    probe = make()  # every option checked before anything listens
+    probe = make(probe=True)  # every option checked before anything listens
     if args.cell:
         from hair.live_cell import rest_frame
 
         probe.handle(rest_frame())  # the workcell's kernels loaded now, not at a session's first frame
-    counter[0] = 0
     if args.lsl:
         serve_lsl(make, args.lsl)
         return 0
