@@ -161,6 +161,21 @@ def test_the_elbow_sits_an_upper_arm_from_the_shoulder_and_a_forearm_from_the_wr
     assert np.allclose(far, s + [UPPER_ARM_M, 0.0, 0.0])
 
 
+def test_the_worker_is_posed_by_the_python_form_of_the_layers_compiled_arm_model_to_the_last_bit():
+    """The simulator poses the forearm with shoulder() and elbow() (no numba loaded for a run without an
+    arm); the layer guards it with the compiled _shoulder and _elbow. One source, run both ways: equal."""
+    from hair.robot import worker
+
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        head, forward = rng.normal([0, 0, 1.5], 0.3), rng.normal(0, 1, 3)
+        wrist = head + rng.normal([0.3, 0, -0.4], 0.3)
+        for side, left in (("right", False), ("left", True)):
+            s = shoulder(head, forward, side)
+            assert np.array_equal(s, worker._shoulder(head, forward, left))
+            assert np.array_equal(elbow(s, wrist, side), worker._elbow(s, wrist, left))
+
+
 def test_stop_mode_stops_below_the_margin_and_resumes_after_the_release_time():
     layer = _layer(mode="stop", release_s=0.5)
     state, nxt = _moving()

@@ -5,13 +5,15 @@ layer asks at every HMD sample.
 An HMD tracks the head and the hands, not the arms, so each forearm is inferred: the shoulder sits at a
 fixed offset from the HMD in the head's heading, the elbow where a two-link arm (upper arm, forearm)
 from that shoulder to the measured wrist bends down and out. The simulator poses the worker's forearm
-collision capsules with the same function, so the layer and the contacts it is judged by agree on
-where a forearm is.
+collision capsules with the same functions (their Python form, :func:`shoulder` and :func:`elbow`, so a
+run without an arm loads no numba), so the layer and the contacts it is judged by agree on where a
+forearm is.
 """
 
 from __future__ import annotations
 
 import math
+import types
 from typing import NamedTuple
 
 import numba
@@ -117,15 +119,29 @@ def _body(head, forward, keypoints, lefts):
     return pts, rad, part, finite
 
 
+def _python(dispatcher, **callees):
+    """The Python form of a compiled function, calling the Python forms ``callees`` of the compiled ones it
+    calls: one source, run both ways. The simulator poses its worker with these once per sample, where the
+    first use of numba in a process (half a second to load its compiled cache) costs more than a whole run
+    of the paper's scenarios without an arm spends on the arithmetic."""
+    f = dispatcher.py_func
+    return types.FunctionType(f.__code__, {**f.__globals__, **callees}, f.__name__, f.__defaults__, f.__closure__)
+
+
+_shoulder_py = _python(_shoulder, _offset=_offset.py_func)
+_elbow_py = _python(_elbow)
+
+
 def shoulder(head: np.ndarray, forward: np.ndarray, side: str) -> np.ndarray:
-    """The ``side`` ("right" or "left") shoulder joint [m] from the HMD position and forward axis."""
-    return _shoulder(np.asarray(head, float), np.asarray(forward, float), side == "left")
+    """The ``side`` ("right" or "left") shoulder joint [m] from the HMD position and forward axis (the
+    Python form of the layer's compiled one: no numba needed to pose a worker)."""
+    return _shoulder_py(np.asarray(head, float), np.asarray(forward, float), side == "left")
 
 
 def elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, side: str) -> np.ndarray:
     """The elbow [m] of a two-link arm from ``shoulder_pos`` to ``wrist``, bent down and out (on the
     line between them when the wrist is out of reach)."""
-    return _elbow(np.asarray(shoulder_pos, float), np.asarray(wrist, float), side == "left")
+    return _elbow_py(np.asarray(shoulder_pos, float), np.asarray(wrist, float), side == "left")
 
 
 PARTS = ("head", "right", "left")
