@@ -20,6 +20,9 @@ def pytest_addoption(parser) -> None:
     group = parser.getgroup("hair", "HAIR golden runs")
     group.addoption("--hair", action="store_true", default=False,
                     help=f"collect HAIR golden runs (*{SUFFIX}) as tests: each scenario run and checked against it")
+    group.addoption("--hair-seeds", metavar="SEEDS", default=None,
+                    help="with --hair: check every scenario's expectations at these seeds (e.g. 0-4 or 0,3,7) "
+                         "instead of the seeds each declares")
 
 
 def pytest_collect_file(file_path: Path, parent):
@@ -41,8 +44,15 @@ class ScenarioFile(pytest.File):
         scenario = load_scenario(str(self.path))
         if scenario.expect is None:
             return
+        wanted = self.config.getoption("hair_seeds")
+        if wanted is not None:
+            from hair.bench.reaches import parse_seeds
+
+            seeds = parse_seeds(wanted)
+        else:
+            seeds = scenario.expect.seeds
         for preset in scenario.expect.presets:
-            for seed in scenario.expect.seeds:
+            for seed in seeds:
                 yield ExpectedRun.from_parent(self, name=f"{scenario.name}[{preset}, seed {seed}]", scenario=scenario,
                                               preset=preset, seed=seed)
 

@@ -68,12 +68,13 @@ def _perturbed(summary, kind):
 
 KINDS = {"reaches_end_right": True, "max_wrong_commits": 0.0, "excludes": ("cylinder",),
          "during": (("hair", 6.5, 7.3, "cube", 0.5),), "min_gesture_stops": 2, "max_gesture_stop_latency_s": 1.0,
-         "max_violations": 336, "max_contacts": 1}
+         "max_violations": None, "max_contacts": None}  # these two: the run's own figures
 
 
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_every_expectation_kind_fails_on_a_run_changed_to_break_it(gesture_run, kind):
-    expect = Expect(**{kind: KINDS[kind]})
+    value = KINDS[kind] if KINDS[kind] is not None else gesture_run["safety"][kind.removeprefix("max_")]
+    expect = Expect(**{kind: value})
     assert check_expectations(expect, gesture_run) == []
     failed = check_expectations(expect, _perturbed(gesture_run, kind))
     assert len(failed) == 1, failed

@@ -135,3 +135,29 @@ def test_a_head_on_a_link_is_a_head_contact_of_the_judge():
                 nxt, False)
     s = judge.summary()
     assert s["head_contacts"] == 1 and s["contacts_arm_moving"] == 1 and s["violations"] == 1
+
+
+def test_the_judge_sees_the_arm_touch_the_rigs_own_torso_and_head():
+    """The torso, shoulders, neck and head are the rig's own geometry (posed by the script, not by the
+    layer's body model): an arm link through them is a contact of the chest or the head region."""
+    from hair.sim.layout import load_layout
+    from hair.sim.script import Script
+    from hair.sim.workcell import Workcell
+
+    cell = Workcell(load_layout("paper_arc"), ghost=False)
+    state = Script(load_layout("paper_arc")).hold(0.5).build().state(0.0)
+    cell.pose_human(state, forward=True)
+    assert cell.body_contacts() == []  # the worker at the table, the arm at home
+    tool = cell.tool_position()
+    for shift, region in (([0.0, 0.0, 0.0], "chest"), ([0.0, 0.0, -0.35], "head")):
+        # the worker moved so that the torso (or, lower, the head) is where the tool is
+        at = state.body_pos + (tool - (state.body_pos + [-0.05, 0.0, 1.16])) + shift
+        moved = state._replace(body_pos=at, head_pos=state.head_pos + (at - state.body_pos))
+        cell.pose_human(moved, forward=True)
+        hits = cell.body_contacts()
+        assert region in {r for r, _ in hits} and all(speed >= 0.0 for _, speed in hits)
+    judge = SafetyJudge(SafetyConfig(mode="scale"), JointLimits(), 60.0, np.eye(4), ("right",))
+    hit = judge.body_contact(1.0, "chest", 0.9, moving=True)
+    assert hit.region == "chest" and hit.speed_m_s == 0.9 and hit.permissible_m_s == pytest.approx(
+        REGIONS[4].permissible_speed(judge.twin.contact.robot_kg))
+    assert judge.body_contact(1.0, "chest", 0.9, moving=True) is None  # one per region and sample

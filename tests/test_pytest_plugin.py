@@ -24,3 +24,20 @@ def test_golden_runs_are_collected_as_tests_and_a_changed_one_fails_readably(tmp
     assert "cube segment 3 starts 0.30 s earlier" in bad.stdout
     plain = subprocess.run([*run[:3], str(tmp_path), *run[5:]], capture_output=True, text=True, check=False, cwd=tmp_path)
     assert "no tests ran" in plain.stdout  # without --hair the plugin collects nothing
+
+
+def test_a_users_scenario_folder_is_checked_at_the_seeds_asked_for(tmp_path):
+    """pytest --hair DIR/scenarios collects a user's scenario files, one test per preset and seed;
+    --hair-seeds checks them at other seeds than the ones they declare."""
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    (folder / "my_reach.py").write_text(
+        "from hair.expect import Expect\nfrom hair.scenario import Scenario\n\n\n"
+        "def script(s):\n    s.hold(0.3)\n    s.reach('cube', duration=1.2).hold(0.6)\n\n\n"
+        "SCENARIO = Scenario('my_reach', 'One reach for the cube.', layout='paper_arc', script=script,\n"
+        "                    expect=Expect(goals_named=('cube',), final_state='cube'))\n")
+    run = [sys.executable, "-m", "pytest", "--hair", str(folder), "-q", "-p", "no:cacheprovider", "--rootdir", str(tmp_path)]
+    one = subprocess.run(run, capture_output=True, text=True, check=False, cwd=tmp_path)
+    assert one.returncode == 0 and "1 passed" in one.stdout, one.stdout + one.stderr
+    three = subprocess.run([*run, "--hair-seeds", "0-2"], capture_output=True, text=True, check=False, cwd=tmp_path)
+    assert three.returncode == 0 and "3 passed" in three.stdout, three.stdout + three.stderr

@@ -92,7 +92,7 @@ class SafetyJudge:
         self.truth.append(truth)
         (d, v_r, _sp, _arm, _i), body = twin._last
         head = np.flatnonzero(np.asarray(body.part) == 0)
-        if head.size and float(d[head].min()) < 0.0:  # the head's sphere overlaps a link: MuJoCo has no head geometry
+        if head.size and float(d[head].min()) < 0.0:  # the head sphere overlaps a link (the rig's skull: body_contact)
             k = int(head[np.argmin(d[head])])
             speed = float(v_r[k]) if moving else 0.0
             self.contacts.append(Contact(t, "head", speed, 0.0, REGIONS[0].energy(speed, twin.contact.robot_kg), moving))
@@ -107,6 +107,19 @@ class SafetyJudge:
         robot_kg = self.twin.contact.robot_kg
         speed = float(v_r[k]) if moving else 0.0
         hit = Contact(t, region.name, speed, region.permissible_speed(robot_kg), region.energy(speed, robot_kg), moving)
+        self.contacts.append(hit)
+        return hit
+
+    def body_contact(self, t: float, region: str, speed: float, moving: bool) -> Contact | None:
+        """Record a contact of an arm link with the rig's own torso, shoulders, neck or head at ``t`` (its
+        ``region``; ``speed`` the link's [m/s]), unless one with that region is recorded at ``t`` already
+        (the head's sphere, :meth:`judge`)."""
+        if any(c.t == t and c.region == region for c in self.contacts[-4:]):
+            return None
+        body = next(r for r in REGIONS if r.name == region)
+        robot_kg = self.twin.contact.robot_kg
+        speed = speed if moving else 0.0
+        hit = Contact(t, region, speed, body.permissible_speed(robot_kg), body.energy(speed, robot_kg), moving)
         self.contacts.append(hit)
         return hit
 

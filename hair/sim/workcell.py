@@ -17,11 +17,15 @@ from hair.sim.layout import Layout
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
 from hair.sim.script import HumanState, Script
 
-__all__ = ["Workcell"]
+__all__ = ["BODY_REGIONS", "Workcell"]
 
 _OBJ = {"body": mujoco.mjtObj.mjOBJ_BODY, "site": mujoco.mjtObj.mjOBJ_SITE, "joint": mujoco.mjtObj.mjOBJ_JOINT,
-        "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR, "camera": mujoco.mjtObj.mjOBJ_CAMERA}
-_COUNT = {"body": "nbody", "site": "nsite", "joint": "njnt", "actuator": "nu", "camera": "ncam"}
+        "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR, "camera": mujoco.mjtObj.mjOBJ_CAMERA, "geom": mujoco.mjtObj.mjOBJ_GEOM}
+_COUNT = {"body": "nbody", "site": "nsite", "joint": "njnt", "actuator": "nu", "camera": "ncam", "geom": "ngeom"}
+
+
+BODY_REGIONS = (("torso", "chest"), ("shoulders", "chest"), ("neck", "head"), ("skull", "head"), ("visor", "head"))
+"""The rig's body geoms the judge checks for contacts, and the ISO/TS 15066 region each belongs to."""
 
 
 class Workcell:
@@ -74,6 +78,9 @@ class Workcell:
                            np.array([self.id("body", f"{HUMAN_PREFIX}{p}forearm")])) for p in sides]
         self._forearms = [(b, np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] == b])) for b, _ in self._forearms]
         self._forearm_bodies = {b for b, _ in self._forearms}
+        # The rest of the worker the rig draws (passive geoms: no physics), for the judge's contacts.
+        self._body_geoms = np.array([self.id("geom", HUMAN_PREFIX + g) for g, _ in BODY_REGIONS])
+        self._body_regions = [region for _, region in BODY_REGIONS]
         if ghost:
             self.ghost.pose(self.data, HOME_QPOS)
 
@@ -181,6 +188,22 @@ class Workcell:
         they overlap: with :meth:`hand_robot_distance`, the contact measure), exact below ``reach``, a
         lower bound above it."""
         return self._distance(self._forearms, reach)
+
+    def body_contacts(self) -> list[tuple[str, float]]:
+        """The worker's torso, shoulders, neck and head (the rig's own geometry, not the layer's model)
+        where an arm link overlaps them: per overlap its body region (:data:`BODY_REGIONS`) and the speed
+        of that link's centre [m/s]. Bounding spheres first, MuJoCo's narrow phase for the pairs that may
+        touch."""
+        m, d = self.model, self.data
+        arm, body = self._arm_geoms, self._body_geoms
+        gap = (np.linalg.norm(d.geom_xpos[arm][:, None, :] - d.geom_xpos[body][None, :, :], axis=2)
+               - m.geom_rbound[arm][:, None] - m.geom_rbound[body][None, :])
+        out, vel = [], np.zeros(6)
+        for i, j in zip(*np.nonzero(gap < 0.0)):
+            if mujoco.mj_geomDistance(m, d, int(body[j]), int(arm[i]), 0.05, self._fromto) < 0.0:
+                mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_GEOM, int(arm[i]), vel, 0)
+                out.append((self._body_regions[j], float(np.linalg.norm(vel[3:]))))
+        return out
 
     def _distance(self, parts, reach: float) -> float:
         m, d = self.model, self.data
