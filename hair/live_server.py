@@ -85,12 +85,22 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
     return done
 
 
+SILENT_S = 5.0
+"""After this long without a frame [s], ``hair live --lsl`` says the stream has gone quiet (it goes on
+waiting: LSL reconnects a stream that comes back; the session and its recording stand)."""
+
+
 def _answer(inlet, outlet, session: LiveSession, samples: int | None) -> int:
-    done = 0
+    done, last, said = 0, time.monotonic(), False
     while samples is None or done < samples:
         sample, stamp = inlet.pull_sample(timeout=1.0)
         if sample is None:
+            if not said and time.monotonic() - last > SILENT_S:
+                print(f"hair live: no frame from the LSL stream for {SILENT_S:g} s (the sender gone?); waiting for "
+                      f"it to come back, the session kept ({done} frames so far)", file=sys.stderr, flush=True)
+                said = True
             continue
+        last, said = time.monotonic(), False
         try:
             frame = json.loads(sample[0])
             frame["t"] = stamp  # LSL's clock

@@ -5,6 +5,7 @@ import asyncio
 import contextlib
 import json
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -255,3 +256,82 @@ def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path
     traces = sorted(tmp_path.glob("s*/trace.csv"))
     # the dropped session is kept too; the bad frames are answered with errors and not recorded
     assert sorted(len(read_trace(t)) for t in traces) == [1, 30, 90, 90, 1000]
+
+
+def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
+    """A server ended by SIGTERM (a scheduler, ``kill``) while a headset is still connected writes that
+    session's trace, goals and Rerun recording, every frame it answered in them."""
+    import signal
+    import socket
+    import subprocess
+    import sys
+    import time
+
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    from hair.plot import read_series
+
+    goals = tmp_path / "goals.json"
+    goals.write_text(json.dumps({"goals": [{"id": g.id, "position": list(g.position)} for g in GOALS]}))
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    hair = str(Path(sys.executable).parent / "hair")
+    server = subprocess.Popen([hair, "live", "--goals", str(goals), "--websocket", f"127.0.0.1:{port}",
+                               "--record", str(tmp_path / "rec"), "--hands", "right"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for _ in range(100):  # until it listens
+            try:
+                ws = connect(f"ws://127.0.0.1:{port}")
+                break
+            except OSError:
+                time.sleep(0.1)
+        frames = _frames(np.array(GOALS[1].position))[:40]
+        for frame in frames:
+            ws.send(frame)
+            assert "error" not in json.loads(ws.recv(timeout=10))
+        server.send_signal(signal.SIGTERM)
+        server.wait(timeout=30)
+    finally:
+        if server.poll() is None:
+            server.kill()
+    session = tmp_path / "rec" / "session-1"
+    assert len(read_trace(session / "trace.csv")) == len(frames), server.stderr.read()
+    assert len(read_series(session / "recording.rrd", "estimate/probability")["unknown"].values) == len(frames)
+
+
+def test_an_lsl_stream_that_vanishes_is_said_and_the_session_goes_on_when_it_comes_back(tmp_path, capsys, monkeypatch):
+    pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
+    import time
+
+    from hair import live_server
+    from hair.live_server import LSL_TYPE, serve_lsl
+
+    monkeypatch.setattr(live_server, "SILENT_S", 1.0)
+    info = lambda: pylsl.StreamInfo("hmd-vanish", LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", "hmd-vanish-1")
+    outlet = pylsl.StreamOutlet(info())
+    frames = _frames(np.array(GOALS[1].position))
+    first, later = frames[:30], frames[30:35]
+    done: dict = {}
+    thread = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(
+        lambda: LiveSession(GOALS, record=str(tmp_path / "s")), "hmd-vanish", 10.0, samples=len(first) + len(later))),
+        daemon=True)
+    thread.start()
+    assert outlet.wait_for_consumers(10), "the server's inlet did not connect"
+    for frame in first:
+        outlet.push_sample([frame])
+        time.sleep(0.005)
+    time.sleep(0.5)
+    del outlet  # the sender vanishes
+    time.sleep(2.5)
+    assert "no frame from the LSL stream for 1 s" in capsys.readouterr().err
+    outlet = pylsl.StreamOutlet(info())  # and comes back, the same source
+    assert outlet.wait_for_consumers(15), "the server did not reconnect"
+    for frame in later:
+        outlet.push_sample([frame])
+        time.sleep(0.005)
+    thread.join(20)
+    assert done.get("n") == len(first) + len(later)
+    assert len(read_trace(tmp_path / "s" / "trace.csv")) == len(first) + len(later)  # the session kept them all
