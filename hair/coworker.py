@@ -242,11 +242,14 @@ class Coworker:
         self.ticks.append(tick)
         self._check_conflicts(t, list(palms.values()), tick.tool)
         self._judge_separation(t)
-        moving = float(np.abs(cell.arm_state()[1]).max()) >= AT_REST_RAD_S
-        if min(tick.hand_distance, cell.forearm_arm_distance()) < 0.0:  # MuJoCo's narrow phase: a contact
-            self.judge.contact(t, moving)
-        for region, speed in cell.body_contacts():  # the rig's torso, shoulders, neck, head
-            self.judge.body_contact(t, region, speed, moving)
+        limb = min(tick.hand_distance, cell.forearm_arm_distance()) < 0.0  # MuJoCo's narrow phase: a contact
+        body = cell.body_contacts()  # the rig's torso, shoulders, neck, head
+        if limb or body:
+            moving = float(np.abs(cell.arm_state()[1]).max()) >= AT_REST_RAD_S
+            if limb:
+                self.judge.contact(t, moving)
+            for region, speed in body:
+                self.judge.body_contact(t, region, speed, moving)
         return tick
 
     def forget(self, keep: int) -> None:

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 
 from hair.errors import InvalidInputError
 
-__all__ = ["FRAMES", "OPENXR_TO_21", "Headset", "forward_axis", "hand_joints"]
+__all__ = ["FRAMES", "OPENXR_TO_21", "Headset", "forward_axis", "hand_joints", "level_frame"]
 
 FRAMES = ("openxr", "unity", "cell")
 
@@ -42,6 +42,15 @@ OPENXR_TO_21 = (1, 2, 3, 4, 5, 7, 8, 9, 10, 12, 13, 14, 15, 17, 18, 19, 20, 22, 
 little), the XR_EXT_hand_tracking joint it is: the wrist (1); the thumb's metacarpal, proximal, distal
 and tip (2-5); of each finger the proximal (its MCP), intermediate (PIP), distal (DIP) and tip joints.
 The palm (0) and the four finger metacarpals (6, 11, 16, 21) have no keypoint of their own."""
+
+
+def level_frame(forward: np.ndarray) -> np.ndarray:
+    """A head's rotation with no roll about a unit ``forward`` axis (the cell's frame, z up): columns
+    forward, left (level), up; left is +y when looking straight up or down."""
+    forward = np.asarray(forward, float)
+    left = np.cross([0.0, 0.0, 1.0], forward)
+    left = left / np.linalg.norm(left) if np.linalg.norm(left) > 1e-9 else np.array([0.0, 1.0, 0.0])
+    return np.column_stack([forward, left, np.cross(forward, left)])
 
 
 def forward_axis(frame: str) -> np.ndarray:

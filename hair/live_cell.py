@@ -19,7 +19,9 @@ from typing import Any
 import numpy as np
 
 from hair.coworker import Coworker
+from hair.headset import level_frame
 from hair.robot.supervisor import RobotConfig
+from hair.runner import record_tick
 from hair.sim.hand import HAND_POSES, hand_pose
 from hair.sim.layout import load_layout
 from hair.sim.motion import HEAD_OFFSET, MIRROR, REST_HAND, HumanState, yaw_matrix
@@ -28,17 +30,6 @@ from hair.sim.workcell import Workcell
 from hair.types import HMD_RATE_HZ, Action, Estimate, Goal, Observation
 
 __all__ = ["LiveCell", "rest_frame", "worker_state"]
-
-
-def _head_frame(gaze: np.ndarray | None) -> tuple[np.ndarray, float]:
-    """A roll-free head frame (columns forward, left, up) about the HMD's forward axis, and the yaw."""
-    f = np.array([1.0, 0.0, 0.0]) if gaze is None else np.asarray(gaze, float)
-    yaw = math.atan2(f[1], f[0])
-    left = np.cross([0.0, 0.0, 1.0], f)
-    if np.linalg.norm(left) < 1e-6:  # looking straight up or down: the body's left
-        left = yaw_matrix(yaw)[:, 1]
-    left = left / np.linalg.norm(left)
-    return np.column_stack([f, left, np.cross(f, left)]), yaw
 
 
 def _hand_frame(joints: np.ndarray | None, side: str, fallback: np.ndarray) -> np.ndarray:
@@ -58,11 +49,15 @@ def _hand_frame(joints: np.ndarray | None, side: str, fallback: np.ndarray) -> n
     return np.column_stack([x, y, np.cross(x, y)])
 
 
-def worker_state(obs: Observation, actions: Mapping[str, Action], last: HumanState | None = None) -> HumanState:
-    """The simulated worker posed from one headset frame: the body under the HMD, turned as the head is,
-    each hand at its tracked palm with the pose its action names (``open`` for none); a hand that is not
-    tracked stays where it was last seen (or at rest), marked untracked."""
-    head_rot, yaw = _head_frame(obs.gaze)
+def worker_state(obs: Observation, actions: Mapping[str, Action], last: HumanState | None = None,
+                 head_rot: np.ndarray | None = None) -> HumanState:
+    """The simulated worker posed from one headset frame: the head as the frame turns it (``head_rot``,
+    else level about the gaze), the body under it, turned to its heading, each hand at its tracked palm
+    with the pose its action names (``open`` for none); a hand that is not tracked stays where it was
+    last seen (or at rest), marked untracked."""
+    if head_rot is None:
+        head_rot = level_frame(obs.gaze if obs.gaze is not None else np.array([1.0, 0.0, 0.0]))
+    yaw = math.atan2(head_rot[1, 0], head_rot[0, 0])
     head = np.asarray(obs.head if obs.head is not None else (last.head_pos if last else HEAD_OFFSET), float)
     body = head - yaw_matrix(yaw) @ HEAD_OFFSET
     hands = {}
@@ -141,11 +136,12 @@ class LiveCell:
     def goals(self) -> list[Goal]:
         return list(self.layout.goals)
 
-    def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation) -> dict[str, Any]:
+    def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation,
+             head_rot: np.ndarray | None = None) -> dict[str, Any]:
         """One frame in: the worker posed, the physics stepped to its time, the robot's turn; the arm's
         state, intent and safety verdict out."""
         t = estimate.t
-        self.state = worker_state(obs, actions, self.state)
+        self.state = worker_state(obs, actions, self.state, head_rot)
         self.cell.pose_human(self.state, forward=self.t is None)
         if self.t is not None and t > self.t:
             gap = min(t - self.t, self.max_gap_s)
@@ -158,8 +154,6 @@ class LiveCell:
         sample = SensorSample(t, s.head_pos, s.head_rot[:, 0], joints, obs)
         tick = self.coworker.act(t, estimate, dict(actions), sample, t + 1.0 / self.rate_hz)
         if self.recorder is not None:
-            from hair.runner import record_tick
-
             record_tick(self.recorder, self.cell, self.coworker, t, sample, estimate, actions, robot, tick, None)
         if len(self.coworker.ticks) > 2 * self.keep:
             self.coworker.forget(self.keep)

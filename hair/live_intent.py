@@ -54,9 +54,10 @@ class RobotIntent:
         self.gestures = Gestures(self.supervisor, self.config, {g: p for g, p in points.items() if g in self.arm.goal_q})
         self.preview = np.linspace(0.0, preview_s, samples)
 
-    def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation | None = None) -> dict[str, Any]:
-        """One frame's estimate and hand actions in (``obs``, the frame, is not read: nothing is
-        simulated); the intent to render out."""
+    def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation | None = None,
+             head_rot: np.ndarray | None = None) -> dict[str, Any]:
+        """One frame's estimate and hand actions in (``obs`` and ``head_rot``, the frame's, are not read:
+        nothing is simulated); the intent to render out."""
         t = estimate.t
         action = one_action(dict(actions))
         if action is not None and self.config.stop_gesture:

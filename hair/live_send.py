@@ -10,10 +10,10 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
 from scipy.spatial.transform import Rotation
 
 from hair.errors import InvalidInputError
+from hair.headset import level_frame
 from hair.types import Observation
 
 __all__ = ["frame_of", "send_lsl", "send_websocket"]
@@ -25,11 +25,7 @@ def frame_of(obs: Observation) -> dict[str, Any]:
     with only its point sends that point as every joint)."""
     frame: dict[str, Any] = {"t": obs.t, "frame": "cell"}
     if obs.head is not None:
-        forward = np.asarray(obs.gaze, float)
-        left = np.cross([0.0, 0.0, 1.0], forward)
-        left = left / np.linalg.norm(left) if np.linalg.norm(left) > 1e-9 else np.array([0.0, 1.0, 0.0])
-        up = np.cross(forward, left)
-        quat = Rotation.from_matrix(np.column_stack([forward, left, up])).as_quat()
+        quat = Rotation.from_matrix(level_frame(obs.gaze)).as_quat()
         frame["head"] = {"position": obs.head.tolist(), "orientation": quat.tolist()}
     else:  # the schema needs a head: an HMD always knows its own pose; a trace without one sends a level one
         frame["head"] = {"position": [0.0, 0.0, 1.6], "orientation": [0.0, 0.0, 0.0, 1.0]}

@@ -95,30 +95,32 @@ class LiveSession:
         self.observations: list[Observation] = []
         self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
         self._rrd = None  # the session's Rerun recording, opened at its first valid frame
-        if record is not None and hasattr(robot, "record"):  # hair live --cell: the workcell, as hair run records
+        self._cell_records = record is not None and hasattr(robot, "record")  # --cell: its workcell, as hair run
+        if self._cell_records:
             robot.record(Path(record) / "recording.rrd", self.reader.labels, title=f"hair live --cell ({Path(record).name})")
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
         try:
-            obs, head = self.observation(text)
+            obs, head, head_rot = self.observation(text)
         except InvalidInputError as exc:
             return {"error": str(exc)}
         reading = self.reader.update(obs.with_eyes() if self.gaze == "eyes" else obs, head=head)
         if self.record is not None:
             self.observations.append(obs)
-            if not hasattr(self.robot, "record"):  # a live cell records its workcell itself (below)
+            if not self._cell_records:
                 self._recorder().add(obs, reading.estimate, reading.actions)
         e = reading.estimate
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
         pointed = next((pointed_goal(a.ray, self.goal_points) for a in reading.actions.values() if a.ray is not None), None)
-        robot = None if self.robot is None else self.robot.tick(e, reading.actions, obs)
+        robot = None if self.robot is None else self.robot.tick(e, reading.actions, obs, head_rot)
         return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
                 "actions": actions, "pointed": pointed, "robot": robot}
 
-    def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray]:
-        """The frame as an Observation in the cell's frame, and the HMD position (for the hand actions)."""
+    def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray, np.ndarray]:
+        """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
+        rotation (columns forward, left, up; for a live cell's worker)."""
         try:
             frame = json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
@@ -147,7 +149,7 @@ class LiveSession:
         palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
         obs = Observation(t, palm["right"], head, rot[:, 0], joints["right"], palm["left"] if "left" in self.hands else None,
                           joints["left"] if "left" in self.hands else None, *eye)
-        return obs, head
+        return obs, head, rot
 
 
     def _recorder(self):

@@ -242,8 +242,8 @@ class Script:
 
     def _aim(self, end: np.ndarray, distance: float, line: np.ndarray, duration: float, hand: str) -> Script:
         """Move the fingertip onto ``line`` from the eyes, ``distance`` short of the target ``end``."""
-        reach = float(np.linalg.norm(end - self._eye()))
-        palm = palm_for_tip(self._to_body(self._eye() + (reach - distance) * line), hand)
+        eye = self._eye()
+        palm = palm_for_tip(self._to_body(eye + (float(np.linalg.norm(end - eye)) - distance) * line), hand)
         self._hand(hand).track.move(self.now, self.now + duration, palm)
         self._shape("point", self.now, self.now + 0.6 * duration, hand)
         self._set_truth(self.now, None)
