@@ -1,6 +1,7 @@
 """The batch estimator (compiled) equals the per-sample path, trace for trace, for every preset."""
 
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -57,6 +58,8 @@ def _reference(goals, obs, preset, params):
     ("paper", {"min_step": 0.02, "beta_per_goal": True, "transpose_T": True}),
     ("hair", {"kappa_dir": 5.0, "dir_window": 0.3, "dir_min_m": 0.03}),
     ("hair", {"kappa_dir": 20.0, "dir_planar": True, "dir_min_m": 0.0}),
+    ("hair", {"kappa_origin": 300.0, "origin_cap": math.inf, "origin_min_m": 0.0, "origin_with_gaze": True}),
+    ("hair", {"kappa_origin": 50.0, "origin_speed": 0.3, "dir_planar": True, "kappa_dir": 0.0}),
 ])
 def test_the_batch_equals_the_per_sample_path(traces, preset, params):
     results = run_batch(traces, preset, **params)
@@ -118,7 +121,9 @@ _VARIANTS = {"decoder": ["forward", "viterbi"], "validation": ["circle", "sphere
              "commit_heading": [None, 0.55], "transition_dt": [0.0, 0.03], "hand_tau": [0.0, 0.02],
              "min_step": [0.01, 0.05], "kappa_near": [0.0, 0.5], "dwell": [0.0, 20.0], "gaze_off_goals": [0.0, 0.1],
              "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1], "kappa_dir": [0.0, 3.0],
-             "dir_window": [0.2, 0.5], "dir_min_m": [0.0, 0.04], "dir_planar": [False, True]}
+             "dir_window": [0.2, 0.5], "dir_min_m": [0.0, 0.04], "dir_planar": [False, True],
+             "kappa_origin": [0.0, 100.0], "origin_speed": [0.05, 0.2], "origin_min_m": [0.0, 0.03],
+             "origin_cap": [2.0, math.inf], "origin_with_gaze": [False, True]}
 
 
 @pytest.mark.parametrize("seed", range(12))

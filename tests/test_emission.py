@@ -100,7 +100,7 @@ def test_gaze_cone_makes_unknown_as_likely_as_a_goal_that_far_off_the_gaze():
 
 def test_gaze_cone_is_validated():
     from hair.errors import InvalidInputError
-    from hair.estimation.params import resolve_params
+    from hair.estimation.presets import resolve_params
 
     with pytest.raises(InvalidInputError, match="gaze_cone must be a finite number >= 0, got -0.1"):
         resolve_params("hair", gaze_cone=-0.1)

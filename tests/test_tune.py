@@ -11,7 +11,7 @@ from hair.bench.tune import TuneSpec, default_ranges, objective, parse_ranges, s
 from hair.cli import main
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, resolve_params
-from hair.estimation.params import load_preset_file, preset_text
+from hair.estimation.presets import load_preset_file, preset_text
 from hair.runner import run_scenario, write_run
 from hair.scenario import load_scenario
 from hair.trace import read_goals, read_trace

@@ -35,8 +35,10 @@ from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.types import Goal, Observation
 
-BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216}
+BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216, "kappa_origin": 0.0}
 """The ``hair`` preset before issue 30 (what it changed)."""
+BEFORE_ORIGIN = {"commit_no_gaze": 0.7, "kappa_origin": 0.0}
+"""The ``hair`` preset before the evidence from where the reach started (2026-12-23)."""
 
 
 def proxy(seed: int, n: int = 300) -> list:
@@ -45,31 +47,34 @@ def proxy(seed: int, n: int = 300) -> list:
                                  bool(rng.random() < 0.25), False), rng) for k in range(n)]
 
 
-def ring_proxy(seed: int, n: int = 300) -> list:
+def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03, bow: float = 0.03,
+               noise: float = 0.005) -> list:
     """Reaches like the hidden set of issue 30 (one person's wrist from a rest point to one of six table
     objects, 20 Hz, hand only): six goals on an arc of 0.4 m about the rest point over 150 degrees, the
-    person's own end points 2 cm (per goal) and 3 cm (per reach) off the goals, 5 mm tracking noise, a 3 cm
-    bow. Its layout was chosen so that the peers score near their hidden figures (nearest goal and cost
-    inference commit no more wrongly than 0.03-0.06, and all lock at 0.45-0.6)."""
+    person's own end points ``bias`` (per goal, 2 cm) and ``spread`` (per reach, 3 cm) off the goals,
+    ``noise`` (5 mm) tracking noise, a ``bow`` (3 cm) sideways. Its layout was chosen so that the peers
+    score near their hidden figures (nearest goal and cost inference commit no more wrongly than
+    0.03-0.06, and all lock at 0.45-0.6). The *wide* ring (end points 5 and 4 cm off) reproduces the hidden
+    set's final accuracy for `hair`; the *curved* ring (an 8 cm bow, 1 cm noise) is the hard case."""
     rng = np.random.default_rng(seed)
     rest = np.array([0.2, -0.35, 0.8])
     angles = np.radians(np.linspace(-75.0, 75.0, 6) + 60.0)
     goals = tuple(Goal(f"g{k}", tuple(rest + 0.4 * np.array([np.cos(a), np.sin(a), 0.0]))) for k, a in enumerate(angles))
-    bias = [rng.normal(0.0, 0.02, 3) * [1, 1, 0.3] for _ in goals]
+    offsets = [rng.normal(0.0, bias, 3) * [1, 1, 0.3] for _ in goals]
     out = []
     for _ in range(n):
         k = int(rng.integers(len(goals)))
-        end = np.array(goals[k].position) + bias[k] + rng.normal(0.0, 0.03, 3) * [1, 1, 0.3]
+        end = np.array(goals[k].position) + offsets[k] + rng.normal(0.0, spread, 3) * [1, 1, 0.3]
         start_at = rest + rng.normal(0.0, 0.03, 3) * [1, 1, 0.2]
         duration = rng.uniform(0.7, 1.4)
         t = np.arange(0.0, 0.4 + duration + 0.3, 0.05)
         s = np.clip((t - 0.4) / duration, 0.0, 1.0)
         s = s**3 * (10 + s * (-15 + 6 * s))
         side = np.cross([0.0, 0.0, 1.0], end - start_at)
-        bow = (4 * s * (1 - s))[:, None] * (rng.normal(0.0, 0.03) * side / np.linalg.norm(side)
+        arc = (4 * s * (1 - s))[:, None] * (rng.normal(0.0, bow) * side / np.linalg.norm(side)
                                            + [0.0, 0.0, rng.uniform(0.0, 0.08)])
-        hand = start_at + s[:, None] * (end - start_at) + bow + rng.normal(0.0, 0.005, (t.size, 3))
-        cond = Condition("ring", 6, 0.2, 20, 0.005, False, round(duration, 3), True, False)
+        hand = start_at + s[:, None] * (end - start_at) + arc + rng.normal(0.0, noise, (t.size, 3))
+        cond = Condition("ring", 6, 0.2, 20, noise, False, round(duration, 3), True, False)
         first, last = int(np.searchsorted(t, 0.4 - 1e-9)), int(np.searchsorted(t, 0.4 + duration - 1e-9)) + 1
         out.append(Reach(cond, goals, goals[k].id, tuple(Observation(float(t[j]), hand[j]) for j in range(t.size)),
                          first, min(last, t.size)))
@@ -87,7 +92,10 @@ def sources(part: str) -> dict[str, list]:
     out["suite measured"] = make_suite(1200, 0, part)
     out["suite ideal"] = make_suite(1200, 0, part, human="ideal")
     out["table-top proxy"] = proxy(11 if part == "tune" else 12)
-    out["ring proxy"] = ring_proxy(5 if part == "tune" else 6)
+    seed = 5 if part == "tune" else 6
+    out["ring proxy"] = ring_proxy(seed)
+    out["wide ring"] = ring_proxy(seed, bias=0.05, spread=0.04)
+    out["curved ring"] = ring_proxy(seed, bow=0.08, noise=0.01)
     return out
 
 
@@ -114,6 +122,7 @@ def main() -> None:
     args = parser.parse_args()
     data = sources(args.part)
     estimators = [("hair", Entry("hair", preset="hair"), None),
+                  ("hair before origin evidence", Entry("before origin", preset="hair", params=BEFORE_ORIGIN), None),
                   ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)]
     estimators += [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal")
                    for t in (0.5, 0.7, 0.9)]

@@ -26,7 +26,7 @@ from hair.bench.quality import ESTIMATORS, Entry, evaluate, score, summarise
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
 from hair.errors import HairError
-from hair.estimation.params import PRESETS
+from hair.estimation.presets import PRESETS
 
 sys.path.insert(0, str(ROOT / "tools"))
 from bench_real import split  # the fixed split by recording

@@ -164,7 +164,7 @@ def _around_hair(rng) -> dict:
     """A random neighbour of the current ``hair`` preset (multiplicative steps of about 30%)."""
     import dataclasses
 
-    from hair.estimation.params import HAIR
+    from hair.estimation.presets import HAIR
 
     base = dataclasses.asdict(HAIR)
     out = {k: base[k] for k in ("validation", "decoder", "emission", "beta_per_goal", "gaze_updates", "m")}
@@ -228,7 +228,7 @@ def _coordinate(reaches, passes: int, start: dict | None = None, keys: Sequence[
     better value. ``keys``: the parameters moved (default: all of :data:`COORDINATES`)."""
     import dataclasses
 
-    from hair.estimation.params import HAIR
+    from hair.estimation.presets import HAIR
 
     params = start or dataclasses.asdict(HAIR)
 
@@ -382,7 +382,7 @@ def main() -> None:
     if args.coordinate:
         import dataclasses
 
-        from hair.estimation.params import resolve_params
+        from hair.estimation.presets import resolve_params
 
         start = dataclasses.asdict(resolve_params("hair", **overrides))
         results["hair"] = _coordinate(reaches, args.coordinate, start, args.params)

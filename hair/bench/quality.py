@@ -154,7 +154,7 @@ def variant(spec: str) -> Entry:
         changes[key.strip()] = value.strip()
     entry = ESTIMATORS[base]
     if entry.preset is not None:
-        from hair.estimation.params import resolve_params
+        from hair.estimation.presets import resolve_params
 
         typed = resolve_params(entry.preset, **entry.params, **changes)  # validates names, types and values
         params = {**entry.params, **{k: getattr(typed, k) for k in changes}}
@@ -222,7 +222,7 @@ def runnable(entries: Sequence[Entry], goal_counts: set[int]) -> list[Entry]:
     """The entries that can take every goal count of the reaches; each one that cannot (an HMM preset
     whose beta and gamma leave T non-stochastic for that many goals, as the paper's do past 19) is left
     out with a one-line reason on stderr, instead of failing the whole comparison."""
-    from hair.estimation.params import resolve_params
+    from hair.estimation.presets import resolve_params
 
     out = []
     for entry in entries:

@@ -30,7 +30,8 @@ from hair.bench.quality import WRONG_WEIGHT, Entry, evaluate, score, summarise
 from hair.bench.reaches import Reach, make_suite
 from hair.bench.sessions import load_sessions, session_folders, starts_away, trials
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.estimation.params import EstimatorParams, resolve_params
+from hair.estimation.params import EstimatorParams
+from hair.estimation.presets import resolve_params
 
 __all__ = ["DEFAULT_PARAMS", "Range", "TuneSpec", "default_ranges", "held_out_report", "objective", "optimise",
            "parse_ranges", "sources", "storage_path_check", "storage_url", "tune", "write_preset"]
@@ -357,7 +358,7 @@ def held_out_report(spec: TuneSpec, params: dict[str, Any]) -> list[dict[str, An
 
 def write_preset(path: str | Path, spec: TuneSpec, study) -> Path:
     """The best trial's parameters as a preset file (TOML) that ``--preset FILE`` loads."""
-    from hair.estimation.params import preset_parts, preset_text
+    from hair.estimation.presets import preset_parts, preset_text
     from hair.outputs import atomic_write_text
 
     best = study.best_trial

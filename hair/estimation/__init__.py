@@ -3,7 +3,8 @@
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.estimator import GoalEstimator
 from hair.estimation.hmm import ForwardFilter, Transition, ViterbiDecoder
-from hair.estimation.params import PRESETS, EstimatorParams, resolve_params
+from hair.estimation.params import EstimatorParams
+from hair.estimation.presets import PRESETS, resolve_params
 from hair.estimation.reader import HmdReader, Reading
 from hair.estimation.two_hands import TwoHandEstimator
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.estimation.batch_kernel import parameters, run_trace
-from hair.estimation.params import resolve_params
+from hair.estimation.presets import resolve_params
 from hair.types import Goal, Observation
 
 __all__ = ["BatchResult", "run_batch"]

@@ -27,6 +27,7 @@ from hair.estimation.compiled import (
     KAPPA_DIR,
     KAPPA_GAZE,
     KAPPA_NEAR,
+    KAPPA_ORIGIN,
     LIKELIHOOD,
     MIN_STEP,
     PHI_MEAN,
@@ -44,6 +45,7 @@ from hair.estimation.compiled import (
     mode_state,
     motion_validation,
     nearest,
+    origin_evidence,
     paper_emission,
     state,
     terms,
@@ -217,17 +219,20 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
     recent = np.full(max(flags[SMOOTH], 1), -1, np.int64)
     trail_t, trail_p, trail = np.zeros(n), np.zeros((n, 3)), np.zeros(2, np.int64)  # the hand's recent samples
     s, m, v, extra = np.ones(g), np.ones(g), np.zeros(g), np.zeros(g)
+    origin, origin_s = np.full(3, math.nan), np.zeros(g)  # where the reach started, its snapshot
     b, new, scratch = np.zeros(g + 2), np.zeros(g + 2), np.zeros(2 * g + 2)
     last_p = belief.copy()
     last_s = state(last_p, log_delta, True, f, flags, gaze_state)
     for k in range(n):
         has_gaze, kg = _gaze_step(t[k], head[k], gaze[k], goals, f, flags, s, clock, gaze_state)
         seen, dt, moved = _hand_step(t[k], hand[k], f, clock, prev, low_passed, point, old)
-        if f[KAPPA_DIR] > 0:
+        if f[KAPPA_DIR] > 0 or f[KAPPA_ORIGIN] > 0:
             _follow_trail(t[k], point, seen, f, trail_t, trail_p, trail)
         dwelt = _at_goal(goals, point, seen, moved, dt, f, flags, extra)
         if moved and flags[LIKELIHOOD] and f[KAPPA_DIR] > 0:
             direction(goals, trail_p, trail, point, f, flags, extra)
+        if seen and flags[LIKELIHOOD] and f[KAPPA_ORIGIN] > 0:
+            origin_evidence(goals, trail_t, trail_p, trail, t[k], point, moved, has_gaze, f, flags, origin, origin_s, extra)
         use_gaze = flags[LIKELIHOOD] and not moved and flags[GAZE_UPDATES] and has_gaze
         ok = False
         if moved or use_gaze or dwelt:

@@ -57,14 +57,14 @@ _TANH_01 = math.tanh(0.1)
 (KAPPA, KAPPA_GAZE, UNKNOWN_MARGIN, UNKNOWN_FLOOR, GAZE_CONE, PHI_THRESHOLD, NEAR_M, NEAR_RATIO, KAPPA_NEAR, DWELL,
  HAND_TAU, MIN_STEP, GAZE_DT, GAZE_OFF_GOALS, TRANSITION_DT, COMMIT, COMMIT_NO_GAZE, COMMIT_FIXATION, COMMIT_HEADING,
  FIXATION_WINDOW, FIXATION_SPEED, FIXATION_LEAD, ALPHA, DELTA, GAMMA, BETA_EACH, KAPPA_DIR, DIR_WINDOW,
- DIR_MIN_M) = map(FLOATS.index, (
+ DIR_MIN_M, KAPPA_ORIGIN, ORIGIN_SPEED, ORIGIN_MIN_M, ORIGIN_CAP) = map(FLOATS.index, (
     "kappa", "kappa_gaze", "unknown_margin", "unknown_floor", "gaze_cone", "phi_threshold", "near_m", "near_ratio",
     "kappa_near", "dwell", "hand_tau", "min_step", "gaze_dt", "gaze_off_goals", "transition_dt", "commit",
     "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window", "fixation_speed", "fixation_lead",
-    "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m"))
-SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED, DIR_PLANAR = map(
-    INTS.index, ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates", "fixation_gate", "transpose_T",
-    "dir_planar"))
+    "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m", "kappa_origin", "origin_speed", "origin_min_m", "origin_cap"))
+(SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED, DIR_PLANAR,
+ ORIGIN_WITH_GAZE) = map(INTS.index, ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates",
+                                      "fixation_gate", "transpose_T", "dir_planar", "origin_with_gaze"))
 
 
 @njit(cache=True)
@@ -341,3 +341,34 @@ def direction(goals, trail_p, trail, point, f, flags, extra):
         n = math.sqrt(gx * gx + gy * gy + gz * gz)
         cos = (dx * gx + dy * gy + dz * gz) / (length * n) if n > 1e-12 else 1.0
         extra[j] += f[KAPPA_DIR] * (cos - 1.0)
+
+
+
+@njit(cache=True)
+def origin_evidence(goals, trail_t, trail_p, trail, tk, point, moved, has_gaze, f, flags, origin, last_s, extra):
+    """Evidence from where the reach started (``kappa_origin``, direction.Origin) added into ``extra``.
+    The origin moves to the hand while it is slower than origin_speed over the trail [start, end) (and
+    nothing is added then); on a motion update, the change of the snapshot S since the previous one."""
+    a = trail_p[trail[0]]
+    span = tk - trail_t[trail[0]]
+    dx, dy, dz = point[0] - a[0], point[1] - a[1], point[2] - a[2]
+    if math.isnan(origin[0]) or (span > 0 and math.sqrt(dx * dx + dy * dy + dz * dz) < f[ORIGIN_SPEED] * span):
+        origin[:] = point
+        last_s[:] = 0.0
+        return
+    if not moved:
+        return
+    ox, oy, oz = point[0] - origin[0], point[1] - origin[1], point[2] - origin[2]
+    if flags[DIR_PLANAR]:
+        oz = 0.0
+    length = math.sqrt(ox * ox + oy * oy + oz * oz)
+    add = flags[ORIGIN_WITH_GAZE] or not has_gaze
+    for j in range(goals.shape[0]):
+        gx, gy = goals[j, 0] - origin[0], goals[j, 1] - origin[1]
+        gz = 0.0 if flags[DIR_PLANAR] else goals[j, 2] - origin[2]
+        n = math.sqrt(gx * gx + gy * gy + gz * gz)
+        cos = (ox * gx + oy * gy + oz * gz) / (length * n) if (n > 1e-12 and length > 1e-12) else 1.0
+        snap = max(f[KAPPA_ORIGIN] * max(length - f[ORIGIN_MIN_M], 0.0) * (cos - 1.0), -f[ORIGIN_CAP])
+        if add:
+            extra[j] += snap - last_s[j]
+        last_s[j] = snap

@@ -10,19 +10,13 @@ from typing import Any
 import numpy as np
 
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.estimation.direction import Trail
-from hair.estimation.emission import (
-    emission_one,
-    likelihood_emission_one,
-    log_list,
-)
+from hair.estimation.direction import Origin, Trail
+from hair.estimation.emission import emission_one, likelihood_emission_one, log_list
 from hair.estimation.fixation import GazeMotion
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
-from hair.estimation.params import EstimatorParams, resolve_params
-from hair.estimation.validation import (
-    gaze_validation_one,
-    motion_validation_one,
-)
+from hair.estimation.params import EstimatorParams
+from hair.estimation.presets import resolve_params
+from hair.estimation.validation import gaze_validation_one, motion_validation_one
 from hair.estimation.whole_trace import WholeTrace, _readonly
 from hair.types import IRRATIONAL, NAN_POINT, UNKNOWN, Estimate, Goal, Observation
 
@@ -44,7 +38,7 @@ class GoalEstimator(WholeTrace):
 
     Args:
         goals: The goal objects, in the order of :attr:`Estimate.probs`. May be empty.
-        preset: Name of a parameter preset (see :data:`~hair.estimation.params.PRESETS`): ``hair``
+        preset: Name of a parameter preset (see :data:`~hair.estimation.presets.PRESETS`): ``hair``
             (the default, the improved preset) or ``paper`` (the HAIR paper exactly).
         **params: Overrides of single parameters (fields of :class:`EstimatorParams`).
 
@@ -100,6 +94,7 @@ class GoalEstimator(WholeTrace):
         pad = [0.0] * added
         self._window = deque(([row[k] for k in keep] + pad for row in self._window), maxlen=self._window.maxlen)
         self._counts = [self._counts[k] for k in keep] + [0] * added
+        self._origin.resize(keep, added)
         v = np.concatenate([self._last.validation[keep], np.full(added, np.nan)])
         self._last = self._belief(self._last.t, False, v, self._last.phi)
 
@@ -143,7 +138,10 @@ class GoalEstimator(WholeTrace):
         self._t_hand: float | None = None  # time of the last sample with a hand (for the dwell evidence)
         self._smoothed: tuple[float, float, float] | None = None  # low-passed hand point (hand_tau)
         self._recent_hand: deque[tuple[float, tuple[float, float, float]]] = deque()  # (t, point), dwell_speed
-        self._trail = Trail(self.params.dir_window)  # the hand's recent samples (kappa_dir)
+        self._trail = Trail(self.params.dir_window)  # the hand's recent samples (kappa_dir, kappa_origin)
+        p = self.params
+        self._origin = Origin(p.kappa_origin, p.origin_speed, p.origin_min_m, p.origin_cap, p.dir_planar)
+        self._origin_moved = True  # whether this sample moved the origin (kappa_origin)
         self._t_obs: float | None = None  # time of the previous sample (gaze_dt)
         self._t_update: float | None = None  # time of the previous update (transition_dt)
         self._window: deque[list[float]] = deque(maxlen=self.params.m - 1)  # last m - 1 vectors v
@@ -277,6 +275,8 @@ class GoalEstimator(WholeTrace):
             extra = self._near_evidence(hand, p.kappa_near) if (p.kappa_near > 0 and self._points) else None
             if p.kappa_dir > 0:
                 extra = self._trail.evidence(hand, self._points, p.kappa_dir, p.dir_min_m, p.dir_planar, extra)
+            if p.kappa_origin > 0 and not self._origin_moved:
+                extra = self._origin.evidence(hand, self._points, p.origin_with_gaze or gaze is None, extra)
             b = likelihood_emission_one(m, s, phi, p.phi_threshold, p.kappa, kappa_gaze, p.unknown_margin, extra,
                                         p.unknown_floor, p.gaze_cone)
         return self._fold_one(obs, b, varr, phi)
@@ -297,8 +297,10 @@ class GoalEstimator(WholeTrace):
         if p.hand_tau > 0:
             hand = self._smooth_hand(hand, dt)
         speed = 0.0 if math.isinf(p.dwell_speed) else self._hand_speed(obs.t, hand)
-        if p.kappa_dir > 0:
+        if p.kappa_dir > 0 or p.kappa_origin > 0:
             self._trail.push(obs.t, hand)
+            if p.kappa_origin > 0 and p.emission == "likelihood":
+                self._origin_moved = self._origin.follow(obs.t, hand, self._trail)
         prev = self._prev
         if prev is None:
             self._prev = hand
