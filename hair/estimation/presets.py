@@ -19,7 +19,7 @@ __all__ = ["HAIR", "PRESETS", "PRESET_SUFFIXES", "UNITY", "load_preset_file", "p
 HAIR = EstimatorParams(
     validation="circle", decoder="forward", emission="likelihood", beta_per_goal=True, gaze_updates=True,
     kappa=1.9021, kappa_gaze=191.3329, unknown_margin=1.9497, kappa_near=0.2281, near_m=0.084, near_ratio=0.6,
-    min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.75, m=10, unknown_floor=8.0467,
+    min_step=0.0459, alpha=0.019, beta=0.2059, commit=0.825, commit_no_gaze=0.72, m=10, unknown_floor=8.0467,
     kappa_dir=1.0, dir_window=0.3, dir_min_m=0.08, kappa_origin=100.0, origin_speed=0.1, origin_min_m=0.03, origin_cap=4.0,
     dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.08, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
@@ -55,11 +55,11 @@ history of each choice is in docs/real_motion.md and docs/quality.md):
   docs/real_motion.md);
 - ``kappa_origin`` 100 nats/m, ``origin_speed`` 0.1 m/s, ``origin_min_m`` 3 cm, ``origin_cap`` 4 nats, on
   samples without gaze: evidence from where the reach started (the displacement from the hand's last rest,
-  read as a line towards the goal), with ``commit_no_gaze`` 0.7 -> 0.75 beside it (chosen together on the
+  read as a line towards the goal), with ``commit_no_gaze`` 0.7 -> 0.72 beside it (chosen together on the
   tuning part of the real recordings, the suite and the ring proxies of reaches from a rest; held out,
-  the ring proxy locks at 0.53 of a reach instead of 0.62 and the real whole sessions commit wrongly on
-  0.35 instead of 0.43, docs/real_motion.md, "Evidence from where the reach started");
-- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.75: the filtered posterior, naming a
+  the ring proxy locks at 0.52 of a reach instead of 0.62 and the real whole sessions commit wrongly on
+  0.35 instead of 0.43, for the measured suite's wrong commits 0.17 -> 0.22; docs/real_motion.md, "Evidence from where the reach started");
+- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.72: the filtered posterior, naming a
   goal once it is that probable, else unknown or irrational; ``commit_fixation`` 0.65 and
   ``commit_heading`` 0.6 lower the threshold while the gaze rests on or heads for the goal;
 - ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
