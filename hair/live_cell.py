@@ -118,12 +118,14 @@ class LiveCell:
         self.recorder = None  # :meth:`record`
         self.t: float | None = None  # the physics' time on the stream's clock
 
-    def record(self, path, labels, title: str = "hair live --cell") -> None:
+    def record(self, path, labels, title: str = "hair live --cell", connect: str | int | None = None,
+               spawn: bool = False) -> None:
         """Record the session as ``hair run`` records a run (the workcell in 3D with the ghost and the
-        hologram, the estimate, the hand actions, the safety layer) to the ``.rrd`` ``path``."""
+        hologram, the estimate, the hand actions, the safety layer) to the ``.rrd`` ``path`` (None: none),
+        and stream it to a running viewer or server (``connect``, a gRPC URL or port) or a spawned one."""
         from hair.record import Recorder
 
-        self.recorder = Recorder(path)
+        self.recorder = Recorder(path, spawn=spawn, connect=connect)
         self.recorder.scene(self.cell, tuple(labels), title=title, safety=True)
 
     def close(self) -> None:

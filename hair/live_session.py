@@ -70,6 +70,9 @@ class LiveSession:
         robot: The live cell's arm whose intent each answer carries: :class:`hair.live_intent.RobotIntent`
             (planned only) or :class:`hair.live_cell.LiveCell` (the workcell stepped with the stream, the
             safety layer on); None: ``robot`` is null.
+        connect, spawn: With a live cell (``robot`` a :class:`hair.live_cell.LiveCell`): also stream its
+            recording to a running Rerun viewer or server at this gRPC URL or port, or to a spawned viewer,
+            as ``hair run --connect`` and ``--spawn`` do.
         record: A folder: :meth:`close` writes the session there as a trace (``trace.csv``, the cell's
             frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays; the
             Rerun recording ``recording.rrd`` (what the HMD saw, the estimate, the hand actions) is
@@ -78,7 +81,8 @@ class LiveSession:
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
-                 hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None) -> None:
+                 hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None,
+                 connect: str | int | None = None, spawn: bool = False) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
@@ -95,9 +99,13 @@ class LiveSession:
         self.observations: list[Observation] = []
         self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
         self._rrd = None  # the session's Rerun recording, opened at its first valid frame
-        self._cell_records = record is not None and hasattr(robot, "record")  # --cell: its workcell, as hair run
-        if self._cell_records:
-            robot.record(Path(record) / "recording.rrd", self.reader.labels, title=f"hair live --cell ({Path(record).name})")
+        # --cell: its workcell recorded, streamed to a viewer, or both, as hair run does
+        live = connect is not None or spawn
+        self._cell_records = record is not None and hasattr(robot, "record")
+        if hasattr(robot, "record") and (record is not None or live):
+            name = Path(record).name if record is not None else "streamed"
+            robot.record(None if record is None else Path(record) / "recording.rrd", self.reader.labels,
+                         title=f"hair live --cell ({name})", connect=connect, spawn=spawn)
 
     def handle(self, text: str | bytes) -> dict[str, Any]:
         """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -55,3 +57,39 @@ def popen(*args, **kwargs):
 
     # The tests start no threads before a child is forked, so preexec_fn is safe here.
     return subprocess.Popen(*args, preexec_fn=_default_sigint, **kwargs)  # noqa: PLW1509
+
+
+def free_port() -> int:
+    """A TCP port nothing listens on (this moment)."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def rerun_server(save):
+    """A viewer-less Rerun server (``rerun --port P --save FILE``) that writes what it receives to ``save``;
+    yields its port and stops it (Ctrl-C, so it writes the file) on leaving."""
+    import os
+    import shutil
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    rerun_cli = shutil.which("rerun", path=os.path.dirname(sys.executable)) or shutil.which("rerun")
+    assert rerun_cli, "the rerun CLI comes with rerun-sdk"
+    port = free_port()
+    server = popen([rerun_cli, "--port", str(port), "--save", str(save)], stdout=subprocess.PIPE,
+                   stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline, log = time.time() + 30, ""
+        while "Listening for gRPC" not in log and time.time() < deadline:
+            log += server.stdout.readline()
+        assert "Listening for gRPC" in log, log
+        yield port
+    finally:
+        server.send_signal(signal.SIGINT)
+        server.communicate(timeout=30)

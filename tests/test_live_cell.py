@@ -131,3 +131,35 @@ def test_a_recorded_cell_session_is_a_workcell_recording_as_hair_run_makes(share
     safety = read_series(rrd, "safety")  # the layer's plots, as hair run records them
     assert safety and all(len(s.values) == len(answers) for s in safety.values())
     assert (tmp_path / "s1" / "trace.csv").is_file()
+
+
+def test_a_cell_session_streams_to_a_running_viewer_and_records_at_once(shared_goal, tmp_path):
+    """--connect: the live cell's recording goes to a running Rerun server as the frames come (here the
+    viewer-less `rerun --save`, which writes what it receives), and to the session's file beside it."""
+    from conftest import rerun_server
+
+    from hair.plot import read_series
+
+    scenario, run = shared_goal
+    live = tmp_path / "live.rrd"
+    with rerun_server(live) as port:
+        cell = LiveCell(scenario.layout, scenario.robot, rate_hz=scenario.sensors.rate_hz)
+        session = LiveSession(cell.goals, frame="cell", robot=cell, record=str(tmp_path / "s1"), connect=port)
+        answers = [session.handle(json.dumps(frame_of(o))) for o in run.observations[:90]]
+        session.close()
+    streamed = read_series(live, "estimate/probability")
+    recorded = read_series(tmp_path / "s1" / "recording.rrd", "estimate/probability")
+    assert len(streamed["unknown"].values) == len(answers)
+    np.testing.assert_allclose(streamed["unknown"].values, recorded["unknown"].values, atol=1e-12)
+    np.testing.assert_allclose(streamed["unknown"].values[-1], answers[-1]["probs"]["unknown"], atol=1e-6)
+
+
+def test_the_viewer_flags_need_a_cell_and_a_live_address(capsys, tmp_path):
+    from conftest import free_port
+
+    from hair.cli import main
+
+    assert main(["live", "--goals", "x.json", "--connect", "9876"]) == 2
+    assert "--connect and --spawn stream the workcell of --cell" in capsys.readouterr().err
+    assert main(["live", "--cell", "paper_arc", "--connect", str(free_port())]) == 2
+    assert "no viewer or server listens" in capsys.readouterr().err

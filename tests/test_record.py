@@ -10,7 +10,7 @@ import time
 import numpy as np
 import pytest
 import rerun as rr
-from conftest import popen
+from conftest import free_port, popen, rerun_server
 from rerun.chunk import RrdReader
 
 from hair.cli import main
@@ -164,35 +164,13 @@ def test_bad_record_settings_are_rejected():
         RecordConfig(flush_every_s=0)
 
 
-def _free_port() -> int:
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def test_connect_streams_the_run_live_to_a_rerun_server(tmp_path):
     """`hair run --connect` streams to a running Rerun server (here the viewer-less `rerun --save`,
     which writes what it receives): the live stream holds the same probabilities as the run."""
-    import shutil
-
-    rerun_cli = shutil.which("rerun", path=os.path.dirname(sys.executable)) or shutil.which("rerun")
-    assert rerun_cli, "the rerun CLI comes with rerun-sdk"
-    port, live = _free_port(), tmp_path / "live.rrd"
-    server = popen([rerun_cli, "--port", str(port), "--save", str(live)],
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    try:
-        deadline = time.time() + 30
-        log = ""
-        while "Listening for gRPC" not in log and time.time() < deadline:
-            log += server.stdout.readline()
-        assert "Listening for gRPC" in log, log
+    live = tmp_path / "live.rrd"
+    with rerun_server(live) as port:
         result = run_scenario(load_scenario("tracking_loss"), out=tmp_path / "run", connect=port,
                               record_config=RecordConfig(images_hz=0))
-    finally:
-        server.send_signal(signal.SIGINT)
-        server.communicate(timeout=30)
     series = read_probabilities(live)
     probs = np.array([e.probs for e in result.estimates])
     for k, label in enumerate(result.estimates[0].labels):
@@ -239,7 +217,7 @@ def test_view_web_serves_the_recording_to_a_browser_without_a_display(paper_run)
     """`hair view --web` needs no display: the viewer is served over HTTP."""
 
     _, rrd = paper_run
-    web, grpc = _free_port(), _free_port()
+    web, grpc = free_port(), free_port()
     proc, status = _serve_web(rrd, web, grpc)
     try:
         assert status == 200, proc.stdout.read1().decode() if proc.poll() is not None else "no answer"
@@ -364,7 +342,7 @@ def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_ru
     import socket
 
     _, rrd = paper_run
-    web, grpc = _free_port(), _free_port()
+    web, grpc = free_port(), free_port()
     proc, status = _serve_web(rrd, web, grpc)
     assert status == 200
     assert proc.stdout.readline().decode().startswith(f"serving the web viewer at http://127.0.0.1:{web}")
@@ -389,7 +367,7 @@ def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_ru
 
 
 def test_connect_to_a_port_nothing_listens_on_is_refused_at_once(tmp_path, capsys):
-    port = _free_port()
+    port = free_port()
     started = time.monotonic()
     assert main(["run", "tracking_loss", "--out", str(tmp_path / "run"), "--connect", str(port)]) == 2
     assert f"no viewer or server listens at 127.0.0.1:{port}" in capsys.readouterr().err

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hair.cli.common import parse_params
+from hair.cli.common import NO_DISPLAY, no_display, parse_params
 from hair.errors import InvalidInputError
 
 
@@ -47,6 +47,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     from hair.live_session import LiveSession
     from hair.trace import read_goals
 
+    _check_viewer(args)
     cell = _cell(args) if args.cell else None
     goals = read_goals(args.goals) if cell is None else _layout_goals(cell[0])
     params = parse_params(args.param)
@@ -63,7 +64,8 @@ def cmd_live(args: argparse.Namespace) -> int:
         if args.record and not probe:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
-        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder)
+        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder,
+                           None if probe else args.connect, args.spawn and not probe)
 
     probe = make(probe=True)  # every option checked before anything listens
     if args.cell:
@@ -85,6 +87,19 @@ def cmd_live(args: argparse.Namespace) -> int:
 
     serve_websocket(make, host or "127.0.0.1", port_n, ready)
     return 0
+
+
+def _check_viewer(args: argparse.Namespace) -> None:
+    """``--connect`` and ``--spawn`` need ``--cell`` (they stream its workcell), a live address, a display."""
+    if (args.connect is not None or args.spawn) and not args.cell:
+        raise InvalidInputError("--connect and --spawn stream the workcell of --cell: add --cell NAME")
+    if args.connect is not None:
+        from hair.record import check_reachable, grpc_url
+
+        check_reachable(grpc_url(args.connect))
+    if args.spawn and no_display():
+        raise InvalidInputError(f"{NO_DISPLAY} for --spawn's viewer: record with --record and `hair view DIR --web`, "
+                                f"or stream to a viewer elsewhere with --connect")
 
 
 def _layout_goals(layout: str) -> list:
@@ -186,6 +201,9 @@ def add_parser(sub) -> None:
                                                                   "safety layer's period (default 90)")
     live.add_argument("--record", metavar="DIR", help="write each session as DIR/session-N/trace.csv and goals.json "
                                                       "(the cell's frame; hair estimate replays it)")
+    live.add_argument("--connect", metavar="URL|PORT", help="with --cell: also stream the workcell's recording to a "
+                                                            "running Rerun viewer or server (as hair run --connect)")
+    live.add_argument("--spawn", action="store_true", help="with --cell: also stream it to a spawned Rerun viewer")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
