@@ -200,7 +200,7 @@ class Coworker:
         # the layer asked for one) is: the layer's S_s assumes its own stop limits.
         braking = self.supervisor.stopped_by("safety") and (seg.kind == "hold" or getattr(seg, "protective", False))
         self.judge.judge(t, head, rot[:, 0], hands, q, dq, self.schedule.state(t),
-                         self.schedule.state(t + self.judge.period).q, braking)
+                         self.schedule.state(t + self.judge.period).q, braking, cell.arm_poses)
 
     def planned_tool_path(self, samples: int = 40) -> np.ndarray:
         """The tool's path along the latest scheduled trajectory [m], shape (samples, 3)."""

@@ -27,6 +27,7 @@ from hair.human_model import resolve_human
 from hair.robot.safety import SafetyTick
 from hair.scenario import Scenario
 from hair.sim.layout import load_layout
+from hair.sim.rig_arm import RigArms
 from hair.sim.sensors import HmdSensors, SensorSample
 from hair.sim.workcell import Workcell
 from hair.survey import SurveyConfig
@@ -112,12 +113,13 @@ class ClosedLoop:
         self.scenario, self.options = scenario, options
         self.layout = load_layout(scenario.layout)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.
-        sensor_seed, robot_seed, survey_seed, human_seed = np.random.SeedSequence(options.seed).spawn(4)
+        sensor_seed, robot_seed, survey_seed, human_seed, arms_seed = np.random.SeedSequence(options.seed).spawn(5)
         self.human = resolve_human(scenario.human if options.human is None else options.human).name
         self.motion = scenario.motion(self.layout, self.human, np.random.default_rng(human_seed))
         self.two_hands = self.motion.left is not None
         self.cell = Workcell(self.layout, scenario.physics_dt, ghost=scenario.robot is not None,
                              left_hand=self.two_hands)
+        self.cell.arms = RigArms.drawn(np.random.default_rng(arms_seed))  # the worker's own elbows
         survey = options.survey if options.survey is not None else scenario.survey
         self.surveyed = None if survey is None else survey_cell(self.cell, survey, np.random.default_rng(survey_seed))
         goals = self.layout.goals if self.surveyed is None else self.surveyed.goals

@@ -25,8 +25,9 @@ from hair.robot.modes import SafetyMode
 from hair.robot.pfl import JUDGED_APPROACH_M_S, REGIONS, point_regions
 from hair.robot.planning import JointLimits, JointState
 from hair.robot.safety import SafetyConfig, SafetyLayer
+from hair.robot.worker import FOREARM_RADIUS_M, FOREARM_SAMPLES, UPPER_ARM_RADIUS_M, BodyPoints
 
-__all__ = ["AT_REST_RAD_S", "Contact", "SafetyJudge", "Truth"]
+__all__ = ["AT_REST_RAD_S", "Contact", "SafetyJudge", "Truth", "true_arms"]
 
 AT_REST_RAD_S = 0.02  # the arm counts as at rest below this joint speed
 
@@ -65,11 +66,15 @@ class SafetyJudge:
         self._least = self._least_moving = math.inf  # the least exact margins so far (all; arm moving)
 
     def judge(self, t: float, head: np.ndarray, forward: np.ndarray, hands: dict, q: np.ndarray, dq: np.ndarray,
-              ref: JointState, next_ref_q: np.ndarray, braking: bool) -> Truth:
+              ref: JointState, next_ref_q: np.ndarray, braking: bool, arms: dict | None = None) -> Truth:
         """The exact margin at ``t`` from the true HMD pose, hands and arm state (q, dq), the plan's
-        reference now and one period on, and whether a protective stop at its assumed limits is under way."""
+        reference now and one period on, and whether a protective stop at its assumed limits is under way.
+        ``arms`` (by hand, each with ``shoulder``, ``elbow`` and ``wrist`` [m]): the worker's true arms, whose
+        forearms and upper arms the judge then measures instead of the layer's model of them."""
         twin = self.twin
         body, speed = twin.body(t, head, forward, hands)
+        if arms:
+            body, speed = true_arms(body, speed, [arms[side] for side in twin.hands])
         moving = float(np.abs(dq).max()) >= AT_REST_RAD_S
         unguarded = bool(moving and not braking)
         # The cheap bounds where they show a margin >= 0 that cannot lower a reported least margin (the
@@ -152,3 +157,26 @@ class SafetyJudge:
 def _episodes(times: list[float], period: float) -> int:
     """Contact samples grouped into episodes (a gap of more than 1.5 periods starts a new one)."""
     return sum(1 for k, t in enumerate(times) if k == 0 or t - times[k - 1] > 1.5 * period)
+
+
+def true_arms(body: BodyPoints, speed: np.ndarray, arms: list) -> tuple[BodyPoints, np.ndarray]:
+    """``body`` (the head, then per hand its keypoints and its model forearm) with each hand's forearm
+    taken from its true arm (wrist to elbow) and its upper arm (elbow to shoulder) added after it, sampled
+    as the layer samples a forearm (spheres that hold the capsule between them); the new points move as
+    their hand's keypoints do."""
+    per = 21 + FOREARM_SAMPLES
+    pts, rad, part, spd = [body.points[:1]], [body.radius[:1]], [body.part[:1]], [speed[:1]]
+    for h, arm in enumerate(arms):
+        a = 1 + h * per
+        f = np.linspace(0.0, 1.0, FOREARM_SAMPLES)[:, None]
+        segments = [(arm.wrist, arm.elbow, FOREARM_RADIUS_M), (arm.elbow, arm.shoulder, UPPER_ARM_RADIUS_M)]
+        block = [body.points[a:a + 21]] + [p + f * (q - p) for p, q, _ in segments]
+        radii = [body.radius[a:a + 21]] + [np.full(FOREARM_SAMPLES, math.hypot(r, 0.5 * float(np.linalg.norm(q - p))
+                                                                                / (FOREARM_SAMPLES - 1)))
+                                             for p, q, r in segments]
+        n = 21 + 2 * FOREARM_SAMPLES
+        pts += block
+        rad += radii
+        part.append(np.full(n, body.part[a]))
+        spd.append(np.full(n, speed[a]))
+    return BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part)), np.concatenate(spd)

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hair.robot.worker import FOREARM_SAMPLES
+
 __all__ = ["HAND", "HEAD", "JUDGED_APPROACH_M_S", "LOWER_ARM", "REGIONS", "BodyRegion", "effective_mass", "point_regions"]
 
 
@@ -78,10 +80,11 @@ def effective_mass(model, payload_kg: float = 0.0) -> float:
     return 0.5 * moving + payload_kg
 
 
-def point_regions(part: np.ndarray, keypoints: int = 21) -> np.ndarray:
+def point_regions(part: np.ndarray, keypoints: int = 21, forearm: int = FOREARM_SAMPLES) -> np.ndarray:
     """Per body point of :class:`~hair.robot.worker.BodyPoints` (``part``: 0 head, 1 right, 2 left), its
     region's index into :data:`REGIONS`: the head's, a hand's first ``keypoints`` points (its tracked
-    joints), and the points after them (the inferred forearm) the lower arm's."""
+    joints), the ``forearm`` points after them the lower arm's, and any after those (the upper arm, where
+    the judge has the rig's) the upper arm's."""
     part = np.asarray(part)
     out = np.full(part.shape, REGIONS.index(LOWER_ARM), dtype=np.int64)
     out[part == 0] = REGIONS.index(HEAD)
@@ -90,6 +93,8 @@ def point_regions(part: np.ndarray, keypoints: int = 21) -> np.ndarray:
         run = run + 1 if k > 0 and part[k] == part[k - 1] else 0
         if part[k] != 0 and run < keypoints:
             out[k] = REGIONS.index(HAND)
+        elif part[k] != 0 and run >= keypoints + forearm:
+            out[k] = REGIONS.index(UPPER_ARM)
     return out
 
 

@@ -22,9 +22,11 @@ import numpy as np
 __all__ = [
     "FOREARM_M",
     "FOREARM_RADIUS_M",
+    "FOREARM_SAMPLES",
     "HEAD_RADIUS_M",
     "PARTS",
     "UPPER_ARM_M",
+    "UPPER_ARM_RADIUS_M",
     "BodyPoints",
     "elbow",
     "shoulder",
@@ -34,6 +36,8 @@ UPPER_ARM_M = 0.30
 FOREARM_M = 0.27
 FOREARM_RADIUS_M = 0.045
 """Half the thickness of a forearm [m] (a 50th-percentile forearm is some 8-9 cm across)."""
+UPPER_ARM_RADIUS_M = 0.05
+"""Half the thickness of an upper arm [m] (some 10 cm across)."""
 HEAD_RADIUS_M = 0.12
 """Radius of a sphere about the head's centre that holds the head and the HMD [m]."""
 _SHOULDER = (-0.10, 0.19, -0.19)  # the left shoulder from the HMD, in the head's heading frame (x forward, y left)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M
+from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M, UPPER_ARM_M, UPPER_ARM_RADIUS_M
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
 from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
 
@@ -71,10 +71,14 @@ def _hand(spec: mujoco.MjSpec, left: bool = False) -> None:
     centre = np.array(PALM_CENTRE) * [1.0, mirror, 1.0]
     hand.add_geom(name=f"{p}palm", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.048, 0.04, 0.012],
                   pos=(np.array([0.0, 0.0, 0.0]) - centre).tolist(), rgba=SKIN, **_PASSIVE)
-    # The forearm, from the wrist towards the elbow along its +x (posed from hair.robot.worker's elbow).
+    # The forearm, from the wrist towards the elbow along its +x, and the upper arm from the elbow towards
+    # the shoulder (posed from the rig's own arm, hair.sim.rig_arm, not from the layer's body model).
     forearm = spec.worldbody.add_body(name=f"{p}forearm", mocap=True, pos=[0.0, 0.0, -1.0])
     forearm.add_geom(name=f"{p}forearm", type=_CAPSULE, fromto=[0, 0, 0, FOREARM_M, 0, 0], size=[FOREARM_RADIUS_M, 0, 0],
                      rgba=SKIN, **_PASSIVE)
+    upper = spec.worldbody.add_body(name=f"{p}upperarm", mocap=True, pos=[0.0, 0.0, -1.0])
+    upper.add_geom(name=f"{p}upperarm", type=_CAPSULE, fromto=[0, 0, 0, UPPER_ARM_M, 0, 0], size=[UPPER_ARM_RADIUS_M, 0, 0],
+                   rgba=SUIT, **_PASSIVE)
     hand.add_site(name=f"{p}kp_wrist", pos=(np.array(WRIST) * [1.0, mirror, 1.0] - centre).tolist(), size=[0.006, 0, 0],
                   group=4)
     joints = []

@@ -8,12 +8,12 @@ import mujoco
 import numpy as np
 
 from hair.robot.ur5 import ARM_JOINTS, HOME_QPOS
-from hair.robot.worker import elbow, shoulder
 from hair.sim.frames import quat_from_matrix
 from hair.sim.ghost import GhostArm
 from hair.sim.hand import FINGERS, HAND_JOINTS, KEYPOINTS, PALM_CENTRE, WRIST
 from hair.sim.human import LEFT
 from hair.sim.layout import Layout
+from hair.sim.rig_arm import ArmPose, RigArms
 from hair.sim.scene import ARM_PREFIX, HUMAN_PREFIX, SceneError, build_model
 from hair.sim.script import HumanState, Script
 
@@ -44,7 +44,8 @@ class Workcell:
         self.model = build_model(layout, timestep, ghost, left_hand)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        parts = ("body", "head", "hand", "forearm") + ((LEFT + "hand", LEFT + "forearm") if left_hand else ())
+        parts = ("body", "head", "hand", "forearm", "upperarm") + (
+            (LEFT + "hand", LEFT + "forearm", LEFT + "upperarm") if left_hand else ())
         self._mocap = {part: int(m.body_mocapid[self.id("body", HUMAN_PREFIX + part)]) for part in parts}
         sides = ("",) + ((LEFT,) if left_hand else ())  # the right hand's names, then the left's
         self._fingers = [np.array([self.id("actuator", HUMAN_PREFIX + p + j) for j in HAND_JOINTS]) for p in sides]
@@ -79,8 +80,11 @@ class Workcell:
         self._forearms = [(b, np.array([g for g in range(m.ngeom) if m.geom_bodyid[g] == b])) for b, _ in self._forearms]
         self._forearm_bodies = {b for b, _ in self._forearms}
         # The rest of the worker the rig draws (passive geoms: no physics), for the judge's contacts.
-        self._body_geoms = np.array([self.id("geom", HUMAN_PREFIX + g) for g, _ in BODY_REGIONS])
-        self._body_regions = [region for _, region in BODY_REGIONS]
+        regions = BODY_REGIONS + tuple((p + "upperarm", "upper arm") for p in sides)
+        self._body_geoms = np.array([self.id("geom", HUMAN_PREFIX + g) for g, _ in regions])
+        self._body_regions = [region for _, region in regions]
+        self.arms = RigArms()  # the worker's own arms (the loop draws them per run)
+        self.arm_poses: dict[str, ArmPose] = {}  # each hand's arm as last posed
         if ghost:
             self.ghost.pose(self.data, HOME_QPOS)
 
@@ -115,14 +119,14 @@ class Workcell:
         sides = [("", "right", state.hand_pos, state.hand_rot, 1.0)]
         if self.left_hand and state.left_pos is not None:
             sides.append((LEFT, "left", state.left_pos, state.left_rot, -1.0))
-        gaze = state.head_rot[:, 0]
         for prefix, side, pos, rot, mirror in sides:
             centre = np.array(PALM_CENTRE) * (1.0, mirror, 1.0)
             wrist = pos + rot @ (np.array(WRIST) * (1.0, mirror, 1.0) - centre)
-            axis = elbow(shoulder(state.head_pos, gaze, side), wrist, side) - wrist
-            k = self._mocap[prefix + "forearm"]
-            d.mocap_pos[k] = wrist
-            d.mocap_quat[k] = _x_towards(axis)
+            arm = self.arm_poses[side] = self.arms.pose(state.body_pos, state.body_yaw, wrist, side)
+            for part, start, end in (("forearm", wrist, arm.elbow), ("upperarm", arm.elbow, arm.shoulder)):
+                k = self._mocap[prefix + part]
+                d.mocap_pos[k] = start
+                d.mocap_quat[k] = _x_towards(end - start)
         for part, pos, rot in parts:
             k = self._mocap[part]
             d.mocap_pos[k] = pos
