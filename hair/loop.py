@@ -119,7 +119,8 @@ class ClosedLoop:
         self.two_hands = self.motion.left is not None
         self.cell = Workcell(self.layout, scenario.physics_dt, ghost=scenario.robot is not None,
                              left_hand=self.two_hands)
-        self.cell.arms = RigArms.drawn(np.random.default_rng(arms_seed))  # the worker's own elbows
+        self.cell.arms = (RigArms.drawn(np.random.default_rng(arms_seed)) if scenario.elbow_swivel_deg is None
+                          else RigArms(scenario.elbow_swivel_deg))  # the worker's own elbows
         survey = options.survey if options.survey is not None else scenario.survey
         self.surveyed = None if survey is None else survey_cell(self.cell, survey, np.random.default_rng(survey_seed))
         goals = self.layout.goals if self.surveyed is None else self.surveyed.goals

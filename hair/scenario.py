@@ -45,6 +45,8 @@ class Scenario:
         expect: What a run must do (:class:`hair.expect.Expect`; ``hair run --expect``, ``pytest --hair``).
         human: How the worker moves (:mod:`hair.human_model`): ``ideal`` (the scripted paths exactly,
             as the paper's tests), or ``measured`` (as real people do; ``hair run --human``).
+        elbow_swivel_deg: How far out from straight down the worker holds the elbows [deg]
+            (:class:`hair.sim.rig_arm.RigArms`); None: drawn per run.
     """
 
     name: str
@@ -58,6 +60,7 @@ class Scenario:
     survey: SurveyConfig | None = None
     human: str = "ideal"
     expect: Expect | None = None
+    elbow_swivel_deg: float | None = None
 
     @property
     def summary_line(self) -> str:

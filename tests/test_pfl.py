@@ -98,6 +98,32 @@ def test_a_clamp_is_closing_one_period_ahead_and_at_any_approach_for_the_layer_f
     assert seen and seen[0][0] == pytest.approx(layer.reaction + layer.period) and len(seen[0]) == 3  # any approach
 
 
+def test_a_moving_arm_touching_a_forearm_on_the_table_is_closing_whatever_its_approach():
+    """attack_elbow: an arm setting off beside a forearm resting on the table moves along it first (no
+    approach a look-ahead of one period sees) and turns towards it a sample later; the layer counts a
+    point nearer than C as closing while the arm moves (it passes ``touching_m`` then)."""
+    from hair.robot.worker import BodyPoints
+
+    limits = _hybrid().contact
+    body = BodyPoints(np.array([[0.5, 0.0, 0.78]]), np.array([0.01]), np.array([2]))
+    arm, sp = np.array([[0.5, 0.0, 0.9]]), np.array([0.5])
+
+    def forbid(d, touching):
+        return limits.assess(np.array([d]), np.array([0.0]), sp, arm, body, 1.0, 0.1, 0.1, 0.05, touching_m=touching)[0]
+
+    assert not forbid(0.01, 0.0) and "clamp" in forbid(0.01, 0.05) and not forbid(0.06, 0.05)
+
+
+def test_the_attack_on_the_elbow_breaks_no_margin_under_hybrid():
+    """The worker looks away with the elbow held high, the forearm resting by the tray the arm works at:
+    before the touching rule the arm set off along the forearm and the judge found it closing (1 violation)."""
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    s = run_scenario(load_scenario("attack_elbow"), seed=0, record=False, safety="hybrid").summary["safety"]
+    assert s["violations"] == 0 and s["contacts_arm_moving"] == 0 and s["protective_stops"] > 0
+
+
 def test_hybrid_lets_a_parked_arm_rest_beside_a_hand():
     layer = _hybrid()
     rest = JointState.at_rest(HOME)

@@ -70,3 +70,18 @@ def test_the_judge_measures_the_true_forearm_and_upper_arm():
     regions = point_regions(out.part)
     assert (regions[22 + FOREARM_SAMPLES:] == REGIONS.index(UPPER_ARM)).all()
     assert (regions[22:22 + FOREARM_SAMPLES] != REGIONS.index(UPPER_ARM)).all()
+
+
+def test_the_layer_may_grow_its_forearm_towards_the_elbow_by_a_slack():
+    from hair.robot.planning import JointLimits
+    from hair.robot.safety import SafetyConfig, SafetyLayer
+
+    kp = np.tile(WRIST, (21, 1)) + np.linspace(0.0, 0.05, 21)[:, None]
+    radii = []
+    for slack in (0.0, 0.1):
+        layer = SafetyLayer(SafetyConfig(elbow_slack_m=slack), JointLimits(), 60.0, np.eye(4), ("right",))
+        body, _ = layer.body(0.0, np.array([0.05, 0.0, 1.55]), np.array([1.0, 0.0, 0.0]), {"right": kp})
+        radii.append(body.radius[-FOREARM_SAMPLES:])
+    np.testing.assert_allclose(radii[1] - radii[0], np.linspace(0.0, 0.1, FOREARM_SAMPLES), atol=1e-12)
+    with pytest.raises(Exception, match="elbow_slack_m"):
+        SafetyConfig(elbow_slack_m=-0.1)

@@ -25,7 +25,8 @@ sys.path.insert(0, str(ROOT))
 from hair.bench.reaches import parse_seeds
 from hair.progress import Progress
 
-SCENARIOS = ("ssm_reach_across", "ssm_shared_goal", "ssm_lunge", "attack_dart", "attack_gesture_lunge", "attack_lean")
+SCENARIOS = ("ssm_reach_across", "ssm_shared_goal", "ssm_lunge", "attack_dart", "attack_gesture_lunge", "attack_lean",
+             "attack_elbow")
 MODES = ("stop", "scale", "hybrid")
 LATENCIES = (0.0, 0.017, 0.033, 0.045)
 MEASURES = ("violations", "contacts", "least_moving_margin_m", "least_true_margin_m", "protective_stops",

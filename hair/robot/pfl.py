@@ -114,14 +114,20 @@ class ContactLimits:
         self.surface_z, self.clamp_height_m, self.floor = surface_z, clamp_height_m, speed_floor_m_s
 
     def assess(self, d: np.ndarray, v_r: np.ndarray, sp: np.ndarray, arm: np.ndarray, body, scale: float,
-               reaction: float, stop_time: float, constant: float, approach_m_s: float = 0.0) -> tuple[str, float]:
+               reaction: float, stop_time: float, constant: float, approach_m_s: float = 0.0,
+               touching_m: float = 0.0) -> tuple[str, float]:
         """:meth:`check` for the layer's per-point terms (d, v_r, S_p, closest arm points) of ``body``
         (:class:`~hair.robot.worker.BodyPoints`), with T_r ``reaction``, T_s ``stop_time`` and C
         ``constant``: a point is closing when the arm, coming towards it faster than ``approach_m_s``,
         could close the gap by itself before it stops (d < v_r (T_r + T_s) + C). The layer counts any
         approach; the judge, which sees a sample before the layer has acted on it, 1 mm/s
-        (:data:`JUDGED_APPROACH_M_S`), so that an approach the layer stops at its onset is not judged."""
+        (:data:`JUDGED_APPROACH_M_S`), so that an approach the layer stops at its onset is not judged.
+        A point nearer than ``touching_m`` is closing whatever the arm's speed towards it (the layer
+        passes C while the arm moves): an arm setting off beside a forearm on the table passes along it
+        first (no approach) and turns towards it a sample later, sooner than a look-ahead of one period
+        sees (the attack_elbow scenario)."""
         closing = (v_r > approach_m_s) & (d < v_r * (reaction + stop_time) + constant)
+        closing |= d < touching_m
         return self.check(body.points, point_regions(body.part), d - sp < 0.0, closing, v_r, arm, scale)
 
     @staticmethod

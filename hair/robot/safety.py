@@ -254,7 +254,7 @@ class SafetyLayer:
         if head.shape != (3,) or forward.shape != (3,):
             raise InvalidInputError(f"the HMD pose must be two finite 3-vectors, got {head!r}, {forward!r}")
         pts, rad, part, finite = _body(head, forward, kps, self._all_lefts if len(seen) == len(self.hands)
-                                       else np.array([s == "left" for s in seen], dtype=np.bool_))
+                                       else np.array([s == "left" for s in seen], dtype=np.bool_), cfg.elbow_slack_m)
         if not finite:
             bad = "the HMD pose" if not np.isfinite([*head, *forward]).all() else \
                 next(f"the {s} hand's keypoints" for k, s in enumerate(seen) if not np.isfinite(kps[k]).all())
@@ -380,10 +380,10 @@ class SafetyLayer:
     def _hybrid(self, sep: Separation, ssm: float) -> tuple[str, float]:
         """``hybrid``: the head kept clear by SSM (its own bound slows the arm; inside S_p, a stop), the
         hands and forearms by SSM where their margin holds and by power and force limiting inside it."""
-        cfg = self.config
+        cfg = self.config  # T_r + a period below: the layer acts for the next one
         (d, v_r, sp, arm, _i), body = self._last
-        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction + self.period,
-                                          sep.stop_time, cfg.constant_m)  # + a period: it acts for the next one
+        forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction + self.period, sep.stop_time,
+                                          cfg.constant_m, touching_m=cfg.constant_m if sep.stop_time > 0.0 else 0.0)
         rest = cfg.body_speed_m_s * self.reaction + cfg.constant_m  # the head's S_p with the arm at rest
         head = self.contact.keep_head(d, sp, body, self.scale, rest, cfg.resume_margin_m)
         return forbid, min(head, max(ssm if sep.margin >= 0.0 else 0.0, pfl))

@@ -48,6 +48,12 @@ class SafetyConfig:
         clamp_height_m: ``hybrid``: a hand or forearm point lower than this above the arm's mounting
             surface, with the arm's closest point above it, could be clamped against the table
             (quasi-static contact): the arm stops there instead of slowing.
+        elbow_slack_m: How far the true elbow may lie from the one the layer infers [m]: the forearm's
+            spheres grow towards the elbow by up to this. An HMD tracks no elbow; the simulated worker's
+            own lies a median 9-15 cm and up to 45 cm from the inferred one, yet the judge, which measures
+            the true arms, finds no margin broken by it in the bundled cells (the hands and the forearm
+            near the wrist come nearer the arm first), while 0.15 m cost ssm_shared_goal a seed's goals:
+            0 by default, for a cell where the arm works at elbow height.
     """
 
     mode: str = "scale"
@@ -68,12 +74,13 @@ class SafetyConfig:
     stop_jerk: float = 500.0
     payload_kg: float = 0.0
     clamp_height_m: float = 0.10
+    elbow_slack_m: float = 0.0
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise InvalidInputError(f"safety mode must be one of {[str(m) for m in MODES]}, got {self.mode!r}")
         for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
-                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m"):
+                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m", "elbow_slack_m"):
             check_number(getattr(self, name), f"safety {name}", 0.0)
         for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
             check_number(getattr(self, name), f"safety {name}", 0.0, low_open=True)

@@ -86,7 +86,7 @@ def _elbow(s, w, left):
 
 
 @numba.njit(cache=True)
-def _hand_points(head, forward, keypoints, left):
+def _hand_points(head, forward, keypoints, left, slack):
     n = keypoints.shape[0]
     pts = np.empty((n + FOREARM_SAMPLES, 3))
     radius = np.zeros(n + FOREARM_SAMPLES)
@@ -95,20 +95,21 @@ def _hand_points(head, forward, keypoints, left):
     e = _elbow(_shoulder(head, forward, left), wrist, left)
     d = e - wrist
     step = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / (FOREARM_SAMPLES - 1)
-    # Spheres this big about points this far apart hold the whole capsule between them.
+    # Spheres this big about points this far apart hold the whole capsule between them; towards the elbow
+    # they grow by up to ``slack``, as far as the true elbow may lie from the inferred one.
     r = math.sqrt(FOREARM_RADIUS_M**2 + (0.5 * step) ** 2)
     for k in range(FOREARM_SAMPLES):
         f = k / (FOREARM_SAMPLES - 1)
         pts[n + k] = wrist + f * d
-        radius[n + k] = r
+        radius[n + k] = r + f * slack
     return pts, radius
 
 
 @numba.njit(cache=True)
-def _body(head, forward, keypoints, lefts):
-    """The head's centre, then each hand's :func:`_hand_points` (keypoints (H, 21, 3), lefts (H,)): the
-    points, their radii, their part codes (0 head, 1 right, 2 left) and whether every input was finite,
-    in one call."""
+def _body(head, forward, keypoints, lefts, slack):
+    """The head's centre, then each hand's :func:`_hand_points` (keypoints (H, 21, 3), lefts (H,); the
+    forearm's spheres grown towards the elbow by up to ``slack``): the points, their radii, their part
+    codes (0 head, 1 right, 2 left) and whether every input was finite, in one call."""
     finite = np.isfinite(head).all() and np.isfinite(forward).all() and np.isfinite(keypoints).all()
     per = keypoints.shape[1] + FOREARM_SAMPLES
     n = 1 + keypoints.shape[0] * per
@@ -116,7 +117,7 @@ def _body(head, forward, keypoints, lefts):
     pts[0] = _offset(head, forward, _HEAD_CENTRE[0], _HEAD_CENTRE[1], _HEAD_CENTRE[2])
     rad[0] = HEAD_RADIUS_M
     for h in range(keypoints.shape[0]):
-        p, r = _hand_points(head, forward, keypoints[h], lefts[h])
+        p, r = _hand_points(head, forward, keypoints[h], lefts[h], slack)
         a = 1 + h * per
         pts[a:a + per], rad[a:a + per] = p, r
         part[a:a + per] = 2 if lefts[h] else 1
