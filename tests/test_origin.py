@@ -82,3 +82,13 @@ def test_a_reach_from_a_rest_is_named_sooner_and_never_wrongly(truth):
     assert not wrong_commit(seqs["with"], goal.id)
     assert seqs["with"][-1] == goal.id
     assert lock_fraction(seqs["with"], goal.id) < lock_fraction(seqs["without"], goal.id)
+
+
+@pytest.mark.parametrize("params", [{"kappa_dir": 5.0, "dir_min_m": 0.01}, {"kappa_origin": 100.0}])
+def test_run_equals_update_with_the_direction_evidence_on_a_paper_like_preset(params):
+    """``run`` vectorises only what does not depend on the hand's recent path; with direction or origin
+    evidence it takes the per-sample path (it ignored both before)."""
+    obs, _ = _reach(RING[2])
+    a = GoalEstimator(RING, "paper", emission="likelihood", **params).run(obs)
+    b = GoalEstimator(RING, "paper", emission="likelihood", **params)
+    np.testing.assert_allclose([e.probs for e in a], [b.update(o).probs for o in obs], atol=1e-12)

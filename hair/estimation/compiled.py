@@ -343,7 +343,6 @@ def direction(goals, trail_p, trail, point, f, flags, extra):
         extra[j] += f[KAPPA_DIR] * (cos - 1.0)
 
 
-
 @njit(cache=True)
 def origin_evidence(goals, trail_t, trail_p, trail, tk, point, moved, has_gaze, f, flags, origin, last_s, extra):
     """Evidence from where the reach started (``kappa_origin``, direction.Origin) added into ``extra``.

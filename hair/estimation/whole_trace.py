@@ -47,9 +47,10 @@ class WholeTrace:
                 raise InvalidInputError(f"run expects Observations, got {o!r}")
         p = self.params
         if (p.gaze_updates or p.dwell > 0 or p.hand_tau > 0 or p.gaze_dt > 0 or p.transition_dt > 0
-                or p.fixation_gate or p.gaze_off_goals > 0):
+                or p.fixation_gate or p.gaze_off_goals > 0 or p.kappa_dir > 0 or p.kappa_origin > 0):
             # Which samples update depends on the gaze, the dwell and the hand filter (and the state on the
-            # gaze's recent speed): the online path decides.
+            # gaze's recent speed), and the direction evidence on the hand's recent path: the online path
+            # decides.
             return [self.update(o) for o in obs]
         upd, prevs, curs = self._select_updates(obs)
         if not upd:
