@@ -609,3 +609,11 @@ def test_the_heading_gate_names_a_goal_the_head_lands_on_sooner_and_no_goal_it_s
         first[name] = next(k for k, st in enumerate(states) if st == "g5")
     assert first["heading"] < first["rest only"]
     assert t[first["heading"]] <= 0.7 + 1e-9  # named by the time the head lands
+
+
+def test_the_presets_are_still_importable_from_where_they_were():
+    from hair.estimation import params, presets
+
+    assert params.PRESETS is presets.PRESETS and params.resolve_params is presets.resolve_params
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        params.nothing  # noqa: B018

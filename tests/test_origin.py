@@ -92,3 +92,4 @@ def test_run_equals_update_with_the_direction_evidence_on_a_paper_like_preset(pa
     a = GoalEstimator(RING, "paper", emission="likelihood", **params).run(obs)
     b = GoalEstimator(RING, "paper", emission="likelihood", **params)
     np.testing.assert_allclose([e.probs for e in a], [b.update(o).probs for o in obs], atol=1e-12)
+

@@ -85,3 +85,11 @@ def test_the_layer_may_grow_its_forearm_towards_the_elbow_by_a_slack():
     np.testing.assert_allclose(radii[1] - radii[0], np.linspace(0.0, 0.1, FOREARM_SAMPLES), atol=1e-12)
     with pytest.raises(Exception, match="elbow_slack_m"):
         SafetyConfig(elbow_slack_m=-0.1)
+
+
+@pytest.mark.parametrize("bad", [-5.0, 120.0, float("nan"), "30", True])
+def test_a_bad_elbow_swivel_is_refused_naming_it(bad):
+    from hair.errors import InvalidInputError
+
+    with pytest.raises(InvalidInputError, match="elbow swivel must lie in"):
+        RigArms(bad)

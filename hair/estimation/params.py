@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 from hair.errors import InvalidInputError
 from hair.estimation.hmm import Transition
@@ -254,3 +254,17 @@ def commit_fields() -> tuple[str, ...]:
 def flag_fields() -> tuple[str, ...]:
     """The integer and True/False parameters of :class:`EstimatorParams`, in declaration order."""
     return tuple(f.name for f in dataclasses.fields(EstimatorParams) if f.type in ("int", "bool"))
+
+
+_MOVED = ("HAIR", "PRESETS", "PRESET_SUFFIXES", "UNITY", "load_preset_file", "preset_parts", "preset_text",
+          "resolve_params")
+
+
+def __getattr__(name: str) -> Any:
+    """The presets and preset files moved to :mod:`hair.estimation.presets` (2026-12-23); the old
+    imports from here still work."""
+    if name in _MOVED:
+        from hair.estimation import presets
+
+        return getattr(presets, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

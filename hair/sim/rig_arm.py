@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hair.errors import InvalidInputError
 from hair.robot.worker import FOREARM_M, UPPER_ARM_M
 
 __all__ = ["SHOULDER_IN_BODY", "SWIVEL_DEG", "ArmPose", "RigArms"]
@@ -41,8 +42,8 @@ class RigArms:
     """The worker's two arms for one run: ``swivel_deg`` the elbow's swivel out from straight down."""
 
     def __init__(self, swivel_deg: float = 30.0) -> None:
-        if not (isinstance(swivel_deg, (int, float)) and 0.0 <= swivel_deg <= 90.0):
-            raise ValueError(f"swivel_deg must lie in [0, 90], got {swivel_deg!r}")
+        if isinstance(swivel_deg, bool) or not (isinstance(swivel_deg, (int, float)) and 0.0 <= swivel_deg <= 90.0):
+            raise InvalidInputError(f"elbow swivel must lie in [0, 90] degrees, got {swivel_deg!r}")
         self.swivel = math.radians(swivel_deg)
 
     @classmethod
