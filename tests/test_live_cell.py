@@ -163,3 +163,8 @@ def test_the_viewer_flags_need_a_cell_and_a_live_address(capsys, tmp_path):
     assert "--connect and --spawn stream the workcell of --cell" in capsys.readouterr().err
     assert main(["live", "--cell", "paper_arc", "--connect", str(free_port())]) == 2
     assert "no viewer or server listens" in capsys.readouterr().err
+    from hair.cli.common import no_display
+
+    if no_display():  # the tests run headless: a spawned viewer is refused before anything listens
+        assert main(["live", "--cell", "paper_arc", "--spawn"]) == 2
+        assert "--spawn's viewer" in capsys.readouterr().err
