@@ -4,10 +4,10 @@ layer asks at every HMD sample.
 
 An HMD tracks the head and the hands, not the arms, so each forearm is inferred: the shoulder sits at a
 fixed offset from the HMD in the head's heading, the elbow where a two-link arm (upper arm, forearm)
-from that shoulder to the measured wrist bends down and out. The simulator poses the worker's forearm
-collision capsules with the same functions (their Python form, :func:`shoulder` and :func:`elbow`, so a
-run without an arm loads no numba), so the layer and the contacts it is judged by agree on where a
-forearm is.
+from that shoulder to the measured wrist bends down and out (:func:`shoulder` and :func:`elbow` are
+their Python forms, which need no numba). The simulated worker has arms of its own
+(:mod:`hair.sim.rig_arm`: the shoulder on the torso, the elbow's swivel drawn per run), so the judge checks
+this model against a body it did not make.
 """
 
 from __future__ import annotations
