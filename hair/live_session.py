@@ -100,9 +100,8 @@ class LiveSession:
         self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
         self._rrd = None  # the session's Rerun recording, opened at its first valid frame
         # --cell: its workcell recorded, streamed to a viewer, or both, as hair run does
-        live = connect is not None or spawn
         self._cell_records = record is not None and hasattr(robot, "record")
-        if hasattr(robot, "record") and (record is not None or live):
+        if hasattr(robot, "record") and (record is not None or connect is not None or spawn):
             name = Path(record).name if record is not None else "streamed"
             robot.record(None if record is None else Path(record) / "recording.rrd", self.reader.labels,
                          title=f"hair live --cell ({name})", connect=connect, spawn=spawn)

@@ -164,19 +164,17 @@ def true_arms(body: BodyPoints, speed: np.ndarray, arms: list) -> tuple[BodyPoin
     taken from its true arm (wrist to elbow) and its upper arm (elbow to shoulder) added after it, sampled
     as the layer samples a forearm (spheres that hold the capsule between them); the new points move as
     their hand's keypoints do."""
-    per = 21 + FOREARM_SAMPLES
+    per, n = 21 + FOREARM_SAMPLES, 21 + 2 * FOREARM_SAMPLES
+    f = np.linspace(0.0, 1.0, FOREARM_SAMPLES)[:, None]
     pts, rad, part, spd = [body.points[:1]], [body.radius[:1]], [body.part[:1]], [speed[:1]]
     for h, arm in enumerate(arms):
         a = 1 + h * per
-        f = np.linspace(0.0, 1.0, FOREARM_SAMPLES)[:, None]
-        segments = [(arm.wrist, arm.elbow, FOREARM_RADIUS_M), (arm.elbow, arm.shoulder, UPPER_ARM_RADIUS_M)]
-        block = [body.points[a:a + 21]] + [p + f * (q - p) for p, q, _ in segments]
-        radii = [body.radius[a:a + 21]] + [np.full(FOREARM_SAMPLES, math.hypot(r, 0.5 * float(np.linalg.norm(q - p))
-                                                                                / (FOREARM_SAMPLES - 1)))
-                                             for p, q, r in segments]
-        n = 21 + 2 * FOREARM_SAMPLES
-        pts += block
-        rad += radii
+        pts.append(body.points[a:a + 21])
+        rad.append(body.radius[a:a + 21])
+        for start, end, r in ((arm.wrist, arm.elbow, FOREARM_RADIUS_M), (arm.elbow, arm.shoulder, UPPER_ARM_RADIUS_M)):
+            step = float(np.linalg.norm(end - start)) / (FOREARM_SAMPLES - 1)
+            pts.append(start + f * (end - start))
+            rad.append(np.full(FOREARM_SAMPLES, math.hypot(r, 0.5 * step)))
         part.append(np.full(n, body.part[a]))
         spd.append(np.full(n, speed[a]))
     return BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part)), np.concatenate(spd)

@@ -30,6 +30,7 @@ __all__ = [
     "BodyPoints",
     "elbow",
     "shoulder",
+    "two_link_elbow",
 ]
 
 UPPER_ARM_M = 0.30
@@ -66,6 +67,13 @@ def _shoulder(head, forward, left):
 
 @numba.njit(cache=True)
 def _elbow(s, w, left):
+    return _two_link(s, w, np.array([0.0, 0.5 if left else -0.5, -1.0]))  # the elbow hangs down, a little out
+
+
+@numba.njit(cache=True)
+def _two_link(s, w, out_dir):
+    """The elbow of a two-link arm (upper arm, forearm) from shoulder ``s`` to wrist ``w``, bent towards
+    ``out_dir``; on the line between them when the wrist is out of reach."""
     v = w - s
     length = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if length < 1e-6:
@@ -76,7 +84,6 @@ def _elbow(s, w, left):
     if length >= UPPER_ARM_M + FOREARM_M:
         return s + UPPER_ARM_M * u
     cos_a = min(max((UPPER_ARM_M**2 + length**2 - FOREARM_M**2) / (2 * UPPER_ARM_M * length), -1.0), 1.0)
-    out_dir = np.array([0.0, 0.5 if left else -0.5, -1.0])  # the elbow hangs down, a little out
     n = out_dir - (out_dir[0] * u[0] + out_dir[1] * u[1] + out_dir[2] * u[2]) * u
     nn = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
     if nn < 1e-6:
@@ -134,7 +141,8 @@ def _python(dispatcher, **callees):
 
 
 _shoulder_py = _python(_shoulder, _offset=_offset.py_func)
-_elbow_py = _python(_elbow)
+_two_link_py = _python(_two_link)
+_elbow_py = _python(_elbow, _two_link=_two_link_py)
 
 
 def shoulder(head: np.ndarray, forward: np.ndarray, side: str) -> np.ndarray:
@@ -147,6 +155,12 @@ def elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, side: str) -> np.ndarray:
     """The elbow [m] of a two-link arm from ``shoulder_pos`` to ``wrist``, bent down and out (on the
     line between them when the wrist is out of reach)."""
     return _elbow_py(np.asarray(shoulder_pos, float), np.asarray(wrist, float), side == "left")
+
+
+def two_link_elbow(shoulder_pos: np.ndarray, wrist: np.ndarray, out_dir: np.ndarray) -> np.ndarray:
+    """The elbow [m] of a two-link arm from ``shoulder_pos`` to ``wrist`` bent towards ``out_dir`` (on the
+    line between them when the wrist is out of reach): :func:`elbow` with a bend of the caller's."""
+    return _two_link_py(np.asarray(shoulder_pos, float), np.asarray(wrist, float), np.asarray(out_dir, float))
 
 
 PARTS = ("head", "right", "left")

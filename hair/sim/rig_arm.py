@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.robot.worker import FOREARM_M, UPPER_ARM_M
+from hair.robot.worker import two_link_elbow
 
 __all__ = ["SHOULDER_IN_BODY", "SWIVEL_DEG", "ArmPose", "RigArms"]
 
@@ -60,18 +60,6 @@ class RigArms:
         x, y, z = SHOULDER_IN_BODY
         shoulder = np.asarray(body_pos, float) + [c * x - s * sign * y, s * x + c * sign * y, z]
         wrist = np.asarray(wrist, float)
-        v = wrist - shoulder
-        length = float(np.linalg.norm(v))
-        if length < 1e-6:
-            return ArmPose(shoulder, shoulder - [0.0, 0.0, UPPER_ARM_M], wrist)
-        u = v / length
-        if length >= UPPER_ARM_M + FOREARM_M:
-            return ArmPose(shoulder, shoulder + UPPER_ARM_M * u, wrist)
-        cos_a = min(max((UPPER_ARM_M**2 + length**2 - FOREARM_M**2) / (2 * UPPER_ARM_M * length), -1.0), 1.0)
         out = np.array([-s * sign, c * sign, 0.0])  # the body's outward side
         swing = math.sin(self.swivel) * out - math.cos(self.swivel) * np.array([0.0, 0.0, 1.0])
-        n = swing - (swing @ u) * u
-        if np.linalg.norm(n) < 1e-6:
-            n = np.array([c, s, 0.0]) - (np.array([c, s, 0.0]) @ u) * u
-        n /= np.linalg.norm(n)
-        return ArmPose(shoulder, shoulder + UPPER_ARM_M * (cos_a * u + math.sqrt(1.0 - cos_a * cos_a) * n), wrist)
+        return ArmPose(shoulder, two_link_elbow(shoulder, wrist, swing), wrist)
