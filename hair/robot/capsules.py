@@ -93,6 +93,6 @@ class ArmCapsules:
             raise InvalidInputError(f"q must be {self.model.nq} finite joint angles, got {q.tolist() if q.ndim <= 1 else q.shape}")
         pin.forwardKinematics(self.model, self.data, q)
         oMi = self.data.oMi
-        M = np.array([oMi[j].homogeneous for j in self._joint_list])  # (K, 4, 4)
+        M = np.array([oMi[j].np for j in self._joint_list])  # (K, 4, 4), homogeneous
         world = self._T @ (M @ self._local)  # (K, 4, 2)
         return world[:, :3, 0], world[:, :3, 1]

@@ -80,21 +80,33 @@ def effective_mass(model, payload_kg: float = 0.0) -> float:
     return 0.5 * moving + payload_kg
 
 
+_REGIONS_SEEN: dict[tuple[bytes, int, int], np.ndarray] = {}
+"""point_regions' answers by layout of the points (the same few layouts come at every HMD sample)."""
+
+
 def point_regions(part: np.ndarray, keypoints: int = 21, forearm: int = FOREARM_SAMPLES) -> np.ndarray:
     """Per body point of :class:`~hair.robot.worker.BodyPoints` (``part``: 0 head, 1 right, 2 left), its
     region's index into :data:`REGIONS`: the head's, a hand's first ``keypoints`` points (its tracked
     joints), the ``forearm`` points after them the lower arm's, and any after those (the upper arm, where
-    the judge has the rig's) the upper arm's."""
-    part = np.asarray(part)
+    the judge has the rig's) the upper arm's. The answer is shared: read it, do not write to it."""
+    part = np.asarray(part, dtype=np.int64)
+    key = (part.tobytes(), keypoints, forearm)
+    hit = _REGIONS_SEEN.get(key)
+    if hit is not None:
+        return hit
     out = np.full(part.shape, REGIONS.index(LOWER_ARM), dtype=np.int64)
+    idx = np.arange(part.size)
+    starts = np.ones(part.size, dtype=bool)
+    starts[1:] = part[1:] != part[:-1]
+    run = idx - np.maximum.accumulate(np.where(starts, idx, 0))  # the position within its hand's block
+    hand = part != 0
     out[part == 0] = REGIONS.index(HEAD)
-    run = 0
-    for k in range(part.size):  # the position of each point within its hand's block of points
-        run = run + 1 if k > 0 and part[k] == part[k - 1] else 0
-        if part[k] != 0 and run < keypoints:
-            out[k] = REGIONS.index(HAND)
-        elif part[k] != 0 and run >= keypoints + forearm:
-            out[k] = REGIONS.index(UPPER_ARM)
+    out[hand & (run < keypoints)] = REGIONS.index(HAND)
+    out[hand & (run >= keypoints + forearm)] = REGIONS.index(UPPER_ARM)
+    out.setflags(write=False)
+    if len(_REGIONS_SEEN) > 64:
+        _REGIONS_SEEN.clear()
+    _REGIONS_SEEN[key] = out
     return out
 
 
