@@ -40,6 +40,8 @@ import numba
 import numpy as np
 
 from hair.errors import InvalidInputError
+from hair.robot.arm_bounds import arm_bounds as _bounds
+from hair.robot.arm_bounds import stop_path as _path
 from hair.robot.capsules import ArmCapsules
 from hair.robot.modes import SafetyMode
 from hair.robot.pfl import ContactLimits, effective_mass
@@ -136,32 +138,6 @@ def _margins(points, radius, speed, a, b, cap_r, a1, b1, period, t_r, t_s, s_s, 
             s_h = max(slower * (t_r - stale + t_s), span)
         sp[i] = s_h + speed[i] * stale + v_r[i] * t_r + s_s + const
     return d, v_r, sp, arm, int(np.argmin(d - sp))
-
-
-@numba.njit(cache=True)
-def _bounds(q, dq, ddq, next_q, period, lever, jerk, t_s):
-    """Upper bounds of any arm point's speed (sum over joints of the speed, now or over the next period,
-    times the lever) and of its path over a stop of ``t_s`` (each joint's peak speed, raised by what
-    its acceleration adds before the jerk limit turns it, times ``t_s`` times the lever)."""
-    v = 0.0
-    s = 0.0
-    for j in range(q.shape[0]):
-        speed = max(abs(dq[j]), abs(next_q[j] - q[j]) / period)
-        v += speed * lever[j]
-        s += (abs(dq[j]) + ddq[j] * ddq[j] / (2.0 * jerk[j])) * t_s * lever[j]
-    return v, s
-
-
-@numba.njit(cache=True)
-def _path(a, b, am, bm, ae, be):
-    """The longest path over now -> middle -> end of any capsule end."""
-    out = 0.0
-    for k in range(a.shape[0]):
-        for p0, p1, p2 in ((a[k], am[k], ae[k]), (b[k], bm[k], be[k])):
-            d1 = math.sqrt((p1[0] - p0[0]) ** 2 + (p1[1] - p0[1]) ** 2 + (p1[2] - p0[2]) ** 2)
-            d2 = math.sqrt((p2[0] - p1[0]) ** 2 + (p2[1] - p1[1]) ** 2 + (p2[2] - p1[2]) ** 2)
-            out = max(out, d1 + d2)
-    return out
 
 
 _ISO_SPAN = 0.5
