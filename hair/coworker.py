@@ -17,6 +17,7 @@ from hair.estimation.actions import one_action
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
+from hair.robot.guarding import guard_turn
 from hair.robot.judge import AT_REST_RAD_S, SafetyJudge
 from hair.robot.kinematics import ArmKinematics
 from hair.robot.measures import robot_summary, safety_summary
@@ -170,18 +171,7 @@ class Coworker:
         (``next_t``, default one HMD period on), and stop, resume or re-scale the arm. The layer has the
         last word: nothing the supervisor plans escapes it."""
         t0 = time.perf_counter()
-        layer = self.safety
-        body, speed = layer.body(t, head, forward, keypoints)
-        state = self.schedule.state(t)
-        tick = layer.update(t, state, self.schedule.state(t + layer.period if next_t is None else next_t).q, body, speed)
-        sup = self.supervisor
-        if tick.action == "stop":
-            sup.stop(t, tick.reason, by="safety", limits=layer.stop_limits)
-        elif tick.action == "resume":
-            sup.set_speed(t, tick.scale)
-            sup.resume(t, by="safety")
-        elif tick.action == "scale":
-            sup.set_speed(t, tick.scale)
+        tick = guard_turn(self.safety, self.supervisor, t, head, forward, keypoints, next_t)
         self.safety_cost_s.append(time.perf_counter() - t0)
         self.safety_ticks.append(tick)
         return tick

@@ -169,6 +169,7 @@ class LiveCell:
             "arm": {"q": np.round(robot.q, 4).tolist(), "tool": np.round(robot.tool, 4).tolist()},
             "safety": {"mode": str(self.config.safety.mode), "action": guard.action, "reason": guard.reason,
                        "speed_scale": round(float(guard.scale), 4), "stopped": bool(guard.stopped),
-                       "hand_distance_m": round(float(robot.hand_distance), 4)},
+                       "hand_distance_m": round(float(robot.hand_distance), 4),
+                       "separation_m": round(guard.separation.least_d, 4), "margin_m": round(guard.separation.margin, 4)},
             "events": [[e.t, e.kind, e.goal] for e in tick.events],
         }

@@ -8,7 +8,15 @@ goals, and reports per frame: the goal the arm heads for or works at, the hologr
 hover point above it, where the paper shows its goal hologram), and the ghost's planned joint trajectory
 over the next ``preview_s`` (joint angles and the tool's position at a few instants), for the headset to
 draw the translucent arm that pre-executes each motion. The plan is the arm's commanded motion; a real
-controller executes it and reports back its joint state (not read here).
+controller executes it.
+
+With ``guard`` the safety layer (:class:`hair.robot.safety.SafetyLayer`, the workcell's, in the robot
+config's mode) guards that real arm: each frame carries the joint state the arm's controller measured
+(``arm``: q, dq; a robot bridge adds it to the headset's frames), the layer measures the separation
+between the worker the headset tracks and the arm where it is, and its word (stop, resume, a speed scale)
+re-plans the intent the controller follows, as in the workcell (:func:`hair.robot.guarding.guard_turn`).
+A frame without the arm's state holds a protective stop until one comes: an arm the layer cannot see is
+not guarded. No MuJoCo: numpy, Pinocchio and Ruckig only.
 """
 
 from __future__ import annotations
@@ -18,15 +26,18 @@ from typing import Any
 
 import numpy as np
 
+from hair.errors import InvalidInputError
 from hair.estimation.actions import one_action
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
+from hair.robot.guarding import guard_turn, measured_state
 from hair.robot.kinematics import ArmKinematics
 from hair.robot.planning import JointState
+from hair.robot.safety import SafetyLayer
 from hair.robot.schedule import ArmSchedule
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
-from hair.types import Action, Estimate, Goal, Observation
+from hair.types import HMD_RATE_HZ, Action, Estimate, Goal, Observation
 
 __all__ = ["RobotIntent"]
 
@@ -40,10 +51,14 @@ class RobotIntent:
         T_cell_base: The arm base's pose in the cell (4x4; default identity: the cell is the base's frame).
         seed: The supervisor's random goal order (``yield``, ``ignore``).
         preview_s, samples: How far ahead the ghost's trajectory is reported, at how many instants.
+        guard: Guard the real arm with the safety layer (``config.safety``) from each frame's measured arm
+            state; ``rate_hz`` (the headset's frame rate, the layer's period) and ``hands`` (those it
+            guards, ``right``, ``left``) then apply.
     """
 
     def __init__(self, goals: list[Goal], config: RobotConfig | None = None, T_cell_base: np.ndarray | None = None,
-                 seed: int = 0, preview_s: float = 1.0, samples: int = 6) -> None:
+                 seed: int = 0, preview_s: float = 1.0, samples: int = 6, guard: bool = False,
+                 rate_hz: float = HMD_RATE_HZ, hands: tuple[str, ...] = ("right",)) -> None:
         self.config = config or RobotConfig(behaviour="yield")
         self.kinematics = ArmKinematics(T_cell_base)
         points = {g.id: np.asarray(g.position, float) for g in goals}
@@ -53,22 +68,50 @@ class RobotIntent:
                                      retreat_q=self.arm.retreat_q)
         self.gestures = Gestures(self.supervisor, self.config, {g: p for g, p in points.items() if g in self.arm.goal_q})
         self.preview = np.linspace(0.0, preview_s, samples)
+        self.layer = SafetyLayer(self.config.safety, self.config.limits, rate_hz, T_cell_base, hands) if guard else None
+        self.reads_arm = guard  # the session passes each frame's measured arm state
+        self._last_dq: tuple[float, np.ndarray] | None = None
 
     def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation | None = None,
-             head_rot: np.ndarray | None = None) -> dict[str, Any]:
-        """One frame's estimate and hand actions in (``obs`` and ``head_rot``, the frame's, are not read:
-        nothing is simulated); the intent to render out."""
+             head_rot: np.ndarray | None = None, arm: Mapping | None = None) -> dict[str, Any]:
+        """One frame's estimate and hand actions in (with ``guard``: the frame's ``obs``, ``head_rot`` and
+        measured ``arm`` state, ``{"q": ..., "dq": ...}``, for the safety layer; else they are not read);
+        the intent to render out (with ``guard``, and the layer's word)."""
         t = estimate.t
         action = one_action(dict(actions))
         if action is not None and self.config.stop_gesture:
             self.gestures.gesture(t, action)
         self.supervisor.tick(t, estimate, self.gestures.pointing(t, action))
+        safety = None if self.layer is None else self._guard(t, obs, head_rot, arm)
         sup = self.supervisor
         goal = sup.goal
         plan = [self.schedule.state(t + dt).q for dt in self.preview]
-        return {
+        out = {
             "behaviour": self.config.behaviour, "mode": sup.mode, "stopped": sup.stopped, "goal": goal,
             "hologram": None if goal is None else np.round(self.arm.hover[goal], 4).tolist(),
             "ghost": {"t": np.round(t + self.preview, 4).tolist(), "q": np.round(plan, 4).tolist(),
                       "tool": [np.round(self.kinematics.tool_pose(q).translation, 4).tolist() for q in plan]},
         }
+        if safety is not None:
+            out["safety"] = safety
+        return out
+
+    def _guard(self, t: float, obs: Observation | None, head_rot: np.ndarray | None, arm: Mapping | None) -> dict:
+        """The safety layer's turn on the real arm's measured state (a protective stop while it is missing)."""
+        sup, layer = self.supervisor, self.layer
+        if obs is None or obs.head is None or head_rot is None:
+            raise InvalidInputError("a guarded arm needs each frame's head pose")
+        if arm is None:
+            sup.stop(t, "protective stop: no measured arm state in the frame", by="arm_state", limits=layer.stop_limits)
+            word = {"mode": str(layer.config.mode), "action": "stop", "reason": "no measured arm state in the frame",
+                    "speed_scale": round(float(layer.scale), 4), "stopped": True, "arm_state": "missing"}
+            return {**word, "separation_m": None, "margin_m": None}
+        state = measured_state(arm["q"], arm["dq"], t, self._last_dq)
+        self._last_dq = (t, state.dq)
+        sup.resume(t, by="arm_state")
+        keypoints = {side: obs.joints(side) for side in layer.hands}
+        tick = guard_turn(layer, sup, t, obs.head, head_rot[:, 0], keypoints, measured=state)
+        sep = tick.separation
+        return {"mode": str(layer.config.mode), "action": tick.action, "reason": tick.reason,
+                "speed_scale": round(float(tick.scale), 4), "stopped": bool(tick.stopped or sup.stopped),
+                "arm_state": "measured", "separation_m": round(sep.least_d, 4), "margin_m": round(sep.margin, 4)}

@@ -93,6 +93,7 @@ class LiveSession:
         self._validate = _validator()
         self._fast = _fast_check()
         self._last_t: float | None = None
+        self._arm: dict | None = None  # the last frame's measured arm state (robot.reads_arm)
         self.robot = robot
         self.record = record
         self.goals = list(goals)
@@ -121,7 +122,12 @@ class LiveSession:
         actions = {h: {"label": a.label, "ray": None if a.ray is None else np.round(a.ray, 5).tolist()}
                    for h, a in reading.actions.items()}
         pointed = next((pointed_goal(a.ray, self.goal_points) for a in reading.actions.values() if a.ray is not None), None)
-        robot = None if self.robot is None else self.robot.tick(e, reading.actions, obs, head_rot)
+        if self.robot is None:
+            robot = None
+        elif getattr(self.robot, "reads_arm", False):
+            robot = self.robot.tick(e, reading.actions, obs, head_rot, arm=self._arm)
+        else:
+            robot = self.robot.tick(e, reading.actions, obs, head_rot)
         return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
                 "actions": actions, "pointed": pointed, "robot": robot}
 
@@ -152,12 +158,26 @@ class LiveSession:
         for side in ("right", "left"):
             hand = (frame.get("hands") or {}).get(side)
             joints[side] = None if hand is None else headset.points(hand_joints(hand["joints"], f"hands/{side}/joints"))
+        self._arm = self._arm_state(frame.get("arm"))
         self._last_t = t
         palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
         obs = Observation(t, palm["right"], head, rot[:, 0], joints["right"], palm["left"] if "left" in self.hands else None,
                           joints["left"] if "left" in self.hands else None, *eye)
         return obs, head, rot
 
+
+    def _arm_state(self, arm: dict | None) -> dict | None:
+        """The frame's measured arm state, if the session's robot guards a real arm from it (else refused:
+        a sender must not believe an arm is guarded that is not)."""
+        if arm is None:
+            return None
+        if not getattr(self.robot, "reads_arm", False):
+            raise InvalidInputError("arm: this server guards no real arm (serve with --robot B --safety MODE to "
+                                    "guard it from the frames' measured arm state)")
+        for name in ("q", "dq"):
+            if not np.all(np.isfinite(np.asarray(arm[name], float))):
+                raise InvalidInputError(f"arm/{name}: the arm's measured joint state must be finite, got {arm[name]}")
+        return arm
 
     def _recorder(self):
         if self._rrd is None:

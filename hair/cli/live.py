@@ -68,10 +68,13 @@ def cmd_live(args: argparse.Namespace) -> int:
                            None if probe else args.connect, args.spawn and not probe)
 
     probe = make(probe=True)  # every option checked before anything listens
-    if args.cell:
+    if args.cell or getattr(probe.robot, "reads_arm", False):
         from hair.live_cell import rest_frame
+        from hair.robot.ur5 import HOME_QPOS
 
-        probe.handle(rest_frame())  # the workcell's kernels loaded now, not at a session's first frame
+        frame = rest_frame() if args.cell else json.dumps({**json.loads(rest_frame()), "arm": {
+            "q": list(HOME_QPOS), "dq": [0.0] * 6}})
+        probe.handle(frame)  # the workcell's or the layer's kernels loaded now, not at a session's first frame
     if args.lsl:
         serve_lsl(make, args.lsl)
         return 0
@@ -91,6 +94,9 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 def _check_viewer(args: argparse.Namespace) -> None:
     """``--connect`` and ``--spawn`` need ``--cell`` (they stream its workcell), a live address, a display."""
+    if args.safety and not (args.cell or args.robot):
+        raise InvalidInputError("--safety guards an arm: add --cell NAME (its simulated arm) or --robot BEHAVIOUR "
+                                "(a real arm, from the frames' measured arm state)")
     if (args.connect is not None or args.spawn) and not args.cell:
         raise InvalidInputError("--connect and --spawn stream the workcell of --cell: add --cell NAME")
     if args.connect is not None:
@@ -118,7 +124,12 @@ def _robot(args: argparse.Namespace, cell, goals, hands, base):
         from hair.live_intent import RobotIntent
         from hair.robot.supervisor import RobotConfig
 
-        return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+        if args.safety is None:
+            return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+        from hair.robot.safety import SafetyConfig
+
+        config = RobotConfig(behaviour=args.robot, safety=SafetyConfig(mode=args.safety))
+        return RobotIntent(list(goals), config, base, guard=True, rate_hz=args.rate_hz, hands=hands)
     return None
 
 
@@ -196,9 +207,11 @@ def add_parser(sub) -> None:
     live.add_argument("--arm-goals", metavar="A,B,...", help="with --cell: the goals the arm works at (default: "
                                                              "the scenario's, or every goal of the layout)")
     live.add_argument("--safety", choices=("off", "stop", "scale", "hybrid"),
-                      help="with --cell: the safety layer's mode (default: the scenario's, or scale)")
-    live.add_argument("--rate-hz", type=float, default=90.0, help="with --cell: the headset's frame rate, the "
-                                                                  "safety layer's period (default 90)")
+                      help="with --cell: the safety layer's mode (default: the scenario's, or scale); with --robot "
+                           "alone: guard the real arm in this mode from the measured joint state each frame carries "
+                           "(\"arm\": q, dq; a frame without it holds a protective stop)")
+    live.add_argument("--rate-hz", type=float, default=90.0, help="with --cell, or --robot and --safety: the headset's "
+                                                                  "frame rate, the safety layer's period (default 90)")
     live.add_argument("--record", metavar="DIR", help="write each session as DIR/session-N/trace.csv and goals.json "
                                                       "(the cell's frame; hair estimate replays it)")
     live.add_argument("--connect", metavar="URL|PORT", help="with --cell: also stream the workcell's recording to a "

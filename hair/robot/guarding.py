@@ -1,0 +1,58 @@
+"""One turn of the safety layer beside a supervisor: measure the separation, then stop, resume or re-scale
+the arm. The simulated workcell (:class:`hair.coworker.Coworker`) and a real cell's live intent
+(:class:`hair.live_intent.RobotIntent`) take the same turn; numpy, Pinocchio and Ruckig only.
+
+The arm's state is the plan's reference (the simulator's arm follows it), or the state a real arm's
+controller measured (``measured``): then the motion over the next period is the plan's, from there.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hair.robot.planning import JointState
+from hair.robot.safety import SafetyLayer, SafetyTick
+
+__all__ = ["guard_turn", "measured_state"]
+
+
+def guard_turn(layer: SafetyLayer, supervisor, t: float, head: np.ndarray, forward: np.ndarray,
+               keypoints: dict[str, np.ndarray | None], next_t: float | None = None,
+               measured: JointState | None = None) -> SafetyTick:
+    """The layer's turn at ``t`` after the supervisor's, from what the HMD measured (``keypoints`` by hand,
+    None while lost) against the plan up to ``next_t`` (default one HMD period on); ``measured``: the real
+    arm's joint state (default: the plan's). The layer has the last word: nothing the supervisor plans
+    escapes it."""
+    schedule = supervisor.schedule
+    body, speed = layer.body(t, head, forward, keypoints)
+    nxt = schedule.state(t + layer.period if next_t is None else next_t).q
+    if measured is None:
+        state, next_q = schedule.state(t), nxt
+    else:
+        state, next_q = measured, measured.q + (nxt - schedule.state(t).q)
+    tick = layer.update(t, state, next_q, body, speed)
+    if tick.action == "stop":
+        supervisor.stop(t, tick.reason, by="safety", limits=layer.stop_limits)
+    elif tick.action == "resume":
+        supervisor.set_speed(t, tick.scale)
+        supervisor.resume(t, by="safety")
+    elif tick.action == "scale":
+        supervisor.set_speed(t, tick.scale)
+    return tick
+
+
+def measured_state(q, dq, t: float, last: tuple[float, np.ndarray] | None, field: str = "arm") -> JointState:
+    """A real arm's measured joint state (``q`` [rad], ``dq`` [rad/s], 6 finite values each) at ``t``; the
+    acceleration from the last measured velocity (``last``: its time and dq) when it is at most 0.1 s old,
+    else 0. A bad value is an :class:`~hair.errors.InvalidInputError` naming ``field``."""
+    from hair.errors import InvalidInputError
+
+    q, dq = np.asarray(q, float), np.asarray(dq, float)
+    for name, v in (("q", q), ("dq", dq)):
+        if v.shape != (6,) or not np.all(np.isfinite(v)):
+            raise InvalidInputError(f"{field}/{name}: the arm's measured joint {'angles' if name == 'q' else 'speeds'} "
+                                    f"must be 6 finite numbers, got {v.tolist()}")
+    ddq = np.zeros(6)
+    if last is not None and 0.0 < t - last[0] <= 0.1:
+        ddq = (dq - last[1]) / (t - last[0])
+    return JointState(q, dq, ddq)

@@ -1,0 +1,133 @@
+"""hair live guarding a real arm: the safety layer beside the arm's measured joint state, no simulator."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError
+from hair.live_intent import RobotIntent
+from hair.live_send import frame_of
+from hair.live_session import LiveSession
+from hair.robot.kinematics import downward_rotation
+from hair.robot.safety import SafetyConfig
+from hair.robot.supervisor import RobotConfig
+from hair.robot.ur5 import HOME_QPOS
+from hair.types import Goal, Observation
+from tests.test_live_cell import _output_validator
+
+GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85]), Goal("cylinder", [0.35, 0.35, 0.85])]
+BASE = np.eye(4)
+BASE[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
+HEAD = np.array([0.0, 0.0, 1.5])
+
+
+def _session(mode: str = "stop") -> LiveSession:
+    robot = RobotIntent(GOALS, RobotConfig(behaviour="yield", safety=SafetyConfig(mode=mode)), BASE, guard=True,
+                        rate_hz=60.0)
+    return LiveSession(GOALS, frame="cell", robot=robot)
+
+
+def _frame(t: float, hand: np.ndarray, arm: tuple[np.ndarray, np.ndarray] | None) -> str:
+    """A frame in the cell's frame: the head looking at the cube, the right hand's 21 joints about ``hand``,
+    and the arm's measured state (None: not sent)."""
+    joints = hand + np.linspace(0.0, 0.08, 21)[:, None] * np.array([1.0, 0.0, 0.0])
+    obs = Observation(t, hand, HEAD, np.array(GOALS[0].position) - HEAD, joints)
+    frame = frame_of(obs)
+    if arm is not None:
+        frame["arm"] = {"q": np.asarray(arm[0]).tolist(), "dq": np.asarray(arm[1]).tolist()}
+    return json.dumps(frame)
+
+
+def _tool_at(session: LiveSession, point: np.ndarray) -> np.ndarray:
+    """Joint angles that put the arm's tool just above ``point``, tool down."""
+    kin = session.robot.kinematics
+    return kin.ik(point + [0.0, 0.0, 0.05], downward_rotation(point - BASE[:3, 3]), q0=np.array(HOME_QPOS)).q
+
+
+def test_the_layer_measures_the_real_arm_where_it_is_not_where_it_was_planned():
+    """The same frames before the plan sets off (the arm planned at home): with the measured arm at home
+    and the hand at rest, the layer lets it be; with the measured arm beside the hand (the controller
+    somewhere the plan never sent it), it stops the arm, and says so in every answer."""
+    rest = np.array([0.15, -0.2, 0.95])
+    home = (np.array(HOME_QPOS), np.zeros(6))
+    calm = _session()
+    answers = [calm.handle(_frame(k / 60, rest, home)) for k in range(20)]
+    validator = _output_validator()
+    assert all(validator.is_valid(a) for a in answers), next(validator.iter_errors(answers[0]), None)
+    assert not any(a["robot"]["safety"]["stopped"] for a in answers)
+    assert answers[-1]["robot"]["safety"]["arm_state"] == "measured" and answers[-1]["robot"]["safety"]["margin_m"] > 0
+
+    near = _session()
+    beside = (_tool_at(near, rest), np.zeros(6))
+    answers = [near.handle(_frame(k / 60, rest, beside)) for k in range(20)]
+    first = answers[0]["robot"]["safety"]
+    assert first["action"] == "stop" and first["margin_m"] < 0 and first["separation_m"] < 0.1
+    assert all(a["robot"]["stopped"] for a in answers)
+
+
+def test_a_frame_without_the_arms_state_holds_a_protective_stop_until_one_comes():
+    session = _session("scale")
+    rest = np.array([0.15, -0.2, 0.95])
+    home = (np.array(HOME_QPOS), np.zeros(6))
+    with_state = [session.handle(_frame(k / 60, rest, home)) for k in range(5)]
+    missing = [session.handle(_frame((5 + k) / 60, rest, None)) for k in range(5)]
+    back = [session.handle(_frame((10 + k) / 60, rest, home)) for k in range(5)]
+    assert not with_state[-1]["robot"]["stopped"]
+    word = missing[0]["robot"]["safety"]
+    assert word["arm_state"] == "missing" and word["stopped"] and "no measured arm state" in word["reason"]
+    assert all(a["robot"]["stopped"] for a in missing)
+    assert back[-1]["robot"]["safety"]["arm_state"] == "measured" and not back[-1]["robot"]["stopped"]
+
+
+def test_a_controller_that_follows_the_plan_is_stopped_when_the_hand_comes_in():
+    """A controller that executes the intent (its measured state the plan's): the arm sets off for a goal;
+    the hand reaching across towards the arm slows it, then stops it, the separation falling."""
+    session = _session("scale")
+    rest, goal = np.array([-0.05, -0.3, 0.95]), np.array([0.5, 0.0, 0.95])
+    answers = []
+    for k in range(150):
+        t = k / 60
+        s = min(max((t - 1.2) / 0.8, 0.0), 1.0)  # the hand sets off at 1.2 s
+        hand = rest + s * (goal - rest)
+        ref = session.robot.schedule.state(t)
+        answers.append(session.handle(_frame(t, hand, (ref.q, ref.dq))))
+    moving = [a for a in answers[:70] if np.abs(np.array(a["robot"]["ghost"]["q"][0]) - HOME_QPOS).max() > 1e-3]
+    assert moving, "the arm never set off"
+    later = [a["robot"]["safety"]["action"] for a in answers if a["t"] > 1.2]
+    assert "scale" in later and "stop" in later[later.index("scale"):]
+    assert min(a["robot"]["safety"]["separation_m"] for a in answers) < answers[0]["robot"]["safety"]["separation_m"]
+
+
+def test_bad_arm_states_are_named_and_an_unguarded_server_refuses_them():
+    session = _session()
+    rest = np.array([0.15, -0.2, 0.95])
+    frame = json.loads(_frame(0.0, rest, (np.array(HOME_QPOS), np.zeros(6))))
+    frame["arm"]["q"] = frame["arm"]["q"][:5]
+    assert "arm/q" in session.handle(json.dumps(frame))["error"]
+    frame["arm"]["q"] = list(HOME_QPOS)
+    frame["arm"]["dq"] = [float("nan")] * 6
+    assert "arm/dq" in session.handle(json.dumps(frame))["error"]
+    del frame["arm"]["dq"]
+    assert "dq" in session.handle(json.dumps(frame))["error"]
+    plain = LiveSession(GOALS, frame="cell", robot=RobotIntent(GOALS, RobotConfig(behaviour="yield"), BASE))
+    answer = plain.handle(_frame(0.0, rest, (np.array(HOME_QPOS), np.zeros(6))))
+    assert "guards no real arm" in answer["error"]
+
+
+def test_the_live_command_wants_an_arm_to_guard(capsys):
+    from hair.cli import main
+
+    assert main(["live", "--goals", "x.json", "--safety", "scale"]) == 2
+    assert "--safety guards an arm" in capsys.readouterr().err
+
+
+def test_measured_state_names_its_field():
+    from hair.robot.guarding import measured_state
+
+    with pytest.raises(InvalidInputError, match="arm/q"):
+        measured_state([0.0] * 5, [0.0] * 6, 0.0, None)
+    state = measured_state([0.0] * 6, [1.0] * 6, 0.1, (0.05, np.zeros(6)))
+    np.testing.assert_allclose(state.ddq, 20.0)
