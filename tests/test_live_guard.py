@@ -131,3 +131,21 @@ def test_measured_state_names_its_field():
         measured_state([0.0] * 5, [0.0] * 6, 0.0, None)
     state = measured_state([0.0] * 6, [1.0] * 6, 0.1, (0.05, np.zeros(6)))
     np.testing.assert_allclose(state.ddq, 20.0)
+
+
+def test_over_a_real_websocket_the_measured_arm_beside_the_hand_is_stopped():
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    from tests.test_live_headset import websocket_server
+
+    rest = np.array([0.15, -0.2, 0.95])
+    probe = _session()
+    beside = (_tool_at(probe, rest), np.zeros(6))
+    with websocket_server(lambda: _session()) as port, connect(f"ws://127.0.0.1:{port}") as ws:
+        answers = []
+        for k in range(10):
+            ws.send(_frame(k / 60, rest, beside if k >= 5 else (np.array(HOME_QPOS), np.zeros(6))))
+            answers.append(json.loads(ws.recv(timeout=10)))
+    words = [a["robot"]["safety"] for a in answers]
+    assert not any(w["stopped"] for w in words[:5]) and words[5]["action"] == "stop" and words[-1]["stopped"]
