@@ -133,13 +133,14 @@ class Coworker:
         return self.supervisor.events[before:]
 
     def act(self, t: float, estimate: Estimate, actions: dict[str, Action], sample, next_t: float,
-            command=None) -> CoworkerTick:
+            command=None, measured: JointState | None = None) -> CoworkerTick:
         """The robot's turn at one HMD sample (``sample``: what the HMD measured, a SensorSample): the
-        supervisor (or a policy's ``command``, :meth:`decide`), then the safety layer (:meth:`guard`)."""
+        supervisor (or a policy's ``command``, :meth:`decide`), then the safety layer (:meth:`guard`; on a
+        real arm's ``measured`` state, if given, instead of the plan's)."""
         obs = sample.observation
         before = len(self.supervisor.events)
         self.decide(t, estimate, actions, {side: obs.point(side) for side in sample.keypoints}, command=command)
-        guard = self.guard(t, sample.head, sample.forward, sample.keypoints, next_t=next_t)
+        guard = self.guard(t, sample.head, sample.forward, sample.keypoints, next_t=next_t, measured=measured)
         events = self.supervisor.events[before:]
         return CoworkerTick(events, guard, any(e.kind in PLAN_EVENTS for e in events))
 
@@ -164,14 +165,15 @@ class Coworker:
                         out.append(goal)
         return [goal for goal in out if goal in self.goal_q]  # the supervisor weighs only goals it works at
 
-    def guard(self, t: float, head: np.ndarray, forward: np.ndarray,
-              keypoints: dict[str, np.ndarray | None], next_t: float | None = None) -> SafetyTick:
+    def guard(self, t: float, head: np.ndarray, forward: np.ndarray, keypoints: dict[str, np.ndarray | None],
+              next_t: float | None = None, measured: JointState | None = None) -> SafetyTick:
         """The safety layer's turn, after the supervisor's: measure the separation from what the HMD
         measured (``keypoints`` by hand, None while lost) against the plan up to the next sample
-        (``next_t``, default one HMD period on), and stop, resume or re-scale the arm. The layer has the
-        last word: nothing the supervisor plans escapes it."""
+        (``next_t``, default one HMD period on), and stop, resume or re-scale the arm; ``measured``: a real
+        arm's joint state (:func:`hair.robot.guarding.guard_turn`). The layer has the last word: nothing
+        the supervisor plans escapes it."""
         t0 = time.perf_counter()
-        tick = guard_turn(self.safety, self.supervisor, t, head, forward, keypoints, next_t)
+        tick = guard_turn(self.safety, self.supervisor, t, head, forward, keypoints, next_t, measured)
         self.safety_cost_s.append(time.perf_counter() - t0)
         self.safety_ticks.append(tick)
         return tick

@@ -20,6 +20,8 @@ import numpy as np
 
 from hair.coworker import Coworker
 from hair.headset import level_frame
+from hair.robot.guarding import measured_state, watch_arm_state
+from hair.robot.planning import JointState
 from hair.robot.supervisor import RobotConfig
 from hair.runner import record_tick
 from hair.sim.hand import HAND_POSES, hand_pose
@@ -102,11 +104,15 @@ class LiveCell:
         preview_s, samples: How far ahead the ghost's trajectory is reported, at how many instants.
         keep_s: How much of the coworker's per-frame history is kept [s] (:meth:`Coworker.forget`): a
             session of hours keeps a bounded memory.
+        real_arm: The twin of a real arm: each frame carries its measured joint state (``arm``), which the
+            simulated arm mirrors (its servos' target) and the safety layer guards
+            (:func:`hair.robot.guarding.guard_turn`); a frame without it holds a protective stop. False:
+            the simulated arm follows the plan.
     """
 
     def __init__(self, layout: str, config: RobotConfig | None = None, seed: int = 0, physics_dt: float = 0.001,
                  rate_hz: float = HMD_RATE_HZ, hands: tuple[str, ...] = ("right",), max_gap_s: float = 0.1,
-                 preview_s: float = 1.0, samples: int = 6, keep_s: float = 10.0) -> None:
+                 preview_s: float = 1.0, samples: int = 6, keep_s: float = 10.0, real_arm: bool = False) -> None:
         self.layout = load_layout(layout)
         self.config = config or RobotConfig(behaviour="yield")
         self.cell = Workcell(self.layout, physics_dt, ghost=True, left_hand="left" in hands)
@@ -117,6 +123,9 @@ class LiveCell:
         self.state: HumanState | None = None
         self.recorder = None  # :meth:`record`
         self.t: float | None = None  # the physics' time on the stream's clock
+        self.reads_arm = real_arm  # the session passes each frame's measured arm state
+        self._measured: JointState | None = None  # the real arm's last measured state
+        self._last_dq: tuple[float, np.ndarray] | None = None
 
     def record(self, path, labels, title: str = "hair live --cell", connect: str | int | None = None,
                spawn: bool = False) -> None:
@@ -139,22 +148,34 @@ class LiveCell:
         return list(self.layout.goals)
 
     def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation,
-             head_rot: np.ndarray | None = None) -> dict[str, Any]:
-        """One frame in: the worker posed, the physics stepped to its time, the robot's turn; the arm's
-        state, intent and safety verdict out."""
+             head_rot: np.ndarray | None = None, arm: Mapping | None = None) -> dict[str, Any]:
+        """One frame in: the worker posed, the physics stepped to its time (the arm following the plan, or
+        with ``real_arm`` the frame's measured ``arm`` state), the robot's turn; the arm's state, intent
+        and safety verdict out."""
         t = estimate.t
         self.state = worker_state(obs, actions, self.state, head_rot)
         self.cell.pose_human(self.state, forward=self.t is None)
+        if self.reads_arm and arm is not None:
+            self._measured = measured_state(arm["q"], arm["dq"], t, self._last_dq)
+            self._last_dq = (t, self._measured.dq)
         if self.t is not None and t > self.t:
-            gap = min(t - self.t, self.max_gap_s)
-            self.coworker.drive(self.t, max(1, round(gap / self.dt)), self.dt)
+            steps = max(1, round(min(t - self.t, self.max_gap_s) / self.dt))
+            if self.reads_arm:  # the simulated arm mirrors the real one (held where last seen while unseen)
+                held = self._measured or JointState.at_rest(self.cell.arm_state()[0])
+                self.cell.command_arm(held.q, held.dq if arm is not None else np.zeros(6))
+                self.cell.step(steps)
+            else:
+                self.coworker.drive(self.t, steps, self.dt)
         self.t = t
+        if self.reads_arm:
+            watch_arm_state(self.coworker.supervisor, self.coworker.safety, t, arm is not None)
         s = self.state
         palms = {"right": s.hand_pos, "left": s.left_pos}
         robot = self.coworker.observe(t, s.head_pos, s.head_rot, palms)
         joints = {side: obs.joints(side) for side in (("right", "left") if self.cell.left_hand else ("right",))}
         sample = SensorSample(t, s.head_pos, s.head_rot[:, 0], joints, obs)
-        tick = self.coworker.act(t, estimate, dict(actions), sample, t + 1.0 / self.rate_hz)
+        measured = self._measured if self.reads_arm and arm is not None else None
+        tick = self.coworker.act(t, estimate, dict(actions), sample, t + 1.0 / self.rate_hz, measured=measured)
         if self.recorder is not None:
             record_tick(self.recorder, self.cell, self.coworker, t, sample, estimate, actions, robot, tick, None)
         if len(self.coworker.ticks) > 2 * self.keep:
@@ -168,8 +189,9 @@ class LiveCell:
                       "tool": [np.round(self.coworker.kinematics.tool_pose(q).translation, 4).tolist() for q in plan]},
             "arm": {"q": np.round(robot.q, 4).tolist(), "tool": np.round(robot.tool, 4).tolist()},
             "safety": {"mode": str(self.config.safety.mode), "action": guard.action, "reason": guard.reason,
-                       "speed_scale": round(float(guard.scale), 4), "stopped": bool(guard.stopped),
-                       "hand_distance_m": round(float(robot.hand_distance), 4),
-                       "separation_m": round(guard.separation.least_d, 4), "margin_m": round(guard.separation.margin, 4)},
+                       "speed_scale": round(float(guard.scale), 4),
+                       "stopped": bool(guard.stopped) or (self.reads_arm and arm is None), "hand_distance_m": round(float(robot.hand_distance), 4),
+                       "separation_m": round(guard.separation.least_d, 4), "margin_m": round(guard.separation.margin, 4),
+                       **({"arm_state": "measured" if arm is not None else "missing"} if self.reads_arm else {})},
             "events": [[e.t, e.kind, e.goal] for e in tick.events],
         }

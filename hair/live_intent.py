@@ -30,7 +30,7 @@ from hair.errors import InvalidInputError
 from hair.estimation.actions import one_action
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
-from hair.robot.guarding import guard_turn, measured_state
+from hair.robot.guarding import MISSING, guard_turn, measured_state, watch_arm_state
 from hair.robot.kinematics import ArmKinematics
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer
@@ -101,14 +101,12 @@ class RobotIntent:
         sup, layer = self.supervisor, self.layer
         if obs is None or obs.head is None or head_rot is None:
             raise InvalidInputError("a guarded arm needs each frame's head pose")
+        watch_arm_state(sup, layer, t, arm is not None)
         if arm is None:
-            sup.stop(t, "protective stop: no measured arm state in the frame", by="arm_state", limits=layer.stop_limits)
-            word = {"mode": str(layer.config.mode), "action": "stop", "reason": "no measured arm state in the frame",
-                    "speed_scale": round(float(layer.scale), 4), "stopped": True, "arm_state": "missing"}
-            return {**word, "separation_m": None, "margin_m": None}
+            return {"mode": str(layer.config.mode), "action": "stop", "reason": MISSING, "arm_state": "missing",
+                    "speed_scale": round(float(layer.scale), 4), "stopped": True, "separation_m": None, "margin_m": None}
         state = measured_state(arm["q"], arm["dq"], t, self._last_dq)
         self._last_dq = (t, state.dq)
-        sup.resume(t, by="arm_state")
         keypoints = {side: obs.joints(side) for side in layer.hands}
         tick = guard_turn(layer, sup, t, obs.head, head_rot[:, 0], keypoints, measured=state)
         sep = tick.separation

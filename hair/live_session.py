@@ -172,8 +172,8 @@ class LiveSession:
         if arm is None:
             return None
         if not getattr(self.robot, "reads_arm", False):
-            raise InvalidInputError("arm: this server guards no real arm (serve with --robot B --safety MODE to "
-                                    "guard it from the frames' measured arm state)")
+            raise InvalidInputError("arm: this server guards no real arm (serve with --robot B --safety MODE, or "
+                                    "--cell NAME --arm measured, to guard it from the frames' measured arm state)")
         for name in ("q", "dq"):
             if not np.all(np.isfinite(np.asarray(arm[name], float))):
                 raise InvalidInputError(f"arm/{name}: the arm's measured joint state must be finite, got {arm[name]}")

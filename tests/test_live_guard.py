@@ -149,3 +149,25 @@ def test_over_a_real_websocket_the_measured_arm_beside_the_hand_is_stopped():
             answers.append(json.loads(ws.recv(timeout=10)))
     words = [a["robot"]["safety"] for a in answers]
     assert not any(w["stopped"] for w in words[:5]) and words[5]["action"] == "stop" and words[-1]["stopped"]
+
+
+def test_the_twin_mirrors_the_real_arm_and_stops_while_its_state_is_missing():
+    """--cell --arm measured: the simulated arm follows the joint state the frames carry (not the plan),
+    the answer says it was measured, and frames without it hold a protective stop."""
+    from hair.live_cell import LiveCell
+
+    cell = LiveCell("shared_bench", RobotConfig(behaviour="yield", safety=SafetyConfig(mode="scale"),
+                                                goals=("tray_left", "tray_right", "feeder_left", "feeder_right")),
+                    rate_hz=60.0, real_arm=True)
+    session = LiveSession(cell.goals, frame="cell", robot=cell)
+    target = next(iter(cell.coworker.goal_q.values()))
+    rest = np.array([0.25, -0.2, 0.95])
+    answers = [session.handle(_frame(k / 60, rest, (target, np.zeros(6)))) for k in range(60)]
+    assert not any("error" in a for a in answers)
+    np.testing.assert_allclose(answers[-1]["robot"]["arm"]["q"], target, atol=0.05)  # the servos caught up
+    assert answers[-1]["robot"]["safety"]["arm_state"] == "measured"
+    missing = [session.handle(_frame((60 + k) / 60, rest, None)) for k in range(5)]
+    assert all(a["robot"]["stopped"] and a["robot"]["safety"]["arm_state"] == "missing" for a in missing)
+    np.testing.assert_allclose(missing[-1]["robot"]["arm"]["q"], target, atol=0.05)  # held where last seen
+    validator = _output_validator()
+    assert all(validator.is_valid(a) for a in answers + missing)

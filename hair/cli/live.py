@@ -72,8 +72,8 @@ def cmd_live(args: argparse.Namespace) -> int:
         from hair.live_cell import rest_frame
         from hair.robot.ur5 import HOME_QPOS
 
-        frame = rest_frame() if args.cell else json.dumps({**json.loads(rest_frame()), "arm": {
-            "q": list(HOME_QPOS), "dq": [0.0] * 6}})
+        frame = rest_frame() if not getattr(probe.robot, "reads_arm", False) else json.dumps(
+            {**json.loads(rest_frame()), "arm": {"q": list(HOME_QPOS), "dq": [0.0] * 6}})
         probe.handle(frame)  # the workcell's or the layer's kernels loaded now, not at a session's first frame
     if args.lsl:
         serve_lsl(make, args.lsl)
@@ -94,6 +94,9 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 def _check_viewer(args: argparse.Namespace) -> None:
     """``--connect`` and ``--spawn`` need ``--cell`` (they stream its workcell), a live address, a display."""
+    if args.arm == "measured" and not args.cell:
+        raise InvalidInputError("--arm measured is the twin of a real arm: add --cell NAME (with --robot alone, "
+                                "--safety MODE guards a real arm from its measured state)")
     if args.safety and not (args.cell or args.robot):
         raise InvalidInputError("--safety guards an arm: add --cell NAME (its simulated arm) or --robot BEHAVIOUR "
                                 "(a real arm, from the frames' measured arm state)")
@@ -119,7 +122,7 @@ def _robot(args: argparse.Namespace, cell, goals, hands, base):
     if cell is not None:
         from hair.live_cell import LiveCell
 
-        return LiveCell(cell[0], cell[1], rate_hz=args.rate_hz, hands=hands)
+        return LiveCell(cell[0], cell[1], rate_hz=args.rate_hz, hands=hands, real_arm=args.arm == "measured")
     if args.robot:
         from hair.live_intent import RobotIntent
         from hair.robot.supervisor import RobotConfig
@@ -210,6 +213,10 @@ def add_parser(sub) -> None:
                       help="with --cell: the safety layer's mode (default: the scenario's, or scale); with --robot "
                            "alone: guard the real arm in this mode from the measured joint state each frame carries "
                            "(\"arm\": q, dq; a frame without it holds a protective stop)")
+    live.add_argument("--arm", choices=("simulated", "measured"), default="simulated",
+                      help="with --cell: the twin's arm follows the plan (simulated), or mirrors a real arm's joint "
+                           "state that each frame carries (measured: \"arm\": q, dq; the layer guards it, and a "
+                           "frame without it holds a protective stop)")
     live.add_argument("--rate-hz", type=float, default=90.0, help="with --cell, or --robot and --safety: the headset's "
                                                                   "frame rate, the safety layer's period (default 90)")
     live.add_argument("--record", metavar="DIR", help="write each session as DIR/session-N/trace.csv and goals.json "

@@ -13,7 +13,10 @@ import numpy as np
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
 
-__all__ = ["guard_turn", "measured_state"]
+__all__ = ["MISSING", "guard_turn", "measured_state", "watch_arm_state"]
+
+MISSING = "no measured arm state in the frame"
+"""Why a guarded real arm is stopped while the frames do not say where it is."""
 
 
 def guard_turn(layer: SafetyLayer, supervisor, t: float, head: np.ndarray, forward: np.ndarray,
@@ -56,3 +59,12 @@ def measured_state(q, dq, t: float, last: tuple[float, np.ndarray] | None, field
     if last is not None and 0.0 < t - last[0] <= 0.1:
         ddq = (dq - last[1]) / (t - last[0])
     return JointState(q, dq, ddq)
+
+
+def watch_arm_state(supervisor, layer: SafetyLayer, t: float, seen: bool) -> None:
+    """A real arm's state ``seen`` in this frame or not: while it is not, a protective stop holds (owner
+    ``arm_state``: an arm the layer cannot see is not guarded); once it is, that stop is lifted."""
+    if seen:
+        supervisor.resume(t, by="arm_state")
+    else:
+        supervisor.stop(t, "protective stop: " + MISSING, by="arm_state", limits=layer.stop_limits)
