@@ -17,10 +17,10 @@ classifier reads the 21 of the usual hand-tracking order (hair.sim.hand), mapped
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from hair.errors import InvalidInputError
 
@@ -110,10 +110,18 @@ class Headset:
         q = np.asarray(quat_xyzw, dtype=float)
         if q.shape != (4,) or not np.all(np.isfinite(q)) or np.linalg.norm(q) < 1e-9:
             raise InvalidInputError(f"orientation must be a quaternion x, y, z, w, got {list(quat_xyzw)}")
-        local = Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()  # its matrix in the headset's own axes
-        # The local axes forward, left, up of the head, in the headset's frame, then in the cell's.
-        up_local = np.array([0.0, 1.0, 0.0]) if self.frame != "cell" else np.array([0.0, 0.0, 1.0])
-        forward = self.direction(local @ _FORWARD[self.frame])
-        up = self.direction(local @ up_local)
-        left = np.cross(up, forward)
-        return np.column_stack([forward, left / np.linalg.norm(left), up])
+        # Its matrix in the headset's own axes: the unit quaternion's, written out (scipy's from_quat costs
+        # more than the rest of a frame's pose does).
+        x, y, z, w = q / math.sqrt(q @ q)
+        local = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                          [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                          [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        # The local axes forward, left, up of the head, in the headset's frame, then in the cell's (one
+        # matrix product; the cross product by hand, numpy's costs some 20-40 us for one pair).
+        up_local = (0.0, 1.0, 0.0) if self.frame != "cell" else (0.0, 0.0, 1.0)
+        M = self.T[:3, :3] @ self._axes @ local
+        forward, up = M @ _FORWARD[self.frame], M @ np.asarray(up_local)
+        forward, up = forward / math.sqrt(forward @ forward), up / math.sqrt(up @ up)
+        left = np.array([up[1] * forward[2] - up[2] * forward[1], up[2] * forward[0] - up[0] * forward[2],
+                         up[0] * forward[1] - up[1] * forward[0]])
+        return np.column_stack([forward, left / math.sqrt(left @ left), up])
