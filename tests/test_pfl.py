@@ -32,6 +32,11 @@ def test_each_body_point_has_its_region():
     assert regions[0] == "head"
     for start in (1, 29):
         assert regions[start:start + 21] == ["hand"] * 21 and regions[start + 21:start + 28] == ["lower arm"] * 7
+    # the judge's blocks carry the rig's upper arm after the forearm; an answer is shared, so read-only
+    judged = point_regions(np.array([0] + [2] * 31 + [1] * 30))
+    assert [REGIONS[k].name for k in judged[1:32]] == ["hand"] * 21 + ["lower arm"] * 7 + ["upper arm"] * 3
+    assert [REGIONS[k].name for k in judged[32:]] == ["hand"] * 21 + ["lower arm"] * 7 + ["upper arm"] * 2
+    assert point_regions(np.array([0] + [2] * 31 + [1] * 30)) is judged and not judged.flags.writeable
 
 
 def _hybrid(**cfg) -> SafetyLayer:

@@ -93,7 +93,8 @@ def cmd_live(args: argparse.Namespace) -> int:
 
 
 def _check_viewer(args: argparse.Namespace) -> None:
-    """``--connect`` and ``--spawn`` need ``--cell`` (they stream its workcell), a live address, a display."""
+    """The flags that need another: ``--arm measured`` and ``--connect``/``--spawn`` need ``--cell`` (these
+    stream its workcell, to a live address or a display), ``--safety`` an arm (``--cell`` or ``--robot``)."""
     if args.arm == "measured" and not args.cell:
         raise InvalidInputError("--arm measured is the twin of a real arm: add --cell NAME (with --robot alone, "
                                 "--safety MODE guards a real arm from its measured state)")
