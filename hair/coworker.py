@@ -61,6 +61,7 @@ class RobotTick:
     hologram: np.ndarray | None
     cue: SoundCue | None
     hand_distance: float
+    dq: np.ndarray | None = None  # the arm's measured joint speeds [rad/s] (q beside them)
 
 
 @dataclass
@@ -228,9 +229,9 @@ class Coworker:
         goal = self.supervisor.goal
         holo = self.hover[goal] if goal is not None and self.supervisor.mode != ArmMode.HOLDING else None
         cell.place_hologram(holo)
-        q, _ = cell.arm_state()
+        q, dq = cell.arm_state()
         tick = RobotTick(t, q, self.schedule.state(t).q, ghost_q, cell.tool_position(), goal, holo,
-                         None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance())
+                         None if holo is None else spatial_cue(head, head_rot, holo), cell.hand_robot_distance(), dq)
         self.ticks.append(tick)
         self._check_conflicts(t, list(palms.values()), tick.tool)
         self._judge_separation(t)

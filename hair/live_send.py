@@ -55,9 +55,9 @@ def _pace(observations: Sequence[Observation], rate: float | None) -> list[float
 
 
 def send_websocket(url: str, observations: Sequence[Observation], rate: float | None = None,
-                   timeout_s: float = 5.0) -> tuple[list[dict], list[float]]:
+                   timeout_s: float = 5.0, arms: Sequence[dict] | None = None) -> tuple[list[dict], list[float]]:
     """Send the frames to ``url`` (ws://HOST:PORT) in real time, each answer awaited: (answers, the
-    latency of each [s], sending to answer)."""
+    latency of each [s], sending to answer). ``arms``: each frame's measured arm state (``{"q", "dq"}``)."""
     from websockets.sync.client import connect
 
     try:
@@ -70,13 +70,14 @@ def send_websocket(url: str, observations: Sequence[Observation], rate: float | 
         return json.loads(ws.recv(timeout=timeout_s))
 
     with ws:
-        return _replay(observations, rate, exchange)
+        return _replay(observations, rate, exchange, arms)
 
 
 def send_lsl(name: str, observations: Sequence[Observation], rate: float | None = None,
-             timeout_s: float = 10.0) -> tuple[list[dict], list[float]]:
+             timeout_s: float = 10.0, arms: Sequence[dict] | None = None) -> tuple[list[dict], list[float]]:
     """Send the frames on an LSL outlet ``name`` (type HAIR-HMD) once ``hair live --lsl NAME`` listens,
-    reading its answers from ``NAME-estimate``: (answers, the latency of each [s])."""
+    reading its answers from ``NAME-estimate``: (answers, the latency of each [s]); ``arms`` as
+    :func:`send_websocket`'s."""
     try:
         import pylsl
     except ImportError:
@@ -99,20 +100,37 @@ def send_lsl(name: str, observations: Sequence[Observation], rate: float | None 
             raise InvalidInputError(f"--lsl {name}: no answer within {timeout_s:g} s")
         return json.loads(sample[0])
 
-    return _replay(observations, rate, exchange)
+    return _replay(observations, rate, exchange, arms)
 
 
-def _replay(observations: Sequence[Observation], rate: float | None, exchange) -> tuple[list[dict], list[float]]:
-    """Each observation's frame through ``exchange`` (send, await the answer) when it is due: (answers,
-    the time of each exchange [s], the frame's encoding included)."""
+def arm_frames(observations: Sequence[Observation], states: Sequence[tuple[float, Any, Any]]) -> list[dict]:
+    """Each observation's measured arm state (``{"q", "dq"}``) from a run's ``arm.csv`` rows
+    (:func:`hair.arm_states.read_arm_states`), matched by time (to 1 us); a sample without one is an error."""
+    by_t = {round(t, 6): {"q": list(map(float, q)), "dq": list(map(float, dq))} for t, q, dq in states}
+    out = []
+    for obs in observations:
+        arm = by_t.get(round(obs.t, 6))
+        if arm is None:
+            raise InvalidInputError(f"arm.csv has no arm state at t = {obs.t:.6f} s, a sample of the trace")
+        out.append(arm)
+    return out
+
+
+def _replay(observations: Sequence[Observation], rate: float | None, exchange,
+            arms: Sequence[dict] | None = None) -> tuple[list[dict], list[float]]:
+    """Each observation's frame (with its arm state from ``arms``) through ``exchange`` (send, await the
+    answer) when it is due: (answers, the time of each exchange [s], the frame's encoding included)."""
     due = _pace(observations, rate)
     answers, latency = [], []
     start = time.perf_counter()
-    for obs, at in zip(observations, due):
+    for k, (obs, at) in enumerate(zip(observations, due)):
         wait = at - (time.perf_counter() - start)
         if wait > 0:
             time.sleep(wait)
         sent = time.perf_counter()
-        answers.append(exchange(json.dumps(frame_of(obs))))
+        frame = frame_of(obs)
+        if arms is not None:
+            frame["arm"] = arms[k]
+        answers.append(exchange(json.dumps(frame)))
         latency.append(time.perf_counter() - sent)
     return answers, latency

@@ -12,6 +12,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from hair.arm_states import write_arm_states
 from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
 from hair.estimates import write_estimates
@@ -228,7 +231,9 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     """Write summary.json, estimates.csv (per-sample probabilities), trace.csv (what the HMD saw,
     replayable with ``hair estimate``), goals.json (the estimator's goal points), reaches.csv (the
     scripted reaches, so the folder is a session ``hair bench quality --sessions`` scores) and, with an
-    arm, cue.wav (the goal hologram's spatial sound as the worker first heard it) into ``out``."""
+    arm, arm.csv (its measured joint states per HMD sample: :mod:`hair.arm_states`), arm_base.json (its
+    base's pose, ``T_cell_base``, as ``hair live --robot-base`` reads it) and cue.wav (the goal hologram's
+    spatial sound as the worker first heard it) into ``out``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "summary.json", json.dumps(result.summary, indent=2) + "\n")
@@ -238,6 +243,9 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     write_reaches(out / "reaches.csv", [LabelledReach(r["t_start"], r["t_end"], r["goal"])
                                         for r in result.summary.get("reaches", [])])
     if result.coworker is not None:
+        write_arm_states(out / "arm.csv", [(tk.t, tk.q, tk.dq) for tk in result.coworker.ticks])
+        base = {"T_cell_base": np.round(result.coworker.T_world_base, 9).tolist()}  # hair live --robot-base
+        atomic_write_text(out / "arm_base.json", json.dumps(base) + "\n")
         cue = next((tk.cue for tk in result.coworker.ticks if tk.cue is not None), None)
         if cue is not None:
             write_cue_wav(out / "cue.wav", cue)  # the hologram's sound at the arm's first goal

@@ -171,3 +171,82 @@ def test_the_twin_mirrors_the_real_arm_and_stops_while_its_state_is_missing():
     np.testing.assert_allclose(missing[-1]["robot"]["arm"]["q"], target, atol=0.05)  # held where last seen
     validator = _output_validator()
     assert all(validator.is_valid(a) for a in answers + missing)
+
+
+@pytest.fixture(scope="module")
+def yield_run(tmp_path_factory):
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    out = tmp_path_factory.mktemp("yield_random")
+    return out, run_scenario(load_scenario("yield_random"), seed=0, out=out, record=False)
+
+
+def test_a_run_writes_its_arms_measured_states_one_row_per_sample(yield_run):
+    from hair.arm_states import read_arm_states
+
+    out, run = yield_run
+    states = read_arm_states(out / "arm.csv")
+    ticks = run.coworker.ticks
+    assert len(states) == len(ticks) == len(run.observations)
+    k = len(ticks) // 2
+    assert states[k][0] == pytest.approx(ticks[k].t, abs=1e-6)
+    np.testing.assert_allclose(states[k][1], ticks[k].q, atol=1e-6)
+    np.testing.assert_allclose(states[k][2], ticks[k].dq, atol=1e-6)
+    assert max(float(np.abs(dq).max()) for _t, _q, dq in states) > 0.5  # the arm moved
+    from hair.cli.live import _calibration
+
+    base = _calibration(str(out / "arm_base.json"), "--robot-base")  # as hair live --robot-base reads it
+    np.testing.assert_allclose(base, run.coworker.T_world_base, atol=1e-9)
+
+
+def test_hair_live_send_arm_stands_in_for_a_robot_bridge(yield_run):
+    """The run's trace and arm.csv sent over a real WebSocket to a server guarding a real arm: every
+    answer says the arm's state was measured, and the layer's separation is the run's arm's."""
+    pytest.importorskip("websockets")
+    from hair.arm_states import read_arm_states
+    from hair.live_send import arm_frames, send_websocket
+    from hair.trace import read_goals, read_trace
+    from tests.test_live_headset import websocket_server
+
+    out, run = yield_run
+    observations = read_trace(out / "trace.csv")[:120]
+    arms = arm_frames(observations, read_arm_states(out / "arm.csv"))
+    goals = read_goals(out / "goals.json")
+    base = run.coworker.T_world_base
+
+    def make():
+        robot = RobotIntent(goals, RobotConfig(behaviour="yield", safety=SafetyConfig(mode="scale")), base,
+                            guard=True, rate_hz=60.0)
+        return LiveSession(goals, frame="cell", robot=robot)
+
+    with websocket_server(make) as port:
+        answers, _ = send_websocket(f"ws://127.0.0.1:{port}", observations, rate=600.0, arms=arms)
+    assert len(answers) == 120 and not any("error" in a for a in answers)
+    assert all(a["robot"]["safety"]["arm_state"] == "measured" for a in answers)
+    assert all(a["robot"]["safety"]["separation_m"] > 0 for a in answers)
+
+
+def test_bad_arm_states_files_and_a_run_without_one_are_refused(tmp_path, capsys):
+    from hair.arm_states import read_arm_states
+    from hair.cli import main
+    from hair.live_send import arm_frames
+
+    (tmp_path / "arm.csv").write_text("t,q1\n0.0,0.1\n")
+    with pytest.raises(InvalidInputError, match="missing"):
+        read_arm_states(tmp_path / "arm.csv")
+    header = "t," + ",".join(f"q{k}" for k in range(1, 7)) + "," + ",".join(f"dq{k}" for k in range(1, 7))
+    (tmp_path / "arm.csv").write_text(header + "\n" + "1.0" + ",0" * 12 + "\n" + "0.5" + ",0" * 12 + "\n")
+    with pytest.raises(InvalidInputError, match="row 3: t goes back"):
+        read_arm_states(tmp_path / "arm.csv")
+    (tmp_path / "arm.csv").write_text(header + "\n" + "0.0,x" + ",0" * 11 + "\n")
+    with pytest.raises(InvalidInputError, match="row 2: q1 must be a number"):
+        read_arm_states(tmp_path / "arm.csv")
+    with pytest.raises(InvalidInputError, match="no arm state at t = 0.5"):
+        arm_frames([Observation(0.5, [0.1, 0.0, 0.9])], [(0.0, np.zeros(6), np.zeros(6))])
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "trace.csv").write_text("t,head_x,head_y,head_z,gaze_x,gaze_y,gaze_z,hand_x,hand_y,hand_z\n"
+                                   "0.0,0,0,1.5,1,0,0,0.2,0,0.9\n")
+    assert main(["live", "send", str(run), "--arm"]) == 2
+    assert "has none" in capsys.readouterr().err

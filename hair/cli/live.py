@@ -164,15 +164,24 @@ def _cell(args: argparse.Namespace):
 
 def _send(args: argparse.Namespace) -> int:
     """``hair live send``: replay a trace as a headset to a running ``hair live``."""
-    from hair.live_send import send_lsl, send_websocket
+    from hair.live_send import arm_frames, send_lsl, send_websocket
     from hair.trace import read_trace
 
     trace = Path(args.trace) / "trace.csv" if Path(args.trace).is_dir() else Path(args.trace)
     observations = read_trace(trace)
+    arms = None
+    if args.arm:
+        from hair.arm_states import read_arm_states
+
+        states = trace.parent / "arm.csv"
+        if not states.is_file():
+            raise InvalidInputError(f"--arm sends a run's arm.csv beside its trace, and {trace.parent} has none "
+                                    f"(hair run writes it for a scenario with an arm)")
+        arms = arm_frames(observations, read_arm_states(states))
     if args.lsl:
-        answers, latency = send_lsl(args.lsl, observations, args.rate)
+        answers, latency = send_lsl(args.lsl, observations, args.rate, arms=arms)
     else:
-        answers, latency = send_websocket(f"ws://{args.websocket}", observations, args.rate)
+        answers, latency = send_websocket(f"ws://{args.websocket}", observations, args.rate, arms=arms)
     errors = [a["error"] for a in answers if "error" in a]
     ms = np.array(latency) * 1e3
     print(f"sent {len(answers)} frames, {len(errors)} answered with an error; the last state "
@@ -232,6 +241,8 @@ def add_parser(sub) -> None:
         "send", help="replay a trace as a headset would, to a running hair live (no headset needed)")
     send.add_argument("trace", help="a trace CSV or a run folder (its trace.csv)")
     send.add_argument("--rate", type=float, help="frames a second (default: the trace's own times)")
+    send.add_argument("--arm", action="store_true", help="also send the run's arm.csv (the arm's measured joint "
+                                                         "states) in each frame, as a real arm's robot bridge would")
     to = send.add_mutually_exclusive_group()
     to.add_argument("--websocket", default="127.0.0.1:8765", metavar="HOST:PORT",
                     help="the hair live server (default 127.0.0.1:8765)")
