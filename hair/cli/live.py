@@ -187,6 +187,13 @@ def _send(args: argparse.Namespace) -> int:
     print(f"sent {len(answers)} frames, {len(errors)} answered with an error; the last state "
           f"{answers[-1].get('state') if answers else None}; sending to answer {np.median(ms):.2f} ms median, "
           f"{np.percentile(ms, 99):.2f} ms p99" if answers else "sent no frames")
+    words = [a["robot"]["safety"] for a in answers if (a.get("robot") or {}).get("safety")]
+    if words:  # the server guards an arm: what its safety layer said over the frames
+        margins = [w["margin_m"] for w in words if w.get("margin_m") is not None]
+        stops = sum(w["action"] == "stop" for w in words)
+        least = f"least margin {min(margins):.3f} m" if margins else "no margin (no arm state came)"
+        print(f"  the safety layer ({words[0]['mode']}): {stops} protective stop{'' if stops == 1 else 's'}, "
+              f"stopped on {sum(bool(w['stopped']) for w in words)} of {len(words)} frames, {least}")
     for e in errors[:3]:
         print(f"  error: {e}", file=sys.stderr)
     return 1 if errors else 0
