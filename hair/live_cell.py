@@ -156,7 +156,8 @@ class LiveCell:
         self.state = worker_state(obs, actions, self.state, head_rot)
         self.cell.pose_human(self.state, forward=self.t is None)
         if self.reads_arm and arm is not None:
-            self._measured = measured_state(arm["q"], arm["dq"], t, self._last_dq)
+            self._measured = measured_state(arm["q"], arm["dq"], t, self._last_dq,
+                                               max_acceleration=self.coworker.safety.stop_limits.acceleration)
             self._last_dq = (t, self._measured.dq)
         if self.t is not None and t > self.t:
             steps = max(1, round(min(t - self.t, self.max_gap_s) / self.dt))

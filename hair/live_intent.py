@@ -105,7 +105,8 @@ class RobotIntent:
         if arm is None:
             return {"mode": str(layer.config.mode), "action": "stop", "reason": MISSING, "arm_state": "missing",
                     "speed_scale": round(float(layer.scale), 4), "stopped": True, "separation_m": None, "margin_m": None}
-        state = measured_state(arm["q"], arm["dq"], t, self._last_dq)
+        state = measured_state(arm["q"], arm["dq"], t, self._last_dq,
+                               max_acceleration=self.layer.stop_limits.acceleration)
         self._last_dq = (t, state.dq)
         keypoints = {side: obs.joints(side) for side in layer.hands}
         tick = guard_turn(layer, sup, t, obs.head, head_rot[:, 0], keypoints, measured=state)

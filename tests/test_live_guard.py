@@ -250,3 +250,10 @@ def test_bad_arm_states_files_and_a_run_without_one_are_refused(tmp_path, capsys
                                    "0.0,0,0,1.5,1,0,0,0.2,0,0.9\n")
     assert main(["live", "send", str(run), "--arm"]) == 2
     assert "has none" in capsys.readouterr().err
+
+
+def test_a_measured_acceleration_stays_within_what_the_arm_can_do():
+    from hair.robot.guarding import measured_state
+
+    state = measured_state([0.0] * 6, [1.0] * 6, 0.011, (0.0, np.zeros(6)), max_acceleration=np.full(6, 4.0))
+    np.testing.assert_allclose(state.ddq, 4.0)  # 91 rad/s^2 from two speeds 11 ms apart: noise, not the arm

@@ -44,10 +44,12 @@ def guard_turn(layer: SafetyLayer, supervisor, t: float, head: np.ndarray, forwa
     return tick
 
 
-def measured_state(q, dq, t: float, last: tuple[float, np.ndarray] | None, field: str = "arm") -> JointState:
+def measured_state(q, dq, t: float, last: tuple[float, np.ndarray] | None, field: str = "arm",
+                   max_acceleration: np.ndarray | float = np.inf) -> JointState:
     """A real arm's measured joint state (``q`` [rad], ``dq`` [rad/s], 6 finite values each) at ``t``; the
-    acceleration from the last measured velocity (``last``: its time and dq) when it is at most 0.1 s old,
-    else 0. A bad value is an :class:`~hair.errors.InvalidInputError` naming ``field``."""
+    acceleration from the last measured velocity (``last``: its time and dq) when it is at most 0.1 s old
+    (else 0), within ``max_acceleration`` (the hardest the arm brakes, its protective stop's limit: a
+    difference of two noisy speeds may say more than the arm can do). A bad value is an :class:`~hair.errors.InvalidInputError` naming ``field``."""
     from hair.errors import InvalidInputError
 
     q, dq = np.asarray(q, float), np.asarray(dq, float)
@@ -57,7 +59,7 @@ def measured_state(q, dq, t: float, last: tuple[float, np.ndarray] | None, field
                                     f"must be 6 finite numbers, got {v.tolist()}")
     ddq = np.zeros(6)
     if last is not None and 0.0 < t - last[0] <= 0.1:
-        ddq = (dq - last[1]) / (t - last[0])
+        ddq = np.clip((dq - last[1]) / (t - last[0]), -max_acceleration, max_acceleration)
     return JointState(q, dq, ddq)
 
 
