@@ -129,6 +129,25 @@ def test_the_attack_on_the_elbow_breaks_no_margin_under_hybrid():
     assert s["violations"] == 0 and s["contacts_arm_moving"] == 0 and s["protective_stops"] > 0
 
 
+def test_a_hand_coming_down_on_the_table_is_clamped_nowhere_though_the_layer_sees_it_late():
+    """attack_elbow, seed 6: the hand comes down by the tray at 0.7 m/s while the arm sets off; the layer
+    sees it 45 ms late, and without an allowance for that it found the arm closing a sample after the
+    judge did (2 violations; 7 of seeds 0-19). The clamp test now takes the hand as up to
+    ``clamp_hand_speed_m_s`` x ``latency_s`` nearer than seen."""
+    import dataclasses
+
+    from hair.runner import run_scenario
+    from hair.scenario import load_scenario
+
+    scenario = load_scenario("attack_elbow")
+    judged = {}
+    for speed in (0.0, SafetyConfig().clamp_hand_speed_m_s):
+        safety = dataclasses.replace(scenario.robot.safety, mode="hybrid", clamp_hand_speed_m_s=speed)
+        cell = dataclasses.replace(scenario, robot=dataclasses.replace(scenario.robot, safety=safety))
+        judged[speed] = run_scenario(cell, seed=6, record=False).summary["safety"]["violations"]
+    assert judged[0.0] > 0 and judged[SafetyConfig().clamp_hand_speed_m_s] == 0
+
+
 def test_hybrid_lets_a_parked_arm_rest_beside_a_hand():
     layer = _hybrid()
     rest = JointState.at_rest(HOME)

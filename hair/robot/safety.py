@@ -358,8 +358,9 @@ class SafetyLayer:
         hands and forearms by SSM where their margin holds and by power and force limiting inside it."""
         cfg = self.config  # T_r + a period below: the layer acts for the next one
         (d, v_r, sp, arm, _i), body = self._last
+        near = cfg.constant_m + cfg.clamp_hand_speed_m_s * cfg.latency_s  # a low hand seen latency_s ago
         forbid, pfl = self.contact.assess(d, v_r, sp, arm, body, self.scale, self.reaction + self.period, sep.stop_time,
-                                          cfg.constant_m, touching_m=cfg.constant_m if sep.stop_time > 0.0 else 0.0)
+                                          near, touching_m=near if sep.stop_time > 0.0 else 0.0)
         rest = cfg.body_speed_m_s * self.reaction + cfg.constant_m  # the head's S_p with the arm at rest
         head = self.contact.keep_head(d, sp, body, self.scale, rest, cfg.resume_margin_m)
         return forbid, min(head, max(ssm if sep.margin >= 0.0 else 0.0, pfl))

@@ -48,6 +48,11 @@ class SafetyConfig:
         clamp_height_m: ``hybrid``: a hand or forearm point lower than this above the arm's mounting
             surface, with the arm's closest point above it, could be clamped against the table
             (quasi-static contact): the arm stops there instead of slowing.
+        clamp_hand_speed_m_s: ``hybrid``: how fast a hand or forearm low on the table may have moved over
+            the tracking latency, for the clamp test (the arm stops where it could close the gap to such a
+            point, which may lie ``latency_s`` times this nearer than seen): a hand laid down, not thrown
+            (attack_elbow's comes down at 0.7 m/s, and with no allowance the layer saw the clamp a sample
+            after the judge in 7 of 20 seeds; ISO 13855's 2.0 m/s cost ssm_lunge 70% of its goals).
         elbow_slack_m: How far the true elbow may lie from the one the layer infers [m]: the forearm's
             spheres grow towards the elbow by up to this. An HMD tracks no elbow; the simulated worker's
             own lies a median 9-15 cm and up to 45 cm from the inferred one, yet the judge, which measures
@@ -74,13 +79,15 @@ class SafetyConfig:
     stop_jerk: float = 500.0
     payload_kg: float = 0.0
     clamp_height_m: float = 0.10
+    clamp_hand_speed_m_s: float = 1.0
     elbow_slack_m: float = 0.0
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise InvalidInputError(f"safety mode must be one of {[str(m) for m in MODES]}, got {self.mode!r}")
         for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
-                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m", "elbow_slack_m"):
+                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m", "clamp_hand_speed_m_s",
+                     "elbow_slack_m"):
             check_number(getattr(self, name), f"safety {name}", 0.0)
         for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
             check_number(getattr(self, name), f"safety {name}", 0.0, low_open=True)
