@@ -6,6 +6,11 @@ from receiving a frame to sending its answer, and its memory (RSS) is read at th
 
     python tools/bench_live.py [--minutes 10] [--transports websocket,lsl]   # writes docs/live_speed.json
     python tools/bench_live.py --cell --minutes 2                           # writes docs/live_cell_speed.json
+    python tools/bench_live.py --in-process 3                               # LiveSession.handle alone, best of 3
+
+``--in-process`` times the session's own work per frame (``LiveSession.handle``, the answer's JSON
+included) over the two_hands trace at 60 Hz, no transport, best of N rounds, and writes nothing: run it
+with ``PYTHONPATH`` set to another checkout to compare code in the same minute.
 
 With ``--cell`` the server runs the workcell of the scenario's layout as the twin of the cell (``hair
 live --cell LAYOUT --robot yield --hands both``, the safety layer in ``scale``): the physics stepped to each
@@ -102,12 +107,39 @@ def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> 
             "server_rss_mb_end": round(end_mb, 1), "server_rss_mb_every_30_s": series, "server": line.split(", ", 1)[-1]}
 
 
+def in_process(rounds: int) -> str:
+    """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``."""
+    from hair.live_send import frame_of
+    from hair.live_session import LiveSession
+    from hair.sim.layout import load_layout
+
+    scenario = load_scenario("two_hands")
+    run = run_scenario(scenario, seed=0, record=False)
+    goals = list(load_layout(scenario.layout).goals)
+    texts = [json.dumps(frame_of(o)) for o in run.observations]
+    best = None
+    for _ in range(rounds):
+        session, took = LiveSession(goals, frame="cell", hands=("right", "left")), []
+        for text in texts:
+            t0 = time.perf_counter()
+            json.dumps(session.handle(text))
+            took.append(time.perf_counter() - t0)
+        ms = np.array(took[50:]) * 1e3  # after the first frames (the kernels' first calls)
+        now = (float(np.median(ms)), float(np.percentile(ms, 99)))
+        best = now if best is None or now[0] < best[0] else best
+    return f"{len(texts)} frames, two hands, in one process: {best[0]:.3f} ms median, {best[1]:.3f} ms p99 (best of {rounds})"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--transports", default="websocket,lsl")
     parser.add_argument("--cell", action="store_true", help="the server runs the workcell as the cell's twin")
+    parser.add_argument("--in-process", type=int, metavar="N", help="time LiveSession.handle alone, best of N")
     args = parser.parse_args()
+    if args.in_process:
+        print(in_process(args.in_process))
+        return
     with tempfile.TemporaryDirectory() as d:
         frames = frames_for(args.minutes, Path(d) / "run", native=args.cell)
         goals = Path(d) / "goals.json"
