@@ -20,7 +20,7 @@ import numpy as np
 
 from hair.coworker import Coworker
 from hair.headset import level_frame
-from hair.robot.guarding import measured_state, watch_arm_state
+from hair.robot.guarding import MeasuredArm, safety_word
 from hair.robot.planning import JointState
 from hair.robot.supervisor import RobotConfig
 from hair.runner import record_tick
@@ -123,9 +123,7 @@ class LiveCell:
         self.state: HumanState | None = None
         self.recorder = None  # :meth:`record`
         self.t: float | None = None  # the physics' time on the stream's clock
-        self.reads_arm = real_arm  # the session passes each frame's measured arm state
-        self._measured: JointState | None = None  # the real arm's last measured state
-        self._last_dq: tuple[float, np.ndarray] | None = None
+        self.real_arm = MeasuredArm(self.coworker.safety) if real_arm else None
 
     def record(self, path, labels, title: str = "hair live --cell", connect: str | int | None = None,
                spawn: bool = False) -> None:
@@ -144,6 +142,11 @@ class LiveCell:
             self.recorder = None
 
     @property
+    def reads_arm(self) -> bool:
+        """Whether the session passes each frame's measured arm state (the twin of a real arm)."""
+        return self.real_arm is not None
+
+    @property
     def goals(self) -> list[Goal]:
         return list(self.layout.goals)
 
@@ -155,33 +158,28 @@ class LiveCell:
         t = estimate.t
         self.state = worker_state(obs, actions, self.state, head_rot)
         self.cell.pose_human(self.state, forward=self.t is None)
-        if self.reads_arm and arm is not None:
-            self._measured = measured_state(arm["q"], arm["dq"], t, self._last_dq,
-                                               max_acceleration=self.coworker.safety.stop_limits.acceleration)
-            self._last_dq = (t, self._measured.dq)
+        measured = None if self.real_arm is None else self.real_arm.read(self.coworker.supervisor, t, arm)
         if self.t is not None and t > self.t:
             steps = max(1, round(min(t - self.t, self.max_gap_s) / self.dt))
-            if self.reads_arm:  # the simulated arm mirrors the real one (held where last seen while unseen)
-                held = self._measured or JointState.at_rest(self.cell.arm_state()[0])
+            if self.real_arm is not None:  # the simulated arm mirrors the real one (held where last seen while unseen)
+                held = self.real_arm.state or JointState.at_rest(self.cell.arm_state()[0])
                 self.cell.command_arm(held.q, held.dq if arm is not None else np.zeros(6))
                 self.cell.step(steps)
             else:
                 self.coworker.drive(self.t, steps, self.dt)
         self.t = t
-        if self.reads_arm:
-            watch_arm_state(self.coworker.supervisor, self.coworker.safety, t, arm is not None)
         s = self.state
         palms = {"right": s.hand_pos, "left": s.left_pos}
         robot = self.coworker.observe(t, s.head_pos, s.head_rot, palms)
         joints = {side: obs.joints(side) for side in (("right", "left") if self.cell.left_hand else ("right",))}
         sample = SensorSample(t, s.head_pos, s.head_rot[:, 0], joints, obs)
-        measured = self._measured if self.reads_arm and arm is not None else None
         tick = self.coworker.act(t, estimate, dict(actions), sample, t + 1.0 / self.rate_hz, measured=measured)
         if self.recorder is not None:
             record_tick(self.recorder, self.cell, self.coworker, t, sample, estimate, actions, robot, tick, None)
         if len(self.coworker.ticks) > 2 * self.keep:
             self.coworker.forget(self.keep)
         sup, guard = self.coworker.supervisor, tick.guard
+        seen = None if self.real_arm is None else ("measured" if arm is not None else "missing")
         plan = [self.coworker.schedule.state(t + dt).q for dt in self.preview]
         return {
             "behaviour": self.config.behaviour, "mode": sup.mode, "stopped": sup.stopped, "goal": robot.goal,
@@ -189,11 +187,7 @@ class LiveCell:
             "ghost": {"t": np.round(t + self.preview, 4).tolist(), "q": np.round(plan, 4).tolist(),
                       "tool": [np.round(self.coworker.kinematics.tool_pose(q).translation, 4).tolist() for q in plan]},
             "arm": {"q": np.round(robot.q, 4).tolist(), "tool": np.round(robot.tool, 4).tolist()},
-            "safety": {"mode": str(self.config.safety.mode), "action": guard.action, "reason": guard.reason,
-                       "speed_scale": round(float(guard.scale), 4),
-                       "stopped": bool(guard.stopped) or (self.reads_arm and arm is None),
-                       "hand_distance_m": round(float(robot.hand_distance), 4),
-                       "separation_m": round(guard.separation.least_d, 4), "margin_m": round(guard.separation.margin, 4),
-                       **({"arm_state": "measured" if arm is not None else "missing"} if self.reads_arm else {})},
+            "safety": {**safety_word(self.coworker.safety, guard, guard.stopped or seen == "missing", seen),
+                       "hand_distance_m": round(float(robot.hand_distance), 4)},
             "events": [[e.t, e.kind, e.goal] for e in tick.events],
         }

@@ -30,7 +30,7 @@ from hair.errors import InvalidInputError
 from hair.estimation.actions import one_action
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
-from hair.robot.guarding import MISSING, guard_turn, measured_state, watch_arm_state
+from hair.robot.guarding import MeasuredArm, guard_turn, safety_word
 from hair.robot.kinematics import ArmKinematics
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer
@@ -69,8 +69,12 @@ class RobotIntent:
         self.gestures = Gestures(self.supervisor, self.config, {g: p for g, p in points.items() if g in self.arm.goal_q})
         self.preview = np.linspace(0.0, preview_s, samples)
         self.layer = SafetyLayer(self.config.safety, self.config.limits, rate_hz, T_cell_base, hands) if guard else None
-        self.reads_arm = guard  # the session passes each frame's measured arm state
-        self._last_dq: tuple[float, np.ndarray] | None = None
+        self.real_arm = None if self.layer is None else MeasuredArm(self.layer)
+
+    @property
+    def reads_arm(self) -> bool:
+        """Whether the session passes each frame's measured arm state (``guard``)."""
+        return self.layer is not None
 
     def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation | None = None,
              head_rot: np.ndarray | None = None, arm: Mapping | None = None) -> dict[str, Any]:
@@ -101,16 +105,9 @@ class RobotIntent:
         sup, layer = self.supervisor, self.layer
         if obs is None or obs.head is None or head_rot is None:
             raise InvalidInputError("a guarded arm needs each frame's head pose")
-        watch_arm_state(sup, layer, t, arm is not None)
-        if arm is None:
-            return {"mode": str(layer.config.mode), "action": "stop", "reason": MISSING, "arm_state": "missing",
-                    "speed_scale": round(float(layer.scale), 4), "stopped": True, "separation_m": None, "margin_m": None}
-        state = measured_state(arm["q"], arm["dq"], t, self._last_dq,
-                               max_acceleration=self.layer.stop_limits.acceleration)
-        self._last_dq = (t, state.dq)
+        state = self.real_arm.read(sup, t, arm)
+        if state is None:
+            return safety_word(layer, None, True, "missing")
         keypoints = {side: obs.joints(side) for side in layer.hands}
         tick = guard_turn(layer, sup, t, obs.head, head_rot[:, 0], keypoints, measured=state)
-        sep = tick.separation
-        return {"mode": str(layer.config.mode), "action": tick.action, "reason": tick.reason,
-                "speed_scale": round(float(tick.scale), 4), "stopped": bool(tick.stopped or sup.stopped),
-                "arm_state": "measured", "separation_m": round(sep.least_d, 4), "margin_m": round(sep.margin, 4)}
+        return safety_word(layer, tick, tick.stopped or sup.stopped, "measured")

@@ -13,7 +13,7 @@ import numpy as np
 from hair.robot.planning import JointState
 from hair.robot.safety import SafetyLayer, SafetyTick
 
-__all__ = ["MISSING", "guard_turn", "measured_state", "watch_arm_state"]
+__all__ = ["MISSING", "MeasuredArm", "guard_turn", "measured_state", "safety_word", "watch_arm_state"]
 
 MISSING = "no measured arm state in the frame"
 """Why a guarded real arm is stopped while the frames do not say where it is."""
@@ -70,3 +70,36 @@ def watch_arm_state(supervisor, layer: SafetyLayer, t: float, seen: bool) -> Non
         supervisor.resume(t, by="arm_state")
     else:
         supervisor.stop(t, "protective stop: " + MISSING, by="arm_state", limits=layer.stop_limits)
+
+
+class MeasuredArm:
+    """A real arm as the frames report it (``{"q", "dq"}`` or None): its last measured state
+    (:func:`measured_state`, the acceleration within the layer's stop limit) and the protective stop held
+    while a frame lacks it (:func:`watch_arm_state`)."""
+
+    def __init__(self, layer: SafetyLayer) -> None:
+        self.layer = layer
+        self.state: JointState | None = None
+        self._last: tuple[float, np.ndarray] | None = None
+
+    def read(self, supervisor, t: float, arm) -> JointState | None:
+        """This frame's measured state (None without one, the stop then held)."""
+        watch_arm_state(supervisor, self.layer, t, arm is not None)
+        if arm is None:
+            return None
+        self.state = measured_state(arm["q"], arm["dq"], t, self._last,
+                                    max_acceleration=self.layer.stop_limits.acceleration)
+        self._last = (t, self.state.dq)
+        return self.state
+
+
+def safety_word(layer: SafetyLayer, tick: SafetyTick | None, stopped: bool, arm_state: str | None = None) -> dict:
+    """The layer's word at one frame for a live answer (output_frame.schema.json's ``safety``); ``tick``
+    None: no turn taken (no arm state came), so no separation; ``arm_state`` (measured, missing) where a
+    real arm is guarded."""
+    word = {"mode": str(layer.config.mode), "action": "stop" if tick is None else tick.action,
+            "reason": MISSING if tick is None else tick.reason,
+            "speed_scale": round(float(layer.scale if tick is None else tick.scale), 4), "stopped": bool(stopped),
+            "separation_m": None if tick is None else round(tick.separation.least_d, 4),
+            "margin_m": None if tick is None else round(tick.separation.margin, 4)}
+    return word if arm_state is None else {**word, "arm_state": arm_state}
