@@ -11,8 +11,10 @@ sends its poses in its engine's frame:
 Points and rotations are turned into the cell's axes (x forward, y left, z up), then through the
 calibration ``T_cell_from_headset`` (4x4; from referencing the arm in the HMD's cloud, docs/perception.md,
 or one the user measured). Hand joints: OpenXR's XR_EXT_hand_tracking gives 26 per hand (palm, wrist,
-thumb metacarpal to tip, and per finger metacarpal, proximal, intermediate, distal, tip); the action
-classifier reads the 21 of the usual hand-tracking order (hair.sim.hand), mapped in :data:`OPENXR_TO_21`.
+thumb metacarpal to tip, and per finger metacarpal, proximal, intermediate, distal, tip), WebXR's
+XRHand the same 25 without the palm; the action classifier reads the 21 of the usual hand-tracking order
+(hair.sim.hand), mapped in :data:`OPENXR_TO_21`. An answer's positions go back the other way
+(:meth:`Headset.to_headset`), for an app that renders them in its own space.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 
-__all__ = ["FRAMES", "OPENXR_TO_21", "Headset", "forward_axis", "hand_joints", "level_frame"]
+__all__ = ["ANSWER_FRAMES", "FRAMES", "OPENXR_TO_21", "WEBXR_TO_21", "Headset", "answer_to_headset", "forward_axis",
+           "hand_joints", "level_frame"]
 
 FRAMES = ("openxr", "unity", "cell")
 
@@ -64,14 +67,22 @@ def _check_frame(frame: str) -> str:
     return frame
 
 
+WEBXR_TO_21 = tuple(j - 1 for j in OPENXR_TO_21)
+"""The same for WebXR's 25 joints (XRHand: OpenXR's order without the palm)."""
+
+_TO_21 = {26: list(OPENXR_TO_21), 25: list(WEBXR_TO_21)}
+
+
 def hand_joints(joints: Sequence, where: str = "joints") -> np.ndarray:
-    """The 21 keypoints from 26 OpenXR joints (or 21 already in order), shape (21, 3), in the frame given."""
+    """The 21 keypoints from 26 OpenXR joints, 25 WebXR joints (or 21 already in order), shape (21, 3), in
+    the frame given."""
     arr = np.asarray(joints, dtype=float)
-    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] not in (21, 26):
-        raise InvalidInputError(f"{where} must be 26 OpenXR joints or 21 keypoints of 3 numbers, got shape {arr.shape}")
+    if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] not in (21, 25, 26):
+        raise InvalidInputError(f"{where} must be 26 OpenXR joints, 25 WebXR joints or 21 keypoints of 3 numbers, "
+                                f"got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError(f"{where} must be finite numbers")
-    return arr[list(OPENXR_TO_21)] if arr.shape[0] == 26 else arr
+    return arr[_TO_21[arr.shape[0]]] if arr.shape[0] != 21 else arr
 
 
 class Headset:
@@ -104,6 +115,14 @@ class Headset:
             raise InvalidInputError(f"a direction must not be zero, got {list(d)}")
         return v / n
 
+    def to_headset(self, p: Sequence[float]) -> np.ndarray:
+        """A position [m] in the cell's frame, in the headset's (the inverse of :meth:`point`)."""
+        return self._axes.T @ (self.T[:3, :3].T @ (np.asarray(p, dtype=float) - self.T[:3, 3]))
+
+    def direction_to_headset(self, d: Sequence[float]) -> np.ndarray:
+        """A direction in the cell's frame, in the headset's (the inverse of :meth:`direction`)."""
+        return self._axes.T @ (self.T[:3, :3].T @ np.asarray(d, dtype=float))
+
     def rotation(self, quat_xyzw: Sequence[float]) -> np.ndarray:
         """A head orientation (quaternion x, y, z, w, in the headset's frame) as the cell's rotation
         matrix whose columns are the HMD's forward, left and up axes (as the workcell's HMD)."""
@@ -125,3 +144,30 @@ class Headset:
         left = np.array([up[1] * forward[2] - up[2] * forward[1], up[2] * forward[0] - up[0] * forward[2],
                          up[0] * forward[1] - up[1] * forward[0]])
         return np.column_stack([forward, left / math.sqrt(left @ left), up])
+
+
+ANSWER_FRAMES = ("cell", "headset")
+"""Where an answer's positions are given: the cell's frame (the default), or the headset's own."""
+
+
+def answer_to_headset(answer: dict, headset: Headset) -> dict:
+    """An output frame (hair/schemas/output_frame.schema.json) with its positions and directions in the
+    ``headset``'s frame instead of the cell's, for an app that renders them in its own space: each hand's
+    pointing ray, the hologram, the ghost's tool path and (``--cell``) the simulated arm's tool. Joint
+    angles, distances and probabilities are frame-free and stay."""
+
+    def point(p: list | None) -> list | None:
+        return None if p is None else np.round(headset.to_headset(p), 5).tolist()
+
+    for action in answer["actions"].values():
+        if action.get("ray") is not None:
+            origin, direction = action["ray"]
+            action["ray"] = [point(origin), np.round(headset.direction_to_headset(direction), 5).tolist()]
+    robot = answer.get("robot")
+    if robot is not None:
+        robot["hologram"] = point(robot["hologram"])
+        robot["ghost"]["tool"] = [point(p) for p in robot["ghost"]["tool"]]
+        if "arm" in robot:
+            robot["arm"]["tool"] = point(robot["arm"]["tool"])
+    answer["frame"] = headset.frame
+    return answer

@@ -22,7 +22,7 @@ from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import pointed_goal
 from hair.estimation.reader import HmdReader
-from hair.headset import Headset, hand_joints
+from hair.headset import ANSWER_FRAMES, Headset, answer_to_headset, hand_joints
 from hair.sim.hand import palm_point  # numpy only: the hand's skeleton, no MuJoCo
 from hair.types import Goal, Observation
 
@@ -77,14 +77,20 @@ class LiveSession:
             frame, with the hand joints) and its ``goals.json``, which ``hair estimate`` replays; the
             Rerun recording ``recording.rrd`` (what the HMD saw, the estimate, the hand actions) is
             written as the frames come, every 30 frames (:class:`hair.record.LiveTraceRecorder`).
+        answer: Where the answers' positions are given: ``cell`` (the cell's frame) or ``headset`` (each
+            frame's own convention and space, through the calibration's inverse: what a headset app
+            renders directly; the answer then says ``"frame"``).
     """
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
                  hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None,
-                 connect: str | int | None = None, spawn: bool = False) -> None:
+                 connect: str | int | None = None, spawn: bool = False, answer: str = "cell") -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
+        if answer not in ANSWER_FRAMES:
+            raise InvalidInputError(f"answer must be one of {list(ANSWER_FRAMES)}, got {answer!r}")
+        self.answer = answer
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
         Headset(frame)  # checks the name
         self.frame, self.gaze, self.hands = frame, gaze, hands
@@ -128,8 +134,9 @@ class LiveSession:
             robot = self.robot.tick(e, reading.actions, obs, head_rot, arm=self._arm)
         else:
             robot = self.robot.tick(e, reading.actions, obs, head_rot)
-        return {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
-                "actions": actions, "pointed": pointed, "robot": robot}
+        out = {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
+               "actions": actions, "pointed": pointed, "robot": robot}
+        return out if self.answer == "cell" else answer_to_headset(out, self._headset)
 
     def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray, np.ndarray]:
         """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
@@ -149,7 +156,7 @@ class LiveSession:
         t = float(frame["t"])
         if not np.isfinite(t) or (self._last_t is not None and t < self._last_t):
             raise InvalidInputError(f"t: the sample's time must be finite and not go back, got {t} after {self._last_t}")
-        headset = self.headsets[frame.get("frame", self.frame)]
+        headset = self._headset = self.headsets[frame.get("frame", self.frame)]
         head = headset.point(frame["head"]["position"])
         rot = headset.rotation(frame["head"]["orientation"])
         eyes = frame.get("eye_gaze")

@@ -51,8 +51,8 @@ def test_openxrs_26_hand_joints_become_the_21_keypoints():
     np.testing.assert_array_equal(kp[8], joints[10])  # the index tip
     np.testing.assert_array_equal(kp[20], joints[25])  # the little fingertip
     assert 0 not in OPENXR_TO_21 and 6 not in OPENXR_TO_21  # no palm, no metacarpals
-    with pytest.raises(InvalidInputError, match="26 OpenXR joints or 21 keypoints"):
-        hand_joints(np.zeros((25, 3)))
+    with pytest.raises(InvalidInputError, match="26 OpenXR joints, 25 WebXR joints or 21 keypoints"):
+        hand_joints(np.zeros((24, 3)))
 
 
 GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.25, -0.43, 0.85])]

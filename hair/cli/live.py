@@ -40,6 +40,11 @@ def _calibration(path: str | None, flag: str = "--calibration") -> np.ndarray | 
 def cmd_live(args: argparse.Namespace) -> int:
     if getattr(args, "live_command", None) == "send":
         return _send(args)
+    if getattr(args, "live_command", None) == "client":
+        from hair.live_client import serve_client
+
+        serve_client(*_host_port(args.listen, "--listen"), server=args.server)
+        return 0
     if not args.goals and not args.cell:
         raise InvalidInputError("hair live needs --goals FILE (the goals, in the cell's frame) or --cell LAYOUT")
     from hair.estimation import resolve_params
@@ -65,7 +70,7 @@ def cmd_live(args: argparse.Namespace) -> int:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
         return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder,
-                           None if probe else args.connect, args.spawn and not probe)
+                           None if probe else args.connect, args.spawn and not probe, args.answer_frame)
 
     probe = make(probe=True)  # every option checked before anything listens
     if args.cell or getattr(probe.robot, "reads_arm", False):
@@ -78,18 +83,23 @@ def cmd_live(args: argparse.Namespace) -> int:
     if args.lsl:
         serve_lsl(make, args.lsl)
         return 0
-    host, _, port = args.websocket.rpartition(":")
-    try:
-        port_n = int(port)
-    except ValueError:
-        raise InvalidInputError(f"--websocket takes HOST:PORT, got {args.websocket!r}") from None
+    host, port_n = _host_port(args.websocket, "--websocket")
 
     def ready(bound: int) -> None:
-        print(f"hair live: ws://{host or '127.0.0.1'}:{bound}, frames as hair/schemas/hmd_frame.schema.json "
+        print(f"hair live: ws://{host}:{bound}, frames as hair/schemas/hmd_frame.schema.json "
               f"({args.frame}, gaze {args.gaze}); Ctrl-C ends", file=sys.stderr, flush=True)
 
-    serve_websocket(make, host or "127.0.0.1", port_n, ready)
+    serve_websocket(make, host, port_n, ready)
     return 0
+
+
+def _host_port(text: str, flag: str) -> tuple[str, int]:
+    """``HOST:PORT`` (an empty host: loopback) as a host and a port number."""
+    host, _, port = text.rpartition(":")
+    try:
+        return host or "127.0.0.1", int(port)
+    except ValueError:
+        raise InvalidInputError(f"{flag} takes HOST:PORT, got {text!r}") from None
 
 
 def _check_viewer(args: argparse.Namespace) -> None:
@@ -210,6 +220,9 @@ def add_parser(sub) -> None:
     way.add_argument("--lsl", metavar="NAME", help="read the LSL stream NAME (type HAIR-HMD) instead, answer on NAME-estimate")
     live.add_argument("--frame", choices=("openxr", "unity", "cell"), default="openxr",
                       help="the headset's convention when a frame does not say (default openxr)")
+    live.add_argument("--answer-frame", choices=("cell", "headset"), default="cell",
+                      help="the answers' positions (rays, hologram, ghost tool path) in the cell's frame (default) or "
+                           "in each frame's own headset frame and space, for an app to render directly")
     live.add_argument("--calibration", metavar="FILE",
                       help="JSON with T_cell_from_headset (4x4), or hair reference's result (its T_cloud_base)")
     live.add_argument("--gaze", choices=("head", "eyes"), default="head",
@@ -244,7 +257,15 @@ def add_parser(sub) -> None:
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
-    send = live.add_subparsers(dest="live_command").add_parser(
+    commands = live.add_subparsers(dest="live_command")
+    client = commands.add_parser("client", help="serve the WebXR headset client (a page a browser headset opens "
+                                                "that streams its pose and hands to hair live and shows the answer)")
+    client.add_argument("--listen", default="127.0.0.1:8000", metavar="HOST:PORT",
+                        help="serve the page here (default 127.0.0.1:8000; 0.0.0.0:8000 for a headset on the network)")
+    client.add_argument("--server", default="ws://127.0.0.1:8765", metavar="URL",
+                        help="the hair live WebSocket the page connects to (default ws://127.0.0.1:8765)")
+    client.set_defaults(func=cmd_live, outputs=[])
+    send = commands.add_parser(
         "send", help="replay a trace as a headset would, to a running hair live (no headset needed)")
     send.add_argument("trace", help="a trace CSV or a run folder (its trace.csv)")
     send.add_argument("--rate", type=float, help="frames a second (default: the trace's own times)")

@@ -1,0 +1,53 @@
+// Drives HAIR's WebXR client module (hair/webxr/hair_client.mjs) as a browser would, without a headset:
+// an XRFrame-like object poses the viewer and a tracked right hand (25 XRHand joints) reaching from a rest
+// point to GOAL (OpenXR local-floor coordinates, given as argv), at 60 Hz, over the real HairLink to a
+// `hair live` server at URL. Prints one JSON line: the link's counts and the last answer and its scene.
+import { HairLink, WEBXR_JOINTS, handJoints, hmdFrame, sceneOf, trackedHands } from "../../hair/webxr/hair_client.mjs";
+
+const [url, gx, gy, gz] = process.argv.slice(2);
+const goal = [Number(gx), Number(gy), Number(gz)];
+const head = [0.0, 1.5, 0.0];
+const rest = [0.2, 0.95, -0.15];
+const hand = new Map(WEBXR_JOINTS.map((name) => [name, { joint: name }])); // an XRHand: joint name -> space
+const source = { handedness: "right", hand };
+
+function frameAt(palm) {
+  return { // an XRFrame: fillPoses writes each joint's pose matrix (column-major, translation at 12-14)
+    fillPoses(spaces, _space, buffer) {
+      spaces.forEach((s, k) => {
+        const j = WEBXR_JOINTS.indexOf(s.joint);
+        buffer.fill(0, 16 * k, 16 * k + 16);
+        [0, 5, 10, 15].forEach((i) => { buffer[16 * k + i] = 1; });
+        buffer.set([palm[0] + 0.003 * Math.sin(j), palm[1] + 0.003 * Math.cos(j), palm[2] - 0.004 * (j % 5)], 16 * k + 12);
+      });
+      return true;
+    },
+  };
+}
+
+const answers = [];
+let resolveAnswer;
+const link = new HairLink(url, {
+  onAnswer: (a) => { answers.push(a); resolveAnswer(); },
+  onError: (a) => { answers.push(a); resolveAnswer(); },
+  onOpen: () => run(),
+});
+
+async function run() {
+  const d = [goal[0] - head[0], goal[1] - head[1], goal[2] - head[2]];
+  const yaw = Math.atan2(-d[0], -d[2]); // about +y; a view looks along -z
+  const orientation = { x: 0, y: Math.sin(yaw / 2), z: 0, w: Math.cos(yaw / 2) };
+  for (let k = 0; k < 90; k++) {
+    let s = Math.min(k / 60, 1);
+    s = s ** 3 * (10 - 15 * s + 6 * s * s);
+    const palm = rest.map((r, i) => r + s * (goal[i] + (i === 1 ? 0.05 : 0) - r));
+    const pose = { transform: { position: { x: head[0], y: head[1], z: head[2] }, orientation } };
+    const joints = handJoints(frameAt(palm), trackedHands([source]).right, null);
+    const answered = new Promise((r) => { resolveAnswer = r; });
+    if (link.send(hmdFrame(k / 60, pose, { right: joints, left: null }))) await answered;
+  }
+  const last = answers[answers.length - 1];
+  console.log(JSON.stringify({ sent: link.sent, answered: link.answered, errors: link.errors, dropped: link.dropped,
+                               joints: answers.length ? 25 : 0, last, scene: sceneOf(last) }));
+  link.close();
+}
