@@ -159,22 +159,27 @@ def _episodes(times: list[float], period: float) -> int:
     return sum(1 for k, t in enumerate(times) if k == 0 or t - times[k - 1] > 1.5 * period)
 
 
+_ALONG = np.linspace(0.0, 1.0, FOREARM_SAMPLES)[:, None]
+
+
 def true_arms(body: BodyPoints, speed: np.ndarray, arms: list) -> tuple[BodyPoints, np.ndarray]:
     """``body`` (the head, then per hand its keypoints and its model forearm) with each hand's forearm
     taken from its true arm (wrist to elbow) and its upper arm (elbow to shoulder) added after it, sampled
     as the layer samples a forearm (spheres that hold the capsule between them); the new points move as
     their hand's keypoints do."""
-    per, n = 21 + FOREARM_SAMPLES, 21 + 2 * FOREARM_SAMPLES
-    f = np.linspace(0.0, 1.0, FOREARM_SAMPLES)[:, None]
-    pts, rad, part, spd = [body.points[:1]], [body.radius[:1]], [body.part[:1]], [speed[:1]]
+    per, n, k = 21 + FOREARM_SAMPLES, 21 + 2 * FOREARM_SAMPLES, FOREARM_SAMPLES
+    size = 1 + len(arms) * n
+    pts, rad = np.empty((size, 3)), np.empty(size)
+    part, spd = np.empty(size, dtype=body.part.dtype), np.empty(size, dtype=speed.dtype)
+    pts[0], rad[0], part[0], spd[0] = body.points[0], body.radius[0], body.part[0], speed[0]
     for h, arm in enumerate(arms):
-        a = 1 + h * per
-        pts.append(body.points[a:a + 21])
-        rad.append(body.radius[a:a + 21])
-        for start, end, r in ((arm.wrist, arm.elbow, FOREARM_RADIUS_M), (arm.elbow, arm.shoulder, UPPER_ARM_RADIUS_M)):
-            step = float(np.linalg.norm(end - start)) / (FOREARM_SAMPLES - 1)
-            pts.append(start + f * (end - start))
-            rad.append(np.full(FOREARM_SAMPLES, math.hypot(r, 0.5 * step)))
-        part.append(np.full(n, body.part[a]))
-        spd.append(np.full(n, speed[a]))
-    return BodyPoints(np.concatenate(pts), np.concatenate(rad), np.concatenate(part)), np.concatenate(spd)
+        a, o = 1 + h * per, 1 + h * n
+        pts[o:o + 21], rad[o:o + 21] = body.points[a:a + 21], body.radius[a:a + 21]
+        for s, (start, end, r) in enumerate(((arm.wrist, arm.elbow, FOREARM_RADIUS_M),
+                                             (arm.elbow, arm.shoulder, UPPER_ARM_RADIUS_M))):
+            diff = end - start
+            at = o + 21 + s * k
+            pts[at:at + k] = start + _ALONG * diff
+            rad[at:at + k] = math.hypot(r, 0.5 * math.sqrt(diff @ diff) / (k - 1))
+        part[o:o + n], spd[o:o + n] = body.part[a], speed[a]
+    return BodyPoints(pts, rad, part), spd

@@ -212,15 +212,26 @@ class Workcell:
     def _distance(self, parts, reach: float) -> float:
         m, d = self.model, self.data
         out = math.inf
+        arm = self._arm_geoms
         for body, geoms in parts:
-            coarse = np.linalg.norm(d.geom_xpos[self._arm_geoms] - d.xpos[body], axis=1) - m.geom_rbound[self._arm_geoms] - 0.15
+            coarse = np.linalg.norm(d.geom_xpos[arm] - d.xpos[body], axis=1) - m.geom_rbound[arm] - 0.15
             if body in self._forearm_bodies:
                 coarse -= m.geom_rbound[geoms].max()  # the forearm's body sits at the wrist, its capsule beyond
-            near = self._arm_geoms[coarse < reach]
+            near = arm[coarse < reach]
             if near.size == 0:
                 out = min(out, float(max(coarse.min(), reach)))
                 continue
-            out = min(out, min(mujoco.mj_geomDistance(m, d, int(h), int(a), reach, self._fromto) for h in geoms for a in near))
+            # MuJoCo's narrow phase pair by pair, nearest bounding spheres first, until a pair's bound
+            # cannot lower the least distance found (the same minimum, fewer calls).
+            bound = (np.linalg.norm(d.geom_xpos[geoms][:, None, :] - d.geom_xpos[near][None, :, :], axis=2)
+                     - m.geom_rbound[geoms][:, None] - m.geom_rbound[near][None, :]).ravel()
+            best = math.inf
+            for k in np.argsort(bound, kind="stable"):
+                if bound[k] >= best + 1e-9:
+                    break
+                h, a = divmod(int(k), near.size)
+                best = min(best, mujoco.mj_geomDistance(m, d, int(geoms[h]), int(near[a]), reach, self._fromto))
+            out = min(out, best)
         return float(out)
 
     def warnings(self) -> dict[str, int]:
