@@ -257,6 +257,11 @@ def add_parser(sub) -> None:
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
+    _add_commands(live)
+
+
+def _add_commands(live) -> None:
+    """``hair live client`` and ``hair live send``."""
     commands = live.add_subparsers(dest="live_command")
     client = commands.add_parser("client", help="serve the WebXR headset client (a page a browser headset opens "
                                                 "that streams its pose and hands to hair live and shows the answer)")
