@@ -18,6 +18,7 @@ import time
 from collections.abc import Callable
 
 from hair.errors import InvalidInputError
+from hair.live_arm_feed import ARM_PATH
 from hair.live_session import LiveSession
 
 __all__ = ["LSL_OUT_TYPE", "LSL_TYPE", "serve_lsl", "serve_websocket"]
@@ -27,10 +28,13 @@ LSL_OUT_TYPE = "HAIR-estimate"
 
 
 async def _websocket(make: Callable[[], LiveSession], host: str, port: int, ready: Callable[[int], None] | None,
-                     stop: asyncio.Future | None) -> None:
+                     stop: asyncio.Future | None, arm_feed=None) -> None:
     from websockets.asyncio.server import serve
 
     async def handler(connection) -> None:
+        if connection.request.path.split("?")[0].rstrip("/") == ARM_PATH:
+            await _bridge(connection, arm_feed)
+            return
         session = make()
         try:
             async for message in connection:
@@ -50,12 +54,25 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
         await (stop if stop is not None else asyncio.get_running_loop().create_future())
 
 
+async def _bridge(connection, arm_feed) -> None:
+    """A robot bridge's connection (path ``/arm``): each measured arm state answered by the layer's latest
+    word (:class:`hair.live_arm_feed.ArmFeed`), or refused when this server guards no real arm."""
+    async for message in connection:
+        if arm_feed is None:
+            await connection.send(json.dumps({"error": "this server guards no real arm (serve with --robot B --safety "
+                                                       "MODE to take the arm's state on /arm)"}))
+            continue
+        await connection.send(json.dumps(arm_feed.put(message)))
+
+
 def serve_websocket(make: Callable[[], LiveSession], host: str = "127.0.0.1", port: int = 8765,
-                    ready: Callable[[int], None] | None = None, stop: asyncio.Future | None = None) -> None:
+                    ready: Callable[[int], None] | None = None, stop: asyncio.Future | None = None,
+                    arm_feed=None) -> None:
     """Serve sessions over WebSocket at ``host``:``port`` (0: any free port, given to ``ready``) until
-    ``stop`` is done or Ctrl-C. ``make`` makes each connection's session."""
+    ``stop`` is done or Ctrl-C. ``make`` makes each connection's session; a robot bridge on the path
+    ``/arm`` feeds ``arm_feed`` (:class:`hair.live_arm_feed.ArmFeed`), which those sessions read."""
     try:
-        asyncio.run(_websocket(make, host, port, ready, stop))
+        asyncio.run(_websocket(make, host, port, ready, stop, arm_feed))
     except OSError as exc:
         raise InvalidInputError(f"--websocket {host}:{port}: cannot listen there ({exc.strerror or exc})") from None
 

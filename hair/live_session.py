@@ -80,17 +80,23 @@ class LiveSession:
         answer: Where the answers' positions are given: ``cell`` (the cell's frame) or ``headset`` (each
             frame's own convention and space, through the calibration's inverse: what a headset app
             renders directly; the answer then says ``"frame"``).
+        arm_feed: A robot bridge's measured arm states on a connection of their own
+            (:class:`hair.live_arm_feed.ArmFeed`): a frame without ``arm`` is guarded from its latest (the
+            robot must guard a real arm), and each answer's ``robot`` goes back to the bridge.
     """
 
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
                  hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None,
-                 connect: str | int | None = None, spawn: bool = False, answer: str = "cell") -> None:
+                 connect: str | int | None = None, spawn: bool = False, answer: str = "cell", arm_feed=None) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         if answer not in ANSWER_FRAMES:
             raise InvalidInputError(f"answer must be one of {list(ANSWER_FRAMES)}, got {answer!r}")
         self.answer = answer
+        if arm_feed is not None and not getattr(robot, "reads_arm", False):
+            raise InvalidInputError("an arm feed needs a robot that guards a real arm (--robot B --safety MODE)")
+        self.arm_feed = arm_feed
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
         Headset(frame)  # checks the name
         self.frame, self.gaze, self.hands = frame, gaze, hands
@@ -132,6 +138,8 @@ class LiveSession:
             robot = None
         elif getattr(self.robot, "reads_arm", False):
             robot = self.robot.tick(e, reading.actions, obs, head_rot, arm=self._arm)
+            if self.arm_feed is not None:
+                self.arm_feed.tell(robot)
         else:
             robot = self.robot.tick(e, reading.actions, obs, head_rot)
         out = {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
@@ -166,6 +174,8 @@ class LiveSession:
             hand = (frame.get("hands") or {}).get(side)
             joints[side] = None if hand is None else headset.points(hand_joints(hand["joints"], f"hands/{side}/joints"))
         self._arm = self._arm_state(frame.get("arm"))
+        if self._arm is None and self.arm_feed is not None:
+            self._arm = self.arm_feed.latest()  # the robot bridge's, if fresh
         self._last_t = t
         palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
         obs = Observation(t, palm["right"], head, rot[:, 0], joints["right"], palm["left"] if "left" in self.hands else None,

@@ -78,9 +78,10 @@ def _frames(goal: np.ndarray) -> list[str]:
 
 
 @contextlib.contextmanager
-def websocket_server(make):
-    """``hair live``'s WebSocket server on a free loopback port in a thread, sessions from ``make``; yields
-    the port, and stops the server (and checks its thread ended) on leaving."""
+def websocket_server(make, arm_feed=None):
+    """``hair live``'s WebSocket server on a free loopback port in a thread, sessions from ``make`` (a robot
+    bridge on /arm feeding ``arm_feed``); yields the port, and stops the server (and checks its thread
+    ended) on leaving."""
     from hair.live_server import _websocket
 
     port, ready, holder = [], threading.Event(), {}
@@ -89,7 +90,8 @@ def websocket_server(make):
         loop = asyncio.new_event_loop()
         asyncio.set_event_loop(loop)
         holder["loop"], holder["stop"] = loop, loop.create_future()
-        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"]))
+        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"],
+                                           arm_feed))
 
     thread = threading.Thread(target=run, daemon=True)
     thread.start()

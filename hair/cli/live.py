@@ -62,6 +62,7 @@ def cmd_live(args: argparse.Namespace) -> int:
 
     base = _calibration(args.robot_base, "--robot-base") if args.robot_base else None
     counter = [0]  # sessions so far (each connection is one)
+    feed = []  # a guarded real arm's state from a robot bridge on /arm (made once the probe says it reads one)
 
     def make(probe: bool = False) -> LiveSession:
         robot = _robot(args, cell, goals, hands, base)
@@ -70,26 +71,26 @@ def cmd_live(args: argparse.Namespace) -> int:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
         return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder,
-                           None if probe else args.connect, args.spawn and not probe, args.answer_frame)
+                           None if probe else args.connect, args.spawn and not probe, args.answer_frame,
+                           feed[0] if feed and not probe else None)
 
     probe = make(probe=True)  # every option checked before anything listens
-    if args.cell or getattr(probe.robot, "reads_arm", False):
-        from hair.live_cell import rest_frame
-        from hair.robot.ur5 import HOME_QPOS
+    if getattr(probe.robot, "reads_arm", False) and not args.lsl:
+        from hair.live_arm_feed import ArmFeed
 
-        frame = rest_frame() if not getattr(probe.robot, "reads_arm", False) else json.dumps(
-            {**json.loads(rest_frame()), "arm": {"q": list(HOME_QPOS), "dq": [0.0] * 6}})
-        probe.handle(frame)  # the workcell's or the layer's kernels loaded now, not at a session's first frame
+        feed.append(ArmFeed())
+    _warm(probe, args)
     if args.lsl:
         serve_lsl(make, args.lsl)
         return 0
     host, port_n = _host_port(args.websocket, "--websocket")
 
     def ready(bound: int) -> None:
+        bridge = f"; a robot bridge's arm states on ws://{host}:{bound}/arm" if feed else ""
         print(f"hair live: ws://{host}:{bound}, frames as hair/schemas/hmd_frame.schema.json "
-              f"({args.frame}, gaze {args.gaze}); Ctrl-C ends", file=sys.stderr, flush=True)
+              f"({args.frame}, gaze {args.gaze}){bridge}; Ctrl-C ends", file=sys.stderr, flush=True)
 
-    serve_websocket(make, host, port_n, ready)
+    serve_websocket(make, host, port_n, ready, arm_feed=feed[0] if feed else None)
     return 0
 
 
@@ -100,6 +101,19 @@ def _host_port(text: str, flag: str) -> tuple[str, int]:
         return host or "127.0.0.1", int(port)
     except ValueError:
         raise InvalidInputError(f"{flag} takes HOST:PORT, got {text!r}") from None
+
+
+def _warm(probe, args: argparse.Namespace) -> None:
+    """The workcell's or the layer's kernels loaded now, by a frame to the probe session, not at a real
+    session's first frame."""
+    reads_arm = getattr(probe.robot, "reads_arm", False)
+    if args.cell or reads_arm:
+        from hair.live_cell import rest_frame
+        from hair.robot.ur5 import HOME_QPOS
+
+        frame = rest_frame() if not reads_arm else json.dumps(
+            {**json.loads(rest_frame()), "arm": {"q": list(HOME_QPOS), "dq": [0.0] * 6}})
+        probe.handle(frame)
 
 
 def _check_viewer(args: argparse.Namespace) -> None:

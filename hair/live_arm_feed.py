@@ -1,0 +1,71 @@
+"""A real arm's measured joint state on a connection of its own: the robot bridge beside the headset.
+
+A headset app and a robot controller are two programs: the headset streams HMD frames, a robot bridge
+(RTDE, ROS, the controller's own interface) the joint state its controller measured. ``hair live --robot
+B --safety MODE`` takes the bridge's messages on the WebSocket path ``/arm`` (:data:`ARM_PATH`), each
+``{"q": [6 angles, rad], "dq": [6 speeds, rad/s]}`` (or ``{"arm": {...}}``), keeps the latest, and every
+headset frame that carries no ``arm`` of its own is guarded from it. A state older than ``max_age_s`` (the
+bridge gone, or stalled) is no state: the layer holds a protective stop until a fresh one comes. Each
+bridge message is answered by the latest answer's ``robot`` object (the layer's word in ``robot.safety``,
+the ghost's plan to follow), with ``age_s`` (how long ago a headset frame made it; null before any): a
+controller obeys ``robot.safety`` and holds the arm while ``robot`` is null or old.
+
+The time is the server's own clock (``time.monotonic``) at receipt, since the two senders' clocks differ.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from typing import Any
+
+from hair.errors import InvalidInputError
+from hair.robot.guarding import measured_state
+
+__all__ = ["ARM_PATH", "ArmFeed"]
+
+ARM_PATH = "/arm"
+"""The WebSocket path a robot bridge connects to (``ws://HOST:PORT/arm``)."""
+
+
+class ArmFeed:
+    """The latest measured arm state from a robot bridge, for the headset sessions of one server."""
+
+    def __init__(self, max_age_s: float = 0.1, clock: Callable[[], float] = time.monotonic) -> None:
+        if not max_age_s > 0.0:
+            raise InvalidInputError(f"max_age_s must be > 0, got {max_age_s!r}")
+        self.max_age_s, self.clock = max_age_s, clock
+        self._state: dict | None = None
+        self._at = -float("inf")
+        self._robot: dict | None = None  # the latest answer's robot object, and when it was made
+        self._robot_at: float | None = None
+        self.received = 0
+
+    def put(self, text: str | bytes) -> dict[str, Any]:
+        """One bridge message in (JSON ``{"q", "dq"}`` or ``{"arm": {"q", "dq"}}``); its answer out: the
+        latest ``robot`` object and its age, or ``{"error": ...}`` naming the field for a bad message
+        (the state kept is then the last good one)."""
+        try:
+            message = json.loads(text)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            return {"error": f"not a JSON arm state: {exc}"}
+        arm = message.get("arm", message) if isinstance(message, dict) else None
+        if not isinstance(arm, dict) or "q" not in arm or "dq" not in arm:
+            return {"error": "arm: a message must hold q and dq (6 joint angles [rad] and speeds [rad/s])"}
+        try:
+            measured_state(arm["q"], arm["dq"], 0.0, None)  # the checks a frame's arm state gets
+        except (InvalidInputError, TypeError, ValueError) as exc:
+            return {"error": str(exc)}
+        self._state, self._at = {"q": list(arm["q"]), "dq": list(arm["dq"])}, self.clock()
+        self.received += 1
+        age = None if self._robot_at is None else round(self.clock() - self._robot_at, 4)
+        return {"robot": self._robot, "age_s": age}
+
+    def latest(self) -> dict | None:
+        """The measured state, if it is at most ``max_age_s`` old (else None: no state)."""
+        return self._state if self.clock() - self._at <= self.max_age_s else None
+
+    def tell(self, robot: dict | None) -> None:
+        """The answer a headset frame just got (its ``robot`` object), for the bridge's next reply."""
+        self._robot, self._robot_at = robot, self.clock()

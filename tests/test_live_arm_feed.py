@@ -1,0 +1,88 @@
+"""A robot bridge on a connection of its own (ws://HOST:PORT/arm): the guarded real arm's measured state
+kept for the headset's frames, the layer's word sent back, and a stop while the bridge is silent."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from hair.errors import InvalidInputError
+from hair.live_arm_feed import ArmFeed
+from hair.live_intent import RobotIntent
+from hair.live_session import LiveSession
+from hair.robot.safety import SafetyConfig
+from hair.robot.supervisor import RobotConfig
+from hair.robot.ur5 import HOME_QPOS
+from tests.test_live_guard import BASE, GOALS, _frame
+from tests.test_live_headset import websocket_server
+
+HOME = {"q": list(HOME_QPOS), "dq": [0.0] * 6}
+REST = np.array([0.15, -0.2, 0.95])
+
+
+def _guarded(feed: ArmFeed) -> LiveSession:
+    robot = RobotIntent(GOALS, RobotConfig(behaviour="yield", safety=SafetyConfig(mode="stop")), BASE, guard=True,
+                        rate_hz=60.0)
+    return LiveSession(GOALS, frame="cell", robot=robot, arm_feed=feed)
+
+
+def test_a_feed_keeps_the_latest_good_state_while_it_is_fresh_and_names_a_bad_one():
+    now = [0.0]
+    feed = ArmFeed(max_age_s=0.1, clock=lambda: now[0])
+    assert feed.latest() is None
+    assert feed.put(json.dumps(HOME)) == {"robot": None, "age_s": None}  # no headset answer yet: hold the arm
+    assert feed.latest() == HOME
+    assert "arm/dq" in feed.put(json.dumps({"q": HOME["q"], "dq": [0.0] * 5}))["error"]
+    assert "must hold q and dq" in feed.put(json.dumps({"q": HOME["q"]}))["error"]
+    assert "not a JSON arm state" in feed.put("{")["error"]
+    assert "arm/q" in feed.put(json.dumps({"arm": {"q": [float("nan")] * 6, "dq": [0.0] * 6}}))["error"]
+    assert feed.latest() == HOME and feed.received == 1  # the bad ones changed nothing
+    now[0] = 0.15
+    assert feed.latest() is None  # older than max_age_s: no state
+    with pytest.raises(InvalidInputError, match="an arm feed needs a robot that guards a real arm"):
+        LiveSession(GOALS, arm_feed=feed)
+    with pytest.raises(InvalidInputError, match="max_age_s must be > 0"):
+        ArmFeed(max_age_s=0.0)
+
+
+def test_a_bridge_on_its_own_connection_guards_the_headsets_frames_and_hears_the_layers_word():
+    """Real WebSocket connections on loopback: the headset's frames carry no arm; the bridge's states on
+    /arm are what the layer guards from (measured, not stopped), each bridge message is answered by the
+    latest answer's robot object; when the bridge falls silent the next frames hold a protective stop
+    (the state is missing), and once it sends again the arm is guarded from it again."""
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    feed = ArmFeed(max_age_s=0.1)
+    with websocket_server(lambda: _guarded(feed), arm_feed=feed) as port, \
+            connect(f"ws://127.0.0.1:{port}/arm") as bridge, connect(f"ws://127.0.0.1:{port}") as headset:
+        def step(k: int, fed: bool) -> dict:
+            if fed:
+                bridge.send(json.dumps(HOME))
+                reply = json.loads(bridge.recv(timeout=5))
+                assert "error" not in reply
+            headset.send(_frame(k / 60, REST, None))
+            return json.loads(headset.recv(timeout=5))
+
+        fed = [step(k, True) for k in range(10)]
+        bridge.send(json.dumps(HOME))
+        reply = json.loads(bridge.recv(timeout=5))
+        time.sleep(0.2)  # the bridge silent for longer than max_age_s
+        silent = [step(k, False) for k in range(10, 15)]
+        back = [step(k, True) for k in range(15, 25)]
+    assert all(a["robot"]["safety"]["arm_state"] == "measured" and not a["robot"]["safety"]["stopped"] for a in fed)
+    assert reply["robot"]["safety"] == fed[-1]["robot"]["safety"] and 0.0 <= reply["age_s"] < 5.0
+    assert all(a["robot"]["safety"]["arm_state"] == "missing" and a["robot"]["safety"]["stopped"] for a in silent)
+    assert back[-1]["robot"]["safety"]["arm_state"] == "measured" and not back[-1]["robot"]["safety"]["stopped"]
+
+
+def test_a_bridge_is_refused_where_no_real_arm_is_guarded():
+    pytest.importorskip("websockets")
+    from websockets.sync.client import connect
+
+    with websocket_server(lambda: LiveSession(GOALS)) as port, connect(f"ws://127.0.0.1:{port}/arm") as bridge:
+        bridge.send(json.dumps(HOME))
+        assert "guards no real arm" in json.loads(bridge.recv(timeout=5))["error"]
