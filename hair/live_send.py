@@ -16,7 +16,7 @@ from hair.errors import InvalidInputError
 from hair.headset import level_frame
 from hair.types import Observation
 
-__all__ = ["frame_of", "send_lsl", "send_websocket"]
+__all__ = ["frame_of", "send_arm_states", "send_lsl", "send_websocket"]
 
 
 def frame_of(obs: Observation) -> dict[str, Any]:
@@ -44,26 +44,50 @@ def frame_of(obs: Observation) -> dict[str, Any]:
     return frame
 
 
-def _pace(observations: Sequence[Observation], rate: float | None) -> list[float]:
-    """When each frame is due [s from the start]: the trace's own times, or ``rate`` frames a second."""
+def _pace(times: Sequence[float], rate: float | None) -> list[float]:
+    """When each message is due [s from the start]: its own ``times``, or ``rate`` a second."""
     if rate is not None:
         if not rate > 0:
             raise InvalidInputError(f"--rate must be > 0 frames a second, got {rate!r}")
-        return [k / rate for k in range(len(observations))]
-    t0 = observations[0].t if observations else 0.0
-    return [o.t - t0 for o in observations]
+        return [k / rate for k in range(len(times))]
+    t0 = times[0] if times else 0.0
+    return [t - t0 for t in times]
+
+
+def _connect(url: str, timeout_s: float):
+    from websockets.sync.client import connect
+
+    try:
+        return connect(url, open_timeout=timeout_s)
+    except (OSError, TimeoutError) as exc:
+        raise InvalidInputError(f"--websocket {url}: cannot connect ({exc})") from None
+
+
+def send_arm_states(url: str, states: Sequence[tuple[float, Any, Any]], rate: float | None = None,
+                    timeout_s: float = 5.0) -> list[dict]:
+    """A robot bridge for trying ``hair live --robot B --safety MODE`` without a robot: each (t, q, dq) of a
+    run's ``arm.csv`` (:func:`hair.arm_states.read_arm_states`) sent to ``url`` + ``/arm`` when due (its
+    own times, or ``rate`` a second), as a controller's bridge would; the replies (the layer's latest
+    word, :class:`hair.live_arm_feed.ArmFeed`) returned."""
+    from hair.live_arm_feed import ARM_PATH
+
+    replies = []
+    with _connect(url.rstrip("/") + ARM_PATH, timeout_s) as ws:
+        start = time.perf_counter()
+        for (_t, q, dq), at in zip(states, _pace([s[0] for s in states], rate)):
+            wait = at - (time.perf_counter() - start)
+            if wait > 0:
+                time.sleep(wait)
+            ws.send(json.dumps({"q": [float(v) for v in q], "dq": [float(v) for v in dq]}))
+            replies.append(json.loads(ws.recv(timeout=timeout_s)))
+    return replies
 
 
 def send_websocket(url: str, observations: Sequence[Observation], rate: float | None = None,
                    timeout_s: float = 5.0, arms: Sequence[dict] | None = None) -> tuple[list[dict], list[float]]:
     """Send the frames to ``url`` (ws://HOST:PORT) in real time, each answer awaited: (answers, the
     latency of each [s], sending to answer). ``arms``: each frame's measured arm state (``{"q", "dq"}``)."""
-    from websockets.sync.client import connect
-
-    try:
-        ws = connect(url, open_timeout=timeout_s)
-    except (OSError, TimeoutError) as exc:
-        raise InvalidInputError(f"--websocket {url}: cannot connect ({exc})") from None
+    ws = _connect(url, timeout_s)
 
     def exchange(text: str) -> dict:
         ws.send(text)
@@ -120,7 +144,7 @@ def _replay(observations: Sequence[Observation], rate: float | None, exchange,
             arms: Sequence[dict] | None = None) -> tuple[list[dict], list[float]]:
     """Each observation's frame (with its arm state from ``arms``) through ``exchange`` (send, await the
     answer) when it is due: (answers, the time of each exchange [s], the frame's encoding included)."""
-    due = _pace(observations, rate)
+    due = _pace([o.t for o in observations], rate)
     answers, latency = [], []
     start = time.perf_counter()
     for k, (obs, at) in enumerate(zip(observations, due)):

@@ -86,3 +86,35 @@ def test_a_bridge_is_refused_where_no_real_arm_is_guarded():
     with websocket_server(lambda: LiveSession(GOALS)) as port, connect(f"ws://127.0.0.1:{port}/arm") as bridge:
         bridge.send(json.dumps(HOME))
         assert "guards no real arm" in json.loads(bridge.recv(timeout=5))["error"]
+
+
+def test_hair_live_bridge_and_send_are_the_robot_and_the_headset_of_a_real_cell(tmp_path, capsys):
+    """Two programs, as in a real cell: ``hair live send`` the headset (frames without the arm) and
+    ``hair live bridge`` the robot (a run's arm.csv on /arm), at the same time; the headset's answers are
+    guarded from the bridge's states, and the bridge prints what it heard."""
+    pytest.importorskip("websockets")
+    import threading
+
+    from hair.arm_states import write_arm_states
+    from hair.cli import main
+    from hair.live_send import send_websocket
+    from hair.types import Observation
+
+    states = [(k / 100, np.array(HOME_QPOS), np.zeros(6)) for k in range(150)]  # 1.5 s at 100 Hz
+    write_arm_states(tmp_path / "arm.csv", states)
+    head, gaze = np.array([0.0, 0.0, 1.5]), np.array(GOALS[0].position) - np.array([0.0, 0.0, 1.5])
+    joints = REST + np.linspace(0.0, 0.08, 21)[:, None] * np.array([1.0, 0.0, 0.0])
+    frames = [Observation(0.3 + k / 60, REST, head, gaze, joints) for k in range(50)]  # from 0.3 s on
+    feed = ArmFeed(max_age_s=0.1)
+    with websocket_server(lambda: _guarded(feed), arm_feed=feed) as port:
+        bridge = threading.Thread(target=main, args=(["live", "bridge", str(tmp_path), "--websocket", f"127.0.0.1:{port}"],))
+        bridge.start()
+        time.sleep(0.3)
+        answers, _latency = send_websocket(f"ws://127.0.0.1:{port}", frames)
+        bridge.join(10)
+    words = [a["robot"]["safety"] for a in answers]
+    assert sum(w["arm_state"] == "measured" for w in words) >= 40 and not words[-1]["stopped"]
+    out = capsys.readouterr().out
+    assert "sent 150 arm states, 0 answered with an error" in out and "the safety layer (stop) said stopped on" in out
+    assert main(["live", "bridge", str(tmp_path / "none"), "--websocket", "127.0.0.1:1"]) == 2
+    assert "cannot read the arm states" in capsys.readouterr().err

@@ -40,6 +40,8 @@ def _calibration(path: str | None, flag: str = "--calibration") -> np.ndarray | 
 def cmd_live(args: argparse.Namespace) -> int:
     if getattr(args, "live_command", None) == "send":
         return _send(args)
+    if getattr(args, "live_command", None) == "bridge":
+        return _bridge(args)
     if getattr(args, "live_command", None) == "client":
         from hair.live_client import serve_client
 
@@ -223,6 +225,24 @@ def _send(args: argparse.Namespace) -> int:
     return 1 if errors else 0
 
 
+def _bridge(args: argparse.Namespace) -> int:
+    """``hair live bridge``: replay a run's arm states as a robot bridge to a running ``hair live``."""
+    from hair.arm_states import read_arm_states
+    from hair.live_send import send_arm_states
+
+    path = Path(args.run) / "arm.csv" if Path(args.run).is_dir() else Path(args.run)
+    replies = send_arm_states(f"ws://{args.websocket}", read_arm_states(path), args.rate)
+    errors = [r["error"] for r in replies if "error" in r]
+    words = [r["robot"]["safety"] for r in replies if (r.get("robot") or {}).get("safety")]
+    print(f"sent {len(replies)} arm states, {len(errors)} answered with an error; "
+          f"{sum(r.get('robot') is None for r in replies if 'error' not in r)} before the headset's first answer"
+          + (f"; the safety layer ({words[0]['mode']}) said stopped on {sum(bool(w['stopped']) for w in words)} "
+             f"of {len(words)}" if words else ""))
+    for e in errors[:3]:
+        print(f"  error: {e}", file=sys.stderr)
+    return 1 if errors else 0
+
+
 def add_parser(sub) -> None:
     """The ``live`` command's flags."""
     live = sub.add_parser("live", help="serve a real headset: HMD frames in (WebSocket or LSL), the estimate, the "
@@ -284,6 +304,13 @@ def _add_commands(live) -> None:
     client.add_argument("--server", default="ws://127.0.0.1:8765", metavar="URL",
                         help="the hair live WebSocket the page connects to (default ws://127.0.0.1:8765)")
     client.set_defaults(func=cmd_live, outputs=[])
+    bridge = commands.add_parser("bridge", help="replay a run's arm states as a robot bridge would (the real arm's "
+                                                "measured joint state on /arm), to a running hair live --safety")
+    bridge.add_argument("run", help="a run folder (its arm.csv) or an arm.csv")
+    bridge.add_argument("--rate", type=float, help="states a second (default: the file's own times)")
+    bridge.add_argument("--websocket", default="127.0.0.1:8765", metavar="HOST:PORT",
+                        help="the hair live server (default 127.0.0.1:8765)")
+    bridge.set_defaults(func=cmd_live, outputs=[])
     send = commands.add_parser(
         "send", help="replay a trace as a headset would, to a running hair live (no headset needed)")
     send.add_argument("trace", help="a trace CSV or a run folder (its trace.csv)")
