@@ -29,7 +29,7 @@ from hair.survey import SurveyConfig
 from hair.trace import LabelledReach, write_goals, write_reaches, write_trace
 from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "write_run"]
+__all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "summary_schema", "write_run"]
 
 
 @dataclasses.dataclass
@@ -39,10 +39,18 @@ class RunResult:
     estimates: list[Estimate]
     observations: list[Observation]
     truth: list[str | None]
-    summary: dict[str, Any]
+    summary: dict[str, Any]  # summary.json: hair/schemas/summary.schema.json (summary_schema())
     coworker: Coworker | None = None
     actions: dict[str, list[Action]] = dataclasses.field(default_factory=dict)  # by hand: right, and left if tracked
     goals: tuple[Goal, ...] = ()  # the goal points the estimator used (detected ones after a survey)
+
+
+def summary_schema() -> dict[str, Any]:
+    """The JSON Schema of a run's ``summary.json`` (hair/schemas/summary.schema.json): every key a run
+    writes, its type and meaning, for a reader of the results (a notebook, a dashboard) to rely on."""
+    from importlib import resources
+
+    return json.loads(resources.files("hair").joinpath("schemas/summary.schema.json").read_text())
 
 
 def run_scenario(

@@ -8,7 +8,7 @@ import pytest
 from hair.cli import main
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.expect import Expect, check_expectations
-from hair.runner import run_scenario
+from hair.runner import run_scenario, summary_schema
 from hair.scenario import load_scenario, scenario_names
 
 CASES = [(name, preset, seed) for name in scenario_names() for preset in load_scenario(name).expect.presets
@@ -24,6 +24,28 @@ def test_a_bundled_scenario_meets_its_expectations(name, preset, seed):
     scenario = load_scenario(name)
     summary = run_scenario(scenario, seed=seed, preset=preset, record=False).summary
     assert check_expectations(scenario.expect, summary) == []
+    assert _summary_errors(summary) == []  # and its summary.json is what hair/schemas/summary.schema.json says
+
+
+def _summary_errors(summary: dict) -> list[str]:
+    import jsonschema
+
+    validator = jsonschema.Draft202012Validator(summary_schema())
+    return [f"{'/'.join(map(str, e.absolute_path)) or 'summary'}: {e.message}" for e in validator.iter_errors(summary)]
+
+
+def test_the_summary_schema_holds_a_run_that_failed_while_being_set_up_and_refuses_a_broken_summary(tmp_path):
+    import dataclasses
+    import json
+
+    broken = dataclasses.replace(load_scenario("paper_test1"), layout="no_such_layout")
+    with pytest.raises(UnknownNameError):
+        run_scenario(broken, seed=0, out=tmp_path, record=False)
+    failed = json.loads((tmp_path / "summary.json").read_text())
+    assert failed["status"] == "failed" and _summary_errors(failed) == []
+    summary = run_scenario(load_scenario("paper_test1"), seed=0, record=False).summary
+    assert _summary_errors({**summary, "samples": -1}) == ["samples: -1 is less than the minimum of 0"]
+    assert _summary_errors({k: v for k, v in summary.items() if k != "reaches"}) == ["summary: 'reaches' is a required property"]
 
 
 def test_an_unmet_expectation_is_one_readable_line(tmp_path, capsys):
