@@ -3,6 +3,7 @@ XRHand-like joints, answered by a real ``hair live`` WebSocket server with the a
 own frame; and the answer's positions mapped back exactly."""
 
 import json
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -112,3 +113,51 @@ def test_hair_live_client_serves_the_page_and_its_modules_as_javascript():
         httpd.shutdown()
     thread.join(5)
     assert not thread.is_alive()
+
+
+def test_the_pages_two_point_calibration_puts_the_touched_origin_at_the_cells():
+    """The page's calibration (two fingertip points in the headset's space) is one ``hair live
+    --calibration`` reads: the first point becomes the cell's origin, the second lies on its +x axis."""
+    node = _node()
+    origin, along = [0.4, 0.72, -1.1], [0.9, 0.75, -1.4]  # on a table 0.72 m up, the x axis to the right and ahead
+    run = subprocess.run([node, str(ROOT / "tests/webxr/calibrate.mjs"), *map(str, origin + along)], check=False,
+                         capture_output=True, text=True, timeout=30)
+    T = np.array(json.loads(run.stdout)["T_cell_from_headset"])
+    headset = Headset("openxr", T)
+    np.testing.assert_allclose(headset.point(origin), [0, 0, 0], atol=1e-4)
+    b = headset.point(along)
+    assert b[0] > 0.5 and abs(b[1]) < 1e-4 and b[2] == pytest.approx(0.03, abs=1e-4)  # on +x, 3 cm higher
+    np.testing.assert_allclose(headset.direction([0, 1, 0]), [0, 0, 1], atol=1e-6)  # the headset's up is the cell's
+    near = subprocess.run([node, str(ROOT / "tests/webxr/calibrate.mjs"), *map(str, origin + origin)], check=False,
+                          capture_output=True, text=True, timeout=30)
+    assert "at least 5 cm apart" in json.loads(near.stdout)["error"]
+
+
+def test_the_page_itself_streams_a_reach_shows_the_answer_and_calibrates_under_a_stand_in_browser():
+    """index.html's own script with a stand-in DOM, WebXR session and WebGL (tests/webxr/page.mjs) and the
+    real WebSocket: its status line ends on the goal reached (and the arm's mode), and two pinches give a
+    calibration ``hair live --calibration`` reads (the page's drawing itself is not checked: no GPU here)."""
+    pytest.importorskip("websockets")
+    node = _node()
+    from hair.live_intent import RobotIntent
+    from hair.robot.supervisor import RobotConfig
+
+    base = np.eye(4)
+    base[:3, 3] = (0.9, 0.0, 0.75)
+    make = lambda: LiveSession(GOALS, frame="openxr", robot=RobotIntent(GOALS, RobotConfig(behaviour="yield"), base),
+                               answer="headset")
+    goal_xr = Headset("openxr").to_headset(GOALS[1].position)
+    with websocket_server(make) as port:
+        run = subprocess.run([node, "--experimental-websocket", "--no-warnings", str(ROOT / "tests/webxr/page.mjs"),
+                              f"ws://127.0.0.1:{port}", *map(str, goal_xr)], check=False, capture_output=True, text=True,
+                             timeout=60)
+    assert run.returncode == 0, run.stderr
+    got = json.loads(run.stdout.strip().splitlines()[-1])
+    assert got["shown"].startswith("sphere") and ("arm moving to" in got["shown"] or "arm dwelling" in got["shown"]), got
+    answered, dropped = (int(w) for w in re.findall(r"(\d+) answered, (\d+) dropped", got["ended"])[0])
+    assert answered >= 100 and answered + dropped == 120  # one frame in flight: the rest dropped, none queued
+    T = np.array(json.loads(got["calibration"].split("\n", 1)[1])["T_cell_from_headset"])
+    first = goal_xr + [0.012, 0.05, 0.0]  # the index fingertip at the first pinch (tests/webxr/page.mjs's hand)
+    headset = Headset("openxr", T)
+    np.testing.assert_allclose(headset.point(first), [0, 0, 0], atol=1e-3)
+    np.testing.assert_allclose(headset.point(first + [0.3, 0.0, 0.0]), [0.3, 0, 0], atol=1e-3)  # the second on +x

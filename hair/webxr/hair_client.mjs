@@ -119,3 +119,27 @@ export function sceneOf(answer) {
   const label = `${answer.state}${answer.pointed ? ` · pointing at ${answer.pointed}` : ""}${robot ? ` · arm ${robot.mode}${robot.goal ? ` to ${robot.goal}` : ""}` : ""} (${top})`;
   return { boxes, label };
 }
+
+/** The index fingertip's place in WEBXR_JOINTS. */
+export const INDEX_TIP = WEBXR_JOINTS.indexOf("index-finger-tip");
+
+/**
+ * The calibration `hair live --calibration FILE` takes ({"T_cell_from_headset": 4x4, rows}) from two
+ * points touched in the headset's space (WebXR's, y up): `origin`, the cell's origin, and `along`, a point
+ * on the cell's +x axis (its height is ignored: the cell's z is the headset's up). For frames in OpenXR's
+ * convention, whose points hair.headset turns to z up before the calibration applies.
+ */
+export function calibration(origin, along) {
+  const zUp = (p) => [-p[2], -p[0], p[1]]; // OpenXR's axes as the cell's: x forward (-z), y left (-x), z up (y)
+  const a = zUp(origin);
+  const b = zUp(along);
+  const dx = b[0] - a[0];
+  const dy = b[1] - a[1];
+  const n = Math.hypot(dx, dy);
+  if (!(n > 0.05)) throw new Error("the two calibration points must lie at least 5 cm apart across the floor");
+  const ex = [dx / n, dy / n, 0];
+  const ey = [-ex[1], ex[0], 0]; // z x ex
+  const rows = [ex, ey, [0, 0, 1]];
+  const t = rows.map((r) => -(r[0] * a[0] + r[1] * a[1] + r[2] * a[2]));
+  return { T_cell_from_headset: [...rows.map((r, k) => [...r.map(round), round(t[k])]), [0, 0, 0, 1]] };
+}
