@@ -10,6 +10,10 @@ bridge message is answered by the latest answer's ``robot`` object (the layer's 
 the ghost's plan to follow), with ``age_s`` (how long ago a headset frame made it; null before any): a
 controller obeys ``robot.safety`` and holds the arm while ``robot`` is null or old.
 
+Over Lab Streaming Layer (``hair live --lsl NAME``) the bridge publishes a stream ``NAME-arm`` of type
+:data:`LSL_ARM_TYPE`, 12 float channels (q1..q6 [rad], dq1..dq6 [rad/s]); the layer's word goes out in
+the answers on ``NAME-estimate`` (``robot.safety``), as every answer's does.
+
 The time is the server's own clock (``time.monotonic``) at receipt, since the two senders' clocks differ.
 """
 
@@ -23,10 +27,12 @@ from typing import Any
 from hair.errors import InvalidInputError
 from hair.robot.guarding import measured_state
 
-__all__ = ["ARM_PATH", "ArmFeed"]
+__all__ = ["ARM_PATH", "LSL_ARM_TYPE", "ArmFeed"]
 
 ARM_PATH = "/arm"
 """The WebSocket path a robot bridge connects to (``ws://HOST:PORT/arm``)."""
+LSL_ARM_TYPE = "HAIR-arm"
+"""The LSL stream type of a robot bridge's arm states (12 float channels: q1..q6, dq1..dq6)."""
 
 
 class ArmFeed:
@@ -54,13 +60,17 @@ class ArmFeed:
         if not isinstance(arm, dict) or "q" not in arm or "dq" not in arm:
             return {"error": "arm: a message must hold q and dq (6 joint angles [rad] and speeds [rad/s])"}
         try:
-            measured_state(arm["q"], arm["dq"], 0.0, None)  # the checks a frame's arm state gets
+            self.put_state(arm["q"], arm["dq"])
         except (InvalidInputError, TypeError, ValueError) as exc:
             return {"error": str(exc)}
-        self._state, self._at = {"q": list(arm["q"]), "dq": list(arm["dq"])}, self.clock()
-        self.received += 1
         age = None if self._robot_at is None else round(self.clock() - self._robot_at, 4)
         return {"robot": self._robot, "age_s": age}
+
+    def put_state(self, q, dq) -> None:
+        """One measured state (6 angles [rad], 6 speeds [rad/s]), checked as a frame's arm state is."""
+        measured_state(q, dq, 0.0, None)  # raises InvalidInputError naming arm/q or arm/dq
+        self._state, self._at = {"q": [float(v) for v in q], "dq": [float(v) for v in dq]}, self.clock()
+        self.received += 1
 
     def latest(self) -> dict | None:
         """The measured state, if it is at most ``max_age_s`` old (else None: no state)."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 import asyncio
 import json
 import sys
+import threading
 import time
 from collections.abc import Callable
 
@@ -77,9 +78,11 @@ def serve_websocket(make: Callable[[], LiveSession], host: str = "127.0.0.1", po
         raise InvalidInputError(f"--websocket {host}:{port}: cannot listen there ({exc.strerror or exc})") from None
 
 
-def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.0, samples: int | None = None) -> int:
+def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.0, samples: int | None = None,
+              arm_feed=None) -> int:
     """Answer the LSL stream ``name`` (type :data:`LSL_TYPE`) on an outlet ``name``-estimate until Ctrl-C
-    (or ``samples`` frames); returns the frames answered."""
+    (or ``samples`` frames); returns the frames answered. With ``arm_feed``, a robot bridge's stream
+    ``name``-arm (type ``HAIR-arm``) feeds it, read in a thread of its own."""
     try:
         import pylsl
     except ImportError:
@@ -94,12 +97,39 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
     outlet = pylsl.StreamOutlet(info)
     session = make()
     done = 0
+    stop = threading.Event()
+    if arm_feed is not None:
+        threading.Thread(target=_follow_arm, args=(pylsl, f"{name}-arm", arm_feed, stop), daemon=True).start()
     try:
         done = _answer(inlet, outlet, session, samples)
     finally:
+        stop.set()
         session.close()
         print(f"hair live: the LSL session ended, {session.processing()}", file=sys.stderr, flush=True)
     return done
+
+
+def _follow_arm(pylsl, name: str, feed, stop: threading.Event) -> None:
+    """Feed ``feed`` from the LSL stream ``name`` (a robot bridge's arm states) until ``stop``; a stream not
+    there yet is looked for again every second, a bad sample said once on stderr and skipped."""
+    from hair.live_arm_feed import LSL_ARM_TYPE
+
+    inlet, said = None, False
+    while not stop.is_set():
+        if inlet is None:
+            found = [s for s in pylsl.resolve_byprop("name", name, timeout=1.0) if s.type() == LSL_ARM_TYPE]
+            if found:
+                inlet = pylsl.StreamInlet(found[0])
+            continue
+        sample, _stamp = inlet.pull_sample(timeout=0.5)
+        if sample is None:
+            continue
+        try:
+            feed.put_state(sample[:6], sample[6:12])
+        except InvalidInputError as exc:
+            if not said:
+                print(f"hair live: the arm stream {name}: {exc} (such samples are skipped)", file=sys.stderr, flush=True)
+                said = True
 
 
 SILENT_S = 5.0

@@ -118,3 +118,50 @@ def test_hair_live_bridge_and_send_are_the_robot_and_the_headset_of_a_real_cell(
     assert "sent 150 arm states, 0 answered with an error" in out and "the safety layer (stop) said stopped on" in out
     assert main(["live", "bridge", str(tmp_path / "none"), "--websocket", "127.0.0.1:1"]) == 2
     assert "cannot read the arm states" in capsys.readouterr().err
+
+
+def test_over_lab_streaming_layer_the_bridges_stream_name_arm_feeds_the_guarded_session():
+    """Real LSL outlets and inlets: the headset's frames (no arm) on ``NAME``, the bridge's 12-channel
+    states on ``NAME-arm`` (type HAIR-arm) at 100 Hz; the answers on ``NAME-estimate`` are guarded from
+    the bridge's states."""
+    pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
+    import threading
+
+    from hair.live_arm_feed import LSL_ARM_TYPE
+    from hair.live_server import LSL_TYPE, serve_lsl
+
+    name = "hmd-feed-test"
+    hmd = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-1"))
+    arm = pylsl.StreamOutlet(pylsl.StreamInfo(f"{name}-arm", LSL_ARM_TYPE, 12, 100.0, "float32", f"{name}-arm-1"))
+    stop = threading.Event()
+
+    def robot() -> None:
+        while not stop.is_set():
+            arm.push_sample([*HOME_QPOS, *([0.0] * 6)])
+            time.sleep(0.01)
+
+    feed, frames, done = ArmFeed(max_age_s=0.1), 60, {}
+    threading.Thread(target=robot, daemon=True).start()
+    server = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(lambda: _guarded(feed), name, 10.0, samples=frames,
+                                                                            arm_feed=feed)), daemon=True)
+    server.start()
+    found = pylsl.resolve_byprop("name", f"{name}-estimate", timeout=10)
+    assert found, "the estimate outlet did not appear"
+    inlet = pylsl.StreamInlet(found[0])
+    inlet.open_stream(timeout=5)
+    assert hmd.wait_for_consumers(5), "the server's inlet did not connect"
+    for _ in range(100):  # the server's arm inlet found and fed
+        if feed.latest() is not None:
+            break
+        time.sleep(0.05)
+    answers = []
+    for k in range(frames):
+        hmd.push_sample([_frame(k / 60, REST, None)])
+        sample, _ = inlet.pull_sample(timeout=3.0)
+        if sample:
+            answers.append(json.loads(sample[0]))
+    stop.set()
+    server.join(10)
+    words = [a["robot"]["safety"] for a in answers]
+    assert done.get("n") == frames and len(words) >= frames - 2
+    assert sum(w["arm_state"] == "measured" for w in words) >= len(words) - 3 and not words[-1]["stopped"]

@@ -77,13 +77,13 @@ def cmd_live(args: argparse.Namespace) -> int:
                            feed[0] if feed and not probe else None)
 
     probe = make(probe=True)  # every option checked before anything listens
-    if getattr(probe.robot, "reads_arm", False) and not args.lsl:
+    if getattr(probe.robot, "reads_arm", False):
         from hair.live_arm_feed import ArmFeed
 
         feed.append(ArmFeed())
     _warm(probe, args)
     if args.lsl:
-        serve_lsl(make, args.lsl)
+        serve_lsl(make, args.lsl, arm_feed=feed[0] if feed else None)
         return 0
     host, port_n = _host_port(args.websocket, "--websocket")
 
