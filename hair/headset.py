@@ -154,20 +154,21 @@ def answer_to_headset(answer: dict, headset: Headset) -> dict:
     """An output frame (hair/schemas/output_frame.schema.json) with its positions and directions in the
     ``headset``'s frame instead of the cell's, for an app that renders them in its own space: each hand's
     pointing ray, the hologram, the ghost's tool path and (``--cell``) the simulated arm's tool. Joint
-    angles, distances and probabilities are frame-free and stay."""
+    angles, distances and probabilities are frame-free and stay. A new answer: the one given is not
+    changed (a robot bridge is told the cell's)."""
 
     def point(p: list | None) -> list | None:
         return None if p is None else np.round(headset.to_headset(p), 5).tolist()
 
-    for action in answer["actions"].values():
+    out = {**answer, "actions": dict(answer["actions"]), "frame": headset.frame}  # the given answer left as it is
+    for hand, action in answer["actions"].items():
         if action.get("ray") is not None:
             origin, direction = action["ray"]
-            action["ray"] = [point(origin), np.round(headset.direction_to_headset(direction), 5).tolist()]
+            out["actions"][hand] = {**action, "ray": [point(origin), np.round(headset.direction_to_headset(direction), 5).tolist()]}
     robot = answer.get("robot")
     if robot is not None:
-        robot["hologram"] = point(robot["hologram"])
-        robot["ghost"]["tool"] = [point(p) for p in robot["ghost"]["tool"]]
+        out["robot"] = {**robot, "hologram": point(robot["hologram"]),
+                        "ghost": {**robot["ghost"], "tool": [point(p) for p in robot["ghost"]["tool"]]}}
         if "arm" in robot:
-            robot["arm"]["tool"] = point(robot["arm"]["tool"])
-    answer["frame"] = headset.frame
-    return answer
+            out["robot"]["arm"] = {**robot["arm"], "tool": point(robot["arm"]["tool"])}
+    return out

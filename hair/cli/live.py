@@ -295,7 +295,7 @@ def add_parser(sub) -> None:
 
 
 def _add_commands(live) -> None:
-    """``hair live client`` and ``hair live send``."""
+    """``hair live client``, ``bridge`` and ``send``."""
     commands = live.add_subparsers(dest="live_command")
     client = commands.add_parser("client", help="serve the WebXR headset client (a page a browser headset opens "
                                                 "that streams its pose and hands to hair live and shows the answer)")
