@@ -48,18 +48,23 @@ def proxy(seed: int, n: int = 300) -> list:
 
 
 def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03, bow: float = 0.03,
-               noise: float = 0.005) -> list:
+               noise: float = 0.005, span: float = 150.0, lift: float = 0.0, rows: bool = False) -> list:
     """Reaches like the hidden set of issue 30 (one person's wrist from a rest point to one of six table
     objects, 20 Hz, hand only): six goals on an arc of 0.4 m about the rest point over 150 degrees, the
     person's own end points ``bias`` (per goal, 2 cm) and ``spread`` (per reach, 3 cm) off the goals,
     ``noise`` (5 mm) tracking noise, a ``bow`` (3 cm) sideways. Its layout was chosen so that the peers
     score near their hidden figures (nearest goal and cost inference commit no more wrongly than
     0.03-0.06, and all lock at 0.45-0.6). The *wide* ring (end points 5 and 4 cm off) reproduces the hidden
-    set's final accuracy for `hair`; the *curved* ring (an 8 cm bow, 1 cm noise) is the hard case."""
+    set's final accuracy for `hair`; the *curved* ring (an 8 cm bow, 1 cm noise) is the hard case. Variants
+    (tools/bench_rings.py): the goals over ``span`` degrees, a hand that ``lift``s first (its progress across
+    the table starts that share of the reach late, rising 0.3 x ``lift`` m more), ``rows`` (every other goal
+    at 0.7 of the radius)."""
     rng = np.random.default_rng(seed)
     rest = np.array([0.2, -0.35, 0.8])
-    angles = np.radians(np.linspace(-75.0, 75.0, 6) + 60.0)
-    goals = tuple(Goal(f"g{k}", tuple(rest + 0.4 * np.array([np.cos(a), np.sin(a), 0.0]))) for k, a in enumerate(angles))
+    angles = np.radians(np.linspace(-span / 2, span / 2, 6) + 60.0)
+    radii = [0.4 * (0.7 if rows and k % 2 else 1.0) for k in range(6)]
+    goals = tuple(Goal(f"g{k}", tuple(rest + r * np.array([np.cos(a), np.sin(a), 0.0])))
+                  for k, (a, r) in enumerate(zip(angles, radii)))
     offsets = [rng.normal(0.0, bias, 3) * [1, 1, 0.3] for _ in goals]
     out = []
     for _ in range(n):
@@ -68,12 +73,19 @@ def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03
         start_at = rest + rng.normal(0.0, 0.03, 3) * [1, 1, 0.2]
         duration = rng.uniform(0.7, 1.4)
         t = np.arange(0.0, 0.4 + duration + 0.3, 0.05)
-        s = np.clip((t - 0.4) / duration, 0.0, 1.0)
-        s = s**3 * (10 + s * (-15 + 6 * s))
+        raw = np.clip((t - 0.4) / duration, 0.0, 1.0)
+        s = raw**3 * (10 + raw * (-15 + 6 * raw))
         side = np.cross([0.0, 0.0, 1.0], end - start_at)
-        arc = (4 * s * (1 - s))[:, None] * (rng.normal(0.0, bow) * side / np.linalg.norm(side)
-                                           + [0.0, 0.0, rng.uniform(0.0, 0.08)])
-        hand = start_at + s[:, None] * (end - start_at) + arc + rng.normal(0.0, noise, (t.size, 3))
+        sideways, up = rng.normal(0.0, bow) * side / np.linalg.norm(side), rng.uniform(0.0, 0.08)
+        if lift == 0.0:
+            arc = (4 * s * (1 - s))[:, None] * (sideways + [0.0, 0.0, up])
+            hand = start_at + s[:, None] * (end - start_at) + arc
+        else:  # across the table late, up at once
+            h = np.clip((raw - lift) / (1.0 - lift), 0.0, 1.0)
+            h = h**3 * (10 + h * (-15 + 6 * h))
+            hand = (start_at + h[:, None] * (end - start_at) * [1, 1, 0] + s[:, None] * (end - start_at) * [0, 0, 1]
+                    + (4 * h * (1 - h))[:, None] * sideways + (4 * s * (1 - s))[:, None] * [0.0, 0.0, up + 0.3 * lift])
+        hand = hand + rng.normal(0.0, noise, (t.size, 3))
         cond = Condition("ring", 6, 0.2, 20, noise, False, round(duration, 3), True, False)
         first, last = int(np.searchsorted(t, 0.4 - 1e-9)), int(np.searchsorted(t, 0.4 + duration - 1e-9)) + 1
         out.append(Reach(cond, goals, goals[k].id, tuple(Observation(float(t[j]), hand[j]) for j in range(t.size)),
