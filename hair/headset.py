@@ -153,7 +153,8 @@ ANSWER_FRAMES = ("cell", "headset")
 def answer_to_headset(answer: dict, headset: Headset) -> dict:
     """An output frame (hair/schemas/output_frame.schema.json) with its positions and directions in the
     ``headset``'s frame instead of the cell's, for an app that renders them in its own space: each hand's
-    pointing ray, the hologram, the ghost's tool path and (``--cell``) the simulated arm's tool. Joint
+    pointing ray, the goal points (a session's first answer), the hologram, the ghost's tool path and
+    (``--cell``) the simulated arm's tool. Joint
     angles, distances and probabilities are frame-free and stay. A new answer: the one given is not
     changed (a robot bridge is told the cell's)."""
 
@@ -165,6 +166,8 @@ def answer_to_headset(answer: dict, headset: Headset) -> dict:
         if action.get("ray") is not None:
             origin, direction = action["ray"]
             out["actions"][hand] = {**action, "ray": [point(origin), np.round(headset.direction_to_headset(direction), 5).tolist()]}
+    if "goals" in answer:
+        out["goals"] = {g: point(p) for g, p in answer["goals"].items()}
     robot = answer.get("robot")
     if robot is not None:
         out["robot"] = {**robot, "hologram": point(robot["hologram"]),

@@ -102,6 +102,7 @@ class LiveSession:
         self.frame, self.gaze, self.hands = frame, gaze, hands
         self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
         self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
+        self._told_goals = False
         self._validate = _validator()
         self._fast = _fast_check()
         self._last_t: float | None = None
@@ -144,6 +145,9 @@ class LiveSession:
             robot = self.robot.tick(e, reading.actions, obs, head_rot)
         out = {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),
                "actions": actions, "pointed": pointed, "robot": robot}
+        if not self._told_goals:  # the session's first answer: the goal points, for the headset to show
+            out["goals"] = {g: np.round(p, 5).tolist() for g, p in self.goal_points.items()}
+            self._told_goals = True
         return out if self.answer == "cell" else answer_to_headset(out, self._headset)
 
     def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray, np.ndarray]:

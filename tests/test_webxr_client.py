@@ -82,6 +82,11 @@ def test_the_webxr_client_streams_a_reach_and_renders_the_answer_in_its_own_spac
     hover = np.array(GOALS[[g.id for g in GOALS].index(intent["goal"])].position) + [0, 0, 0.1]
     np.testing.assert_allclose(headset.point(intent["hologram"]), hover, atol=1e-4)  # back in the cell: its hover point
     np.testing.assert_allclose(intent["hologram"], headset.to_headset(hover), atol=1e-4)  # OpenXR: y up, -z forward
+    assert set(got["goals"]) == {g.id for g in GOALS} and not got["later"]  # the goals in the first answer only
+    for g in GOALS:  # in the headset's space, as everything the page draws
+        np.testing.assert_allclose(headset.point(got["goals"][g.id]), g.position, atol=1e-4)
+    white = [b for b in got["scene"]["boxes"] if b["color"][:3] == [1, 1, 1]]
+    assert len(white) == 3 and max(white, key=lambda b: b["color"][3])["at"] == got["goals"]["sphere"]  # named: brighter
     green = [b for b in got["scene"]["boxes"] if b["color"][1] > 0.8 and b["color"][0] < 0.5]
     assert len(green) == 1 and np.allclose(green[0]["at"], intent["hologram"])
     assert got["scene"]["label"].startswith("sphere") and f"to {intent['goal']}" in got["scene"]["label"]

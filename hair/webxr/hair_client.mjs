@@ -97,12 +97,13 @@ export class HairLink {
 
 /**
  * What to draw for an answer (served with `--answer-frame headset`, so its positions are in the
- * headset's space): boxes as {at: [x, y, z], size [m], color [r, g, b, a]}. The goal hologram (green),
- * the ghost's tool path (blue, fading along the preview), the pointing ray of each hand (yellow, every
- * 10 cm to 2 m), and the goal pointed at is named in `label`.
+ * headset's space): boxes as {at: [x, y, z], size [m], color [r, g, b, a]}. The goals (white; `goals` by
+ * id, which a session's first answer carries: keep them), the one the estimate names brighter, the goal
+ * hologram (green), the ghost's tool path (blue, fading along the preview), the pointing ray of each hand
+ * (yellow, every 10 cm to 2 m); the state, the goal pointed at and the arm's move in `label`.
  */
-export function sceneOf(answer) {
-  const boxes = [];
+export function sceneOf(answer, goals = answer.goals || {}) {
+  const boxes = Object.entries(goals).map(([id, at]) => ({ at, size: 0.04, color: id === answer.state ? [1, 1, 1, 0.8] : [1, 1, 1, 0.3] }));
   const robot = answer.robot;
   if (robot && robot.hologram) boxes.push({ at: robot.hologram, size: 0.06, color: [0.2, 0.9, 0.3, 0.45] });
   if (robot && robot.ghost) {

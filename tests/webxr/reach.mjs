@@ -47,7 +47,8 @@ async function run() {
     if (link.send(hmdFrame(k / 60, pose, { right: joints, left: null }))) await answered;
   }
   const last = answers[answers.length - 1];
+  const goals = answers[0].goals; // the first answer's: the page keeps them
   console.log(JSON.stringify({ sent: link.sent, answered: link.answered, errors: link.errors, dropped: link.dropped,
-                               joints: answers.length ? 25 : 0, last, scene: sceneOf(last) }));
+                               goals, later: answers.slice(1).some((a) => a.goals), last, scene: sceneOf(last, goals) }));
   link.close();
 }
