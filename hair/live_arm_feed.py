@@ -7,8 +7,11 @@ B --safety MODE`` takes the bridge's messages on the WebSocket path ``/arm`` (:d
 headset frame that carries no ``arm`` of its own is guarded from it. A state older than ``max_age_s`` (the
 bridge gone, or stalled) is no state: the layer holds a protective stop until a fresh one comes. Each
 bridge message is answered by the latest answer's ``robot`` object (the layer's word in ``robot.safety``,
-the ghost's plan to follow), with ``age_s`` (how long ago a headset frame made it; null before any): a
-controller obeys ``robot.safety`` and holds the arm while ``robot`` is null or old.
+the ghost's plan), with ``age_s`` (how long ago a headset frame made it; null before any), and
+``command``: the plan's joint state now (``t`` on the headset's clock, ``q``, ``dq``), the setpoint for
+the controller to servo to at its own rate, null while the latest answer is older than
+``command_max_age_s`` (the headset silent: nothing guards the plan) or before any. A controller follows
+``command``, obeys ``robot.safety`` and holds the arm while ``command`` is null.
 
 Over Lab Streaming Layer (``hair live --lsl NAME``) the bridge publishes a stream ``NAME-arm`` of type
 :data:`LSL_ARM_TYPE`, 12 float channels (q1..q6 [rad], dq1..dq6 [rad/s]); the layer's word goes out in
@@ -38,10 +41,14 @@ LSL_ARM_TYPE = "HAIR-arm"
 class ArmFeed:
     """The latest measured arm state from a robot bridge, for the headset sessions of one server."""
 
-    def __init__(self, max_age_s: float = 0.1, clock: Callable[[], float] = time.monotonic) -> None:
-        if not max_age_s > 0.0:
-            raise InvalidInputError(f"max_age_s must be > 0, got {max_age_s!r}")
-        self.max_age_s, self.clock = max_age_s, clock
+    def __init__(self, max_age_s: float = 0.1, clock: Callable[[], float] = time.monotonic,
+                 command_max_age_s: float = 0.25) -> None:
+        for name, value in (("max_age_s", max_age_s), ("command_max_age_s", command_max_age_s)):
+            if not value > 0.0:
+                raise InvalidInputError(f"{name} must be > 0, got {value!r}")
+        self.max_age_s, self.clock, self.command_max_age_s = max_age_s, clock, command_max_age_s
+        self._plan = None  # the arm's schedule and the headset time of the latest answer
+        self._t = 0.0
         self._state: dict | None = None
         self._at = -float("inf")
         self._robot: dict | None = None  # the latest answer's robot object, and when it was made
@@ -63,8 +70,16 @@ class ArmFeed:
             self.put_state(arm["q"], arm["dq"])
         except (InvalidInputError, TypeError, ValueError) as exc:
             return {"error": str(exc)}
-        age = None if self._robot_at is None else round(self.clock() - self._robot_at, 4)
-        return {"robot": self._robot, "age_s": age}
+        if self._robot_at is None:
+            return {"robot": None, "age_s": None, "command": None}
+        age = self.clock() - self._robot_at
+        command = None
+        if self._plan is not None and age <= self.command_max_age_s:
+            now = self._t + age  # the headset's clock, carried on by the server's since the latest answer
+            state = self._plan.state(now)
+            command = {"t": round(now, 4), "q": [round(float(v), 6) for v in state.q],
+                       "dq": [round(float(v), 6) for v in state.dq]}
+        return {"robot": self._robot, "age_s": round(age, 4), "command": command}
 
     def put_state(self, q, dq) -> None:
         """One measured state (6 angles [rad], 6 speeds [rad/s]), checked as a frame's arm state is."""
@@ -76,6 +91,7 @@ class ArmFeed:
         """The measured state, if it is at most ``max_age_s`` old (else None: no state)."""
         return self._state if self.clock() - self._at <= self.max_age_s else None
 
-    def tell(self, robot: dict | None) -> None:
-        """The answer a headset frame just got (its ``robot`` object), for the bridge's next reply."""
-        self._robot, self._robot_at = robot, self.clock()
+    def tell(self, robot: dict | None, t: float = 0.0, plan=None) -> None:
+        """The answer a headset frame at ``t`` just got (its ``robot`` object) and the arm's ``plan`` (a
+        schedule: ``state(t)``), for the bridge's next reply."""
+        self._robot, self._robot_at, self._t, self._plan = robot, self.clock(), t, plan

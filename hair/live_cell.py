@@ -150,6 +150,11 @@ class LiveCell:
     def goals(self) -> list[Goal]:
         return list(self.layout.goals)
 
+    @property
+    def schedule(self):
+        """The arm's plan (:class:`hair.robot.schedule.ArmSchedule`), which a real arm's controller follows."""
+        return self.coworker.schedule
+
     def tick(self, estimate: Estimate, actions: Mapping[str, Action], obs: Observation,
              head_rot: np.ndarray | None = None, arm: Mapping | None = None) -> dict[str, Any]:
         """One frame in: the worker posed, the physics stepped to its time (the arm following the plan, or

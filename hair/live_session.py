@@ -140,7 +140,7 @@ class LiveSession:
         elif getattr(self.robot, "reads_arm", False):
             robot = self.robot.tick(e, reading.actions, obs, head_rot, arm=self._arm)
             if self.arm_feed is not None:
-                self.arm_feed.tell(robot)
+                self.arm_feed.tell(robot, e.t, self.robot.schedule)
         else:
             robot = self.robot.tick(e, reading.actions, obs, head_rot)
         out = {"t": e.t, "state": e.state, "probs": dict(zip(self.reader.labels, np.round(e.probs, 6).tolist())),

@@ -33,7 +33,7 @@ def test_a_feed_keeps_the_latest_good_state_while_it_is_fresh_and_names_a_bad_on
     now = [0.0]
     feed = ArmFeed(max_age_s=0.1, clock=lambda: now[0])
     assert feed.latest() is None
-    assert feed.put(json.dumps(HOME)) == {"robot": None, "age_s": None}  # no headset answer yet: hold the arm
+    assert feed.put(json.dumps(HOME)) == {"robot": None, "age_s": None, "command": None}  # no answer yet: hold
     assert feed.latest() == HOME
     assert "arm/dq" in feed.put(json.dumps({"q": HOME["q"], "dq": [0.0] * 5}))["error"]
     assert "must hold q and dq" in feed.put(json.dumps({"q": HOME["q"]}))["error"]
@@ -75,6 +75,7 @@ def test_a_bridge_on_its_own_connection_guards_the_headsets_frames_and_hears_the
         back = [step(k, True) for k in range(15, 25)]
     assert all(a["robot"]["safety"]["arm_state"] == "measured" and not a["robot"]["safety"]["stopped"] for a in fed)
     assert reply["robot"]["safety"] == fed[-1]["robot"]["safety"] and 0.0 <= reply["age_s"] < 5.0
+    assert len(reply["command"]["q"]) == len(reply["command"]["dq"]) == 6 and reply["command"]["t"] >= fed[-1]["t"]
     assert all(a["robot"]["safety"]["arm_state"] == "missing" and a["robot"]["safety"]["stopped"] for a in silent)
     assert back[-1]["robot"]["safety"]["arm_state"] == "measured" and not back[-1]["robot"]["safety"]["stopped"]
 
@@ -165,3 +166,25 @@ def test_over_lab_streaming_layer_the_bridges_stream_name_arm_feeds_the_guarded_
     words = [a["robot"]["safety"] for a in answers]
     assert done.get("n") == frames and len(words) >= frames - 2
     assert sum(w["arm_state"] == "measured" for w in words) >= len(words) - 3 and not words[-1]["stopped"]
+
+
+def test_the_bridge_is_told_the_plans_setpoint_now_and_none_once_the_headset_is_silent():
+    """The bridge's reply carries the plan's joint state at the headset's time carried on by the server's
+    clock (what the controller servos to), and no command once the latest answer is older than
+    command_max_age_s."""
+    now = [0.0]
+    feed = ArmFeed(clock=lambda: now[0], command_max_age_s=0.25)
+    session = _guarded(feed)
+    for k in range(30):  # half a second of frames, the arm set off for a goal (yield)
+        now[0] = k / 60
+        feed.put(json.dumps(HOME))
+        session.handle(_frame(k / 60, REST, None))
+    now[0] = 29 / 60 + 0.1
+    reply = feed.put(json.dumps(HOME))
+    plan = session.robot.schedule.state(29 / 60 + 0.1)
+    assert reply["command"]["t"] == pytest.approx(29 / 60 + 0.1, abs=1e-4)
+    np.testing.assert_allclose(reply["command"]["q"], plan.q, atol=1e-6)
+    np.testing.assert_allclose(reply["command"]["dq"], plan.dq, atol=1e-6)
+    assert np.abs(plan.q - np.array(HOME_QPOS)).max() > 1e-3  # the plan has moved off home
+    now[0] += 0.3  # the headset silent for longer than command_max_age_s
+    assert feed.put(json.dumps(HOME))["command"] is None
