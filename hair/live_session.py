@@ -11,6 +11,7 @@ session goes on. ``hair live`` carries it over WebSocket or Lab Streaming Layer 
 from __future__ import annotations
 
 import json
+from collections import deque
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -29,6 +30,20 @@ from hair.types import Goal, Observation
 __all__ = ["GAZES", "LiveSession", "frame_schema"]
 
 GAZES = ("head", "eyes")
+KEPT_TIMES = 100_000
+"""How many frames' processing times a session keeps (some 18 minutes at 90 Hz) for its report."""
+
+
+class _Times(deque):
+    """The last frames' processing times [s], and how many were timed in all (``timed``)."""
+
+    def __init__(self, maxlen: int) -> None:
+        super().__init__(maxlen=maxlen)
+        self.timed = 0
+
+    def append(self, x: float) -> None:
+        super().append(x)
+        self.timed += 1
 
 
 @cache
@@ -111,7 +126,9 @@ class LiveSession:
         self.record = record
         self.goals = list(goals)
         self.observations: list[Observation] = []
-        self.processing_s: list[float] = []  # per frame, received to answer sent (the transports time it)
+        # per frame, received to answer sent (the transports time it): the last KEPT_TIMES, so a session of
+        # hours keeps a bounded memory; ``timed`` counts them all
+        self.processing_s: deque[float] = _Times(maxlen=KEPT_TIMES)
         self._rrd = None  # the session's Rerun recording, opened at its first valid frame
         # --cell: its workcell recorded, streamed to a viewer, or both, as hair run does
         self._cell_records = record is not None and hasattr(robot, "record")
@@ -214,7 +231,8 @@ class LiveSession:
         if not self.processing_s:
             return "no frames answered"
         ms = np.array(self.processing_s) * 1e3
-        return (f"{ms.size} frames; received to answer sent {np.median(ms):.2f} ms median, "
+        kept = "" if ms.size == self.processing_s.timed else f" (of the last {ms.size})"
+        return (f"{self.processing_s.timed} frames; received to answer sent{kept} {np.median(ms):.2f} ms median, "
                 f"{np.percentile(ms, 99):.2f} ms p99, {ms.max():.2f} ms max")
 
     def close(self) -> str | None:

@@ -337,3 +337,15 @@ def test_an_lsl_stream_that_vanishes_is_said_and_the_session_goes_on_when_it_com
     thread.join(20)
     assert done.get("n") == len(first) + len(later)
     assert len(read_trace(tmp_path / "s" / "trace.csv")) == len(first) + len(later)  # the session kept them all
+
+
+def test_a_long_session_keeps_only_its_last_processing_times(monkeypatch):
+    """Memory flat over hours: a session keeps the last KEPT_TIMES frames' processing times, and says so."""
+    from hair import live_session
+
+    monkeypatch.setattr(live_session, "KEPT_TIMES", 4)
+    session = LiveSession(GOALS)
+    for k in range(10):
+        session.processing_s.append(k / 1000)
+    assert list(session.processing_s) == [0.006, 0.007, 0.008, 0.009]
+    assert session.processing().startswith("10 frames; received to answer sent (of the last 4) 7.50 ms median")
