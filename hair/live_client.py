@@ -1,5 +1,5 @@
 """``hair live client``: serves the WebXR headset client (hair/webxr) over HTTP, for a browser headset
-(Quest Browser, Pico, Wolvic, Edge on HoloLens 2, Chrome with a SteamVR headset) to open.
+with WebXR's hand input (the Quest Browser, Edge on HoloLens 2, ...) to open.
 
 The page streams the headset's pose and 25 XRHand joints to ``hair live`` as HMD frames (OpenXR's
 convention, which is WebXR's) and draws the answer in the headset's own space (served with
