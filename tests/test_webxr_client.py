@@ -31,6 +31,26 @@ def _node() -> str:
     return node
 
 
+def _drive(script: str, goal: np.ndarray) -> dict:
+    """A tests/webxr driver (Node, the real WebSocket) reaching to ``goal`` (the headset's space) against a
+    ``hair live`` session whose arm yields, answers in the headset's frame; its last output line."""
+    pytest.importorskip("websockets")
+    node = _node()
+    from hair.live_intent import RobotIntent
+    from hair.robot.supervisor import RobotConfig
+
+    base = np.eye(4)
+    base[:3, 3] = (0.9, 0.0, 0.75)
+    make = lambda: LiveSession(GOALS, frame="openxr", robot=RobotIntent(GOALS, RobotConfig(behaviour="yield"), base),
+                               answer="headset")
+    with websocket_server(make) as port:
+        run = subprocess.run([node, "--experimental-websocket", "--no-warnings", str(ROOT / "tests/webxr" / script),
+                              f"ws://127.0.0.1:{port}", *map(str, goal)], check=False, capture_output=True, text=True,
+                             timeout=60)
+    assert run.returncode == 0, run.stderr
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
 def test_webxrs_25_joints_are_openxrs_without_the_palm():
     joints = np.arange(26 * 3, dtype=float).reshape(26, 3)
     np.testing.assert_array_equal(hand_joints(joints[1:]), hand_joints(joints))
@@ -57,23 +77,9 @@ def test_the_webxr_client_streams_a_reach_and_renders_the_answer_in_its_own_spac
     """Node runs hair/webxr/hair_client.mjs as the browser page does: 25 XRHand joints posed by
     ``fillPoses``, the viewer's pose, one frame in flight; ``hair live`` (robot yield, answers in the
     headset's frame) names the goal reached and the arm's hologram lies where the cell's is."""
-    pytest.importorskip("websockets")
-    node = _node()
-    from hair.live_intent import RobotIntent
-    from hair.robot.supervisor import RobotConfig
-
-    base = np.eye(4)
-    base[:3, 3] = (0.9, 0.0, 0.75)
-    make = lambda: LiveSession(GOALS, frame="openxr", robot=RobotIntent(GOALS, RobotConfig(behaviour="yield"), base),
-                               answer="headset")
     headset = Headset("openxr")
     goal_xr = headset.to_headset(GOALS[1].position)  # the sphere, in the headset's local-floor space
-    with websocket_server(make) as port:
-        run = subprocess.run([node, "--experimental-websocket", "--no-warnings", str(ROOT / "tests/webxr/reach.mjs"),
-                              f"ws://127.0.0.1:{port}", *map(str, goal_xr)], check=False, capture_output=True, text=True,
-                             timeout=60)
-    assert run.returncode == 0, run.stderr
-    got = json.loads(run.stdout.strip().splitlines()[-1])
+    got = _drive("reach.mjs", goal_xr)
     assert got["errors"] == 0 and got["dropped"] == 0 and got["answered"] == got["sent"] == 90
     last = got["last"]
     assert last["state"] == "sphere" and last["frame"] == "openxr"
@@ -142,22 +148,8 @@ def test_the_page_itself_streams_a_reach_shows_the_answer_and_calibrates_under_a
     """index.html's own script with a stand-in DOM, WebXR session and WebGL (tests/webxr/page.mjs) and the
     real WebSocket: its status line ends on the goal reached (and the arm's mode), and two pinches give a
     calibration ``hair live --calibration`` reads (the page's drawing itself is not checked: no GPU here)."""
-    pytest.importorskip("websockets")
-    node = _node()
-    from hair.live_intent import RobotIntent
-    from hair.robot.supervisor import RobotConfig
-
-    base = np.eye(4)
-    base[:3, 3] = (0.9, 0.0, 0.75)
-    make = lambda: LiveSession(GOALS, frame="openxr", robot=RobotIntent(GOALS, RobotConfig(behaviour="yield"), base),
-                               answer="headset")
     goal_xr = Headset("openxr").to_headset(GOALS[1].position)
-    with websocket_server(make) as port:
-        run = subprocess.run([node, "--experimental-websocket", "--no-warnings", str(ROOT / "tests/webxr/page.mjs"),
-                              f"ws://127.0.0.1:{port}", *map(str, goal_xr)], check=False, capture_output=True, text=True,
-                             timeout=60)
-    assert run.returncode == 0, run.stderr
-    got = json.loads(run.stdout.strip().splitlines()[-1])
+    got = _drive("page.mjs", goal_xr)
     assert got["shown"].startswith("sphere") and ("arm moving to" in got["shown"] or "arm dwelling" in got["shown"]), got
     answered, dropped = (int(w) for w in re.findall(r"(\d+) answered, (\d+) dropped", got["ended"])[0])
     assert answered >= 100 and answered + dropped == 120  # one frame in flight: the rest dropped, none queued

@@ -6,7 +6,7 @@ import { readFileSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join } from "node:path";
 import { pathToFileURL } from "node:url";
-import { WEBXR_JOINTS } from "../../hair/webxr/hair_client.mjs";
+import { fillPosesAbout, hand } from "./fake_xr.mjs";
 
 const [url, gx, gy, gz] = process.argv.slice(2);
 const goal = [Number(gx), Number(gy), Number(gz)];
@@ -19,7 +19,6 @@ globalThis.location = { search: `?server=${encodeURIComponent(url)}`, hostname: 
 const gl = new Proxy({}, { get: (_, name) => (name === "getShaderParameter" || name === "getProgramParameter" ? () => true : () => ({})) });
 globalThis.XRWebGLLayer = class { constructor() { this.framebuffer = null; } getViewport() { return { x: 0, y: 0, width: 1, height: 1 }; } };
 
-const hand = new Map(WEBXR_JOINTS.map((name) => [name, { joint: name }]));
 const listeners = { select: [], end: [] };
 let onFrame = null;
 const session = {
@@ -37,10 +36,7 @@ function xrFrame(palm) {
   const transform = { position: { x: 0, y: 1.5, z: 0 }, orientation: { x: 0, y: 0, z: 0, w: 1 }, inverse: { matrix: identity } };
   return {
     getViewerPose: () => ({ transform, views: [{ projectionMatrix: identity, transform }] }),
-    fillPoses(spaces, _space, buffer) {
-      spaces.forEach((s, k) => buffer.set([palm[0] + 0.003 * (WEBXR_JOINTS.indexOf(s.joint) % 5), palm[1], palm[2]], 16 * k + 12));
-      return true;
-    },
+    fillPoses: fillPosesAbout(palm),
   };
 }
 

@@ -2,28 +2,15 @@
 // an XRFrame-like object poses the viewer and a tracked right hand (25 XRHand joints) reaching from a rest
 // point to GOAL (OpenXR local-floor coordinates, given as argv), at 60 Hz, over the real HairLink to a
 // `hair live` server at URL. Prints one JSON line: the link's counts and the last answer and its scene.
-import { HairLink, WEBXR_JOINTS, handJoints, hmdFrame, sceneOf, trackedHands } from "../../hair/webxr/hair_client.mjs";
+import { HairLink, handJoints, hmdFrame, sceneOf, trackedHands } from "../../hair/webxr/hair_client.mjs";
+import { fillPosesAbout, hand } from "./fake_xr.mjs";
 
 const [url, gx, gy, gz] = process.argv.slice(2);
 const goal = [Number(gx), Number(gy), Number(gz)];
 const head = [0.0, 1.5, 0.0];
 const rest = [0.2, 0.95, -0.15];
-const hand = new Map(WEBXR_JOINTS.map((name) => [name, { joint: name }])); // an XRHand: joint name -> space
 const source = { handedness: "right", hand };
-
-function frameAt(palm) {
-  return { // an XRFrame: fillPoses writes each joint's pose matrix (column-major, translation at 12-14)
-    fillPoses(spaces, _space, buffer) {
-      spaces.forEach((s, k) => {
-        const j = WEBXR_JOINTS.indexOf(s.joint);
-        buffer.fill(0, 16 * k, 16 * k + 16);
-        [0, 5, 10, 15].forEach((i) => { buffer[16 * k + i] = 1; });
-        buffer.set([palm[0] + 0.003 * Math.sin(j), palm[1] + 0.003 * Math.cos(j), palm[2] - 0.004 * (j % 5)], 16 * k + 12);
-      });
-      return true;
-    },
-  };
-}
+const frameAt = (palm) => ({ fillPoses: fillPosesAbout(palm) }); // an XRFrame, as far as the hand goes
 
 const answers = [];
 let resolveAnswer;
