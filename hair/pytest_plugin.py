@@ -35,6 +35,24 @@ def pytest_collect_file(file_path: Path, parent):
     return None
 
 
+def pytest_collection_modifyitems(session, config, items) -> None:
+    """The scenario runs longest first, in the places they hold among the other tests: with ``-n 2`` the
+    last test to start is then a short one, and no worker idles while the other ends a long run."""
+    places = [k for k, item in enumerate(items) if isinstance(item, _RunItem)]
+    runs = sorted((items[k] for k in places), key=lambda item: -item.cost)
+    for k, item in zip(places, runs):
+        items[k] = item
+
+
+def run_cost(scenario) -> float:
+    """A run's cost in seconds of worker time, roughly: the script's length, three times over with an arm
+    (its servos, the safety layer and the judge), and the survey's own walk."""
+    from hair.sim.layout import load_layout
+
+    duration = scenario.motion(load_layout(scenario.layout)).duration
+    return duration * (3.0 if scenario.robot is not None else 1.0) + (15.0 if scenario.survey is not None else 0.0)
+
+
 class ScenarioFile(pytest.File):
     """A scenario file: its expectations (``Scenario.expect``), one test per seed and preset."""
 
@@ -51,10 +69,11 @@ class ScenarioFile(pytest.File):
             seeds = parse_seeds(wanted)
         else:
             seeds = scenario.expect.seeds
+        cost = run_cost(scenario)
         for preset in scenario.expect.presets:
             for seed in seeds:
                 yield ExpectedRun.from_parent(self, name=f"{scenario.name}[{preset}, seed {seed}]", scenario=scenario,
-                                              preset=preset, seed=seed)
+                                              preset=preset, seed=seed, cost=cost)
 
 
 class GoldenRunFailed(Exception):
@@ -65,6 +84,7 @@ class _RunItem(pytest.Item):
     """A scenario run checked by a test: its failure is the readable lines, not a traceback."""
 
     what = "run"
+    cost = 0.0  # rough seconds of work: the longest are run first (pytest_collection_modifyitems)
 
     def repr_failure(self, excinfo, style=None):
         if isinstance(excinfo.value, GoldenRunFailed):
@@ -78,9 +98,9 @@ class _RunItem(pytest.Item):
 class ExpectedRun(_RunItem):
     what = "expectations of"
 
-    def __init__(self, *, scenario, preset: str, seed: int, **kwargs) -> None:
+    def __init__(self, *, scenario, preset: str, seed: int, cost: float = 0.0, **kwargs) -> None:
         super().__init__(**kwargs)
-        self.scenario, self.preset, self.seed = scenario, preset, seed
+        self.scenario, self.preset, self.seed, self.cost = scenario, preset, seed, cost
 
     def runtest(self) -> None:
         from hair.expect import check_expectations
@@ -106,6 +126,8 @@ class GoldenRun(_RunItem):
     def __init__(self, *, golden: dict, **kwargs) -> None:
         super().__init__(**kwargs)
         self.golden = golden
+        t = golden.get("t") or [0.0]  # the run's own length, three times over with an arm
+        self.cost = float(t[-1] - t[0]) * (3.0 if "events" in golden else 1.0)
 
     def runtest(self) -> None:
         from hair.golden import compare, golden_of

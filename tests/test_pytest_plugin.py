@@ -41,3 +41,21 @@ def test_a_users_scenario_folder_is_checked_at_the_seeds_asked_for(tmp_path):
     assert one.returncode == 0 and "1 passed" in one.stdout, one.stdout + one.stderr
     three = subprocess.run([*run, "--hair-seeds", "0-2"], capture_output=True, text=True, check=False, cwd=tmp_path)
     assert three.returncode == 0 and "3 passed" in three.stdout, three.stdout + three.stderr
+
+
+def test_the_runs_are_handed_out_longest_first():
+    """With -n 2 the last run to start should be a short one: the plugin orders the scenario runs by their
+    cost (an arm's run counts three times its length), whatever the files' order."""
+    from pathlib import Path
+
+    from hair.pytest_plugin import run_cost
+    from hair.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[1]
+    listed = subprocess.run([sys.executable, "-m", "pytest", "--hair", "scenarios", "--co", "-p", "no:cacheprovider"],
+                            capture_output=True, text=True, check=False, cwd=root)
+    names = [line.split("::")[1].split("[")[0] for line in listed.stdout.splitlines() if "::" in line]
+    assert len(names) >= 30, listed.stdout + listed.stderr
+    costs = [run_cost(load_scenario(n)) for n in names]
+    assert costs == sorted(costs, reverse=True)
+    assert names[0] != min(names)  # not the files' order
