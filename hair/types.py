@@ -6,7 +6,6 @@ can be shared between the estimator, the robot and the recorder without defensiv
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -171,9 +170,10 @@ class Observation:
     def with_eyes(self) -> Observation:
         """This sample with the eye-gaze ray as its gaze (``head`` its origin, ``gaze`` its direction; none
         while the eye tracker reports none). A copy; the fields are valid already."""
-        out = copy.copy(self)
-        object.__setattr__(out, "head", self.eye_origin)
-        object.__setattr__(out, "gaze", self.eye_gaze)
+        out = object.__new__(Observation)
+        fields = out.__dict__
+        fields.update(self.__dict__)
+        fields["head"], fields["gaze"] = self.eye_origin, self.eye_gaze
         return out
 
     def point(self, side: str) -> np.ndarray | None:
@@ -187,9 +187,10 @@ class Observation:
     def without_gaze(self) -> Observation:
         """This sample read as one without head and gaze (a copy; the fields are valid already, so it
         skips the validation ``dataclasses.replace`` repeats, a few microseconds of every sample)."""
-        out = copy.copy(self)
-        object.__setattr__(out, "head", None)
-        object.__setattr__(out, "gaze", None)
+        out = object.__new__(Observation)
+        fields = out.__dict__
+        fields.update(self.__dict__)
+        fields["head"] = fields["gaze"] = None
         return out
 
 

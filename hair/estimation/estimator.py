@@ -371,12 +371,19 @@ class GoalEstimator(WholeTrace):
         """At-goal evidence: ``nats`` for the goal nearest the hand if it lies within ``near_m`` and
         within ``near_ratio`` of the distance to the next nearest, else None (no goal is near, or no
         evidence)."""
-        d = [math.hypot(hand[0] - x, hand[1] - y, hand[2] - z) for x, y, z in self._points]
-        k = d.index(min(d))
-        second = min((x for j, x in enumerate(d) if j != k), default=math.inf)
-        if d[k] >= self.params.near_m or d[k] > self.params.near_ratio * second or nats <= 0.0:
+        hx, hy, hz = hand
+        k, best, second = -1, math.inf, math.inf
+        for j, (x, y, z) in enumerate(self._points):  # the nearest goal and the next one's distance, in one pass
+            d = math.hypot(hx - x, hy - y, hz - z)
+            if d < best:
+                k, best, second = j, d, best
+            elif d < second:
+                second = d
+        if best >= self.params.near_m or best > self.params.near_ratio * second or nats <= 0.0:
             return None
-        return [nats if j == k else 0.0 for j in range(len(d))]
+        out = [0.0] * len(self._points)
+        out[k] = nats
+        return out
 
     def _fold_one(self, obs: Observation, b: Sequence[float], v: np.ndarray, phi: float) -> Estimate:
         """Fold one emission into the decoders and make the sample's Estimate (the belief stands, with
