@@ -48,7 +48,8 @@ def proxy(seed: int, n: int = 300) -> list:
 
 
 def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03, bow: float = 0.03,
-               noise: float = 0.005, span: float = 150.0, lift: float = 0.0, rows: bool = False) -> list:
+               noise: float = 0.005, span: float = 150.0, lift: float = 0.0, rows: bool = False,
+               short: float = 0.0) -> list:
     """Reaches like the hidden set of issue 30 (one person's wrist from a rest point to one of six table
     objects, 20 Hz, hand only): six goals on an arc of 0.4 m about the rest point over 150 degrees, the
     person's own end points ``bias`` (per goal, 2 cm) and ``spread`` (per reach, 3 cm) off the goals,
@@ -58,7 +59,8 @@ def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03
     set's final accuracy for `hair`; the *curved* ring (an 8 cm bow, 1 cm noise) is the hard case. Variants
     (tools/bench_rings.py): the goals over ``span`` degrees, a hand that ``lift``s first (its progress across
     the table starts that share of the reach late, rising 0.3 x ``lift`` m more), ``rows`` (every other goal
-    at 0.7 of the radius)."""
+    at 0.7 of the radius), a wrist that stops ``short`` of the object (its end point that many metres nearer
+    the rest point, as a wrist ends behind the fingers that grasp)."""
     rng = np.random.default_rng(seed)
     rest = np.array([0.2, -0.35, 0.8])
     angles = np.radians(np.linspace(-span / 2, span / 2, 6) + 60.0)
@@ -70,6 +72,9 @@ def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03
     for _ in range(n):
         k = int(rng.integers(len(goals)))
         end = np.array(goals[k].position) + offsets[k] + rng.normal(0.0, spread, 3) * [1, 1, 0.3]
+        if short:
+            away = np.array(goals[k].position) - rest
+            end = end - short * away / np.linalg.norm(away)
         start_at = rest + rng.normal(0.0, 0.03, 3) * [1, 1, 0.2]
         duration = rng.uniform(0.7, 1.4)
         t = np.arange(0.0, 0.4 + duration + 0.3, 0.05)

@@ -2,7 +2,8 @@
 from a rest point to one of six table objects, 20 Hz, hand only; tools/bench_fair.py's ring_proxy, held-out
 seed 6): the ring, its goals over 90 degrees instead of 150, a hand that lifts first (its way across the
 table 30% of the reach late), two rows (every other goal at 0.7 of the radius), and a straighter ring (1 cm
-bow, end points 1 and 1.5 cm off). Which of these the hidden set is like is not known; a preset should not
+bow, end points 1 and 1.5 cm off), and a wrist that stops 6 cm short of each object (as a second
+person's wrist ends off the first person's mean end points, behind the fingers that grasp). Which of these the hidden set is like is not known; a preset should not
 fall behind the peers on any of them.
 
     python tools/bench_rings.py        # writes docs/ring_variants.csv and prints the table of docs/real_motion.md
@@ -20,7 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from bench_fair import measures, ring_proxy, timelines
+from bench_fair import BEFORE, measures, ring_proxy, timelines
 
 from hair.bench.quality import ESTIMATORS, Entry
 
@@ -31,12 +32,14 @@ VARIANTS = {
     "lifts first": {"lift": 0.3},
     "two rows": {"rows": True},
     "straighter": {"bow": 0.01, "bias": 0.01, "spread": 0.015},
+    "stops 6 cm short": {"short": 0.06},
 }
 
 
 def main() -> None:
     data = {name: ring_proxy(SEED, **kw) for name, kw in VARIANTS.items()}
-    estimators = [("hair", Entry("hair", preset="hair"), None)]
+    estimators = [("hair", Entry("hair", preset="hair"), None),
+                  ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)]
     estimators += [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal")
                    for t in (0.5, 0.7, 0.9)]
     rows = []
