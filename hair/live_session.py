@@ -59,15 +59,47 @@ def _validator():
 
 
 _FAST: list = []
+_NUMBER = (int, float)  # what json.loads gives for a JSON number (bool is neither type)
+_SIDES = frozenset(("right", "left"))
+
+
+def _hands_plainly_valid(hands: Any) -> bool:
+    """Whether ``hands`` is what the schema's ``hands`` allows, checked by a plain loop: an object of at
+    most ``right`` and ``left``, each null or ``{"joints": [21 to 26 points of three numbers]}``. Never
+    true of hands the schema refuses (it may be false of some it takes: the whole schema then decides)."""
+    if type(hands) is not dict or not _SIDES.issuperset(hands):
+        return False
+    for hand in hands.values():
+        if hand is None:
+            continue
+        if type(hand) is not dict or len(hand) != 1 or type(joints := hand.get("joints")) is not list \
+                or not 21 <= len(joints) <= 26:
+            return False
+        for p in joints:
+            if type(p) is not list or len(p) != 3 or type(p[0]) not in _NUMBER or type(p[1]) not in _NUMBER \
+                    or type(p[2]) not in _NUMBER:
+                return False
+    return True
 
 
 def _fast_check():
-    """The frame schema compiled to Python (fastjsonschema): a valid frame passes in some 20 us, where
-    jsonschema takes 0.8 ms for 21 joints; jsonschema then names what is wrong with an invalid one."""
+    """The frame schema compiled to Python (fastjsonschema), the hands' joints checked by a plain loop
+    where they are plainly valid (fastjsonschema formats a name for every point it checks: a fifth of a
+    two-hand frame's work) and the rest of the frame by the compiled schema; hands that are not plainly
+    valid go to the whole compiled schema, so the verdict is always the schema's own. A valid two-hand frame
+    passes in some 35 us; jsonschema (0.8 ms for 21 joints) names what is wrong with an invalid one."""
     if not _FAST:
         import fastjsonschema
 
-        _FAST.append(fastjsonschema.compile(frame_schema()))
+        whole = fastjsonschema.compile(frame_schema())
+
+        def check(frame: Any) -> None:
+            if type(frame) is dict and "hands" in frame and _hands_plainly_valid(frame["hands"]):
+                whole({k: v for k, v in frame.items() if k != "hands"})  # hands are optional: the rest alone
+            else:
+                whole(frame)
+
+        _FAST.append(check)
     return _FAST[0]
 
 

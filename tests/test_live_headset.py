@@ -349,3 +349,53 @@ def test_a_long_session_keeps_only_its_last_processing_times(monkeypatch):
         session.processing_s.append(k / 1000)
     assert list(session.processing_s) == [0.006, 0.007, 0.008, 0.009]
     assert session.processing().startswith("10 frames; received to answer sent (of the last 4) 7.50 ms median")
+
+
+def test_the_frame_check_gives_the_schemas_own_verdict():
+    """The session's frame check takes a short way over the joints (a plain loop, not the compiled
+    schema's per-point names); on frames right and wrong in every way a joint can be, it accepts and
+    refuses exactly what the whole schema does."""
+    import copy
+
+    import fastjsonschema
+
+    from hair.live_session import _fast_check, frame_schema
+
+    whole, check = fastjsonschema.compile(frame_schema()), _fast_check()
+    joints = np.round(np.random.default_rng(0).normal(0, 0.05, (26, 3)), 4).tolist()
+    good = {"t": 1.0, "head": {"position": [0, 1.5, 0], "orientation": [0, 0, 0, 1]},
+            "hands": {"right": {"joints": joints}, "left": None}}
+    broken = [lambda f: f["hands"]["right"]["joints"][3].append(0.0),
+              lambda f: f["hands"]["right"]["joints"][3].pop(),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(5, [0.1, "x", 0.2]),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(5, [0.1, True, 0.2]),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(5, [0.1, None, 0.2]),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(5, {"x": 1}),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(0, 7),
+              lambda f: f["hands"]["right"].__setitem__("joints", f["hands"]["right"]["joints"][:20]),
+              lambda f: f["hands"]["right"].__setitem__("joints", f["hands"]["right"]["joints"][:21]),
+              lambda f: f["hands"].__setitem__("left", {"joints": [[1, 2, 3]] * 25}),
+              lambda f: f["hands"].__setitem__("left", {"joints": [[1, 2, 3]] * 24 + [[1, 2]]}),
+              lambda f: f["hands"].__setitem__("left", {"joints": [[1, 2, 3]] * 25, "extra": 1}),
+              lambda f: f["hands"].pop("right"),
+              lambda f: f["hands"].__setitem__("middle", None),
+              lambda f: f.__setitem__("hands", []),
+              lambda f: f["hands"]["right"]["joints"].__setitem__(2, (0.1, 0.2, 0.3)),
+              lambda f: f.pop("hands"),
+              lambda f: f["head"].__setitem__("position", [0, 1.5])]
+    frames = [good]
+    for change in broken:
+        frame = copy.deepcopy(good)
+        change(frame)
+        frames.append(frame)
+
+    def verdict(fn, frame) -> bool:
+        try:
+            fn(frame)
+        except fastjsonschema.JsonSchemaException:
+            return False
+        return True
+
+    verdicts = [verdict(check, f) for f in frames]
+    assert verdicts == [verdict(whole, f) for f in frames]
+    assert verdicts[0] and verdicts.count(False) >= 8  # both kinds are in the set
