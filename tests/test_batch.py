@@ -60,6 +60,8 @@ def _reference(goals, obs, preset, params):
     ("hair", {"kappa_dir": 20.0, "dir_planar": True, "dir_min_m": 0.0}),
     ("hair", {"kappa_origin": 300.0, "origin_cap": math.inf, "origin_min_m": 0.0, "origin_with_gaze": True}),
     ("hair", {"kappa_origin": 50.0, "origin_speed": 0.3, "dir_planar": True, "kappa_dir": 0.0}),
+    ("hair", {"first_transition": True}),
+    ("paper", {"first_transition": True}),
 ])
 def test_the_batch_equals_the_per_sample_path(traces, preset, params):
     results = run_batch(traces, preset, **params)
@@ -123,7 +125,7 @@ _VARIANTS = {"decoder": ["forward", "viterbi"], "validation": ["circle", "sphere
              "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1], "kappa_dir": [0.0, 3.0],
              "dir_window": [0.2, 0.5], "dir_min_m": [0.0, 0.04], "dir_planar": [False, True],
              "kappa_origin": [0.0, 100.0], "origin_speed": [0.05, 0.2], "origin_min_m": [0.0, 0.03],
-             "origin_cap": [2.0, math.inf], "origin_with_gaze": [False, True]}
+             "origin_cap": [2.0, math.inf], "origin_with_gaze": [False, True], "first_transition": [False, True]}
 
 
 @pytest.mark.parametrize("seed", range(12))

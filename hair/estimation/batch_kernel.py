@@ -17,6 +17,7 @@ from numba import njit
 from hair.estimation.compiled import (
     DIR_WINDOW,
     DWELL,
+    FIRST_TRANSITION,
     FIXATION_GATE,
     FLOATS,
     GAZE_DT,
@@ -182,7 +183,7 @@ def _fold(tk, b, f, flags, belief, log_delta, counters, clock, new, last_p):
         dt = tdt if math.isnan(clock[T_UPDATE]) else min(max(tk - clock[T_UPDATE], 0.0), _MAX_DT)
         k = np.round(dt / tdt, 6)
     tm = terms(k, g, f, flags)
-    started = counters[STARTED] == 1
+    started = counters[STARTED] == 1 or flags[FIRST_TRANSITION] == 1
     ok = viterbi(log_delta, b, started, tm, new) if flags[VITERBI] else forward(belief, b, started, tm, new)
     if not ok:
         return False

@@ -63,8 +63,9 @@ _TANH_01 = math.tanh(0.1)
     "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window", "fixation_speed", "fixation_lead",
     "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m", "kappa_origin", "origin_speed", "origin_min_m", "origin_cap"))
 (SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED, DIR_PLANAR,
- ORIGIN_WITH_GAZE) = map(INTS.index, ("sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates",
-                                      "fixation_gate", "transpose_T", "dir_planar", "origin_with_gaze"))
+ ORIGIN_WITH_GAZE, FIRST_TRANSITION) = map(INTS.index, (
+    "sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates", "fixation_gate", "transpose_T",
+    "dir_planar", "origin_with_gaze", "first_transition"))
 
 
 @njit(cache=True)

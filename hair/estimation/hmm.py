@@ -34,6 +34,8 @@ class Transition:
             total P(unknown -> any goal), split evenly (beta / g each), so any number of goals is valid.
         gamma: P(unknown -> irrational).
         delta: P(irrational -> unknown): how readily the model leaves "irrational".
+        from_start: The chain moves by T before its first emission too (δ_1 = (Π T) ⊙ B_1), so the first
+            update can take mass from unknown; False: the paper's δ_1 = Π ⊙ B_1, where it cannot.
     """
 
     alpha: float
@@ -42,6 +44,7 @@ class Transition:
     delta: float
     per_goal: bool = False
     transposed: bool = False
+    from_start: bool = False
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "gamma", "delta"):
@@ -169,7 +172,7 @@ class ViterbiDecoder(_Timed):
         """Back to Π (all mass on unknown), with an empty path."""
         g = self._terms.g
         self.log_delta: list[float] = [_NEG_INF] * g + [0.0, _NEG_INF]
-        self._started = False
+        self._started = self._tr.from_start  # Π, and T applied before the first emission if from_start
         self._ring: list[list[int] | None] = [None] * self._lag  # back-pointers per kept update
         self._count = 0
         self._head = 0
@@ -289,7 +292,7 @@ class ForwardFilter(_Timed):
         """Back to Π."""
         g = self._terms.g
         self.belief: list[float] = [0.0] * g + [1.0, 0.0]
-        self._started = False
+        self._started = self._tr.from_start  # Π, and T applied before the first emission if from_start
 
     def step(self, b: Sequence[float]) -> bool:
         """Fold in one emission vector (linear, length g + 2). Returns False if it zeroes the belief."""

@@ -99,6 +99,9 @@ class EstimatorParams:
             twice. Only on updates without gaze unless ``origin_with_gaze``. A reach from a rest heads for
             its goal from its first centimetres; the one-step validation cannot see that.
         beta_per_goal: beta is the total P(unknown -> any goal), split over the goals (any g is valid).
+        first_transition: The first update also applies the transition (the chain starts in unknown, so
+            in the paper's δ_1 = Π ⊙ B_1 the first update moves no mass and a goal can be named from the
+            second update on; with it, from the first).
         gaze_updates: With the ``likelihood`` emission, a sample whose hand did not move (or is lost) but
             which has a gaze still updates, from the gaze alone (the paper never updates then).
         commit: None: the state is the MAP state (the paper). A probability: the state is the most
@@ -157,6 +160,7 @@ class EstimatorParams:
     origin_cap: float = math.inf
     origin_with_gaze: bool = False
     beta_per_goal: bool = False
+    first_transition: bool = False
     gaze_updates: bool = False
     commit: float | None = None
     commit_no_gaze: float | None = None
@@ -190,7 +194,7 @@ class EstimatorParams:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
                 raise InvalidInputError(f"{name} must be an integer >= {low}, got {value!r}")
-        for name in ("beta_per_goal", "gaze_updates", "transpose_T", "dir_planar", "origin_with_gaze"):
+        for name in (f.name for f in dataclasses.fields(self) if f.type == "bool"):
             if not isinstance(getattr(self, name), bool):
                 raise InvalidInputError(f"{name} must be True or False, got {getattr(self, name)!r}")
 
@@ -227,7 +231,8 @@ class EstimatorParams:
 
     @property
     def transition(self) -> Transition:
-        return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal, self.transpose_T)
+        return Transition(self.alpha, self.beta, self.gamma, self.delta, self.beta_per_goal, self.transpose_T,
+                          self.first_transition)
 
     @property
     def fixation_gate(self) -> bool:
