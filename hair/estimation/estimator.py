@@ -16,7 +16,7 @@ from hair.estimation.fixation import GazeMotion
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams
 from hair.estimation.presets import resolve_params
-from hair.estimation.validation import gaze_validation_one, motion_validation_one
+from hair.estimation.validation import gaze_validation_one, motion_validation_one, nearest_two
 from hair.estimation.whole_trace import WholeTrace, _readonly
 from hair.types import IRRATIONAL, NAN_POINT, UNKNOWN, Estimate, Goal, Observation
 
@@ -371,14 +371,7 @@ class GoalEstimator(WholeTrace):
         """At-goal evidence: ``nats`` for the goal nearest the hand if it lies within ``near_m`` and
         within ``near_ratio`` of the distance to the next nearest, else None (no goal is near, or no
         evidence)."""
-        hx, hy, hz = hand
-        k, best, second = -1, math.inf, math.inf
-        for j, (x, y, z) in enumerate(self._points):  # the nearest goal and the next one's distance, in one pass
-            d = math.hypot(hx - x, hy - y, hz - z)
-            if d < best:
-                k, best, second = j, d, best
-            elif d < second:
-                second = d
+        k, best, second = nearest_two(hand, self._points)
         if best >= self.params.near_m or best > self.params.near_ratio * second or nats <= 0.0:
             return None
         out = [0.0] * len(self._points)

@@ -22,6 +22,7 @@ __all__ = [
     "gaze_validation_one",
     "motion_validation",
     "motion_validation_one",
+    "nearest_two",
     "sphere_validation",
     "sphere_validation_one",
 ]
@@ -192,3 +193,17 @@ def motion_validation_one(prev: Point, cur: Point, goals: Sequence[Point], metho
     if method == "circle":
         return circle_validation_one(prev, cur, goals)
     return sphere_validation_one(prev, cur, goals)
+
+
+def nearest_two(hand: tuple[float, float, float], points: Sequence[tuple[float, float, float]]) -> tuple[int, float, float]:
+    """The index of the point nearest ``hand``, its distance and the next nearest one's (inf where there is
+    none), in one pass: the at-goal test of every sample."""
+    hx, hy, hz = hand
+    k, best, second = -1, math.inf, math.inf
+    for j, (x, y, z) in enumerate(points):
+        d = math.hypot(hx - x, hy - y, hz - z)
+        if d < best:
+            k, best, second = j, d, best
+        elif d < second:
+            second = d
+    return k, best, second
