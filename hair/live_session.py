@@ -87,7 +87,7 @@ def _fast_check():
     where they are plainly valid (fastjsonschema formats a name for every point it checks: a fifth of a
     two-hand frame's work) and the rest of the frame by the compiled schema; hands that are not plainly
     valid go to the whole compiled schema, so the verdict is always the schema's own. A valid two-hand frame
-    passes in some 35 us; jsonschema (0.8 ms for 21 joints) names what is wrong with an invalid one."""
+    passes in some 15 us; jsonschema (0.8 ms for 21 joints) names what is wrong with an invalid one."""
     if not _FAST:
         import fastjsonschema
 
