@@ -98,6 +98,8 @@ class Headset:
             raise InvalidInputError("T_cell_from_headset: its 3x3 part must be a rotation")
         self.T = T
         self._axes = _AXES[self.frame]
+        self._M = T[:3, :3] @ self._axes  # the headset's axes into the cell's, once
+        self._up_local = np.array((0.0, 1.0, 0.0) if self.frame != "cell" else (0.0, 0.0, 1.0))
 
     def point(self, p: Sequence[float]) -> np.ndarray:
         """A position [m] in the headset's frame, in the cell's."""
@@ -126,24 +128,30 @@ class Headset:
     def rotation(self, quat_xyzw: Sequence[float]) -> np.ndarray:
         """A head orientation (quaternion x, y, z, w, in the headset's frame) as the cell's rotation
         matrix whose columns are the HMD's forward, left and up axes (as the workcell's HMD)."""
-        q = np.asarray(quat_xyzw, dtype=float)
-        if q.shape != (4,) or not np.all(np.isfinite(q)) or np.linalg.norm(q) < 1e-9:
+        try:
+            x, y, z, w = (float(v) for v in quat_xyzw)
+        except (TypeError, ValueError):
+            x = y = z = w = math.nan
+        n = math.sqrt(x * x + y * y + z * z + w * w)
+        if not math.isfinite(n) or n < 1e-9:
             raise InvalidInputError(f"orientation must be a quaternion x, y, z, w, got {list(quat_xyzw)}")
-        # Its matrix in the headset's own axes: the unit quaternion's, written out (scipy's from_quat costs
-        # more than the rest of a frame's pose does).
-        x, y, z, w = q / math.sqrt(q @ q)
+        # Its matrix in the headset's own axes: the unit quaternion's, written out in plain floats (scipy's
+        # from_quat, or numpy's scalars, cost more than the rest of a frame's pose does).
+        x, y, z, w = x / n, y / n, z / n, w / n
         local = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                           [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                           [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
         # The local axes forward, left, up of the head, in the headset's frame, then in the cell's (one
         # matrix product; the cross product by hand, numpy's costs some 20-40 us for one pair).
-        up_local = (0.0, 1.0, 0.0) if self.frame != "cell" else (0.0, 0.0, 1.0)
-        M = self.T[:3, :3] @ self._axes @ local
-        forward, up = M @ _FORWARD[self.frame], M @ np.asarray(up_local)
-        forward, up = forward / math.sqrt(forward @ forward), up / math.sqrt(up @ up)
-        left = np.array([up[1] * forward[2] - up[2] * forward[1], up[2] * forward[0] - up[0] * forward[2],
-                         up[0] * forward[1] - up[1] * forward[0]])
-        return np.column_stack([forward, left / math.sqrt(left @ left), up])
+        M = self._M @ local
+        forward, up = (M @ _FORWARD[self.frame]).tolist(), (M @ self._up_local).tolist()
+        nf, nu = math.sqrt(sum(v * v for v in forward)), math.sqrt(sum(v * v for v in up))
+        forward, up = [v / nf for v in forward], [v / nu for v in up]
+        left = [up[1] * forward[2] - up[2] * forward[1], up[2] * forward[0] - up[0] * forward[2],
+                up[0] * forward[1] - up[1] * forward[0]]
+        nl = math.sqrt(sum(v * v for v in left))
+        left = [v / nl for v in left]
+        return np.array([[forward[i], left[i], up[i]] for i in range(3)])
 
 
 ANSWER_FRAMES = ("cell", "headset")

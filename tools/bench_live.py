@@ -9,8 +9,9 @@ from receiving a frame to sending its answer, and its memory (RSS) is read at th
     python tools/bench_live.py --in-process 3                               # LiveSession.handle alone, best of 3
 
 ``--in-process`` times the session's own work per frame (``LiveSession.handle``, the answer's JSON
-included) over the two_hands trace at 60 Hz, no transport, best of N rounds, and writes nothing: run it
-with ``PYTHONPATH`` set to another checkout to compare code in the same minute.
+included) over the two_hands trace at 60 Hz, no transport, best of N rounds, and writes nothing: to compare
+code in the same minute, run each checkout's own copy of this tool (it puts its checkout first on the
+import path, so ``PYTHONPATH`` does not bring another one in).
 
 With ``--cell`` the server runs the workcell of the scenario's layout as the twin of the cell (``hair
 live --cell LAYOUT --robot yield --hands both``, the safety layer in ``scale``): the physics stepped to each
