@@ -2,9 +2,9 @@
 from a rest point to one of six table objects, 20 Hz, hand only; tools/bench_fair.py's ring_proxy, held-out
 seed 6): the ring, its goals over 90 degrees instead of 150, a hand that lifts first (its way across the
 table 30% of the reach late), two rows (every other goal at 0.7 of the radius), and a straighter ring (1 cm
-bow, end points 1 and 1.5 cm off), and a wrist that stops 6 cm short of each object (as a second
-person's wrist ends off the first person's mean end points, behind the fingers that grasp). Which of these the hidden set is like is not known; a preset should not
-fall behind the peers on any of them.
+bow, end points 1 and 1.5 cm off), and a wrist that stops 6 cm short of each object (as a second person's
+wrist ends off the first person's mean end points, behind the fingers that grasp). Which of these the
+hidden set is like is not known; a preset should not fall behind the peers on any of them.
 
     python tools/bench_rings.py        # writes docs/ring_variants.csv and prints the table of docs/real_motion.md
 
