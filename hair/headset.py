@@ -134,7 +134,7 @@ class Headset:
             x = y = z = w = math.nan
         n = math.sqrt(x * x + y * y + z * z + w * w)
         if not math.isfinite(n) or n < 1e-9:
-            raise InvalidInputError(f"orientation must be a quaternion x, y, z, w, got {list(quat_xyzw)}")
+            raise InvalidInputError(f"orientation must be a quaternion x, y, z, w, got {quat_xyzw!r}")
         # Its matrix in the headset's own axes: the unit quaternion's, written out in plain floats (scipy's
         # from_quat, or numpy's scalars, cost more than the rest of a frame's pose does).
         x, y, z, w = x / n, y / n, z / n, w / n

@@ -170,7 +170,7 @@ class Observation:
     def with_eyes(self) -> Observation:
         """This sample with the eye-gaze ray as its gaze (``head`` its origin, ``gaze`` its direction; none
         while the eye tracker reports none). A copy; the fields are valid already."""
-        out = object.__new__(Observation)
+        out = object.__new__(type(self))
         fields = out.__dict__
         fields.update(self.__dict__)
         fields["head"], fields["gaze"] = self.eye_origin, self.eye_gaze
@@ -187,7 +187,7 @@ class Observation:
     def without_gaze(self) -> Observation:
         """This sample read as one without head and gaze (a copy; the fields are valid already, so it
         skips the validation ``dataclasses.replace`` repeats, a few microseconds of every sample)."""
-        out = object.__new__(Observation)
+        out = object.__new__(type(self))
         fields = out.__dict__
         fields.update(self.__dict__)
         fields["head"] = fields["gaze"] = None
