@@ -7,6 +7,7 @@ from receiving a frame to sending its answer, and its memory (RSS) is read at th
     python tools/bench_live.py [--minutes 10] [--transports websocket,lsl]   # writes docs/live_speed.json
     python tools/bench_live.py --cell --minutes 2                           # writes docs/live_cell_speed.json
     python tools/bench_live.py --in-process 3                               # LiveSession.handle alone, best of 3
+    python tools/bench_live.py --in-process 3 --gap-ms 11                   # ... asleep between frames, as at 90 Hz
 
 ``--in-process`` times the session's own work per frame (``LiveSession.handle``, the answer's JSON
 included) over the two_hands trace at 60 Hz, no transport, best of N rounds, and writes nothing: to compare
@@ -108,8 +109,9 @@ def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> 
             "server_rss_mb_end": round(end_mb, 1), "server_rss_mb_every_30_s": series, "server": line.split(", ", 1)[-1]}
 
 
-def in_process(rounds: int) -> str:
-    """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``."""
+def in_process(rounds: int, gap_s: float = 0.0) -> str:
+    """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``;
+    with ``gap_s``, the process sleeps that long before each frame, as a server does between frames."""
     from hair.live_send import frame_of
     from hair.live_session import LiveSession
     from hair.sim.layout import load_layout
@@ -122,13 +124,17 @@ def in_process(rounds: int) -> str:
     for _ in range(rounds):
         session, took = LiveSession(goals, frame="cell", hands=("right", "left")), []
         for text in texts:
+            if gap_s:
+                time.sleep(gap_s)
             t0 = time.perf_counter()
             json.dumps(session.handle(text))
             took.append(time.perf_counter() - t0)
         ms = np.array(took[50:]) * 1e3  # after the first frames (the kernels' first calls)
         now = (float(np.median(ms)), float(np.percentile(ms, 99)))
         best = now if best is None or now[0] < best[0] else best
-    return f"{len(texts)} frames, two hands, in one process: {best[0]:.3f} ms median, {best[1]:.3f} ms p99 (best of {rounds})"
+    gap = f", {gap_s * 1e3:g} ms asleep before each" if gap_s else ""
+    return (f"{len(texts)} frames, two hands, in one process{gap}: {best[0]:.3f} ms median, {best[1]:.3f} ms p99 "
+            f"(best of {rounds})")
 
 
 def main() -> None:
@@ -137,9 +143,11 @@ def main() -> None:
     parser.add_argument("--transports", default="websocket,lsl")
     parser.add_argument("--cell", action="store_true", help="the server runs the workcell as the cell's twin")
     parser.add_argument("--in-process", type=int, metavar="N", help="time LiveSession.handle alone, best of N")
+    parser.add_argument("--gap-ms", type=float, default=0.0,
+                        help="with --in-process: sleep this long before each frame (11: a 90 Hz server's wait)")
     args = parser.parse_args()
     if args.in_process:
-        print(in_process(args.in_process))
+        print(in_process(args.in_process, args.gap_ms / 1e3))
         return
     with tempfile.TemporaryDirectory() as d:
         frames = frames_for(args.minutes, Path(d) / "run", native=args.cell)
