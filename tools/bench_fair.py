@@ -47,6 +47,12 @@ def proxy(seed: int, n: int = 300) -> list:
                                  bool(rng.random() < 0.25), False), rng) for k in range(n)]
 
 
+HAIR = ("hair", Entry("hair", preset="hair"), None)
+HAIR_BEFORE_30 = ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)
+PEERS = [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal") for t in (0.5, 0.7, 0.9)]
+"""The rows every table of issue 30 scores: (name, estimator, commitment threshold or None)."""
+
+
 def ring_proxy(seed: int, n: int = 300, bias: float = 0.02, spread: float = 0.03, bow: float = 0.03,
                noise: float = 0.005, span: float = 150.0, lift: float = 0.0, rows: bool = False,
                short: float = 0.0) -> list:
@@ -138,11 +144,8 @@ def main() -> None:
     parser.add_argument("--part", default="held-out", choices=("held-out", "tune"))
     args = parser.parse_args()
     data = sources(args.part)
-    estimators = [("hair", Entry("hair", preset="hair"), None),
-                  ("hair before origin evidence", Entry("before origin", preset="hair", params=BEFORE_ORIGIN), None),
-                  ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)]
-    estimators += [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal")
-                   for t in (0.5, 0.7, 0.9)]
+    estimators = [HAIR, ("hair before origin evidence", Entry("before origin", preset="hair", params=BEFORE_ORIGIN),
+                         None), HAIR_BEFORE_30, *PEERS]
     table = []
     for name, entry, thr in estimators:
         for source, reaches in data.items():

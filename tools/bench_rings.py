@@ -21,9 +21,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from bench_fair import BEFORE, measures, ring_proxy, timelines
-
-from hair.bench.quality import ESTIMATORS, Entry
+from bench_fair import HAIR, HAIR_BEFORE_30, PEERS, measures, ring_proxy, timelines
 
 SEED = 6
 VARIANTS = {
@@ -38,10 +36,7 @@ VARIANTS = {
 
 def main() -> None:
     data = {name: ring_proxy(SEED, **kw) for name, kw in VARIANTS.items()}
-    estimators = [("hair", Entry("hair", preset="hair"), None),
-                  ("hair before issue 30", Entry("before", preset="hair", params=BEFORE), None)]
-    estimators += [(f"{p}@{t:g}", ESTIMATORS[p], t) for p in ("cost_inference", "angle_filter", "nearest_goal")
-                   for t in (0.5, 0.7, 0.9)]
+    estimators = [HAIR, HAIR_BEFORE_30, *PEERS]
     rows = []
     for name, entry, thr in estimators:
         for source, reaches in data.items():
