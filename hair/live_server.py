@@ -18,6 +18,7 @@ import threading
 import time
 from collections.abc import Callable
 
+from hair import live_json
 from hair.errors import InvalidInputError
 from hair.live_arm_feed import ARM_PATH
 from hair.live_session import LiveSession
@@ -40,7 +41,7 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
         try:
             async for message in connection:
                 t0 = time.perf_counter()
-                await connection.send(json.dumps(session.handle(message)))
+                await connection.send(live_json.dumps(session.handle(message)))
                 session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
         finally:
             print(f"hair live: a session ended, {session.processing()}", file=sys.stderr, flush=True)
@@ -148,14 +149,13 @@ def _answer(inlet, outlet, session: LiveSession, samples: int | None) -> int:
                 said = True
             continue
         last, said = time.monotonic(), False
-        try:
-            frame = json.loads(sample[0])
-            frame["t"] = stamp  # LSL's clock
-            text = json.dumps(frame)
-        except (json.JSONDecodeError, TypeError):
-            text = sample[0]
         t0 = time.perf_counter()
-        outlet.push_sample([json.dumps(session.handle(text))], stamp)
+        try:
+            frame = live_json.loads(sample[0])
+            frame["t"] = stamp  # LSL's clock
+        except (json.JSONDecodeError, TypeError):
+            frame = sample[0]  # not a JSON object: the session says what is wrong with it
+        outlet.push_sample([live_json.dumps(session.handle(frame))], stamp)
         session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
         done += 1
     return done

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from hair import live_json
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import pointed_goal
@@ -169,8 +170,9 @@ class LiveSession:
             robot.record(None if record is None else Path(record) / "recording.rrd", self.reader.labels,
                          title=f"hair live --cell ({name})", connect=connect, spawn=spawn)
 
-    def handle(self, text: str | bytes) -> dict[str, Any]:
-        """One frame (JSON text) in; its output frame out, or ``{"error": ...}`` for a bad one."""
+    def handle(self, text: str | bytes | dict) -> dict[str, Any]:
+        """One frame (JSON text, or its object already parsed) in; its output frame out, or ``{"error":
+        ...}`` for a bad one."""
         try:
             obs, head, head_rot = self.observation(text)
         except InvalidInputError as exc:
@@ -199,11 +201,11 @@ class LiveSession:
             self._told_goals = True
         return out if self.answer == "cell" else answer_to_headset(out, self._headset)
 
-    def observation(self, text: str | bytes) -> tuple[Observation, np.ndarray, np.ndarray]:
+    def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
         """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
         rotation (columns forward, left, up; for a live cell's worker)."""
         try:
-            frame = json.loads(text)
+            frame = text if isinstance(text, dict) else live_json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InvalidInputError(f"not a JSON frame: {exc}") from None
         try:

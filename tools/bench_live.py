@@ -112,6 +112,7 @@ def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> 
 def in_process(rounds: int, gap_s: float = 0.0) -> str:
     """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``;
     with ``gap_s``, the process sleeps that long before each frame, as a server does between frames."""
+    from hair import live_json
     from hair.live_send import frame_of
     from hair.live_session import LiveSession
     from hair.sim.layout import load_layout
@@ -127,7 +128,7 @@ def in_process(rounds: int, gap_s: float = 0.0) -> str:
             if gap_s:
                 time.sleep(gap_s)
             t0 = time.perf_counter()
-            json.dumps(session.handle(text))
+            live_json.dumps(session.handle(text))
             took.append(time.perf_counter() - t0)
         ms = np.array(took[50:]) * 1e3  # after the first frames (the kernels' first calls)
         now = (float(np.median(ms)), float(np.percentile(ms, 99)))
