@@ -6,13 +6,21 @@ bow, end points 1 and 1.5 cm off), and a wrist that stops 6 cm short of each obj
 wrist ends off the first person's mean end points, behind the fingers that grasp). Which of these the
 hidden set is like is not known; a preset should not fall behind the peers on any of them.
 
-    python tools/bench_rings.py        # writes docs/ring_variants.csv and prints the table of docs/real_motion.md
+    python tools/bench_rings.py            # writes docs/ring_variants.csv and prints the table of docs/real_motion.md
+    python tools/bench_rings.py --ceiling  # writes docs/ring_ceilings.csv: each peer tuned on each variant
+
+``--ceiling`` is the measure of what a variant allows, not a comparison: per variant, the earliest median
+lock of each peer over a grid of its sharpness and of the commitment threshold, among the settings that
+meet the hidden set's bounds on the others (final >= 0.97, wrong <= 0.02), beside ``hair`` with a sharper
+origin evidence for straight reaches (:data:`STRAIGHT`, not a preset). A setting tuned on one variant is
+scored on every variant, so the table shows what it costs where reaches bow.
 
 Final accuracy / median lock fraction / wrong commits, reaches scored from their onset.
 """
 
 from __future__ import annotations
 
+import argparse
 import csv
 import sys
 from pathlib import Path
@@ -22,6 +30,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
 from bench_fair import HAIR, HAIR_BEFORE_30, PEERS, measures, ring_proxy, timelines
+
+from hair.bench.quality import ESTIMATORS, Entry
 
 SEED = 6
 VARIANTS = {
@@ -34,24 +44,64 @@ VARIANTS = {
 }
 
 
-def main() -> None:
-    data = {name: ring_proxy(SEED, **kw) for name, kw in VARIANTS.items()}
-    estimators = [HAIR, HAIR_BEFORE_30, *PEERS]
+STRAIGHT = {"min_step": 0.02, "kappa_origin": 200.0, "origin_cap": 6.0, "beta": 0.5, "commit_no_gaze": 0.6}
+"""``hair`` with its origin evidence twice as sharp, updates every 2 cm and a lower commitment: what the
+straighter ring allows it (the ``--ceiling`` table), not a preset."""
+SHARPNESS = {"cost_inference": ("beta", (10, 15, 20, 30, 45, 70, 100)), "angle_filter": ("kappa", (1, 2, 3, 5, 8, 12))}
+THRESHOLDS = (0.4, 0.5, 0.6, 0.7, 0.8, 0.9)
+
+
+def score(data: dict, entry: Entry, thr: float | None) -> dict[str, tuple[float, float, float]]:
+    """(final accuracy, median lock fraction, wrong commits) per variant, from the onset."""
+    return {source: measures(reaches, timelines(reaches, entry, thr), True) for source, reaches in data.items()}
+
+
+def ceilings(data: dict) -> list[dict]:
+    """Per peer and variant, the setting that locks earliest within the bounds there, scored everywhere."""
     rows = []
-    for name, entry, thr in estimators:
-        for source, reaches in data.items():
-            f, lock, wrong = measures(reaches, timelines(reaches, entry, thr), True)
-            rows.append({"estimator": name, "variant": source, "reaches": len(reaches), "final_accuracy": round(f, 3),
-                         "median_lock_fraction": round(lock, 3), "wrong_commits": round(wrong, 3)})
-        print(name, file=sys.stderr)
-    path = ROOT / "docs" / "ring_variants.csv"
+    for peer, (knob, grid) in SHARPNESS.items():
+        base = ESTIMATORS[peer].params
+        tried = {(v, thr): score(data, Entry(peer, params={**base, knob: v}, peer=peer), thr)
+                 for v in grid for thr in THRESHOLDS}
+        for variant in data:
+            fits = [(s[variant][1], key) for key, s in tried.items() if s[variant][0] >= 0.97 and s[variant][2] <= 0.02]
+            if not fits:
+                continue
+            (v, thr) = min(fits)[1]
+            rows += table_rows(f"{peer} {knob}={v:g}@{thr:g}, tuned on {variant}", tried[(v, thr)], data)
+        print(peer, file=sys.stderr)
+    return rows + table_rows("hair, sharper for straight reaches", score(data, Entry("hair", preset="hair",
+                                                                                        params=STRAIGHT), None), data)
+
+
+def table_rows(name: str, scores: dict, data: dict) -> list[dict]:
+    return [{"estimator": name, "variant": source, "reaches": len(data[source]), "final_accuracy": round(f, 3), "median_lock_fraction": round(lock, 3),
+             "wrong_commits": round(wrong, 3)} for source, (f, lock, wrong) in scores.items()]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ceiling", action="store_true", help="each peer tuned on each variant (ring_ceilings.csv)")
+    args = parser.parse_args()
+    data = {name: ring_proxy(SEED, **kw) for name, kw in VARIANTS.items()}
+    if args.ceiling:
+        rows = ceilings(data)
+        names = list(dict.fromkeys(r["estimator"] for r in rows))
+        path = ROOT / "docs" / "ring_ceilings.csv"
+    else:
+        rows, names = [], []
+        for name, entry, thr in [HAIR, HAIR_BEFORE_30, *PEERS]:
+            rows += table_rows(name, score(data, entry, thr), data)
+            names.append(name)
+            print(name, file=sys.stderr)
+        path = ROOT / "docs" / "ring_variants.csv"
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
     print("| estimator | " + " | ".join(data) + " |")
     print("| --- |" + " --- |" * len(data))
-    for name, _, _ in estimators:
+    for name in names:
         cells = [next(r for r in rows if (r["estimator"], r["variant"]) == (name, v)) for v in data]
         print(f"| {name} | " + " | ".join(f"{c['final_accuracy']:.2f} / {c['median_lock_fraction']:.2f} / "
                                          f"{c['wrong_commits']:.2f}" for c in cells) + " |")
