@@ -16,6 +16,7 @@ import json
 import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Callable
 
 from hair import live_json
@@ -25,25 +26,66 @@ from hair.live_session import LiveSession
 
 __all__ = ["LSL_OUT_TYPE", "LSL_TYPE", "serve_lsl", "serve_websocket"]
 
+WARM_LEAD_S = 0.004
+"""How long before the next frame is due a server warms its session (:meth:`LiveSession.warm`, some
+0.5-1 ms): early enough that the warming is done when the frame comes, late enough that little else runs
+in between."""
+
+
+class Pace:
+    """When a headset's next frame is due, from the spacing of its last frames: a server warms its session
+    :data:`WARM_LEAD_S` before (``warm_in``). Frames sent irregularly (a gap among the last ones twice
+    their median), faster than every 6 ms (no time to warm; the caches stay warmer too) or slower than
+    every 0.25 s are not waited for."""
+
+    def __init__(self, frames: int = 16) -> None:
+        self._times: deque[float] = deque(maxlen=frames + 1)
+
+    def arrived(self, t: float) -> None:
+        """A frame came at ``t`` (time.perf_counter)."""
+        self._times.append(t)
+
+    def warm_in(self, now: float) -> float | None:
+        """Seconds from ``now`` until the session should be warmed for the next frame (0: at once); None when
+        there is no steady pace to go by."""
+        times = self._times
+        if len(times) < times.maxlen:
+            return None
+        gaps = sorted(b - a for a, b in zip(times, list(times)[1:]))
+        period = gaps[len(gaps) // 2]
+        if not WARM_LEAD_S + 0.002 <= period <= 0.25 or gaps[-1] > 2 * period:
+            return None
+        return max(times[-1] + period - WARM_LEAD_S - now, 0.0)
+
+
 LSL_TYPE = "HAIR-HMD"
 LSL_OUT_TYPE = "HAIR-estimate"
 
 
 async def _websocket(make: Callable[[], LiveSession], host: str, port: int, ready: Callable[[int], None] | None,
-                     stop: asyncio.Future | None, arm_feed=None) -> None:
+                     stop: asyncio.Future | None, arm_feed=None, warm: bool = True) -> None:
     from websockets.asyncio.server import serve
 
     async def handler(connection) -> None:
         if connection.request.path.split("?")[0].rstrip("/") == ARM_PATH:
             await _bridge(connection, arm_feed)
             return
-        session = make()
+        session, pace, warming = make(), Pace(), None
+        loop = asyncio.get_running_loop()
         try:
             async for message in connection:
                 t0 = time.perf_counter()
+                if warming is not None:
+                    warming.cancel()  # the frame came first
+                pace.arrived(t0)
                 await connection.send(live_json.dumps(session.handle(message)))
-                session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
+                done = time.perf_counter()
+                session.processing_s.append(done - t0)  # received to answer sent
+                delay = pace.warm_in(done) if warm else None
+                warming = None if delay is None else loop.call_later(delay, session.warm)
         finally:
+            if warming is not None:
+                warming.cancel()
             print(f"hair live: a session ended, {session.processing()}", file=sys.stderr, flush=True)
             where = session.close()
             if where:
@@ -69,21 +111,23 @@ async def _bridge(connection, arm_feed) -> None:
 
 def serve_websocket(make: Callable[[], LiveSession], host: str = "127.0.0.1", port: int = 8765,
                     ready: Callable[[int], None] | None = None, stop: asyncio.Future | None = None,
-                    arm_feed=None) -> None:
+                    arm_feed=None, warm: bool = True) -> None:
     """Serve sessions over WebSocket at ``host``:``port`` (0: any free port, given to ``ready``) until
     ``stop`` is done or Ctrl-C. ``make`` makes each connection's session; a robot bridge on the path
-    ``/arm`` feeds ``arm_feed`` (:class:`hair.live_arm_feed.ArmFeed`), which those sessions read."""
+    ``/arm`` feeds ``arm_feed`` (:class:`hair.live_arm_feed.ArmFeed`), which those sessions read. With
+    ``warm``, each session is warmed just before its next frame is due (:class:`Pace`)."""
     try:
-        asyncio.run(_websocket(make, host, port, ready, stop, arm_feed))
+        asyncio.run(_websocket(make, host, port, ready, stop, arm_feed, warm))
     except OSError as exc:
         raise InvalidInputError(f"--websocket {host}:{port}: cannot listen there ({exc.strerror or exc})") from None
 
 
 def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.0, samples: int | None = None,
-              arm_feed=None) -> int:
+              arm_feed=None, warm: bool = True) -> int:
     """Answer the LSL stream ``name`` (type :data:`LSL_TYPE`) on an outlet ``name``-estimate until Ctrl-C
     (or ``samples`` frames); returns the frames answered. With ``arm_feed``, a robot bridge's stream
-    ``name``-arm (type ``HAIR-arm``) feeds it, read in a thread of its own."""
+    ``name``-arm (type ``HAIR-arm``) feeds it, read in a thread of its own. With ``warm``, the session is
+    warmed just before its next frame is due (:class:`Pace`)."""
     try:
         import pylsl
     except ImportError:
@@ -102,7 +146,7 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
     if arm_feed is not None:
         threading.Thread(target=_follow_arm, args=(pylsl, f"{name}-arm", arm_feed, stop), daemon=True).start()
     try:
-        done = _answer(inlet, outlet, session, samples)
+        done = _answer(inlet, outlet, session, samples, warm)
     finally:
         stop.set()
         session.close()
@@ -138,18 +182,24 @@ SILENT_S = 5.0
 waiting: LSL reconnects a stream that comes back; the session and its recording stand)."""
 
 
-def _answer(inlet, outlet, session: LiveSession, samples: int | None) -> int:
-    done, last, said = 0, time.monotonic(), False
+def _answer(inlet, outlet, session: LiveSession, samples: int | None, warm: bool = True) -> int:
+    done, last, said, pace, warmed = 0, time.monotonic(), False, Pace(), True
     while samples is None or done < samples:
-        sample, stamp = inlet.pull_sample(timeout=1.0)
+        delay = None if (warmed or not warm) else pace.warm_in(time.perf_counter())
+        sample, stamp = inlet.pull_sample(timeout=1.0 if delay is None else delay)
+        if sample is None and delay is not None:  # the next frame is due: warm the session for it
+            session.warm()
+            warmed = True
+            continue
         if sample is None:
             if not said and time.monotonic() - last > SILENT_S:
                 print(f"hair live: no frame from the LSL stream for {SILENT_S:g} s (the sender gone?); waiting for "
                       f"it to come back, the session kept ({done} frames so far)", file=sys.stderr, flush=True)
                 said = True
             continue
-        last, said = time.monotonic(), False
+        last, said, warmed = time.monotonic(), False, False
         t0 = time.perf_counter()
+        pace.arrived(t0)
         try:
             frame = live_json.loads(sample[0])
             frame["t"] = stamp  # LSL's clock

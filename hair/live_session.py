@@ -149,6 +149,11 @@ class LiveSession:
         Headset(frame)  # checks the name
         self.frame, self.gaze, self.hands = frame, gaze, hands
         self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
+        # warm(): the last frame, and the shadow session it is run through (made at the first warm)
+        self._like = dict(goals=list(goals), preset=preset, params=params, frame=frame,
+                          T_cell_from_headset=T_cell_from_headset, gaze=gaze, hands=hands, answer=answer)
+        self._last_frame: str | bytes | dict | None = None
+        self._shadow: LiveSession | None = None
         self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
         self._told_goals = False
         self._validate = _validator()
@@ -173,6 +178,7 @@ class LiveSession:
     def handle(self, text: str | bytes | dict) -> dict[str, Any]:
         """One frame (JSON text, or its object already parsed) in; its output frame out, or ``{"error":
         ...}`` for a bad one."""
+        self._last_frame = text
         try:
             obs, head, head_rot = self.observation(text)
         except InvalidInputError as exc:
@@ -200,6 +206,21 @@ class LiveSession:
             out["goals"] = {g: np.round(p, 5).tolist() for g, p in self.goal_points.items()}
             self._told_goals = True
         return out if self.answer == "cell" else answer_to_headset(out, self._headset)
+
+    def warm(self) -> None:
+        """Run the last frame through a shadow session (same goals, estimator and conventions; no robot, no
+        recording), and forget it, so that the next frame finds this code and its data in the caches.
+
+        A server calls it just before the next frame is due (:class:`hair.live_server.Pace`). Between a
+        headset's frames (11 ms at 90 Hz) the CPU runs other work, and a frame met cold takes some 3x as
+        long as one met warm on the 2-core machine of docs/live.md (1.4 against 0.5 ms); the session's own
+        state is untouched, so its answers are the same with or without."""
+        frame, self._last_frame = self._last_frame, None
+        if frame is None:
+            return
+        if self._shadow is None:
+            self._shadow = LiveSession(**self._like)
+        live_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
 
     def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
         """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its

@@ -5,6 +5,7 @@ import asyncio
 import contextlib
 import json
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -139,17 +140,18 @@ def test_the_live_command_checks_its_options_before_listening(tmp_path, capsys):
     assert "needs T_cell_from_headset" in capsys.readouterr().err
 
 
-def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
+def lsl_exchange(name: str, make, frames: list[str], pause_s: float = 0.0) -> tuple[int | None, list[dict]]:
+    """``hair live --lsl NAME``'s server in a thread, sessions from ``make``, sent ``frames`` on a real LSL
+    outlet (``pause_s`` after each answer); (the frames it answered, the answers read)."""
     pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
     from hair.live_server import LSL_TYPE, serve_lsl
 
-    outlet = pylsl.StreamOutlet(pylsl.StreamInfo("hmd-test", LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", "hmd-test-1"))
-    frames = _frames(np.array(GOALS[1].position))
+    outlet = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-1"))
     done: dict = {}
-    thread = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(lambda: LiveSession(GOALS), "hmd-test",
-                                                                            10.0, samples=len(frames))), daemon=True)
+    thread = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(make, name, 10.0, samples=len(frames))),
+                              daemon=True)
     thread.start()
-    found = pylsl.resolve_byprop("name", "hmd-test-estimate", timeout=10)
+    found = pylsl.resolve_byprop("name", f"{name}-estimate", timeout=10)
     assert found, "the estimate outlet did not appear"
     inlet = pylsl.StreamInlet(found[0])
     inlet.open_stream(timeout=5)
@@ -160,8 +162,15 @@ def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
         sample, _ = inlet.pull_sample(timeout=3.0)
         if sample:
             answers.append(json.loads(sample[0]))
+        time.sleep(pause_s)
     thread.join(10)
-    assert done.get("n") == len(frames) and len(answers) >= len(frames) - 2  # the first may pass before the inlet
+    return done.get("n"), answers
+
+
+def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
+    frames = _frames(np.array(GOALS[1].position))
+    done, answers = lsl_exchange("hmd-test", lambda: LiveSession(GOALS), frames)
+    assert done == len(frames) and len(answers) >= len(frames) - 2  # the first may pass before the inlet
     assert answers[-1]["state"] == "sphere"
 
 

@@ -8,6 +8,8 @@ from receiving a frame to sending its answer, and its memory (RSS) is read at th
     python tools/bench_live.py --cell --minutes 2                           # writes docs/live_cell_speed.json
     python tools/bench_live.py --in-process 3                               # LiveSession.handle alone, best of 3
     python tools/bench_live.py --in-process 3 --gap-ms 11                   # ... asleep between frames, as at 90 Hz
+    python tools/bench_live.py --in-process 3 --gap-ms 11 --warm off        # ... and not warmed before each
+    python tools/bench_live.py --minutes 2 --warm both                      # -> docs/live_speed_warm_both.json
 
 ``--in-process`` times the session's own work per frame (``LiveSession.handle``, the answer's JSON
 included) over the two_hands trace at 60 Hz, no transport, best of N rounds, and writes nothing: to compare
@@ -68,11 +70,11 @@ def frames_for(minutes: float, folder: Path, native: bool = False) -> list:
     return out[: int(minutes * 60 * RATE)]
 
 
-def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> dict:
+def soak(transport: str, frames: list, goals: Path, cell: str | None = None, warm: bool = True) -> dict:
     hair = str(Path(sys.executable).parent / "hair")
     where = ["--lsl", "bench-hmd"] if transport == "lsl" else ["--websocket", "127.0.0.1:8798"]
     what = ["--goals", str(goals)] if cell is None else ["--cell", cell, "--robot", "yield", "--rate-hz", str(RATE)]
-    server = subprocess.Popen([hair, "live", *what, "--frame", "cell", *where],
+    server = subprocess.Popen([hair, "live", *what, "--frame", "cell", *where, *([] if warm else ["--no-warm"])],
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         # The server's imports (and the workcell's kernels, warmed before it listens); an LSL server waits
@@ -100,7 +102,7 @@ def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> 
         log = server.communicate(timeout=10)[1]
     ms = np.array(latency) * 1e3
     line = next((x for x in log.splitlines() if x.startswith("hair live:") and "received to answer sent" in x), "")
-    return {"transport": transport, "frames": len(frames), "answered": len(answers),
+    return {"transport": transport, "warm": warm, "frames": len(frames), "answered": len(answers),
             "errors": sum(1 for a in answers if "error" in a), "wall_s": round(wall, 1),
             "stream_s": round(frames[-1].t - frames[0].t, 1),
             "arm_moved": cell is not None and len({tuple(a["robot"]["arm"]["q"]) for a in answers if a.get("robot")}) > 1,
@@ -109,11 +111,13 @@ def soak(transport: str, frames: list, goals: Path, cell: str | None = None) -> 
             "server_rss_mb_end": round(end_mb, 1), "server_rss_mb_every_30_s": series, "server": line.split(", ", 1)[-1]}
 
 
-def in_process(rounds: int, gap_s: float = 0.0) -> str:
+def in_process(rounds: int, gap_s: float = 0.0, warm: bool = False) -> str:
     """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``;
-    with ``gap_s``, the process sleeps that long before each frame, as a server does between frames."""
+    with ``gap_s``, the process sleeps that long before each frame, as a server does between frames, and
+    with ``warm`` it warms the session WARM_LEAD_S before each frame is due, as a server does."""
     from hair import live_json
     from hair.live_send import frame_of
+    from hair.live_server import WARM_LEAD_S
     from hair.live_session import LiveSession
     from hair.sim.layout import load_layout
 
@@ -125,7 +129,12 @@ def in_process(rounds: int, gap_s: float = 0.0) -> str:
     for _ in range(rounds):
         session, took = LiveSession(goals, frame="cell", hands=("right", "left")), []
         for text in texts:
-            if gap_s:
+            if gap_s and warm:
+                due = time.perf_counter() + gap_s
+                time.sleep(max(gap_s - WARM_LEAD_S, 0.0))
+                session.warm()
+                time.sleep(max(due - time.perf_counter(), 0.0))
+            elif gap_s:
                 time.sleep(gap_s)
             t0 = time.perf_counter()
             live_json.dumps(session.handle(text))
@@ -134,6 +143,7 @@ def in_process(rounds: int, gap_s: float = 0.0) -> str:
         now = (float(np.median(ms)), float(np.percentile(ms, 99)))
         best = now if best is None or now[0] < best[0] else best
     gap = f", {gap_s * 1e3:g} ms asleep before each" if gap_s else ""
+    gap += f", warmed {WARM_LEAD_S * 1e3:g} ms before each is due" if gap_s and warm else ""
     return (f"{len(texts)} frames, two hands, in one process{gap}: {best[0]:.3f} ms median, {best[1]:.3f} ms p99 "
             f"(best of {rounds})")
 
@@ -146,10 +156,14 @@ def main() -> None:
     parser.add_argument("--in-process", type=int, metavar="N", help="time LiveSession.handle alone, best of N")
     parser.add_argument("--gap-ms", type=float, default=0.0,
                         help="with --in-process: sleep this long before each frame (11: a 90 Hz server's wait)")
+    parser.add_argument("--warm", choices=("on", "off", "both"), default="on",
+                        help="the server warms each session before its next frame is due (hair live's default), "
+                        "or not (--no-warm), or both, one after the other per transport (-> docs/live_warm.json)")
     args = parser.parse_args()
     if args.in_process:
-        print(in_process(args.in_process, args.gap_ms / 1e3))
+        print(in_process(args.in_process, args.gap_ms / 1e3, args.warm == "on"))
         return
+    warms = {"on": (True,), "off": (False,), "both": (False, True)}[args.warm]
     with tempfile.TemporaryDirectory() as d:
         frames = frames_for(args.minutes, Path(d) / "run", native=args.cell)
         goals = Path(d) / "goals.json"
@@ -158,11 +172,13 @@ def main() -> None:
         write_goals(goals, load_layout(load_scenario("two_hands").layout).goals)
         rows = []
         for transport in args.transports.split(","):
-            rows.append(soak(transport, frames, goals, load_scenario("two_hands").layout if args.cell else None))
-            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+            for warm in warms:
+                rows.append(soak(transport, frames, goals, load_scenario("two_hands").layout if args.cell else None, warm))
+                print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     out = {"machine": f"{platform.machine()}, Python {platform.python_version()}", "rate_hz": RATE,
            "minutes": args.minutes, "hands": 2, "cell": args.cell, "runs": rows}
-    path = ROOT / "docs" / ("live_cell_speed.json" if args.cell else "live_speed.json")
+    name = "live_cell_speed" if args.cell else "live_speed"
+    path = ROOT / "docs" / (f"{name}.json" if args.warm == "on" else f"{name}_warm_{args.warm}.json")
     path.write_text(json.dumps(out, indent=1) + "\n")
     print(json.dumps(out, indent=1))
     print(f"wrote {path}")

@@ -83,7 +83,7 @@ def cmd_live(args: argparse.Namespace) -> int:
         feed.append(ArmFeed())
     _warm(probe, args)
     if args.lsl:
-        serve_lsl(make, args.lsl, arm_feed=feed[0] if feed else None)
+        serve_lsl(make, args.lsl, arm_feed=feed[0] if feed else None, warm=not args.no_warm)
         return 0
     host, port_n = _host_port(args.websocket, "--websocket")
 
@@ -92,7 +92,7 @@ def cmd_live(args: argparse.Namespace) -> int:
         print(f"hair live: ws://{host}:{bound}, frames as hair/schemas/hmd_frame.schema.json "
               f"({args.frame}, gaze {args.gaze}){bridge}; Ctrl-C ends", file=sys.stderr, flush=True)
 
-    serve_websocket(make, host, port_n, ready, arm_feed=feed[0] if feed else None)
+    serve_websocket(make, host, port_n, ready, arm_feed=feed[0] if feed else None, warm=not args.no_warm)
     return 0
 
 
@@ -288,6 +288,9 @@ def add_parser(sub) -> None:
     live.add_argument("--connect", metavar="URL|PORT", help="with --cell: also stream the workcell's recording to a "
                                                             "running Rerun viewer or server (as hair run --connect)")
     live.add_argument("--spawn", action="store_true", help="with --cell: also stream it to a spawned Rerun viewer")
+    live.add_argument("--no-warm", action="store_true", help="do not warm a session just before its next frame is "
+                      "due (by default the last frame is run through a shadow session 4 ms before: a frame met "
+                      "cold after the idle gap takes some 3x as long; docs/live.md)")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
