@@ -171,9 +171,10 @@ def main() -> None:
 
         write_goals(goals, load_layout(load_scenario("two_hands").layout).goals)
         rows = []
+        cell = load_scenario("two_hands").layout if args.cell else None
         for transport in args.transports.split(","):
             for warm in warms:
-                rows.append(soak(transport, frames, goals, load_scenario("two_hands").layout if args.cell else None, warm))
+                rows.append(soak(transport, frames, goals, cell, warm))
                 print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     out = {"machine": f"{platform.machine()}, Python {platform.python_version()}", "rate_hz": RATE,
            "minutes": args.minutes, "hands": 2, "cell": args.cell, "runs": rows}

@@ -11,7 +11,7 @@ hidden set is like is not known; a preset should not fall behind the peers on an
 
 ``--ceiling`` is the measure of what a variant allows, not a comparison: per variant, the earliest median
 lock of each peer over a grid of its sharpness and of the commitment threshold, among the settings that
-meet the hidden set's bounds on the others (final >= 0.97, wrong <= 0.02), beside ``hair`` with a sharper
+meet the hidden set's bounds on final accuracy and wrong commits (>= 0.97, <= 0.02), beside ``hair`` with a sharper
 origin evidence for straight reaches (:data:`STRAIGHT`, not a preset). A setting tuned on one variant is
 scored on every variant, so the table shows what it costs where reaches bow.
 
@@ -70,13 +70,15 @@ def ceilings(data: dict) -> list[dict]:
             (v, thr) = min(fits)[1]
             rows += table_rows(f"{peer} {knob}={v:g}@{thr:g}, tuned on {variant}", tried[(v, thr)], data)
         print(peer, file=sys.stderr)
-    return rows + table_rows("hair, sharper for straight reaches", score(data, Entry("hair", preset="hair",
-                                                                                        params=STRAIGHT), None), data)
+    sharper = score(data, Entry("hair", preset="hair", params=STRAIGHT), None)
+    return rows + table_rows("hair, sharper for straight reaches", sharper, data)
 
 
 def table_rows(name: str, scores: dict, data: dict) -> list[dict]:
-    return [{"estimator": name, "variant": source, "reaches": len(data[source]), "final_accuracy": round(f, 3), "median_lock_fraction": round(lock, 3),
-             "wrong_commits": round(wrong, 3)} for source, (f, lock, wrong) in scores.items()]
+    """The CSV rows of one estimator's scores, a row per variant."""
+    return [{"estimator": name, "variant": source, "reaches": len(data[source]), "final_accuracy": round(f, 3),
+             "median_lock_fraction": round(lock, 3), "wrong_commits": round(wrong, 3)}
+            for source, (f, lock, wrong) in scores.items()]
 
 
 def main() -> None:
