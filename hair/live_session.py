@@ -149,9 +149,9 @@ class LiveSession:
         Headset(frame)  # checks the name
         self.frame, self.gaze, self.hands = frame, gaze, hands
         self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
-        # warm(): the last frame, and the shadow session it is run through (made at the first warm)
-        self._like = dict(goals=list(goals), preset=preset, params=params, frame=frame,
-                          T_cell_from_headset=T_cell_from_headset, gaze=gaze, hands=hands, answer=answer)
+        # warm(): the estimator and calibration a shadow session is made with, the last frame, and the
+        # shadow it is run through (made at the first warm)
+        self._estimator_args = (preset, params, T_cell_from_headset)
         self._last_frame: str | bytes | dict | None = None
         self._shadow: LiveSession | None = None
         self.goal_points = {g.id: np.asarray(g.position, float) for g in goals}
@@ -219,7 +219,9 @@ class LiveSession:
         if frame is None:
             return
         if self._shadow is None:
-            self._shadow = LiveSession(**self._like)
+            preset, params, T = self._estimator_args
+            self._shadow = LiveSession(self.goals, preset, params, self.frame, T, self.gaze, self.hands,
+                                       answer=self.answer)
         live_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
 
     def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
