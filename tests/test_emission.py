@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from hair.estimation.emission import emission, emission_one, margin, window_means
+from hair.estimation.emission import emission, emission_one, margin
 
 
 def test_goal_branch_hand_computed():
@@ -45,16 +45,6 @@ def test_single_form_equals_batched_form(rng):
     expect = emission(v, phi)
     got = np.array([emission_one(row, p) for row, p in zip(v.tolist(), phi.tolist())])
     np.testing.assert_allclose(got, expect, atol=1e-15)
-
-
-def test_window_means_continue_a_window_and_count_young_goals():
-    # m = 3; goal 0 has two past values, goal 1 was added after them (0 entries, count 0).
-    history = np.array([[1.0, 0.0], [0.5, 0.0]])
-    counts = np.array([2, 0])
-    v = np.array([[0.0, 0.6], [0.3, 0.2]])
-    means = window_means(history, counts, v, 3)
-    np.testing.assert_allclose(means[0], [(1.0 + 0.5 + 0.0) / 3, 0.6 / 1])
-    np.testing.assert_allclose(means[1], [(0.5 + 0.0 + 0.3) / 3, (0.6 + 0.2) / 2])
 
 
 def test_likelihood_emission_hand_computed():

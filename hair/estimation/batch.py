@@ -7,7 +7,7 @@ recursion over each in compiled code (:mod:`hair.estimation.batch_kernel`), so t
 paid once per sample read, not once per step of the recursion. It equals ``GoalEstimator(goals, preset,
 **params).update`` sample by sample (probabilities to 1e-9, the same states; tests/test_batch.py) for every
 preset, except after hand steps under a micrometre with ``min_step`` 0, where the paper's validation
-divides by a span of that size and any two formulas part after the ninth digit (there it equals ``run``).
+divides by a span of that size and any two formulas part after the ninth digit (there they agree to 1e-7).
 A trace without goals or samples, or a parameter the compiled form does not cover (a finite
 ``dwell_speed``), runs through ``GoalEstimator`` itself. The first call compiles the kernel (some
 seconds; numba caches it beside the module for later processes).
@@ -66,7 +66,7 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
         by_count = {g: parameters(p, g) for g in {len(traces[i][0]) for i in compiled}}
         for i, arrays in zip(compiled, samples):
             goals = traces[i][0]
-            probs, states, updated = run_trace(*arrays, np.array([g.position for g in goals], float),
+            probs, states, updated, _v, _phi = run_trace(*arrays, np.array([g.position for g in goals], float),
                                                *by_count[len(goals)])
             out[i] = BatchResult((*(g.id for g in goals), "unknown", "irrational"), probs, states, updated)
     return out  # type: ignore[return-value]

@@ -157,7 +157,7 @@ def _push(v, window, counters, flags, means):
 @njit(cache=True)
 def _emission(moved, use_gaze, s, m, v, extra, kg, f, flags, window, counters, scratch, b):
     """The update's emission into ``b``: v from the motion, the gaze or the dwell, φ, then the paper's or
-    the likelihood emission."""
+    the likelihood emission. Returns φ."""
     g = m.shape[0]
     means, work = scratch[:g], scratch[g:]
     if flags[LIKELIHOOD]:
@@ -165,11 +165,14 @@ def _emission(moved, use_gaze, s, m, v, extra, kg, f, flags, window, counters, s
             s[:] = 1.0
         for j in range(g):
             v[j] = m[j] * s[j] if moved else (s[j] if use_gaze else (1.0 if extra[j] > 0.0 else 0.0))
-        likelihood_emission(m, s, _push(v, window, counters, flags, means), kg, extra, f, b, work)
+        phi = _push(v, window, counters, flags, means)
+        likelihood_emission(m, s, phi, kg, extra, f, b, work)
     else:
         for j in range(g):
             v[j] = m[j] * s[j]
-        paper_emission(v, _push(v, window, counters, flags, means), f[PHI_THRESHOLD], b)
+        phi = _push(v, window, counters, flags, means)
+        paper_emission(v, phi, f[PHI_THRESHOLD], b)
+    return phi
 
 
 @njit(cache=True)
@@ -203,12 +206,14 @@ def _fold(tk, b, f, flags, belief, log_delta, counters, clock, new, last_p):
 
 @njit(cache=True)
 def run_trace(t, hand, head, gaze, goals, f, flags):
-    """The per-sample estimates of one trace: probabilities (n, g + 2), state indices (n,), updated (n,).
+    """The per-sample estimates of one trace: probabilities (n, g + 2), state indices (n,), updated (n,),
+    and the validation v (n, g; NaN before the first update) and φ (n,) of the latest update's emission.
 
     ``t`` (n,), ``hand``, ``head``, ``gaze`` (n, 3; NaN rows where missing), ``goals`` (g, 3), ``f`` and
     ``flags`` the parameters in the order of :data:`FLOATS` and :data:`INTS`."""
     n, g = t.shape[0], goals.shape[0]
     P, S, U = np.zeros((n, g + 2)), np.zeros(n, np.int64), np.zeros(n, np.bool_)
+    V, PHI, phi = np.zeros((n, g)), np.zeros(n), 0.0  # v and φ of the latest emission stand until the next
     belief, log_delta = np.zeros(g + 2), np.full(g + 2, -math.inf)
     belief[g] = 1.0
     log_delta[g] = 0.0
@@ -219,7 +224,7 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
                   goals, np.zeros(g))  # the gaze window's times, unit gazes, [start, end), the head, goals, scratch
     recent = np.full(max(flags[SMOOTH], 1), -1, np.int64)
     trail_t, trail_p, trail = np.zeros(n), np.zeros((n, 3)), np.zeros(2, np.int64)  # the hand's recent samples
-    s, m, v, extra = np.ones(g), np.ones(g), np.zeros(g), np.zeros(g)
+    s, m, v, extra = np.ones(g), np.ones(g), np.full(g, math.nan), np.zeros(g)
     origin, origin_s = np.full(3, math.nan), np.zeros(g)  # where the reach started, its snapshot
     b, new, scratch = np.zeros(g + 2), np.zeros(g + 2), np.zeros(2 * g + 2)
     last_p = belief.copy()
@@ -240,14 +245,16 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
             m[:] = 1.0
             if moved:
                 motion_validation(goals, old, point, flags[SPHERE], m)
-            _emission(moved, use_gaze, s, m, v, extra, kg, f, flags, window, counters, scratch, b)
+            phi = _emission(moved, use_gaze, s, m, v, extra, kg, f, flags, window, counters, scratch, b)
             ok = _fold(t[k], b, f, flags, belief, log_delta, counters, clock, new, last_p)
             if ok:
                 last_s = state(last_p, log_delta, has_gaze, f, flags, gaze_state)
         P[k] = last_p
+        V[k] = v
+        PHI[k] = phi
         U[k] = ok
         S[k] = mode_state(recent, last_s) if flags[SMOOTH] else last_s
-    return P, S, U
+    return P, S, U, V, PHI
 
 
 def parameters(p, g: int) -> tuple[np.ndarray, np.ndarray]:

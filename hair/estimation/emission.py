@@ -18,7 +18,6 @@ __all__ = [
     "likelihood_emission_one",
     "log_list",
     "margin",
-    "window_means",
 ]
 
 _TANH_01 = math.tanh(0.1)
@@ -143,24 +142,3 @@ def likelihood_emission_one(m: Sequence[float], s: Sequence[float], phi: float, 
 def log_list(p: Sequence[float]) -> list[float]:
     """Element-wise log with log(0) = -inf."""
     return [math.log(x) if x > 0.0 else _NEG_INF for x in p]
-
-
-def window_means(history: np.ndarray, counts: np.ndarray, v: np.ndarray, m: int) -> np.ndarray:
-    """Mean of v over the last m updates, for each new update, continuing a window already begun.
-
-    Args:
-        history: The window before the first new update, oldest first. Shape (m - 1, g); entries a goal
-            did not yet have (it was added later, or the run is young) are 0.
-        counts: How many updates each goal had before the first new one, capped at m - 1. Shape (g,).
-        v: The new validation vectors. Shape (n, g).
-        m: Window length (>= 1).
-
-    Returns:
-        Per-goal window means after each new update. Shape (n, g).
-    """
-    full = np.concatenate([history, v], axis=0)  # (m - 1 + n, g)
-    # Update k's window is full[k : k + m]; summing each window (not a running cumsum) keeps long runs
-    # free of drift.
-    sums = np.lib.stride_tricks.sliding_window_view(full, m, axis=0).sum(axis=-1)
-    seen = np.minimum(counts[None, :] + np.arange(1, v.shape[0] + 1)[:, None], m)
-    return sums / seen

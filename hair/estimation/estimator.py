@@ -9,14 +9,21 @@ from typing import Any
 
 import numpy as np
 
-from hair.errors import InvalidInputError, UnknownNameError
+from hair.errors import InvalidInputError
 from hair.estimation.direction import Origin, Trail
 from hair.estimation.emission import emission_one, likelihood_emission_one, log_list
 from hair.estimation.fixation import GazeMotion
+from hair.estimation.goal_edits import GoalEdits
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
 from hair.estimation.params import EstimatorParams
 from hair.estimation.presets import resolve_params
-from hair.estimation.validation import gaze_validation_one, motion_validation_one, nearest_two
+from hair.estimation.validation import (
+    gaze_validation,
+    gaze_validation_one,
+    motion_validation,
+    motion_validation_one,
+    nearest_two,
+)
 from hair.estimation.whole_trace import WholeTrace, _readonly
 from hair.types import IRRATIONAL, NAN_POINT, UNKNOWN, Estimate, Goal, Observation
 
@@ -33,7 +40,7 @@ _SPEED_BASELINE_S = 0.1
 """The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 
 
-class GoalEstimator(WholeTrace):
+class GoalEstimator(GoalEdits, WholeTrace):
     """Online estimate of the worker's goal from hand, HMD position and HMD forward axis.
 
     Args:
@@ -85,52 +92,11 @@ class GoalEstimator(WholeTrace):
         self._positions = np.array([goal.position for goal in self._goals], dtype=float).reshape(-1, 3)
         self._points = [tuple(p) for p in self._positions.tolist()]
 
-    def _change_goals(self, goals: tuple[Goal, ...], keep: list[int], added: int) -> None:
-        self._goals = goals
-        self._refresh_goal_arrays()
-        self._viterbi.resize(keep, added)
-        if self._forward is not None:
-            self._forward.resize(keep, added)
-        pad = [0.0] * added
-        self._window = deque(([row[k] for k in keep] + pad for row in self._window), maxlen=self._window.maxlen)
-        self._counts = [self._counts[k] for k in keep] + [0] * added
-        self._origin.resize(keep, added)
-        v = np.concatenate([self._last.validation[keep], np.full(added, np.nan)])
-        self._last = self._belief(self._last.t, False, v, self._last.phi)
-
-    def add_goal(self, goal: Goal) -> None:
-        """Add a goal between updates; it starts with probability 0 and gains mass through unknown."""
-        if not isinstance(goal, Goal):
-            raise InvalidInputError(f"add_goal expects a Goal, got {goal!r}")
-        if goal.id in self._ids:
-            raise InvalidInputError(f"goal id {goal.id!r} already exists; goals: {list(self._ids)}")
-        self.params.transition.check(len(self._goals) + 1)
-        self._change_goals((*self._goals, goal), list(range(len(self._goals))), 1)
-
-    def remove_goal(self, goal_id: str) -> None:
-        """Remove a goal between updates; mass only it held moves to unknown."""
-        if goal_id not in self._ids:
-            raise UnknownNameError(f"no goal {goal_id!r} to remove; goals: {list(self._ids)}")
-        i = self._ids.index(goal_id)
-        keep = [k for k in range(len(self._goals)) if k != i]
-        self._change_goals(tuple(self._goals[k] for k in keep), keep, 0)
-
-    def move_goal(self, goal: Goal) -> None:
-        """Give an existing goal (by ``goal.id``) a new position between updates, e.g. a part the robot
-        or the worker moved, or a goal detected again: its probability and history stay; evidence from
-        the next update on is about the new position."""
-        if not isinstance(goal, Goal):
-            raise InvalidInputError(f"move_goal expects a Goal, got {goal!r}")
-        if goal.id not in self._ids:
-            raise UnknownNameError(f"no goal {goal.id!r} to move; goals: {list(self._ids)}")
-        i = self._ids.index(goal.id)
-        self._goals = (*self._goals[:i], goal, *self._goals[i + 1:])
-        self._refresh_goal_arrays()
-
     # -- state -----------------------------------------------------------------------------------
     def reset(self) -> None:
         """Forget everything observed; keep the goals. The belief returns to Π (all unknown)."""
         g = len(self._goals)
+        self._pending = None  # a compiled run's trace, not yet folded into this state (whole_trace)
         self._viterbi.reset()
         if self._forward is not None:
             self._forward.reset()
@@ -186,12 +152,14 @@ class GoalEstimator(WholeTrace):
     @property
     def estimate(self) -> Estimate:
         """The latest estimate."""
+        self._catch_up()
         return self._last
 
     def path(self) -> list[str]:
         """The most probable state sequence (Viterbi) over the last ``lag`` updates, oldest first.
 
         It restarts when goals are added or removed."""
+        self._catch_up()
         labels = self._labels
         return [labels[i] for i in self._viterbi.path()]
 
@@ -238,6 +206,8 @@ class GoalEstimator(WholeTrace):
 
     def update(self, obs: Observation) -> Estimate:
         """Fold in one observation. Without a hand, or without hand motion, the estimate stands."""
+        if self._pending is not None:
+            self._catch_up()
         return self._smooth(self._update(obs))
 
     def _update(self, obs: Observation) -> Estimate:
@@ -264,8 +234,8 @@ class GoalEstimator(WholeTrace):
             m = motion_validation_one(prev, hand, self._points, p.validation)
             s = gaze_validation_one(head, gaze, self._points)
         else:
-            m_arr, s_arr = self._validate([prev], [hand], [head or NAN_POINT], [gaze or NAN_POINT])
-            m, s = m_arr[0].tolist(), s_arr[0].tolist()
+            m = motion_validation(np.array([prev]), np.array([hand]), self._positions, p.validation)[0].tolist()
+            s = gaze_validation(np.array([head or NAN_POINT]), np.array([gaze or NAN_POINT]), self._positions)[0].tolist()
         v = [a * b for a, b in zip(m, s)]
         phi = self._push(v)
         varr = _readonly(np.array(v))
