@@ -62,6 +62,8 @@ def _reference(goals, obs, preset, params):
     ("hair", {"kappa_origin": 50.0, "origin_speed": 0.3, "dir_planar": True, "kappa_dir": 0.0}),
     ("hair", {"first_transition": True}),
     ("paper", {"first_transition": True}),
+    ("hair", {"dwell_speed": 0.2}),
+    ("hair", {"dwell_speed": 0.05, "hand_tau": 0.0, "dwell": 80.0}),
 ])
 def test_the_batch_equals_the_per_sample_path(traces, preset, params):
     results = run_batch(traces, preset, **params)
@@ -92,14 +94,14 @@ def test_where_the_steps_are_tiny_the_batch_agrees_to_1e7(traces):
             assert result.state_names == [e.state for e in ref]
 
 
-def test_traces_the_compiled_form_does_not_cover_run_alone(traces):
+def test_traces_without_goals_or_samples_run_alone(traces):
     goals, obs = traces[-3]  # the hand-made two-goal trace
     empty = ((), obs[:10])
     short = (goals, ())
-    out = run_batch([empty, short, traces[0]], "hair", dwell_speed=0.2)  # finite dwell_speed: trace by trace
+    out = run_batch([empty, short, traces[0]], "hair")
     assert out[0].probs.shape == (10, 2) and set(out[0].state_names) == {"unknown"}
     assert out[1].probs.shape == (0, 4)
-    ref = _reference(*traces[0], "hair", {"dwell_speed": 0.2})
+    ref = _reference(*traces[0], "hair", {})
     assert out[2].state_names == [e.state for e in ref]
     with pytest.raises(InvalidInputError, match="not an Observation"):
         run_batch([(goals, (obs[0], "x"))])
@@ -127,7 +129,8 @@ _VARIANTS = {"decoder": ["forward", "viterbi"], "validation": ["circle", "sphere
              "gaze_cone": [0.0, 0.1], "transpose_T": [False, True], "beta": [0.02, 0.1], "kappa_dir": [0.0, 3.0],
              "dir_window": [0.2, 0.5], "dir_min_m": [0.0, 0.04], "dir_planar": [False, True],
              "kappa_origin": [0.0, 100.0], "origin_speed": [0.05, 0.2], "origin_min_m": [0.0, 0.03],
-             "origin_cap": [2.0, math.inf], "origin_with_gaze": [False, True], "first_transition": [False, True]}
+             "origin_cap": [2.0, math.inf], "origin_with_gaze": [False, True], "first_transition": [False, True],
+             "dwell_speed": [math.inf, 0.15]}
 
 
 @pytest.mark.parametrize("seed", range(12))

@@ -31,6 +31,7 @@ def _same(a, b) -> None:
     ("hair", {}), ("paper", {}), ("unity", {}),
     ("hair", {"decoder": "viterbi", "smooth": 3, "min_step": 0.01}),
     ("paper", {"min_step": 0.02, "decoder": "forward"}),
+    ("hair", {"dwell_speed": 0.2}),
 ])
 def test_a_compiled_run_equals_update_sample_by_sample(traces, preset, params):
     for goals, obs in traces[::3]:
@@ -84,7 +85,5 @@ def test_compiled_asks_for_a_fresh_estimator_with_goals(traces):
         est.run(obs[1:], compiled=True)
     with pytest.raises(InvalidInputError, match="no goals"):
         GoalEstimator(()).run(obs, compiled=True)
-    with pytest.raises(InvalidInputError, match="dwell_speed=0.2"):
-        GoalEstimator(goals, dwell_speed=0.2).run(obs, compiled=True)
     est.reset()
     _same(est.run(obs, compiled=True), GoalEstimator(goals).run(obs, compiled=False))

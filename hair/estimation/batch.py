@@ -8,15 +8,13 @@ paid once per sample read, not once per step of the recursion. It equals ``GoalE
 **params).update`` sample by sample (probabilities to 1e-9, the same states; tests/test_batch.py) for every
 preset, except after hand steps under a micrometre with ``min_step`` 0, where the paper's validation
 divides by a span of that size and any two formulas part after the ninth digit (there they agree to 1e-7).
-A trace without goals or samples, or a parameter the compiled form does not cover (a finite
-``dwell_speed``), runs through ``GoalEstimator`` itself. The first call compiles the kernel (some
+A trace without goals or samples runs through ``GoalEstimator`` itself. The first call compiles the kernel (some
 seconds; numba caches it beside the module for later processes).
 """
 
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -56,7 +54,7 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
             bad = next((o for o in obs if not isinstance(o, Observation)), None)
             if bad is not None:
                 raise InvalidInputError(f"run_batch: trace {i} holds {bad!r}, not an Observation")
-        (alone if not goals or not math.isinf(p.dwell_speed) or not obs else compiled).append(i)
+        (alone if not goals or not obs else compiled).append(i)
     for i in alone:
         out[i] = _one_by_one(traces[i], preset, params)
     for g in {len(traces[i][0]) for i in compiled}:

@@ -17,6 +17,7 @@ from numba import njit
 from hair.estimation.compiled import (
     DIR_WINDOW,
     DWELL,
+    DWELL_SPEED,
     FIRST_TRANSITION,
     FIXATION_GATE,
     FLOATS,
@@ -53,6 +54,7 @@ from hair.estimation.compiled import (
     viterbi,
 )
 from hair.estimation.estimator import _MAX_DWELL_DT as _MAX_DT  # dwell, gaze, transition steps: capped
+from hair.estimation.estimator import _SPEED_BASELINE_S
 
 __all__ = ["FLOATS", "INTS", "parameters", "run_trace"]
 
@@ -122,16 +124,35 @@ def _follow_trail(tk, point, seen, f, trail_t, trail_p, trail):
 
 
 @njit(cache=True)
-def _at_goal(goals, point, seen, moved, dt, f, flags, extra):
-    """The at-goal evidence into ``extra`` (kappa_near for a move, the dwell for a still hand); whether a
-    still hand dwells (and so updates)."""
+def _hand_speed(tk, point, seen, recent_t, recent_p, recent):
+    """The hand's speed from the earliest of its samples of the last _SPEED_BASELINE_S, 0 at the first
+    after a loss (GoalEstimator._hand_speed, for dwell_speed); [start, end) of the samples kept."""
+    if not seen:
+        recent[0] = recent[1]
+        return 0.0
+    recent_t[recent[1]] = tk
+    recent_p[recent[1]] = point
+    recent[1] += 1
+    while recent[1] - recent[0] > 2 and tk - recent_t[recent[0] + 1] >= _SPEED_BASELINE_S:
+        recent[0] += 1
+    t0, p0 = recent_t[recent[0]], recent_p[recent[0]]
+    if tk <= t0:
+        return 0.0
+    dx, dy, dz = point[0] - p0[0], point[1] - p0[1], point[2] - p0[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz) / (tk - t0)
+
+
+@njit(cache=True)
+def _at_goal(goals, point, seen, moved, dt, speed, f, flags, extra):
+    """The at-goal evidence into ``extra`` (kappa_near for a move, the dwell for a still hand slower than
+    dwell_speed); whether a still hand dwells (and so updates)."""
     extra[:] = 0.0
     if not (flags[LIKELIHOOD] and (f[KAPPA_NEAR] > 0 or f[DWELL] > 0) and seen):
         return False
     near, zone = nearest(goals, point, f)
     if zone and moved and f[KAPPA_NEAR] > 0:
         extra[near] = f[KAPPA_NEAR]
-    if zone and not moved and f[DWELL] > 0 and f[DWELL] * dt > 0.0:
+    if zone and not moved and f[DWELL] > 0 and f[DWELL] * dt > 0.0 and speed < f[DWELL_SPEED]:
         extra[near] = f[DWELL] * dt
         return True
     return False
@@ -224,6 +245,7 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
                   goals, np.zeros(g))  # the gaze window's times, unit gazes, [start, end), the head, goals, scratch
     recent = np.full(max(flags[SMOOTH], 1), -1, np.int64)
     trail_t, trail_p, trail = np.zeros(n), np.zeros((n, 3)), np.zeros(2, np.int64)  # the hand's recent samples
+    speed_t, speed_p, speed_kept = np.zeros(n), np.zeros((n, 3)), np.zeros(2, np.int64)  # the same, for its speed
     s, m, v, extra = np.ones(g), np.ones(g), np.full(g, math.nan), np.zeros(g)
     origin, origin_s = np.full(3, math.nan), np.zeros(g)  # where the reach started, its snapshot
     b, new, scratch = np.zeros(g + 2), np.zeros(g + 2), np.zeros(2 * g + 2)
@@ -234,7 +256,8 @@ def run_trace(t, hand, head, gaze, goals, f, flags):
         seen, dt, moved = _hand_step(t[k], hand[k], f, clock, prev, low_passed, point, old)
         if f[KAPPA_DIR] > 0 or f[KAPPA_ORIGIN] > 0:
             _follow_trail(t[k], point, seen, f, trail_t, trail_p, trail)
-        dwelt = _at_goal(goals, point, seen, moved, dt, f, flags, extra)
+        speed = 0.0 if math.isinf(f[DWELL_SPEED]) else _hand_speed(t[k], point, seen, speed_t, speed_p, speed_kept)
+        dwelt = _at_goal(goals, point, seen, moved, dt, speed, f, flags, extra)
         if moved and flags[LIKELIHOOD] and f[KAPPA_DIR] > 0:
             direction(goals, trail_p, trail, point, f, flags, extra)
         if seen and flags[LIKELIHOOD] and f[KAPPA_ORIGIN] > 0:

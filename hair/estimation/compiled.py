@@ -57,11 +57,12 @@ _TANH_01 = math.tanh(0.1)
 (KAPPA, KAPPA_GAZE, UNKNOWN_MARGIN, UNKNOWN_FLOOR, GAZE_CONE, PHI_THRESHOLD, NEAR_M, NEAR_RATIO, KAPPA_NEAR, DWELL,
  HAND_TAU, MIN_STEP, GAZE_DT, GAZE_OFF_GOALS, TRANSITION_DT, COMMIT, COMMIT_NO_GAZE, COMMIT_FIXATION, COMMIT_HEADING,
  FIXATION_WINDOW, FIXATION_SPEED, FIXATION_LEAD, ALPHA, DELTA, GAMMA, BETA_EACH, KAPPA_DIR, DIR_WINDOW,
- DIR_MIN_M, KAPPA_ORIGIN, ORIGIN_SPEED, ORIGIN_MIN_M, ORIGIN_CAP) = map(FLOATS.index, (
+ DIR_MIN_M, KAPPA_ORIGIN, ORIGIN_SPEED, ORIGIN_MIN_M, ORIGIN_CAP, DWELL_SPEED) = map(FLOATS.index, (
     "kappa", "kappa_gaze", "unknown_margin", "unknown_floor", "gaze_cone", "phi_threshold", "near_m", "near_ratio",
     "kappa_near", "dwell", "hand_tau", "min_step", "gaze_dt", "gaze_off_goals", "transition_dt", "commit",
     "commit_no_gaze", "commit_fixation", "commit_heading", "fixation_window", "fixation_speed", "fixation_lead",
-    "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m", "kappa_origin", "origin_speed", "origin_min_m", "origin_cap"))
+    "alpha", "delta", "gamma", "beta_each", "kappa_dir", "dir_window", "dir_min_m", "kappa_origin", "origin_speed", "origin_min_m", "origin_cap",
+    "dwell_speed"))
 (SPHERE, VITERBI, LIKELIHOOD, PHI_MEAN, M, SMOOTH, GAZE_UPDATES, FIXATION_GATE, TRANSPOSED, DIR_PLANAR,
  ORIGIN_WITH_GAZE, FIRST_TRANSITION) = map(INTS.index, (
     "sphere", "viterbi", "likelihood", "phi_mean", "m", "smooth", "gaze_updates", "fixation_gate", "transpose_T",

@@ -16,7 +16,6 @@ A mixin of :class:`~hair.estimation.GoalEstimator`: it uses the estimator's goal
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -46,7 +45,7 @@ class WholeTrace:
         """Fold in a whole trace; equal to ``[self.update(o) for o in observations]``.
 
         ``compiled``: True runs the compiled kernel (an error if this estimator cannot: it has observed
-        samples already, has no goals, or sets ``dwell_speed``), False ``update`` sample by sample, None
+        samples already, or has no goals), False ``update`` sample by sample, None
         (the default) the kernel for a trace of :data:`COMPILED_MIN` samples or more where it can."""
         obs = list(observations)
         for o in obs:
@@ -66,8 +65,6 @@ class WholeTrace:
             return "has observed samples already (the kernel starts from a fresh estimator; call reset())"
         if not self._points:
             return "has no goals"
-        if not math.isinf(self.params.dwell_speed):
-            return f"sets dwell_speed={self.params.dwell_speed}, which the kernel does not cover"
         return ""
 
     def _run_compiled(self, obs: list[Observation]) -> list[Estimate]:
