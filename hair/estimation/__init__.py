@@ -1,4 +1,5 @@
-"""Intention estimation: numpy only, never imports the simulator."""
+"""Intention estimation: numpy (numba for the compiled recursion of batches and long traces), never imports
+the simulator."""
 
 from hair.estimation.actions import ActionClassifier
 from hair.estimation.estimator import GoalEstimator

@@ -54,7 +54,7 @@ from hair.estimation.compiled import (
     viterbi,
 )
 from hair.estimation.estimator import _MAX_DWELL_DT as _MAX_DT  # dwell, gaze, transition steps: capped
-from hair.estimation.estimator import _SPEED_BASELINE_S
+from hair.estimation.estimator import _SPEED_BASELINE_S  # dwell_speed's baseline
 
 __all__ = ["FLOATS", "INTS", "parameters", "run_trace"]
 

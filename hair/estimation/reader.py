@@ -2,7 +2,7 @@
 
 "An estimator plus one action classifier per hand, one or two hands" is what every consumer of HMD data
 assembles; :class:`HmdReader` is that assembly, so a live stream, a replayed trace and the closed loop read
-the HMD alike. Numpy only.
+the HMD alike. Numpy only (a long trace's ``run`` takes the estimator's compiled kernel, numba).
 """
 
 from __future__ import annotations
