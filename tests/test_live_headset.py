@@ -247,11 +247,10 @@ def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path
             c.send(json.dumps({**frame, "t": k / 90}))
         answers = [json.loads(c.recv(timeout=10)) for _ in range(1000)]
     assert len(answers) == 1000 and not any("error" in x for x in answers)
-    d = connect(url)  # drops mid-stream
-    for f in frames[0][:30]:
-        d.send(f)
-        d.recv(timeout=5)
-    d.close()
+    with connect(url) as d:  # drops mid-stream
+        for f in frames[0][:30]:
+            d.send(f)
+            d.recv(timeout=5)
     with connect(url) as e:
         bad = json.loads(frames[0][0])
         bad["head"]["position"] = [float("nan"), 0.0, 1.5]
@@ -293,18 +292,19 @@ def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
                                "--record", str(tmp_path / "rec"), "--hands", "right"],
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        for _ in range(100):  # until it listens
-            try:
-                ws = connect(f"ws://127.0.0.1:{port}")
-                break
-            except OSError:
-                time.sleep(0.1)
-        frames = _frames(np.array(GOALS[1].position))[:40]
-        for frame in frames:
-            ws.send(frame)
-            assert "error" not in json.loads(ws.recv(timeout=10))
-        server.send_signal(signal.SIGTERM)
-        server.wait(timeout=30)
+        with contextlib.ExitStack() as stack:
+            for _ in range(100):  # until it listens
+                try:
+                    ws = stack.enter_context(connect(f"ws://127.0.0.1:{port}"))
+                    break
+                except OSError:
+                    time.sleep(0.1)
+            frames = _frames(np.array(GOALS[1].position))[:40]
+            for frame in frames:
+                ws.send(frame)
+                assert "error" not in json.loads(ws.recv(timeout=10))
+            server.send_signal(signal.SIGTERM)
+            server.wait(timeout=30)
     finally:
         if server.poll() is None:
             server.kill()
