@@ -2,7 +2,7 @@
 
 The reach suite's one-hand reaches (1200 conditions, both halves; 3 to 8 goals, 20 to 90 Hz, mostly 0.6 to
 2.5 s reaches) run three ways per preset: ``GoalEstimator.update`` sample by sample, ``GoalEstimator.run``
-per trace (``update`` for traces this short: it takes the compiled kernel from 5,000 samples on), and
+per trace (``update`` for traces this short: it takes the compiled kernel from 20,000 samples on), and
 ``run_batch`` over all traces; and the quality benchmark's evaluation of the ``hair`` preset alone (what ``hair tune`` runs per
 trial), batched and not. One process; CPU time, each the best of three rounds, the three ways interleaved.
 

@@ -4,8 +4,8 @@ long trace, ``update`` sample by sample for a short one.
 The recursion has two forms: ``GoalEstimator.update``, the readable reference, and its compiled kernel
 (:mod:`hair.estimation.batch_kernel`), tested equal to it (probabilities to 1e-9, the same states,
 validation and φ; tests/test_whole_trace.py). A trace of :data:`COMPILED_MIN` samples or more from a fresh
-estimator goes through the kernel, 10-20x faster than ``update``; a shorter one does not, because loading
-the kernel (numba, some 0.5 s in a new process) would cost more than it saves. The estimator's own state
+estimator goes through the kernel, 3-10x faster than ``update`` once loaded; a shorter one does not,
+because loading the kernel (numba, some 0.5 s in a new process) would cost more than it saves. The estimator's own state
 (its belief, its windows, the Viterbi path) lives in Python, so after a compiled run it is rebuilt from the
 trace through ``update`` the first time it is needed again (``update``, ``run``, ``estimate``, ``path``, a
 goal change): a run that is the estimator's whole life, as in ``hair estimate`` or a benchmark, never pays
@@ -25,9 +25,10 @@ from hair.types import Estimate, Observation
 
 __all__ = ["COMPILED_MIN", "WholeTrace"]
 
-COMPILED_MIN = 5000
-"""Traces at least this long go through the compiled kernel (``run(..., compiled=None)``): at ~20,000
-samples/s per-sample, shorter traces finish before the kernel would have loaded."""
+COMPILED_MIN = 20_000
+"""Traces at least this long go through the compiled kernel (``run(..., compiled=None)``). Loading it costs
+some 0.5 s in a new process, what ``update`` takes for 10,000-25,000 samples (measured 2026-12-24: 20,000-
+50,000 samples/s by preset and motion); from here on the kernel gains even in a new process."""
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
