@@ -8,7 +8,7 @@ goals, and reports per frame: the goal the arm heads for or works at, the hologr
 hover point above it, where the paper shows its goal hologram), and the ghost's planned joint trajectory
 over the next ``preview_s`` (joint angles and the tool's position at a few instants), for the headset to
 draw the translucent arm that pre-executes each motion. The plan is the arm's commanded motion; a real
-controller executes it.
+controller executes it. It starts at HOME, or, with ``guard``, where the arm was first measured.
 
 With ``guard`` the safety layer (:class:`hair.robot.safety.SafetyLayer`, the workcell's, in the robot
 config's mode) guards that real arm: each frame carries the joint state the arm's controller measured
@@ -30,11 +30,12 @@ from hair.errors import InvalidInputError
 from hair.estimation.actions import one_action
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
-from hair.robot.guarding import MeasuredArm, guard_turn, safety_word
+from hair.robot.guarding import MeasuredArm, guard_turn, measured_state, safety_word
 from hair.robot.kinematics import ArmKinematics
-from hair.robot.planning import JointState
+from hair.robot.modes import ArmMode
+from hair.robot.planning import JointState, plan_stop
 from hair.robot.safety import SafetyLayer
-from hair.robot.schedule import ArmSchedule
+from hair.robot.schedule import ArmSchedule, Hold
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.robot.ur5 import HOME_QPOS
 from hair.types import HMD_RATE_HZ, Action, Estimate, Goal, Observation
@@ -70,6 +71,7 @@ class RobotIntent:
         self.preview = np.linspace(0.0, preview_s, samples)
         self.layer = SafetyLayer(self.config.safety, self.config.limits, rate_hz, T_cell_base, hands) if guard else None
         self.real_arm = None if self.layer is None else MeasuredArm(self.layer)
+        self._at_arm = False  # whether the plan has been moved to where the real arm was first measured
 
     @property
     def reads_arm(self) -> bool:
@@ -82,6 +84,8 @@ class RobotIntent:
         measured ``arm`` state, ``{"q": ..., "dq": ...}``, for the safety layer; else they are not read);
         the intent to render out (with ``guard``, and the layer's word)."""
         t = estimate.t
+        if self.layer is not None and arm is not None and not self._at_arm:
+            self._start_at_arm(t, arm)
         action = one_action(dict(actions))
         if action is not None and self.config.stop_gesture:
             self.gestures.gesture(t, action)
@@ -99,6 +103,20 @@ class RobotIntent:
         if safety is not None:
             out["safety"] = safety
         return out
+
+    def _start_at_arm(self, t: float, arm: Mapping) -> None:
+        """Move the plan to where the real arm was first measured: a cell's arm need not stand at HOME when
+        the session starts, and the plan is what its controller follows (from rest there, or braking first
+        if it moves; a move already planned is planned again from there)."""
+        self._at_arm = True
+        state = measured_state(arm["q"], arm["dq"], t, None)
+        if np.max(np.abs(self.schedule.state(t).q - state.q)) <= 1e-6 and np.max(np.abs(state.dq)) <= 1e-6:
+            return
+        moving = np.max(np.abs(state.dq)) > 1e-3
+        self.schedule.schedule(t, plan_stop(state, self.config.limits) if moving else Hold(state))
+        sup = self.supervisor
+        if sup.mode == ArmMode.MOVING and sup.goal is not None:
+            sup.move_to(t, sup.goal, 0.0)
 
     def _guard(self, t: float, obs: Observation | None, head_rot: np.ndarray | None, arm: Mapping | None) -> dict:
         """The safety layer's turn on the real arm's measured state (a protective stop while it is missing)."""

@@ -101,6 +101,26 @@ def test_a_controller_that_follows_the_plan_is_stopped_when_the_hand_comes_in():
     assert min(a["robot"]["safety"]["separation_m"] for a in answers) < answers[0]["robot"]["safety"]["separation_m"]
 
 
+def test_the_plan_starts_where_the_real_arm_was_first_measured():
+    """A cell's arm away from HOME when the session starts: the plan its controller follows starts there
+    (no jump to HOME), and goes on smoothly from it as the arm sets off for a goal."""
+    session = _session("scale")
+    rest = np.array([-0.05, -0.3, 0.95])  # the hand well away from the arm
+    away = np.array(HOME_QPOS) + [0.4, 0.2, -0.2, 0.1, 0.0, 0.0]
+    answers = [session.handle(_frame(0.0, rest, (away, np.zeros(6))))]
+    for k in range(1, 150):
+        ref = session.robot.schedule.state(k / 60)  # a controller that follows the plan
+        answers.append(session.handle(_frame(k / 60, rest, (ref.q, ref.dq))))
+    first = np.array([a["robot"]["ghost"]["q"][0] for a in answers])
+    np.testing.assert_allclose(first[0], away, atol=1e-4)  # answers round to 4 decimals
+    assert np.abs(np.diff(first, axis=0)).max() < 0.05  # no jump anywhere: at most 3 rad/s at 60 Hz
+    assert np.abs(first[-1] - away).max() > 0.05, "the arm never set off"
+    assert not np.all(np.abs(first - np.array(HOME_QPOS)) < 1e-3, axis=1).any()  # never planned at HOME
+    home = _session("scale")  # an arm at HOME: the plan as before, from HOME
+    home.handle(_frame(0.0, rest, (np.array(HOME_QPOS), np.zeros(6))))
+    np.testing.assert_allclose(home.robot.schedule.state(0.0).q, HOME_QPOS)
+
+
 def test_bad_arm_states_are_named_and_an_unguarded_server_refuses_them():
     session = _session()
     rest = np.array([0.15, -0.2, 0.95])
