@@ -7,14 +7,20 @@ ring proxy of the hidden reaches of issue 30 (:func:`ring_proxy`; seed 5 tunes, 
 
     python tools/bench_real.py            # once: imports the recordings into runs/real
     python tools/bench_fair.py [--part held-out|tune]
+    python tools/bench_fair.py --part tune --score '{}' '{"commit_no_gaze": 0.6}'   # the tuning objective
 
 Writes docs/fair_reaches_<part>.csv and prints the table of docs/real_motion.md ("Fair reaches").
+``--score`` prints instead, for ``hair`` with each JSON object of parameter overrides, the objective the
+presets of issue 30 were chosen by (final accuracy - median lock - 1.5 wrong commits, from the onset,
+averaged over :data:`OBJECTIVE`) and each source's figures, with the calibrated ring beside them (not in
+the objective): the "objective" figures of docs/real_motion.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import statistics
 import sys
 from pathlib import Path
@@ -39,6 +45,11 @@ BEFORE = {"kappa_dir": 0.0, "commit_no_gaze": 0.8216, "kappa_origin": 0.0}
 """The ``hair`` preset before issue 30 (what it changed)."""
 BEFORE_ORIGIN = {"commit_no_gaze": 0.7, "kappa_origin": 0.0}
 """The ``hair`` preset before the evidence from where the reach started (2026-12-23)."""
+OBJECTIVE = ("real sessions 20 Hz nogaze", "real trials 20 Hz nogaze", "real trials 30 Hz gaze", "suite measured",
+             "suite ideal", "ring proxy", "wide ring", "curved ring", "short ring")
+"""The nine sources the tuning objective averages over (``--score``)."""
+CALIBRATED = {"bow": 0.0, "lift": 0.15, "short": 0.045}
+"""The ring that reproduces the hidden set's figures best (tools/bench_rings.py --calibrate)."""
 
 
 def proxy(seed: int, n: int = 300) -> list:
@@ -139,10 +150,27 @@ def measures(reaches: list, states: dict[int, list[str]], fair: bool) -> tuple[f
             float(np.mean([c for _, _, c in rows])))
 
 
+def score(part: str, variants: list[dict]) -> None:
+    """Print the tuning objective of ``hair`` with each of ``variants`` (parameter overrides) on ``part``."""
+    seed = 5 if part == "tune" else 6
+    data = {k: v for k, v in sources(part).items() if k in OBJECTIVE}
+    data["short ring"] = ring_proxy(seed, short=0.06)
+    data["calibrated ring"] = ring_proxy(seed, **CALIBRATED)
+    for params in variants:
+        got = {k: measures(r, timelines(r, Entry("hair", preset="hair", params=params), None), True)
+               for k, r in data.items()}
+        objective = float(np.mean([f - lock - 1.5 * w for k, (f, lock, w) in got.items() if k in OBJECTIVE]))
+        print(f"{json.dumps(params)}  objective {objective:.3f}")
+        print("   " + " | ".join(f"{k}: {f:.2f} / {lock:.2f} / {w:.2f}" for k, (f, lock, w) in got.items()), flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--part", default="held-out", choices=("held-out", "tune"))
+    parser.add_argument("--score", nargs="+", metavar="JSON", help="hair's parameter overrides to score")
     args = parser.parse_args()
+    if args.score:
+        return score(args.part, [json.loads(a) for a in args.score])
     data = sources(args.part)
     estimators = [HAIR, ("hair before origin evidence", Entry("before origin", preset="hair", params=BEFORE_ORIGIN),
                          None), HAIR_BEFORE_30, *PEERS]

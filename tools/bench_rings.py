@@ -37,7 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tools"))
 
-from bench_fair import HAIR, HAIR_BEFORE_30, PEERS, measures, ring_proxy, timelines
+from bench_fair import CALIBRATED, HAIR, HAIR_BEFORE_30, PEERS, measures, ring_proxy, timelines
 
 from hair.bench.quality import ESTIMATORS, Entry
 
@@ -49,7 +49,7 @@ VARIANTS = {
     "two rows": {"rows": True},
     "straighter": {"bow": 0.01, "bias": 0.01, "spread": 0.015},
     "stops 6 cm short": {"short": 0.06},
-    "calibrated": {"bow": 0.0, "lift": 0.15, "short": 0.045},
+    "calibrated": CALIBRATED,
 }
 HIDDEN = [(f"{peer}@{thr:g}", ESTIMATORS[peer], thr, figures) for peer, thr, figures in (
     ("cost_inference", 0.5, (0.98, 0.54, 0.0)), ("angle_filter", 0.5, (0.93, 0.56, 0.0)),
