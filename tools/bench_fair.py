@@ -150,7 +150,7 @@ def measures(reaches: list, states: dict[int, list[str]], fair: bool) -> tuple[f
             float(np.mean([c for _, _, c in rows])))
 
 
-def score(part: str, variants: list[dict]) -> None:
+def score_variants(part: str, variants: list[dict]) -> None:
     """Print the tuning objective of ``hair`` with each of ``variants`` (parameter overrides) on ``part``."""
     seed = 5 if part == "tune" else 6
     data = {k: v for k, v in sources(part).items() if k in OBJECTIVE}
@@ -170,7 +170,7 @@ def main() -> None:
     parser.add_argument("--score", nargs="+", metavar="JSON", help="hair's parameter overrides to score")
     args = parser.parse_args()
     if args.score:
-        return score(args.part, [json.loads(a) for a in args.score])
+        return score_variants(args.part, [json.loads(a) for a in args.score])
     data = sources(args.part)
     estimators = [HAIR, ("hair before origin evidence", Entry("before origin", preset="hair", params=BEFORE_ORIGIN),
                          None), HAIR_BEFORE_30, *PEERS]
