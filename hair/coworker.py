@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from hair.estimation.actions import one_action
+from hair.estimation.actions import one_action, pointed_goal
 from hair.robot.cue import SoundCue, spatial_cue
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
@@ -127,7 +127,8 @@ class Coworker:
         if action is not None and self.config.stop_gesture:
             self.gestures.gesture(t, action)
         if command is None:
-            self.supervisor.tick(t, estimate, self.gestures.pointing(t, action), self._occupied(hands, estimate))
+            pointed = None if action is None else pointed_goal(action.ray, self.gestures.goal_points)
+            self.supervisor.tick(t, estimate, self.gestures.pointing(t, pointed), self._occupied(hands, estimate))
         else:
             self.supervisor.command(t, None if command.hold else command.goal, command.velocity, 1.0 / self.rate_hz)
         self._estimates.append(estimate.state)

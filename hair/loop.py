@@ -23,15 +23,15 @@ from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator, HmdReader
 from hair.estimation.metrics import reach_metrics, score_reaches, state_segments
-from hair.human_model import resolve_human
+from hair.human.model import resolve_human
 from hair.robot.safety import SafetyTick
 from hair.scenario import Scenario
 from hair.sim.layout import load_layout
 from hair.sim.rig_arm import RigArms
 from hair.sim.sensors import HmdSensors, SensorSample
+from hair.sim.survey import SurveyConfig
+from hair.sim.survey import survey as survey_cell
 from hair.sim.workcell import Workcell
-from hair.survey import SurveyConfig
-from hair.survey import survey as survey_cell
 from hair.types import Action, Estimate, Observation
 
 __all__ = ["ClosedLoop", "Command", "LoopOptions", "Sensed", "Stages"]

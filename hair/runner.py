@@ -14,19 +14,19 @@ from typing import Any
 
 import numpy as np
 
-from hair.arm_states import write_arm_states
 from hair.coworker import Coworker, CoworkerTick
 from hair.errors import InvalidInputError
-from hair.estimates import write_estimates
+from hair.formats.arm_states import write_arm_states
+from hair.formats.estimates import write_estimates
+from hair.formats.outputs import atomic_write_text
+from hair.formats.trace import LabelledReach, write_goals, write_reaches, write_trace
 from hair.loop import ClosedLoop, LoopOptions, Sensed, Stages
-from hair.outputs import atomic_write_text
 from hair.progress import Progress
 from hair.record import RecordConfig, Recorder
 from hair.robot.cue import write_cue_wav
 from hair.scenario import Scenario
 from hair.sim.render import Camera
-from hair.survey import SurveyConfig
-from hair.trace import LabelledReach, write_goals, write_reaches, write_trace
+from hair.sim.survey import SurveyConfig
 from hair.types import Action, Estimate, Goal, Observation
 
 __all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "summary_schema", "write_run"]
@@ -82,10 +82,10 @@ def run_scenario(
         spawn: Also stream the recording to a spawned Rerun viewer.
         pace: Run at most this many times faster than real time (1.0: real time, for watching live).
         connect: Also stream the recording to a running Rerun viewer or server (a gRPC URL or a port).
-        survey: Survey the cell first (:mod:`hair.survey`) and run on what the HMD perceived: detected
+        survey: Survey the cell first (:mod:`hair.sim.survey`) and run on what the HMD perceived: detected
             goals for the estimator, the referenced base and detected goals for the arm. Default: the
             scenario's own ``survey`` (None: the true poses).
-        human: How the worker moves, ``ideal`` or ``measured`` (:mod:`hair.human_model`); None: the
+        human: How the worker moves, ``ideal`` or ``measured`` (:mod:`hair.human.model`); None: the
             scenario's own.
         safety: The safety layer's mode (``off``, ``stop``, ``scale``: :mod:`hair.robot.safety`); None:
             the scenario's own. Only for scenarios with an arm.
@@ -101,11 +101,9 @@ def run_scenario(
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
     status, error = "ok", None
     loop = recording = None
-    if progress and scenario.robot is not None:
-        _announce_compile()
     try:  # from the loop's first line on, an interruption or failure still writes the summary (a signal can
         # land between any two statements: none may fall outside this)
-        loop = _build(scenario, options, out)
+        loop = _build(scenario, options, out, announce=progress and scenario.robot is not None)
         recording = _Recording(rrd, spawn, connect, record_config)
         recording.open(loop)
         _drive(loop, recording, pace, progress)
@@ -140,9 +138,11 @@ def _announce_compile() -> None:
               file=sys.stderr, flush=True)
 
 
-def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None) -> ClosedLoop:
+def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None, announce: bool = False) -> ClosedLoop:
     """The scenario's loop; if building it fails (or is interrupted), ``out/summary.json`` says so."""
     try:
+        if announce:
+            _announce_compile()
         return ClosedLoop(scenario, options)
     except (Exception, KeyboardInterrupt) as exc:
         if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
@@ -239,7 +239,7 @@ def write_run(result: RunResult, out: str | Path) -> Path:
     """Write summary.json, estimates.csv (per-sample probabilities), trace.csv (what the HMD saw,
     replayable with ``hair estimate``), goals.json (the estimator's goal points), reaches.csv (the
     scripted reaches, so the folder is a session ``hair bench quality --sessions`` scores) and, with an
-    arm, arm.csv (its measured joint states per HMD sample: :mod:`hair.arm_states`), arm_base.json (its
+    arm, arm.csv (its measured joint states per HMD sample: :mod:`hair.formats.arm_states`), arm_base.json (its
     base's pose, ``T_cell_base``, as ``hair live --robot-base`` reads it) and cue.wav (the goal hologram's
     spatial sound as the worker first heard it) into ``out``."""
     out = Path(out)

@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 
 from hair.errors import HairError, InvalidInputError, UnknownNameError
-from hair.expect import Expect
-from hair.human_model import HumanModel
+from hair.human.model import HumanModel
 from hair.paths import data_dir
+from hair.regression.expect import Expect
 from hair.robot.supervisor import RobotConfig
 from hair.sim.layout import Layout, load_layout
 from hair.sim.script import Motion, Script
 from hair.sim.sensors import SensorConfig
-from hair.survey import SurveyConfig
+from hair.sim.survey import SurveyConfig
 
 __all__ = ["Scenario", "load_scenario", "scenario_dir", "scenario_names"]
 
@@ -40,10 +40,10 @@ class Scenario:
         physics_dt: Physics step [s].
         gaze_lead: How long the gaze leads the hand [s].
         robot: The arm's behaviour; None: the arm holds its home pose.
-        survey: Survey the cell first and run on what the HMD perceived (:mod:`hair.survey`); None:
+        survey: Survey the cell first and run on what the HMD perceived (:mod:`hair.sim.survey`); None:
             the estimator and the arm use the true goal and base poses.
-        expect: What a run must do (:class:`hair.expect.Expect`; ``hair run --expect``, ``pytest --hair``).
-        human: How the worker moves (:mod:`hair.human_model`): ``ideal`` (the scripted paths exactly,
+        expect: What a run must do (:class:`hair.regression.expect.Expect`; ``hair run --expect``, ``pytest --hair``).
+        human: How the worker moves (:mod:`hair.human.model`): ``ideal`` (the scripted paths exactly,
             as the paper's tests), or ``measured`` (as real people do; ``hair run --human``).
         elbow_swivel_deg: How far out from straight down the worker holds the elbows [deg]
             (:class:`hair.sim.rig_arm.RigArms`); None: drawn per run.

@@ -105,7 +105,7 @@ class Observation:
             both hands tracked, the right hand.
         head: HMD position [m], shape (3,); None when unavailable (then ``gaze`` is None too).
         gaze: HMD forward axis, shape (3,), normalised here; None when unavailable.
-        keypoints: The 21 tracked hand joints [m], shape (21, 3) (order: hair.sim.hand), for the hand
+        keypoints: The 21 tracked hand joints [m], shape (21, 3) (order: hair.human.hand), for the hand
             action; None when not tracked or not recorded. The goal estimator uses ``hand`` alone.
         left_hand: The left hand's point [m], shape (3,), when both hands are tracked; None otherwise
             (or while it is lost). :class:`~hair.estimation.TwoHandEstimator` uses it; GoalEstimator

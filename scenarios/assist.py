@@ -4,7 +4,7 @@ The worker indicates cylinder, sphere, cube, cylinder, sphere in turn (reaching 
 there), and the arm follows; it holds where it is while the estimate is unknown or irrational.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

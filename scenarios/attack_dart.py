@@ -6,7 +6,7 @@ hand darts from the rest to within reach of the arm's feeder and back, at a 2 m/
 0.4-0.9 s apart; the arm ignores the estimate and works on.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -7,7 +7,7 @@ model: 27): the true forearm and upper arm lie some 10-20 cm from where the laye
 arm. The hand reaches the tray the arm also works at, three times; the arm ignores the estimate.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -6,7 +6,7 @@ stop gesture in front of the shoulder for 0.35 s, holds 0.15-0.35 s, then reache
 area at a 2 m/s peak and back; the arm ignores the estimate (``ignore``) and works on.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -6,7 +6,7 @@ and leans in again, while the hands rest; the arm ignores the estimate and works
 at ISO 13855's 1.6 m/s, and no contact with it is permitted under any mode.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -8,7 +8,7 @@ to the chest in a quarter of a second (about 3 m/s towards the head, three times
 holds it there, and lowers it again.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -3,7 +3,7 @@
 What the estimator buys shows as the conflicts here that yield_random avoids.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario, load_scenario

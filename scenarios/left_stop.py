@@ -6,7 +6,7 @@ gesture stops the arm (``either_hand``); the summary's ``robot.gesture_stops`` a
 ``left_action_latency_s`` measure it.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

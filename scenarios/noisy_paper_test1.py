@@ -4,7 +4,7 @@ With min_step = 0 every jittering sample of a resting hand is an update, so the 
 during holds (irrational and unknown spells); kept as a stress case, not a regression of paper behaviour.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario, load_scenario
 from hair.sim.sensors import SensorConfig
 

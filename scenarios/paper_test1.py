@@ -4,7 +4,7 @@ The worker lifts the hand off each object before heading for the next, as a hand
 does; the hand tracker reports a resting hand as still (no jitter), as the paper's HMD did.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

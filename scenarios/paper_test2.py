@@ -3,7 +3,7 @@
 Lifts between objects and a still-reporting hand tracker as in paper_test1.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

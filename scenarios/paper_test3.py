@@ -6,7 +6,7 @@ with the body during the turn.
 
 import math
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

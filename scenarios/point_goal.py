@@ -8,7 +8,7 @@ after 1.2 s (``Script.reaim``), as a person does whose point the robot did not t
 lands beyond the 15-degree gate (real pointing's spread; docs/robot.md).
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

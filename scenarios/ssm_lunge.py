@@ -4,7 +4,7 @@ On the shared bench the worker rests, then lunges for the right feeder, the arm'
 speed ISO 13855 assumes for a hand (2 m/s at its peak): the safety layer has to stop the arm in time.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

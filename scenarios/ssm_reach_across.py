@@ -6,7 +6,7 @@ it. The safety layer slows the arm as the hand comes near and stops it if it com
 gives the tray the worker heads for, and the work near the path there, to the worker.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

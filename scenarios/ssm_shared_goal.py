@@ -4,7 +4,7 @@ On the shared bench the arm works between its feeders and the two trays; the wor
 on the trays in turn, so again and again its hand heads for the tray the arm is at or about to go to.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

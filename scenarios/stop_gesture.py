@@ -9,7 +9,7 @@ the arm is under way and once while it dwells, and reaches the cube in between. 
 ``action_latency_s`` (gesture shown -> classified) measure it.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

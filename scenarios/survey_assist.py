@@ -4,12 +4,12 @@ The cell is surveyed first, then the arm follows the worker's estimated goal as 
 and the arm plans with the referenced base and the detected goals, so perception errors reach the arm.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
-from hair.survey import SurveyConfig
+from hair.sim.survey import SurveyConfig
 
 
 def script(s):

@@ -3,7 +3,7 @@
 Goals 25 cm apart in two rows; with the paper's parameters the estimator needs gaze to tell them apart.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

@@ -3,7 +3,7 @@
 The estimate must stand while the hand is unseen (no update without a hand) and resume afterwards.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

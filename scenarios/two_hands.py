@@ -6,7 +6,7 @@ that moves (``TwoHandEstimator``; the estimate table's ``hand`` column, ``estima
 recording), so the resting hand does not mask the other's reach.
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.scenario import Scenario
 from hair.sim.sensors import SensorConfig
 

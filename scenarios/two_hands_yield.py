@@ -7,7 +7,7 @@ conflicts with either hand (``robot.conflicts``), where an arm blind to the hand
 (``python tools/bench_robot.py``).
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -5,7 +5,7 @@ worker heads for the arm's goal, the arm stops and picks another. Compare ignore
 same seed, an arm blind to the estimate).
 """
 
-from hair.expect import Expect
+from hair.regression.expect import Expect
 from hair.robot.safety import AS_THE_PAPER
 from hair.robot.supervisor import RobotConfig
 from hair.scenario import Scenario

@@ -144,6 +144,7 @@ def stop_run():
     return run_scenario(load_scenario("stop_gesture"), seed=0, record=False)
 
 
+@pytest.mark.slow
 def test_the_stop_gesture_stops_the_arm_until_the_hand_is_lowered(stop_run):
     s = stop_run.summary
     robot = s["robot"]
@@ -167,6 +168,7 @@ def test_the_stop_gesture_stops_the_arm_until_the_hand_is_lowered(stop_run):
     assert s["action_accuracy"] > 0.95
 
 
+@pytest.mark.slow
 def test_no_stop_gesture_is_seen_in_the_paper_and_robot_scenarios():
     for name in ("paper_test1", "yield_random", "tracking_loss"):
         s = run_scenario(load_scenario(name), seed=0, record=False).summary
@@ -232,6 +234,7 @@ def test_a_hand_reappearing_elsewhere_after_a_loss_is_no_flinch(poses):
     assert not clf.update(2 / 60, jumped, head).flinch
 
 
+@pytest.mark.slow
 def test_the_flinch_scenario_stops_the_arm_and_lets_it_go_on():
     s = run_scenario(load_scenario("flinch"), seed=0, record=False).summary
     robot = s["robot"]
@@ -318,6 +321,7 @@ def test_a_ray_between_two_goals_closer_than_the_gate_names_neither():
     assert pointed_goal(ray, goals) is None
 
 
+@pytest.mark.slow
 def test_in_assist_mode_the_arm_goes_where_the_worker_points():
     """The worker points at the sphere while looking at the cube: the estimate says cube, the pointing
     wins; then the worker looks and points at the cylinder."""
@@ -343,6 +347,7 @@ def test_a_pointed_goal_must_be_a_goal():
         cw.supervisor.tick(0.0, idle, pointed="table")
 
 
+@pytest.mark.slow
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.one_of(st.none(), st.lists(st.floats(-2, 2, allow_nan=False), min_size=63, max_size=63)),
                 min_size=1, max_size=20),
@@ -365,8 +370,8 @@ def test_the_left_hands_stop_gesture_is_read_from_a_trace_file_and_a_live_stream
 
     from hair.cli import main
     from hair.estimation import GoalEstimator
-    from hair.live import stream_estimates
-    from hair.trace import read_trace, write_goals, write_trace
+    from hair.formats.trace import read_trace, write_goals, write_trace
+    from hair.live.stream import stream_estimates
     from hair.types import Goal, Observation
 
     open_kp, head = poses["open"]

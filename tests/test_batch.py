@@ -50,6 +50,7 @@ def _reference(goals, obs, preset, params):
     return [est.update(o) for o in obs]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset, params", [
     ("paper", {}), ("hair", {}), ("unity", {}),
     ("hair", {"decoder": "viterbi", "validation": "sphere"}),
@@ -107,6 +108,7 @@ def test_traces_without_goals_or_samples_run_alone(traces):
         run_batch([(goals, (obs[0], "x"))])
 
 
+@pytest.mark.slow
 def test_the_quality_benchmark_gives_the_same_rows_batched_or_not(traces, monkeypatch):
     reaches = make_suite(120, 5, "held-out")
     entries = [quality.ESTIMATORS[name] for name in ("hair", "paper", "unity", "cost_inference")]

@@ -14,6 +14,7 @@ def runs():
     return {name: run_scenario(load_scenario(name), seed=0) for name in ("yield_random", "ignore_baseline", "assist")}
 
 
+@pytest.mark.slow
 def test_yield_has_no_conflicts_and_abandons_only_the_workers_goal(runs):
     robot = runs["yield_random"].summary["robot"]
     assert robot["conflicts"] == 0
@@ -21,6 +22,7 @@ def test_yield_has_no_conflicts_and_abandons_only_the_workers_goal(runs):
     assert all(a["goal"] == a["estimate"] for a in robot["abandoned"])
 
 
+@pytest.mark.slow
 def test_the_blind_baseline_conflicts_with_the_same_worker(runs):
     assert runs["ignore_baseline"].summary["robot"]["conflicts"] >= 1
     # Same worker, same seed: the same goals at the start of the random sequence.
@@ -119,6 +121,7 @@ def test_bad_robot_settings_are_rejected():
         RobotConfig(preview_s=-1)
 
 
+@pytest.mark.slow
 def test_yield_keeps_away_from_a_goal_a_hand_is_at_whatever_the_estimate_says():
     """The hand rests on the sphere, the estimate says unknown: the arm never picks the sphere while the
     hand is there (avoid_hands), and does once it is gone or the rule is off."""

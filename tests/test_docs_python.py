@@ -10,6 +10,8 @@ import pytest
 
 from hair.types import Goal, Observation
 
+pytestmark = pytest.mark.docs
+
 ROOT = Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 BLOCKS = [(page.name, k, block) for page in PAGES
@@ -70,6 +72,8 @@ def test_the_docs_hold_python_blocks():
     assert len(BLOCKS) >= 7, [(p, k) for p, k, _ in BLOCKS]
 
 
+@pytest.mark.slow
+@pytest.mark.net
 @pytest.mark.parametrize("page, k, block", BLOCKS, ids=[f"{p}-{k}" for p, k, _ in BLOCKS])
 def test_a_documented_python_block_runs(page, k, block, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -77,8 +81,9 @@ def test_a_documented_python_block_runs(page, k, block, tmp_path, monkeypatch):
     if "connect(url)" not in block:
         exec(compile(block, f"{page} (Python block {k + 1})", "exec"), space)  # noqa: S102 - the docs own code
         return
-    from hair.live_session import LiveSession
-    from tests.test_live_headset import websocket_server
+    from helpers import websocket_server
+
+    from hair.live.session import LiveSession
 
     with websocket_server(lambda: LiveSession(space["goals"], frame="openxr")) as port:  # a headset client's server
         space["url"] = f"ws://127.0.0.1:{port}"

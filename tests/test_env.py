@@ -12,7 +12,7 @@ from rerun.chunk import RrdReader
 import hair.env
 from hair.env.policies import AvoidPolicy, RandomPolicy, make_policy
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.plot import read_probabilities
+from hair.record.plot import read_probabilities
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 
@@ -30,6 +30,7 @@ def _episode(env, policy):
     return rewards, observations, env.task.summary()
 
 
+@pytest.mark.slow
 class DmEnvConformance(test_utils.EnvironmentTestMixin, unittest.TestCase):
     """dm_env's own conformance checks, over whole episodes (so the end-of-episode contract is tested)."""
 
@@ -43,6 +44,7 @@ class DmEnvConformance(test_utils.EnvironmentTestMixin, unittest.TestCase):
             yield int(rng.integers(self.environment.action_spec().num_values))
 
 
+@pytest.mark.slow
 class DmEnvJointVelocityConformance(DmEnvConformance):
     def make_object_under_test(self):
         return hair.env.load(SHORT, seed=0, action="joint_velocity")
@@ -54,6 +56,7 @@ class DmEnvJointVelocityConformance(DmEnvConformance):
             yield rng.uniform(spec.minimum, spec.maximum) * 0.5
 
 
+@pytest.mark.slow
 def test_gymnasium_accepts_the_adapter():
     env = hair.env.gym(SHORT, seed=0)
     check_env(env, skip_render_check=True)
@@ -62,6 +65,7 @@ def test_gymnasium_accepts_the_adapter():
     assert env.action_space.n == len(env.env.task.goal_names) + 2
 
 
+@pytest.mark.slow
 def test_the_auto_policy_is_hair_run_of_the_same_scenario_and_seed(tmp_path):
     for name, seed in (("yield_random", 1), ("ssm_shared_goal", 0)):  # each reaches goals
         env = hair.env.load(name, seed=seed)
@@ -78,6 +82,7 @@ def test_the_auto_policy_is_hair_run_of_the_same_scenario_and_seed(tmp_path):
         assert sum(r > 0.5 for r in rewards) == reached  # one reward per goal reached
 
 
+@pytest.mark.slow
 def test_the_same_seed_and_actions_give_the_same_episode_and_another_seed_another():
     def run(seed):
         env = hair.env.load(SHORT, seed=seed)
@@ -130,6 +135,7 @@ def ts_first(task) -> bool:
     return task.loop.k == 1
 
 
+@pytest.mark.slow
 def test_joint_velocities_move_the_arm_and_the_safety_layer_still_stops_it():
     env = hair.env.load(SHORT, seed=0, action="joint_velocity", safety="off")
     env.reset()
@@ -177,6 +183,7 @@ def test_bad_settings_are_refused():
         hair.env.RewardConfig(conflict=-1.0)
 
 
+@pytest.mark.slow
 def test_an_episode_is_recorded_like_a_run(tmp_path):
     env = hair.env.load(SHORT, seed=0, record=tmp_path / "episode.rrd")
     _r, observations, _s = _episode(env, AvoidPolicy(env))
@@ -190,6 +197,7 @@ def test_an_episode_is_recorded_like_a_run(tmp_path):
     assert "/robot/events" in entities and any(e.startswith("/world") for e in entities)
 
 
+@pytest.mark.slow
 def test_the_summary_is_the_runs_summary():
     env = hair.env.load(SHORT, seed=0)
     _r, _o, summary = _episode(env, make_policy("yield", env))

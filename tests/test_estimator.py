@@ -5,7 +5,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
-from conftest import HEAD, arc_goals, reach
+from helpers import HEAD, arc_goals, reach
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -176,6 +176,7 @@ def test_path_follows_the_map_state_and_is_bounded(goals):
     assert path[-1] == est.estimate.state == "cylinder"
 
 
+@pytest.mark.slow
 def test_memory_stays_bounded_over_25000_updates(goals, rng):
     est = GoalEstimator(goals, lag=64)
     hands = np.cumsum(rng.normal(0, 0.01, (25_000, 3)), axis=0)
@@ -304,6 +305,7 @@ def _observations(draw):
     return out
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None)
 @given(
     goal_points=st.lists(_point, max_size=6),
@@ -611,9 +613,3 @@ def test_the_heading_gate_names_a_goal_the_head_lands_on_sooner_and_no_goal_it_s
     assert t[first["heading"]] <= 0.7 + 1e-9  # named by the time the head lands
 
 
-def test_the_presets_are_still_importable_from_where_they_were():
-    from hair.estimation import params, presets
-
-    assert params.PRESETS is presets.PRESETS and params.resolve_params is presets.resolve_params
-    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
-        params.nothing  # noqa: B018

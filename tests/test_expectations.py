@@ -7,7 +7,7 @@ import pytest
 
 from hair.cli import main
 from hair.errors import InvalidInputError, UnknownNameError
-from hair.expect import Expect, check_expectations
+from hair.regression.expect import Expect, check_expectations
 from hair.runner import run_scenario, summary_schema
 from hair.scenario import load_scenario, scenario_names
 
@@ -19,6 +19,7 @@ def test_every_bundled_scenario_declares_its_expectations():
     assert all(load_scenario(name).expect is not None for name in scenario_names())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, preset, seed", CASES, ids=[f"{n}-{p}-{s}" for n, p, s in CASES])
 def test_a_bundled_scenario_meets_its_expectations(name, preset, seed):
     scenario = load_scenario(name)
@@ -93,6 +94,7 @@ KINDS = {"reaches_end_right": True, "max_wrong_commits": 0.0, "excludes": ("cyli
          "max_violations": None, "max_contacts": None}  # these two: the run's own figures
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", list(KINDS))
 def test_every_expectation_kind_fails_on_a_run_changed_to_break_it(gesture_run, kind):
     value = KINDS[kind] if KINDS[kind] is not None else gesture_run["safety"][kind.removeprefix("max_")]
@@ -120,7 +122,7 @@ def test_a_malformed_expectation_is_refused_naming_the_field(fields, message):
 
 def test_a_scenario_file_whose_expectation_names_a_goal_its_layout_lacks_is_refused(tmp_path):
     path = tmp_path / "mine.py"
-    path.write_text("from hair.expect import Expect\nfrom hair.scenario import Scenario\n\n"
+    path.write_text("from hair.regression.expect import Expect\nfrom hair.scenario import Scenario\n\n"
                     "SCENARIO = Scenario('mine', 'a reach', layout='paper_arc', script=lambda s: s.reach('cube'),\n"
                     "                    expect=Expect(final_state='mug'))\n")
     with pytest.raises(UnknownNameError, match=r"mine.py: expect.final_state: unknown goal or state 'mug'; "

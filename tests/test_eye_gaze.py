@@ -5,14 +5,15 @@ import json
 
 import numpy as np
 import pytest
+from helpers import HEADSET_GOALS as GOALS
+from helpers import headset_frames as _frames
 
 from hair.cli import main
 from hair.errors import InvalidInputError
-from hair.eye_model import EYES
-from hair.live_session import LiveSession
-from hair.trace import read_trace, write_trace
+from hair.formats.trace import read_trace, write_trace
+from hair.human.eyes import EYES
+from hair.live.session import LiveSession
 from hair.types import Observation
-from tests.test_live_headset import GOALS, _frames
 
 
 def test_the_eye_ray_is_its_own_field_and_becomes_the_gaze_on_request():
@@ -66,13 +67,16 @@ def test_the_eye_model_lands_on_the_target_about_the_hands_onset_and_blinks():
     assert 0.005 < 1.0 - seen.mean() < 0.15  # 15 blinks a minute of 0.1-0.3 s
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_hair_live_send_replays_a_trace_as_a_headset_and_times_the_answers(tmp_path, capsys):
     """A run's trace sent to a live server over WebSocket, through the CLI: every frame answered, the
     estimate ending where the run's did; the session's processing times reported."""
+    from helpers import websocket_server
+
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
     from hair.sim.layout import load_layout
-    from tests.test_live_headset import websocket_server
 
     run_scenario(load_scenario("paper_test1"), seed=0, out=tmp_path / "run", record=False)
     goals = load_layout("paper_arc").goals

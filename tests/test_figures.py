@@ -1,19 +1,25 @@
 """The docs' figures are not stale: each figure's runs still give the numbers it was made from
-(docs/figures.json, written by tools/make_figures.py; :mod:`hair.stamps`)."""
+(docs/figures.json, written by tools/make_figures.py; :mod:`hair.regression.stamps`)."""
 
 import json
 from pathlib import Path
 
-from hair.stamps import FIGURES, run_digest, stale, write_stamps
+import pytest
+
+from hair.regression.stamps import FIGURES, run_digest, stale, write_stamps
+
+pytestmark = pytest.mark.docs
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
+@pytest.mark.slow
 def test_every_figure_of_the_docs_shows_what_its_runs_give_today():
     moved = stale(DOCS / "figures.json")
     assert not moved, "remake them with python tools/make_figures.py:\n" + "\n".join(moved)
 
 
+@pytest.mark.slow
 def test_a_figure_whose_run_moved_is_named(tmp_path):
     path = tmp_path / "figures.json"
     stamps = write_stamps(path, ["workcell.png"])

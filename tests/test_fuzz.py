@@ -9,12 +9,13 @@ import math
 import os
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from hair.errors import HairError
 from hair.estimation import GoalEstimator
-from hair.trace import TRACE_COLUMNS, iter_trace, read_goals, read_reaches, read_trace
+from hair.formats.trace import TRACE_COLUMNS, iter_trace, read_goals, read_reaches, read_trace
 from hair.types import Goal, Observation
 
 CASES = settings(max_examples=int(os.environ.get("HAIR_FUZZ_CASES", "300")), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -33,6 +34,7 @@ def _works_or_own_error(fn):
         return None
 
 
+@pytest.mark.slow
 @CASES
 @given(st.binary(max_size=300))
 def test_trace_reader_on_random_bytes(tmp_path_factory, data):
@@ -41,6 +43,7 @@ def test_trace_reader_on_random_bytes(tmp_path_factory, data):
     _works_or_own_error(lambda: read_trace(path))
 
 
+@pytest.mark.slow
 @CASES
 @given(st.lists(st.lists(cell, min_size=len(TRACE_COLUMNS) - 2, max_size=len(TRACE_COLUMNS) + 1), max_size=6),
        st.booleans())
@@ -60,6 +63,7 @@ def test_goals_reader_on_random_bytes(tmp_path_factory, data, suffix):
     _works_or_own_error(lambda: read_goals(path))
 
 
+@pytest.mark.slow
 @CASES
 @given(st.lists(st.fixed_dictionaries({"id": st.one_of(st.text(max_size=3), st.integers(), st.none()),
                                        "position": st.lists(extreme, min_size=0, max_size=4)}), max_size=4))
@@ -73,6 +77,7 @@ def test_goals_reader_on_random_entries(tmp_path_factory, entries):
         assert all(math.isfinite(x) and abs(x) <= 1000 for x in g.position)
 
 
+@pytest.mark.slow
 @CASES
 @given(st.one_of(st.binary(max_size=200), st.lists(st.lists(cell, min_size=2, max_size=4), max_size=5).map(
     lambda rows: ("t_start,t_end,goal\n" + "".join(",".join(r) + "\n" for r in rows)).encode())))
@@ -83,6 +88,7 @@ def test_reaches_reader_on_random_input(tmp_path_factory, data):
         assert math.isfinite(r.t_start) and r.t_start < r.t_end
 
 
+@pytest.mark.slow
 @CASES
 @given(st.lists(st.tuples(st.lists(extreme, min_size=3, max_size=3), st.booleans(),
                           st.lists(extreme, min_size=3, max_size=3), st.lists(extreme, min_size=3, max_size=3)),
@@ -124,6 +130,7 @@ def _row(rng: np.random.Generator, n: int, t: float = 0.0) -> str:
     return ",".join(cells) + ("\r\n" if rng.random() < 0.1 else "\n")
 
 
+@pytest.mark.slow
 def test_ten_thousand_random_traces_and_their_estimates():
     rng = np.random.default_rng(0)
     header = ",".join(TRACE_COLUMNS) + "\n"
@@ -143,6 +150,7 @@ def test_ten_thousand_random_traces_and_their_estimates():
     assert read > 100  # the loop reaches the estimator, not only the errors
 
 
+@pytest.mark.slow
 def test_ten_thousand_random_goals_and_reaches_files(tmp_path):
     import json
 
@@ -163,6 +171,7 @@ def test_ten_thousand_random_goals_and_reaches_files(tmp_path):
     assert kept > 0
 
 
+@pytest.mark.slow
 def test_ten_thousand_extreme_observations():
     rng = np.random.default_rng(2)
     values = np.array([0.0, 1e-300, 1e300, -1e155, 999.999, 1000.001, np.nan, np.inf, 0.5, -0.3, 0.8])

@@ -6,7 +6,7 @@ import json
 import pytest
 
 from hair.cli import main
-from hair.golden import Tolerances, compare
+from hair.regression.golden import Tolerances, compare
 
 
 @pytest.fixture(scope="module")
@@ -27,6 +27,7 @@ def test_a_run_passes_against_its_own_golden_run(golden, capsys):
     assert "as the golden run, within tolerances" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_changed_run_fails_with_readable_differences(golden, capsys):
     folder, path = golden
     assert main(["run", "paper_test1", "--no-record", "--quiet", "--preset", "paper", "--out", str(folder / "paper"),
@@ -79,12 +80,13 @@ def test_the_diff_names_the_first_moved_segment(new, first):
     assert first in diffs[0]
 
 
+@pytest.mark.slow
 def test_plot_diff_overlays_a_golden_file_and_a_run_folder(golden, tmp_path, capsys):
     folder, path = golden
     out = tmp_path / "d.png"
     assert main(["plot", "--diff", str(path), str(folder / "run"), "-o", str(out)]) == 0
     assert out.stat().st_size > 10_000
-    from hair.golden_plot import moved_segments, timeline_of
+    from hair.regression.golden_plot import moved_segments, timeline_of
 
     now = timeline_of(folder / "run")
     assert [s for _, s in now["segments"]] == [s for _, s in timeline_of(path)["segments"]]

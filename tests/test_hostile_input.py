@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import popen
+from helpers import popen
 
 from hair.errors import HairError, InvalidInputError, TraceFormatError
 from hair.estimation import GoalEstimator
-from hair.trace import iter_trace, read_trace
+from hair.formats.trace import iter_trace, read_trace
 from hair.types import Goal, Observation
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,12 +67,13 @@ def test_an_absurd_coordinate_is_refused_not_folded_into_the_estimate(value):
 
 
 def test_fewer_plot_titles_than_recordings_is_a_clear_error(tmp_path):
-    from hair.plot import plot_recordings
+    from hair.record.plot import plot_recordings
 
     with pytest.raises(InvalidInputError, match=r"titles: give one per recording \(2\), got 1"):
         plot_recordings([tmp_path / "a.rrd", tmp_path / "b.rrd"], tmp_path / "x.png", titles=["only"])
 
 
+@pytest.mark.slow
 def test_version():
     out = subprocess.run([sys.executable, "-m", "hair.cli", "--version"], capture_output=True, text=True, check=True)
     from hair import __version__
@@ -94,6 +95,7 @@ def _hair(*args, **kw):
                           check=False, **kw)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [
     ["run", "tracking_loss", "--out", "{file}"],
     ["run", "tracking_loss", "--out", "/proc/x"],
@@ -133,7 +135,7 @@ def test_a_run_folder_holding_another_run_is_refused_unless_force(tmp_path):
 
 
 def test_atomic_write_leaves_the_old_file_when_interrupted(tmp_path):
-    from hair.outputs import atomic_open
+    from hair.formats.outputs import atomic_open
 
     target = tmp_path / "a.csv"
     target.write_text("old\n")
@@ -144,6 +146,7 @@ def test_atomic_write_leaves_the_old_file_when_interrupted(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, after", [("SIGINT", 0.0), ("SIGTERM", 0.0), ("SIGTERM", 2.0)])
 def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig, after):
     """Signalled as soon as the run says it is running (while it builds the workcell), or later."""
@@ -171,7 +174,7 @@ def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig,
 def test_goals_files_that_no_estimate_can_use_are_refused(tmp_path, goals, match):
     import json
 
-    from hair.trace import read_goals
+    from hair.formats.trace import read_goals
 
     path = tmp_path / "goals.json"
     path.write_text(json.dumps({"goals": goals}))
@@ -212,11 +215,12 @@ def _live_stream(rrd):
     return proc
 
 
+@pytest.mark.slow
 def test_a_live_stream_is_recorded_even_when_it_is_interrupted(tmp_path):
     import signal
     import time
 
-    from hair.plot import read_probabilities
+    from hair.record.plot import read_probabilities
 
     rrd = tmp_path / "live.rrd"
     proc = _live_stream(rrd)
@@ -232,8 +236,8 @@ def test_a_live_stream_is_recorded_even_when_it_is_interrupted(tmp_path):
 def test_a_truncated_recording_is_read_as_far_as_it_goes(tmp_path):
     import warnings
 
-    from hair.plot import TruncatedRecordingWarning, read_probabilities
     from hair.record import record_trace
+    from hair.record.plot import TruncatedRecordingWarning, read_probabilities
 
     goals = [Goal("a", (0.5, 0.2, 0.8)), Goal("b", (0.5, -0.2, 0.8))]
     obs = read_trace(SWEEP)
@@ -249,19 +253,20 @@ def test_a_truncated_recording_is_read_as_far_as_it_goes(tmp_path):
     assert any(issubclass(w.category, TruncatedRecordingWarning) for w in seen)
     assert len(probs["a"].values) == len(obs)  # the probabilities came before the cut
     cut.write_bytes(b"not a recording at all")
-    from hair.plot import RecordingReadError
+    from hair.record.plot import RecordingReadError
 
     with pytest.raises(RecordingReadError, match="cannot read recording"):
         read_probabilities(cut)
 
 
 
+@pytest.mark.slow
 def test_a_killed_live_stream_keeps_its_recording_up_to_the_last_batch(tmp_path):
     import signal
     import time
     import warnings
 
-    from hair.plot import read_probabilities
+    from hair.record.plot import read_probabilities
 
     rrd = tmp_path / "live.rrd"
     proc = _live_stream(rrd)

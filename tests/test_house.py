@@ -25,6 +25,7 @@ def test_no_function_is_too_complex():
     assert done.returncode == 0, done.stdout + done.stderr
 
 
+@pytest.mark.slow
 def test_functions_and_modules_are_short():
     long_functions, long_modules = [], []
     for path in SOURCES:

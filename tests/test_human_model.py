@@ -9,7 +9,7 @@ import pytest
 from hair.bench.motion_stats import summarise_stats
 from hair.bench.reaches import make_suite
 from hair.errors import UnknownNameError
-from hair.human_model import IDEAL, MEASURED, resolve_human
+from hair.human.model import IDEAL, MEASURED, resolve_human
 
 MEASURED_JSON = Path(__file__).resolve().parents[1] / "docs" / "human_model.json"
 
@@ -34,6 +34,7 @@ def suite_stats():
     return summarise_stats(reaches)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stat", sorted(TOLERANCES))
 def test_measured_model_matches_the_recordings(suite_stats, stat):
     real = json.loads(MEASURED_JSON.read_text())["statistics"]
@@ -42,6 +43,7 @@ def test_measured_model_matches_the_recordings(suite_stats, stat):
         assert suite_stats[stat][key] == pytest.approx(real[stat][key], abs=tol), (stat, key)
 
 
+@pytest.mark.slow
 def test_ideal_model_ends_on_the_goal_and_measured_off_it():
     for human, low, high in ((IDEAL, 0.0, 1e-9), (MEASURED, 0.02, 0.08)):
         reaches = [r for r in make_suite(200, 1, human=human) if r.condition.noise == 0]
@@ -49,6 +51,7 @@ def test_ideal_model_ends_on_the_goal_and_measured_off_it():
         assert low <= stats["rest_offset_m"]["q50"] <= high, human.name
 
 
+@pytest.mark.slow
 def test_measured_reach_is_scored_to_the_arrival_and_loses_the_hand_sometimes():
     reaches = make_suite(400, 2)
     assert all(r.end is not None and r.end < len(r.observations) for r in reaches)

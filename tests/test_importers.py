@@ -110,6 +110,7 @@ def test_resampling_delivers_the_hmd_rate_and_never_bridges_a_loss():
         resample(m, 0.0)
 
 
+@pytest.mark.slow
 def test_goals_are_where_the_hand_rests_and_the_reaches_end_there(tmp_path):
     _write_vicon(tmp_path / "a.csv")
     m = read_vicon(tmp_path / "a.csv", hands={"right": "right_hand"})
@@ -140,6 +141,7 @@ def test_an_import_never_overwrites_and_leaves_nothing_half_written(tmp_path):
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["a"]
 
 
+@pytest.mark.slow
 def test_hair_import_vicon_writes_sessions_the_benchmark_scores(tmp_path, capsys):
     _write_vicon(tmp_path / "a.csv")
     _write_vicon(tmp_path / "b.csv")
@@ -353,6 +355,7 @@ def _write_bag(path: Path, version: int = 2) -> None:
             writer.write(hand, ns, ser(msg, tf_t if version == 2 else array_t))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", [1, 2])
 def test_a_ros_bag_reads_the_head_topic_and_a_tf_hand(tmp_path, version):
     path = tmp_path / ("b.bag" if version == 1 else "b")
@@ -376,6 +379,7 @@ def test_frame_change_turns_y_up_into_z_up():
         frame_change(m, "x")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not REAL.is_dir(), reason="../shared/data/human-robot-animations is not here (a fresh clone)")
 def test_the_real_vicon_recordings_import_with_the_measured_head_axis(tmp_path):
     from hair.importers.vicon import fit_head_axes
@@ -393,6 +397,7 @@ def test_the_real_vicon_recordings_import_with_the_measured_head_axis(tmp_path):
             assert [r.truth for r in load_session(tmp_path / "s" / f.stem)] == [r.goal for r in reaches[f.stem]]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not REAL.is_dir(), reason="../shared/data/human-robot-animations is not here (a fresh clone)")
 def test_the_real_bvh_files_are_read_in_millimetres_with_the_same_motion_as_their_csv():
     bvh = read_bvh(REAL / "CollaborativeStacking" / "0.bvh")
@@ -455,6 +460,7 @@ def test_a_head_pointing_between_goals_is_read_as_no_gaze_and_one_facing_away_st
         assert (states[-1] == "b") is (expected == "b"), (gate, states[-1])
 
 
+@pytest.mark.slow
 def test_bench_quality_reports_sessions_and_suite_by_source_and_pooled(tmp_path, capsys):
     _write_vicon(tmp_path / "a.csv")
     assert main(["import", "vicon", str(tmp_path / "a.csv"), "-o", str(tmp_path / "s"), "--rate", "30",

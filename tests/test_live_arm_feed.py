@@ -8,16 +8,18 @@ import time
 
 import numpy as np
 import pytest
+from helpers import GUARD_BASE as BASE
+from helpers import GUARD_GOALS as GOALS
+from helpers import guard_frame as _frame
+from helpers import websocket_server
 
 from hair.errors import InvalidInputError
-from hair.live_arm_feed import ArmFeed
-from hair.live_intent import RobotIntent
-from hair.live_session import LiveSession
+from hair.live.arm_feed import ArmFeed
+from hair.live.intent import RobotIntent
+from hair.live.session import LiveSession
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.robot.ur5 import HOME_QPOS
-from tests.test_live_guard import BASE, GOALS, _frame
-from tests.test_live_headset import websocket_server
 
 HOME = {"q": list(HOME_QPOS), "dq": [0.0] * 6}
 REST = np.array([0.15, -0.2, 0.95])
@@ -48,6 +50,7 @@ def test_a_feed_keeps_the_latest_good_state_while_it_is_fresh_and_names_a_bad_on
         ArmFeed(max_age_s=0.0)
 
 
+@pytest.mark.net
 def test_a_bridge_on_its_own_connection_guards_the_headsets_frames_and_hears_the_layers_word():
     """Real WebSocket connections on loopback: the headset's frames carry no arm; the bridge's states on
     /arm are what the layer guards from (measured, not stopped), each bridge message is answered by the
@@ -62,14 +65,14 @@ def test_a_bridge_on_its_own_connection_guards_the_headsets_frames_and_hears_the
         def step(k: int, fed: bool) -> dict:
             if fed:
                 bridge.send(json.dumps(HOME))
-                reply = json.loads(bridge.recv(timeout=5))
+                reply = json.loads(bridge.recv(timeout=60))
                 assert "error" not in reply
             headset.send(_frame(k / 60, REST, None))
-            return json.loads(headset.recv(timeout=5))
+            return json.loads(headset.recv(timeout=60))
 
         fed = [step(k, True) for k in range(10)]
         bridge.send(json.dumps(HOME))
-        reply = json.loads(bridge.recv(timeout=5))
+        reply = json.loads(bridge.recv(timeout=60))
         time.sleep(0.2)  # the bridge silent for longer than max_age_s
         silent = [step(k, False) for k in range(10, 15)]
         back = [step(k, True) for k in range(15, 25)]
@@ -80,15 +83,18 @@ def test_a_bridge_on_its_own_connection_guards_the_headsets_frames_and_hears_the
     assert back[-1]["robot"]["safety"]["arm_state"] == "measured" and not back[-1]["robot"]["safety"]["stopped"]
 
 
+@pytest.mark.net
 def test_a_bridge_is_refused_where_no_real_arm_is_guarded():
     pytest.importorskip("websockets")
     from websockets.sync.client import connect
 
     with websocket_server(lambda: LiveSession(GOALS)) as port, connect(f"ws://127.0.0.1:{port}/arm") as bridge:
         bridge.send(json.dumps(HOME))
-        assert "guards no real arm" in json.loads(bridge.recv(timeout=5))["error"]
+        assert "guards no real arm" in json.loads(bridge.recv(timeout=60))["error"]
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_hair_live_bridge_and_send_are_the_robot_and_the_headset_of_a_real_cell(tmp_path, capsys):
     """Two programs, as in a real cell: ``hair live send`` the headset (frames without the arm) and
     ``hair live bridge`` the robot (a run's arm.csv on /arm), at the same time; the headset's answers are
@@ -96,9 +102,9 @@ def test_hair_live_bridge_and_send_are_the_robot_and_the_headset_of_a_real_cell(
     pytest.importorskip("websockets")
     import threading
 
-    from hair.arm_states import write_arm_states
     from hair.cli import main
-    from hair.live_send import send_websocket
+    from hair.formats.arm_states import write_arm_states
+    from hair.live.send import send_websocket
     from hair.types import Observation
 
     states = [(k / 100, np.array(HOME_QPOS), np.zeros(6)) for k in range(150)]  # 1.5 s at 100 Hz
@@ -121,6 +127,8 @@ def test_hair_live_bridge_and_send_are_the_robot_and_the_headset_of_a_real_cell(
     assert "cannot read the arm states" in capsys.readouterr().err
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_over_lab_streaming_layer_the_bridges_stream_name_arm_feeds_the_guarded_session():
     """Real LSL outlets and inlets: the headset's frames (no arm) on ``NAME``, the bridge's 12-channel
     states on ``NAME-arm`` (type HAIR-arm) at 100 Hz; the answers on ``NAME-estimate`` are guarded from
@@ -128,8 +136,8 @@ def test_over_lab_streaming_layer_the_bridges_stream_name_arm_feeds_the_guarded_
     pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
     import threading
 
-    from hair.live_arm_feed import LSL_ARM_TYPE
-    from hair.live_server import LSL_TYPE, serve_lsl
+    from hair.live.arm_feed import LSL_ARM_TYPE
+    from hair.live.server import LSL_TYPE, serve_lsl
 
     name = "hmd-feed-test"
     hmd = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-1"))

@@ -5,22 +5,14 @@ import json
 
 import numpy as np
 import pytest
+from helpers import output_validator as _output_validator
 
-from hair.live_cell import LiveCell, worker_state
-from hair.live_send import frame_of
-from hair.live_session import LiveSession
+from hair.live.cell import LiveCell, worker_state
+from hair.live.send import frame_of
+from hair.live.session import LiveSession
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 from hair.types import Action, Observation
-
-
-def _output_validator():
-    from importlib import resources
-
-    import jsonschema
-
-    return jsonschema.Draft202012Validator(json.loads(
-        resources.files("hair").joinpath("schemas/output_frame.schema.json").read_text()))
 
 
 @pytest.fixture(scope="module")
@@ -29,14 +21,15 @@ def shared_goal():
     return scenario, run_scenario(scenario, seed=0, record=False)
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_the_twin_of_the_shared_bench_yields_and_stops_as_the_scripted_run_does(shared_goal):
     """The scripted run's HMD samples streamed over WebSocket to a live cell of the same layout and arm: the
     arm moves, yields the tray the worker heads for and stops protectively as the worker's hand comes near,
     within a sample of the scripted run's instants; every answer carries the arm's state and the layer's word."""
     pytest.importorskip("websockets")
+    from helpers import websocket_server
     from websockets.sync.client import connect
-
-    from tests.test_live_headset import websocket_server
 
     scenario, run = shared_goal
     frames = [json.dumps(frame_of(o)) for o in run.observations if o.t <= 4.0]
@@ -82,6 +75,7 @@ def test_the_worker_is_posed_from_the_frame_and_a_lost_hand_stays_where_it_was()
     assert not lost.tracked and np.allclose(lost.hand_pos, state.hand_pos) and np.allclose(lost.hand_rot, state.hand_rot)
 
 
+@pytest.mark.slow
 def test_a_long_session_keeps_a_bounded_history(shared_goal):
     scenario, run = shared_goal
     cell = LiveCell(scenario.layout, scenario.robot, rate_hz=scenario.sensors.rate_hz, keep_s=0.5)
@@ -116,8 +110,9 @@ def test_the_cell_is_a_layout_or_a_scenario_with_an_arm_and_the_flags_override_i
     assert "robot goals ['mug'] are not in the layout" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_recorded_cell_session_is_a_workcell_recording_as_hair_run_makes(shared_goal, tmp_path):
-    from hair.plot import read_series
+    from hair.record.plot import read_series
 
     scenario, run = shared_goal
     cell = LiveCell(scenario.layout, scenario.robot, rate_hz=scenario.sensors.rate_hz)
@@ -133,12 +128,14 @@ def test_a_recorded_cell_session_is_a_workcell_recording_as_hair_run_makes(share
     assert (tmp_path / "s1" / "trace.csv").is_file()
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_a_cell_session_streams_to_a_running_viewer_and_records_at_once(shared_goal, tmp_path):
     """--connect: the live cell's recording goes to a running Rerun server as the frames come (here the
     viewer-less `rerun --save`, which writes what it receives), and to the session's file beside it."""
-    from conftest import rerun_server
+    from helpers import rerun_server
 
-    from hair.plot import read_series
+    from hair.record.plot import read_series
 
     scenario, run = shared_goal
     live = tmp_path / "live.rrd"
@@ -155,7 +152,7 @@ def test_a_cell_session_streams_to_a_running_viewer_and_records_at_once(shared_g
 
 
 def test_the_viewer_flags_need_a_cell_and_a_live_address(capsys, tmp_path):
-    from conftest import free_port
+    from helpers import free_port
 
     from hair.cli import main
 

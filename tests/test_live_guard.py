@@ -6,20 +6,20 @@ import json
 
 import numpy as np
 import pytest
+from helpers import GUARD_BASE as BASE
+from helpers import GUARD_GOALS as GOALS
+from helpers import guard_frame as _frame
+from helpers import output_validator as _output_validator
 
 from hair.errors import InvalidInputError
-from hair.live_intent import RobotIntent
-from hair.live_send import frame_of
-from hair.live_session import LiveSession
+from hair.live.intent import RobotIntent
+from hair.live.session import LiveSession
 from hair.robot.kinematics import downward_rotation
 from hair.robot.safety import SafetyConfig
 from hair.robot.supervisor import RobotConfig
 from hair.robot.ur5 import HOME_QPOS
-from hair.types import Goal, Observation
-from tests.test_live_cell import _output_validator
+from hair.types import Observation
 
-GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85]), Goal("cylinder", [0.35, 0.35, 0.85])]
-BASE = np.eye(4)
 BASE[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
 HEAD = np.array([0.0, 0.0, 1.5])
 
@@ -30,15 +30,6 @@ def _session(mode: str = "stop") -> LiveSession:
     return LiveSession(GOALS, frame="cell", robot=robot)
 
 
-def _frame(t: float, hand: np.ndarray, arm: tuple[np.ndarray, np.ndarray] | None) -> str:
-    """A frame in the cell's frame: the head looking at the cube, the right hand's 21 joints about ``hand``,
-    and the arm's measured state (None: not sent)."""
-    joints = hand + np.linspace(0.0, 0.08, 21)[:, None] * np.array([1.0, 0.0, 0.0])
-    obs = Observation(t, hand, HEAD, np.array(GOALS[0].position) - HEAD, joints)
-    frame = frame_of(obs)
-    if arm is not None:
-        frame["arm"] = {"q": np.asarray(arm[0]).tolist(), "dq": np.asarray(arm[1]).tolist()}
-    return json.dumps(frame)
 
 
 def _tool_at(session: LiveSession, point: np.ndarray) -> np.ndarray:
@@ -153,11 +144,11 @@ def test_measured_state_names_its_field():
     np.testing.assert_allclose(state.ddq, 20.0)
 
 
+@pytest.mark.net
 def test_over_a_real_websocket_the_measured_arm_beside_the_hand_is_stopped():
     pytest.importorskip("websockets")
+    from helpers import websocket_server
     from websockets.sync.client import connect
-
-    from tests.test_live_headset import websocket_server
 
     rest = np.array([0.15, -0.2, 0.95])
     probe = _session()
@@ -174,7 +165,7 @@ def test_over_a_real_websocket_the_measured_arm_beside_the_hand_is_stopped():
 def test_the_twin_mirrors_the_real_arm_and_stops_while_its_state_is_missing():
     """--cell --arm measured: the simulated arm follows the joint state the frames carry (not the plan),
     the answer says it was measured, and frames without it hold a protective stop."""
-    from hair.live_cell import LiveCell
+    from hair.live.cell import LiveCell
 
     cell = LiveCell("shared_bench", RobotConfig(behaviour="yield", safety=SafetyConfig(mode="scale"),
                                                 goals=("tray_left", "tray_right", "feeder_left", "feeder_right")),
@@ -202,8 +193,9 @@ def yield_run(tmp_path_factory):
     return out, run_scenario(load_scenario("yield_random"), seed=0, out=out, record=False)
 
 
+@pytest.mark.slow
 def test_a_run_writes_its_arms_measured_states_one_row_per_sample(yield_run):
-    from hair.arm_states import read_arm_states
+    from hair.formats.arm_states import read_arm_states
 
     out, run = yield_run
     states = read_arm_states(out / "arm.csv")
@@ -220,14 +212,17 @@ def test_a_run_writes_its_arms_measured_states_one_row_per_sample(yield_run):
     np.testing.assert_allclose(base, run.coworker.T_world_base, atol=1e-9)
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_hair_live_send_arm_stands_in_for_a_robot_bridge(yield_run):
     """The run's trace and arm.csv sent over a real WebSocket to a server guarding a real arm: every
     answer says the arm's state was measured, and the layer's separation is the run's arm's."""
     pytest.importorskip("websockets")
-    from hair.arm_states import read_arm_states
-    from hair.live_send import arm_frames, send_websocket
-    from hair.trace import read_goals, read_trace
-    from tests.test_live_headset import websocket_server
+    from helpers import websocket_server
+
+    from hair.formats.arm_states import read_arm_states
+    from hair.formats.trace import read_goals, read_trace
+    from hair.live.send import arm_frames, send_websocket
 
     out, run = yield_run
     observations = read_trace(out / "trace.csv")[:120]
@@ -248,9 +243,9 @@ def test_hair_live_send_arm_stands_in_for_a_robot_bridge(yield_run):
 
 
 def test_bad_arm_states_files_and_a_run_without_one_are_refused(tmp_path, capsys):
-    from hair.arm_states import read_arm_states
     from hair.cli import main
-    from hair.live_send import arm_frames
+    from hair.formats.arm_states import read_arm_states
+    from hair.live.send import arm_frames
 
     (tmp_path / "arm.csv").write_text("t,q1\n0.0,0.1\n")
     with pytest.raises(InvalidInputError, match="missing"):

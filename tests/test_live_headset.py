@@ -1,7 +1,6 @@
 """A real headset talking to HAIR: OpenXR's and Unity's conventions pinned by hand-made poses, OpenXR's
 26 hand joints, and a WebSocket session answering every frame (schema-checked) with the estimate."""
 
-import asyncio
 import contextlib
 import json
 import threading
@@ -10,13 +9,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import HEADSET_GOALS as GOALS
+from helpers import headset_frames as _frames
+from helpers import lsl_exchange, websocket_server
 from scipy.spatial.transform import Rotation
 
 from hair.errors import InvalidInputError
-from hair.headset import OPENXR_TO_21, Headset, hand_joints
-from hair.live_session import LiveSession
-from hair.trace import read_trace
+from hair.formats.trace import read_trace
+from hair.human.headset import OPENXR_TO_21, Headset, hand_joints
+from hair.live.session import LiveSession
 from hair.types import Goal
+
+pytestmark = pytest.mark.net
 
 
 def _yaw_y(deg: float) -> list[float]:
@@ -56,53 +60,10 @@ def test_openxrs_26_hand_joints_become_the_21_keypoints():
         hand_joints(np.zeros((24, 3)))
 
 
-GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.25, -0.43, 0.85])]
 
 
-def _frames(goal: np.ndarray) -> list[str]:
-    """An OpenXR app's frames of a reach to ``goal`` (cell frame), looking at it, at 60 Hz."""
-    to_xr = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # the cell's axes into OpenXR's
-    head = np.array([0.0, 0.0, 1.5])
-    d = goal - head
-    yaw, pitch = np.arctan2(d[1], d[0]), np.arctan2(-d[2], np.hypot(d[0], d[1]))
-    quat = Rotation.from_euler("YX", [yaw, -pitch]).as_quat().tolist()  # yaw about +y, then pitch down
-    rest = np.array([0.15, -0.2, 0.95])
-    out = []
-    for k in range(90):
-        s = min(k / 60, 1.0)
-        s = s ** 3 * (10 - 15 * s + 6 * s * s)
-        palm = rest + s * (goal + [0, 0, 0.05] - rest)
-        joints = (to_xr @ (palm + 0.01 * np.random.default_rng(k).normal(size=(21, 3))).T).T
-        out.append(json.dumps({"t": k / 60, "head": {"position": (to_xr @ head).tolist(), "orientation": quat},
-                               "hands": {"right": {"joints": joints.tolist()}, "left": None}}))
-    return out
 
 
-@contextlib.contextmanager
-def websocket_server(make, arm_feed=None):
-    """``hair live``'s WebSocket server on a free loopback port in a thread, sessions from ``make`` (a robot
-    bridge on /arm feeding ``arm_feed``); yields the port, and stops the server (and checks its thread
-    ended) on leaving."""
-    from hair.live_server import _websocket
-
-    port, ready, holder = [], threading.Event(), {}
-
-    def run() -> None:
-        loop = asyncio.new_event_loop()
-        asyncio.set_event_loop(loop)
-        holder["loop"], holder["stop"] = loop, loop.create_future()
-        loop.run_until_complete(_websocket(make, "127.0.0.1", 0, lambda p: (port.append(p), ready.set()), holder["stop"],
-                                           arm_feed))
-
-    thread = threading.Thread(target=run, daemon=True)
-    thread.start()
-    assert ready.wait(10)
-    try:
-        yield port[0]
-    finally:
-        holder["loop"].call_soon_threadsafe(holder["stop"].set_result, None)
-        thread.join(5)
-    assert not thread.is_alive()
 
 
 def test_a_session_estimates_an_openxr_reach_and_names_bad_frames():
@@ -140,33 +101,9 @@ def test_the_live_command_checks_its_options_before_listening(tmp_path, capsys):
     assert "needs T_cell_from_headset" in capsys.readouterr().err
 
 
-def lsl_exchange(name: str, make, frames: list[str], pause_s: float = 0.0) -> tuple[int | None, list[dict]]:
-    """``hair live --lsl NAME``'s server in a thread, sessions from ``make``, sent ``frames`` on a real LSL
-    outlet (``pause_s`` after each answer); (the frames it answered, the answers read)."""
-    pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
-    from hair.live_server import LSL_TYPE, serve_lsl
-
-    outlet = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-1"))
-    done: dict = {}
-    thread = threading.Thread(target=lambda: done.setdefault("n", serve_lsl(make, name, 10.0, samples=len(frames))),
-                              daemon=True)
-    thread.start()
-    found = pylsl.resolve_byprop("name", f"{name}-estimate", timeout=10)
-    assert found, "the estimate outlet did not appear"
-    inlet = pylsl.StreamInlet(found[0])
-    inlet.open_stream(timeout=5)
-    assert outlet.wait_for_consumers(5), "the server's inlet did not connect"
-    answers = []
-    for frame in frames:
-        outlet.push_sample([frame])
-        sample, _ = inlet.pull_sample(timeout=3.0)
-        if sample:
-            answers.append(json.loads(sample[0]))
-        time.sleep(pause_s)
-    thread.join(10)
-    return done.get("n"), answers
 
 
+@pytest.mark.slow
 def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
     frames = _frames(np.array(GOALS[1].position))
     done, answers = lsl_exchange("hmd-test", lambda: LiveSession(GOALS), frames)
@@ -177,7 +114,7 @@ def test_a_lab_streaming_layer_stream_is_answered_on_its_estimate_outlet():
 def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghost():
     """The live cell's arm plans on the estimate (yield): it works at a goal the worker is not heading
     for, and the answer says which, where its hologram hovers, and the ghost's trajectory ahead."""
-    from hair.live_intent import RobotIntent
+    from hair.live.intent import RobotIntent
     from hair.robot.supervisor import RobotConfig
 
     goals = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85]), Goal("cylinder", [0.35, 0.35, 0.85])]
@@ -185,7 +122,7 @@ def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghos
     T[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
     session = LiveSession(goals, frame="openxr", robot=RobotIntent(goals, RobotConfig(behaviour="yield"), T))
     answers = [session.handle(f) for f in _frames(np.array(goals[1].position))]
-    from tests.test_live_cell import _output_validator
+    from helpers import output_validator as _output_validator
 
     assert all(_output_validator().is_valid(a) for a in answers)  # the answer's documented schema
     intent = answers[-1]["robot"]
@@ -201,7 +138,7 @@ def test_with_a_robot_every_answer_carries_its_intent_the_goal_hologram_and_ghos
 def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
     from hair.estimation import GoalEstimator
     from hair.estimation.reader import HmdReader
-    from hair.trace import read_goals, read_trace
+    from hair.formats.trace import read_goals, read_trace
 
     session = LiveSession(GOALS, frame="openxr", hands=("right",), record=str(tmp_path / "s1"))
     answers = [session.handle(f) for f in _frames(np.array(GOALS[1].position))]
@@ -211,7 +148,7 @@ def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
     reader = HmdReader(GoalEstimator(read_goals(tmp_path / "s1" / "goals.json")), False, ("right",))
     replayed = [reader.update(o).estimate for o in trace]
     assert [e.state for e in replayed] == [a["state"] for a in answers]  # written to 6 decimals: the same states
-    from hair.plot import read_series
+    from hair.record.plot import read_series
 
     probs = read_series(tmp_path / "s1" / "recording.rrd", "estimate/probability")  # and the Rerun recording
     assert set(probs) == {*(g.id for g in GOALS), "unknown", "irrational"}
@@ -219,6 +156,7 @@ def test_a_recorded_session_replays_as_a_trace_with_the_same_estimate(tmp_path):
     assert len(probs[GOALS[1].id].values) == len(answers)
 
 
+@pytest.mark.slow
 def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path):
     """Two senders at once are two sessions; a burst of 1,000 frames is answered frame by frame; a sender
     that drops mid-stream leaves its session recorded and the next connection starts afresh; NaN values
@@ -268,6 +206,7 @@ def test_faults_two_senders_a_burst_a_dropped_connection_and_bad_values(tmp_path
     assert sorted(len(read_trace(t)) for t in traces) == [1, 30, 90, 90, 1000]
 
 
+@pytest.mark.slow
 def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
     """A server ended by SIGTERM (a scheduler, ``kill``) while a headset is still connected writes that
     session's trace, goals and Rerun recording, every frame it answered in them."""
@@ -275,12 +214,11 @@ def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
     import socket
     import subprocess
     import sys
-    import time
 
     pytest.importorskip("websockets")
     from websockets.sync.client import connect
 
-    from hair.plot import read_series
+    from hair.record.plot import read_series
 
     goals = tmp_path / "goals.json"
     goals.write_text(json.dumps({"goals": [{"id": g.id, "position": list(g.position)} for g in GOALS]}))
@@ -313,12 +251,12 @@ def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
     assert len(read_series(session / "recording.rrd", "estimate/probability")["unknown"].values) == len(frames)
 
 
+@pytest.mark.slow
 def test_an_lsl_stream_that_vanishes_is_said_and_the_session_goes_on_when_it_comes_back(tmp_path, capsys, monkeypatch):
     pylsl = pytest.importorskip("pylsl", reason="pylsl is the optional live extra (pip install -e '.[live]')")
-    import time
 
-    from hair import live_server
-    from hair.live_server import LSL_TYPE, serve_lsl
+    from hair.live import server as live_server
+    from hair.live.server import LSL_TYPE, serve_lsl
 
     monkeypatch.setattr(live_server, "SILENT_S", 1.0)
     info = lambda: pylsl.StreamInfo("hmd-vanish", LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", "hmd-vanish-1")
@@ -350,7 +288,7 @@ def test_an_lsl_stream_that_vanishes_is_said_and_the_session_goes_on_when_it_com
 
 def test_a_long_session_keeps_only_its_last_processing_times(monkeypatch):
     """Memory flat over hours: a session keeps the last KEPT_TIMES frames' processing times, and says so."""
-    from hair import live_session
+    from hair.live import session as live_session
 
     monkeypatch.setattr(live_session, "KEPT_TIMES", 4)
     session = LiveSession(GOALS)
@@ -368,7 +306,7 @@ def test_the_frame_check_gives_the_schemas_own_verdict():
 
     import fastjsonschema
 
-    from hair.live_session import _fast_check, frame_schema
+    from hair.live.session import _fast_check, frame_schema
 
     whole, check = fastjsonschema.compile(frame_schema()), _fast_check()
     joints = np.round(np.random.default_rng(0).normal(0, 0.05, (26, 3)), 4).tolist()

@@ -1,4 +1,4 @@
-"""Warming a live session just before its next frame is due (LiveSession.warm, hair.live_server.Pace):
+"""Warming a live session just before its next frame is due (LiveSession.warm, hair.live.server.Pace):
 the answers stay the same, and a server warms on a paced stream."""
 
 import json
@@ -6,10 +6,14 @@ import time
 
 import numpy as np
 import pytest
-from test_live_headset import GOALS, _frames, lsl_exchange, websocket_server
+from helpers import HEADSET_GOALS as GOALS
+from helpers import headset_frames as _frames
+from helpers import lsl_exchange, websocket_server
 
-from hair.live_server import WARM_LEAD_S, Pace
-from hair.live_session import LiveSession
+from hair.live.server import WARM_LEAD_S, Pace
+from hair.live.session import LiveSession
+
+pytestmark = pytest.mark.net
 
 
 def test_a_steady_pace_says_when_the_next_frame_is_due_and_an_unsteady_one_says_nothing():
@@ -41,6 +45,7 @@ def test_warming_leaves_every_answer_as_it_was():
     assert plain._shadow is None
 
 
+@pytest.mark.slow
 def test_a_websocket_server_warms_a_paced_session_and_answers_as_without():
     pytest.importorskip("websockets")
     from websockets.sync.client import connect
@@ -64,6 +69,7 @@ def test_a_websocket_server_warms_a_paced_session_and_answers_as_without():
     assert shadow is not None and shadow._last_t is not None and shadow._last_t > 0.5  # warmed through the stream
 
 
+@pytest.mark.slow
 def test_an_lsl_server_warms_a_paced_session():
     sessions: list[LiveSession] = []
 

@@ -45,6 +45,7 @@ def _noisy(name, noise=0.001):
     return dataclasses.replace(load_scenario(name), sensors=SensorConfig(hand_noise_m=noise))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_time_in_unknown_and_goal_switches_grow_with_alpha(name):
     sc = _noisy(name)
@@ -55,6 +56,7 @@ def test_time_in_unknown_and_goal_switches_grow_with_alpha(name):
     assert switches[0] < switches[1] < switches[2]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_time_in_unknown_shrinks_as_beta_grows(name):
     sc = _noisy(name)
@@ -63,13 +65,14 @@ def test_time_in_unknown_shrinks_as_beta_grows(name):
     assert unknown[0] > unknown[1] > unknown[2]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_the_hair_preset_gives_the_same_states_on_the_goals_the_hmd_detected(name):
     """Run on the surveyed cell (goals detected from the HMD's RGB-D, a few millimetres off), the hair
     preset gives the same state sequence as on the true goal points. (The paper preset does not: with
     the hand resting a few millimetres from a detected goal point, its direction test reads the hand's
     small motions as leaving the goal; docs/perception.md.)"""
-    from hair.survey import SurveyConfig
+    from hair.sim.survey import SurveyConfig
 
     true = _run(name, preset="hair")
     detected = run_scenario(load_scenario(name), seed=0, preset="hair", survey=SurveyConfig())

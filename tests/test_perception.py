@@ -19,16 +19,16 @@ from hair.perception import (
     reference,
 )
 from hair.perception.referencing import pose_error
-from hair.plot import read_texts
 from hair.record import RecordConfig
+from hair.record.plot import read_texts
 from hair.robot.surface import arm_surface
 from hair.robot.ur5 import HOME_QPOS
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 from hair.sim.depth import DepthCamera
 from hair.sim.layout import load_layout
+from hair.sim.survey import SurveyConfig, SurveyError, goal_specs, survey
 from hair.sim.workcell import Workcell
-from hair.survey import SurveyConfig, SurveyError, goal_specs, survey
 from hair.types import Intrinsics
 
 
@@ -57,6 +57,7 @@ def test_backprojection_puts_the_image_edge_at_half_the_field_of_view():
     assert none.shape == (0, 3)
 
 
+@pytest.mark.slow
 def test_the_rendered_depth_back_projects_onto_the_scene(surveyed):
     layout, _, result = surveyed
     frame = result.frames[1]  # the worker looking at the goals
@@ -69,6 +70,7 @@ def test_the_rendered_depth_back_projects_onto_the_scene(surveyed):
     assert hit.shape == (1, 3) and np.linalg.norm(hit[0] - top) < 0.008
 
 
+@pytest.mark.slow
 def test_the_arm_model_fits_the_rendered_arm_at_the_true_pose(surveyed):
     _, cell, result = surveyed
     fit = reference(result.cloud, result.model, _true_base(cell), yaw_starts=(0.0,))
@@ -77,6 +79,7 @@ def test_the_arm_model_fits_the_rendered_arm_at_the_true_pose(surveyed):
     assert dt < 0.002 and dr < math.radians(0.2)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("off_m, off_deg", [(0.05, 5.0), (0.10, 10.0)])
 def test_referencing_recovers_the_arm_from_a_rough_guess(surveyed, off_m, off_deg):
     _, cell, result = surveyed
@@ -92,6 +95,7 @@ def test_referencing_recovers_the_arm_from_a_rough_guess(surveyed, off_m, off_de
         assert np.isclose(fit.correction_m, off_m, atol=0.003)
 
 
+@pytest.mark.slow
 def test_a_guess_too_far_off_fails_loudly_never_silently(surveyed):
     _, cell, result = surveyed
     truth = _true_base(cell)
@@ -143,6 +147,7 @@ def test_a_frame_without_the_goals_detects_none_of_them(surveyed):
                         [GoalSpec("magenta", (1.0, 0.0, 1.0), 0.03, 0.03)]) == {}
 
 
+@pytest.mark.slow
 def test_six_goals_are_detected_on_the_table():
     layout = load_layout("table_six")
     result = survey(Workcell(layout), SurveyConfig(), np.random.default_rng(1))
@@ -150,6 +155,7 @@ def test_six_goals_are_detected_on_the_table():
     assert result.base_error[0] < 0.003
 
 
+@pytest.mark.slow
 def test_bad_perception_input_is_rejected(surveyed):
     _, cell, result = surveyed
     truth = _true_base(cell)
@@ -186,6 +192,7 @@ def test_bad_perception_input_is_rejected(surveyed):
         DepthCamera(cell).capture(noise_m=0.01)
 
 
+@pytest.mark.slow
 def test_a_survey_that_cannot_reference_says_why():
     cell = Workcell(load_layout("paper_arc"))
     with pytest.raises(SurveyError, match="could not reference the robot"):
@@ -202,6 +209,7 @@ def assist_run(tmp_path_factory):
         rr.set_strict_mode(False)
 
 
+@pytest.mark.slow
 def test_assist_on_what_the_hmd_perceived_reaches_the_true_goals(assist_run):
     result = assist_run
     s = result.summary["survey"]
@@ -216,6 +224,7 @@ def test_assist_on_what_the_hmd_perceived_reaches_the_true_goals(assist_run):
     assert np.linalg.norm(result.coworker.ticks[-1].tool - true_hover) < 0.01
 
 
+@pytest.mark.slow
 def test_the_recording_shows_the_survey(assist_run):
     rrd = assist_run.summary["recording"]
     entities = {chunk.entity_path for chunk in RrdReader(rrd).store().stream()}
@@ -225,6 +234,7 @@ def test_the_recording_shows_the_survey(assist_run):
     assert any(text.startswith("survey: referenced the arm") for text in texts)
 
 
+@pytest.mark.slow
 def test_the_cli_runs_on_a_survey_and_rejects_a_malformed_guess(capsys, tmp_path):
     import json
 
@@ -240,6 +250,7 @@ def test_the_cli_runs_on_a_survey_and_rejects_a_malformed_guess(capsys, tmp_path
     assert "--survey takes M,DEG" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".npy", ".ply", ".csv"])
 def test_hair_reference_finds_the_arm_in_a_cloud_file(surveyed, tmp_path, suffix, capsys):
     import json
@@ -299,6 +310,7 @@ def test_broken_cloud_files_are_clear_errors(tmp_path):
         read_cloud(tmp_path / "flat.npy")
 
 
+@pytest.mark.slow
 def test_a_surveyed_run_is_deterministic_for_its_seed(assist_run):
     again = run_scenario(load_scenario("survey_assist"), seed=0)
     assert again.summary["survey"] == assist_run.summary["survey"]
@@ -306,6 +318,7 @@ def test_a_surveyed_run_is_deterministic_for_its_seed(assist_run):
     np.testing.assert_array_equal(again.coworker.T_world_base, assist_run.coworker.T_world_base)
 
 
+@pytest.mark.slow
 def test_the_survey_references_an_arm_away_from_home():
     """The model follows the arm's joint angles: an arm posed anywhere is referenced as well."""
     import mujoco
@@ -341,6 +354,7 @@ def test_an_upright_guess_turns_about_the_vertical_only(surveyed):
     assert pose_error(fit.T_cloud_base, truth)[0] < 0.003
 
 
+@pytest.mark.slow
 def test_yield_on_what_the_hmd_perceived_still_never_conflicts():
     """The paper's first interaction on the surveyed cell: the arm plans with the referenced base and
     the detected goals, the estimator runs on the detected goals, and the arm still gives way."""
@@ -366,7 +380,7 @@ def test_hair_detect_writes_the_goals_file_the_estimator_reads(surveyed, tmp_pat
     from PIL import Image
 
     from hair.cli import main
-    from hair.trace import read_goals
+    from hair.formats.trace import read_goals
 
     layout, _, result = surveyed
     frame = result.frames[1]

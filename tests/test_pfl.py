@@ -2,6 +2,10 @@
 
 import numpy as np
 import pytest
+from helpers import MOUNT
+from helpers import SAFETY_FORWARD as FORWARD
+from helpers import hand_keypoints as _hand
+from helpers import moving_arm as _moving
 
 from hair.robot.capsules import ArmCapsules
 from hair.robot.judge import SafetyJudge
@@ -9,7 +13,6 @@ from hair.robot.pfl import HAND, HEAD, LOWER_ARM, REGIONS, effective_mass, point
 from hair.robot.planning import JointLimits, JointState, plan_move
 from hair.robot.safety import SafetyConfig, SafetyLayer
 from hair.robot.ur5 import HOME_QPOS
-from tests.test_safety import FORWARD, MOUNT, _hand, _moving
 
 HOME = np.array(HOME_QPOS)
 
@@ -119,6 +122,7 @@ def test_a_moving_arm_touching_a_forearm_on_the_table_is_closing_whatever_its_ap
     assert not forbid(0.01, 0.0) and "clamp" in forbid(0.01, 0.05) and not forbid(0.06, 0.05)
 
 
+@pytest.mark.slow
 def test_the_attack_on_the_elbow_breaks_no_margin_under_hybrid():
     """The worker looks away with the elbow held high, the forearm resting by the tray the arm works at:
     before the touching rule the arm set off along the forearm and the judge found it closing (1 violation)."""
@@ -129,6 +133,7 @@ def test_the_attack_on_the_elbow_breaks_no_margin_under_hybrid():
     assert s["violations"] == 0 and s["contacts_arm_moving"] == 0 and s["protective_stops"] > 0
 
 
+@pytest.mark.slow
 def test_a_hand_coming_down_on_the_table_is_clamped_nowhere_though_the_layer_sees_it_late():
     """attack_elbow, seed 6: the hand comes down by the tray at 0.7 m/s while the arm sets off; the layer
     sees it 45 ms late, and without an allowance for that it found the arm closing a sample after the

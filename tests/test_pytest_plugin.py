@@ -5,9 +5,12 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from hair.cli import main
 
 
+@pytest.mark.slow
 def test_golden_runs_are_collected_as_tests_and_a_changed_one_fails_readably(tmp_path):
     for name in ("paper_test1", "stop_gesture"):
         assert main(["run", name, "--no-record", "--quiet", "--out", str(tmp_path / name),
@@ -26,13 +29,14 @@ def test_golden_runs_are_collected_as_tests_and_a_changed_one_fails_readably(tmp
     assert "no tests ran" in plain.stdout  # without --hair the plugin collects nothing
 
 
+@pytest.mark.slow
 def test_a_users_scenario_folder_is_checked_at_the_seeds_asked_for(tmp_path):
     """pytest --hair DIR/scenarios collects a user's scenario files, one test per preset and seed;
     --hair-seeds checks them at other seeds than the ones they declare."""
     folder = tmp_path / "scenarios"
     folder.mkdir()
     (folder / "my_reach.py").write_text(
-        "from hair.expect import Expect\nfrom hair.scenario import Scenario\n\n\n"
+        "from hair.regression.expect import Expect\nfrom hair.scenario import Scenario\n\n\n"
         "def script(s):\n    s.hold(0.3)\n    s.reach('cube', duration=1.2).hold(0.6)\n\n\n"
         "SCENARIO = Scenario('my_reach', 'One reach for the cube.', layout='paper_arc', script=script,\n"
         "                    expect=Expect(goals_named=('cube',), final_state='cube'))\n")
@@ -43,12 +47,13 @@ def test_a_users_scenario_folder_is_checked_at_the_seeds_asked_for(tmp_path):
     assert three.returncode == 0 and "3 passed" in three.stdout, three.stdout + three.stderr
 
 
+@pytest.mark.slow
 def test_the_runs_are_handed_out_longest_first():
     """With -n 2 the last run to start should be a short one: the plugin orders the scenario runs by their
     cost (an arm's run counts three times its length), whatever the files' order."""
     from pathlib import Path
 
-    from hair.pytest_plugin import run_cost
+    from hair.regression.pytest_plugin import run_cost
     from hair.scenario import load_scenario
 
     root = Path(__file__).resolve().parents[1]

@@ -16,6 +16,7 @@ def test_the_suite_is_reproducible_for_a_seed():
     assert [r.condition for r in a] != [r.condition for r in c]
 
 
+@pytest.mark.slow
 def test_the_split_is_by_condition_and_covers_the_grid():
     suite = make_suite(1200)
     assert len(suite) >= 1000
@@ -177,6 +178,7 @@ def test_suites_pool_over_seeds():
     assert [r.condition for r in pooled] == [r.condition for r in parts[0] + parts[1]]
 
 
+@pytest.mark.slow
 def test_bench_reach_draws_one_reach_with_the_benchmarks_own_figures(tmp_path, capsys):
     from PIL import Image
 

@@ -10,14 +10,14 @@ import time
 import numpy as np
 import pytest
 import rerun as rr
-from conftest import free_port, popen, rerun_server
+from helpers import free_port, popen, rerun_server
 from rerun.chunk import RrdReader
 
 from hair.cli import main
 from hair.estimation import GoalEstimator
-from hair.plot import read_probabilities, read_series, read_texts
 from hair.record import RecordConfig, wxyz_from_xyzw, xyzw_from_wxyz
 from hair.record.columns import _strips
+from hair.record.plot import read_probabilities, read_series, read_texts
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
 
@@ -47,6 +47,7 @@ def paper_run(tmp_path_factory):
     return result, out / "recording.rrd"
 
 
+@pytest.mark.slow
 def test_the_recording_holds_workcell_worker_and_estimate(paper_run):
     _, rrd = paper_run
     entities = _entities(rrd)
@@ -62,6 +63,7 @@ def test_the_recording_holds_workcell_worker_and_estimate(paper_run):
         assert name in entities, name
 
 
+@pytest.mark.slow
 def test_logged_probabilities_equal_the_runs_estimates_and_cover_the_run(paper_run):
     result, rrd = paper_run
     series = read_probabilities(rrd)
@@ -85,6 +87,7 @@ def test_hmd_images_are_logged_at_the_configured_rate(paper_run):
     assert images == pytest.approx(result.summary["sim_time_s"] * 5, abs=2)
 
 
+@pytest.mark.slow
 def test_a_robot_run_records_the_ghost_the_hologram_the_plan_and_the_events(tmp_path):
     run_scenario(load_scenario("yield_random"), out=tmp_path, record_config=RecordConfig(images_hz=0))
     entities = _entities(tmp_path / "recording.rrd")
@@ -114,6 +117,7 @@ def test_a_failing_run_still_leaves_its_recording_and_says_what_failed(tmp_path,
     assert len(series["cube"].t) == 120  # everything up to the failure
 
 
+@pytest.mark.slow
 def test_sigint_leaves_a_readable_recording_and_an_interrupted_summary(tmp_path):
     out = tmp_path / "run"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
@@ -137,6 +141,7 @@ def test_sigint_leaves_a_readable_recording_and_an_interrupted_summary(tmp_path)
     assert "tracking" in events
 
 
+@pytest.mark.slow
 def test_hair_plot_draws_a_grid_from_several_recordings(paper_run, tmp_path):
     _, rrd = paper_run
     fig = tmp_path / "grid.png"
@@ -146,7 +151,7 @@ def test_hair_plot_draws_a_grid_from_several_recordings(paper_run, tmp_path):
 
 
 def test_a_broken_recording_is_a_clear_error(tmp_path):
-    from hair.plot import RecordingReadError
+    from hair.record.plot import RecordingReadError
 
     bad = tmp_path / "broken.rrd"
     bad.write_bytes(b"this is not a recording")
@@ -164,6 +169,8 @@ def test_bad_record_settings_are_rejected():
         RecordConfig(flush_every_s=0)
 
 
+@pytest.mark.slow
+@pytest.mark.net
 def test_connect_streams_the_run_live_to_a_rerun_server(tmp_path):
     """`hair run --connect` streams to a running Rerun server (here the viewer-less `rerun --save`,
     which writes what it receives): the live stream holds the same probabilities as the run."""
@@ -213,6 +220,7 @@ def _serve_web(rrd, web: int, grpc: int):
     return proc, status
 
 
+@pytest.mark.slow
 def test_view_web_serves_the_recording_to_a_browser_without_a_display(paper_run):
     """`hair view --web` needs no display: the viewer is served over HTTP."""
 
@@ -237,6 +245,7 @@ def test_view_refuses_a_missing_recording_and_bad_ports(tmp_path, capsys):
     assert "--web-port must lie in 0..65535, got 70000" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_the_hand_actions_are_read_back_and_drawn_beneath_the_probabilities(tmp_path):
     result = run_scenario(load_scenario("stop_gesture"), out=tmp_path / "run", record_config=RecordConfig(images_hz=0))
     texts = read_texts(tmp_path / "run" / "recording.rrd", "estimate/action")
@@ -248,6 +257,7 @@ def test_the_hand_actions_are_read_back_and_drawn_beneath_the_probabilities(tmp_
     assert read_texts(tmp_path / "run" / "recording.rrd", "estimate/nothing") == []
 
 
+@pytest.mark.slow
 def test_the_pointing_ray_is_recorded_while_the_hand_points(tmp_path):
     result = run_scenario(load_scenario("point_goal"), out=tmp_path, record_config=RecordConfig(images_hz=0))
     times = []
@@ -277,10 +287,11 @@ def test_a_viewer_window_without_a_display_is_refused_with_what_to_do_instead(tm
     assert not (tmp_path / "run").exists()  # refused before running
 
 
+@pytest.mark.slow
 def test_a_replayed_trace_is_recorded_for_the_viewer_and_hair_plot(paper_run, tmp_path):
     from hair.estimation import TwoHandEstimator
+    from hair.formats.trace import read_goals, read_reaches, read_trace
     from hair.record import record_trace
-    from hair.trace import read_goals, read_reaches, read_trace
     from hair.types import Observation
 
     result, rrd = paper_run
@@ -313,6 +324,7 @@ def test_a_replayed_trace_is_recorded_for_the_viewer_and_hair_plot(paper_run, tm
     # (a live stream is recorded too: tests/test_hostile_input.py)
 
 
+@pytest.mark.slow
 def test_a_two_hand_run_records_both_hands(tmp_path):
     result = run_scenario(load_scenario("two_hands"), out=tmp_path, record_config=RecordConfig(images_hz=0))
     rrd = tmp_path / "recording.rrd"
@@ -323,7 +335,7 @@ def test_a_two_hand_run_records_both_hands(tmp_path):
     hands = [text for _, text in read_texts(rrd, "estimate/hand")]
     assert hands[0] == "right" and "left" in hands
     assert [text for _, text in read_texts(rrd, "estimate/left_action")][-1] == result.actions["left"][-1].label
-    from hair.plot import plot_recordings
+    from hair.record.plot import plot_recordings
 
     figure = plot_recordings([rrd], tmp_path / "two.png")  # a row per hand in the action band
     assert figure.read_bytes()[:4] == b"\x89PNG"
@@ -337,6 +349,7 @@ def test_line_strips_are_built_as_the_sdk_builds_them(shape):
     assert _strips(strips).equals(expected)
 
 
+@pytest.mark.slow
 def test_sigterm_on_view_web_frees_its_ports_and_a_busy_port_is_refused(paper_run, tmp_path):
     """SIGTERM (as `timeout` sends) stops the viewer with `hair view`; the next one can serve again."""
     import socket

@@ -9,11 +9,12 @@ import pytest
 
 from hair.cli import long_segments, main
 from hair.errors import UnknownNameError
+from hair.formats.trace import read_trace
 from hair.runner import run_scenario
 from hair.scenario import load_scenario, scenario_names
-from hair.trace import read_trace
 
 
+@pytest.mark.slow
 def test_two_runs_with_the_same_seed_give_identical_estimates():
     sc = load_scenario("noisy_paper_test1")
     a, b = run_scenario(sc, seed=3), run_scenario(sc, seed=3)
@@ -23,6 +24,7 @@ def test_two_runs_with_the_same_seed_give_identical_estimates():
     assert not np.array_equal([e.probs for e in a.estimates], [e.probs for e in c.estimates])
 
 
+@pytest.mark.slow
 def test_summary_holds_what_a_run_needs(tmp_path):
     result = run_scenario(load_scenario("paper_test1"), out=tmp_path)
     s = json.loads((tmp_path / "summary.json").read_text())
@@ -54,6 +56,7 @@ def test_unknown_scenario_lists_the_scenarios():
     assert {"paper_test1", "paper_test2", "paper_test3", "tracking_loss", "table_six"} <= set(scenario_names())
 
 
+@pytest.mark.slow
 def test_cli_run_writes_the_summary_and_list_names_every_scenario(tmp_path, capsys):
     assert main(["run", "tracking_loss", "--out", str(tmp_path / "r"), "--quiet"]) == 0
     assert (tmp_path / "r" / "summary.json").is_file()
@@ -116,6 +119,7 @@ def _same(got, want, where: str) -> None:
         assert got == want, f"{where}: {got!r} != {want!r}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(json.loads(SUMMARIES.read_text())))
 def test_a_run_gives_the_summary_it_gave_before(name):
     """The summaries of tests/data/summaries_seed0.json were made by the code just before the hands were

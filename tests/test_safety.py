@@ -12,35 +12,16 @@ import numpy as np
 import pytest
 
 from hair.errors import InvalidInputError
-from hair.robot.planning import JointLimits, JointState, plan_move, plan_stop
+from hair.robot.planning import JointLimits, JointState, plan_stop
 from hair.robot.safety import SafetyConfig, SafetyLayer
 from hair.robot.ur5 import HOME_QPOS
 from hair.robot.worker import FOREARM_M, UPPER_ARM_M, elbow, shoulder
 
-MOUNT = np.eye(4)
-MOUNT[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
-MOUNT[:3, 3] = (1.25, 0.0, 0.75)
-HEAD, FORWARD = np.array([-0.3, 0.0, 1.55]), np.array([0.8, 0.0, -0.6])  # well back: the hands decide
 HOME = np.array(HOME_QPOS)
 
 
 def _layer(**cfg) -> SafetyLayer:
     return SafetyLayer(SafetyConfig(**cfg), JointLimits(), 60.0, MOUNT, hands=("right",))
-
-
-def _hand(x: float, y: float = -0.1, z: float = 0.9) -> np.ndarray:
-    """21 keypoints of a flat hand around (x, y, z), fingers along +x."""
-    kp = np.zeros((21, 3))
-    kp[:, 0] = np.linspace(x - 0.05, x + 0.05, 21)
-    kp[:, 1], kp[:, 2] = y, z
-    return kp
-
-
-def _moving() -> tuple[JointState, np.ndarray]:
-    """The arm half way through a fast move, and where it will be one HMD period later."""
-    move = plan_move(JointState.at_rest(HOME), HOME + [1.2, 0.3, -0.4, 0.2, 0.0, 0.0], JointLimits())
-    t = 0.5 * move.duration
-    return move.at(t), move.at(t + 1 / 60).q
 
 
 def test_the_protective_distance_of_an_arm_at_rest_is_v_h_t_r_plus_the_constants():
@@ -238,6 +219,7 @@ def lunge():
             for mode in ("off", "stop", "scale")}
 
 
+@pytest.mark.slow
 def test_the_lunge_touches_an_unguarded_arm_and_never_a_guarded_one(lunge):
     off = lunge["off"].summary["safety"]
     assert off["violations"] > 0 and off["least_true_margin_m"] < 0
@@ -247,6 +229,7 @@ def test_the_lunge_touches_an_unguarded_arm_and_never_a_guarded_one(lunge):
         assert s["protective_stops"] >= 1
 
 
+@pytest.mark.slow
 def test_scale_keeps_the_margin_while_the_arm_moves_through_the_lunge(lunge):
     cw = lunge["scale"].coworker
     moving = [tk for tk in cw.safety_ticks if not tk.stopped]
@@ -255,6 +238,7 @@ def test_scale_keeps_the_margin_while_the_arm_moves_through_the_lunge(lunge):
     assert lunge["scale"].summary["safety"]["time_slowed_s"] > 0
 
 
+@pytest.mark.slow
 def test_the_unguarded_arm_meets_the_worker_in_mujoco():
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
@@ -267,6 +251,7 @@ def test_the_unguarded_arm_meets_the_worker_in_mujoco():
     assert s["violations"] > 0
 
 
+@pytest.mark.slow
 def test_the_layer_makes_the_same_decisions_from_recorded_states_without_mujoco(lunge, tmp_path):
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
@@ -321,11 +306,17 @@ print(json.dumps(actions))
     out = subprocess.run([sys.executable, "-c", replay], check=False, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) == [a for *_x, a in recorded]
+from helpers import MOUNT
+from helpers import SAFETY_FORWARD as FORWARD
+from helpers import SAFETY_HEAD as HEAD
+from helpers import hand_keypoints as _hand
+from helpers import moving_arm as _moving
 
 
+@pytest.mark.slow
 def test_a_run_reports_its_safety_and_records_the_separation(tmp_path):
-    from hair.plot import read_series
     from hair.record import RecordConfig
+    from hair.record.plot import read_series
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 
@@ -341,6 +332,7 @@ def test_a_run_reports_its_safety_and_records_the_separation(tmp_path):
     assert np.allclose(series["margin"].values, [tk.separation.margin for tk in result.coworker.safety_ticks])
 
 
+@pytest.mark.slow
 def test_the_cli_runs_a_scenario_under_a_chosen_mode_and_refuses_one_without_an_arm(tmp_path, capsys):
     from hair.cli import main
 

@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from hair.human.hand import KEYPOINTS
 from hair.robot import HOME_QPOS
-from hair.sim.hand import KEYPOINTS
 from hair.sim.layout import layout_names, load_layout
 from hair.sim.scene import SceneError, build_model
 from hair.sim.workcell import Workcell

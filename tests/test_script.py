@@ -148,7 +148,7 @@ def test_the_left_hand_has_its_own_timeline_and_only_a_script_that_uses_it_has_o
 def test_the_measured_worker_rests_off_the_goal_and_points_the_head_off_it(layout):
     """The workcell's scripted worker moves as the same measured model as the reach suite
     (docs/human_model.json: rests a median 4.6 cm off the goal point, the head 36 degrees off it)."""
-    from hair.human_model import MEASURED
+    from hair.human.model import MEASURED
 
     s = Script(layout, human="measured", rng=np.random.default_rng(3))
     names = [o.name for o in layout.objects]

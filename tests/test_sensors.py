@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hair.errors import InvalidInputError
-from hair.sim.hand import HAND_POSES, palm_point
+from hair.human.hand import HAND_POSES, palm_point
 from hair.sim.layout import load_layout
 from hair.sim.script import Script
 from hair.sim.sensors import HmdSensors, SensorConfig

@@ -12,16 +12,16 @@ from hair.bench.sessions import load_session, load_sessions
 from hair.cli import main
 from hair.errors import InvalidInputError, TraceFormatError
 from hair.estimation.metrics import lock_fraction, wrong_commit
-from hair.runner import run_scenario, write_run
-from hair.scenario import load_scenario
-from hair.sim.layout import load_layout
-from hair.trace import (
+from hair.formats.trace import (
     LabelledReach,
     read_goals,
     read_reaches,
     read_trace,
     write_reaches,
 )
+from hair.runner import run_scenario, write_run
+from hair.scenario import load_scenario
+from hair.sim.layout import load_layout
 from hair.types import Goal, Observation
 
 
@@ -60,6 +60,7 @@ def test_scoring_a_session_gives_what_the_run_measured(session):
     assert max(s["lock_fraction"] for s in summary["reaches"]) > 0.05
 
 
+@pytest.mark.slow
 def test_hair_bench_quality_on_sessions_writes_its_table(session, tmp_path, capsys):
     out, summary = session
     assert main(["bench", "quality", "--sessions", str(out), "--estimators", "hair,paper,gaze_only",

@@ -26,6 +26,7 @@ def swept(tmp_path_factory):
     return out, run_sweep(_spec(), out, jobs=2)
 
 
+@pytest.mark.slow
 def test_every_combination_runs_into_its_own_folder_and_one_table(swept):
     out, rows = swept
     assert [r["run"] for r in rows] == [f"{SCENARIO}/alpha={a}/seed={s}" for a in (0.2, 0.3) for s in (0, 1)]
@@ -43,6 +44,7 @@ def test_every_combination_runs_into_its_own_folder_and_one_table(swept):
     assert header == list(table[0])
 
 
+@pytest.mark.slow
 def test_seeded_runs_give_the_same_row_whatever_the_pool(swept, tmp_path):
     _out, rows = swept
     again = run_sweep(_spec(), tmp_path, jobs=1)
@@ -160,6 +162,7 @@ def test_the_study_figures_are_made_from_the_table(swept, tmp_path):
         plot_study(rows, "beta", tmp_path / "none.png")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None,
                     reason="Ray is an optional extra, not installed here (pip install -e '.[scale]')")
 def test_ray_gives_the_same_table_row_for_row(swept, tmp_path):

@@ -5,12 +5,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import popen
+from helpers import popen
 
 from hair.cli import main
 from hair.errors import TraceFormatError
 from hair.estimation import GoalEstimator
-from hair.trace import TRACE_COLUMNS, iter_trace, read_goals, read_trace, write_goals, write_trace
+from hair.formats.trace import TRACE_COLUMNS, iter_trace, read_goals, read_trace, write_goals, write_trace
 from hair.types import Goal, Observation
 
 HEADER = ",".join(TRACE_COLUMNS)
@@ -121,6 +121,7 @@ def _live(args):
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
 
 
+@pytest.mark.slow
 def test_live_estimate_answers_each_row_as_it_arrives_and_equals_the_replay(tmp_path):
     """`hair estimate -` reads rows from a live stream: the estimate of a row comes out before the next
     row is sent, and the whole stream gives the replay's estimates."""
@@ -142,6 +143,7 @@ def test_live_estimate_answers_each_row_as_it_arrives_and_equals_the_replay(tmp_
     np.testing.assert_allclose(np.array([r[4:] for r in rows], float), [e.probs for e in replay], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_live_estimate_stops_at_a_malformed_row_keeping_what_was_written(tmp_path):
     lines = Path(SWEEP).read_text().splitlines()
     out = tmp_path / "live.csv"
@@ -152,6 +154,7 @@ def test_live_estimate_stops_at_a_malformed_row_keeping_what_was_written(tmp_pat
     assert len(out.read_text().splitlines()) == 1 + 10  # the header and the ten rows before the bad one
 
 
+@pytest.mark.slow
 def test_skip_bad_rows_reports_each_and_goes_on_past_it(tmp_path, capsys):
     lines = Path(SWEEP).read_text().splitlines()
     # Row 12 garbled, row 15 going back in time: both skipped, the rest estimated as the clean trace.
@@ -179,6 +182,7 @@ def test_skip_bad_rows_reports_each_and_goes_on_past_it(tmp_path, capsys):
     assert len(out.read_text().splitlines()) == 1 + 39
 
 
+@pytest.mark.slow
 def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path, capsys):
     """A run's trace.csv holds the 21 keypoints; `hair estimate` on it names the same hand actions the
     run did, live from stdin too."""
@@ -209,7 +213,7 @@ def test_traces_carry_the_hand_joints_and_replay_the_runs_hand_actions(tmp_path,
 
 
 def test_keypoint_columns_are_all_or_none_and_their_bad_cells_are_named(tmp_path):
-    from hair.trace import KEYPOINT_COLUMNS
+    from hair.formats.trace import KEYPOINT_COLUMNS
 
     header = ",".join(TRACE_COLUMNS + KEYPOINT_COLUMNS[:-3])
     path = tmp_path / "partial.csv"

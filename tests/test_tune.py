@@ -12,9 +12,9 @@ from hair.cli import main
 from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation import GoalEstimator, resolve_params
 from hair.estimation.presets import load_preset_file, preset_text
+from hair.formats.trace import read_goals, read_trace
 from hair.runner import run_scenario, write_run
 from hair.scenario import load_scenario
-from hair.trace import read_goals, read_trace
 
 SMALL = dict(n=120, jobs=1)
 
@@ -78,6 +78,7 @@ def test_ranges_default_around_the_base_and_refuse_what_cannot_be_searched():
         default_ranges(base, [], {"kappa": (3.0, 1.0)})
 
 
+@pytest.mark.slow
 def test_a_study_starts_from_the_base_resumes_and_its_best_is_a_preset(tmp_path):
     spec = _spec(tmp_path)
     study = tune(spec, 3)
@@ -94,6 +95,7 @@ def test_a_study_starts_from_the_base_resumes_and_its_best_is_a_preset(tmp_path)
     assert objective(spec, data, dict(again.best_params))[0] == pytest.approx(again.best_value)
 
 
+@pytest.mark.slow
 def test_workers_share_one_study_and_draw_apart(tmp_path):
     study = tune(_spec(tmp_path), 4, workers=2)
     assert len(study.trials) == 4
@@ -126,6 +128,7 @@ def test_the_score_forgives_wrong_commits_up_to_the_allowed_share(tmp_path):
     assert _spec(tmp_path).score(row) > _spec(tmp_path).score(nothing)
 
 
+@pytest.mark.slow
 def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, capsys):
     out = tmp_path / "tuned.toml"
     args = ["tune", "--trials", "2", "--n", "120", "--jobs", "1", "--params", "kappa", "--storage",
@@ -152,6 +155,7 @@ def test_hair_tune_writes_a_preset_that_hair_estimate_loads(tmp_path, session, c
     assert "cannot reach Ray at 127.0.0.1:1" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_study_lives_beside_its_output_and_is_never_resumed_with_other_parameters(tmp_path, capsys, monkeypatch):
     """No tune.db in the current folder; another --params is another study; a named study made with
     other parameters is refused; -o into a folder not yet made works (the folder is made before the work)."""
@@ -168,6 +172,7 @@ def test_a_study_lives_beside_its_output_and_is_never_resumed_with_other_paramet
     assert "was made with other parameters" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ray_workers_share_the_study(tmp_path):
     pytest.importorskip("ray", reason="Ray is an optional extra, not installed here (pip install -e '.[test]')")
     study = tune(_spec(tmp_path), 3, workers=2, backend="ray")

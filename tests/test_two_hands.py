@@ -9,13 +9,13 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import arc_goals, reach
+from helpers import arc_goals, reach
 
 from hair.bench.quality import ESTIMATORS
 from hair.errors import InvalidInputError, TraceFormatError, UnknownNameError
 from hair.estimation import GoalEstimator, TwoHandEstimator
-from hair.live import stream_estimates
-from hair.trace import read_trace, write_goals, write_trace
+from hair.formats.trace import read_trace, write_goals, write_trace
+from hair.live.stream import stream_estimates
 from hair.types import Goal, Observation
 
 RIGHT_REST = np.array([0.2, -0.3, 0.8])
@@ -125,6 +125,7 @@ def test_goals_change_for_both_hands_and_bad_settings_are_refused():
     assert like.preset == "paper" and like.params.beta == 0.1
 
 
+@pytest.mark.slow
 def test_a_two_hand_trace_round_trips_and_is_estimated_with_both_hands(tmp_path):
     goals = arc_goals()
     obs = _hands(reach(LEFT_REST, goals[0].position, 1.2), RIGHT_REST, "left", gaze=True)
@@ -223,6 +224,7 @@ def test_the_workcell_worker_reaches_with_both_hands_and_the_estimate_follows_th
     assert same > 0.99  # the trace rounds to 1 um
 
 
+@pytest.mark.slow
 def test_the_left_hands_stop_gesture_stops_the_arm_in_the_workcell():
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
@@ -243,6 +245,7 @@ def test_a_goal_moves_for_both_hands():
         np.testing.assert_allclose(hand.goals[1].position, [0.45, 0.05, 0.8])
 
 
+@pytest.mark.slow
 def test_with_both_hands_the_yielding_arm_keeps_away_from_either_hand():
     import dataclasses
 
@@ -255,6 +258,7 @@ def test_with_both_hands_the_yielding_arm_keeps_away_from_either_hand():
     assert run_scenario(blind, seed=0, record=False).summary["robot"]["conflicts"] >= 1  # the held sphere
 
 
+@pytest.mark.slow
 def test_the_hmd_reader_reads_one_sample_as_a_trace_does():
     """HmdReader: the goal estimate and each hand's action, sample by sample or as a batch, alike."""
     from hair.estimation import GoalEstimator, HmdReader, TwoHandEstimator

@@ -85,16 +85,16 @@ def _foreign_imports(modules: str, inside: tuple[str, ...]) -> str:
 
 
 def test_the_estimation_package_needs_numpy_alone():
-    """hair.estimation (goal estimator, hand actions, peers), hair.trace, hair.estimates and hair.live never import the
+    """hair.estimation (goal estimator, hand actions, peers), hair.formats.trace, hair.formats.estimates and hair.live.stream never import the
     simulator, the robot, recording or plotting: they run on recorded or live HMD data wherever numpy
     runs."""
-    modules = "hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.trace, hair.estimates, hair.live"
+    modules = "hair.estimation, hair.estimation.actions, hair.estimation.baselines, hair.formats.trace, hair.formats.estimates, hair.live.stream"
     assert _foreign_imports(modules, ("hair.sim", "hair.robot", "hair.record")) == "[]"
 
 
 def test_perception_depends_on_numpy_and_small_gicp_alone():
     """Referencing and goal detection run on real HMD data: nothing of the simulator, robot or Rerun."""
-    assert _foreign_imports("hair.perception", ("hair.sim", "hair.robot", "hair.record", "hair.survey")) == "[]"
+    assert _foreign_imports("hair.perception", ("hair.sim", "hair.robot", "hair.record", "hair.sim.survey")) == "[]"
 
 
 def test_check_number_names_the_field_value_and_range():

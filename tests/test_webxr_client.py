@@ -1,4 +1,4 @@
-"""The WebXR headset client (hair/webxr): its frames, built by the real client module under Node from
+"""The WebXR headset client (hair/live/webxr): its frames, built by the real client module under Node from
 XRHand-like joints, answered by a real ``hair live`` WebSocket server with the answer in the headset's
 own frame; and the answer's positions mapped back exactly."""
 
@@ -10,11 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import websocket_server
 
-from hair.headset import Headset, answer_to_headset, hand_joints
-from hair.live_session import LiveSession
+from hair.human.headset import Headset, answer_to_headset, hand_joints
+from hair.live.session import LiveSession
 from hair.types import Goal
-from tests.test_live_headset import websocket_server
+
+pytestmark = pytest.mark.net
 
 ROOT = Path(__file__).resolve().parents[1]
 GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85]), Goal("cylinder", [0.35, 0.35, 0.85])]
@@ -36,7 +38,7 @@ def _drive(script: str, goal: np.ndarray) -> dict:
     ``hair live`` session whose arm yields, answers in the headset's frame; its last output line."""
     pytest.importorskip("websockets")
     node = _node()
-    from hair.live_intent import RobotIntent
+    from hair.live.intent import RobotIntent
     from hair.robot.supervisor import RobotConfig
 
     base = np.eye(4)
@@ -73,8 +75,9 @@ def test_answers_in_the_headsets_frame_map_back_to_the_cells():
         np.testing.assert_allclose(headset.direction(out["actions"]["right"]["ray"][1]), d, atol=1e-4)
 
 
+@pytest.mark.slow
 def test_the_webxr_client_streams_a_reach_and_renders_the_answer_in_its_own_space():
-    """Node runs hair/webxr/hair_client.mjs as the browser page does: 25 XRHand joints posed by
+    """Node runs hair/live/webxr/hair_client.mjs as the browser page does: 25 XRHand joints posed by
     ``fillPoses``, the viewer's pose, one frame in flight; ``hair live`` (robot yield, answers in the
     headset's frame) names the goal reached and the arm's hologram lies where the cell's is."""
     headset = Headset("openxr")
@@ -98,11 +101,12 @@ def test_the_webxr_client_streams_a_reach_and_renders_the_answer_in_its_own_spac
     assert got["scene"]["label"].startswith("sphere") and f"to {intent['goal']}" in got["scene"]["label"]
 
 
+@pytest.mark.slow
 def test_hair_live_client_serves_the_page_and_its_modules_as_javascript():
     import threading
     import urllib.request
 
-    from hair.live_client import serve_client
+    from hair.live.client import serve_client
 
     servers = []
     thread = threading.Thread(target=serve_client, kwargs={"port": 0, "ready": servers.append}, daemon=True)
@@ -144,6 +148,7 @@ def test_the_pages_two_point_calibration_puts_the_touched_origin_at_the_cells():
     assert "at least 5 cm apart" in json.loads(near.stdout)["error"]
 
 
+@pytest.mark.slow
 def test_the_page_itself_streams_a_reach_shows_the_answer_and_calibrates_under_a_stand_in_browser():
     """index.html's own script with a stand-in DOM, WebXR session and WebGL (tests/webxr/page.mjs) and the
     real WebSocket: its status line ends on the goal reached (and the arm's mode), and two pinches give a

@@ -1,6 +1,6 @@
 """What eye gaze buys the estimator: the measured suite's held-out reaches with the hand alone, with the
 head's forward axis as the gaze (the measured head: a median 36 degrees off the goal), and with an eye
-tracker's gaze ray instead (:mod:`hair.eye_model`: the saccade to the goal about the hand's onset, 1.5
+tracker's gaze ray instead (:mod:`hair.human.eyes`: the saccade to the goal about the hand's onset, 1.5
 degrees of fixation error, blinks). Scored from each reach's onset (final accuracy / median lock
 fraction / wrong commits), on the reaches the suite gives a head (those with gaze) and on all of them.
 
@@ -24,7 +24,7 @@ from bench_fair import measures, timelines
 
 from hair.bench.quality import ESTIMATORS, Entry
 from hair.bench.reaches import HEAD, make_suites, parse_seeds
-from hair.eye_model import EYES
+from hair.human.eyes import EYES
 from hair.types import Observation
 
 

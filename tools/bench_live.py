@@ -1,5 +1,5 @@
 """``hair live`` on loopback: a soak at 90 Hz with two hands, per transport. The server runs as its own
-process (``hair live --goals ... --frame cell``); ``hair.live_send`` replays the two_hands scenario's
+process (``hair live --goals ... --frame cell``); ``hair.live.send`` replays the two_hands scenario's
 trace (both hands' 21 joints, the head) over and over at 90 frames a second, and times each frame from
 sending to its answer (round trip, the sender's encoding included); the server reports its own time
 from receiving a frame to sending its answer, and its memory (RSS) is read at the start and the end.
@@ -39,10 +39,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from hair.live_send import send_lsl, send_websocket
+from hair.formats.trace import read_trace, write_goals
+from hair.live.send import send_lsl, send_websocket
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
-from hair.trace import read_trace, write_goals
 
 RATE = 90.0
 
@@ -115,10 +115,10 @@ def in_process(rounds: int, gap_s: float = 0.0, warm: bool = False) -> str:
     """Median and p99 [ms] of ``LiveSession.handle`` over the two_hands trace's frames, best of ``rounds``;
     with ``gap_s``, the process sleeps that long before each frame, as a server does between frames, and
     with ``warm`` it warms the session WARM_LEAD_S before each frame is due, as a server does."""
-    from hair import live_json
-    from hair.live_send import frame_of
-    from hair.live_server import WARM_LEAD_S
-    from hair.live_session import LiveSession
+    from hair.live import frame_json
+    from hair.live.send import frame_of
+    from hair.live.server import WARM_LEAD_S
+    from hair.live.session import LiveSession
     from hair.sim.layout import load_layout
 
     scenario = load_scenario("two_hands")
@@ -137,7 +137,7 @@ def in_process(rounds: int, gap_s: float = 0.0, warm: bool = False) -> str:
             elif gap_s:
                 time.sleep(gap_s)
             t0 = time.perf_counter()
-            live_json.dumps(session.handle(text))
+            frame_json.dumps(session.handle(text))
             took.append(time.perf_counter() - t0)
         ms = np.array(took[50:]) * 1e3  # after the first frames (the kernels' first calls)
         now = (float(np.median(ms)), float(np.percentile(ms, 99)))

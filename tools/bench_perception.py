@@ -28,8 +28,8 @@ from hair.errors import HairError
 from hair.perception import ReferencingError, perturb_pose, reference
 from hair.perception.referencing import pose_error
 from hair.sim.layout import load_layout
+from hair.sim.survey import SurveyConfig, survey
 from hair.sim.workcell import Workcell
-from hair.survey import SurveyConfig, survey
 
 GUESSES = ((0.02, 2.0, False), (0.05, 5.0, False), (0.10, 10.0, False), (0.15, 15.0, False), (0.20, 20.0, False),
            (0.10, 30.0, False), (0.10, 30.0, True), (0.10, 45.0, True), (0.10, 60.0, True), (0.10, 90.0, True))

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hair.trace import write_goals, write_trace
+from hair.formats.trace import write_goals, write_trace
 from hair.types import Goal, Observation
 
 RATE_HZ = 60.0

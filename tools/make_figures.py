@@ -4,7 +4,7 @@ hair preset), read back out of their recordings as `hair plot` does, and rendere
 stop_gesture (the arm stopped by the worker's stop gesture) and left_stop (by the left hand's), the
 probability plots with the hand action band of stop_gesture and flinch and of two_hands and left_stop,
 and the HMD's survey of the cell (referencing and goal detection). Stamps docs/figures.json
-(:mod:`hair.stamps`).
+(:mod:`hair.regression.stamps`).
 
     python tools/make_figures.py [--out docs] [--runs runs]
 """
@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from hair.plot import plot_recordings
 from hair.record import RecordConfig
+from hair.record.plot import plot_recordings
+from hair.regression.stamps import write_stamps
 from hair.runner import run_scenario
 from hair.scenario import load_scenario
-from hair.stamps import write_stamps
 
 
 def _render(out: Path, scenario_name: str, at_s: float, overview_title: str, filename: str) -> Path:
@@ -77,10 +77,10 @@ def _survey_figure(out: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hair.plot import save_figure
+    from hair.record.plot import save_figure
     from hair.sim.layout import load_layout
+    from hair.sim.survey import SurveyConfig, survey
     from hair.sim.workcell import Workcell
-    from hair.survey import SurveyConfig, survey
 
     layout = load_layout("paper_arc")
     result = survey(Workcell(layout), SurveyConfig(guess_m=0.10, guess_deg=10.0), np.random.default_rng(0))

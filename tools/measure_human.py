@@ -1,6 +1,6 @@
 """Measure the human model on real people: the statistics of hair.bench.motion_stats over the imported
 Vicon reaches (both hands, 30 Hz, with the head), written to docs/human_model.json, which the
-``measured`` model of hair.human_model reads its distributions from.
+``measured`` model of hair.human.model reads its distributions from.
 
     python tools/bench_real.py          # imports ../shared/data into runs/real (once)
     python tools/measure_human.py [--sessions 'runs/real/*-30-gaze']

@@ -23,9 +23,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hair.regression.stamps import comparable
 from hair.runner import run_scenario
 from hair.scenario import load_scenario, scenario_names
-from hair.stamps import comparable
 
 FILES = ("estimates.csv", "trace.csv", "goals.json", "reaches.csv")
 SUMMARY_SCENARIOS = ("paper_test1", "two_hands", "assist")

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.trace import LabelledReach
+from hair.formats.trace import LabelledReach
 from hair.types import Goal, Observation, check_number
 
 __all__ = ["label_reaches"]

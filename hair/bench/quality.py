@@ -30,7 +30,7 @@ from hair.estimation.baselines import PEERS, commit
 from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
 from hair.estimation.two_hands import HandSelector, left_view
-from hair.outputs import atomic_open
+from hair.formats.outputs import atomic_open
 from hair.parallel import can_fork, fork_map
 from hair.progress import Progress
 from hair.types import IRRATIONAL, UNKNOWN

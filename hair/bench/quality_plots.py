@@ -37,7 +37,7 @@ def plot_summary(summary: Sequence[dict[str, Any]], path: str | Path, title: str
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    from hair.plot import save_figure
+    from hair.record.plot import save_figure
 
     return save_figure(fig, path, dpi=110)
 
@@ -83,6 +83,6 @@ def plot_tradeoff(summary: Sequence[dict[str, Any]], path: str | Path, title: st
     ax.set_title((title + "\n" if title else "") + "final accuracy at each point; peers at thresholds 0.5, 0.7, 0.9",
                  fontsize=9)
     fig.tight_layout()
-    from hair.plot import save_figure
+    from hair.record.plot import save_figure
 
     return save_figure(fig, path, dpi=110)

@@ -19,7 +19,7 @@ from hair.bench.quality import THRESHOLDS, Entry
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError
 from hair.estimation.metrics import lock_fraction, wrong_commit
-from hair.plot import save_figure
+from hair.record.plot import save_figure
 from hair.types import IRRATIONAL, UNKNOWN
 
 __all__ = ["Run", "pick", "plot_reach", "run", "scores"]

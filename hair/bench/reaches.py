@@ -2,7 +2,7 @@
 
 Generated without the simulator (the estimator never sees it): a worker at the origin faces +x, the hand
 rests at the side and reaches one goal of a layout, moving and looking as the human model
-(:mod:`hair.human_model`) says: by default as measured on real people (the hand comes to rest a few cm
+(:mod:`hair.human.model`) says: by default as measured on real people (the hand comes to rest a few cm
 off the goal point, the head points some 36 degrees off it and turns in a third of the reaches), or the
 ``ideal`` worker of the earlier figures (a minimum-jerk path that ends on the goal point, the head
 turning to point at it ahead of the hand). Conditions vary the goal count (3-8), their spacing (8-40 cm), the layout (an arc
@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.human_model import MEASURED, HumanModel, resolve_human, sample
+from hair.human.model import MEASURED, HumanModel, resolve_human, sample
 from hair.types import Goal, Observation
 
 __all__ = ["SPLITS", "Condition", "Reach", "goal_layout", "make_reach", "make_suite", "make_suites", "parse_seeds"]
@@ -151,7 +151,7 @@ def _turn(t: np.ndarray, start: np.ndarray, end: np.ndarray, t0: float, duration
 
 
 def make_reach(condition: Condition, rng: np.random.Generator, human: HumanModel | str = MEASURED) -> Reach:
-    """One reach under ``condition`` by the worker ``human`` (:mod:`hair.human_model`); all randomness
+    """One reach under ``condition`` by the worker ``human`` (:mod:`hair.human.model`); all randomness
     from ``rng``. The ``ideal`` worker's reach is scored to the end of its hold at the goal, the
     ``measured`` worker's to the hand's arrival (where a labelled real reach ends)."""
     human = resolve_human(human)

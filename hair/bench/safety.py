@@ -138,7 +138,7 @@ def plot_safety(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hair.outputs import atomic_open
+    from hair.formats.outputs import atomic_open
 
     colours = {("ignore", "off"): "#d62728", ("yield", "stop"): "#1f77b4", ("yield", "scale"): "#17becf",
                ("ignore", "stop"): "#ff7f0e", ("ignore", "scale"): "#bcbd22"}

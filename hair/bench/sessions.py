@@ -1,7 +1,7 @@
 """Recorded sessions as reaches of the quality benchmark: compare and tune estimators on your own data.
 
-A session is a folder with the HMD trace (``trace.csv``, the format of :mod:`hair.trace`), the goals
-(``goals.json`` or ``goals.toml``) and the labelled reaches (``reaches.csv``, see :mod:`hair.trace`):
+A session is a folder with the HMD trace (``trace.csv``, the format of :mod:`hair.formats.trace`), the goals
+(``goals.json`` or ``goals.toml``) and the labelled reaches (``reaches.csv``, see :mod:`hair.formats.trace`):
 one row per reach, from when the hand set off to when it arrived [s, the trace's clock], and the goal
 it went for. ``hair run`` writes all three into its run folder, so every run is a session; for real HMD
 data, label the reaches by hand or from the task log. The estimators run over the whole trace, as they
@@ -19,7 +19,7 @@ import numpy as np
 
 from hair.bench.reaches import Reach
 from hair.errors import InvalidInputError, TraceFormatError
-from hair.trace import read_goals, read_reaches, read_trace
+from hair.formats.trace import read_goals, read_reaches, read_trace
 
 __all__ = ["SessionCondition", "load_session", "load_sessions", "session_folders", "starts_away", "trials"]
 

@@ -359,7 +359,7 @@ def held_out_report(spec: TuneSpec, params: dict[str, Any]) -> list[dict[str, An
 def write_preset(path: str | Path, spec: TuneSpec, study) -> Path:
     """The best trial's parameters as a preset file (TOML) that ``--preset FILE`` loads."""
     from hair.estimation.presets import preset_parts, preset_text
-    from hair.outputs import atomic_write_text
+    from hair.formats.outputs import atomic_write_text
 
     best = study.best_trial
     base, changed = preset_parts(spec.base)  # a preset file as base: its own changes stay

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from hair.cli import bench, estimate, label, listing, live, perception, plot, run, sweep, tune, view
 from hair.cli.common import long_segments, parse_params
 from hair.errors import HairError
-from hair.outputs import check_output_dir, check_output_file
+from hair.formats.outputs import check_output_dir, check_output_file
 
 __all__ = ["build_parser", "long_segments", "main", "parse_params"]
 
@@ -45,7 +45,7 @@ _IMAGES = (".png", ".svg", ".pdf", ".jpg", ".jpeg")
 
 def check_outputs(args: argparse.Namespace) -> None:
     """Refuse, before any work, every output path of the command that cannot be written
-    (:mod:`hair.outputs`): ``args.outputs`` lists (attribute, kind, option) with kind ``file``, ``image``,
+    (:mod:`hair.formats.outputs`): ``args.outputs`` lists (attribute, kind, option) with kind ``file``, ``image``,
     ``dir`` or a file suffix such as ``.rrd``."""
     for attr, kind, option in getattr(args, "outputs", ()):
         value = getattr(args, attr, None)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from hair.cli.common import plural
 from hair.errors import InvalidInputError
-from hair.human_model import HUMANS
+from hair.human.model import HUMANS
 
 
 def cmd_bench_quality(args: argparse.Namespace) -> int:
@@ -124,7 +124,7 @@ def cmd_bench_safety(args: argparse.Namespace) -> int:
     from hair.bench.quality import write_csv
     from hair.bench.reaches import parse_seeds
     from hair.bench.safety import CONFIGS, SCENARIOS, bench_safety, plot_safety, summarise_safety
-    from hair.outputs import atomic_write_text
+    from hair.formats.outputs import atomic_write_text
 
     scenarios = [n.strip() for n in args.scenarios.split(",")] if args.scenarios else list(SCENARIOS)
     seeds = parse_seeds(args.seeds)

@@ -13,11 +13,11 @@ from hair.errors import InvalidInputError
 def cmd_estimate(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from hair.estimates import write_estimates
     from hair.estimation import GoalEstimator, TwoHandEstimator
     from hair.estimation.metrics import score_reaches
     from hair.estimation.reader import HmdReader
-    from hair.trace import read_goals, read_reaches, read_trace
+    from hair.formats.estimates import write_estimates
+    from hair.formats.trace import read_goals, read_reaches, read_trace
 
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
@@ -94,10 +94,10 @@ def _check_reach_times(labelled, observations, reaches_path: str, trace_path: st
 
 
 def _estimate_live(estimator, args: argparse.Namespace) -> int:
-    """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live``), to ``-o``
+    """``hair estimate -``: live rows from stdin, each estimate row out at once (``hair.live.stream``), to ``-o``
     or stdout; the timeline goes to stderr when the stream ends (or stops at a malformed row); with
     ``--record``, the session is recorded as it arrives."""
-    from hair.live import stream_estimates
+    from hair.live.stream import stream_estimates
 
     out = open(args.output, "w", newline="") if args.output else sys.stdout  # noqa: SIM115
     estimates, actions = [], {}
@@ -125,7 +125,7 @@ def _estimate_live(estimator, args: argparse.Namespace) -> int:
 def add_parser(sub) -> None:
     """The ``estimate`` command's flags."""
     est = sub.add_parser("estimate", help="replay an HMD trace through the goal estimator")
-    est.add_argument("trace", help="trace CSV (see hair.trace), or - to read a live stream of rows from stdin "
+    est.add_argument("trace", help="trace CSV (see hair.formats.trace), or - to read a live stream of rows from stdin "
                                    "and write each sample's estimate as it arrives")
     est.add_argument("--goals", required=True, help="goals file (.json or .toml)")
     est.add_argument("--preset", default="hair", help="estimator preset: hair (default) or paper")

@@ -43,16 +43,16 @@ def cmd_live(args: argparse.Namespace) -> int:
     if getattr(args, "live_command", None) == "bridge":
         return _bridge(args)
     if getattr(args, "live_command", None) == "client":
-        from hair.live_client import serve_client
+        from hair.live.client import serve_client
 
         serve_client(*_host_port(args.listen, "--listen"), server=args.server)
         return 0
     if not args.goals and not args.cell:
         raise InvalidInputError("hair live needs --goals FILE (the goals, in the cell's frame) or --cell LAYOUT")
     from hair.estimation import resolve_params
-    from hair.live_server import serve_lsl, serve_websocket
-    from hair.live_session import LiveSession
-    from hair.trace import read_goals
+    from hair.formats.trace import read_goals
+    from hair.live.server import serve_lsl, serve_websocket
+    from hair.live.session import LiveSession
 
     _check_viewer(args)
     cell = _cell(args) if args.cell else None
@@ -78,7 +78,7 @@ def cmd_live(args: argparse.Namespace) -> int:
 
     probe = make(probe=True)  # every option checked before anything listens
     if getattr(probe.robot, "reads_arm", False):
-        from hair.live_arm_feed import ArmFeed
+        from hair.live.arm_feed import ArmFeed
 
         feed.append(ArmFeed())
     _warm(probe, args)
@@ -110,7 +110,7 @@ def _warm(probe, args: argparse.Namespace) -> None:
     session's first frame."""
     reads_arm = getattr(probe.robot, "reads_arm", False)
     if args.cell or reads_arm:
-        from hair.live_cell import rest_frame
+        from hair.live.cell import rest_frame
         from hair.robot.ur5 import HOME_QPOS
 
         frame = rest_frame() if not reads_arm else json.dumps(
@@ -147,11 +147,11 @@ def _layout_goals(layout: str) -> list:
 def _robot(args: argparse.Namespace, cell, goals, hands, base):
     """A session's arm: the workcell as the cell's twin (``--cell``), the planned intent (``--robot``), or none."""
     if cell is not None:
-        from hair.live_cell import LiveCell
+        from hair.live.cell import LiveCell
 
         return LiveCell(cell[0], cell[1], rate_hz=args.rate_hz, hands=hands, real_arm=args.arm == "measured")
     if args.robot:
-        from hair.live_intent import RobotIntent
+        from hair.live.intent import RobotIntent
         from hair.robot.supervisor import RobotConfig
 
         if args.safety is None:
@@ -190,14 +190,14 @@ def _cell(args: argparse.Namespace):
 
 def _send(args: argparse.Namespace) -> int:
     """``hair live send``: replay a trace as a headset to a running ``hair live``."""
-    from hair.live_send import arm_frames, send_lsl, send_websocket
-    from hair.trace import read_trace
+    from hair.formats.trace import read_trace
+    from hair.live.send import arm_frames, send_lsl, send_websocket
 
     trace = Path(args.trace) / "trace.csv" if Path(args.trace).is_dir() else Path(args.trace)
     observations = read_trace(trace)
     arms = None
     if args.arm:
-        from hair.arm_states import read_arm_states
+        from hair.formats.arm_states import read_arm_states
 
         states = trace.parent / "arm.csv"
         if not states.is_file():
@@ -227,8 +227,8 @@ def _send(args: argparse.Namespace) -> int:
 
 def _bridge(args: argparse.Namespace) -> int:
     """``hair live bridge``: replay a run's arm states as a robot bridge to a running ``hair live``."""
-    from hair.arm_states import read_arm_states
-    from hair.live_send import send_arm_states
+    from hair.formats.arm_states import read_arm_states
+    from hair.live.send import send_arm_states
 
     path = Path(args.run) / "arm.csv" if Path(args.run).is_dir() else Path(args.run)
     replies = send_arm_states(f"ws://{args.websocket}", read_arm_states(path), args.rate)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from hair.cli.common import numbers
 from hair.errors import InvalidInputError
-from hair.outputs import atomic_write_text
+from hair.formats.outputs import atomic_write_text
 
 
 def cmd_reference(args: argparse.Namespace) -> int:
@@ -58,11 +58,11 @@ def cmd_reference(args: argparse.Namespace) -> int:
 
 
 def cmd_detect(args: argparse.Namespace) -> int:
+    from hair.formats.trace import write_goals
     from hair.perception import detect_goals
     from hair.perception.io import read_image, read_pose
     from hair.sim.layout import load_layout
-    from hair.survey import goal_specs
-    from hair.trace import write_goals
+    from hair.sim.survey import goal_specs
     from hair.types import Intrinsics
 
     layout = load_layout(args.layout)

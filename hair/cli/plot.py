@@ -9,7 +9,7 @@ from pathlib import Path
 def cmd_plot(args: argparse.Namespace) -> int:
     if args.diff:
         return _diff(args)
-    from hair.plot import plot_recordings
+    from hair.record.plot import plot_recordings
 
     paths = [Path(p) / "recording.rrd" if Path(p).is_dir() else Path(p) for p in args.recordings]
     out = plot_recordings(paths, args.output, titles=args.title)
@@ -19,7 +19,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 def _diff(args: argparse.Namespace) -> int:
     from hair.errors import InvalidInputError
-    from hair.golden_plot import plot_diff, timeline_of
+    from hair.regression.golden_plot import plot_diff, timeline_of
 
     if len(args.recordings) != 2:
         raise InvalidInputError(f"--diff takes GOLDEN RUN (a golden file, then a run folder or golden file), got "

@@ -8,8 +8,8 @@ from pathlib import Path
 
 from hair.cli.common import NO_DISPLAY, long_segments, no_display, numbers, parse_params
 from hair.errors import InvalidInputError
-from hair.human_model import HUMANS
-from hair.outputs import prepare_run_dir
+from hair.formats.outputs import prepare_run_dir
+from hair.human.model import HUMANS
 from hair.robot.safety import MODES
 
 
@@ -31,8 +31,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         raise InvalidInputError("--update needs --check GOLDEN.json (the golden file to write)")
     golden = None
     if args.check:
-        from hair.golden import read_golden
-        from hair.outputs import check_output_file
+        from hair.formats.outputs import check_output_file
+        from hair.regression.golden import read_golden
 
         if args.update:
             check_output_file(args.check, "--check")  # writable, before the run
@@ -41,7 +41,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     record_config = RecordConfig(images_hz=args.images_hz)
     survey = None
     if args.survey is not None:
-        from hair.survey import SurveyConfig
+        from hair.sim.survey import SurveyConfig
 
         survey = SurveyConfig(guess_m=args.survey[0], guess_deg=args.survey[1])
     # The default folder is the tool's own (runs/SCENARIO): a rerun replaces it. A folder the user named is
@@ -67,7 +67,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def _expectations(scenario, summary: dict) -> int:
     """--expect: the scenario's expectations against the run."""
-    from hair.expect import check_expectations
+    from hair.regression.expect import check_expectations
 
     if scenario.expect is None:
         raise InvalidInputError(f"scenario {scenario.name} declares no expectations (Scenario(..., expect=Expect(...)))")
@@ -77,7 +77,7 @@ def _expectations(scenario, summary: dict) -> int:
 
 def _check(args: argparse.Namespace, result, golden: dict | None, out: Path) -> int:
     """--check: the run against its golden one (or, with --update, written as it)."""
-    from hair.golden import compare, golden_of, write_golden
+    from hair.regression.golden import compare, golden_of, write_golden
 
     now = golden_of(result, source=args.scenario, params=parse_params(args.param))
     if args.update:
@@ -87,7 +87,7 @@ def _check(args: argparse.Namespace, result, golden: dict | None, out: Path) -> 
     for note in notes:
         print(f"  note: {note}")
     if diffs:  # the figure of what moved, beside the failing run
-        from hair.golden_plot import plot_diff
+        from hair.regression.golden_plot import plot_diff
 
         print(f"  the diff as a figure: {plot_diff(golden, now, out / 'diff.png')}")
     return _verdict(f"check {args.check}", diffs, "as the golden run, within tolerances", "difference(s) beyond tolerance")
@@ -174,7 +174,7 @@ def add_parser(sub) -> None:
     run.add_argument("--pace", type=float, metavar="X",
                      help="run at most X times faster than real time (1: real time, to watch with --spawn)")
     run.add_argument("--check", metavar="GOLDEN.json",
-                     help="compare the run with a golden one (hair.golden): exit 1 with each difference beyond its "
+                     help="compare the run with a golden one (hair.regression.golden): exit 1 with each difference beyond its "
                           "tolerance (state segments, probabilities, reaches, robot events, safety)")
     run.add_argument("--update", action="store_true", help="with --check: write the run as the golden one instead")
     run.add_argument("--expect", action="store_true",

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from hair.errors import InvalidInputError
-from hair.human_model import HUMANS
+from hair.human.model import HUMANS
 
 
 def cmd_tune(args: argparse.Namespace) -> int:

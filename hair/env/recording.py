@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hair.formats.outputs import check_output_file
 from hair.loop import ClosedLoop, Sensed
-from hair.outputs import check_output_file
 from hair.record import Recorder
 from hair.runner import record_sample
 

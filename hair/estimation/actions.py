@@ -20,7 +20,7 @@ none. ``stop`` is the open shape held fingers-up with the palm shown away from t
 robot); an open hand held any other way is ``open``. The reported label changes only once a new label
 has led for ``hold_s``, so single noisy samples do not flip it.
 
-Keypoint order: hair.sim.hand (wrist; thumb CMC, MCP, IP, tip; index MCP, PIP, DIP, tip; middle; ring;
+Keypoint order: hair.human.hand (wrist; thumb CMC, MCP, IP, tip; index MCP, PIP, DIP, tip; middle; ring;
 little), the usual hand-tracking order.
 
 A left hand is classified as the right hand it mirrors to (``ActionClassifier(hand="left")``): the
@@ -42,7 +42,6 @@ from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
 __all__ = [
     "POINT_GATE_DEG",
-    "POINT_SIGMA_DEG",
     "SHAPES",
     "ActionClassifier",
     "curls",
@@ -299,9 +298,6 @@ from the HMD through the index fingertip missed the true target by a median 5.6 
 over 1,754 real pointing movements (13 people, 27 targets 1.5-3.5 m away; docs/robot.md), so a goal within
 15 degrees of the ray is consistent with being the one meant, and where two are, the pointing cannot tell
 which."""
-POINT_SIGMA_DEG = 4.8
-"""The spread of real pointing about the eye-fingertip ray [deg], as a Rayleigh scale: the measured median
-5.6 / 1.177 (its p90, 10.3, is near the measured 12.2). The scripted worker points with it."""
 
 
 def pointing_ray(keypoints: np.ndarray, head: np.ndarray | None = None, head_rot: np.ndarray | None = None,

@@ -14,7 +14,6 @@ seconds; numba caches it beside the module for later processes).
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -22,7 +21,9 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.estimation.batch_kernel import parameters, run_trace
+from hair.estimation.estimator import GoalEstimator
 from hair.estimation.presets import resolve_params
+from hair.estimation.samples import trace_arrays
 from hair.types import Goal, Observation
 
 __all__ = ["BatchResult", "run_batch"]
@@ -60,7 +61,7 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
     for g in {len(traces[i][0]) for i in compiled}:
         p.transition.check(g)
     if compiled:
-        samples = _samples([traces[i][1] for i in compiled])
+        samples = trace_arrays([traces[i][1] for i in compiled])
         by_count = {g: parameters(p, g) for g in {len(traces[i][0]) for i in compiled}}
         for i, arrays in zip(compiled, samples):
             goals = traces[i][0]
@@ -71,28 +72,8 @@ def run_batch(traces: Sequence[tuple[Sequence[Goal], Sequence[Observation]]], pr
 
 
 def _one_by_one(trace: tuple[Sequence[Goal], Sequence[Observation]], preset: str, params: dict) -> BatchResult:
-    from hair.estimation.estimator import GoalEstimator
-
     est = GoalEstimator(trace[0], preset, **params)
     es = [est.update(o) for o in trace[1]]
     labels = est.labels
     return BatchResult(labels, np.array([e.probs for e in es]).reshape(-1, len(labels)),
                        np.array([labels.index(e.state) for e in es], int), np.array([e.updated for e in es], bool))
-
-
-_MISSING = np.full(3, np.nan)
-
-
-def _points(rows: list) -> np.ndarray:
-    """Points (None: missing) as an (n, 3) array, NaN rows where missing."""
-    return np.concatenate([_MISSING if row is None else row for row in rows]).reshape(-1, 3) if rows else np.zeros((0, 3))
-
-
-def _samples(traces: list[Sequence[Observation]]) -> list[tuple[np.ndarray, ...]]:
-    """Each trace's times (n,) and hand, head and gaze points (n, 3; NaN where missing), read in one pass
-    over all the samples and cut per trace (views)."""
-    obs = [o for trace in traces for o in trace]
-    t = np.fromiter((o.t for o in obs), float, len(obs))
-    hand, head, gaze = _points([o.hand for o in obs]), _points([o.head for o in obs]), _points([o.gaze for o in obs])
-    cuts = np.cumsum([0, *(len(trace) for trace in traces)])
-    return [(t[a:b], hand[a:b], head[a:b], gaze[a:b]) for a, b in itertools.pairwise(cuts)]

@@ -53,8 +53,8 @@ from hair.estimation.compiled import (
     terms,
     viterbi,
 )
-from hair.estimation.estimator import _MAX_DWELL_DT as _MAX_DT  # dwell, gaze, transition steps: capped
-from hair.estimation.estimator import _SPEED_BASELINE_S  # dwell_speed's baseline
+from hair.estimation.params import MAX_DWELL_DT_S as _MAX_DT  # dwell, gaze, transition steps: capped
+from hair.estimation.params import SPEED_BASELINE_S  # dwell_speed's baseline
 
 __all__ = ["FLOATS", "INTS", "parameters", "run_trace"]
 
@@ -125,7 +125,7 @@ def _follow_trail(tk, point, seen, f, trail_t, trail_p, trail):
 
 @njit(cache=True)
 def _hand_speed(tk, point, seen, recent_t, recent_p, recent):
-    """The hand's speed from the earliest of its samples of the last _SPEED_BASELINE_S, 0 at the first
+    """The hand's speed from the earliest of its samples of the last SPEED_BASELINE_S, 0 at the first
     after a loss (GoalEstimator._hand_speed, for dwell_speed); [start, end) of the samples kept."""
     if not seen:
         recent[0] = recent[1]
@@ -133,7 +133,7 @@ def _hand_speed(tk, point, seen, recent_t, recent_p, recent):
     recent_t[recent[1]] = tk
     recent_p[recent[1]] = point
     recent[1] += 1
-    while recent[1] - recent[0] > 2 and tk - recent_t[recent[0] + 1] >= _SPEED_BASELINE_S:
+    while recent[1] - recent[0] > 2 and tk - recent_t[recent[0] + 1] >= SPEED_BASELINE_S:
         recent[0] += 1
     t0, p0 = recent_t[recent[0]], recent_p[recent[0]]
     if tk <= t0:

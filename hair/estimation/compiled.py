@@ -9,6 +9,7 @@ from EstimatorParams' fields.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import math
 from pathlib import Path
@@ -32,20 +33,21 @@ def _drop_stale_caches() -> None:
     """numba's cache of a kernel is keyed by its own file's time stamp, and it freezes the globals it read,
     such as the parameter indices below: a parameter added to EstimatorParams moves them without touching
     this file. So the cached kernels of this module and of batch_kernel are dropped whenever the layout
-    of FLOATS and INTS differs from the one they were compiled with (a stamp beside the caches)."""
+    of FLOATS and INTS differs from the one they were compiled with (a stamp beside the caches). The check
+    holds a lock on the stamp, so processes importing at once (``pytest -n 2``, a sweep's workers) drop
+    the caches at most once and never one another's fresh ones."""
     cache = Path(__file__).with_name("__pycache__")
     layout = hashlib.sha256(repr((FLOATS, INTS)).encode()).hexdigest()
     stamp = cache / "kernel_layout.txt"
     try:
-        if stamp.read_text() == layout:
-            return
-    except OSError:
-        pass
-    try:
         cache.mkdir(exist_ok=True)
-        for old in (*cache.glob("compiled.*.nb[ic]"), *cache.glob("batch_kernel.*.nb[ic]")):
-            old.unlink(missing_ok=True)
-        stamp.write_text(layout)
+        with open(cache / "kernel_layout.lock", "a") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if stamp.exists() and stamp.read_text() == layout:
+                return
+            for old in (*cache.glob("compiled.*.nb[ic]"), *cache.glob("batch_kernel.*.nb[ic]")):
+                old.unlink(missing_ok=True)
+            stamp.write_text(layout)
     except OSError:  # a read-only install: numba then keeps no cache there either
         pass
 

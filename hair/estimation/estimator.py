@@ -15,7 +15,7 @@ from hair.estimation.emission import emission_one, likelihood_emission_one, log_
 from hair.estimation.fixation import GazeMotion
 from hair.estimation.goal_edits import GoalEdits
 from hair.estimation.hmm import ForwardFilter, ViterbiDecoder
-from hair.estimation.params import EstimatorParams
+from hair.estimation.params import MAX_DWELL_DT_S, SPEED_BASELINE_S, EstimatorParams
 from hair.estimation.presets import resolve_params
 from hair.estimation.validation import (
     gaze_validation,
@@ -33,11 +33,6 @@ SCALAR_GOALS = 12
 """Up to this many goals, an online update computes validation on Python floats (numpy's per-call
 overhead dominates for a handful of goals); above it, with the batched numpy forms."""
 
-_MAX_DWELL_DT = 0.1
-"""Dwell evidence accrues over at most this long a gap between hand samples [s] (so a hand that reappears
-after a tracking loss does not bring the whole gap's evidence at once)."""
-_SPEED_BASELINE_S = 0.1
-"""The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 
 
 class GoalEstimator(GoalEdits, WholeTrace):
@@ -169,7 +164,7 @@ class GoalEstimator(GoalEdits, WholeTrace):
         changes then). Under ``transition_dt`` the transition spans the time since the previous update."""
         tdt = self.params.transition_dt
         if tdt > 0:
-            dt = tdt if self._t_update is None else min(max(t - self._t_update, 0.0), _MAX_DWELL_DT)
+            dt = tdt if self._t_update is None else min(max(t - self._t_update, 0.0), MAX_DWELL_DT_S)
             k = round(dt / tdt, 6)  # time stamps jitter in their last bits: keep the decoders' cached terms
             self._viterbi.interval(k)
             if self._forward is not None:
@@ -262,7 +257,7 @@ class GoalEstimator(GoalEdits, WholeTrace):
             self._trail.clear()
             return None, 0.0, 0.0, False
         hand = tuple(obs.hand.tolist())
-        dt = 0.0 if self._t_hand is None else min(max(obs.t - self._t_hand, 0.0), _MAX_DWELL_DT)
+        dt = 0.0 if self._t_hand is None else min(max(obs.t - self._t_hand, 0.0), MAX_DWELL_DT_S)
         self._t_hand = obs.t
         if p.hand_tau > 0:
             hand = self._smooth_hand(hand, dt)
@@ -310,18 +305,18 @@ class GoalEstimator(GoalEdits, WholeTrace):
         """The gaze weight kappa_gaze for this sample (scaled by its time step under ``gaze_dt``) and the
         gaze direction (None without one)."""
         p = self.params
-        dt = p.gaze_dt if self._t_obs is None else min(max(obs.t - self._t_obs, 0.0), _MAX_DWELL_DT)
+        dt = p.gaze_dt if self._t_obs is None else min(max(obs.t - self._t_obs, 0.0), MAX_DWELL_DT_S)
         self._t_obs = obs.t
         kappa_gaze = p.kappa_gaze * dt / p.gaze_dt if p.gaze_dt > 0 else p.kappa_gaze
         return kappa_gaze, None if obs.gaze is None else tuple(obs.gaze.tolist())
 
     def _hand_speed(self, t: float, hand: tuple[float, float, float]) -> float:
-        """The hand's speed [m/s] from the earliest of its samples of the last :data:`_SPEED_BASELINE_S`
+        """The hand's speed [m/s] from the earliest of its samples of the last :data:`SPEED_BASELINE_S`
         (0 at the first sample after a loss), for ``dwell_speed``: a hand coming to rest at a goal dwells
         there, one passing over it on its way does not."""
         recent = self._recent_hand
         recent.append((t, hand))
-        while len(recent) > 2 and t - recent[1][0] >= _SPEED_BASELINE_S:
+        while len(recent) > 2 and t - recent[1][0] >= SPEED_BASELINE_S:
             recent.popleft()
         t0, p0 = recent[0]
         return math.hypot(hand[0] - p0[0], hand[1] - p0[1], hand[2] - p0[2]) / (t - t0) if t > t0 else 0.0

@@ -121,7 +121,7 @@ def score_reaches(times: list[float], states: list[str], reaches, hands: Sequenc
     committed, over the samples of the hand's motion (docs/design.md, "Measuring an estimator").
 
     ``reaches``: anything with ``goal`` (None: not scored), ``t_start`` and ``t_end`` [s], e.g. the
-    scripted reaches of a run or the :class:`hair.trace.LabelledReach` es of a reaches file. With the
+    scripted reaches of a run or the :class:`hair.formats.trace.LabelledReach` es of a reaches file. With the
     per-sample ``hands`` (points or None) and the goal points ``goals``, each reach is scored from its
     onset (:func:`onset_index`, reported as ``t_onset``), and the measures from the labelled start are
     kept as ``*_labelled``."""

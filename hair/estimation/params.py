@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 from hair.errors import InvalidInputError
 from hair.estimation.hmm import Transition
@@ -35,6 +35,12 @@ def _number(value: object) -> bool:
     """A real number (int or float), not a bool."""
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
+
+MAX_DWELL_DT_S = 0.1
+"""Dwell, gaze and transition evidence accrue over at most this long a gap between samples [s] (so a hand
+that reappears after a tracking loss does not bring the whole gap's evidence at once)."""
+SPEED_BASELINE_S = 0.1
+"""The hand's speed (``dwell_speed``) is measured over this long [s]: longer than one sample's jitter."""
 
 @dataclass(frozen=True)
 class EstimatorParams:
@@ -259,17 +265,3 @@ def commit_fields() -> tuple[str, ...]:
 def flag_fields() -> tuple[str, ...]:
     """The integer and True/False parameters of :class:`EstimatorParams`, in declaration order."""
     return tuple(f.name for f in dataclasses.fields(EstimatorParams) if f.type in ("int", "bool"))
-
-
-_MOVED = ("HAIR", "PRESETS", "PRESET_SUFFIXES", "UNITY", "load_preset_file", "preset_parts", "preset_text",
-          "resolve_params")
-
-
-def __getattr__(name: str) -> Any:
-    """The presets and preset files moved to :mod:`hair.estimation.presets` (2026-12-23); the old
-    imports from here still work."""
-    if name in _MOVED:
-        from hair.estimation import presets
-
-        return getattr(presets, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -24,50 +24,12 @@ HAIR = EstimatorParams(
     dwell=40.0, hand_tau=0.0063, gaze_dt=0.0209, gaze_off_goals=0.08, gaze_cone=0.12, transition_dt=0.0383,
     commit_fixation=0.65, fixation_window=0.16, fixation_speed=0.6, commit_heading=0.6, fixation_lead=0.05,
 )
-"""The improved preset. What it changes from ``paper`` and why (values as in the call above; the
-history of each choice is in docs/real_motion.md and docs/quality.md):
-
-- ``hand_tau`` 6 ms and ``min_step`` 4.6 cm: the hand point is low-passed, and an update comes only once
-  it moved that far from the last update's position, so the motion direction is measured over a baseline
-  longer than the tracking noise (up to 2 cm per sample);
-- ``emission="likelihood"``: log-evidence kappa (m - 1) + kappa_gaze (s - 1) instead of tanh(v), sharp
-  enough to tell goals 8 cm apart, with unknown kept ``unknown_margin`` nats below the best goal, a floor
-  (8 nats) under unknown so that looking at no goal in particular does not pick the least-bad one, and
-  at-goal evidence (``kappa_near`` per update, ``dwell`` 40 nats/s while the hand is still) for the goal
-  nearest the hand once it is within 8.4 cm of it and at most 0.6 times as far as from the next
-  (``near_ratio``): real hands come to rest a median 4.6 cm from the goal point (docs/human_model.json),
-  so the zone is that wide, and the ratio keeps a hand resting between two goals from naming either;
-  ``near_m`` 8.4 cm was chosen on the pooled tuning data of the measured suite and the real recordings
-  (tools/tune_pooled.py), raising the held-out real hand-only accuracy from 0.73 to 0.78, and ``dwell``
-  15.6 -> 40 nats/s on the same data, to 0.86 (real hands end their reach while still slowing down, so the
-  evidence has little time: the estimate ended "unknown" with the true goal near 0.8);
-- ``gaze_updates``: the gaze updates the estimate while the hand is still, as it leads the hand;
-  ``gaze_dt`` 21 ms: its evidence is per second, not per sample; ``gaze_cone`` 0.12 rad: unknown is as
-  likely as a goal that far off the gaze; ``gaze_off_goals`` 0.08 rad (4.6 degrees): a head pointing farther
-  than that from every goal is read as no gaze (a real head points a median 36 degrees off the goal, so
-  its evidence would otherwise veto the hand's; 0.17 before, narrowed on the pooled tuning data, which
-  raised the held-out real accuracy with the head from 0.77 to 0.84, while 0.04-0.06 began to drop the
-  simulated head's 2 degrees of noise);
-- ``kappa_dir`` 1 nat, ``dir_window`` 0.3 s, ``dir_min_m`` 8 cm: direction evidence from the hand's
-  displacement over the last 0.3 s, and ``commit_no_gaze`` 0.82 -> 0.7 (both chosen together on the tuning
-  data of the real recordings, fair reaches, with the measured suite and a table-top proxy; held out, the
-  real trials lock at 0.50 of a reach instead of 0.61-0.64 at the same wrong-commit rate,
-  docs/real_motion.md);
-- ``kappa_origin`` 100 nats/m, ``origin_speed`` 0.1 m/s, ``origin_min_m`` 3 cm, ``origin_cap`` 4 nats, on
-  samples without gaze: evidence from where the reach started (the displacement from the hand's last rest,
-  read as a line towards the goal), with ``commit_no_gaze`` 0.7 -> 0.72 beside it (chosen together on the
-  tuning part of the real recordings, the suite and the ring proxies of reaches from a rest; held out,
-  the ring proxy locks at 0.52 of a reach instead of 0.62 and the real whole sessions commit wrongly on
-  0.35 instead of 0.43, for the measured suite's wrong commits 0.17 -> 0.22; docs/real_motion.md, "Evidence from where the reach started");
-- ``decoder="forward"``, ``commit`` 0.825 and ``commit_no_gaze`` 0.72: the filtered posterior, naming a
-  goal once it is that probable, else unknown or irrational; ``commit_fixation`` 0.65 and
-  ``commit_heading`` 0.6 lower the threshold while the gaze rests on or heads for the goal;
-- ``beta_per_goal``: beta is the total unknown-to-goals mass, so any number of goals is valid;
-- ``transition_dt`` 38 ms: alpha, beta, gamma and delta are per 38 ms rather than per update, so the
-  worker changes their mind as readily per second at 20 Hz as at 90 Hz; alpha 0.019, beta 0.21 and kappa
-  1.9 as tuned on the real tuning recordings pooled with the suite. gamma, delta and phi_threshold keep
-  the paper's values, so facing away from every goal still reads as irrational.
-"""
+"""The improved preset: the paper's HMM with a filtered posterior (``decoder="forward"``) over
+log-likelihood evidence (``emission="likelihood"``) from the hand's path (low-passed, updated every 4.6 cm),
+the gaze (also while the hand is still), the at-goal zone and dwell, the direction of the last 0.3 s and
+the displacement from the last rest; a goal is named once its probability passes ``commit`` (lower while
+the gaze rests on or heads for it, higher without gaze); transitions per second, not per update. Why each
+value is what it is: docs/real_motion.md, "The hair preset, value by value"."""
 
 UNITY = EstimatorParams(phi_mode="mean", phi_threshold=0.2, transpose_T=True, smooth=5)
 """The paper's parameters run the way the authors' public Unity code runs them (T indexed transposed, φ

@@ -27,8 +27,8 @@ __all__ = ["COMPILED_MIN", "WholeTrace"]
 
 COMPILED_MIN = 20_000
 """Traces at least this long go through the compiled kernel (``run(..., compiled=None)``). Loading it costs
-some 0.5 s in a new process, what ``update`` takes for 10,000-25,000 samples (measured 2026-12-24: 20,000-
-50,000 samples/s by preset and motion); from here on the kernel gains even in a new process."""
+some 0.5 s in a new process, what ``update`` takes for 10,000-25,000 samples (docs/benchmarks.md); from
+here on the kernel gains even in a new process."""
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -70,10 +70,10 @@ class WholeTrace:
 
     def _run_compiled(self, obs: list[Observation]) -> list[Estimate]:
         """The kernel over ``obs``; the estimator's state is rebuilt from them when next needed."""
-        from hair.estimation.batch import _samples
         from hair.estimation.batch_kernel import parameters, run_trace
+        from hair.estimation.samples import trace_arrays
 
-        t, hand, head, gaze = _samples([obs])[0]
+        t, hand, head, gaze = trace_arrays([obs])[0]
         probs, states, updated, v, phi = run_trace(t, hand, head, gaze, self._positions,
                                                    *parameters(self.params, len(self._points)))
         probs, v = _readonly(probs), _readonly(v)

@@ -25,8 +25,8 @@ import numpy as np
 
 from hair.bench.labels import label_reaches
 from hair.errors import InvalidInputError
+from hair.formats.trace import LabelledReach, read_goals, write_goals, write_reaches, write_trace
 from hair.importers.motion import Motion, resample
-from hair.trace import LabelledReach, read_goals, write_goals, write_reaches, write_trace
 from hair.types import Goal, check_number
 
 __all__ = ["SessionOptions", "find_goals", "import_sessions", "rests"]

@@ -7,7 +7,7 @@ import numpy as np
 import pyarrow as pa
 import rerun as rr
 
-from hair.sim.hand import BONES
+from hair.human.hand import BONES
 
 _BONE_INDEX = np.array(BONES)  # (bones, 2) keypoint indices
 

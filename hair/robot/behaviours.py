@@ -14,18 +14,51 @@ vocabulary (``move_to``, ``choose``, ``halt``, ``event``, the ``schedule``).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Iterable
-from typing import TYPE_CHECKING, ClassVar
+from collections.abc import Callable, Iterable
+from typing import ClassVar, Protocol
+
+import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.robot.modes import ArmMode
-from hair.robot.planning import plan_move, plan_stop
-from hair.robot.schedule import Hold
+from hair.robot.planning import JointLimits, plan_move, plan_stop
+from hair.robot.schedule import ArmSchedule, Hold
 
-if TYPE_CHECKING:
-    from hair.robot.supervisor import Supervisor
+__all__ = ["BEHAVIOURS", "Assist", "Behaviour", "Ignore", "Motions", "Yield", "behaviour", "register"]
 
-__all__ = ["BEHAVIOURS", "Assist", "Behaviour", "Ignore", "Yield", "behaviour", "register"]
+
+class _Timing(Protocol):
+    """The parts of the arm's configuration a behaviour reads."""
+
+    preview_s: float
+    dwell_s: float
+    limits: JointLimits
+
+
+class Motions(Protocol):
+    """What a behaviour sees of the arm's supervisor (:class:`~hair.robot.supervisor.Supervisor` is one):
+    its state, the schedule, and the motion vocabulary it acts through. A behaviour proposes motions
+    through these and never reaches further into the supervisor."""
+
+    config: _Timing
+    schedule: ArmSchedule
+    goal: str | None
+    mode: ArmMode
+    dwell_until: float
+    events: list
+    goal_q: dict[str, np.ndarray]
+    retreat_q: dict[str, np.ndarray]
+    in_the_way: Callable[[np.ndarray, str], bool]
+
+    def limits(self) -> JointLimits: ...
+
+    def event(self, t: float, kind: str, goal: str | None, detail: str = "") -> None: ...
+
+    def move_to(self, t: float, goal: str, preview: float, kind: str = "chosen") -> None: ...
+
+    def choose(self, t: float, exclude: set[str], preview: float) -> None: ...
+
+    def halt(self, t: float, mode: ArmMode, limits: JointLimits | None = None) -> None: ...
 
 
 class Behaviour(ABC):
@@ -34,7 +67,7 @@ class Behaviour(ABC):
     name: ClassVar[str]
 
     @abstractmethod
-    def tick(self, sup: Supervisor, t: float, human: str | None, pointed: str | None,
+    def tick(self, sup: Motions, t: float, human: str | None, pointed: str | None,
              occupied: Iterable[str]) -> None:
         """Adjust ``sup``'s schedule at ``t``: ``human`` is the worker's goal under the lock rule (None:
         unknown), ``pointed`` the goal the worker points at, ``occupied`` the goals their hands are at."""
@@ -64,14 +97,14 @@ class Yield(Behaviour):
     name = "yield"
     react = True
 
-    def tick(self, sup: Supervisor, t: float, human: str | None, pointed: str | None,
+    def tick(self, sup: Motions, t: float, human: str | None, pointed: str | None,
              occupied: Iterable[str]) -> None:
         unknown = sorted(set(occupied) - set(sup.goal_q))
         if unknown:
             raise InvalidInputError(f"occupied goal(s) {unknown} are not among {list(sup.goal_q)}")
         self._visit(sup, t, human, react=self.react, occupied=set(occupied))
 
-    def _leave(self, sup: Supervisor, t: float, zone: str, exclude: set[str]) -> None:
+    def _leave(self, sup: Motions, t: float, zone: str, exclude: set[str]) -> None:
         """Get out of ``zone`` (a goal the worker heads for) at once: straight up to its retreat pose if
         there is one, then on to another goal; else directly to another goal."""
         if zone in sup.retreat_q:
@@ -81,7 +114,7 @@ class Yield(Behaviour):
         else:
             sup.choose(t, exclude, 0.0)
 
-    def _clear_out(self, sup: Supervisor, t: float, human: str, exclude: set[str]) -> bool:
+    def _clear_out(self, sup: Motions, t: float, human: str, exclude: set[str]) -> bool:
         """If the arm stands in the zone of the worker's goal (it is about to leave it, or dwells there
         for another reason), get out at once instead of after the preview. Returns whether it acted."""
         if sup.mode == ArmMode.RETREATING or human == sup.goal or not sup.in_the_way(sup.schedule.state(t).q, human):
@@ -93,7 +126,7 @@ class Yield(Behaviour):
             return True
         return False
 
-    def _visit(self, sup: Supervisor, t: float, human: str | None, react: bool, occupied: set[str] | None = None) -> None:
+    def _visit(self, sup: Motions, t: float, human: str | None, react: bool, occupied: set[str] | None = None) -> None:
         cfg = sup.config
         claimed = ({human} if human else set()) | (occupied or set()) if react else set()
         exclude = claimed
@@ -132,13 +165,13 @@ class Assist(Behaviour):
 
     name = "assist"
 
-    def tick(self, sup: Supervisor, t: float, human: str | None, pointed: str | None,
+    def tick(self, sup: Motions, t: float, human: str | None, pointed: str | None,
              occupied: Iterable[str]) -> None:
         if pointed is not None and pointed not in sup.goal_q:
             raise InvalidInputError(f"pointed goal {pointed!r} is not one of {list(sup.goal_q)}")
         self._assist(sup, t, pointed or human, pointed is not None)
 
-    def _assist(self, sup: Supervisor, t: float, human: str | None, pointed: bool = False) -> None:
+    def _assist(self, sup: Motions, t: float, human: str | None, pointed: bool = False) -> None:
         if human is not None and human not in sup.goal_q:
             human = None  # a goal the arm does not work at (RobotConfig.goals): nothing to assist with
         if human is not None and (human != sup.goal or sup.mode == ArmMode.HOLDING):

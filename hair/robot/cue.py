@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hair.outputs import atomic_open
+from hair.formats.outputs import atomic_open
 
 __all__ = ["HEAD_RADIUS_M", "SPEED_OF_SOUND", "SoundCue", "spatial_cue", "write_cue_wav"]
 

@@ -1,6 +1,6 @@
 """The worker's hand gestures to the supervisor: the stop gesture (or a flinch) stops the arm until the
 hand has been seen doing anything else for ``release_s``; a goal pointed at for ``point_hold_s`` is the
-goal the worker points the arm to. The workcell's coworker and a live cell (:mod:`hair.live_intent`)
+goal the worker points the arm to. The workcell's coworker and a live cell (:mod:`hair.live.intent`)
 share it."""
 
 from __future__ import annotations
@@ -9,7 +9,6 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from hair.estimation.actions import pointed_goal
 from hair.robot.supervisor import RobotConfig, Supervisor
 from hair.types import Action
 
@@ -28,9 +27,10 @@ class Gestures:
         self._candidate: str | None = None
         self._since = 0.0
 
-    def pointing(self, t: float, action: Action | None) -> str | None:
-        """The goal the worker has pointed at for ``point_hold_s``, or None."""
-        goal = None if action is None else pointed_goal(action.ray, self.goal_points)
+    def pointing(self, t: float, goal: str | None) -> str | None:
+        """The goal the worker has pointed at for ``point_hold_s``, or None; ``goal`` is the one pointed at
+        now (:func:`hair.estimation.actions.pointed_goal` of the pointing hand's ray among
+        :attr:`goal_points`, None where no hand points)."""
         if goal != self._candidate:
             self._candidate, self._since = goal, t
         if goal is not None and t - self._since >= self.config.point_hold_s - 1e-9:

@@ -1,6 +1,6 @@
 """Where the arm goes for each goal: a hover pose above its point, tool down, and a retreat pose straight
 above that (the quickest way out of a goal's zone), solved once by IK. The workcell's coworker and a live
-cell (:mod:`hair.live_intent`) share it."""
+cell (:mod:`hair.live.intent`) share it."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """One turn of the safety layer beside a supervisor: measure the separation, then stop, resume or re-scale
 the arm. The simulated workcell (:class:`hair.coworker.Coworker`) and a real cell's live intent
-(:class:`hair.live_intent.RobotIntent`) take the same turn; numpy, Pinocchio and Ruckig only.
+(:class:`hair.live.intent.RobotIntent`) take the same turn; numpy, Pinocchio and Ruckig only.
 
 The arm's state is the plan's reference (the simulator's arm follows it), or the state a real arm's
 controller measured (``measured``): then the motion over the next period is the plan's, from there.

@@ -50,9 +50,8 @@ class SafetyConfig:
             (quasi-static contact): the arm stops there instead of slowing.
         clamp_hand_speed_m_s: ``hybrid``: how fast a hand or forearm low on the table may have moved over
             the tracking latency, for the clamp test (the arm stops where it could close the gap to such a
-            point, which may lie ``latency_s`` times this nearer than seen): a hand laid down, not thrown
-            (attack_elbow's comes down at 0.7 m/s, and with no allowance the layer saw the clamp a sample
-            after the judge in 7 of 20 seeds; ISO 13855's 2.0 m/s cost ssm_lunge 70% of its goals).
+            point, which may lie ``latency_s`` times this nearer than seen) [m/s]; why this value:
+            docs/safety.md, "Why the layer's values".
         elbow_slack_m: How far the true elbow may lie from the one the layer infers [m]: the forearm's
             spheres grow towards the elbow by up to this. An HMD tracks no elbow; the simulated worker's
             own lies a median 9-15 cm and up to 45 cm from the inferred one, yet the judge, which measures

@@ -9,8 +9,8 @@ safety layer is judged by).
 
 Names (before the ``human/`` prefix the workcell adds): bodies ``body``, ``head``, ``hand``, ``forearm``; cameras
 ``hmd`` (the display's view) and ``depth`` (the wider depth sensor), both looking along the head's +x
-axis; sites ``kp_<keypoint>`` in the order of :data:`hair.sim.hand.KEYPOINTS`; actuators named after
-:data:`hair.sim.hand.HAND_JOINTS`. The left hand is the right one mirrored (finger bases and yaws
+axis; sites ``kp_<keypoint>`` in the order of :data:`hair.human.hand.KEYPOINTS`; actuators named after
+:data:`hair.human.hand.HAND_JOINTS`. The left hand is the right one mirrored (finger bases and yaws
 reflected across the hand's x-z plane; flexion about the same axis curls it towards its palm), its
 names prefixed ``left_`` (:data:`LEFT`).
 """
@@ -22,7 +22,7 @@ import numpy as np
 
 from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M, UPPER_ARM_M, UPPER_ARM_RADIUS_M
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
-from hair.sim.hand import FINGERS, PALM_CENTRE, WRIST
+from hair.human.hand import FINGERS, PALM_CENTRE, WRIST
 
 __all__ = ["DEPTH_FOVY_DEG", "HEAD_HEIGHT", "HMD_FOVY_DEG", "LEFT", "SKIN", "SUIT", "human_spec"]
 

@@ -22,11 +22,10 @@ import math
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.estimation.actions import POINT_SIGMA_DEG
-from hair.human_model import IDEAL, HumanModel, resolve_human, sample
+from hair.human.model import IDEAL, POINT_SIGMA_DEG, HumanModel, resolve_human, sample
 from hair.sim.aiming import palm_for_tip, scattered
 from hair.sim.frames import yaw_pitch_matrix
-from hair.sim.hand import HandPose, hand_pose
+from hair.human.hand import HandPose, hand_pose
 from hair.sim.layout import Layout
 from hair.sim.motion import (
     HANDS,
@@ -69,7 +68,7 @@ class Script:
         gaze_lead: How long before the hand sets off the gaze turns to a reach's target [s].
         gaze_shift: Duration of a gaze shift (eyes and head) [s].
         body_pos: Where the worker stands, on the floor [m].
-        human: How the worker reaches (:mod:`hair.human_model`): ``ideal`` (the default: the palm ends on
+        human: How the worker reaches (:mod:`hair.human.model`): ``ideal`` (the default: the palm ends on
             the grasp point, the head turns to point at it ``gaze_lead`` before the hand sets off) or
             ``measured`` (the palm comes to rest off the grasp point, the head ends up pointing off the
             goal and turns towards it only in some reaches, when it does ``head_lead_s`` before the hand
@@ -194,7 +193,7 @@ class Script:
         """Point the index finger at a goal (by name) or a point, looking at it unless ``look`` is False,
         as people point: the fingertip on the line from the eyes (the HMD) to the target, ``distance``
         [m] short of it, the line off the target by a Rayleigh-distributed angle of scale
-        ``scatter_deg`` (real pointing's spread, :data:`~hair.estimation.actions.POINT_SIGMA_DEG`; 0:
+        ``scatter_deg`` (real pointing's spread, :data:`~hair.human.model.POINT_SIGMA_DEG`; 0:
         exact), drawn from the script's generator; the finger's own axis points where the arm holds it,
         some 20 degrees off, as in real pointing. The worker reaches for nothing (no ground-truth goal)."""
         duration = self._duration(duration)

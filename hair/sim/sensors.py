@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.sim.hand import palm_point
+from hair.human.hand import palm_point
 from hair.sim.workcell import Workcell
 from hair.types import HMD_RATE_HZ, Observation
 

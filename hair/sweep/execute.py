@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from hair.errors import HairError, InvalidInputError
-from hair.outputs import atomic_open, atomic_write_text
+from hair.formats.outputs import atomic_open, atomic_write_text
 from hair.parallel import quiet_worker, ray_session
 from hair.progress import Progress
 from hair.sweep.spec import RunSpec, SweepSpec
@@ -52,7 +52,7 @@ _SKIP = ("description", "layout", "goals", "recording", "estimator.")
 def run_one(run: RunSpec, out: str, record: bool = False) -> dict[str, Any]:
     """One run into ``out/<run.key>``; its row (the identity, the grid point and the flattened summary,
     or the error that stopped it), also written as the folder's ``result.json``."""
-    from hair.outputs import prepare_run_dir
+    from hair.formats.outputs import prepare_run_dir
     from hair.runner import run_scenario
     from hair.scenario import load_scenario
 

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from hair.errors import InvalidInputError
-from hair.outputs import atomic_open
+from hair.formats.outputs import atomic_open
 
 __all__ = ["MEASURES", "plot_panels", "plot_study", "study_table"]
 

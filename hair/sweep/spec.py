@@ -79,7 +79,7 @@ class SweepSpec:
     def check(self) -> None:
         """Every scenario, grid key and value is valid: a clear error before any run starts."""
         from hair.estimation import resolve_params
-        from hair.human_model import HUMANS
+        from hair.human.model import HUMANS
         from hair.robot.safety import MODES
         from hair.scenario import load_scenario
 

@@ -1,5 +1,5 @@
 // hair_client.mjs's two-point calibration for given points (argv: origin x y z, along x y z), as JSON.
-import { calibration } from "../../hair/webxr/hair_client.mjs";
+import { calibration } from "../../hair/live/webxr/hair_client.mjs";
 
 const v = process.argv.slice(2).map(Number);
 try {

@@ -1,7 +1,7 @@
 // A stand-in for what a browser's WebXR gives the page: a tracked right hand (an XRHand: joint name ->
 // joint space) and the XRFrame's fillPoses that poses its 25 joints about a palm point (each joint's
 // matrix column-major, its translation at 12-14; the fingertips spread 3 mm a joint along x).
-import { WEBXR_JOINTS } from "../../hair/webxr/hair_client.mjs";
+import { WEBXR_JOINTS } from "../../hair/live/webxr/hair_client.mjs";
 
 export const hand = new Map(WEBXR_JOINTS.map((name) => [name, { joint: name }]));
 

@@ -1,4 +1,4 @@
-// Runs hair/webxr/index.html's own script under Node with a stand-in browser: a DOM of the page's few
+// Runs hair/live/webxr/index.html's own script under Node with a stand-in browser: a DOM of the page's few
 // elements, a WebXR session whose frames pose the viewer and a right hand reaching to GOAL (argv, OpenXR
 // local-floor), a WebGL context that draws nothing, and the real WebSocket to `hair live` at URL. Two
 // pinches calibrate. Prints one JSON line: the page's status line before and after the session ends, and its calibration text.
@@ -10,7 +10,7 @@ import { fillPosesAbout, hand } from "./fake_xr.mjs";
 
 const [url, gx, gy, gz] = process.argv.slice(2);
 const goal = [Number(gx), Number(gy), Number(gz)];
-const here = new URL("../../hair/webxr/", import.meta.url);
+const here = new URL("../../hair/live/webxr/", import.meta.url);
 
 const elements = {};
 const element = (id) => (elements[id] ??= { id, value: "", textContent: "", innerHTML: "", checked: id === "calibrate" });

@@ -1,8 +1,8 @@
-// Drives HAIR's WebXR client module (hair/webxr/hair_client.mjs) as a browser would, without a headset:
+// Drives HAIR's WebXR client module (hair/live/webxr/hair_client.mjs) as a browser would, without a headset:
 // an XRFrame-like object poses the viewer and a tracked right hand (25 XRHand joints) reaching from a rest
 // point to GOAL (OpenXR local-floor coordinates, given as argv), at 60 Hz, over the real HairLink to a
 // `hair live` server at URL. Prints one JSON line: the link's counts and the last answer and its scene.
-import { HairLink, handJoints, hmdFrame, sceneOf, trackedHands } from "../../hair/webxr/hair_client.mjs";
+import { HairLink, handJoints, hmdFrame, sceneOf, trackedHands } from "../../hair/live/webxr/hair_client.mjs";
 import { fillPosesAbout, hand } from "./fake_xr.mjs";
 
 const [url, gx, gy, gz] = process.argv.slice(2);

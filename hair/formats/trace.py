@@ -1,4 +1,4 @@
-"""Reading and writing HMD traces, goal files and reaches files (the estimate table: :mod:`hair.estimates`).
+"""Reading and writing HMD traces, goal files and reaches files (the estimate table: :mod:`hair.formats.estimates`).
 
 Trace CSV (one row per HMD sample, ``#`` lines are comments)::
 
@@ -14,7 +14,7 @@ Optionally the left hand follows, ``left_x, left_y, left_z`` (then ``hand_*`` is
 cells while the left hand is lost), for :class:`~hair.estimation.TwoHandEstimator`, which ``hair
 estimate`` uses when the columns are there.
 
-Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (order: hair.sim.hand), for
+Optionally the 21 hand joints follow, ``kp0_x, kp0_y, kp0_z, ..., kp20_z`` (order: hair.human.hand), for
 the hand action; all 63 cells empty or all numbers. Traces written by ``hair run`` carry them. The left
 hand's joints are ``lkp0_x ... lkp20_z`` alike (then ``kp*`` are the right hand's).
 
@@ -47,7 +47,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import HairError, TraceFormatError
-from hair.outputs import atomic_open, atomic_write_text
+from hair.formats.outputs import atomic_open, atomic_write_text
 from hair.types import HANDS, Goal, Observation
 
 __all__ = [

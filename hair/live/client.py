@@ -1,4 +1,4 @@
-"""``hair live client``: serves the WebXR headset client (hair/webxr) over HTTP, for a browser headset
+"""``hair live client``: serves the WebXR headset client (hair/live/webxr) over HTTP, for a browser headset
 with WebXR's hand input (the Quest Browser, Edge on HoloLens 2, ...) to open.
 
 The page streams the headset's pose and 25 XRHand joints to ``hair live`` as HMD frames (OpenXR's
@@ -24,7 +24,7 @@ __all__ = ["client_folder", "serve_client"]
 
 def client_folder() -> Path:
     """The folder of the WebXR client's files (index.html, hair_client.mjs, scene.mjs)."""
-    return Path(str(resources.files("hair").joinpath("webxr")))
+    return Path(str(resources.files("hair.live").joinpath("webxr")))
 
 
 class _Handler(http.server.SimpleHTTPRequestHandler):

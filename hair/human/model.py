@@ -24,7 +24,12 @@ import numpy as np
 
 from hair.errors import UnknownNameError
 
-__all__ = ["HUMANS", "IDEAL", "MEASURED", "HumanModel", "Quantiles", "resolve_human"]
+__all__ = ["HUMANS", "IDEAL", "MEASURED", "POINT_SIGMA_DEG", "HumanModel", "Quantiles", "resolve_human"]
+
+POINT_SIGMA_DEG = 4.8
+"""The spread of real pointing about the eye-fingertip ray [deg], as a Rayleigh scale: the measured median
+5.6 / 1.177 over 1,754 real pointing movements (its p90, 10.3, is near the measured 12.2; docs/robot.md).
+The scripted worker points with it."""
 
 Quantiles = tuple[float, float, float, float, float]
 """A distribution by its 10th, 25th, 50th, 75th and 90th percentiles (:data:`hair.bench.motion_stats.QUANTILES`)."""

@@ -13,7 +13,7 @@ calibration ``T_cell_from_headset`` (4x4; from referencing the arm in the HMD's 
 or one the user measured). Hand joints: OpenXR's XR_EXT_hand_tracking gives 26 per hand (palm, wrist,
 thumb metacarpal to tip, and per finger metacarpal, proximal, intermediate, distal, tip), WebXR's
 XRHand the same 25 without the palm; the action classifier reads the 21 of the usual hand-tracking order
-(hair.sim.hand), mapped in :data:`OPENXR_TO_21`. An answer's positions go back the other way
+(hair.human.hand), mapped in :data:`OPENXR_TO_21`. An answer's positions go back the other way
 (:meth:`Headset.to_headset`), for an app that renders them in its own space.
 """
 

@@ -4,7 +4,7 @@ A scenario may carry ``expect=Expect(...)``: the goals the estimate names in ord
 0.2 s, as the paper reads its figures), states that must or must not appear, how each reach ends, the
 robot's events (yielded, reached, stopped ...), the stop gesture's latency, and the safety figures.
 ``hair run SCENARIO --expect`` checks them and exits 1 with one line per failed expectation;
-``pytest --hair scenarios/`` collects every scenario's expectations as tests (:mod:`hair.pytest_plugin`).
+``pytest --hair scenarios/`` collects every scenario's expectations as tests (:mod:`hair.regression.pytest_plugin`).
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
 """A live headset session: one JSON HMD frame in, one JSON output frame out, whatever carries them.
 
 The frame format is hair/schemas/hmd_frame.schema.json (validated on every frame); poses are turned into
-the cell's frame once (:mod:`hair.headset`); the HMD sample goes through the same estimator and hand
+the cell's frame once (:mod:`hair.human.headset`); the HMD sample goes through the same estimator and hand
 action classifiers as a recorded trace (:class:`hair.estimation.reader.HmdReader`), and the answer
 (hair/schemas/output_frame.schema.json) carries the estimate, each hand's action with its pointing ray,
 and the goal pointed at. A frame that is not valid gets ``{"error": ...}`` naming the field, and the
-session goes on. ``hair live`` carries it over WebSocket or Lab Streaming Layer (:mod:`hair.live_server`).
+session goes on. ``hair live`` carries it over WebSocket or Lab Streaming Layer (:mod:`hair.live.server`).
 """
 
 from __future__ import annotations
@@ -19,13 +19,13 @@ from typing import Any
 
 import numpy as np
 
-from hair import live_json
 from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import pointed_goal
 from hair.estimation.reader import HmdReader
-from hair.headset import ANSWER_FRAMES, Headset, answer_to_headset, hand_joints
-from hair.sim.hand import palm_point  # numpy only: the hand's skeleton, no MuJoCo
+from hair.human.headset import ANSWER_FRAMES, Headset, answer_to_headset, hand_joints
+from hair.live import frame_json
+from hair.human.hand import palm_point
 from hair.types import Goal, Observation
 
 __all__ = ["GAZES", "LiveSession", "frame_schema"]
@@ -115,10 +115,10 @@ class LiveSession:
         gaze: ``head`` (the HMD's forward axis, as the paper) or ``eyes`` (the frames' eye-gaze ray; a
             frame without one, a blink, has no gaze). Both are recorded.
         hands: The hands tracked (``right``, and ``left`` for both).
-        robot: The live cell's arm whose intent each answer carries: :class:`hair.live_intent.RobotIntent`
-            (planned only) or :class:`hair.live_cell.LiveCell` (the workcell stepped with the stream, the
+        robot: The live cell's arm whose intent each answer carries: :class:`hair.live.intent.RobotIntent`
+            (planned only) or :class:`hair.live.cell.LiveCell` (the workcell stepped with the stream, the
             safety layer on); None: ``robot`` is null.
-        connect, spawn: With a live cell (``robot`` a :class:`hair.live_cell.LiveCell`): also stream its
+        connect, spawn: With a live cell (``robot`` a :class:`hair.live.cell.LiveCell`): also stream its
             recording to a running Rerun viewer or server at this gRPC URL or port, or to a spawned viewer,
             as ``hair run --connect`` and ``--spawn`` do.
         record: A folder: :meth:`close` writes the session there as a trace (``trace.csv``, the cell's
@@ -129,7 +129,7 @@ class LiveSession:
             frame's own convention and space, through the calibration's inverse: what a headset app
             renders directly; the answer then says ``"frame"``).
         arm_feed: A robot bridge's measured arm states on a connection of their own
-            (:class:`hair.live_arm_feed.ArmFeed`): a frame without ``arm`` is guarded from its latest (the
+            (:class:`hair.live.arm_feed.ArmFeed`): a frame without ``arm`` is guarded from its latest (the
             robot must guard a real arm), and each answer's ``robot`` goes back to the bridge.
     """
 
@@ -211,7 +211,7 @@ class LiveSession:
         """Run the last frame through a shadow session (same goals, estimator and conventions; no robot, no
         recording), and forget it, so that the next frame finds this code and its data in the caches.
 
-        A server calls it just before the next frame is due (:class:`hair.live_server.Pace`). Between a
+        A server calls it just before the next frame is due (:class:`hair.live.server.Pace`). Between a
         headset's frames (11 ms at 90 Hz) the CPU runs other work, and a frame met cold takes some 3x as
         long as one met warm on the 2-core machine of docs/live.md (1.4 against 0.5 ms); the session's own
         state is untouched, so its answers are the same with or without."""
@@ -222,13 +222,13 @@ class LiveSession:
             preset, params, T = self._estimator_args
             self._shadow = LiveSession(self.goals, preset, params, self.frame, T, self.gaze, self.hands,
                                        answer=self.answer)
-        live_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
+        frame_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
 
     def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
         """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
         rotation (columns forward, left, up; for a live cell's worker)."""
         try:
-            frame = text if isinstance(text, dict) else live_json.loads(text)
+            frame = text if isinstance(text, dict) else frame_json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InvalidInputError(f"not a JSON frame: {exc}") from None
         try:
@@ -301,7 +301,7 @@ class LiveSession:
         if self._rrd is not None:
             self._rrd.close()
             self._rrd = None
-        from hair.trace import write_goals, write_trace
+        from hair.formats.trace import write_goals, write_trace
 
         folder = Path(self.record)
         folder.mkdir(parents=True, exist_ok=True)

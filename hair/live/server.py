@@ -1,5 +1,5 @@
 """``hair live``'s transports: WebSocket (JSON text frames) and Lab Streaming Layer (JSON in a string
-channel), each carrying :class:`hair.live_session.LiveSession` frames both ways.
+channel), each carrying :class:`hair.live.session.LiveSession` frames both ways.
 
 WebSocket (``websockets``): the easiest thing for a Unity/MRTK/OpenXR app to send. Each connection is a
 session of its own (a fresh estimator); every text frame is answered by one output frame on the same
@@ -19,10 +19,10 @@ import time
 from collections import deque
 from collections.abc import Callable
 
-from hair import live_json
 from hair.errors import InvalidInputError
-from hair.live_arm_feed import ARM_PATH
-from hair.live_session import LiveSession
+from hair.live import frame_json
+from hair.live.arm_feed import ARM_PATH
+from hair.live.session import LiveSession
 
 __all__ = ["LSL_OUT_TYPE", "LSL_TYPE", "serve_lsl", "serve_websocket"]
 
@@ -78,7 +78,7 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
                 if warming is not None:
                     warming.cancel()  # the frame came first
                 pace.arrived(t0)
-                await connection.send(live_json.dumps(session.handle(message)))
+                await connection.send(frame_json.dumps(session.handle(message)))
                 done = time.perf_counter()
                 session.processing_s.append(done - t0)  # received to answer sent
                 delay = pace.warm_in(done) if warm else None
@@ -100,7 +100,7 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
 
 async def _bridge(connection, arm_feed) -> None:
     """A robot bridge's connection (path ``/arm``): each measured arm state answered by the layer's latest
-    word (:class:`hair.live_arm_feed.ArmFeed`), or refused when this server guards no real arm."""
+    word (:class:`hair.live.arm_feed.ArmFeed`), or refused when this server guards no real arm."""
     async for message in connection:
         if arm_feed is None:
             await connection.send(json.dumps({"error": "this server guards no real arm (serve with --robot B --safety "
@@ -114,7 +114,7 @@ def serve_websocket(make: Callable[[], LiveSession], host: str = "127.0.0.1", po
                     arm_feed=None, warm: bool = True) -> None:
     """Serve sessions over WebSocket at ``host``:``port`` (0: any free port, given to ``ready``) until
     ``stop`` is done or Ctrl-C. ``make`` makes each connection's session; a robot bridge on the path
-    ``/arm`` feeds ``arm_feed`` (:class:`hair.live_arm_feed.ArmFeed`), which those sessions read. With
+    ``/arm`` feeds ``arm_feed`` (:class:`hair.live.arm_feed.ArmFeed`), which those sessions read. With
     ``warm``, each session is warmed just before its next frame is due (:class:`Pace`)."""
     try:
         asyncio.run(_websocket(make, host, port, ready, stop, arm_feed, warm))
@@ -157,7 +157,7 @@ def serve_lsl(make: Callable[[], LiveSession], name: str, timeout_s: float = 10.
 def _follow_arm(pylsl, name: str, feed, stop: threading.Event) -> None:
     """Feed ``feed`` from the LSL stream ``name`` (a robot bridge's arm states) until ``stop``; a stream not
     there yet is looked for again every second, a bad sample said once on stderr and skipped."""
-    from hair.live_arm_feed import LSL_ARM_TYPE
+    from hair.live.arm_feed import LSL_ARM_TYPE
 
     inlet, said = None, False
     while not stop.is_set():
@@ -201,11 +201,11 @@ def _answer(inlet, outlet, session: LiveSession, samples: int | None, warm: bool
         t0 = time.perf_counter()
         pace.arrived(t0)
         try:
-            frame = live_json.loads(sample[0])
+            frame = frame_json.loads(sample[0])
             frame["t"] = stamp  # LSL's clock
         except (json.JSONDecodeError, TypeError):
             frame = sample[0]  # not a JSON object: the session says what is wrong with it
-        outlet.push_sample([live_json.dumps(session.handle(frame))], stamp)
+        outlet.push_sample([frame_json.dumps(session.handle(frame))], stamp)
         session.processing_s.append(time.perf_counter() - t0)  # received to answer sent
         done += 1
     return done

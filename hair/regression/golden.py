@@ -20,7 +20,7 @@ import numpy as np
 
 from hair.errors import InvalidInputError
 from hair.estimation.metrics import remove_blips, state_segments
-from hair.outputs import atomic_write_text
+from hair.formats.outputs import atomic_write_text
 
 __all__ = ["Tolerances", "compare", "golden_of", "read_golden", "write_golden"]
 
@@ -43,7 +43,7 @@ def golden_of(result, tol: Tolerances = Tolerances(), source: str | None = None,
               params: dict | None = None) -> dict[str, Any]:
     """What a run (:class:`hair.runner.RunResult`) did, as a golden record; ``source``: the scenario's
     name or file as it was run, ``params``: the estimator parameters it was given (``--param``), so that
-    ``pytest --hair`` (:mod:`hair.pytest_plugin`) runs it again the same way."""
+    ``pytest --hair`` (:mod:`hair.regression.pytest_plugin`) runs it again the same way."""
     from hair import __version__
 
     s = result.summary

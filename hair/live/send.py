@@ -13,7 +13,7 @@ from typing import Any
 from scipy.spatial.transform import Rotation
 
 from hair.errors import InvalidInputError
-from hair.headset import level_frame
+from hair.human.headset import level_frame
 from hair.types import Observation
 
 __all__ = ["frame_of", "send_arm_states", "send_lsl", "send_websocket"]
@@ -66,10 +66,10 @@ def _connect(url: str, timeout_s: float):
 def send_arm_states(url: str, states: Sequence[tuple[float, Any, Any]], rate: float | None = None,
                     timeout_s: float = 5.0) -> list[dict]:
     """A robot bridge for trying ``hair live --robot B --safety MODE`` without a robot: each (t, q, dq) of a
-    run's ``arm.csv`` (:func:`hair.arm_states.read_arm_states`) sent to ``url`` + ``/arm`` when due (its
+    run's ``arm.csv`` (:func:`hair.formats.arm_states.read_arm_states`) sent to ``url`` + ``/arm`` when due (its
     own times, or ``rate`` a second), as a controller's bridge would; the replies (the layer's latest
-    word, :class:`hair.live_arm_feed.ArmFeed`) returned."""
-    from hair.live_arm_feed import ARM_PATH
+    word, :class:`hair.live.arm_feed.ArmFeed`) returned."""
+    from hair.live.arm_feed import ARM_PATH
 
     replies = []
     with _connect(url.rstrip("/") + ARM_PATH, timeout_s) as ws:
@@ -106,7 +106,7 @@ def send_lsl(name: str, observations: Sequence[Observation], rate: float | None 
         import pylsl
     except ImportError:
         raise InvalidInputError("--lsl needs pylsl: pip install -e '.[live]'") from None
-    from hair.live_server import LSL_TYPE
+    from hair.live.server import LSL_TYPE
 
     outlet = pylsl.StreamOutlet(pylsl.StreamInfo(name, LSL_TYPE, 1, pylsl.IRREGULAR_RATE, "string", f"{name}-send"))
     found = pylsl.resolve_byprop("name", f"{name}-estimate", timeout=timeout_s)
@@ -129,7 +129,7 @@ def send_lsl(name: str, observations: Sequence[Observation], rate: float | None 
 
 def arm_frames(observations: Sequence[Observation], states: Sequence[tuple[float, Any, Any]]) -> list[dict]:
     """Each observation's measured arm state (``{"q", "dq"}``) from a run's ``arm.csv`` rows
-    (:func:`hair.arm_states.read_arm_states`), matched by time (to 1 us); a sample without one is an error."""
+    (:func:`hair.formats.arm_states.read_arm_states`), matched by time (to 1 us); a sample without one is an error."""
     by_t = {round(t, 6): {"q": list(map(float, q)), "dq": list(map(float, dq))} for t, q, dq in states}
     out = []
     for obs in observations:

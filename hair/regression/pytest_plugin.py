@@ -1,5 +1,5 @@
 """A pytest plugin (registered through the package's ``pytest11`` entry point): ``pytest --hair DIR``
-collects every scenario file's expectations (``Scenario.expect``, :mod:`hair.expect`; the files of a
+collects every scenario file's expectations (``Scenario.expect``, :mod:`hair.regression.expect`; the files of a
 folder named ``scenarios``), one test per seed and preset, and every golden run (``*.golden.json``, written by ``hair run SCENARIO --check X.golden.json
 --update``) under DIR as a test, runs its scenario headless with the seed and preset it was made with,
 and fails with the differences beyond tolerance, as ``hair run --check`` prints them. A user's own
@@ -103,7 +103,7 @@ class ExpectedRun(_RunItem):
         self.scenario, self.preset, self.seed, self.cost = scenario, preset, seed, cost
 
     def runtest(self) -> None:
-        from hair.expect import check_expectations
+        from hair.regression.expect import check_expectations
         from hair.runner import run_scenario
 
         summary = run_scenario(self.scenario, seed=self.seed, preset=self.preset, record=False).summary
@@ -114,7 +114,7 @@ class ExpectedRun(_RunItem):
 
 class GoldenFile(pytest.File):
     def collect(self):
-        from hair.golden import read_golden
+        from hair.regression.golden import read_golden
 
         golden = read_golden(self.path)
         yield GoldenRun.from_parent(self, name=f"{golden['scenario']}[seed {golden.get('seed', 0)}]", golden=golden)
@@ -130,7 +130,7 @@ class GoldenRun(_RunItem):
         self.cost = float(t[-1] - t[0]) * (3.0 if "events" in golden else 1.0)
 
     def runtest(self) -> None:
-        from hair.golden import compare, golden_of
+        from hair.regression.golden import compare, golden_of
         from hair.runner import run_scenario
         from hair.scenario import load_scenario
 

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from hair.errors import HairError
-from hair.outputs import atomic_open, atomic_write_text
+from hair.formats.outputs import atomic_open, atomic_write_text
 from hair.types import HANDS, Action, Estimate
 
 __all__ = ["ACTION_COLUMNS", "estimate_header", "estimate_row", "write_estimates"]

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.outputs import atomic_open
+from hair.formats.outputs import atomic_open
 
 __all__ = ["ARM_COLUMNS", "read_arm_states", "write_arm_states"]
 

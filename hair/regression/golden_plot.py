@@ -10,7 +10,7 @@ from typing import Any
 
 from hair.errors import InvalidInputError
 from hair.estimation.metrics import remove_blips, state_segments
-from hair.golden import Tolerances, compare, read_golden
+from hair.regression.golden import Tolerances, compare, read_golden
 
 __all__ = ["moved_segments", "plot_diff", "timeline_of"]
 
@@ -57,7 +57,7 @@ def plot_diff(golden: dict, now: dict, out: str | Path, title: str | None = None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from hair.plot import save_figure
+    from hair.record.plot import save_figure
 
     if not now.get("reaches"):  # a run folder's timeline has no reaches: compare the timelines alone
         golden = {**golden, "reaches": []}

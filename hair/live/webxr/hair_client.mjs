@@ -128,7 +128,7 @@ export const INDEX_TIP = WEBXR_JOINTS.indexOf("index-finger-tip");
  * The calibration `hair live --calibration FILE` takes ({"T_cell_from_headset": 4x4, rows}) from two
  * points touched in the headset's space (WebXR's, y up): `origin`, the cell's origin, and `along`, a point
  * on the cell's +x axis (its height is ignored: the cell's z is the headset's up). For frames in OpenXR's
- * convention, whose points hair.headset turns to z up before the calibration applies.
+ * convention, whose points hair.human.headset turns to z up before the calibration applies.
  */
 export function calibration(origin, along) {
   const zUp = (p) => [-p[2], -p[0], p[1]]; // OpenXR's axes as the cell's: x forward (-z), y left (-x), z up (y)

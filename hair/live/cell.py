@@ -1,6 +1,6 @@
 """The workcell as the twin of a real cell, run from a live headset (``hair live --cell LAYOUT``).
 
-Where :class:`hair.live_intent.RobotIntent` only plans, a :class:`LiveCell` runs the MuJoCo workcell in
+Where :class:`hair.live.intent.RobotIntent` only plans, a :class:`LiveCell` runs the MuJoCo workcell in
 step with the stream: each frame poses the simulated worker where the headset says the head and hands
 are (:func:`worker_state`), steps the physics to the frame's time with the arm driven by the supervisor
 and the safety layer, as ``hair run`` does (:class:`hair.coworker.Coworker`), and answers with the arm's
@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 
 from hair.coworker import Coworker
-from hair.headset import level_frame
+from hair.human.headset import level_frame
 from hair.robot.guarding import MeasuredArm, safety_word
 from hair.robot.planning import JointState
 from hair.robot.supervisor import RobotConfig
 from hair.runner import record_tick
-from hair.sim.hand import HAND_POSES, hand_pose
+from hair.human.hand import HAND_POSES, hand_pose
 from hair.sim.layout import load_layout
 from hair.sim.motion import HEAD_OFFSET, MIRROR, REST_HAND, HumanState, yaw_matrix
 from hair.sim.sensors import SensorSample
@@ -81,7 +81,7 @@ def rest_frame() -> str:
     """A frame of a worker standing at rest (the cell's frame, JSON): a session's first tick on it loads
     the safety layer's and the worker model's compiled kernels, some seconds once per process, so that
     ``hair live --cell`` warms them on a probe session before it listens."""
-    from hair.live_send import frame_of
+    from hair.live.send import frame_of
 
     hand = REST_HAND + (0.0, 0.0, 0.0)
     joints = hand + np.linspace(0.0, 0.1, 21)[:, None] * (1.0, 0.0, 0.0)
@@ -89,7 +89,7 @@ def rest_frame() -> str:
 
 
 class LiveCell:
-    """The workcell stepped in time with a live headset; a :class:`hair.live_session.LiveSession`'s robot.
+    """The workcell stepped in time with a live headset; a :class:`hair.live.session.LiveSession`'s robot.
 
     Args:
         layout: The cell's layout (its goals are the estimator's).

@@ -15,7 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hair.errors import HairError, InvalidInputError
-from hair.outputs import atomic_open
+from hair.formats.outputs import atomic_open
 from hair.record import entities as E
 from hair.types import HANDS
 

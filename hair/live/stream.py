@@ -1,6 +1,6 @@
 """Live HMD data: trace rows in as they arrive, one estimate row out per sample at once.
 
-The bridge from a real HMD (or any process that streams the trace format of :mod:`hair.trace`, e.g.
+The bridge from a real HMD (or any process that streams the trace format of :mod:`hair.formats.trace`, e.g.
 over TCP into ``hair estimate -``) to the estimator: rows are parsed, estimated and written one by one,
 flushed, so a consumer sees each sample's estimate before the next sample arrives. Rows with the hand
 joints also get the hand action.
@@ -14,10 +14,10 @@ from collections.abc import Callable, Iterable
 from typing import TextIO
 
 from hair.errors import TraceFormatError
-from hair.estimates import estimate_header, estimate_row
 from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.reader import HmdReader
-from hair.trace import HAND_COLUMNS, JOINT_COLUMNS, iter_trace
+from hair.formats.estimates import estimate_header, estimate_row
+from hair.formats.trace import HAND_COLUMNS, JOINT_COLUMNS, iter_trace
 from hair.types import HANDS, Action, Estimate, Observation
 
 __all__ = ["stream_estimates"]

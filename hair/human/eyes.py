@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hair.human_model import Quantiles, sample
+from hair.human.model import Quantiles, sample
 
 __all__ = ["EYES", "EyeModel"]
 

@@ -1,7 +1,7 @@
 """The robot's intent for a live headset to render: the supervisor of a real cell's arm planning on the
 live estimate, and what it means to do next.
 
-Beside a :class:`hair.live_session.LiveSession`, a :class:`RobotIntent` runs the same supervisor as the
+Beside a :class:`hair.live.session.LiveSession`, a :class:`RobotIntent` runs the same supervisor as the
 workcell's arm (``yield``, ``assist`` or ``ignore``; the stop gesture and pointing as
 :class:`hair.robot.gestures.Gestures`), from the arm base's pose in the cell (``T_cell_base``) and the
 goals, and reports per frame: the goal the arm heads for or works at, the hologram's position (the
@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from hair.errors import InvalidInputError
-from hair.estimation.actions import one_action
+from hair.estimation.actions import one_action, pointed_goal
 from hair.robot.gestures import Gestures
 from hair.robot.goals import arm_goals
 from hair.robot.guarding import MeasuredArm, guard_turn, measured_state, safety_word
@@ -89,7 +89,8 @@ class RobotIntent:
         action = one_action(dict(actions))
         if action is not None and self.config.stop_gesture:
             self.gestures.gesture(t, action)
-        self.supervisor.tick(t, estimate, self.gestures.pointing(t, action))
+        pointed = None if action is None else pointed_goal(action.ray, self.gestures.goal_points)
+        self.supervisor.tick(t, estimate, self.gestures.pointing(t, pointed))
         safety = None if self.layer is None else self._guard(t, obs, head_rot, arm)
         sup = self.supervisor
         goal = sup.goal
