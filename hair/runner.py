@@ -95,7 +95,11 @@ def run_scenario(
     """
     if pace is not None and not (math.isfinite(pace) and pace > 0):
         raise InvalidInputError(f"pace must be a speed-up > 0, got {pace!r}")
-    options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)  # bad options: nothing written
+    try:  # bad options: nothing written; an interruption while checking them (it may load the estimator) is said
+        options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)
+    except KeyboardInterrupt as exc:
+        _setup_failed(scenario, seed, out, exc)
+        raise
     rrd = None
     if record is not False and record is not None:
         rrd = Path(record) if not isinstance(record, bool) else (None if out is None else Path(out) / "recording.rrd")
@@ -145,13 +149,19 @@ def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None, ann
             _announce_compile()
         return ClosedLoop(scenario, options)
     except (Exception, KeyboardInterrupt) as exc:
-        if out is not None:  # say what failed (or that it was interrupted) even when nothing ran
-            Path(out).mkdir(parents=True, exist_ok=True)
-            failed = ({"status": "interrupted", "error": "interrupted while setting up"}
-                      if isinstance(exc, KeyboardInterrupt) else {"status": "failed", "error": f"{type(exc).__name__}: {exc}"})
-            failed.update({"scenario": scenario.name, "seed": options.seed})
-            atomic_write_text(Path(out) / "summary.json", json.dumps(failed, indent=2) + "\n")
+        _setup_failed(scenario, options.seed, out, exc)
         raise
+
+
+def _setup_failed(scenario: Scenario, seed: int, out: str | Path | None, exc: BaseException) -> None:
+    """Say in ``out/summary.json`` what failed (or that it was interrupted) even when nothing ran."""
+    if out is None:
+        return
+    Path(out).mkdir(parents=True, exist_ok=True)
+    failed = ({"status": "interrupted", "error": "interrupted while setting up"}
+              if isinstance(exc, KeyboardInterrupt) else {"status": "failed", "error": f"{type(exc).__name__}: {exc}"})
+    failed.update({"scenario": scenario.name, "seed": seed})
+    atomic_write_text(Path(out) / "summary.json", json.dumps(failed, indent=2) + "\n")
 
 
 def _drive(loop: ClosedLoop, recording: _Recording, pace: float | None, progress: bool) -> None:

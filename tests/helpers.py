@@ -173,6 +173,7 @@ GUARD_GOALS = [Goal("cube", [0.5, 0.0, 0.85]), Goal("sphere", [0.35, -0.35, 0.85
 
 
 GUARD_BASE = np.eye(4)
+GUARD_BASE[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
 
 
 def guard_frame(t: float, hand: np.ndarray, arm: tuple[np.ndarray, np.ndarray] | None) -> str:

@@ -20,7 +20,6 @@ from hair.robot.supervisor import RobotConfig
 from hair.robot.ur5 import HOME_QPOS
 from hair.types import Observation
 
-BASE[:3, 3] = (0.9, 0.0, 0.75)  # the arm's base across the table from the worker
 HEAD = np.array([0.0, 0.0, 1.5])
 
 

@@ -57,7 +57,7 @@ def test_the_runs_are_handed_out_longest_first():
     from hair.scenario import load_scenario
 
     root = Path(__file__).resolve().parents[1]
-    listed = subprocess.run([sys.executable, "-m", "pytest", "--hair", "scenarios", "--co", "-p", "no:cacheprovider"],
+    listed = subprocess.run([sys.executable, "-m", "pytest", "--hair", "scenarios", "--co", "-q", "-p", "no:cacheprovider"],
                             capture_output=True, text=True, check=False, cwd=root)
     names = [line.split("::")[1].split("[")[0] for line in listed.stdout.splitlines() if "::" in line]
     assert len(names) >= 30, listed.stdout + listed.stderr

@@ -55,6 +55,7 @@ def cmd_live(args: argparse.Namespace) -> int:
     from hair.live.session import LiveSession
 
     _check_viewer(args)
+    _guard_real_arm(args)
     cell = _cell(args) if args.cell else None
     goals = read_goals(args.goals) if cell is None else _layout_goals(cell[0])
     params = parse_params(args.param)
@@ -138,6 +139,32 @@ def _check_viewer(args: argparse.Namespace) -> None:
                                 f"or stream to a viewer elsewhere with --connect")
 
 
+REAL_ARM_SAFETY = "hybrid"
+"""The layer a real arm runs under when ``--safety`` names none (``--robot`` alone, ``--arm measured``)."""
+
+
+def _guard_real_arm(args: argparse.Namespace) -> None:
+    """No real arm unguarded: ``--robot`` alone and ``--cell`` with ``--arm measured`` drive or mirror a real
+    arm, which runs :data:`REAL_ARM_SAFETY` unless ``--safety`` names another mode; ``--safety off`` there
+    needs ``--unguarded`` and is said in the log."""
+    real = bool(args.robot and not args.cell) or bool(args.cell and args.arm == "measured")
+    if args.unguarded and not (real and args.safety == "off"):
+        raise InvalidInputError("--unguarded goes with --safety off on a real arm (--robot without --cell, or "
+                                "--cell with --arm measured); it turns nothing off by itself")
+    if not real:
+        return
+    if args.safety is None:
+        args.safety = REAL_ARM_SAFETY
+    elif args.safety == "off":
+        if not args.unguarded:
+            raise InvalidInputError("--safety off leaves a real arm unguarded: the layer would not stop it for the "
+                                    "worker. Add --unguarded to run it so anyway (then only the robot's own safety "
+                                    "configuration guards the worker), or pick stop, scale or hybrid (the default)")
+        print("hair live: WARNING the real arm runs UNGUARDED (--safety off --unguarded): no protective stop or "
+              "speed limit comes from this session; only the robot's own safety configuration guards the worker",
+              file=sys.stderr, flush=True)
+
+
 def _layout_goals(layout: str) -> list:
     from hair.sim.layout import load_layout
 
@@ -154,7 +181,7 @@ def _robot(args: argparse.Namespace, cell, goals, hands, base):
         from hair.live.intent import RobotIntent
         from hair.robot.supervisor import RobotConfig
 
-        if args.safety is None:
+        if args.safety == "off":  # refused without --unguarded (_guard_real_arm)
             return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
         from hair.robot.safety import SafetyConfig
 
@@ -274,9 +301,13 @@ def add_parser(sub) -> None:
     live.add_argument("--arm-goals", metavar="A,B,...", help="with --cell: the goals the arm works at (default: "
                                                              "the scenario's, or every goal of the layout)")
     live.add_argument("--safety", choices=("off", "stop", "scale", "hybrid"),
-                      help="with --cell: the safety layer's mode (default: the scenario's, or scale); with --robot "
-                           "alone: guard the real arm in this mode from the measured joint state each frame carries "
-                           "(\"arm\": q, dq; a frame without it holds a protective stop)")
+                      help="the safety layer's mode (ISO/TS 15066 speed and separation monitoring; hybrid adds power "
+                           "and force limiting, docs/safety.md). A real arm (--robot alone, guarded from the measured "
+                           "joint state each frame carries, \"arm\": q, dq, a frame without it holding a protective "
+                           "stop; or --cell with --arm measured) runs hybrid by default, and off only with "
+                           "--unguarded; a simulated --cell arm runs the scenario's mode, or scale")
+    live.add_argument("--unguarded", action="store_true",
+                      help="with --safety off on a real arm: run it without the layer (said in the log)")
     live.add_argument("--arm", choices=("simulated", "measured"), default="simulated",
                       help="with --cell: the twin's arm follows the plan (simulated), or mirrors a real arm's joint "
                            "state that each frame carries (measured: \"arm\": q, dq; the layer guards it, and a "

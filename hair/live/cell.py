@@ -19,12 +19,12 @@ from typing import Any
 import numpy as np
 
 from hair.coworker import Coworker
+from hair.human.hand import HAND_POSES, hand_pose
 from hair.human.headset import level_frame
 from hair.robot.guarding import MeasuredArm, safety_word
 from hair.robot.planning import JointState
 from hair.robot.supervisor import RobotConfig
 from hair.runner import record_tick
-from hair.human.hand import HAND_POSES, hand_pose
 from hair.sim.layout import load_layout
 from hair.sim.motion import HEAD_OFFSET, MIRROR, REST_HAND, HumanState, yaw_matrix
 from hair.sim.sensors import SensorSample

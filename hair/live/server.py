@@ -60,6 +60,10 @@ class Pace:
 
 LSL_TYPE = "HAIR-HMD"
 LSL_OUT_TYPE = "HAIR-estimate"
+MAX_MESSAGE_BYTES = 4 << 20
+"""The WebSocket server reads messages up to this size [bytes] (a frame past
+:data:`hair.live.session.MAX_FRAME_BYTES` is answered with an error); a larger one closes the connection
+with code 1009, as the WebSocket protocol has it."""
 
 
 async def _websocket(make: Callable[[], LiveSession], host: str, port: int, ready: Callable[[int], None] | None,
@@ -73,7 +77,7 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
         session, pace, warming = make(), Pace(), None
         loop = asyncio.get_running_loop()
         try:
-            async for message in connection:
+            async for message in _messages(connection):
                 t0 = time.perf_counter()
                 if warming is not None:
                     warming.cancel()  # the frame came first
@@ -91,11 +95,24 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
             if where:
                 print(f"hair live: wrote {where}/trace.csv and goals.json", file=sys.stderr, flush=True)
 
-    async with serve(handler, host, port) as server:
+    async with serve(handler, host, port, max_size=MAX_MESSAGE_BYTES) as server:
         bound = next(iter(server.sockets)).getsockname()[1]
         if ready is not None:
             ready(bound)
         await (stop if stop is not None else asyncio.get_running_loop().create_future())
+
+
+async def _messages(connection):
+    """A connection's messages until it closes; a client that goes away abruptly (killed, a half-sent
+    frame, a message over :data:`MAX_MESSAGE_BYTES`) ends them with one log line, not a traceback."""
+    from websockets.exceptions import ConnectionClosedError
+
+    try:
+        async for message in connection:
+            yield message
+    except ConnectionClosedError as exc:
+        code = exc.rcvd.code if exc.rcvd is not None else (exc.sent.code if exc.sent is not None else None)
+        print(f"hair live: a client went away without closing (code {code})", file=sys.stderr, flush=True)
 
 
 async def _bridge(connection, arm_feed) -> None:

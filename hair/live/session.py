@@ -11,6 +11,7 @@ session goes on. ``hair live`` carries it over WebSocket or Lab Streaming Layer 
 from __future__ import annotations
 
 import json
+import time
 from collections import deque
 from functools import cache
 from importlib import resources
@@ -23,12 +24,29 @@ from hair.errors import InvalidInputError
 from hair.estimation import GoalEstimator
 from hair.estimation.actions import pointed_goal
 from hair.estimation.reader import HmdReader
+from hair.human.hand import palm_point
 from hair.human.headset import ANSWER_FRAMES, Headset, answer_to_headset, hand_joints
 from hair.live import frame_json
-from hair.human.hand import palm_point
 from hair.types import Goal, Observation
 
 __all__ = ["GAZES", "LiveSession", "frame_schema"]
+
+MAX_FRAME_BYTES = 1 << 20
+"""A frame larger than this [bytes] is answered with an error (a two-hand frame is some 3 kB); the WebSocket
+server reads messages up to 4 MiB and closes a connection with code 1009 past that (docs/live.md)."""
+MAX_AHEAD_S = 30.0
+"""A frame's ``t`` may run at most this far [s] ahead of the session's clock (the last frame's ``t`` plus the
+time since it arrived): a time far off is refused and the clock stays where it was."""
+
+
+def _short(error) -> str:
+    """A schema error's message without the offending value where that is long (a joint array)."""
+    if error.validator in ("minItems", "maxItems") and isinstance(error.instance, list):
+        bound = "at least" if error.validator == "minItems" else "at most"
+        return f"{len(error.instance)} items, expected {bound} {error.validator_value}"
+    message = error.message
+    return message if len(message) <= 200 else message[:160] + f"... ({len(message)} characters)"
+
 
 GAZES = ("head", "eyes")
 KEPT_TIMES = 100_000
@@ -159,6 +177,7 @@ class LiveSession:
         self._validate = _validator()
         self._fast = _fast_check()
         self._last_t: float | None = None
+        self._last_wall = 0.0  # time.monotonic() when the last frame was accepted
         self._arm: dict | None = None  # the last frame's measured arm state (robot.reads_arm)
         self.robot = robot
         self.record = record
@@ -224,24 +243,41 @@ class LiveSession:
                                        answer=self.answer)
         frame_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
 
-    def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
-        """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
-        rotation (columns forward, left, up; for a live cell's worker)."""
+    def _checked(self, text: str | bytes | dict) -> dict:
+        """The frame parsed and validated against hmd_frame.schema.json, or InvalidInputError naming the
+        field: a frame too large or nested too deep is refused in one line, as any other bad frame."""
+        if not isinstance(text, dict) and len(text) > MAX_FRAME_BYTES:
+            raise InvalidInputError(f"frame: {len(text)} bytes, more than the {MAX_FRAME_BYTES} a frame may have")
         try:
             frame = text if isinstance(text, dict) else frame_json.loads(text)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InvalidInputError(f"not a JSON frame: {exc}") from None
+        except RecursionError:
+            raise InvalidInputError("not a JSON frame: nested too deep (a frame nests four levels)") from None
         try:
             self._fast(frame)
             error = None
+        except RecursionError:
+            raise InvalidInputError("frame: nested too deep (a frame nests four levels)") from None
         except Exception:  # noqa: BLE001 - fastjsonschema's own exception: jsonschema says what and where
             error = next(iter(sorted(self._validate.iter_errors(frame), key=lambda e: list(e.absolute_path))), None)
         if error is not None:
             where = "/".join(str(p) for p in error.absolute_path) or "frame"
-            raise InvalidInputError(f"{where}: {error.message}")
+            raise InvalidInputError(f"{where}: {_short(error)}")
+        return frame
+
+    def observation(self, text: str | bytes | dict) -> tuple[Observation, np.ndarray, np.ndarray]:
+        """The frame as an Observation in the cell's frame, the HMD position (for the hand actions) and its
+        rotation (columns forward, left, up; for a live cell's worker)."""
+        frame = self._checked(text)
         t = float(frame["t"])
         if not np.isfinite(t) or (self._last_t is not None and t < self._last_t):
             raise InvalidInputError(f"t: the sample's time must be finite and not go back, got {t} after {self._last_t}")
+        now = time.monotonic()
+        if self._last_t is not None and (t - self._last_t) - (now - self._last_wall) > MAX_AHEAD_S:
+            raise InvalidInputError(f"t: {t} is {t - self._last_t:.3f} s after the last frame's {self._last_t}, but "
+                                    f"only {now - self._last_wall:.3f} s passed here; a frame may run at most "
+                                    f"{MAX_AHEAD_S:g} s ahead of the session's clock (refused; the clock stays)")
         headset = self._headset = self.headsets[frame.get("frame", self.frame)]
         head = headset.point(frame["head"]["position"])
         rot = headset.rotation(frame["head"]["orientation"])
@@ -254,7 +290,7 @@ class LiveSession:
         self._arm = self._arm_state(frame.get("arm"))
         if self._arm is None and self.arm_feed is not None:
             self._arm = self.arm_feed.latest()  # the robot bridge's, if fresh
-        self._last_t = t
+        self._last_t, self._last_wall = t, now
         palm = {s: None if j is None else palm_point(j) for s, j in joints.items()}
         obs = Observation(t, palm["right"], head, rot[:, 0], joints["right"], palm["left"] if "left" in self.hands else None,
                           joints["left"] if "left" in self.hands else None, *eye)

@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-from hair.sim.frames import yaw_pitch_matrix
 from hair.human.hand import FINGERS, PALM_CENTRE, POINT_WRIST_PITCH
+from hair.sim.frames import yaw_pitch_matrix
 from hair.sim.motion import HAND_PITCH, MIRROR, SHOULDER
 
 __all__ = ["INDEX_TIP", "palm_for_tip", "scattered"]

@@ -20,9 +20,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from hair.human.hand import FINGERS, PALM_CENTRE, WRIST
 from hair.robot.worker import FOREARM_M, FOREARM_RADIUS_M, UPPER_ARM_M, UPPER_ARM_RADIUS_M
 from hair.sim.frames import quat_from_matrix, yaw_pitch_matrix
-from hair.human.hand import FINGERS, PALM_CENTRE, WRIST
 
 __all__ = ["DEPTH_FOVY_DEG", "HEAD_HEIGHT", "HMD_FOVY_DEG", "LEFT", "SKIN", "SUIT", "human_spec"]
 

@@ -11,8 +11,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hair.sim.frames import yaw_pitch_matrix
 from hair.human.hand import HAND_POSES, HandPose
+from hair.sim.frames import yaw_pitch_matrix
 from hair.sim.trajectory import Track, min_jerk
 
 __all__ = ["HANDS", "HAND_PITCH", "HEAD_OFFSET", "MIRROR", "REST_HAND", "SHOULDER", "HandMotion", "HumanState",

@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 from hair.errors import InvalidInputError
+from hair.human.hand import HandPose, hand_pose
 from hair.human.model import IDEAL, POINT_SIGMA_DEG, HumanModel, resolve_human, sample
 from hair.sim.aiming import palm_for_tip, scattered
 from hair.sim.frames import yaw_pitch_matrix
-from hair.human.hand import HandPose, hand_pose
 from hair.sim.layout import Layout
 from hair.sim.motion import (
     HANDS,

@@ -7,10 +7,10 @@ import math
 import mujoco
 import numpy as np
 
+from hair.human.hand import FINGERS, HAND_JOINTS, KEYPOINTS, PALM_CENTRE, WRIST
 from hair.robot.ur5 import ARM_JOINTS, HOME_QPOS
 from hair.sim.frames import quat_from_matrix
 from hair.sim.ghost import GhostArm
-from hair.human.hand import FINGERS, HAND_JOINTS, KEYPOINTS, PALM_CENTRE, WRIST
 from hair.sim.human import LEFT
 from hair.sim.layout import Layout
 from hair.sim.rig_arm import ArmPose, RigArms
