@@ -2,6 +2,7 @@
 person can read, with what differed in how the two were made."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -94,3 +95,24 @@ def test_plot_diff_overlays_a_golden_file_and_a_run_folder(golden, tmp_path, cap
     assert moved_segments(now, shifted) == [(now["segments"][2][0], now["segments"][2][0] + 0.3, "cube")]
     assert main(["plot", "--diff", str(path), "-o", str(out)]) == 2
     assert "--diff takes GOLDEN RUN" in capsys.readouterr().err
+
+
+def test_a_golden_file_names_its_scenario_file_from_its_own_folder_and_runs_from_anywhere(tmp_path, monkeypatch):
+    """The source is stored relative to the golden file (moved together, the pair still works), and one
+    written the old way, relative to the folder it was made in, is found from the folders above it."""
+    from hair.regression.golden import resolve_source, source_for
+
+    (tmp_path / "scenarios").mkdir()
+    (tmp_path / "golden").mkdir()
+    scenario = tmp_path / "scenarios" / "my_cell.py"
+    scenario.write_text("# a scenario file\n")
+    monkeypatch.chdir(tmp_path)
+    stored = source_for("scenarios/my_cell.py", "golden/my_cell.golden.json")
+    assert stored == "../scenarios/my_cell.py" and source_for("paper_test1", "golden/x.golden.json") == "paper_test1"
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    golden = tmp_path / "golden" / "my_cell.golden.json"
+    assert Path(resolve_source(stored, golden)).resolve() == scenario.resolve()
+    assert Path(resolve_source("scenarios/my_cell.py", golden)).resolve() == scenario.resolve()  # the old form
+    assert resolve_source("paper_test1", golden) == "paper_test1"

@@ -77,11 +77,14 @@ def _expectations(scenario, summary: dict) -> int:
 
 def _check(args: argparse.Namespace, result, golden: dict | None, out: Path) -> int:
     """--check: the run against its golden one (or, with --update, written as it)."""
-    from hair.regression.golden import compare, golden_of, write_golden
+    from hair.regression.golden import compare, golden_of, source_for, write_golden
 
-    now = golden_of(result, source=args.scenario, params=parse_params(args.param))
+    source = source_for(args.scenario, args.check) if args.update or golden is None else golden.get("source")
+    now = golden_of(result, source=source, params=parse_params(args.param))
     if args.update:
         print(f"wrote the golden run {write_golden(args.check, now)}")
+        if not str(args.check).endswith(".golden.json"):
+            print("  note: pytest --hair DIR collects golden files named *.golden.json; this one it passes over")
         return 0
     diffs, notes = compare(golden, now)
     for note in notes:

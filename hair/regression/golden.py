@@ -11,6 +11,7 @@ carries the version, the preset and the parameters it was made with, and says so
 from __future__ import annotations
 
 import json
+import os
 from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +23,7 @@ from hair.errors import InvalidInputError
 from hair.estimation.metrics import remove_blips, state_segments
 from hair.formats.outputs import atomic_write_text
 
-__all__ = ["Tolerances", "compare", "golden_of", "read_golden", "write_golden"]
+__all__ = ["Tolerances", "compare", "golden_of", "read_golden", "resolve_source", "source_for", "write_golden"]
 
 FORMAT = 1
 
@@ -195,3 +196,25 @@ def _safety(old: dict | None, new: dict | None, tol: Tolerances) -> list[str]:
         if new[k] < old[k] - tol.margin_m:
             out.append(f"safety {k}: {old[k]:+.4f} -> {new[k]:+.4f} m (tol. {tol.margin_m:g} m)")
     return out
+
+
+def source_for(scenario: str, golden_path: str | Path) -> str:
+    """What a golden file at ``golden_path`` stores as its scenario's source: a bundled scenario's name as
+    given, a scenario file's path relative to the golden file's own folder (so the golden file runs from
+    any working folder, wherever the pair is moved together)."""
+    if not scenario.endswith(".py"):
+        return scenario
+    return os.path.relpath(Path(scenario).resolve(), Path(golden_path).resolve().parent)
+
+
+def resolve_source(source: str, golden_path: str | Path) -> str:
+    """The scenario a golden file names, to load: a name as it is; a file path from the golden file's own
+    folder, else (a golden file written relative to the folder it was made in) from each folder above it."""
+    if not source.endswith(".py") or Path(source).is_absolute():
+        return source
+    here = Path(golden_path).resolve().parent
+    for folder in (here, *here.parents):
+        if (folder / source).exists():
+            return str(folder / source)
+    return source
+

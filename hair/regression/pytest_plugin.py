@@ -130,17 +130,13 @@ class GoldenRun(_RunItem):
         self.cost = float(t[-1] - t[0]) * (3.0 if "events" in golden else 1.0)
 
     def runtest(self) -> None:
-        from hair.regression.golden import compare, golden_of
+        from hair.regression.golden import compare, golden_of, resolve_source
         from hair.runner import run_scenario
         from hair.scenario import load_scenario
 
         g = self.golden
         source = g.get("source", g["scenario"])
-        if not source.endswith(".py") or Path(source).is_absolute():
-            where = source
-        else:  # a scenario file's path as it was run: from the golden file's folder, else as given
-            beside = self.path.parent / source
-            where = str(beside) if beside.exists() else source
+        where = resolve_source(source, self.path)
         result = run_scenario(load_scenario(where), seed=g.get("seed", 0), preset=g.get("preset", "hair"),
                               params=g.get("params") or None, record=False)
         diffs, notes = compare(g, golden_of(result, source=source))
