@@ -29,7 +29,7 @@ from hair.sim.render import Camera
 from hair.sim.survey import SurveyConfig
 from hair.types import Action, Estimate, Goal, Observation
 
-__all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "summary_schema", "write_run"]
+__all__ = ["RunResult", "record_sample", "record_tick", "run_scenario", "summary_schema", "write_run", "write_setup_failure"]
 
 
 @dataclasses.dataclass
@@ -98,7 +98,7 @@ def run_scenario(
     try:  # bad options: nothing written; an interruption while checking them (it may load the estimator) is said
         options = LoopOptions(seed, preset, dict(params or {}), human, safety, survey)
     except KeyboardInterrupt as exc:
-        _setup_failed(scenario, seed, out, exc)
+        write_setup_failure(scenario, seed, out, exc)
         raise
     rrd = None
     if record is not False and record is not None:
@@ -149,11 +149,11 @@ def _build(scenario: Scenario, options: LoopOptions, out: str | Path | None, ann
             _announce_compile()
         return ClosedLoop(scenario, options)
     except (Exception, KeyboardInterrupt) as exc:
-        _setup_failed(scenario, options.seed, out, exc)
+        write_setup_failure(scenario, options.seed, out, exc)
         raise
 
 
-def _setup_failed(scenario: Scenario, seed: int, out: str | Path | None, exc: BaseException) -> None:
+def write_setup_failure(scenario: Scenario, seed: int, out: str | Path | None, exc: BaseException) -> None:
     """Say in ``out/summary.json`` what failed (or that it was interrupted) even when nothing ran."""
     if out is None:
         return

@@ -55,7 +55,11 @@ def cmd_run(args: argparse.Namespace) -> int:
                               progress=not args.quiet, record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
                               connect=args.connect, survey=survey, human=args.human, safety=args.safety)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        if not (out / "summary.json").exists():  # interrupted before the run's own guard: say so all the same
+            from hair.runner import write_setup_failure
+
+            write_setup_failure(scenario, args.seed, out, exc)
         print(f"interrupted; wrote what ran so far to {out}", file=sys.stderr)
         return 130
     _report(result.summary, out, args.min_segment)

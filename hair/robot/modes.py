@@ -17,6 +17,7 @@ class ArmMode(StrEnum):
     STOPPING = "stopping"
     HOLDING = "holding"
     RETREATING = "retreating"
+    VELOCITY = "velocity"  # a policy drives the joint velocities (hair.env)
 
 
 class SafetyMode(StrEnum):

@@ -126,7 +126,7 @@ class Supervisor:
         self._ids = list(goal_q)
         self.events: list[RobotEvent] = []
         self.goal: str | None = None  # the goal the arm is moving to or dwelling at
-        self.mode = ArmMode.IDLE  # idle, moving, dwelling, stopping, holding, retreating
+        self.mode = ArmMode.IDLE  # idle, moving, dwelling, stopping, holding, retreating, velocity (a policy)
         self.dwell_until = 0.0
         self._stops: dict[str, str] = {}  # who holds the arm stopped -> why (operator, gesture, safety)
         self.speed = 1.0  # the safety layer's scale of the velocity limits
@@ -264,7 +264,7 @@ class Supervisor:
                 raise InvalidInputError("a velocity command needs the period it is held for")
             traj = plan_velocity(self.schedule.state(t), np.asarray(velocity, float) * self.speed, self.limits(), period)
             self.schedule.schedule(t, traj)
-            self.goal, self.mode = None, "velocity"
+            self.goal, self.mode = None, ArmMode.VELOCITY
             return
         if goal is None:
             return
