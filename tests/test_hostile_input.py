@@ -162,6 +162,7 @@ def test_an_interrupted_run_writes_its_summary_marked_interrupted(tmp_path, sig,
     proc.send_signal(getattr(signal, sig))
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
+    assert (out / "summary.json").exists(), f"no summary; the run's stderr:\n{err}\nits folder: {sorted(out.iterdir()) if out.exists() else 'none'}"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "interrupted"
 

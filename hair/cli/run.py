@@ -48,9 +48,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     # theirs: another run's files in it are refused unless --force.
     out = prepare_run_dir(Path(args.out) if args.out else Path("runs") / scenario.name, "--out",
                           force=args.force or not args.out)
-    print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}"
-          + (f", {args.human} human" if args.human else "") + f") -> {out}")
-    try:
+    try:  # the line is said inside: a signal sent the moment it is read still finds the summary's guard
+        print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}"
+              + (f", {args.human} human" if args.human else "") + f") -> {out}", flush=True)
         result = run_scenario(scenario, seed=args.seed, preset=args.preset, params=params, out=out,
                               progress=not args.quiet, record=not args.no_record,
                               record_config=record_config, spawn=args.spawn, pace=args.pace,
