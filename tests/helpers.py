@@ -217,3 +217,29 @@ def moving_arm() -> tuple[JointState, np.ndarray]:
     move = plan_move(JointState.at_rest(np.array(HOME_QPOS)), np.array(HOME_QPOS) + [1.2, 0.3, -0.4, 0.2, 0.0, 0.0], JointLimits())
     t = 0.5 * move.duration
     return move.at(t), move.at(t + 1 / 60).q
+
+
+def write_reach_session(folder, goals: list[Goal], n: int, rate: float = 30.0, seed: int = 0):
+    """A session folder (trace.csv, goals.json, reaches.csv) of ``n`` straight reaches from a rest point to
+    the goals in a seeded order, each back to rest after a pause, the gaze on the goal half of the time."""
+    from pathlib import Path
+
+    from hair.formats.trace import LabelledReach, write_goals, write_reaches, write_trace
+
+    rng = np.random.default_rng(seed)
+    rest = np.array([0.15, -0.2, 0.95])
+    obs, labels, t = [], [], 0.0
+    for k in range(n):
+        goal = goals[int(rng.integers(len(goals)))]
+        look = goal.position if k % 2 == 0 else goal.position + [0.0, 0.0, -0.6]  # half the reaches: eyes away
+        out = reach(rest, goal.position, 0.9, t0=t, rate=rate, look=look)
+        labels.append(LabelledReach(out[0].t, out[-1].t, goal.id))
+        back = reach(goal.position, rest, 0.9, t0=out[-1].t + 0.4, rate=rate)
+        obs += out + back
+        t = back[-1].t + 0.4
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    write_trace(folder / "trace.csv", obs)
+    write_goals(folder / "goals.json", goals)
+    write_reaches(folder / "reaches.csv", labels)
+    return folder

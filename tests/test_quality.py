@@ -136,7 +136,7 @@ def test_paired_bootstrap_tells_a_real_difference_from_chance():
     # interval excludes 0.
     few = sure[:3] + bad[:3]
     _, lo, hi = paired_bootstrap(few, "a", "b@0.7", "final_accuracy")
-    assert lo > 0 and significant(few, "a", "b@0.7", "final_accuracy", 1.0) == "within noise"
+    assert lo > 0 and significant(few, "a", "b@0.7", "final_accuracy", 1.0) == "too few reaches to call"
     # The same resamples for both: identical estimators differ by exactly 0.
     twin = _reach_rows("d", [True] * n, [0.1] * n, [False] * n)
     assert paired_bootstrap(sure + twin, "a", "d", "median_lock_fraction") == (0.0, 0.0, 0.0)

@@ -29,6 +29,7 @@ from hair.estimation import GoalEstimator, TwoHandEstimator
 from hair.estimation.baselines import PEERS, commit
 from hair.estimation.batch import run_batch
 from hair.estimation.metrics import lock_fraction, wrong_commit
+from hair.estimation.presets import PRESET_SUFFIXES
 from hair.estimation.two_hands import HandSelector, left_view
 from hair.formats.outputs import atomic_open
 from hair.parallel import can_fork, fork_map
@@ -132,6 +133,29 @@ ESTIMATORS: dict[str, Entry] = {
 """The estimators compared by default (peers with their tuned parameters, see tools/tune_pooled.py)."""
 
 
+def _assignments(name: str, text: str) -> dict[str, str]:
+    """A variant's ``K=V,K=V`` changes."""
+    changes: dict[str, str] = {}
+    for item in filter(None, (a.strip() for a in text.split(","))):
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise InvalidInputError(f"variant {name!r}: parameters must look like K=V, got {item!r}")
+        changes[key.strip()] = value.strip()
+    return changes
+
+
+def preset_entry(name: str, path: str, changes: dict[str, str] | None = None) -> Entry:
+    """An HMM preset file as an estimator of the comparison, under ``name`` (its parameters checked now:
+    a file that does not load, or an unknown parameter, is one clear error before any work)."""
+    from hair.estimation.presets import resolve_params
+
+    if name in ESTIMATORS:
+        raise InvalidInputError(f"estimator name {name!r} is taken; choose another (estimators: {list(ESTIMATORS)})")
+    changes = changes or {}
+    typed = resolve_params(path, **changes)
+    return Entry(name, preset=path, params={k: getattr(typed, k) for k in changes})
+
+
 def variant(spec: str) -> Entry:
     """An estimator of the comparison from the command line: ``NAME=BASE[:K=V,K=V...]``, the entry
     ``BASE`` of :data:`ESTIMATORS` (an HMM preset or a peer) with these parameters changed, under its own
@@ -144,14 +168,12 @@ def variant(spec: str) -> Entry:
         raise InvalidInputError(f"a variant must look like NAME=BASE[:K=V,...], got {spec!r}")
     if name in ESTIMATORS or "@" in name:
         raise InvalidInputError(f"variant name {name!r} is taken or has an @; choose another (estimators: {list(ESTIMATORS)})")
+    if base.endswith(PRESET_SUFFIXES):  # a preset file (hair tune's, hair calibrate's) as an HMM preset
+        return preset_entry(name, base, _assignments(name, assignments))
     if base not in ESTIMATORS:
-        raise UnknownNameError(f"unknown estimator {base!r} in variant {spec!r}; estimators: {list(ESTIMATORS)}")
-    changes: dict[str, str] = {}
-    for item in filter(None, (a.strip() for a in assignments.split(","))):
-        key, eq, value = item.partition("=")
-        if not eq or not key.strip():
-            raise InvalidInputError(f"variant {name!r}: parameters must look like K=V, got {item!r}")
-        changes[key.strip()] = value.strip()
+        raise UnknownNameError(f"unknown estimator {base!r} in variant {spec!r}; estimators: {list(ESTIMATORS)} "
+                               f"or a preset file ({', '.join(PRESET_SUFFIXES)})")
+    changes = _assignments(name, assignments)
     entry = ESTIMATORS[base]
     if entry.preset is not None:
         from hair.estimation.presets import resolve_params

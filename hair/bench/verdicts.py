@@ -100,11 +100,11 @@ MIN_REACHES = 30
 
 def interval_verdict(lo: float, hi: float, sense: float, n: int) -> str:
     """"better" or "worse" when the interval [lo, hi] of a difference over ``n`` reaches lies on one side
-    of 0 (``sense`` +1: higher is better, -1: lower is), else "within noise" (always below MIN_REACHES)."""
+    of 0 (``sense`` +1: higher is better, -1: lower is), else "within noise"; below MIN_REACHES an interval
+    off 0 is "too few reaches to call" (a handful of reaches makes intervals too narrow to trust)."""
     lo, hi = sorted((sense * lo, sense * hi))
-    if n < MIN_REACHES:
-        return "within noise"
-    return "better" if lo > 0 else "worse" if hi < 0 else "within noise"
+    side = "better" if lo > 0 else "worse" if hi < 0 else "within noise"
+    return "too few reaches to call" if n < MIN_REACHES and side != "within noise" else side
 
 
 def significant(rows: Sequence[dict[str, Any]], mine: str, other: str, key: str, sense: float) -> str:
@@ -157,6 +157,6 @@ def verdicts_against(rows: Sequence[dict[str, Any]], overall: Sequence[dict[str,
     out = []
     for other, verdicts in head_to_head(overall, name).items():
         intervals = {k: paired_bootstrap(rows, name, other, k)[1:] for k in verdicts}
-        sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) != "within noise" for k in verdicts}
+        sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) in ("better", "worse") for k in verdicts}
         out.append(Verdict(name, other, verdicts, intervals, sure, best[name], best[other.split("@")[0]]))
     return out

@@ -10,7 +10,7 @@ import threading
 import warnings
 from collections.abc import Sequence
 
-from hair.cli import bench, estimate, label, listing, live, perception, plot, run, sweep, tune, view
+from hair.cli import bench, calibrate, estimate, label, listing, live, perception, plot, run, sweep, tune, view
 from hair.cli.common import long_segments, parse_params
 from hair.errors import HairError
 from hair.formats.outputs import check_output_dir, check_output_file
@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="hair", description=DESCRIPTION)
     parser.add_argument("--version", action="version", version=f"hair {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for command in (estimate, label, run, sweep, tune, view, plot, bench, perception, live):
+    for command in (estimate, label, run, sweep, tune, calibrate, view, plot, bench, perception, live):
         command.add_parser(sub)
     from hair.importers.command import add_import_parser
 

@@ -12,18 +12,23 @@ from hair.human.model import HUMANS
 
 
 def cmd_bench_quality(args: argparse.Namespace) -> int:
-    from hair.bench.quality import evaluate, label, resolve, summarise, variant, write_csv
+    from hair.bench.quality import evaluate, label, preset_entry, resolve, summarise, variant, write_csv
     from hair.bench.quality_plots import plot_summary, plot_tradeoff
     from hair.bench.report import by_group_report, overall_report, verdict_report
 
     entries = resolve([n.strip() for n in args.estimators.split(",")] if args.estimators else None)
     entries += [variant(v) for v in args.variant or ()]
+    entries += [preset_entry(Path(p).stem, p) for p in args.preset or ()]
     names = [e.name for e in entries]
     if len(set(names)) != len(names):
         raise InvalidInputError(f"estimator names must differ, got {names}")
     reaches, tag = _bench_reaches(args)
     title = _announce(args, reaches, entries)
-    rows = evaluate(reaches, entries, progress=not args.quiet, jobs=args.jobs)
+    if args.calibrate is None:
+        rows = evaluate(reaches, entries, progress=not args.quiet, jobs=args.jobs)
+    else:  # every estimator calibrated the same way, on reaches apart from those it is scored on
+        rows = _calibrated(args, entries, reaches)
+        tag += f"_calibrated{args.calibrate}"
     overall = summarise(rows)
     print(overall_report(overall))
     text, by_group = by_group_report(rows, overall, reaches)
@@ -41,6 +46,19 @@ def cmd_bench_quality(args: argparse.Namespace) -> int:
     print(f"\nwrote {csv_path}, {per_reach} (every reach), "
           + (f"{verdicts_csv} (hair's verdicts with their intervals), " if verdicts_csv else "") + f"{png} and {tradeoff}")
     return 0
+
+
+def _calibrated(args: argparse.Namespace, entries, reaches) -> list:
+    """``--calibrate K``: each estimator fitted on chunks of K reaches and scored on the next chunk."""
+    import sys
+
+    from hair.bench.calibrate import CalibrationSpec, calibrated_rows
+
+    spec = CalibrationSpec(trials=args.calibrate_trials)
+    print(f"calibrating {len(entries)} estimators the same way: {spec.trials} trials on each chunk of "
+          f"{args.calibrate} reaches, scored on the next chunk", file=sys.stderr, flush=True)
+    say = (lambda line: None) if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True))
+    return calibrated_rows(entries, reaches, args.calibrate, spec, say)
 
 
 def _announce(args: argparse.Namespace, reaches, entries) -> str:
@@ -161,6 +179,15 @@ def add_parser(sub) -> None:
     quality.add_argument("--variant", action="append", metavar="NAME=BASE[:K=V,...]",
                          help="also an estimator BASE with these parameters, under NAME (repeatable), e.g. "
                               "fast=hair:commit=0.7,kappa_gaze=300")
+    quality.add_argument("--preset", action="append", metavar="FILE",
+                         help="a preset file (hair tune's, hair calibrate's) as one more estimator, named after the "
+                              "file (repeatable)")
+    quality.add_argument("--calibrate", type=int, metavar="K",
+                         help="calibrate every estimator the same way: fitted (its parameters, and a peer's threshold) "
+                              "on chunks of K reaches and scored on the next chunk, so each reach is scored once by "
+                              "fits that never saw it (docs/calibration.md)")
+    quality.add_argument("--calibrate-trials", type=int, default=60, metavar="N",
+                         help="with --calibrate: Optuna trials per fit (default 60)")
     quality.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
                          help="worker processes (default: one per core; the figures do not depend on it)")
     quality.add_argument("-o", "--out", default="runs/bench", help="folder for the CSV and the chart")
