@@ -74,6 +74,7 @@ def main() -> None:
     parser.add_argument("--out", default=str(ROOT / "runs" / "real"))
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--figures", action="store_true", help="only redraw the figures from docs/real_quality.csv")
+    parser.add_argument("--import-only", action="store_true", help="only import the recordings into --out")
     args = parser.parse_args()
     if args.figures:
         figures(ROOT / "docs" / "real_quality.csv")
@@ -82,6 +83,8 @@ def main() -> None:
     if not data.is_dir():
         sys.exit(f"no recordings at {data}")
     import_all(data, out)
+    if args.import_only:
+        return
     entries = list(ESTIMATORS.values())
     table = []
     parts = {}
