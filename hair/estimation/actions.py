@@ -38,12 +38,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from hair.errors import InvalidInputError
+from hair.estimation.pointing import PointingCalibration  # one person's pointing, fitted
 from hair.types import ACTIONS, UNKNOWN, Action, as_vector3
 
 __all__ = [
     "POINT_GATE_DEG",
     "SHAPES",
     "ActionClassifier",
+    "PointingCalibration",
     "curls",
     "either_hand",
     "one_action",
