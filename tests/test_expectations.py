@@ -61,7 +61,7 @@ def test_an_unmet_expectation_is_one_readable_line(tmp_path, capsys):
         "states unknown > cylinder > cube > sphere, expected unknown > cylinder > unknown > cube > sphere (hair preset)"]
     assert check_expectations(Expect(states=(("paper", ("x",)),)), summary) == []  # another preset's: not checked
     assert main(["run", "paper_test1", "--no-record", "--quiet", "--out", str(tmp_path / "a"), "--expect"]) == 0
-    assert "expectations of paper_test1: all met" in capsys.readouterr().out
+    assert "expectations of paper_test1 at seed 0: all met" in capsys.readouterr().out
 
 
 @pytest.fixture(scope="module")
@@ -131,3 +131,13 @@ def test_a_scenario_file_whose_expectation_names_a_goal_its_layout_lacks_is_refu
     path.write_text(path.read_text().replace("final_state='mug'", "max_contacts=-1"))
     with pytest.raises(InvalidInputError, match=r"mine.py: expect.max_contacts must be an integer >= 0, got -1"):
         load_scenario(str(path))
+
+
+@pytest.mark.slow
+def test_expect_says_which_seed_it_checked_and_how_to_check_the_declared_others(tmp_path, capsys):
+    from hair.cli import main
+
+    assert main(["run", "attack_elbow", "--no-record", "--quiet", "--out", str(tmp_path / "a"), "--expect"]) == 0
+    out = capsys.readouterr().out
+    assert "expect: checked at seed 0; the scenario declares seeds [0, 1]" in out
+    assert "pytest --hair scenarios/ -k attack_elbow" in out and "expectations of attack_elbow at seed 0" in out

@@ -59,3 +59,15 @@ def test_the_intent_of_a_real_arm_is_guarded_by_default():
     _guard_real_arm(args)
     robot = _robot(args, None, GUARD_GOALS, ("right",), GUARD_BASE)
     assert robot.layer is not None and robot.layer.config.mode == "hybrid"
+
+
+def test_goals_out_of_the_arms_reach_without_a_base_hint_at_robot_base(tmp_path):
+    """The cell's goals far from the origin, no --robot-base: the IK error says to give it."""
+    from hair.cli.live import _robot
+    from hair.robot.kinematics import IKError
+    from hair.types import Goal
+
+    args = _args("--goals", "g.json", "--robot", "yield")
+    _guard_real_arm(args)
+    with pytest.raises(IKError, match="no --robot-base given.*give --robot-base FILE with T_cell_base"):
+        _robot(args, None, [Goal("cube", [2.5, 0.0, 0.85])], ("right",), None)

@@ -179,14 +179,20 @@ def _robot(args: argparse.Namespace, cell, goals, hands, base):
         return LiveCell(cell[0], cell[1], rate_hz=args.rate_hz, hands=hands, real_arm=args.arm == "measured")
     if args.robot:
         from hair.live.intent import RobotIntent
+        from hair.robot.kinematics import IKError
+        from hair.robot.safety import SafetyConfig
         from hair.robot.supervisor import RobotConfig
 
-        if args.safety == "off":  # refused without --unguarded (_guard_real_arm)
-            return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
-        from hair.robot.safety import SafetyConfig
-
-        config = RobotConfig(behaviour=args.robot, safety=SafetyConfig(mode=args.safety))
-        return RobotIntent(list(goals), config, base, guard=True, rate_hz=args.rate_hz, hands=hands)
+        try:
+            if args.safety == "off":  # refused without --unguarded (_guard_real_arm)
+                return RobotIntent(list(goals), RobotConfig(behaviour=args.robot), base)
+            config = RobotConfig(behaviour=args.robot, safety=SafetyConfig(mode=args.safety))
+            return RobotIntent(list(goals), config, base, guard=True, rate_hz=args.rate_hz, hands=hands)
+        except IKError as exc:
+            where = (f"the base of --robot-base {args.robot_base}" if args.robot_base else
+                     "the cell's origin (no --robot-base given: the cell's frame is taken as the arm base's)")
+            raise IKError(f"{exc}; the arm, based at {where}, cannot reach that goal: give --robot-base FILE with "
+                          f"T_cell_base, the base's pose in the goals' frame") from None
     return None
 
 

@@ -65,17 +65,23 @@ def cmd_run(args: argparse.Namespace) -> int:
     _report(result.summary, out, args.min_segment)
     status = _check(args, result, golden, out) if args.check else 0
     if args.expect:
-        status = max(status, _expectations(scenario, result.summary))
+        status = max(status, _expectations(scenario, result.summary, args.seed, args.scenario))
     return status
 
 
-def _expectations(scenario, summary: dict) -> int:
-    """--expect: the scenario's expectations against the run."""
+def _expectations(scenario, summary: dict, seed: int, given: str) -> int:
+    """--expect: the scenario's expectations against the run, at the one seed it ran (said, with the
+    declared seeds it did not check and how to check them all)."""
     from hair.regression.expect import check_expectations
 
     if scenario.expect is None:
         raise InvalidInputError(f"scenario {scenario.name} declares no expectations (Scenario(..., expect=Expect(...)))")
-    return _verdict(f"expectations of {scenario.name}", check_expectations(scenario.expect, summary),
+    others = [s for s in scenario.expect.seeds if s != seed]
+    if others:
+        print(f"expect: checked at seed {seed}; the scenario declares seeds {list(scenario.expect.seeds)} "
+              f"(each with --seed N, or all at once: pytest --hair "
+              + (given if given.endswith(".py") else f"scenarios/ -k {scenario.name}") + ")")
+    return _verdict(f"expectations of {scenario.name} at seed {seed}", check_expectations(scenario.expect, summary),
                     "all met", "not met")
 
 
