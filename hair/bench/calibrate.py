@@ -26,8 +26,19 @@ from hair.errors import InvalidInputError, UnknownNameError
 from hair.estimation.params import EstimatorParams
 from hair.estimation.presets import resolve_params
 
-__all__ = ["MIN_REACHES", "PEER_THRESHOLD", "CalibrationResult", "CalibrationSpec", "calibrate", "calibrated_rows",
-           "fit", "fitted", "folds", "space"]
+__all__ = [
+    "MIN_REACHES",
+    "PEER_THRESHOLD",
+    "CalibrationResult",
+    "CalibrationSpec",
+    "calibrate",
+    "calibrated_rows",
+    "fit",
+    "fitted",
+    "folds",
+    "scored",
+    "space",
+]
 
 MIN_REACHES = 10
 """Fewer labelled reaches than this cannot be calibrated and scored held out (each fold needs reaches to
@@ -130,7 +141,7 @@ def fitted(entry: Entry, values: dict[str, Any]) -> tuple[Entry, float | None]:
     return dataclasses.replace(entry, params={**entry.params, **values}), threshold
 
 
-def _scored(entry: Entry, values: dict[str, Any], reaches: Sequence[Reach], name: str | None = None
+def scored(entry: Entry, values: dict[str, Any], reaches: Sequence[Reach], name: str | None = None
             ) -> list[dict[str, Any]]:
     """evaluate()'s rows of ``entry`` with ``values`` on ``reaches``, under ``name`` (default the entry's),
     a peer's fitted threshold folded in (the rows' threshold None)."""
@@ -155,7 +166,7 @@ def fit(entry: Entry, reaches: Sequence[Reach], spec: CalibrationSpec, seed: int
     study.enqueue_trial({r.name: min(max(start[r.name], r.low), r.high) for r in ranges})
 
     def run(trial) -> float:
-        value = spec.objective(summarise(_scored(entry, {r.name: r.suggest(trial) for r in ranges}, reaches))[0])
+        value = spec.objective(summarise(scored(entry, {r.name: r.suggest(trial) for r in ranges}, reaches))[0])
         if (trial.number + 1) % 20 == 0 or trial.number + 1 == spec.trials:
             best = max(value, study.best_value) if trial.number else value
             say(f"{what}: trial {trial.number + 1}/{spec.trials}, best score {best:.3f}")
@@ -184,7 +195,7 @@ def calibrated_rows(entries: Sequence[Entry], reaches: Sequence[Reach], size: in
             scored = chunks[(c + 1) % len(chunks)]
             what = f"{entry.name}, chunk {c + 1}/{len(chunks)} ({len(chunk)} reaches)"
             values = fit(entry, [reaches[i] for i in chunk], spec, spec.seed + c, say, what)
-            for row in _scored(entry, values, [reaches[i] for i in scored]):
+            for row in scored(entry, values, [reaches[i] for i in scored]):
                 row["reach"] = int(scored[row["reach"]])
                 rows.append(row)
     return rows
@@ -209,7 +220,7 @@ def calibrate(spec: CalibrationSpec, reaches: Sequence[Reach], say: Callable[[st
         params = fit(base, train, spec, spec.seed + k, say, f"fold {k + 1}/{spec.folds} ({len(train)} reaches)")
         fold_params.append(params)
         for name, values in (("default", {}), ("calibrated", params)):
-            for row in _scored(base, values, [reaches[i] for i in test], name):
+            for row in scored(base, values, [reaches[i] for i in test], name):
                 row["reach"] = int(test[row["reach"]])
                 rows.append(row)
     params = fit(base, reaches, spec, spec.seed + spec.folds, say, f"all {len(reaches)} reaches")

@@ -10,6 +10,38 @@ from hair.cli.common import bad_rows, parse_params, print_actions, print_segment
 from hair.errors import InvalidInputError
 
 
+def _estimate_adapting(args: argparse.Namespace, goals) -> int:
+    """``--adapt``: the trace replayed sample by sample through an estimator that re-tunes itself between
+    reaches (:class:`hair.bench.adapt.AdaptiveEstimator`), its changes said and marked in the table."""
+    from hair.bench.adapt import AdaptiveEstimator
+    from hair.estimation import TwoHandEstimator
+    from hair.formats.estimates import write_estimates
+    from hair.formats.trace import read_trace
+
+    observations = read_trace(args.trace, bad_rows(args))
+    if TwoHandEstimator.wanted(observations):
+        raise InvalidInputError(f"--adapt follows one hand; {args.trace} tracks both (import it with one hand)")
+    adaptive = AdaptiveEstimator(goals, args.preset, parse_params(args.param))
+    estimates = adaptive.run(observations)
+    if args.output:
+        write_estimates(args.output, estimates, params_version=adaptive.versions)
+    print(f"{len(observations)} samples, {len(adaptive.completed())} completed reaches, "
+          f"{len(adaptive.changes)} change(s) of parameters (preset {args.preset})")
+    for change in adaptive.changes:
+        print(f"  at {change.t:.2f} s, on {change.reaches} reaches: held-out score {change.score_before:+.3f} -> "
+              f"{change.score_after:+.3f}")
+    print_segments(estimates)
+    if args.adapt_save:
+        from hair.estimation.presets import preset_parts, preset_text
+        from hair.formats.outputs import atomic_write_text
+
+        base, changed = preset_parts(args.preset)
+        path = atomic_write_text(args.adapt_save, preset_text(base, {**changed, **adaptive.params},
+                                                             f"hair estimate --adapt over {args.trace}"))
+        print(f"wrote the adapted preset {path}")
+    return 0
+
+
 def cmd_estimate(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -21,6 +53,10 @@ def cmd_estimate(args: argparse.Namespace) -> int:
 
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
+    if args.adapt:
+        if args.trace == "-":
+            raise InvalidInputError("--adapt replays a trace file here (a live stream adapts in hair live)")
+        return _estimate_adapting(args, goals)
     if args.trace == "-":
         if args.reaches:
             raise InvalidInputError("--reaches scores a trace file, not a live stream (trace -)")
@@ -135,9 +171,15 @@ def add_parser(sub) -> None:
     est.add_argument("--reaches", help="a reaches file (t_start,t_end,goal rows) to score the replay against: "
                                        "final estimate, lock fraction and wrong commit per reach")
     est.add_argument("-o", "--output", help="write per-sample probabilities and state to this CSV")
+    est.add_argument("--adapt", action="store_true",
+                     help="the estimator calibrates itself while it runs: re-tuned between reaches on the reaches it "
+                          "saw end at a goal, a change taken only where it wins held out (docs/calibration.md); the "
+                          "table's params column counts the changes in force")
+    est.add_argument("--adapt-save", metavar="FILE", help="with --adapt: write the adapted preset (.toml)")
     est.add_argument("--skip-bad-rows", action="store_true",
                      help="report a malformed trace row on stderr and go on without it (default: stop there; a "
                           "bad header always stops)")
     est.add_argument("--record", metavar="RRD", help="write a Rerun recording of the replay (what the HMD saw, the "
                                                      "estimate, the labelled reaches) for `hair view` and `hair plot`")
-    est.set_defaults(func=cmd_estimate, outputs=[("output", "file", "-o"), ("record", ".rrd", "--record")])
+    est.set_defaults(func=cmd_estimate, outputs=[("output", "file", "-o"), ("record", ".rrd", "--record"),
+                                                 ("adapt_save", ".toml", "--adapt-save")])

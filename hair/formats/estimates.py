@@ -35,9 +35,11 @@ def estimate_row(e: Estimate, actions: Mapping[str, Action] | None = None) -> li
 
 
 def write_estimates(path: str | Path, estimates: Sequence[Estimate],
-                    actions: Mapping[str, Sequence[Action]] | None = None) -> None:
+                    actions: Mapping[str, Sequence[Action]] | None = None,
+                    params_version: Sequence[int] | None = None) -> None:
     """Per-sample estimate table (:func:`estimate_header`); ``actions`` by hand (``right``, ``left``), one
-    per estimate each, add a column per hand."""
+    per estimate each, add a column per hand; ``params_version`` (an adapting estimator's, one per
+    estimate) adds the column ``params``: how many changes of parameters were in force (0: the preset's)."""
     if not estimates:
         atomic_write_text(path, "t,updated,state,phi\n")
         return
@@ -47,11 +49,15 @@ def write_estimates(path: str | Path, estimates: Sequence[Estimate],
             raise HairError(f"actions: hands must be among {list(HANDS)}, got {side!r}")
         if len(acts) != len(estimates):
             raise HairError(f"{len(acts)} {'' if side == 'right' else side + ' '}actions for {len(estimates)} estimates")
+    if params_version is not None and len(params_version) != len(estimates):
+        raise HairError(f"{len(params_version)} parameter versions for {len(estimates)} estimates")
     labels = estimates[0].labels
     with atomic_open(path, newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(estimate_header(labels, tuple(actions), estimates[0].hand is not None))
+        extra = ["params"] if params_version is not None else []
+        writer.writerow(estimate_header(labels, tuple(actions), estimates[0].hand is not None) + extra)
         for k, e in enumerate(estimates):
             if e.labels != labels:
                 raise HairError(f"estimates at t={e.t} have states {e.labels}, the table has {labels}")
-            writer.writerow(estimate_row(e, {h: acts[k] for h, acts in actions.items()}))
+            row = estimate_row(e, {h: acts[k] for h, acts in actions.items()})
+            writer.writerow(row + ([params_version[k]] if params_version is not None else []))
