@@ -18,6 +18,8 @@ def _estimate_adapting(args: argparse.Namespace, goals) -> int:
     from hair.formats.estimates import write_estimates
     from hair.formats.trace import read_trace
 
+    if args.trace == "-":
+        raise InvalidInputError("--adapt replays a trace file, not a live stream (trace -)")
     observations = read_trace(args.trace, bad_rows(args))
     if TwoHandEstimator.wanted(observations):
         raise InvalidInputError(f"--adapt follows one hand; {args.trace} tracks both (import it with one hand)")
@@ -54,8 +56,6 @@ def cmd_estimate(args: argparse.Namespace) -> int:
     goals = read_goals(args.goals)
     estimator = GoalEstimator(goals, preset=args.preset, **parse_params(args.param))
     if args.adapt:
-        if args.trace == "-":
-            raise InvalidInputError("--adapt replays a trace file here (a live stream adapts in hair live)")
         return _estimate_adapting(args, goals)
     if args.trace == "-":
         if args.reaches:
