@@ -192,11 +192,11 @@ def calibrated_rows(entries: Sequence[Entry], reaches: Sequence[Reach], size: in
     rows: list[dict[str, Any]] = []
     for entry in entries:
         for c, chunk in enumerate(chunks):
-            scored = chunks[(c + 1) % len(chunks)]
+            scoring = chunks[(c + 1) % len(chunks)]
             what = f"{entry.name}, chunk {c + 1}/{len(chunks)} ({len(chunk)} reaches)"
             values = fit(entry, [reaches[i] for i in chunk], spec, spec.seed + c, say, what)
-            for row in scored(entry, values, [reaches[i] for i in scored]):
-                row["reach"] = int(scored[row["reach"]])
+            for row in scored(entry, values, [reaches[i] for i in scoring]):
+                row["reach"] = int(scoring[row["reach"]])
                 rows.append(row)
     return rows
 
