@@ -81,3 +81,37 @@ def test_hair_estimate_adapt_marks_each_change_and_saves_the_adapted_preset(tmp_
     assert versions[0] == 0 and versions == sorted(versions)
     params = tomllib.loads(preset.read_text())["params"]
     assert set(params) >= {"commit", "commit_no_gaze"}
+
+
+def test_in_the_background_the_same_change_comes_at_a_later_rest(session):
+    """A live session tunes in a worker thread: the sample path never waits for it, and the change it
+    finds is the one a replay finds, taken at a rest after the tuning finished."""
+    _, obs, goals, _ = session
+    replay = AdaptiveEstimator(goals, "hair", CRIPPLED, options=OPTIONS)
+    replay.run(obs)
+    live = AdaptiveEstimator(goals, "hair", CRIPPLED, options=OPTIONS, background=True)
+    for o in obs:
+        live.update(o)
+        if live.changes:
+            break
+        if live._worker is not None:  # the test waits; a live session goes on with its samples
+            live.wait()
+    assert live.changes and live.changes[0].params == replay.changes[0].params
+    assert live.changes[0].t > replay.changes[0].t
+
+
+def test_a_live_session_answers_through_an_adapting_estimator_and_hair_live_refuses_two_hands():
+    from helpers import HEADSET_GOALS, headset_frames
+
+    from hair.cli import build_parser
+    from hair.cli.live import _adapting
+    from hair.live import LiveSession
+
+    adaptive = AdaptiveEstimator(HEADSET_GOALS, "hair", options=OPTIONS, background=True)
+    session = LiveSession(HEADSET_GOALS, frame="openxr", estimator=adaptive)
+    answers = [session.handle(f) for f in headset_frames(np.array([0.5, 0.0, 0.85]))]
+    assert all("error" not in a for a in answers) and len(adaptive.observations) == len(answers)
+    args = build_parser().parse_args(["live", "--goals", "g.json", "--adapt"])
+    with pytest.raises(InvalidInputError, match="--adapt follows the right hand alone"):
+        _adapting(args, HEADSET_GOALS, {}, ("right", "left"))
+    assert isinstance(_adapting(args, HEADSET_GOALS, {}, ("right",)), AdaptiveEstimator)

@@ -56,6 +56,24 @@ def figures(rows: list[dict]) -> list[float]:
             round(statistics.fmean(r["wrong_commit"] for r in rows), 3)]
 
 
+def timing(source: Path, options: AdaptOptions) -> dict[str, list[float]]:
+    """``update``'s cost per sample [us] (mean, median, max) on one source's continuous session: the preset,
+    adapting in the sample, adapting in a worker thread."""
+    obs, goals, _ = continuous(source)
+    out = {}
+    for name, make in (("GoalEstimator", lambda: GoalEstimator(goals, "hair")),
+                       ("adapting in the sample", lambda: AdaptiveEstimator(goals, "hair", options=options)),
+                       ("adapting in a worker", lambda: AdaptiveEstimator(goals, "hair", options=options, background=True))):
+        est, ts = make(), []
+        for o in obs:
+            t0 = time.perf_counter()
+            est.update(o)
+            ts.append(time.perf_counter() - t0)
+        us = np.array(ts) * 1e6
+        out[name] = [round(float(us.mean()), 1), round(float(np.median(us)), 1), round(float(us.max()), 1)]
+    return out
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sessions", default=str(ROOT / "runs" / "real"))
@@ -64,6 +82,8 @@ def main() -> int:
     parser.add_argument("--every", type=int, default=5, help="new reaches between tunings (default 5)")
     parser.add_argument("--trials", type=int, default=30, help="trials per tuning (default 30)")
     parser.add_argument("-o", "--out", default=str(ROOT / "docs" / "adapt.json"))
+    parser.add_argument("--timing", default="HumanRobotHandover-left-20-nogaze",
+                        help="the source whose continuous session times update (default the longest)")
     args = parser.parse_args()
     sources = sorted(p for p in Path(args.sessions).glob("*-20-*") if p.is_dir())
     if not sources:
@@ -89,6 +109,8 @@ def main() -> int:
               f"adaptive {row['adaptive']} ({time.perf_counter() - t0:.0f} s)", file=sys.stderr, flush=True)
     out["pooled"] = {name: figures(rows) for name, rows in pooled.items()}
     out["pooled"]["scored"] = len(pooled["preset"])
+    out["update_us"] = {"source": args.timing, **timing(Path(args.sessions) / args.timing,
+                                                         dataclasses.replace(options, min_reaches=10))}
     Path(args.out).write_text(json.dumps(out, indent=1) + "\n")
     print(json.dumps(out["pooled"]))
     return 0

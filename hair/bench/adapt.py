@@ -9,13 +9,16 @@ takes the candidate only where the candidate beats the current parameters on the
 out of that tuning, by ``margin`` in the score. A change happens only at rest, so between reaches. The new
 estimator is warmed on the last ``warm_s`` of samples, and each change is kept in :attr:`changes`.
 
-The tuning runs where the hand rests, in the sample that finds it at rest; a replay (``hair estimate
---adapt``) and a live session that see the same samples make the same changes.
+By default the labelling and the tuning run in the sample that finds the hand at rest, so a replay
+(``hair estimate --adapt``) makes its changes at the same samples every time. With ``background`` (a
+live session) they run in a worker thread, off the sample path, and a tuning's outcome is taken at the
+first rest after it finished: the same changes, at the next rest or later.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import threading
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -81,7 +84,7 @@ class AdaptiveEstimator:
     """A :class:`GoalEstimator` of ``preset`` that re-tunes itself between reaches (see the module)."""
 
     def __init__(self, goals: Sequence[Goal], preset: str = "hair", params: dict[str, Any] | None = None,
-                 options: AdaptOptions | None = None) -> None:
+                 options: AdaptOptions | None = None, background: bool = False) -> None:
         self.goals, self.preset = list(goals), preset
         self.params: dict[str, Any] = dict(params or {})
         resolve_params(preset, **self.params)  # a bad preset or parameter: refused now
@@ -93,6 +96,9 @@ class AdaptiveEstimator:
         self._tuned_at = 0  # completed reaches at the last tuning
         self._rest_since: float | None = None
         self._checked_rest = False  # this rest already looked at
+        self.background = background  # tune in a worker thread, its outcome taken at the next rest
+        self._worker: threading.Thread | None = None
+        self._outcome: tuple | None = None
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -136,9 +142,9 @@ class AdaptiveEstimator:
             self._rest_since = obs.t
         return obs.t - self._rest_since >= o.rest_s
 
-    def completed(self) -> list[Reach]:
-        """The reaches completed so far, labelled from the samples (the trace so far is their trace)."""
-        trace = tuple(self.observations)
+    def completed(self, trace: Sequence[Observation] | None = None) -> list[Reach]:
+        """The reaches completed in ``trace`` (default: the samples so far), labelled from the samples."""
+        trace = tuple(self.observations if trace is None else trace)
         labelled = label_reaches(trace, self.goals, stop_speed=0.1)
         times = np.array([o.t for o in trace])
         out = []
@@ -151,8 +157,24 @@ class AdaptiveEstimator:
         return out
 
     def _adapt(self, t: float) -> None:
-        o = self.options
-        reaches = self.completed()
+        """At a rest: take a finished background tuning's outcome, then start (or run) the next one."""
+        if self._worker is not None and not self._worker.is_alive():
+            self._worker, outcome = None, self._outcome
+            self._take(t, outcome)
+        if self._worker is not None:
+            return
+        if self.background:
+            self._worker = threading.Thread(target=self._tune, args=(tuple(self.observations),), daemon=True)
+            self._worker.start()
+        else:
+            self._tune(tuple(self.observations))
+            self._take(t, self._outcome)
+
+    def _tune(self, trace: tuple[Observation, ...]) -> None:
+        """Label ``trace``'s reaches and, when enough are new, tune; the outcome (reaches, candidate,
+        held-out scores before and after) is left in ``_outcome`` (None: no tuning this time)."""
+        o, self._outcome = self.options, None
+        reaches = self.completed(trace)
         if len(reaches) < o.min_reaches or len(reaches) - self._tuned_at < (o.every if self._tuned_at else 0):
             return
         self._tuned_at = len(reaches)
@@ -162,10 +184,22 @@ class AdaptiveEstimator:
         candidate = fit(base, tune, spec, spec.seed + len(self.changes))
         before = spec.objective(summarise(scored(base, {}, held))[0])
         after = spec.objective(summarise(scored(base, candidate, held))[0])
-        if after >= before + o.margin:
+        self._outcome = (len(reaches), candidate, before, after)
+
+    def _take(self, t: float, outcome: tuple | None) -> None:
+        """Switch to a tuning's candidate where it won held out by the margin."""
+        if outcome is None:
+            return
+        reaches, candidate, before, after = outcome
+        if after >= before + self.options.margin:
             self.params = {**self.params, **candidate}
-            self.changes.append(ParamChange(t, len(reaches), dict(self.params), before, after))
+            self.changes.append(ParamChange(t, reaches, dict(self.params), before, after))
             self._switch()
+
+    def wait(self) -> None:
+        """Let a background tuning finish (its outcome is taken at the next rest)."""
+        if self._worker is not None:
+            self._worker.join()
 
     def _switch(self) -> None:
         """A new estimator with the adapted parameters, warmed on the last ``warm_s`` of samples."""

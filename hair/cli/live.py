@@ -75,7 +75,7 @@ def cmd_live(args: argparse.Namespace) -> int:
             folder = str(Path(args.record) / f"session-{counter[0]}")
         return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder,
                            None if probe else args.connect, args.spawn and not probe, args.answer_frame,
-                           feed[0] if feed and not probe else None)
+                           feed[0] if feed and not probe else None, estimator=_adapting(args, goals, params, hands))
 
     probe = make(probe=True)  # every option checked before anything listens
     if getattr(probe.robot, "reads_arm", False):
@@ -137,6 +137,18 @@ def _check_viewer(args: argparse.Namespace) -> None:
     if args.spawn and no_display():
         raise InvalidInputError(f"{NO_DISPLAY} for --spawn's viewer: record with --record and `hair view DIR --web`, "
                                 f"or stream to a viewer elsewhere with --connect")
+
+
+def _adapting(args: argparse.Namespace, goals, params: dict, hands: tuple[str, ...]):
+    """``--adapt``: each session's estimator re-tunes itself between reaches, in a worker thread (None
+    without the flag: the preset's own)."""
+    if not args.adapt:
+        return None
+    if hands != ("right",):
+        raise InvalidInputError(f"--adapt follows the right hand alone, got --hands {args.hands}: add --hands right")
+    from hair.bench.adapt import AdaptiveEstimator
+
+    return AdaptiveEstimator(list(goals), args.preset, params, background=True)
 
 
 REAL_ARM_SAFETY = "hybrid"
@@ -330,6 +342,9 @@ def add_parser(sub) -> None:
                       "cold after the idle gap takes some 3x as long; docs/live.md)")
     live.add_argument("--preset", default="hair", help="estimator preset (a name or a preset file)")
     live.add_argument("--param", action="append", metavar="K=V", help="an estimator parameter (repeatable)")
+    live.add_argument("--adapt", action="store_true",
+                      help="each session's estimator calibrates itself while it runs: re-tuned in a worker thread on "
+                           "the reaches it saw end at a goal, changed between reaches (docs/calibration.md)")
     live.set_defaults(func=cmd_live, outputs=[("record", "dir", "--record")])
     _add_commands(live)
 

@@ -154,7 +154,8 @@ class LiveSession:
     def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
                  hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None,
-                 connect: str | int | None = None, spawn: bool = False, answer: str = "cell", arm_feed=None) -> None:
+                 connect: str | int | None = None, spawn: bool = False, answer: str = "cell", arm_feed=None,
+                 *, estimator=None) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         if answer not in ANSWER_FRAMES:
@@ -166,7 +167,8 @@ class LiveSession:
         self.headsets = {f: Headset(f, T_cell_from_headset) for f in ("openxr", "unity", "cell")}
         Headset(frame)  # checks the name
         self.frame, self.gaze, self.hands = frame, gaze, hands
-        self.reader = HmdReader(GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
+        # ``estimator``: one made by the caller (an adapting one, hair.bench.adapt), else the preset's
+        self.reader = HmdReader(estimator or GoalEstimator(goals, preset, **(params or {})), "left" in hands, hands)
         # warm(): the estimator and calibration a shadow session is made with, the last frame, and the
         # shadow it is run through (made at the first warm)
         self._estimator_args = (preset, params, T_cell_from_headset)
