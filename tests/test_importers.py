@@ -22,8 +22,9 @@ from hair.importers.rosbag import read_rosbag
 from hair.importers.session import SessionOptions, find_goals, import_sessions, rests
 from hair.importers.units import SKELETON_REACH_M, size_warning, unit_for
 from hair.importers.vicon import CONVENTION, read_vicon, rotations
+from hair.paths import recordings_dir
 
-REAL = Path(__file__).resolve().parents[2] / "shared" / "data" / "human-robot-animations"
+REAL = recordings_dir()
 SEGMENTS = ("head", "right_hand", "left_hand")
 GOALS = np.array([[0.5, 0.2, 0.8], [0.5, -0.2, 0.8]])
 
@@ -380,7 +381,7 @@ def test_frame_change_turns_y_up_into_z_up():
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not REAL.is_dir(), reason="../shared/data/human-robot-animations is not here (a fresh clone)")
+@pytest.mark.skipif(not REAL.is_dir(), reason="no real recordings ($HAIR_RECORDINGS or ../shared/data; docs/real_motion.md says how to get them)")
 def test_the_real_vicon_recordings_import_with_the_measured_head_axis(tmp_path):
     from hair.importers.vicon import fit_head_axes
 
@@ -398,7 +399,7 @@ def test_the_real_vicon_recordings_import_with_the_measured_head_axis(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(not REAL.is_dir(), reason="../shared/data/human-robot-animations is not here (a fresh clone)")
+@pytest.mark.skipif(not REAL.is_dir(), reason="no real recordings ($HAIR_RECORDINGS or ../shared/data; docs/real_motion.md says how to get them)")
 def test_the_real_bvh_files_are_read_in_millimetres_with_the_same_motion_as_their_csv():
     bvh = read_bvh(REAL / "CollaborativeStacking" / "0.bvh")
     assert bvh.unit.startswith("millimetres") and size_warning(bvh) is None

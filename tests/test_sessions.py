@@ -245,3 +245,17 @@ def test_trials_cut_each_reach_out_of_its_session(tmp_path):
         assert c.observations[0].t >= t0 - 0.3 - 1e-9 and c.end is None
     with pytest.raises(InvalidInputError, match="lead_s must be a finite time"):
         trials(whole, -1.0)
+
+
+def test_a_folder_of_session_folders_at_any_depth_is_read(tmp_path):
+    """tools/bench_real.py writes its sessions two folders deep (runs/real/SOURCE/SESSION): --sessions
+    runs/real finds them all."""
+    from helpers import arc_goals, write_reach_session
+
+    from hair.bench.sessions import load_sessions, session_folders
+
+    for source, name in (("a", "0"), ("a", "1"), ("b", "0")):
+        write_reach_session(tmp_path / "real" / source / name, arc_goals(3), 2, seed=len(name))
+    assert [p.relative_to(tmp_path).as_posix() for p in session_folders([tmp_path / "real"])] == [
+        "real/a/0", "real/a/1", "real/b/0"]
+    assert len(load_sessions([tmp_path / "real"])) == 6

@@ -29,6 +29,7 @@ from hair.bench.quality import ESTIMATORS, evaluate, summarise
 from hair.bench.quality_plots import plot_tradeoff
 from hair.bench.reaches import make_suite
 from hair.bench.sessions import load_sessions, starts_away, trials
+from hair.paths import RECORDINGS_SOURCE, recordings_dir
 
 TASKS = ("CollaborativeStacking", "ObjectInspection", "HumanRobotHandover")
 TUNE = {"0", "2", "4", "6", "advanced_0", "advanced_2"}
@@ -70,7 +71,8 @@ def figures(path: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--data", default=str(ROOT.parent / "shared" / "data" / "human-robot-animations"))
+    parser.add_argument("--data", default=str(recordings_dir()),
+                        help="the recordings (default $HAIR_RECORDINGS, else ../shared/data/human-robot-animations)")
     parser.add_argument("--out", default=str(ROOT / "runs" / "real"))
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--figures", action="store_true", help="only redraw the figures from docs/real_quality.csv")
@@ -81,7 +83,9 @@ def main() -> None:
         return
     data, out = Path(args.data), Path(args.out)
     if not data.is_dir():
-        sys.exit(f"no recordings at {data}")
+        url, commit, licence = RECORDINGS_SOURCE
+        sys.exit(f"no recordings at {data}: git clone {url} && git -C human-robot-animations checkout {commit} "
+                 f"({licence}), then --data human-robot-animations or HAIR_RECORDINGS=human-robot-animations")
     import_all(data, out)
     if args.import_only:
         return

@@ -79,10 +79,11 @@ def load_session(folder: str | Path) -> list[Reach]:
 
 def session_folders(folders: Sequence[str | Path]) -> list[Path]:
     """The session folders among ``folders``: each one that holds a trace.csv, and for one that does not,
-    the session folders directly inside it (what ``hair import ... -o DIR`` writes), in name order."""
+    the session folders inside it at any depth (``hair import ... -o DIR`` writes them one level down,
+    ``tools/bench_real.py`` two), in path order."""
     out = []
     for folder in map(Path, folders):
-        inner = sorted(p for p in folder.iterdir() if (p / "trace.csv").is_file()) if folder.is_dir() else []
+        inner = sorted(p.parent for p in folder.rglob("trace.csv")) if folder.is_dir() else []
         out += inner if inner and not (folder / "trace.csv").exists() else [folder]
     return out
 
