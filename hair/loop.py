@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -94,6 +95,23 @@ class Stages:
         self.last = now
 
 
+def _latency_assumed(scenario: Scenario) -> Scenario:
+    """A layer that acts must assume at least the hand tracking's latency: where the sensors lag longer
+    than the layer assumes, the assumption is raised to theirs, and a line says so (never the reverse:
+    a layer told the tracking is faster than it is would place its stops too late)."""
+    robot = scenario.robot
+    if robot is None or robot.safety.mode == "off":
+        return scenario
+    lag, assumed = scenario.sensors.hand_latency_s, robot.safety.latency_s
+    if lag <= assumed + 1e-12:
+        return scenario
+    print(f"hair: the hand tracking lags {lag * 1000:.0f} ms (sensors hand_latency_s) but the safety layer assumed "
+          f"{assumed * 1000:.0f} ms (safety latency_s): the layer now assumes {lag * 1000:.0f} ms",
+          file=sys.stderr, flush=True)
+    return dataclasses.replace(scenario, robot=dataclasses.replace(
+        robot, safety=dataclasses.replace(robot.safety, latency_s=lag)))
+
+
 class ClosedLoop:
     """One run of ``scenario`` under ``options``, advanced one HMD sample at a time.
 
@@ -110,6 +128,7 @@ class ClosedLoop:
             robot = scenario.robot
             scenario = dataclasses.replace(scenario, robot=dataclasses.replace(
                 robot, safety=dataclasses.replace(robot.safety, mode=options.safety)))
+        scenario = _latency_assumed(scenario)
         self.scenario, self.options = scenario, options
         self.layout = load_layout(scenario.layout)
         # One seed, independent streams: the sensor noise does not shift when the robot draws a goal.

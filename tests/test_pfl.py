@@ -146,11 +146,11 @@ def test_a_hand_coming_down_on_the_table_is_clamped_nowhere_though_the_layer_see
 
     scenario = load_scenario("attack_elbow")
     judged = {}
-    for speed in (0.0, SafetyConfig().clamp_hand_speed_m_s):
+    for speed in (1e-3, SafetyConfig().clamp_hand_speed_m_s):  # as good as no allowance, and the default
         safety = dataclasses.replace(scenario.robot.safety, mode="hybrid", clamp_hand_speed_m_s=speed)
         cell = dataclasses.replace(scenario, robot=dataclasses.replace(scenario.robot, safety=safety))
         judged[speed] = run_scenario(cell, seed=6, record=False).summary["safety"]["violations"]
-    assert judged[0.0] > 0 and judged[SafetyConfig().clamp_hand_speed_m_s] == 0
+    assert judged[1e-3] > 0 and judged[SafetyConfig().clamp_hand_speed_m_s] == 0
 
 
 def test_hybrid_lets_a_parked_arm_rest_beside_a_hand():

@@ -9,10 +9,27 @@ from hair.errors import InvalidInputError
 from hair.robot.modes import SafetyMode
 from hair.types import check_number
 
-__all__ = ["AS_THE_PAPER", "MODES", "SafetyConfig"]
+__all__ = ["AS_THE_PAPER", "MODES", "RANGES", "SafetyConfig"]
 
 MODES = tuple(SafetyMode)
 """The layer's modes' names (:class:`~hair.robot.modes.SafetyMode`)."""
+
+
+RANGES: dict[str, tuple[float, float, bool]] = {
+    # A time, a speed or a deceleration of 0 would assume no reaction, no latency, no approach or an
+    # instant stop: no protection. Each is > 0, and no larger than physical sense (low, high, low excluded).
+    "reaction_s": (0.0, 2.0, True), "latency_s": (0.0, 1.0, True), "release_s": (0.0, 60.0, True),
+    "hand_speed_m_s": (0.0, 10.0, True), "body_speed_m_s": (0.0, 10.0, True),
+    "clamp_hand_speed_m_s": (0.0, 10.0, True), "speed_floor_m_s": (0.0, 10.0, True),
+    "decel_m_s2": (0.0, 50.0, True), "stop_acceleration": (0.0, 100.0, True), "stop_jerk": (0.0, 10_000.0, True),
+    "min_scale": (0.0, 1.0, True),
+    # Lengths and the payload may be 0 (none), never negative, never past a cell's size or an arm's rating.
+    "intrusion_m": (0.0, 1.0, False), "tracking_m": (0.0, 1.0, False), "robot_m": (0.0, 1.0, False),
+    "resume_margin_m": (0.0, 1.0, False), "clamp_height_m": (0.0, 1.0, False), "elbow_slack_m": (0.0, 1.0, False),
+    "payload_kg": (0.0, 50.0, False),
+}
+"""Each numeric field's range: (low, high, whether low itself is refused); a refusal names the field, the
+value and the range."""
 
 
 @dataclass(frozen=True)
@@ -84,13 +101,8 @@ class SafetyConfig:
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise InvalidInputError(f"safety mode must be one of {[str(m) for m in MODES]}, got {self.mode!r}")
-        for name in ("reaction_s", "latency_s", "hand_speed_m_s", "body_speed_m_s", "intrusion_m", "tracking_m",
-                     "robot_m", "release_s", "resume_margin_m", "payload_kg", "clamp_height_m", "clamp_hand_speed_m_s",
-                     "elbow_slack_m"):
-            check_number(getattr(self, name), f"safety {name}", 0.0)
-        for name in ("speed_floor_m_s", "decel_m_s2", "stop_acceleration", "stop_jerk"):
-            check_number(getattr(self, name), f"safety {name}", 0.0, low_open=True)
-        check_number(self.min_scale, "safety min_scale", 0.0, 1.0, low_open=True)
+        for name, (low, high, open_low) in RANGES.items():
+            check_number(getattr(self, name), f"safety {name}", low, high, low_open=open_low)
 
     @property
     def constant_m(self) -> float:
