@@ -180,7 +180,8 @@ def test_no_stop_gesture_is_seen_in_the_paper_and_robot_scenarios():
 
 
 def test_a_gesture_never_resumes_a_stop_it_did_not_make():
-    """An operator's stop stays in force through a stop gesture and its release."""
+    """An operator's stop stays in force through a stop gesture and its release; the gesture is registered
+    all the same (its own stop, owner gesture: issue 48), and its release resumes only itself."""
     from hair.coworker import Coworker
     from hair.robot.supervisor import RobotConfig
     from hair.types import Action, Estimate
@@ -192,11 +193,12 @@ def test_a_gesture_never_resumes_a_stop_it_did_not_make():
     cw.supervisor.stop(0.0, "operator")
     for k in range(60):
         cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 20 else "open")})
-    assert cw.supervisor.stopped and cw.gestures.stops == []
+    assert cw.supervisor.stopped and cw.gestures.stops == [0.0] and not cw.gestures.stopped
+    assert cw.supervisor.stopped_by("operator") and not cw.supervisor.stopped_by("gesture")
     cw.supervisor.resume(1.0)
     for k in range(60, 120):
         cw.decide(k / 60, idle._replace(t=k / 60), {"right": act(k / 60, "stop" if k < 80 else "open")})
-    assert cw.gestures.stops == [pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
+    assert cw.gestures.stops == [0.0, pytest.approx(1.0)] and not cw.supervisor.stopped  # stopped and released
 
 
 def test_a_flinch_towards_the_worker_reads_as_stop_at_once_and_only_then(poses):

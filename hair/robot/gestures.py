@@ -39,14 +39,15 @@ class Gestures:
 
     def gesture(self, t: float, action: Action) -> None:
         """Stop on the stop gesture; resume once the hand has been seen doing anything else for
-        ``release_s`` (a lost hand keeps the arm stopped). A stop made by someone else (an operator's
-        :meth:`Supervisor.stop`) is never resumed here."""
+        ``release_s`` (a lost hand keeps the arm stopped). The gesture holds its own stop (owner
+        ``gesture``), so it is registered while a protective stop or an operator's holds the arm, and its
+        release resumes only itself: another's stop is never resumed here."""
         if action.label == "stop":
             self._release_since = None
-            if not self.stopped and not self.supervisor.stopped:  # an operator's stop stays theirs
+            if not self.stopped:  # the gesture's own stop, registered even while another holds the arm
                 self.stopped = True
                 self.stops.append(t)
-                self.supervisor.stop(t, "the worker flinched" if action.flinch else "stop gesture")
+                self.supervisor.stop(t, "the worker flinched" if action.flinch else "stop gesture", by="gesture")
             return
         if not self.stopped:
             return
@@ -58,4 +59,4 @@ class Gestures:
         if t - self._release_since >= self.config.release_s - 1e-9:
             self.stopped = False
             self._release_since = None
-            self.supervisor.resume(t)
+            self.supervisor.resume(t, by="gesture")
