@@ -57,5 +57,5 @@ def verdict_report(rows: Sequence[dict[str, Any]], overall: Sequence[dict[str, A
         lines.append(f"  vs {v.against:<22} " + " / ".join(x + "*" * v.sure[k] for k, x in v.verdicts.items())
                      + f"  -> {v.summary()}")
     lines.append("  (*: significant, the 95% paired-bootstrap interval of the difference over the reaches excludes 0;\n"
-                 f"   otherwise the reaches cannot tell the two apart on that measure; never with under {MIN_REACHES} reaches)")
+                 f"   otherwise the reaches cannot tell the two apart on that measure; under {MIN_REACHES} reaches, 'too few reaches to call')")
     return "\n".join(lines), verdict_rows

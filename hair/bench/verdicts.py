@@ -4,7 +4,7 @@ intervals over the reaches (docs/quality.md): what ``hair bench quality`` prints
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -127,6 +127,7 @@ class Verdict:
     sure: dict[str, bool]
     mine: dict[str, Any]
     theirs: dict[str, Any]
+    calls: dict[str, str] = field(default_factory=dict)  # per measure: interval_verdict's word
 
     def rows(self) -> list[dict[str, Any]]:
         """One row per measure, for the verdicts CSV."""
@@ -142,7 +143,7 @@ class Verdict:
             return "not better on " + ", ".join(
                 f"{k} ({self.verdicts[k]}: {self.mine[k]:.3f} vs {self.theirs[k]:.3f}, difference 95% interval "
                 f"[{self.intervals[k][0]:+.3f}, {self.intervals[k][1]:+.3f}]: "
-                f"{'significant' if self.sure[k] else 'within noise'})" for k in worse)
+                f"{'significant' if self.sure[k] else self.calls.get(k, 'within noise')})" for k in worse)
         if at_best:
             return ("better on " + ", ".join(k for k in self.verdicts if k not in at_best) + ", and as good as can be on "
                     + ", ".join(f"{k} ({self.mine[k]:.3f} each)" for k in at_best))
@@ -157,6 +158,7 @@ def verdicts_against(rows: Sequence[dict[str, Any]], overall: Sequence[dict[str,
     out = []
     for other, verdicts in head_to_head(overall, name).items():
         intervals = {k: paired_bootstrap(rows, name, other, k)[1:] for k in verdicts}
-        sure = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) in ("better", "worse") for k in verdicts}
-        out.append(Verdict(name, other, verdicts, intervals, sure, best[name], best[other.split("@")[0]]))
+        calls = {k: interval_verdict(*intervals[k], dict(MEASURES)[k], n_reaches) for k in verdicts}
+        sure = {k: calls[k] in ("better", "worse") for k in verdicts}
+        out.append(Verdict(name, other, verdicts, intervals, sure, best[name], best[other.split("@")[0]], calls))
     return out
