@@ -242,7 +242,13 @@ def test_sigterm_closes_the_recording_of_a_session_still_connected(tmp_path):
                 ws.send(frame)
                 assert "error" not in json.loads(ws.recv(timeout=10))
             server.send_signal(signal.SIGTERM)
+            from websockets.exceptions import ConnectionClosed
+
+            with pytest.raises(ConnectionClosed) as closed:
+                ws.recv(timeout=30)
+            assert closed.value.rcvd is not None and closed.value.rcvd.code == 1001  # going away, not 1011
             server.wait(timeout=30)
+            assert server.returncode == 130  # as Ctrl-C
     finally:
         if server.poll() is None:
             server.kill()

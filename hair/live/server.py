@@ -95,11 +95,39 @@ async def _websocket(make: Callable[[], LiveSession], host: str, port: int, read
             if where:
                 print(f"hair live: wrote {where}/trace.csv and goals.json", file=sys.stderr, flush=True)
 
+    loop = asyncio.get_running_loop()
+    done = stop if stop is not None else loop.create_future()
+    signalled = _stop_on_signals(loop, done)
     async with serve(handler, host, port, max_size=MAX_MESSAGE_BYTES) as server:
         bound = next(iter(server.sockets)).getsockname()[1]
         if ready is not None:
             ready(bound)
-        await (stop if stop is not None else asyncio.get_running_loop().create_future())
+        await done
+    # Leaving the block closed every connection with 1001 (going away) and let each session write its
+    # recording; a signal ends the command as Ctrl-C does (exit 130) once that is done.
+    if signalled():
+        raise KeyboardInterrupt
+
+
+def _stop_on_signals(loop: asyncio.AbstractEventLoop, done: asyncio.Future) -> Callable[[], bool]:
+    """SIGTERM and SIGINT end the server by ``done`` (its connections closed 1001, not cancelled into
+    1011); returns whether one did. Off the main thread (a test's server) signals are left alone."""
+    import signal
+
+    got: list[int] = []
+
+    def on(sig: int) -> None:
+        got.append(sig)
+        if not done.done():
+            done.set_result(None)
+
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            try:
+                loop.add_signal_handler(sig, on, sig)
+            except (NotImplementedError, RuntimeError):  # no signal handling in this loop
+                pass
+    return lambda: bool(got)
 
 
 async def _messages(connection):
