@@ -130,3 +130,15 @@ def test_a_run_gives_the_summary_it_gave_before(name):
 
     want = json.loads(SUMMARIES.read_text())[name]
     _same(comparable(run_scenario(load_scenario(name), seed=0, record=False).summary), want, name)
+
+
+@pytest.mark.slow
+def test_a_rerun_into_the_default_folder_says_it_replaces_it(tmp_path, monkeypatch, capsys):
+    from hair.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "paper_test1", "--no-record", "--quiet"]) == 0
+    assert "replacing" not in capsys.readouterr().err
+    assert main(["run", "paper_test1", "--no-record", "--quiet"]) == 0
+    assert "hair: replacing runs/paper_test1 (the default run folder; give --out DIR to keep earlier runs)" in \
+        capsys.readouterr().err

@@ -46,7 +46,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         survey = SurveyConfig(guess_m=args.survey[0], guess_deg=args.survey[1])
     # The default folder is the tool's own (runs/SCENARIO): a rerun replaces it. A folder the user named is
     # theirs: another run's files in it are refused unless --force.
-    out = prepare_run_dir(Path(args.out) if args.out else Path("runs") / scenario.name, "--out",
+    default = Path("runs") / scenario.name
+    if not args.out and default.is_dir() and any(default.iterdir()):
+        print(f"hair: replacing {default} (the default run folder; give --out DIR to keep earlier runs)",
+              file=sys.stderr)
+    out = prepare_run_dir(Path(args.out) if args.out else default, "--out",
                           force=args.force or not args.out)
     try:  # the line is said inside: a signal sent the moment it is read still finds the summary's guard
         print(f"running {scenario.name} (seed {args.seed}, preset {args.preset}"
