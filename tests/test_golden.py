@@ -116,3 +116,16 @@ def test_a_golden_file_names_its_scenario_file_from_its_own_folder_and_runs_from
     assert Path(resolve_source(stored, golden)).resolve() == scenario.resolve()
     assert Path(resolve_source("scenarios/my_cell.py", golden)).resolve() == scenario.resolve()  # the old form
     assert resolve_source("paper_test1", golden) == "paper_test1"
+
+
+def test_the_diff_names_every_probability_that_moved_each_with_its_own_share():
+    from hair.regression.golden import compare
+
+    t = [k / 10 for k in range(10)]
+    old = [[0.5, 0.3, 0.2]] * 10
+    new = [[0.9, 0.3, 0.2]] * 4 + [[0.5, 0.3, 0.2]] * 4 + [[0.5, 0.0, 0.5]] * 2  # P(a) on 40%, P(b), P(c) on 20%
+    base = {"format": 1, "scenario": "s", "segments": [], "reaches": [], "labels": ["a", "b", "c"], "t": t}
+    diffs, _ = compare({**base, "probs": old}, {**base, "probs": new})
+    moved = [d for d in diffs if d.startswith("P(")]
+    assert [d.split(")")[0] for d in moved] == ["P(a", "P(b", "P(c"]
+    assert "4 of 10 samples" in moved[0] and "2 of 10 samples" in moved[1] and "2 of 10 samples" in moved[2]

@@ -148,12 +148,15 @@ def _probabilities(golden: dict, now: dict, tol: Tolerances) -> list[str]:
     if not old.size:
         return []
     gap = np.abs(new - old)
-    k, j = np.unravel_index(int(gap.argmax()), gap.shape)
-    if gap[k, j] <= tol.prob + 1e-9:
-        return []
-    share = float((gap.max(axis=1) > tol.prob).mean())
-    return [(f"P({now['labels'][j]}) differs by up to {gap[k, j]:.2f} (at t = {now['t'][k]:.2f} s: {old[k, j]:.2f} -> "
-             f"{new[k, j]:.2f}; {share:.0%} of samples beyond tol. {tol.prob:g})")]
+    out = []
+    for j in np.argsort(-gap.max(axis=0), kind="stable"):  # every probability that moved, the largest first
+        k = int(gap[:, j].argmax())
+        if gap[k, j] <= tol.prob + 1e-9:
+            break
+        beyond = int((gap[:, j] > tol.prob).sum())
+        out.append(f"P({now['labels'][j]}) differs by up to {gap[k, j]:.2f} (at t = {now['t'][k]:.2f} s: "
+                   f"{old[k, j]:.2f} -> {new[k, j]:.2f}; {beyond} of {len(gap)} samples beyond tol. {tol.prob:g})")
+    return out
 
 
 def _reaches(old: list, new: list, tol: Tolerances) -> list[str]:
