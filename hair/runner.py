@@ -55,6 +55,7 @@ def summary_schema() -> dict[str, Any]:
 
 def run_scenario(
     scenario: Scenario,
+    *,
     seed: int = 0,
     preset: str = "hair",
     params: dict[str, Any] | None = None,

@@ -73,9 +73,11 @@ def cmd_live(args: argparse.Namespace) -> int:
         if args.record and not probe:
             counter[0] += 1
             folder = str(Path(args.record) / f"session-{counter[0]}")
-        return LiveSession(list(goals), args.preset, params, args.frame, T, args.gaze, hands, robot, folder,
-                           None if probe else args.connect, args.spawn and not probe, args.answer_frame,
-                           feed[0] if feed and not probe else None, estimator=_adapting(args, goals, params, hands))
+        return LiveSession(list(goals), args.preset, params, frame=args.frame, T_cell_from_headset=T, gaze=args.gaze,
+                           hands=hands, robot=robot, record=folder, connect=None if probe else args.connect,
+                           spawn=args.spawn and not probe, answer=args.answer_frame,
+                           arm_feed=feed[0] if feed and not probe else None,
+                           estimator=_adapting(args, goals, params, hands))
 
     probe = make(probe=True)  # every option checked before anything listens
     if getattr(probe.robot, "reads_arm", False):

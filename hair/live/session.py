@@ -151,11 +151,11 @@ class LiveSession:
             robot must guard a real arm), and each answer's ``robot`` goes back to the bridge.
     """
 
-    def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, frame: str = "openxr",
+    def __init__(self, goals: list[Goal], preset: str = "hair", params: dict | None = None, *, frame: str = "openxr",
                  T_cell_from_headset: np.ndarray | None = None, gaze: str = "head",
                  hands: tuple[str, ...] = ("right",), robot=None, record: str | None = None,
                  connect: str | int | None = None, spawn: bool = False, answer: str = "cell", arm_feed=None,
-                 *, estimator=None) -> None:
+                 estimator=None) -> None:
         if gaze not in GAZES:
             raise InvalidInputError(f"gaze must be one of {list(GAZES)}, got {gaze!r}")
         if answer not in ANSWER_FRAMES:
@@ -241,8 +241,8 @@ class LiveSession:
             return
         if self._shadow is None:
             preset, params, T = self._estimator_args
-            self._shadow = LiveSession(self.goals, preset, params, self.frame, T, self.gaze, self.hands,
-                                       answer=self.answer)
+            self._shadow = LiveSession(self.goals, preset, params, frame=self.frame, T_cell_from_headset=T,
+                                       gaze=self.gaze, hands=self.hands, answer=self.answer)
         frame_json.dumps(self._shadow.handle(frame))  # the answer's encoding warmed too
 
     def _checked(self, text: str | bytes | dict) -> dict:
