@@ -83,3 +83,35 @@ def test_a_documented_command_line_parses(where, argv, whole, capsys):
             error = capsys.readouterr().err.strip().splitlines()[-1]
             if whole or not any(p in error for p in PARTIAL):
                 pytest.fail(f"{where}\n  does not parse: {error}")
+
+
+CHEAP = [  # (page, the command as documented), in order: a later one may read what an earlier one wrote
+    ("README.md", "hair run paper_test1"),
+    ("calibration.md", "hair calibrate trace.csv --goals goals.json -o cell.toml"),
+    ("calibration.md", "hair estimate trace.csv --goals goals.json --preset cell.toml"),
+]
+"""Documented commands cheap enough to run as written, given the data they name (a trace of 16 reaches
+and its goals, made here as a user would record them)."""
+
+
+@pytest.mark.slow
+def test_the_cheap_documented_commands_run_as_written(tmp_path):
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    from helpers import arc_goals, write_reach_session
+
+    session = write_reach_session(tmp_path / "recorded", arc_goals(3, spread_deg=40.0), 16)
+    for name in ("trace.csv", "goals.json"):
+        shutil.copy(session / name, tmp_path / name)
+    hair = str(Path(sys.executable).with_name("hair"))
+    env = {**os.environ, "HAIR_HOME": str(ROOT), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    for page, command in CHEAP:
+        assert any(command in line for line, _ in _candidates((ROOT / ("" if page == "README.md" else "docs")
+                                                              / page).read_text())), f"{page} no longer says {command}"
+        done = subprocess.run([hair, *shlex.split(command)[1:]], cwd=tmp_path, env=env, capture_output=True,
+                              text=True, check=False, timeout=600)
+        assert done.returncode == 0, f"{page}: {command}\n{done.stderr[-2000:]}"
+    assert (tmp_path / "runs" / "paper_test1" / "recording.rrd").exists() and (tmp_path / "cell.toml").exists()
