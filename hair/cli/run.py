@@ -147,6 +147,8 @@ def _report(s: dict, out: Path, min_segment: float) -> None:
               f"{f['least_true_margin_m']:+.3f} m, {f['violations']} violations, {f['contacts']} contacts, "
               f"{f['protective_stops']} protective stops ({f['time_stopped_s']:.1f} s), slowed {f['time_slowed_s']:.1f} s, "
               f"{f['throughput_per_min']:.1f} goals/min")
+        if f.get("note"):
+            print(f"    ({f['note']})")
         if r.get("gesture_stops"):
             rest = ", ".join("never" if x is None else f"{x:.2f} s" for x in r["gesture_stop_latency_s"])
             print(f"  stop gestures or flinches at {', '.join(f'{t:.2f}' for t in r['gesture_stops'])} s; arm at rest after {rest}")

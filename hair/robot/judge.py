@@ -147,8 +147,10 @@ class SafetyJudge:
             "contacts_arm_moving": _episodes([c.t for c in moving], period),
             "contact_time_s": round(len(contacts) * period, 4),
             "contact_time_arm_moving_s": round(len(moving) * period, 4),
-            "contacts_above_permissible": sum(1 for c in moving if c.speed_m_s > c.permissible_m_s),
-            "head_contacts": sum(1 for c in contacts if c.region == "head"),
+            # Episodes, as "contacts" counts them (samples of one contact are one): a count of samples here
+            # read as more contacts above the permissible speed than contacts.
+            "contacts_above_permissible": _episodes([c.t for c in moving if c.speed_m_s > c.permissible_m_s], period),
+            "head_contacts": _episodes([c.t for c in contacts if c.region == "head"], period),
             "max_contact_speed_m_s": round(max(c.speed_m_s for c in moving), 4) if moving else None,
             "max_contact_energy_j": round(max(c.energy_j for c in moving), 4) if moving else None,
         }

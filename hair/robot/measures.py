@@ -98,4 +98,10 @@ def safety_summary(cw) -> dict[str, Any]:
         "throughput_per_min": round(60.0 * reached / duration, 3) if duration > 0 else None,
         "layer_cost_us_mean": round(float(cost.mean()), 1) if cost.size else None,
         "layer_cost_us_p95": round(float(np.percentile(cost, 95)), 1) if cost.size else None,
+        **({"note": UNGUARDED_NOTE} if cw.config.safety.mode == "off" else {}),
     }
+
+
+UNGUARDED_NOTE = ("the safety layer was off, as the paper ran: its violations and contacts are what an unguarded arm "
+                  "did (--safety hybrid runs it guarded; docs/safety.md)")
+"""What an unguarded run's summary says, once, of why it shows violations and contacts."""
